@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from collections.abc import Callable, Sequence
 
@@ -15,7 +16,25 @@ Command = Callable[[argparse.Namespace], int]
 def _understand(args: argparse.Namespace) -> int:
     from .language import load_language
 
-    raise NotImplementedError
+    language = load_language(args.scene)
+    choice = language.choose(args.hypotheses, args.speaker)
+    if args.explain:
+        for reading, verdict in zip(choice.readings, choice.verdicts):
+            ignored = f" (ignored: {' '.join(reading.ignored)})" if reading.ignored else ""
+            print(f"# {reading.hypothesis!r}: {verdict}{ignored}")
+    for cd in choice.cds:
+        print(json.dumps(cd.to_json()) if args.json else cd)
+    return 0 if choice.chosen else 1
+
+
+def _check(args: argparse.Namespace) -> int:
+    from .check import check_all
+
+    problems, checked = check_all()
+    for p in problems:
+        print(p, file=sys.stderr)
+    print(f"checked {checked} data files: {len(problems) or 'no'} problem{'s' * (len(problems) != 1)}")
+    return 1 if problems else 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -27,7 +46,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the N-best list of one utterance, best first")
     p.add_argument("--speaker", default="user", help="who speaks (me = this person)")
     p.add_argument("--json", action="store_true", help="one JSON object per CD")
+    p.add_argument("--explain", action="store_true", help="say why each hypothesis was kept or rejected")
+    p.add_argument("--scene", default="kitchen", help=argparse.SUPPRESS)
     p.set_defaults(func=_understand)
+
+    p = sub.add_parser("check", help="validate every data file (errors as file:line)")
+    p.set_defaults(func=_check)
 
     return parser
 

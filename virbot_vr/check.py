@@ -1,0 +1,45 @@
+"""``virbot check``: load every data file the project ships and report each mistake as
+file:line, without stopping at the first one."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from .errors import VirbotError
+from .files import data_path
+
+
+def _language(path: Path) -> object:
+    from .language import load_lexicon
+    from .vocabulary import load_vocabulary
+
+    return load_lexicon(load_vocabulary(path.parent / "vocabulary.toml"), path)
+
+
+def _vocabulary(path: Path) -> object:
+    from .vocabulary import load_vocabulary
+
+    return load_vocabulary(path)
+
+
+# (glob under the project, loader): every loader raises VirbotError for a mistake.
+CHECKS: list[tuple[str, Callable[[Path], object]]] = [
+    ("scenes/*/vocabulary.toml", _vocabulary),
+    ("scenes/*/lexicon.toml", _language),
+]
+
+
+def check_all() -> tuple[list[str], int]:
+    """(one line per problem, number of files checked)."""
+    problems: list[str] = []
+    checked = 0
+    root = data_path()
+    for pattern, load in CHECKS:
+        for path in sorted(root.glob(pattern)):
+            checked += 1
+            try:
+                load(path)
+            except VirbotError as e:
+                problems.append(str(e))
+    return problems, checked

@@ -1,0 +1,459 @@
+"""Natural language understanding: a sentence becomes CDs, the paper's two-step process.
+
+1. Find the main verb and take its primitive from the verb lexicon (``lexicon.toml``).
+2. Fill the slots from the rest of the sentence: the things named, the prepositions before
+   them, deictic words (left NIL for fusion), the speaker.
+
+Everything a recogniser or a polite person adds and that names nothing (please, now, as fast
+as you can, uh, repeated words) is dropped, so many sentences give the same CD. An N-best list
+is read best first; the first hypothesis that makes sense wins, and when none does the robot
+asks the user to repeat.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+from .cd import CD, NIL, Quote, parse, substitute, variables
+from .errors import VirbotError
+from .files import display, load_toml, scene_dir
+from .vocabulary import Vocabulary, load_vocabulary, words
+
+ROLES = frozenset({"object", "place", "person", "companion", "source", "target", "message",
+                   "subject"})
+_PREPOSITIONS = ("goal", "source", "with", "for", "transparent")
+_DEICTICS = ("place_deictic", "thing_deictic", "person_deictic")
+_WORD_LISTS = ("ignore", *_PREPOSITIONS, *_DEICTICS, "speaker", "robot", "clause", "anaphoric")
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One reading of a verb: the roles it needs and the CD template they fill."""
+
+    needs: frozenset[str]
+    cd: CD
+
+
+@dataclass(frozen=True)
+class Verb:
+    name: str
+    frames: tuple[Frame, ...]
+    message: bool = False
+    """True for tell/say: the words after the verb are the quoted message."""
+
+
+@dataclass(frozen=True)
+class Token:
+    """A word or phrase of the sentence, recognised as one thing."""
+
+    kind: str
+    """entity, verb, unknown, or one of the lexicon's word lists (goal, thing_deictic...)."""
+    value: str
+    """The entity's or verb's canonical name; the words themselves otherwise."""
+    start: int
+    end: int
+    """Word positions [start, end) in the normalised sentence."""
+
+
+@dataclass(frozen=True)
+class Reading:
+    """What one hypothesis means, or why it means nothing."""
+
+    hypothesis: str
+    cds: tuple[CD, ...]
+    problem: str = ""
+    """Empty when the hypothesis makes sense in the house; otherwise why not."""
+    ignored: tuple[str, ...] = ()
+    """Words that named nothing known (insertions, unknown words)."""
+
+    @property
+    def ok(self) -> bool:
+        return not self.problem
+
+
+@dataclass(frozen=True)
+class Choice:
+    """The outcome of an N-best list: the chosen reading (None: ask to repeat) and every
+    reading with the reason it was kept or rejected."""
+
+    chosen: Reading | None
+    readings: tuple[Reading, ...]
+    verdicts: tuple[str, ...]
+    cds: tuple[CD, ...]
+
+
+@dataclass(frozen=True)
+class Lexicon:
+    """Phrase table, verbs and replies, read from the lexicon file and the vocabulary."""
+
+    phrases: dict[tuple[str, ...], tuple[str, str]] = field(hash=False)
+    longest: int
+    verbs: dict[str, Verb] = field(hash=False)
+    repeat: str
+    anaphoric: frozenset[str]
+
+
+def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
+    """Read the verb lexicon; every mistake names the file and line."""
+    path = path or scene_dir() / "lexicon.toml"
+    data, lines = load_toml(path)
+    where = display(path)
+
+    def line_containing(text: str, start: int = 0) -> int | None:
+        for i, line in enumerate(lines[start:], start + 1):
+            if text in line:
+                return i
+        return None
+
+    def fail(msg: str, near: str) -> VirbotError:
+        return VirbotError(msg, where, line_containing(near))
+
+    phrases: dict[tuple[str, ...], tuple[str, str]] = {}
+
+    def add(phrase: str, kind: str, value: str, near: str) -> None:
+        key = tuple(words(phrase).split())
+        if not key:
+            raise fail(f"empty phrase in {kind}", near)
+        old = phrases.get(key)
+        if old is not None and old != (kind, value):
+            raise fail(f"{phrase!r} is both {old[0]} {old[1]!r} and {kind} {value!r}", f'"{phrase}"')
+        phrases[key] = (kind, value)
+
+    known = set(data) - {"words", "verbs", "replies"}
+    if known:
+        raise fail(f"unknown section [{sorted(known)[0]}]", f"[{sorted(known)[0]}")
+    word_lists = data.get("words", {})
+    for kind, items in word_lists.items():
+        if kind not in _WORD_LISTS:
+            raise fail(f"unknown word list {kind!r} (lists: {', '.join(_WORD_LISTS)})", f"{kind} =")
+        if not isinstance(items, list) or not all(isinstance(x, str) for x in items):
+            raise fail(f"{kind} must be a list of strings", f"{kind} =")
+    # Entities first: an alias such as "the father" outranks the ignored word "the".
+    for entry in vocabulary:
+        for alias in entry.aliases:
+            phrases.setdefault(tuple(alias.split()), ("entity", entry.name))
+    for entry in vocabulary:
+        if entry.kind in ("object", "furniture"):
+            for alias in entry.aliases:
+                phrases.setdefault(tuple(plural(alias).split()), ("entity", entry.name))
+    for kind in _WORD_LISTS:
+        if kind == "anaphoric":
+            continue
+        for phrase in word_lists.get(kind, []):
+            key = tuple(words(phrase).split())
+            if phrases.get(key, ("", ""))[0] == "entity":
+                continue  # a name is a name: "hall" stays the hallway
+            add(phrase, kind, words(phrase), f'"{phrase}"')
+
+    verbs: dict[str, Verb] = {}
+    for name, spec in data.get("verbs", {}).items():
+        head = f"[verbs.{name}]"
+        head_line = line_containing(head) or 0
+        if not isinstance(spec, dict) or not isinstance(spec.get("words"), list) or not spec["words"]:
+            raise fail(f"verb {name}: needs a non-empty list of words", head)
+        frames = []
+        for f in spec.get("frames", []):
+            text = f.get("cd") if isinstance(f, dict) else None
+            line = line_containing(str(text), head_line) if text else head_line or None
+            if not isinstance(text, str):
+                raise VirbotError(f"verb {name}: each frame needs a cd = \"(...)\"", where, line)
+            try:
+                cd = parse(text, where)
+            except VirbotError as e:
+                raise VirbotError(e.message, where, line) from None
+            needs = f.get("needs", [])
+            bad = [n for n in needs if n not in ROLES] if isinstance(needs, list) else [str(needs)]
+            if bad:
+                raise VirbotError(f"verb {name}: unknown role {bad[0]!r} (roles: {', '.join(sorted(ROLES))})",
+                                  where, line)
+            frames.append(Frame(frozenset(needs), cd))
+        if not frames:
+            raise fail(f"verb {name}: needs at least one frame", head)
+        verbs[name] = Verb(name, tuple(frames), bool(spec.get("message", False)))
+        for w in spec["words"]:
+            add(w, "verb", name, f'"{w}"')
+    repeat = data.get("replies", {}).get("repeat")
+    if not isinstance(repeat, str):
+        raise VirbotError("[replies] needs repeat = \"...\" (what the robot says when lost)", where, None)
+    return Lexicon(phrases, max(len(k) for k in phrases), verbs, repeat,
+                   frozenset(words(w) for w in word_lists.get("anaphoric", [])))
+
+
+def plural(phrase: str) -> str:
+    """The regular English plural of a phrase's last word (knife -> knives, glass -> glasses)."""
+    head, _, last = phrase.rpartition(" ")
+    if last.endswith(("s", "sh", "ch", "x")):
+        last += "es"
+    elif last.endswith("fe"):
+        last = last[:-2] + "ves"
+    elif last.endswith("y") and last[-2:-1] not in "aeiou":
+        last = last[:-1] + "ies"
+    else:
+        last += "s"
+    return f"{head} {last}" if head else last
+
+
+# ----------------------------------------------------------------------------- the reader
+
+_PUNCT = str.maketrans({c: " " for c in ",.;:!?¿¡()[]{}\"“”/\\*&+=<>|~`_"} | {"’": "'"})
+
+
+def normalise(text: str) -> list[str]:
+    """Lower-case words, punctuation dropped, consecutive repeats merged ("the the")."""
+    out: list[str] = []
+    for w in text.translate(_PUNCT).lower().replace("-", " ").split():
+        w = w.strip("'")
+        if w and (not out or out[-1] != w):
+            out.append(w)
+    return out
+
+
+@dataclass
+class _Roles:
+    """The roles one clause provides; None means absent, NIL means deictic."""
+
+    objects: list[str] = field(default_factory=list)
+    goal_place: str | None = None
+    bare_place: str | None = None
+    goal_person: str | None = None
+    bare_person: str | None = None
+    companion: str | None = None
+    source: str | None = None
+    target: str | None = None
+    subject: str | None = None
+    message: str | None = None
+
+    def values(self) -> dict[str, str | None]:
+        return {
+            "place": self.goal_place if self.goal_place is not None else self.bare_place,
+            "person": self.goal_person if self.goal_person is not None else self.bare_person,
+            "companion": self.companion, "source": self.source, "target": self.target,
+            "subject": self.subject, "message": self.message,
+        }
+
+
+class Language:
+    """Reads sentences against one vocabulary and lexicon (built once, then cheap to call)."""
+
+    def __init__(self, vocabulary: Vocabulary, lexicon: Lexicon) -> None:
+        self.vocabulary = vocabulary
+        self.lexicon = lexicon
+
+    # -- step 0: words to tokens
+    def tokens(self, ws: Sequence[str]) -> list[Token]:
+        phrases, out, i = self.lexicon.phrases, [], 0
+        while i < len(ws):
+            for n in range(min(self.lexicon.longest, len(ws) - i), 0, -1):
+                hit = phrases.get(tuple(ws[i:i + n]))
+                if hit:
+                    out.append(Token(hit[0], hit[1], i, i + n))
+                    i += n
+                    break
+            else:
+                out.append(Token("unknown", ws[i], i, i + 1))
+                i += 1
+        return out
+
+    def read(self, hypothesis: str, speaker: str = "user") -> Reading:
+        """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
+        ws = normalise(hypothesis)
+        toks = self.tokens(ws)
+        ignored = tuple(t.value for t in toks if t.kind == "unknown")
+        clauses = self._clauses(toks)
+        if not any(t.kind == "verb" for t in toks):
+            return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
+        cds: list[CD] = []
+        last_object: str | None = None
+        for clause in clauses:
+            got, problem = self._clause_cds(clause, ws, speaker, last_object)
+            if problem:
+                return Reading(hypothesis, tuple(cds), problem, ignored)
+            cds.extend(got)
+            for cd in got:
+                obj = cd.get("OBJECT")
+                if isinstance(obj, str) and self.vocabulary.kind(obj) == "object":
+                    last_object = obj
+        return Reading(hypothesis, tuple(cds), "", ignored)
+
+    def _clauses(self, toks: list[Token]) -> list[list[Token]]:
+        """Split at "and then"...; a part with no verb of its own shares the previous verb
+        ("bring the milk and the eggs")."""
+        parts: list[list[Token]] = [[]]
+        for t in toks:
+            if t.kind == "clause":
+                parts.append([])
+            elif t.kind != "ignore":
+                parts[-1].append(t)
+        merged: list[list[Token]] = []
+        for part in parts:
+            if not part:
+                continue
+            if merged and not any(t.kind == "verb" for t in part):
+                merged[-1].extend(part)
+            else:
+                merged.append(part)
+        return merged
+
+    # -- steps 1 and 2 for one clause
+    def _clause_cds(self, clause: list[Token], ws: list[str], speaker: str,
+                    last_object: str | None) -> tuple[list[CD], str]:
+        verb_at = next((i for i, t in enumerate(clause) if t.kind == "verb"), None)
+        if verb_at is None:
+            return [], "a clause without a verb"
+        verb = self.lexicon.verbs[clause[verb_at].value]
+        roles = _Roles()
+        for t in clause[:verb_at]:
+            who = self._person(t, speaker)
+            if who and who != "robot" and roles.subject is None:
+                roles.subject = who
+        after = clause[verb_at + 1:]
+        if verb.message:
+            after = self._take_message(verb, after, ws, roles, speaker)
+        self._fill(after, roles, speaker, last_object)
+        values = roles.values()
+        objects = roles.objects or [None]
+        present = {k for k, v in values.items() if v is not None}
+        if roles.objects:
+            present.add("object")
+        for frame in verb.frames:
+            if frame.needs <= present:
+                break
+        else:
+            return [], f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}"
+        if "?target" in variables(frame.cd) and roles.goal_place is None and values["place"] == roles.target:
+            values["place"] = None  # "push the chair": the chair is what is pushed, not where to
+        actor = roles.subject or "robot"
+        entry = self.vocabulary.entries.get(actor)
+        base = {"?actor": actor, "?speaker": speaker,
+                "?hands": entry.hands if entry and entry.hands else f"{actor}-hands",
+                **{f"?{k}": (NIL if v is None else v) for k, v in values.items()}}
+        if roles.message is not None:
+            base["?message"] = Quote(roles.message)
+        cds = []
+        for obj in (objects if "?object" in variables(frame.cd) else objects[:1]):
+            bound = substitute(frame.cd, {**base, "?object": NIL if obj is None else obj})
+            cds.append(substitute(bound, {v: NIL for v in variables(bound)}))
+        return cds, ""
+
+    def _person(self, t: Token, speaker: str) -> str | None:
+        if t.kind == "speaker":
+            return speaker
+        if t.kind == "robot":
+            return "robot"
+        if t.kind == "entity" and self.vocabulary.kind(t.value) in ("person", "robot"):
+            return t.value
+        return None
+
+    def _take_message(self, verb: Verb, after: list[Token], ws: list[str], roles: _Roles,
+                      speaker: str) -> list[Token]:
+        """Split "tell the father that the food is ready" into the recipient and the quoted
+        message; the message keeps the words as said."""
+        rest = list(after)
+        recipient: list[Token] = []
+        if rest and self._person(rest[0], speaker):          # tell PERSON ...
+            recipient, rest = rest[:1], rest[1:]
+        elif (len(rest) >= 2 and rest[-2].kind == "goal" and self._person(rest[-1], speaker)):
+            recipient, rest = rest[-2:], rest[:-2]            # say ... to PERSON
+        if rest:
+            start, end = rest[0].start, rest[-1].end
+            said = [w for w in ws[start:end]]
+            while said and said[0] in ("that", "to", "about"):
+                said.pop(0)
+            if said:
+                roles.message = " ".join(said)
+        return recipient
+
+    def _fill(self, toks: list[Token], roles: _Roles, speaker: str, last_object: str | None) -> None:
+        prep: str | None = None
+        for t in toks:
+            if t.kind in _PREPOSITIONS:
+                prep = None if t.kind == "transparent" else t.kind
+                continue
+            if t.kind in ("unknown", "verb"):
+                continue
+            value, kind = self._mention(t, speaker, last_object)
+            if kind is None:
+                continue
+            if prep is None and roles.target is None:
+                roles.target = value
+            if prep == "source":
+                roles.source = roles.source if roles.source is not None else value
+            elif kind == "person":
+                if prep == "with":
+                    roles.companion = roles.companion if roles.companion is not None else value
+                elif prep in ("goal", "for"):
+                    roles.goal_person = roles.goal_person if roles.goal_person is not None else value
+                elif roles.bare_person is None:
+                    roles.bare_person = value
+            elif kind == "place" or (kind == "object" and prep == "goal"):
+                if prep == "goal":
+                    roles.goal_place = roles.goal_place if roles.goal_place is not None else value
+                elif roles.bare_place is None:
+                    roles.bare_place = value
+            elif kind == "object":
+                if value not in roles.objects:
+                    roles.objects.append(value)
+            prep = None
+
+    def _mention(self, t: Token, speaker: str, last_object: str | None) -> tuple[str, str | None]:
+        """(value, role kind) of something named: kind is object, place or person."""
+        if t.kind == "entity":
+            kind = self.vocabulary.kind(t.value)
+            if self.vocabulary.in_category(t.value, "movable"):
+                kind = "object"
+            return t.value, {"object": "object", "room": "place", "furniture": "place"}.get(kind, "person")
+        if t.kind in ("speaker", "robot"):
+            return self._person(t, speaker) or NIL, "person"
+        if t.kind == "place_deictic":
+            return NIL, "place"
+        if t.kind == "person_deictic":
+            return NIL, "person"
+        if t.kind == "thing_deictic":
+            if t.value in self.lexicon.anaphoric and last_object:
+                return last_object, "object"
+            return NIL, "object"
+        return "", None
+
+    @staticmethod
+    def _wanted(verb: Verb) -> str:
+        return " or ".join("+".join(sorted(f.needs)) or "nothing" for f in verb.frames)
+
+    @staticmethod
+    def _said(present: set[str]) -> str:
+        return "the sentence gives " + ("+".join(sorted(present)) if present else "nothing")
+
+    # -- N-best
+    def choose(self, hypotheses: Iterable[str], speaker: str = "user",
+               accept: Callable[[Reading], str] | None = None) -> Choice:
+        """The first hypothesis that makes sense (and that ``accept`` finds no fault with:
+        it returns "" or the reason it rejects, e.g. a script's context)."""
+        readings, verdicts, chosen = [], [], None
+        for h in hypotheses:
+            r = self.read(h, speaker)
+            readings.append(r)
+            if chosen is not None:
+                verdicts.append("not needed: an earlier hypothesis was kept")
+                continue
+            reason = r.problem or (accept(r) if accept else "")
+            if reason:
+                verdicts.append(f"rejected: {reason}")
+            else:
+                verdicts.append("kept: " + ("it makes sense" if accept is None else "it fits the context"))
+                chosen = r
+        cds = chosen.cds if chosen else (self.repeat_request(speaker),)
+        return Choice(chosen, tuple(readings), tuple(verdicts), cds)
+
+    def repeat_request(self, speaker: str) -> CD:
+        return CD.of("SPEAK", actor="robot", object=Quote(self.lexicon.repeat), to=speaker)
+
+
+@lru_cache(maxsize=4)
+def load_language(scene: str = "kitchen", extra_vocabulary: Path | None = None) -> Language:
+    """The language of a scene (its vocabulary and lexicon), read once per process."""
+    vocabulary = load_vocabulary(scene_dir(scene) / "vocabulary.toml")
+    if extra_vocabulary is not None:
+        vocabulary = vocabulary.merged(load_vocabulary(extra_vocabulary))
+    return Language(vocabulary, load_lexicon(vocabulary, scene_dir(scene) / "lexicon.toml"))
