@@ -27,6 +27,22 @@ def _understand(args: argparse.Namespace) -> int:
     return 0 if choice.chosen else 1
 
 
+def _demo(args: argparse.Namespace) -> int:
+    """The main job: the paper's sentences through the system (the breakfast replay later)."""
+    from .files import scene_dir, read_text
+    from .language import load_language
+
+    language = load_language()
+    for line in read_text(scene_dir() / "paper-sentences.txt").splitlines():
+        if line.strip() and not line.startswith("#"):
+            nbest = [h.strip() for h in line.split("|")]
+            choice = language.choose(nbest, args.speaker)
+            print(f"{' | '.join(nbest)}")
+            for cd in choice.cds:
+                print(f"    {cd}")
+    return 0
+
+
 def _check(args: argparse.Namespace) -> int:
     from .check import check_all
 
@@ -49,6 +65,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--explain", action="store_true", help="say why each hypothesis was kept or rejected")
     p.add_argument("--scene", default="kitchen", help=argparse.SUPPRESS)
     p.set_defaults(func=_understand)
+
+    p = sub.add_parser("demo", help="the main job: the paper's examples end to end")
+    p.add_argument("--speaker", default="mother", help=argparse.SUPPRESS)
+    p.set_defaults(func=_demo)
 
     p = sub.add_parser("check", help="validate every data file (errors as file:line)")
     p.set_defaults(func=_check)
