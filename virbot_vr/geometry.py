@@ -1,0 +1,144 @@
+"""Poses as plain numbers: positions in metres, quaternions w-x-y-z, angles in radians.
+
+The scene, the trajectories, the user simulator and perception all reason about poses; this
+module holds the few formulas they share so that none of them needs the simulator's types.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+Vec = np.ndarray
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A rigid transform: where a frame is (metres) and how it is turned (w, x, y, z)."""
+
+    p: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    q: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+
+    @classmethod
+    def of(cls, p: Sequence[float], q: Sequence[float] = (1.0, 0.0, 0.0, 0.0)) -> Pose:
+        return cls(tuple(float(v) for v in p), tuple(float(v) for v in q))  # type: ignore[arg-type]
+
+    @classmethod
+    def from_list(cls, values: Sequence[float]) -> Pose:
+        """From a trajectory's ``[x, y, z, qw, qx, qy, qz]``."""
+        return cls.of(values[:3], values[3:7])
+
+    def to_list(self, digits: int = 4) -> list[float]:
+        return [round(v, digits) + 0.0 for v in (*self.p, *self.q)]
+
+    @property
+    def position(self) -> Vec:
+        return np.array(self.p)
+
+    def rotate(self, v: Sequence[float]) -> Vec:
+        return quat_rotate(self.q, v)
+
+    def transform(self, v: Sequence[float]) -> Vec:
+        """A point given in this frame, in the parent frame."""
+        return self.rotate(v) + self.position
+
+    def __mul__(self, other: Pose) -> Pose:
+        return Pose.of(self.transform(other.p), quat_mul(self.q, other.q))
+
+    def inverse(self) -> Pose:
+        qi = quat_conj(self.q)
+        return Pose.of(-quat_rotate(qi, self.p), qi)
+
+    def axis(self, i: int) -> Vec:
+        """The frame's i-th axis (0 = x, the finger or gaze direction) in the parent frame."""
+        e = [0.0, 0.0, 0.0]
+        e[i] = 1.0
+        return self.rotate(e)
+
+
+def quat_mul(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw)
+
+
+def quat_conj(q: Sequence[float]) -> tuple[float, float, float, float]:
+    return (q[0], -q[1], -q[2], -q[3])
+
+
+def quat_rotate(q: Sequence[float], v: Sequence[float]) -> Vec:
+    w, x, y, z = q
+    u = np.array((x, y, z))
+    v = np.asarray(v, dtype=float)
+    t = 2.0 * np.cross(u, v)
+    return v + w * t + np.cross(u, t)
+
+
+def quat_about(axis: Sequence[float], angle: float) -> tuple[float, float, float, float]:
+    """Rotation by ``angle`` radians about a unit ``axis``."""
+    s = math.sin(angle / 2.0)
+    return (math.cos(angle / 2.0), axis[0] * s, axis[1] * s, axis[2] * s)
+
+
+def yaw_quat(yaw: float) -> tuple[float, float, float, float]:
+    return quat_about((0.0, 0.0, 1.0), yaw)
+
+
+def quat_look(forward: Sequence[float], up: Sequence[float] = (0.0, 0.0, 1.0)) -> tuple[float, float, float, float]:
+    """The turn whose +x points along ``forward`` and whose +z is as near ``up`` as it can be."""
+    f = np.asarray(forward, dtype=float)
+    f = f / np.linalg.norm(f)
+    u = np.asarray(up, dtype=float)
+    left = np.cross(u, f)
+    if np.linalg.norm(left) < 1e-9:
+        left = np.cross((1.0, 0.0, 0.0) if abs(f[0]) < 0.9 else (0.0, 1.0, 0.0), f)
+    left /= np.linalg.norm(left)
+    z = np.cross(f, left)
+    return matrix_to_quat(np.column_stack((f, left, z)))
+
+
+def matrix_to_quat(m: np.ndarray) -> tuple[float, float, float, float]:
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0:
+        s = math.sqrt(tr + 1.0) * 2
+        q = (0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s)
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
+        q = ((m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s)
+    elif m[1, 1] > m[2, 2]:
+        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
+        q = ((m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s)
+    else:
+        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
+        q = ((m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s)
+    n = math.sqrt(sum(c * c for c in q))
+    sign = 1.0 if q[0] >= 0 else -1.0
+    return tuple(sign * c / n for c in q)  # type: ignore[return-value]
+
+
+def angle_between(a: Sequence[float], b: Sequence[float]) -> float:
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    c = float(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b)))
+    return math.acos(max(-1.0, min(1.0, c)))
+
+
+def slerp(a: Sequence[float], b: Sequence[float], s: float) -> tuple[float, float, float, float]:
+    qa = np.asarray(a, dtype=float)
+    qb = np.asarray(b, dtype=float)
+    d = float(np.dot(qa, qb))
+    if d < 0:
+        qb, d = -qb, -d
+    if d > 0.9995:
+        q = qa + s * (qb - qa)
+    else:
+        th = math.acos(d)
+        q = (math.sin((1 - s) * th) * qa + math.sin(s * th) * qb) / math.sin(th)
+    q = q / np.linalg.norm(q)
+    return tuple(float(c) for c in q)  # type: ignore[return-value]
