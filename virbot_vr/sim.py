@@ -1,0 +1,385 @@
+"""The SAPIEN house: the only module that imports sapien.
+
+It builds the scene once (walls, furniture, articulated cabinets, dynamic objects, the
+kinematic robot and the user's avatar) and resets it cheaply between runs. Each frame the
+avatar takes the trajectory's poses; a closing hand grabs the object or handle under it, a
+held object follows the hand, and a pulled handle drives the door's joint, so the door angle
+comes from PhysX. Without a Vulkan device the same house runs physics-only.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import sapien
+
+from .errors import VirbotError
+from .geometry import Pose, quat_look, yaw_quat
+from .scene import Part, Placed, Scene
+
+_X_TO_Z = (math.sqrt(0.5), 0.0, -math.sqrt(0.5), 0.0)
+"""Turns SAPIEN's x-axis cylinders upright."""
+_X_TO_MINUS_Z = (math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0)
+HANDS = ("left", "right")
+
+
+def render_unavailable() -> str:
+    """Why no picture can be taken here ("" when a Vulkan device exists).
+
+    Probes with ``RenderSystem()``: catching a failed ``sapien.Scene()`` and carrying on
+    segfaults later in its destructor, the probe does not.
+    """
+    try:
+        sapien.render.RenderSystem()
+    except RuntimeError as e:
+        return f"no Vulkan rendering device ({e})"
+    return ""
+
+
+def _sp(p: Pose) -> sapien.Pose:
+    return sapien.Pose(list(p.p), list(p.q))
+
+
+def _pose(p: sapien.Pose) -> Pose:
+    return Pose.of(p.p, p.q)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """What drives the avatar for one step: poses and grips (0 open .. 1 closed)."""
+
+    t: float
+    head: Pose
+    hands: Mapping[str, Pose]
+    grips: Mapping[str, float]
+
+
+@dataclass(frozen=True)
+class Hit:
+    """Where a ray met the live geometry."""
+
+    entity: str
+    """The SAPIEN entity hit, e.g. ``fridge/handle``."""
+    thing: str
+    """What it belongs to: a furniture item, an object, robot, floor or wall-N."""
+    point: tuple[float, float, float]
+    distance: float
+
+
+@dataclass(frozen=True)
+class SimState:
+    """The simulation after a step, as plain values."""
+
+    t: float
+    head: Pose
+    hands: Mapping[str, Pose]
+    grips: Mapping[str, float]
+    held: Mapping[str, str]
+    """hand -> object it holds."""
+    handles: Mapping[str, str]
+    """hand -> cabinet whose handle it holds."""
+    doors: Mapping[str, float]
+    """Cabinet -> door angle, radians, read from the joint."""
+
+
+@dataclass
+class _Grip:
+    closed: bool = False
+    obj: str = ""
+    offset: Pose = field(default_factory=Pose)
+    door: str = ""
+
+
+class Sim:
+    """The house in SAPIEN; ``reset`` then ``step`` each frame."""
+
+    def __init__(self, scene: Scene, visual: bool | None = None, shader: str = "default") -> None:
+        """``visual=None`` renders when a Vulkan device exists; False never builds visuals."""
+        sapien.set_log_level("off")
+        self.scene = scene
+        reason = render_unavailable() if visual is not False else "rendering was turned off"
+        if visual and reason:
+            raise VirbotError(f"cannot render: {reason}")
+        self.visual = not reason
+        self.why_not_visual = reason
+        self.shader = shader
+        if self.visual:
+            sapien.render.set_camera_shader_dir(shader)
+            self.sc = sapien.Scene()
+        else:
+            self.sc = sapien.Scene([sapien.physx.PhysxCpuSystem()])
+        self._materials: dict[tuple[float, ...], object] = {}
+        self.bodies: dict[str, sapien.physx.PhysxRigidDynamicComponent] = {}
+        self.joints: dict[str, sapien.physx.PhysxArticulationJoint] = {}
+        self.arts: dict[str, sapien.physx.PhysxArticulation] = {}
+        self.handle_links: dict[str, sapien.Entity] = {}
+        self.avatar: dict[str, sapien.Entity] = {}
+        self.cameras: dict[tuple[str, int, int], object] = {}
+        self._build()
+        self.reset()
+
+    # ------------------------------------------------------------------------ building
+
+    def _colour(self, rgb: Sequence[float]) -> object:
+        key = tuple(rgb)
+        if key not in self._materials:
+            self._materials[key] = sapien.render.RenderMaterial(base_color=[*rgb, 1.0], roughness=0.7)
+        return self._materials[key]
+
+    def _add(self, b: object, part: Part, collide: bool = True, at: Pose | None = None) -> None:
+        local = (at or Pose()) * Pose.of(part.centre)
+        half = [s / 2 for s in part.size]
+        if part.shape == "cylinder":
+            pose = _sp(local * Pose.of((0, 0, 0), _X_TO_Z))
+            if collide:
+                b.add_cylinder_collision(pose=pose, radius=half[0], half_length=half[2])
+            if self.visual:
+                b.add_cylinder_visual(pose=pose, radius=half[0], half_length=half[2], material=self._colour(part.colour))
+        else:
+            pose = _sp(local)
+            if collide:
+                b.add_box_collision(pose=pose, half_size=half)
+            if self.visual:
+                b.add_box_visual(pose=pose, half_size=half, material=self._colour(part.colour))
+
+    def _build(self) -> None:
+        s, sc = self.scene, self.sc
+        w, d = s.size
+        b = sc.create_actor_builder()
+        self._add(b, Part("box", (w / 2, d / 2, -0.05), (w + 2, d + 2, 0.1), s.floor_colour))
+        b.build_static(name="floor")
+        for i, wall in enumerate(s.walls):
+            b = sc.create_actor_builder()
+            for x0, y0, x1, y1 in wall.pieces():
+                t = s.wall_thickness
+                size = (x1 - x0 + t, t, s.wall_height) if y0 == y1 else (t, y1 - y0 + t, s.wall_height)
+                self._add(b, Part("box", ((x0 + x1) / 2, (y0 + y1) / 2, s.wall_height / 2), size, s.wall_colour))
+            b.build_static(name=f"wall-{i + 1}")
+        for f in s.furniture.values():
+            self._furniture(f)
+        for o in s.objects.values():
+            b = sc.create_actor_builder()
+            self._add(b, o.kind.parts[0])
+            b.set_initial_pose(_sp(o.pose))
+            actor = b.build(name=o.name)
+            body = actor.find_component_by_type(sapien.physx.PhysxRigidDynamicComponent)
+            body.mass = o.kind.mass
+            self.bodies[o.name] = body
+        b = sc.create_actor_builder()
+        for part in s.robot.parts:
+            self._add(b, part)
+        self._add(b, Part("box", s.robot.hand, s.robot.hand_size, s.robot.hand_colour))
+        self.robot = b.build_kinematic(name="robot")
+        if self.visual:
+            self._build_avatar()
+            sc.set_ambient_light([0.45, 0.45, 0.45])
+            sc.add_directional_light([0.3, 0.5, -1.0], [0.9, 0.88, 0.82], shadow=True,
+                                     position=[w / 2, d / 2, 6], shadow_scale=8.0, shadow_map_size=2048)
+            sc.add_point_light([w / 2, d / 2, 2.2], [1.5, 1.5, 1.4])
+
+    def _furniture(self, f: Placed) -> None:
+        kind = f.kind
+        if kind.door is None:
+            b = self.sc.create_actor_builder()
+            for part in kind.parts:
+                self._add(b, part)
+            b.set_initial_pose(_sp(f.pose))
+            b.build_static(name=f.name)
+            return
+        ab = self.sc.create_articulation_builder()
+        root = ab.create_link_builder()
+        root.set_name(f.name)
+        for part in kind.parts:
+            self._add(root, part)
+        panel, handle = kind.door_parts()
+        door = ab.create_link_builder(root)
+        door.set_name(f"{f.name}/door")
+        self._add(door, panel)
+        axis = _X_TO_MINUS_Z if kind.door.side < 0 else _X_TO_Z
+        door.set_joint_name(f"{f.name}/hinge")
+        door.set_joint_properties("revolute", [[0.0, kind.door.max_angle]],
+                                  sapien.Pose(list(kind.hinge_point()), list(axis)), sapien.Pose([0, 0, 0], list(axis)),
+                                  friction=0.0, damping=5.0)
+        grip = ab.create_link_builder(door)
+        grip.set_name(f"{f.name}/handle")
+        self._add(grip, handle)
+        grip.set_joint_name(f"{f.name}/handle-fixed")
+        grip.set_joint_properties("fixed", [], sapien.Pose(), sapien.Pose())
+        ab.set_initial_pose(_sp(f.pose))
+        art = ab.build(fix_root_link=True)
+        art.name = f.name
+        joint = art.active_joints[0]
+        joint.set_drive_property(stiffness=4000.0, damping=400.0, force_limit=2000.0)
+        self.arts[f.name] = art
+        self.joints[f.name] = joint
+        self.handle_links[f.name] = next(link.entity for link in art.links if link.name == f"{f.name}/handle")
+
+    def _build_avatar(self) -> None:
+        a = self.scene.avatar
+        parts = {"head": Part("cylinder", (0, 0, 0), (2 * a.head_radius,) * 3, a.skin_colour),
+                 "left": Part("box", (0, 0, 0), a.hand_size, a.skin_colour),
+                 "right": Part("box", (0, 0, 0), a.hand_size, a.skin_colour)}
+        for name, part in parts.items():
+            b = self.sc.create_actor_builder()
+            if name == "head":
+                b.add_sphere_visual(radius=a.head_radius, material=self._colour(a.skin_colour))
+                b.add_box_visual(pose=sapien.Pose([a.head_radius * 0.8, 0, 0.02]), half_size=[0.03, 0.07, 0.02],
+                                 material=self._colour((0.1, 0.1, 0.1)))
+                b.add_cylinder_visual(pose=sapien.Pose([0, 0, -0.55], list(_X_TO_Z)), radius=0.17, half_length=0.4,
+                                      material=self._colour((0.5, 0.5, 0.55)))
+            else:
+                self._add(b, part, collide=False)
+            ent = b.build_kinematic(name=f"user/{name}")
+            self.avatar[name] = ent
+
+    # ------------------------------------------------------------------------ running
+
+    def reset(self, rate_hz: float = 90.0, user: str = "") -> None:
+        """Back to the scene's initial state, cheaply (nothing is rebuilt)."""
+        self.sc.set_timestep(1.0 / rate_hz)
+        self.t = 0.0
+        self.user = user
+        for name, body in self.bodies.items():
+            if body.kinematic:
+                body.kinematic = False
+            body.entity.set_pose(_sp(self.scene.objects[name].pose))
+            body.linear_velocity = [0, 0, 0]
+            body.angular_velocity = [0, 0, 0]
+        for name, joint in self.joints.items():
+            self.arts[name].set_qpos(np.zeros(1))
+            self.arts[name].set_qvel(np.zeros(1))
+            joint.set_drive_target(0.0)
+        self.grips = {h: _Grip() for h in HANDS}
+        start = self.scene.start["robot"]
+        xy = self.scene.places[start.at].xy
+        self.set_robot(xy[0], xy[1], start.yaw)
+        for name in self.bodies:
+            self.bodies[name].put_to_sleep()
+
+    def set_robot(self, x: float, y: float, yaw: float) -> None:
+        self.robot_pose = Pose.of((x, y, 0.0), yaw_quat(yaw))
+        self.robot.set_pose(_sp(self.robot_pose))
+
+    def step(self, frame: Frame) -> SimState:
+        """Drive the avatar to ``frame``, let the hands act, and advance the physics."""
+        self.t = frame.t
+        closed_at = self.scene.avatar.grip_closed
+        if self.visual:
+            self.avatar["head"].set_pose(_sp(frame.head))
+            for h in HANDS:
+                self.avatar[h].set_pose(_sp(frame.hands[h]))
+        for h in HANDS:
+            g = self.grips[h]
+            hand = frame.hands[h]
+            closed = frame.grips[h] >= closed_at
+            if closed and not g.closed:
+                self._close(g, hand)
+            elif not closed and g.closed:
+                self._open(g)
+            g.closed = closed
+            if g.obj:
+                body = self.bodies[g.obj]
+                body.set_kinematic_target(_sp(hand * g.offset))
+            elif g.door:
+                f = self.scene.furniture[g.door]
+                target = min(max(f.door_angle_of(hand.p), 0.0), f.kind.door.max_angle)  # type: ignore[union-attr]
+                self.joints[g.door].set_drive_target(target)
+        self.sc.step()
+        return SimState(self.t, frame.head, frame.hands, frame.grips,
+                        {h: g.obj for h, g in self.grips.items() if g.obj},
+                        {h: g.door for h, g in self.grips.items() if g.door},
+                        {n: float(a.qpos[0]) for n, a in self.arts.items()})
+
+    def _close(self, g: _Grip, hand: Pose) -> None:
+        """A hand closes: on the nearest handle or free object within reach, if any."""
+        reach = self.scene.avatar.grab_radius
+        best, best_d = "", reach
+        for name in self.arts:
+            dist = float(np.linalg.norm(self.handle_position(name) - hand.position))
+            if dist < best_d:
+                best, best_d = name, dist
+        held = {x.obj for x in self.grips.values()}
+        for name, body in self.bodies.items():
+            if name in held:
+                continue
+            dist = float(np.linalg.norm(np.array(body.entity.pose.p) - hand.position))
+            if dist < best_d:
+                best, best_d = name, dist
+        if best in self.arts:
+            g.door = best
+        elif best:
+            body = self.bodies[best]
+            g.obj = best
+            g.offset = hand.inverse() * _pose(body.entity.pose)
+            body.kinematic = True
+
+    def _open(self, g: _Grip) -> None:
+        if g.obj:
+            body = self.bodies[g.obj]
+            body.kinematic = False
+            body.linear_velocity = [0, 0, 0]
+            body.angular_velocity = [0, 0, 0]
+            body.wake_up()
+        if g.door:
+            self.joints[g.door].set_drive_target(float(self.arts[g.door].qpos[0]))
+        g.obj, g.door = "", ""
+
+    # ------------------------------------------------------------------------ reading
+
+    def object_pose(self, name: str) -> Pose:
+        return _pose(self.bodies[name].entity.pose)
+
+    def object_resting(self, name: str) -> bool:
+        """True once a released object has stopped moving."""
+        body = self.bodies[name]
+        return body.is_sleeping or (np.linalg.norm(body.linear_velocity) < 0.02
+                                    and np.linalg.norm(body.angular_velocity) < 0.1)
+
+    def handle_position(self, cabinet: str) -> np.ndarray:
+        """The handle's middle in the world, from its link's pose in the simulation."""
+        ent = self.handle_links[cabinet]
+        centre = self.scene.furniture[cabinet].kind.door_parts()[1].centre
+        return _pose(ent.pose).transform(centre)
+
+    def raycast(self, origin: Sequence[float], direction: Sequence[float], max_dist: float = 20.0) -> Hit | None:
+        """The first collision shape along a ray (PhysX scene query on the live geometry)."""
+        d = np.asarray(direction, dtype=float)
+        d = d / np.linalg.norm(d)
+        hit = self.sc.physx_system.raycast(list(map(float, origin)), list(map(float, d)), max_dist)
+        if hit is None:
+            return None
+        name = hit.component.entity.name
+        return Hit(name, self.scene.entity_owner(name), tuple(float(v) for v in hit.position), float(hit.distance))  # type: ignore[arg-type]
+
+    # ------------------------------------------------------------------------ pictures
+
+    def render(self, camera: str, width: int = 640, height: int = 480) -> np.ndarray:
+        """An RGB picture (height x width x 3, uint8) from a named camera of the scene."""
+        if not self.visual:
+            raise VirbotError(f"cannot render: {self.why_not_visual}")
+        cam = self._camera(camera, width, height)
+        self.sc.update_render()
+        cam.take_picture()
+        rgba = cam.get_picture("Color")
+        return (np.clip(rgba[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8)
+
+    def _camera(self, name: str, width: int, height: int) -> object:
+        spec = self.scene.cameras.get(name)
+        if spec is None:
+            raise VirbotError(f"unknown camera {name!r} (cameras: {', '.join(self.scene.cameras)})")
+        key = (name, width, height)
+        if key not in self.cameras:
+            fwd = np.subtract(spec.look_at, spec.position)
+            local = sapien.Pose(list(spec.position), list(quat_look(fwd, spec.up)))
+            label = f"camera/{name}/{width}x{height}"
+            if spec.mount:
+                mount = self.robot if spec.mount == "robot" else self.avatar["head"]
+                cam = self.sc.add_mounted_camera(label, mount, local, width, height, spec.fov, 0.05, 40.0)
+            else:
+                cam = self.sc.add_camera(label, width, height, spec.fov, 0.05, 40.0)
+                cam.entity.set_pose(local)
+            self.cameras[key] = cam
+        return self.cameras[key]
