@@ -19,11 +19,11 @@ import sapien
 from .errors import VirbotError
 from .geometry import Pose, quat_look, yaw_quat
 from .scene import Part, Placed, Scene
+from .trajectory import HANDS, PoseRecord
 
 _X_TO_Z = (math.sqrt(0.5), 0.0, -math.sqrt(0.5), 0.0)
 """Turns SAPIEN's x-axis cylinders upright."""
 _X_TO_MINUS_Z = (math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0)
-HANDS = ("left", "right")
 
 
 def render_unavailable() -> str:
@@ -45,16 +45,6 @@ def _sp(p: Pose) -> sapien.Pose:
 
 def _pose(p: sapien.Pose) -> Pose:
     return Pose.of(p.p, p.q)
-
-
-@dataclass(frozen=True)
-class Frame:
-    """What drives the avatar for one step: poses and grips (0 open .. 1 closed)."""
-
-    t: float
-    head: Pose
-    hands: Mapping[str, Pose]
-    grips: Mapping[str, float]
 
 
 @dataclass(frozen=True)
@@ -263,7 +253,7 @@ class Sim:
         self.robot_pose = Pose.of((x, y, 0.0), yaw_quat(yaw))
         self.robot.set_pose(_sp(self.robot_pose))
 
-    def step(self, frame: Frame) -> SimState:
+    def step(self, frame: PoseRecord) -> SimState:
         """Drive the avatar to ``frame``, let the hands act, and advance the physics."""
         self.t = frame.t
         closed_at = self.scene.avatar.grip_closed

@@ -1,0 +1,343 @@
+"""Recorded user trajectories: JSON Lines, one record a line.
+
+Line 1 is the header ``{"format": "virbot-trajectory", "version": 1, "scene": "kitchen",
+"user": "mother", "rate_hz": 90}``; every later line is a pose record ``{"t": 0.011,
+"head": [x, y, z, qw, qx, qy, qz], "left": [...], "right": [...], "grip": {"left": 0.0,
+"right": 0.9}}`` or a speech record ``{"t": 3.2, "speech": {"nbest": [["robot bring the
+mail", 0.61], ...]}}``. Frame: world, z up, metres; hand +x along the index finger; grip 0
+open .. 1 closed. Readers check every record and name a bad one as file:line, lazily, so a
+replay keeps what it perceived before the bad line.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import IO, Any
+
+from .errors import VirbotError
+from .files import data_path, display, scene_dir
+from .geometry import Pose
+from .vocabulary import load_vocabulary
+
+FORMAT = "virbot-trajectory"
+VERSION = 1
+HANDS = ("left", "right")
+QUAT_TOLERANCE = 0.01
+"""How far from 1 a quaternion's norm may be (rounding in files, VR logger jitter)."""
+_POSE_KEYS = {"t", "head", "left", "right", "grip"}
+
+
+@dataclass(frozen=True)
+class Header:
+    scene: str
+    user: str
+    rate_hz: float
+    """Frames per second the poses were recorded at."""
+    extra: Mapping[str, Any] = field(default_factory=dict, compare=False)
+    """Other header fields (source, story, seed), kept as written."""
+
+    def to_json(self) -> dict[str, Any]:
+        return {"format": FORMAT, "version": VERSION, "scene": self.scene, "user": self.user,
+                "rate_hz": self.rate_hz, **self.extra}
+
+
+@dataclass(frozen=True)
+class PoseRecord:
+    """The user's head and hands at one instant."""
+
+    t: float
+    """Seconds since the start of the trajectory."""
+    head: Pose
+    """Head frame: +x is the gaze direction, z up."""
+    hands: Mapping[str, Pose]
+    grips: Mapping[str, float]
+    """0 open .. 1 closed, per hand."""
+
+    def to_json(self) -> dict[str, Any]:
+        return {"t": round(self.t, 4), "head": self.head.to_list(), "left": self.hands["left"].to_list(),
+                "right": self.hands["right"].to_list(),
+                "grip": {h: round(self.grips[h], 3) for h in HANDS}}
+
+
+@dataclass(frozen=True)
+class SpeechRecord:
+    """What the recogniser heard: its N-best list, best first."""
+
+    t: float
+    nbest: tuple[tuple[str, float], ...]
+    audio: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        speech: dict[str, Any] = {"nbest": [[s, round(p, 4)] for s, p in self.nbest]}
+        if self.audio:
+            speech["audio"] = self.audio
+        return {"t": round(self.t, 4), "speech": speech}
+
+
+Record = PoseRecord | SpeechRecord
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    header: Header
+    records: tuple[Record, ...]
+    source: str = ""
+
+    @property
+    def duration(self) -> float:
+        return self.records[-1].t if self.records else 0.0
+
+    @property
+    def poses(self) -> tuple[PoseRecord, ...]:
+        return tuple(r for r in self.records if isinstance(r, PoseRecord))
+
+
+# ------------------------------------------------------------------------------- reading
+
+def resolve(name_or_path: str | Path, scene: str = "kitchen") -> Path:
+    """A trajectory file: a path, or the name of a bundled one (``breakfast-mother``)."""
+    path = Path(name_or_path)
+    if path.exists() or path.suffix in (".jsonl", ".csv") or "/" in str(name_or_path):
+        return path
+    bundled = data_path("scenes", scene, "trajectories", f"{name_or_path}.jsonl")
+    if bundled.exists():
+        return bundled
+    known = sorted(p.stem for p in bundled.parent.glob("*.jsonl")) if bundled.parent.is_dir() else []
+    raise VirbotError(f"no trajectory file or bundled trajectory {str(name_or_path)!r} "
+                      f"(bundled: {', '.join(known) or 'none'})")
+
+
+class TrajectoryReader:
+    """Reads a trajectory file record by record; ``header`` is checked on opening."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.where = display(path)
+        try:
+            self._file: IO[str] = open(path, encoding="utf-8")
+        except FileNotFoundError:
+            raise VirbotError("no such file", self.where) from None
+        except OSError as e:
+            raise VirbotError(e.strerror or str(e), self.where) from None
+        first = self._read_line()
+        if first is None:
+            self._file.close()
+            raise VirbotError("empty file: expected a header line", self.where, 1)
+        try:
+            self.header = parse_header(first, self.where)
+        except VirbotError:
+            self._file.close()
+            raise
+        self.line = 1
+
+    def _read_line(self) -> str | None:
+        try:
+            text = self._file.readline()
+        except UnicodeDecodeError as e:
+            raise VirbotError(f"not UTF-8 text ({e.reason})", self.where) from None
+        return text if text else None
+
+    def __enter__(self) -> TrajectoryReader:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._file.close()
+
+    def __iter__(self) -> Iterator[Record]:
+        check = _Checker(self.where)
+        while (text := self._read_line()) is not None:
+            self.line += 1
+            if not text.strip():
+                if self._file.read(1):
+                    raise VirbotError("empty line inside the trajectory", self.where, self.line)
+                break
+            yield check.record(text, self.line)
+
+
+def open_trajectory(name_or_path: str | Path) -> TrajectoryReader:
+    return TrajectoryReader(resolve(name_or_path))
+
+
+def load_trajectory(name_or_path: str | Path) -> Trajectory:
+    """The whole trajectory, every record checked."""
+    with open_trajectory(name_or_path) as r:
+        return Trajectory(r.header, tuple(r), r.where)
+
+
+def parse_header(text: str, where: str) -> Header:
+    obj = _json(text, where, 1)
+    if obj.get("format") != FORMAT:
+        raise VirbotError(f'not a trajectory: the first line must have "format": "{FORMAT}"', where, 1)
+    if obj.get("version") != VERSION:
+        raise VirbotError(f"unsupported trajectory version {obj.get('version')!r} (this reads {VERSION})", where, 1)
+    scene, user, rate = obj.get("scene"), obj.get("user"), obj.get("rate_hz")
+    if not isinstance(scene, str):
+        raise VirbotError("the header must name the scene", where, 1)
+    try:
+        folder = scene_dir(scene)
+    except VirbotError as e:
+        raise VirbotError(e.message, where, 1) from None
+    vocab = load_vocabulary(folder / "vocabulary.toml")
+    if not isinstance(user, str) or vocab.kind(user) != "person":
+        people = ", ".join(e.name for e in vocab.of_kind("person"))
+        raise VirbotError(f"unknown user {user!r} (people of {scene}: {people})", where, 1)
+    if not _finite(rate) or rate <= 0:
+        raise VirbotError("rate_hz must be a positive number", where, 1)
+    extra = {k: v for k, v in obj.items() if k not in ("format", "version", "scene", "user", "rate_hz")}
+    return Header(scene, user, float(rate), MappingProxyType(extra))
+
+
+def _json(text: str, where: str, line: int) -> dict[str, Any]:
+    try:
+        obj = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise VirbotError(f"not JSON: {e.msg}", where, line, e.colno) from None
+    if not isinstance(obj, dict):
+        raise VirbotError("a record must be a JSON object", where, line)
+    return obj
+
+
+def _finite(x: object) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+class _Checker:
+    """Checks records in order (time must not run backwards)."""
+
+    def __init__(self, where: str) -> None:
+        self.where = where
+        self.last_t = -math.inf
+        self.last_pose_t = -math.inf
+
+    def fail(self, msg: str, line: int) -> VirbotError:
+        return VirbotError(msg, self.where, line)
+
+    def record(self, text: str, line: int) -> Record:
+        obj = _json(text, self.where, line)
+        t = obj.get("t")
+        if not _finite(t):
+            raise self.fail("t must be a finite number of seconds", line)
+        if t < self.last_t:
+            raise self.fail(f"time runs backwards: t = {t} after t = {self.last_t}", line)
+        if "speech" in obj:
+            return self.speech(obj, float(t), line)
+        if t <= self.last_pose_t:
+            raise self.fail(f"time must increase between pose records: t = {t} after t = {self.last_pose_t}", line)
+        extra = sorted(set(obj) - _POSE_KEYS)
+        if extra:
+            raise self.fail(f"unknown field {extra[0]!r} (a pose record has {', '.join(sorted(_POSE_KEYS))})", line)
+        poses = {k: self.pose(obj.get(k), k, line) for k in ("head", *HANDS)}
+        grip = obj.get("grip", {})
+        if not isinstance(grip, dict) or set(grip) - set(HANDS):
+            raise self.fail('grip must be {"left": 0..1, "right": 0..1}', line)
+        grips = {}
+        for h in HANDS:
+            g = grip.get(h, 0.0)
+            if not _finite(g) or not 0.0 <= g <= 1.0:
+                raise self.fail(f"grip {h} must be a number from 0 (open) to 1 (closed)", line)
+            grips[h] = float(g)
+        self.last_t = self.last_pose_t = float(t)
+        return PoseRecord(float(t), poses["head"], MappingProxyType({h: poses[h] for h in HANDS}),
+                          MappingProxyType(grips))
+
+    def pose(self, v: object, what: str, line: int) -> Pose:
+        if not isinstance(v, list) or len(v) != 7:
+            raise self.fail(f"{what} must be [x, y, z, qw, qx, qy, qz]", line)
+        if not all(_finite(x) for x in v):
+            raise self.fail(f"{what} holds a value that is not a finite number", line)
+        n = math.sqrt(sum(x * x for x in v[3:]))
+        if abs(n - 1.0) > QUAT_TOLERANCE:
+            raise self.fail(f"{what} quaternion is not a unit quaternion (norm {n:.4f})", line)
+        return Pose.of(v[:3], [x / n for x in v[3:]])
+
+    def speech(self, obj: dict[str, Any], t: float, line: int) -> SpeechRecord:
+        if set(obj) != {"t", "speech"}:
+            raise self.fail("a speech record has only t and speech", line)
+        sp = obj["speech"]
+        if not isinstance(sp, dict) or set(sp) - {"nbest", "audio"} or not sp:
+            raise self.fail('speech must be {"nbest": [[text, score], ...]} (or "audio": file)', line)
+        nbest = []
+        for item in sp.get("nbest", []):
+            if (not isinstance(item, list) or len(item) != 2 or not isinstance(item[0], str)
+                    or not item[0].strip() or not _finite(item[1])):
+                raise self.fail("each N-best entry is [text, score]", line)
+            nbest.append((item[0], float(item[1])))
+        audio = sp.get("audio", "")
+        if not isinstance(audio, str):
+            raise self.fail("audio must name a file", line)
+        if not nbest and not audio:
+            raise self.fail("speech needs an N-best list or an audio file", line)
+        self.last_t = t
+        return SpeechRecord(t, tuple(nbest), audio)
+
+
+# ------------------------------------------------------------------------------- writing
+
+def dumps(record: Record | Header) -> str:
+    """One line of a trajectory file (fixed key order, so equal trajectories are equal bytes)."""
+    return json.dumps(record.to_json(), separators=(",", ":"))
+
+
+def write_trajectory(header: Header, records: Iterable[Record], out: IO[str]) -> None:
+    out.write(dumps(header) + "\n")
+    for r in records:
+        out.write(dumps(r) + "\n")
+
+
+def save_trajectory(trajectory: Trajectory, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", encoding="utf-8") as f:
+        write_trajectory(trajectory.header, trajectory.records, f)
+
+
+# ------------------------------------------------------------------------------- CSV
+
+CSV_COLUMNS = ("t", *(f"{part}_{c}" for part in ("head", *HANDS) for c in ("x", "y", "z", "qw", "qx", "qy", "qz")),
+               "left_grip", "right_grip")
+"""What VR loggers write: time, then head, left and right hand poses, then the grips."""
+
+
+def import_csv(path: Path, user: str, scene: str = "kitchen", rate_hz: float | None = None) -> Trajectory:
+    """A pose stream from CSV (columns :data:`CSV_COLUMNS`, grips optional), checked like a
+    trajectory file; errors name the CSV's line."""
+    where = display(path)
+    header = parse_header(json.dumps({"format": FORMAT, "version": VERSION, "scene": scene, "user": user,
+                                      "rate_hz": rate_hz or 1.0}), where)
+    try:
+        f = open(path, encoding="utf-8", newline="")
+    except OSError as e:
+        raise VirbotError(e.strerror or str(e), where) from None
+    with f:
+        rows = csv.reader(f)
+        names = [c.strip() for c in next(rows, [])]
+        missing = [c for c in CSV_COLUMNS[:-2] if c not in names]
+        if missing:
+            raise VirbotError(f"missing column {missing[0]!r} (columns: {', '.join(CSV_COLUMNS)})", where, 1)
+        col = {n: i for i, n in enumerate(names)}
+        check = _Checker(where)
+        records: list[Record] = []
+        for line, row in enumerate(rows, 2):
+            if not row:
+                continue
+            try:
+                vals = {n: float(row[col[n]]) for n in CSV_COLUMNS if n in col}
+            except (ValueError, IndexError):
+                raise VirbotError("every column must hold a number", where, line) from None
+            obj: dict[str, Any] = {"t": vals["t"]}
+            for part in ("head", *HANDS):
+                obj[part] = [vals[f"{part}_{c}"] for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]
+            obj["grip"] = {h: vals.get(f"{h}_grip", 0.0) for h in HANDS}
+            records.append(check.record(json.dumps(obj), line))
+    if not records:
+        raise VirbotError("no pose rows", where, 2)
+    if rate_hz is None:
+        dts = sorted(b.t - a.t for a, b in zip(records, records[1:]))
+        rate_hz = round(1.0 / dts[len(dts) // 2], 3) if dts and dts[len(dts) // 2] > 0 else 1.0
+    return Trajectory(Header(header.scene, header.user, rate_hz, MappingProxyType({"source": path.name})),
+                      tuple(records), where)
