@@ -38,7 +38,7 @@ def test_slots_read_nil_when_absent_and_equality_ignores_order_and_nil() -> None
     b = CD.of("ATRANS", actor="robot", object="newspaper", from_=NIL, to="father")
     assert a == b and hash(a) == hash(b)
     assert a.get("FROM") == NIL and a.get("INSTRUMENT") == NIL
-    assert a.nil_slots() == ("FROM", "INSTRUMENT")
+    assert a.nil_slots() == ("FROM",)
     assert a != parse("(ATRANS (ACTOR robot) (OBJECT newspaper) (TO mother))")
 
 

@@ -26,7 +26,8 @@ from .errors import VirbotError
 NIL = "NIL"
 ASK = "?"
 
-ACT_SLOTS = ("ACTOR", "OBJECT", "FROM", "TO", "INSTRUMENT")
+# MODE ? makes a yes/no question of an act: (PTRANS (ACTOR mother) (OBJECT milk) (TO glass) (MODE ?)).
+ACT_SLOTS = ("ACTOR", "OBJECT", "FROM", "TO", "INSTRUMENT", "MODE")
 PRIMITIVES: dict[str, tuple[str, ...]] = {
     # Schank's acts, as the paper lists them, then the rest of his set.
     "ATRANS": ACT_SLOTS, "PTRANS": ACT_SLOTS, "ATTEND": ACT_SLOTS, "MOVE": ACT_SLOTS,
@@ -39,6 +40,7 @@ PRIMITIVES: dict[str, tuple[str, ...]] = {
     "DOING": ("ACTOR", "SCRIPT", "STEP"),
 }
 STATES = frozenset({"POSSESS", "LOC", "DOING"})
+_EXTRAS = frozenset({"INSTRUMENT", "MODE"})
 
 
 @dataclass(frozen=True)
@@ -82,8 +84,9 @@ class CD:
         return CD(self.primitive, self.slots + ((slot, value),))
 
     def nil_slots(self) -> tuple[str, ...]:
-        """The slots still to be filled, in the primitive's canonical order."""
-        return tuple(s for s in self.slot_names() if self.get(s) == NIL)
+        """The slots still to be filled, in the primitive's canonical order (INSTRUMENT and
+        MODE are never missing: they are extras)."""
+        return tuple(s for s in self.slot_names() if self.get(s) == NIL and s not in _EXTRAS)
 
     def slot_names(self) -> tuple[str, ...]:
         return PRIMITIVES.get(self.primitive, tuple(n for n, _ in self.slots))

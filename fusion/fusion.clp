@@ -1,0 +1,137 @@
+;;; Multimodal fusion (Savage et al., section 2.3): the NIL slots of a spoken command are
+;;; filled by CDs of other modalities close in time, and FROM by the world state.
+;;; "Put the newspaper over there" + pointing at the coffee table becomes
+;;; (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM <where it lies>) (TO coffee-table)).
+;;; When two targets compete, or none fits, the robot asks instead of guessing.
+
+;; How far from the utterance a gesture still counts, in seconds: pointing may come before
+;; the words, while they are said, or just after them.
+(deftemplate fusion-window (slot before) (slot after))
+(deffacts fusion-settings (fusion-window (before 3.0) (after 2.0)))
+
+;; The command being fused: its slots, NIL where the words left them open. `time` and `end`
+;; are when the utterance began and ended.
+(deftemplate command
+  (slot id) (slot time) (slot end) (slot speaker)
+  (slot primitive) (slot actor) (slot object) (slot from) (slot to))
+;; A gesture: an ATTEND percept of the speaker, its target and the target's kind
+;; (object, place or person).
+(deftemplate gesture (slot id) (slot time) (slot actor) (slot target) (slot kind))
+;; Something said before, most recent last: what "it" can mean without a gesture.
+(deftemplate mentioned (slot name) (slot kind) (slot time))
+;; The world state: where each thing or agent is.
+(deftemplate at (slot thing) (slot place))
+;; The answers.
+(deftemplate filled (slot slot) (slot value) (slot how))
+(deftemplate ask (slot slot) (slot why) (multislot options))
+;; What the robot says when it must ask; ~1 and ~2 stand for the competing options.
+(deftemplate question (slot slot) (slot why) (slot text))
+(deffacts questions
+  (question (slot object) (why two-targets) (text "Which one do you mean, the ~1 or the ~2?"))
+  (question (slot object) (why nothing-fits) (text "What do you mean? Please point at it."))
+  (question (slot to) (why two-targets) (text "Where do you mean, the ~1 or the ~2?"))
+  (question (slot to) (why nothing-fits) (text "Where do you mean? Please point at the place.")))
+
+(defrule gesture-in-window
+  "A gesture of the speaker within the window of the command."
+  (command (id ?c) (time ?t) (end ?e) (speaker ?who))
+  (fusion-window (before ?b) (after ?a))
+  (gesture (id ?g) (time ?gt&:(and (>= ?gt (- ?t ?b)) (<= ?gt (+ ?e ?a)))) (actor ?who))
+  =>
+  (assert (near ?g)))
+
+;; ------------------------------------------------------------------- OBJECT from pointing
+(defrule object-from-pointing
+  (command (object NIL))
+  (near ?g) (gesture (id ?g) (target ?x) (kind object))
+  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (kind object))))
+  (not (filled (slot object)))
+  =>
+  (assert (filled (slot object) (value ?x) (how pointing))))
+
+(defrule object-two-candidates
+  (command (object NIL))
+  (near ?g) (gesture (id ?g) (target ?x) (kind object))
+  (near ?h&~?g) (gesture (id ?h) (target ?y&~?x) (kind object))
+  (not (ask (slot object)))
+  =>
+  (assert (ask (slot object) (why two-targets) (options ?x ?y))))
+
+(defrule object-from-mention
+  "No gesture names an object: 'it' is what was said last."
+  (declare (salience -10))
+  (command (object NIL) (time ?t))
+  (not (and (near ?g) (gesture (id ?g) (kind object))))
+  (mentioned (name ?x) (kind object) (time ?m&:(< ?m ?t)))
+  (not (mentioned (kind object) (time ?n&:(and (> ?n ?m) (< ?n ?t)))))
+  (not (filled (slot object)))
+  (not (ask (slot object)))
+  =>
+  (assert (filled (slot object) (value ?x) (how mentioned))))
+
+;; ----------------------------------------------------------------------- TO from pointing
+(defrule place-from-pointing
+  (command (primitive PTRANS) (to NIL))
+  (near ?g) (gesture (id ?g) (target ?x) (kind place))
+  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (kind place))))
+  (not (filled (slot to)))
+  =>
+  (assert (filled (slot to) (value ?x) (how pointing))))
+
+(defrule place-two-candidates
+  (command (primitive PTRANS) (to NIL))
+  (near ?g) (gesture (id ?g) (target ?x) (kind place))
+  (near ?h&~?g) (gesture (id ?h) (target ?y&~?x) (kind place))
+  (not (ask (slot to)))
+  =>
+  (assert (ask (slot to) (why two-targets) (options ?x ?y))))
+
+(defrule person-from-pointing
+  (command (primitive ATRANS|SPEAK) (to NIL))
+  (near ?g) (gesture (id ?g) (target ?x) (kind person))
+  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (kind person))))
+  (not (filled (slot to)))
+  =>
+  (assert (filled (slot to) (value ?x) (how pointing))))
+
+;; ------------------------------------------------------------------ FROM from the world
+(defrule robot-from-where-it-stands
+  (command (actor robot) (object robot) (from NIL))
+  (at (thing robot) (place ?p))
+  =>
+  (assert (filled (slot from) (value ?p) (how world))))
+
+(defrule object-from-where-it-lies
+  "FROM of a thing moved or handed over is where the world model has it."
+  (declare (salience -20))
+  (command (object ?o&~NIL&~robot) (from NIL) (primitive PTRANS|ATRANS|GRASP))
+  (at (thing ?o) (place ?p))
+  (not (filled (slot from)))
+  =>
+  (assert (filled (slot from) (value ?p) (how world))))
+
+(defrule pointed-object-from-where-it-lies
+  (declare (salience -20))
+  (command (object NIL) (from NIL) (primitive PTRANS|ATRANS|GRASP))
+  (filled (slot object) (value ?o))
+  (at (thing ?o) (place ?p))
+  (not (filled (slot from)))
+  =>
+  (assert (filled (slot from) (value ?p) (how world))))
+
+;; ----------------------------------------------------------------------- nothing fits
+(defrule object-unknown
+  (declare (salience -30))
+  (command (object NIL) (primitive ATRANS|PTRANS|GRASP|PROPEL|ATTEND))
+  (not (filled (slot object)))
+  (not (ask (slot object)))
+  =>
+  (assert (ask (slot object) (why nothing-fits))))
+
+(defrule place-unknown
+  (declare (salience -30))
+  (command (to NIL) (primitive PTRANS))
+  (not (filled (slot to)))
+  (not (ask (slot to)))
+  =>
+  (assert (ask (slot to) (why nothing-fits))))

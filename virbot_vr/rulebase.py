@@ -1,0 +1,142 @@
+"""The CLIPS engine (through clipspy): the only module that imports clips.
+
+Rule files are code: CLIPS can run shell commands (``system``) and touch files (``open``,
+``remove``, ``load``...). The loader refuses every such function, naming the file and line,
+so a shared rule file cannot reach outside the simulation. Engine errors, including a Python
+exception inside a function a rule calls (which CLIPS swallows), become one VirbotError.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import clips
+
+from .errors import VirbotError
+from .files import display, read_text
+
+# Functions that reach outside the rule base: shell, files, loading code, the debugger.
+FORBIDDEN = frozenset({
+    "system", "open", "close", "remove", "rename", "load", "load*", "load-facts", "save",
+    "save-facts", "bload", "bsave", "bload-instances", "bsave-instances", "load-instances",
+    "restore-instances", "save-instances", "batch", "batch*", "dribble-on", "dribble-off",
+    "read", "readline", "read-number", "get-char", "put-char", "format", "exit", "apropos",
+    "constructs-to-c", "build", "eval", "set-break", "remove-break",
+})
+_CALL = re.compile(r"\(\s*([^\s()\";]+)")
+
+
+def check_rules(text: str, source: str) -> None:
+    """Refuse rule text that calls a forbidden function (outside strings and comments)."""
+    for lineno, line in enumerate(text.splitlines(), 1):
+        code = _strip(line)
+        for m in _CALL.finditer(code):
+            name = m.group(1).lower()
+            if name in FORBIDDEN:
+                raise VirbotError(f"rule files may not call {name!r}: it reaches outside the simulation",
+                                  source, lineno, m.start(1) + 1)
+
+
+def _strip(line: str) -> str:
+    """A line without its strings and its ; comment (same length up to the comment)."""
+    out, in_string = [], False
+    for ch in line:
+        if ch == '"':
+            in_string = not in_string
+            out.append(" ")
+        elif in_string:
+            out.append(" ")
+        elif ch == ";":
+            break
+        else:
+            out.append(ch)
+    return "".join(out)
+
+
+class RuleBase:
+    """One CLIPS environment holding rule files, with facts in and facts out."""
+
+    def __init__(self, files: Iterable[Path], functions: Mapping[str, Callable[..., Any]] | None = None) -> None:
+        self.env = clips.Environment()
+        self._errors: list[str] = []
+        for name, fn in (functions or {}).items():
+            self.env.define_function(self._guarded(fn), name=name)
+        for path in files:
+            self.load(path)
+
+    def _guarded(self, fn: Callable[..., Any]) -> Callable[..., Any]:
+        """Python exceptions inside a rule do not stop CLIPS's run(); keep them to raise after."""
+        def call(*args: Any) -> Any:
+            try:
+                return fn(*args)
+            except VirbotError as e:
+                self._errors.append(str(e))
+            except Exception as e:  # a bug in a registered function: re-raised after run()
+                self._errors.append(f"{fn.__name__}: {type(e).__name__}: {e}")
+            return clips.Symbol("error")
+        call.__name__ = fn.__name__
+        return call
+
+    def load(self, path: Path) -> None:
+        text = read_text(path)
+        where = display(path)
+        check_rules(text, where)
+        try:
+            self.env.load(str(path))
+        except clips.CLIPSError as e:
+            raise VirbotError(_clips_message(e), where, _error_line(text, str(e))) from None
+
+    def reset(self) -> None:
+        """Back to the files' deffacts alone. (Retracting facts one by one from Python leaves
+        CLIPS memory behind at exit; reset does not.)"""
+        self.env.reset()
+
+    def assert_fact(self, template: str, **slots: Any) -> clips.Fact:
+        return self.env.find_template(template).assert_fact(**{k: _value(v) for k, v in slots.items()})
+
+    def run(self, limit: int | None = None) -> int:
+        fired = self.env.run(limit) if limit is not None else self.env.run()
+        if self._errors:
+            errors, self._errors = self._errors, []
+            raise VirbotError("; ".join(errors))
+        return fired
+
+    def facts(self, template: str) -> list[dict[str, Any]]:
+        """Every fact of a template, as {slot: value} (symbols as str, multislots as tuples).
+        Iterating the template, not ``env.facts()``: the latter leaks CLIPS memory."""
+        return [{k: _python(v) for k, v in dict(fact).items()}
+                for fact in self.env.find_template(template).facts()]
+
+
+def _value(v: Any) -> Any:
+    if isinstance(v, str):
+        return clips.Symbol(v)
+    if isinstance(v, (list, tuple)):
+        return tuple(_value(x) for x in v)
+    return v
+
+
+def _python(v: Any) -> Any:
+    if isinstance(v, tuple):
+        return tuple(_python(x) for x in v)
+    if isinstance(v, str):
+        return str(v)
+    return v
+
+
+def _clips_message(e: clips.CLIPSError) -> str:
+    lines = [ln.strip() for ln in str(e).splitlines() if ln.strip()]
+    return "CLIPS: " + " ".join(lines[-2:]) if lines else "CLIPS could not load the file"
+
+
+def _error_line(text: str, message: str) -> int | None:
+    """CLIPS names the construct it choked on; point at its line."""
+    m = re.search(r"(defrule|deftemplate|deffacts|deffunction)\s*:?\s*([^\s()]+)", message)
+    if m:
+        for i, line in enumerate(text.splitlines(), 1):
+            if re.search(rf"\({m.group(1)}\s+{re.escape(m.group(2))}\b", line):
+                return i
+    return None

@@ -1,0 +1,80 @@
+"""What the house is like now: where each thing is, who holds what, which doors are open.
+
+A value, updated by completed CDs (percepts of the simulation, or the robot's acts as the
+simulation shows them), and printed in the paper's CD state forms:
+``(LOC (OBJECT newspaper) (AT coffee-table))``, ``(POSSESS (OBJECT father) (VALUE newspaper))``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+
+from .cd import CD, NIL
+
+
+def _frozen(d: Mapping[str, str]) -> Mapping[str, str]:
+    return MappingProxyType(dict(d))
+
+
+@dataclass(frozen=True)
+class WorldState:
+    at: Mapping[str, str] = field(default_factory=dict)
+    """Thing or agent -> the furniture, room or agent it is at (an agent's name: held)."""
+    room_of: Mapping[str, str] = field(default_factory=dict)
+    """Furniture -> the room it stands in (rooms map to themselves)."""
+    agents: frozenset[str] = frozenset()
+    """People and the robot: what they are 'at' is where they stand; things 'at' them are held."""
+    open: frozenset[str] = frozenset()
+    """Furniture whose door is open."""
+
+    def where(self, thing: str) -> str | None:
+        return self.at.get(thing)
+
+    def holder(self, thing: str) -> str | None:
+        place = self.at.get(thing)
+        return place if place in self.agents else None
+
+    def held_by(self, agent: str) -> tuple[str, ...]:
+        return tuple(sorted(t for t, p in self.at.items() if p == agent))
+
+    def room(self, thing: str) -> str | None:
+        """The room a thing is in, following holders and containers."""
+        seen: set[str] = set()
+        place = self.at.get(thing, thing)
+        while place not in self.room_of and place in self.at and place not in seen:
+            seen.add(place)
+            place = self.at[place]
+        return self.room_of.get(place)
+
+    def who_at(self, place: str) -> tuple[str, ...]:
+        """Agents standing at a place or in a room."""
+        return tuple(sorted(a for a in self.agents if self.at.get(a) == place or self.room(a) == place))
+
+    def moved(self, thing: str, to: str) -> WorldState:
+        return replace(self, at=_frozen({**self.at, thing: to}))
+
+    def apply(self, cd: CD) -> WorldState:
+        """The state after a completed act (slots still NIL change nothing)."""
+        actor, obj, to = cd.get("ACTOR"), cd.get("OBJECT"), cd.get("TO")
+        if not all(isinstance(x, str) for x in (actor, obj, to)):
+            return self
+        if cd.primitive == "GRASP" and obj != NIL and actor != NIL:
+            return self.moved(obj, actor)
+        if cd.primitive in ("PTRANS", "ATRANS") and obj != NIL and to != NIL:
+            return self.moved(obj, to)
+        if cd.primitive == "PROPEL" and obj in self.room_of:
+            return replace(self, open=self.open | {obj})
+        return self
+
+    def facts(self) -> list[CD]:
+        """The state in CD form, sorted: LOC of every thing, POSSESS of every held thing."""
+        out = []
+        for thing in sorted(self.at):
+            holder = self.holder(thing)
+            if holder:
+                out.append(CD.of("POSSESS", object=holder, value=thing))
+            else:
+                out.append(CD.of("LOC", object=thing, at=self.at[thing]))
+        return out
