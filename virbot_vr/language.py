@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-from .cd import CD, NIL, Quote, parse, substitute, variables
+from .cd import CD, NIL, Quote, parse_all, substitute, variables
 from .errors import VirbotError
 from .files import display, load_toml, scene_dir
 from .vocabulary import Vocabulary, load_vocabulary, words
@@ -31,10 +31,12 @@ _WORD_LISTS = ("ignore", *_PREPOSITIONS, *_DEICTICS, "speaker", "robot", "clause
 
 @dataclass(frozen=True)
 class Frame:
-    """One reading of a verb: the roles it needs and the CD template they fill."""
+    """One reading of a verb: the roles it needs and the CD templates they fill."""
 
     needs: frozenset[str]
-    cd: CD
+    cds: tuple[CD, ...]
+    """Usually one CD; a few readings are a short sequence ("look for X in R": go to R, then
+    look), written one after the other in the frame's ``cd``."""
 
 
 @dataclass(frozen=True)
@@ -161,15 +163,17 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
             if not isinstance(text, str):
                 raise VirbotError(f"verb {name}: each frame needs a cd = \"(...)\"", where, line)
             try:
-                cd = parse(text, where)
+                cds = tuple(parse_all(text, where))
             except VirbotError as e:
                 raise VirbotError(e.message, where, line) from None
+            if not cds:
+                raise VirbotError(f"verb {name}: a frame's cd holds no CD", where, line)
             needs = f.get("needs", [])
             bad = [n for n in needs if n not in ROLES] if isinstance(needs, list) else [str(needs)]
             if bad:
                 raise VirbotError(f"verb {name}: unknown role {bad[0]!r} (roles: {', '.join(sorted(ROLES))})",
                                   where, line)
-            frames.append(Frame(frozenset(needs), cd))
+            frames.append(Frame(frozenset(needs), cds))
         if not frames:
             raise fail(f"verb {name}: needs at least one frame", head)
         verbs[name] = Verb(name, tuple(frames), bool(spec.get("message", False)))
@@ -273,19 +277,27 @@ class Language:
                 return Reading(hypothesis, tuple(cds), problem, ignored)
             cds.extend(got)
             for cd in got:
-                obj = cd.get("OBJECT")
-                if isinstance(obj, str) and self.vocabulary.kind(obj) == "object":
-                    last_object = obj
+                # What "it" means next: the thing moved or grasped, or the thing looked for
+                # ("look for the cloth and deliver it to me": ATTEND's TO).
+                for obj in (cd.get("OBJECT"), cd.get("TO") if cd.primitive == "ATTEND" else None):
+                    if isinstance(obj, str) and self.vocabulary.kind(obj) == "object":
+                        last_object = obj
+                        break
         return Reading(hypothesis, tuple(cds), "", ignored)
 
     def _clauses(self, toks: list[Token]) -> list[list[Token]]:
         """Split at "and then"...; a part with no verb of its own shares the previous verb
-        ("bring the milk and the eggs")."""
+        ("bring the milk and the eggs"). A second verb starts a clause of its own too, since
+        recognisers give no commas ("go to the table look for the cloth and deliver it"),
+        except after tell/say, whose words up to the next "and" are the message."""
         parts: list[list[Token]] = [[]]
         for t in toks:
             if t.kind == "clause":
                 parts.append([])
             elif t.kind != "ignore":
+                first = next((x for x in parts[-1] if x.kind == "verb"), None)
+                if t.kind == "verb" and first is not None and not self.lexicon.verbs[first.value].message:
+                    parts.append([])
                 parts[-1].append(t)
         merged: list[list[Token]] = []
         for part in parts:
@@ -318,13 +330,18 @@ class Language:
         present = {k for k, v in values.items() if v is not None}
         if roles.objects:
             present.add("object")
+        # A frame that takes the target takes a bare place as that target, not also as where:
+        # "push the chair" pushes the chair; "look at the tv" is no "look for X in R".
+        bare_target = roles.goal_place is None and values["place"] == roles.target
         for frame in verb.frames:
-            if frame.needs <= present:
+            uses = set().union(*(variables(cd) for cd in frame.cds))
+            have = present - {"place"} if "?target" in uses and bare_target else present
+            if frame.needs <= have:
                 break
         else:
             return [], f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}"
-        if "?target" in variables(frame.cd) and roles.goal_place is None and values["place"] == roles.target:
-            values["place"] = None  # "push the chair": the chair is what is pushed, not where to
+        if "?target" in uses and bare_target:
+            values["place"] = None
         actor = roles.subject or "robot"
         entry = self.vocabulary.entries.get(actor)
         base = {"?actor": actor, "?speaker": speaker,
@@ -333,9 +350,10 @@ class Language:
         if roles.message is not None:
             base["?message"] = Quote(roles.message)
         cds = []
-        for obj in (objects if "?object" in variables(frame.cd) else objects[:1]):
-            bound = substitute(frame.cd, {**base, "?object": NIL if obj is None else obj})
-            cds.append(substitute(bound, {v: NIL for v in variables(bound)}))
+        for obj in (objects if "?object" in uses else objects[:1]):
+            for template in frame.cds:
+                bound = substitute(template, {**base, "?object": NIL if obj is None else obj})
+                cds.append(substitute(bound, {v: NIL for v in variables(bound)}))
         return cds, ""
 
     def _person(self, t: Token, speaker: str) -> str | None:
@@ -347,6 +365,11 @@ class Language:
             return t.value
         return None
 
+    def _names_person(self, t: Token, speaker: str) -> bool:
+        """A word for a person, named or not ("Mary", "me", "the person", "waving")."""
+        return (self._person(t, speaker) is not None or t.kind == "person_deictic"
+                or (t.kind == "entity" and self.vocabulary.kind(t.value) == "gesture"))
+
     def _take_message(self, verb: Verb, after: list[Token], ws: list[str], roles: _Roles,
                       speaker: str) -> list[Token]:
         """Split "tell the father that the food is ready" into the recipient and the quoted
@@ -355,8 +378,18 @@ class Language:
         recipient: list[Token] = []
         if rest and self._person(rest[0], speaker):          # tell PERSON ...
             recipient, rest = rest[:1], rest[1:]
-        elif (len(rest) >= 2 and rest[-2].kind == "goal" and self._person(rest[-1], speaker)):
-            recipient, rest = rest[-2:], rest[:-2]            # say ... to PERSON
+        else:                                                 # say ... to PERSON
+            # The message ends at the last "to" followed only by words for one person
+            # ("to the person waving"), perhaps with where they are ("at the sink": that
+            # needs no slot, reaching the recipient is the planner's part).
+            end = len(rest)
+            if end >= 2 and rest[-2].kind in ("goal", "transparent") and self._is_place(rest[-1]):
+                end -= 2
+            at = end
+            while at > 0 and self._names_person(rest[at - 1], speaker):
+                at -= 1
+            if 0 < at < end and rest[at - 1].kind == "goal":
+                recipient, rest = rest[at - 1:at + 1], rest[:at - 1]
         if rest:
             start, end = rest[0].start, rest[-1].end
             said = [w for w in ws[start:end]]
@@ -365,6 +398,9 @@ class Language:
             if said:
                 roles.message = " ".join(said)
         return recipient
+
+    def _is_place(self, t: Token) -> bool:
+        return t.kind == "place_deictic" or (t.kind == "entity" and self.vocabulary.kind(t.value) in ("room", "furniture"))
 
     def _fill(self, toks: list[Token], roles: _Roles, speaker: str, last_object: str | None) -> None:
         prep: str | None = None
@@ -404,6 +440,7 @@ class Language:
             kind = self.vocabulary.kind(t.value)
             if self.vocabulary.in_category(t.value, "movable"):
                 kind = "object"
+            # person, robot and gesture (a GPSR "person waving": the gesture picks out a person)
             return t.value, {"object": "object", "room": "place", "furniture": "place"}.get(kind, "person")
         if t.kind in ("speaker", "robot"):
             return self._person(t, speaker) or NIL, "person"

@@ -7,13 +7,14 @@ atom (``coffee-table``). The vocabulary file says how people and recognisers say
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Mapping
+import xml.etree.ElementTree as ET
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
 from .errors import VirbotError
-from .files import display, load_toml, line_of, scene_dir
+from .files import display, load_toml, line_of, read_text, scene_dir
 
 KINDS = {"rooms": "room", "furniture": "furniture", "objects": "object", "people": "person",
          "robot": "robot"}
@@ -133,3 +134,114 @@ def load_vocabulary(path: Path | None = None) -> Vocabulary:
         if required not in entries:
             raise VirbotError(f"the vocabulary must define {required!r}", where, 1)
     return Vocabulary(MappingProxyType(entries))
+
+
+# ------------------------------------------------------------------ a second lexicon: GPSR
+
+GPSR_FILES = ("Locations.xml", "Names.xml", "Objects.xml", "Gestures.xml")
+OBJECT_CLASS = "object-class"
+"""The category of an entry that names a class of objects ("the drinks", "the cutlery")."""
+
+
+def load_gpsr_vocabulary(folder: Path) -> Vocabulary:
+    """The arena vocabulary of a RoboCup@Home GPSR command generator (GPSRCmdGen's
+    Locations.xml, Names.xml, Objects.xml and Gestures.xml in ``folder``), as entries to
+    :meth:`Vocabulary.merged` into a scene's vocabulary.
+
+    - rooms are kind room; their locations kind furniture, in the categories ``in-ROOM``
+      and ``beacon`` / ``placement`` as the file marks them;
+    - objects are kind object, in the category of their class (``drinks``, ``cutlery``);
+    - each class is itself an entry of kind object in the category ``object-class``, so
+      "bring me the drinks" reads like "bring me the coke": the CD's OBJECT is the class
+      atom, meaning any one thing of that class (scripts and the planner pick the member
+      with :meth:`Vocabulary.in_category`). A deictic ("that") stays NIL instead: there
+      fusion must find *the* thing meant. A class whose name ends in -s is said in the
+      singular too ("a drink"); a name the house already has (``food``) keeps the house's
+      meaning and gains the class's members' category;
+    - names are kind person, in the category of their gender (``female``, ``male``; a name
+      listed for both is in both);
+    - gestures are kind gesture: in a GPSR command a gesture ("the person waving") always
+      picks out a person, and language reads it as a person mention.
+
+    Canonical names are the file's names lower-case and hyphen-joined (``storage-table``).
+    Mistakes name the file and line.
+    """
+    entries: dict[str, Entry] = {}
+    where_defined: dict[str, str] = {}
+    for file in GPSR_FILES:
+        path = folder / file
+        root, line = _read_xml(path)
+        where = display(path)
+
+        def add(element: ET.Element, text: str | None, kind: str, categories: Iterable[str] = (),
+                aliases: Iterable[str] = ()) -> str:
+            if not text or not text.strip():
+                raise VirbotError(f"<{element.tag}> without a name", where, line(element))
+            name = "-".join(words(text).split())
+            if not _NAME.match(name):
+                raise VirbotError(f"name {text!r} does not make a lower-case, hyphen-joined atom",
+                                  where, line(element))
+            old = entries.get(name)
+            if old is not None and old.kind != kind:
+                raise VirbotError(f"{name!r} is a {kind} here and a {old.kind} in {where_defined[name]}",
+                                  where, line(element))
+            new = make_entry(name, kind, aliases, categories)
+            if old is not None:
+                new = Entry(name, kind, tuple(dict.fromkeys(old.aliases + new.aliases)),
+                            old.categories | new.categories, old.hands)
+            entries[name] = new
+            where_defined.setdefault(name, f"{where}:{line(element)}")
+            return name
+
+        def expect(tag: str) -> None:
+            if root.tag != tag:
+                raise VirbotError(f"expected <{tag}> as the root element, not <{root.tag}>",
+                                  where, line(root))
+
+        if file == "Locations.xml":
+            expect("rooms")
+            for room in root.iter("room"):
+                name = add(room, room.get("name"), "room", ["room"])
+                for loc in room.iter("location"):
+                    marks = [m for m, attr in (("beacon", "isBeacon"), ("placement", "isPlacement"))
+                             if loc.get(attr, "").lower() == "true"]
+                    add(loc, loc.get("name"), "furniture", ["furniture", f"in-{name}", *marks])
+        elif file == "Objects.xml":
+            expect("categories")
+            for category in root.iter("category"):
+                text = category.get("name") or ""
+                singular = [text[:-1]] if text.endswith("s") and not text.endswith("ss") else []
+                name = add(category, text, "object", [OBJECT_CLASS], singular)
+                for obj in category.iter("object"):
+                    add(obj, obj.get("name"), "object", [name])
+        elif file == "Names.xml":
+            expect("names")
+            for person in root.iter("name"):
+                gender = (person.get("gender") or "").strip().lower()
+                add(person, person.text, "person", ["person", *([gender] if gender else [])])
+        else:
+            expect("gestures")
+            for gesture in root.iter("gesture"):
+                add(gesture, gesture.get("name"), "gesture", ["gesture"])
+    return Vocabulary(MappingProxyType(entries))
+
+
+_START_TAG = re.compile(r"<([A-Za-z_][\w.-]*)")
+_COMMENT = re.compile(r"<!--.*?-->|<!\[CDATA\[.*?\]\]>", re.S)
+
+
+def _read_xml(path: Path) -> tuple[ET.Element, Callable[[ET.Element], int | None]]:
+    """The parsed file and a function giving an element's line (xml.etree keeps none: the
+    start tags are found in the text, comments blanked out, in document order)."""
+    text = read_text(path)
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as e:
+        line, column = e.position
+        raise VirbotError(f"XML syntax: {str(e).split(':')[0]}", display(path), line, column + 1) from None
+    blank = _COMMENT.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), text)
+    starts = [(m.group(1), blank.count("\n", 0, m.start()) + 1) for m in _START_TAG.finditer(blank)]
+    lines: dict[int, int] = {}
+    if [t for t, _ in starts] == [e.tag for e in root.iter()]:
+        lines = {id(e): n for e, (_, n) in zip(root.iter(), starts)}
+    return root, lambda element: lines.get(id(element))
