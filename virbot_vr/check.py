@@ -23,10 +23,26 @@ def _vocabulary(path: Path) -> object:
     return load_vocabulary(path)
 
 
+def _script(path: Path) -> object:
+    from .language import load_language
+    from .scripts import load_script
+
+    return load_script(path, load_language())
+
+
+def _rules(path: Path) -> object:
+    from .rulebase import RuleBase
+
+    return RuleBase([path])
+
+
 # (glob under the project, loader): every loader raises VirbotError for a mistake.
 CHECKS: list[tuple[str, Callable[[Path], object]]] = [
     ("scenes/*/vocabulary.toml", _vocabulary),
     ("scenes/*/lexicon.toml", _language),
+    ("scripts_cd/*.cd", _script),
+    ("fusion/*.clp", _rules),
+    ("rules/*.clp", _rules),
 ]
 
 

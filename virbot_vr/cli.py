@@ -17,7 +17,12 @@ def _understand(args: argparse.Namespace) -> int:
     from .language import load_language
 
     language = load_language(args.scene)
-    choice = language.choose(args.hypotheses, args.speaker)
+    context = None
+    if args.context:
+        from .scripts import context_for
+
+        context = context_for(args.context, language)
+    choice = language.choose(args.hypotheses, args.speaker, context)
     if args.explain:
         for reading, verdict in zip(choice.readings, choice.verdicts):
             ignored = f" (ignored: {' '.join(reading.ignored)})" if reading.ignored else ""
@@ -63,6 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--speaker", default="user", help="who speaks (me = this person)")
     p.add_argument("--json", action="store_true", help="one JSON object per CD")
     p.add_argument("--explain", action="store_true", help="say why each hypothesis was kept or rejected")
+    p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context")
     p.add_argument("--scene", default="kitchen", help=argparse.SUPPRESS)
     p.set_defaults(func=_understand)
 

@@ -12,6 +12,7 @@ asks the user to repeat.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -23,10 +24,11 @@ from .files import display, load_toml, scene_dir
 from .vocabulary import Vocabulary, load_vocabulary, words
 
 ROLES = frozenset({"object", "place", "person", "companion", "source", "target", "message",
-                   "subject"})
+                   "subject", "purpose"})
 _PREPOSITIONS = ("goal", "source", "with", "for", "transparent")
 _DEICTICS = ("place_deictic", "thing_deictic", "person_deictic")
-_WORD_LISTS = ("ignore", *_PREPOSITIONS, *_DEICTICS, "speaker", "robot", "clause", "anaphoric")
+_WORD_LISTS = ("ignore", *_PREPOSITIONS, *_DEICTICS, "speaker", "robot", "clause", "anaphoric",
+               "yes_no")
 
 
 @dataclass(frozen=True)
@@ -202,6 +204,7 @@ def plural(phrase: str) -> str:
 
 # ----------------------------------------------------------------------------- the reader
 
+_VARIABLE = re.compile(r"(\?[a-z][\w'-]*)")
 _PUNCT = str.maketrans({c: " " for c in ",.;:!?¿¡()[]{}\"“”/\\*&+=<>|~`_"} | {"’": "'"})
 
 
@@ -229,13 +232,14 @@ class _Roles:
     target: str | None = None
     subject: str | None = None
     message: str | None = None
+    purpose: str | None = None
 
     def values(self) -> dict[str, str | None]:
         return {
             "place": self.goal_place if self.goal_place is not None else self.bare_place,
             "person": self.goal_person if self.goal_person is not None else self.bare_person,
             "companion": self.companion, "source": self.source, "target": self.target,
-            "subject": self.subject, "message": self.message,
+            "subject": self.subject, "message": self.message, "purpose": self.purpose,
         }
 
 
@@ -261,6 +265,20 @@ class Language:
                 i += 1
         return out
 
+    def content(self, text: str) -> str:
+        """The words that carry meaning, canonical: names and verbs as the lexicon names them,
+        prepositions and pronouns by their kind, fillers dropped ("Robot, please come into the
+        kitchen" -> "robot go goal kitchen"). ?variables stay. Scripts compare quotes this way."""
+        out: list[str] = []
+        for piece in _VARIABLE.split(text):
+            if _VARIABLE.fullmatch(piece):
+                out.append(piece)
+                continue
+            for t in self.tokens(normalise(piece)):
+                if t.kind not in ("ignore", "clause"):
+                    out.append(t.value if t.kind in ("entity", "verb", "unknown") else t.kind)
+        return " ".join(out)
+
     def read(self, hypothesis: str, speaker: str = "user") -> Reading:
         """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
         ws = normalise(hypothesis)
@@ -271,11 +289,12 @@ class Language:
             return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
         cds: list[CD] = []
         last_object: str | None = None
+        asks = bool(toks) and toks[0].kind == "yes_no"
         for clause in clauses:
             got, problem = self._clause_cds(clause, ws, speaker, last_object)
             if problem:
                 return Reading(hypothesis, tuple(cds), problem, ignored)
-            cds.extend(got)
+            cds.extend(cd.with_slot("MODE", "?") if asks else cd for cd in got)
             for cd in got:
                 # What "it" means next: the thing moved or grasped, or the thing looked for
                 # ("look for the cloth and deliver it to me": ATTEND's TO).
@@ -429,6 +448,8 @@ class Language:
                     roles.goal_place = roles.goal_place if roles.goal_place is not None else value
                 elif roles.bare_place is None:
                     roles.bare_place = value
+            elif kind == "object" and prep == "for":
+                roles.purpose = roles.purpose if roles.purpose is not None else value
             elif kind == "object":
                 if value not in roles.objects:
                     roles.objects.append(value)

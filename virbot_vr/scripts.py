@@ -138,7 +138,7 @@ def load_script(path: Path, language: Language) -> Script:
     types: dict[str, frozenset[str]] = {}
     if "types" in header:
         text, line = header["types"]
-        for part in filter(None, (p.strip() for p in text.split(";"))):
+        for part in filter(None, (p.strip() for p in text.split(","))):
             var, *cats = part.split()
             if not is_var(var) or not cats:
                 raise fail(f"types: expected `?variable category...`, found {part!r}", line)
@@ -280,15 +280,19 @@ class ScriptTracker:
             events = self._advance(actor, cd, t)
             if events:
                 return events
-        for script in self.scripts.values():
+        fits = []
+        for n, script in enumerate(self.scripts.values()):
             if inst is not None and script.name == inst.script.name and not inst.ended:
                 continue
-            for step in script.steps:
+            for i, step in enumerate(script.steps):
                 if "trigger" in step.flags:
                     b = self._fits(script, step, cd, {})
                     if b is not None:
-                        return self._activate(script, actor, b, t, cd, step)
-        return []
+                        fits.append((len(b), n, i, script, step, b))
+        if not fits:
+            return []
+        _, _, _, script, step, b = min(fits, key=lambda f: f[:3])
+        return self._activate(script, actor, b, t, cd, step)
 
     def _activate(self, script: Script, actor: str, bindings: dict, t: float, cd: CD | None,
                   step: Step | None) -> list[Event]:
@@ -306,16 +310,22 @@ class ScriptTracker:
         inst = self.active[actor]
         if inst.ended:
             return []
-        order = sorted(inst.script.steps, key=lambda s: (inst.state(s.name).status == "observed", 0))
-        for step in order:
+        fits = []
+        for i, step in enumerate(inst.script.steps):
             if robot_only != ("robot" in step.flags):
                 continue
-            if inst.state(step.name).status == "observed" and "repeat" not in step.flags:
+            seen = inst.state(step.name).status == "observed"
+            if seen and "repeat" not in step.flags:
                 continue
             b = self._fits(inst.script, step, cd, inst.bindings)
             if b is not None:
-                return self._mark(actor, step, cd, b, t)
-        return []
+                fits.append((_news(b, inst.bindings), seen, i, step, b))
+        if not fits:
+            return []
+        # The most specific step wins: the one that needs the fewest new bindings to fit
+        # ("the food goes to the dining table" is food-ready, not one more take-food).
+        _, _, _, step, b = min(fits, key=lambda f: f[:3])
+        return self._mark(actor, step, cd, b, t)
 
     def _mark(self, actor: str, step: Step, cd: CD, bindings: Mapping[str, object], t: float) -> list[Event]:
         inst = self.active[actor]
@@ -417,6 +427,10 @@ def _instantiate(cd: CD, bindings: Mapping[str, object]) -> CD:
     done = substitute(cd, bindings)  # type: ignore[arg-type]
     assert isinstance(done, CD)
     return substitute(done, {v: NIL for v in variables(done)})  # type: ignore[return-value]
+
+
+def _news(b: Mapping[str, object], old: Mapping[str, object]) -> int:
+    return sum(1 for k, v in b.items() if old.get(k) != v)
 
 
 def _json(bindings: Mapping[str, object]) -> dict[str, str]:
