@@ -224,6 +224,33 @@ class Avatar:
     skin_colour: Colour
     grab_radius: float
     grip_closed: float
+    seated_drop: float
+    """How much lower (m) the eyes are when sitting."""
+
+
+@dataclass(frozen=True)
+class PerceptionParams:
+    """Thresholds perception reads the simulation with (see [perception] in scene.toml)."""
+
+    room_dwell: float
+    stop_dwell: float
+    point_dwell: float
+    point_min_arm: float
+    point_max_down: float
+    """Radians."""
+    point_finger: float
+    """Radians."""
+    point_steady: float
+    point_window: float
+    point_reach: float
+    handle_near: float
+    door_moved: float
+    """Radians."""
+    pour_tilt: float
+    """Radians."""
+    pour_reach: float
+    pour_dwell: float
+    settle_timeout: float
 
 
 @dataclass(frozen=True)
@@ -265,6 +292,7 @@ class Scene:
     avatar: Avatar
     robot: RobotSpec
     start: Mapping[str, Start]
+    perception: PerceptionParams
 
     def room_at(self, x: float, y: float) -> str:
         """The room holding a floor point, or "" outside the house."""
@@ -467,7 +495,7 @@ class _Loader:
             furniture=MappingProxyType(furniture), objects=MappingProxyType(objects),
             places=MappingProxyType(places), edges=edges, cameras=MappingProxyType(self.cameras()),
             people=MappingProxyType(people), avatar=self.avatar(), robot=self.robot(),
-            start=MappingProxyType(self.start(places, people)))
+            start=MappingProxyType(self.start(places, people)), perception=self.perception())
         return scene
 
     def rooms(self) -> dict[str, Room]:
@@ -613,7 +641,7 @@ class _Loader:
                         raise f(f"{support} has shelves 0..{len(shelves) - 1}")
                     z = shelves[shelf]
                 else:
-                    z = _top_under(holder, (x, y))
+                    z = top_under(holder, (x, y))
                     if z is None:
                         raise f(f"at {[x, y]} is not over the {support}")
             pose = Pose.of((x, y, z + kind.size[2] / 2), yaw_quat(yaw))
@@ -708,7 +736,26 @@ class _Loader:
         f = lambda m: self.fail("avatar", None, f"avatar: {m}")  # noqa: E731
         return Avatar(_num(a, "head_radius", 0.1, f), _vec(a.get("hand_size"), 3, "hand_size", f, 0.001),  # type: ignore[arg-type]
                       self.colour(a.get("skin_colour", [0.9, 0.75, 0.6]), f),
-                      _num(a, "grab_radius", 0.15, f), _num(a, "grip_closed", 0.5, f))
+                      _num(a, "grab_radius", 0.15, f), _num(a, "grip_closed", 0.5, f),
+                      _num(a, "seated_drop", 0.6, f))
+
+    def perception(self) -> PerceptionParams:
+        spec = self.table("perception")
+        names = list(PerceptionParams.__dataclass_fields__)
+        extra = sorted(set(spec) - set(names))
+        if extra:
+            raise self.fail("perception", extra[0], f"perception: unknown setting {extra[0]!r}")
+        angles = {"point_max_down", "point_finger", "door_moved", "pour_tilt"}
+        values = {}
+        for n in names:
+            f = lambda m, n=n: self.fail("perception", n, f"perception {n}: {m}")  # noqa: E731
+            if n not in spec:
+                raise self.fail("perception", None, f"perception: missing setting {n!r}")
+            v = _num(spec, n, None, f)
+            if v < 0:
+                raise f("must not be negative")
+            values[n] = math.radians(v) if n in angles else v
+        return PerceptionParams(**values)
 
     def robot(self) -> RobotSpec:
         r = self.table("robot")
@@ -735,7 +782,7 @@ class _Loader:
         return out
 
 
-def _top_under(holder: Placed, xy: tuple[float, float]) -> float | None:
+def top_under(holder: Placed, xy: tuple[float, float]) -> float | None:
     """The highest surface of a furniture item over a floor point."""
     best = None
     for part in holder.kind.parts:

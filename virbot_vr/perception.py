@@ -1,0 +1,262 @@
+"""Percepts from the simulation's state, as CDs (the paper's section 5 virtual kitchen).
+
+Each frame perception reads the SAPIEN state after the step and reports, once each:
+
+- PTRANS of the user between rooms and to a furniture stop, from the head position;
+- ATTEND when a hand points (arm out, finger on the eye-hand line, held still) and the ray
+  rests on the same thing for a dwell; SAPIEN's raycast names what it hits;
+- GRASP when a hand closes on an object, PTRANS from the hands to where it comes to rest;
+- MOVE of a hand to a handle, PROPEL when a held door turns;
+- PTRANS of what a tipped container holds into the container under its top (milk to glass).
+
+Speech records become ``speech`` events carrying their N-best list. Nothing here is random:
+the same trajectory gives the same events.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cd import CD
+from .events import Event
+from .scene import Scene
+from .sim import Hit, Sim, SimState
+from .trajectory import HANDS, SpeechRecord
+from .vocabulary import Vocabulary
+
+POINTING_OBJECT = "hand"
+"""The OBJECT of a pointing ATTEND, as the lexicon's pointing verbs write it."""
+
+
+def speech_event(record: SpeechRecord) -> Event:
+    """A speech record as an event: ``3.20 speech "robot bring the mail" 0.61 | ...``."""
+    text = " | ".join(f'"{s}" {p:.2f}' for s, p in record.nbest) or f"audio {record.audio}"
+    data = {"nbest": [[s, p] for s, p in record.nbest]}
+    if record.audio:
+        data["audio"] = record.audio
+    return Event(record.t, "speech", None, text, data)
+
+
+@dataclass
+class _Dwell:
+    """A value that must hold for a while before it counts."""
+
+    value: str = ""
+    since: float = 0.0
+
+    def update(self, value: str, t: float) -> float:
+        """How long ``value`` has held by ``t``."""
+        if value != self.value:
+            self.value, self.since = value, t
+        return t - self.since
+
+
+@dataclass
+class _Hand:
+    trail: deque = field(default_factory=deque)
+    aim: _Dwell = field(default_factory=_Dwell)
+    attended: str = ""
+    idle_since: float | None = None
+    holding: str = ""
+    handle_near: str = ""
+    door: str = ""
+    door_start: float = 0.0
+    propelled: bool = False
+    pour: _Dwell = field(default_factory=_Dwell)
+    poured: str = ""
+
+
+class Perceiver:
+    """Turns each simulated frame into percept events for one user."""
+
+    def __init__(self, scene: Scene, vocabulary: Vocabulary, sim: Sim, user: str, rate_hz: float) -> None:
+        self.scene = scene
+        self.vocab = vocabulary
+        self.sim = sim
+        self.user = user
+        self.hands_atom = vocabulary[user].hands if user in vocabulary else f"{user}-hands"
+        self.p = scene.perception
+        self.window = max(1, round(self.p.point_window * rate_hz))
+        stops = [pl for pl in scene.places.values() if pl.stop]
+        self.stop_names = [pl.stop for pl in stops]
+        self.stop_xy = np.array([pl.xy for pl in stops])
+        self.stop_r2 = np.array([pl.radius ** 2 for pl in stops])
+        self.cabinets = [(n, f.pose.p[:2]) for n, f in scene.furniture.items() if f.kind.door]
+        self.containers = [n for n in scene.objects if vocabulary.in_category(n, "container")]
+        self.room = ""
+        self.place = ""
+        self.at_stop = ""
+        self.room_dwell = _Dwell()
+        self.stop_dwell = _Dwell()
+        self.hands = {h: _Hand() for h in HANDS}
+        self.settling: list[tuple[str, float]] = []
+        self.started = False
+
+    def _cd(self, t: float, cd: CD, **data: object) -> Event:
+        return Event(t, "perception", cd, "", dict(data))
+
+    def step(self, s: SimState) -> list[Event]:
+        out: list[Event] = []
+        self._whereabouts(s, out)
+        for h in HANDS:
+            self._hand(h, s, out)
+        self._settle(s, out)
+        return out
+
+    # ------------------------------------------------------------------ the user's place
+
+    def _whereabouts(self, s: SimState, out: list[Event]) -> None:
+        x, y = s.head.p[0], s.head.p[1]
+        room = self.scene.room_at(x, y)
+        d2 = np.sum((self.stop_xy - (x, y)) ** 2, axis=1)
+        i = int(np.argmin(d2))
+        stop = self.stop_names[i] if d2[i] <= self.stop_r2[i] else ""
+        if not self.started:
+            self.started = True
+            self.room, self.at_stop = room, stop
+            self.place = stop or room
+            self.room_dwell.update(room, s.t)
+            self.stop_dwell.update(stop, s.t)
+            return
+        if room and room != self.room and self.room_dwell.update(room, s.t) >= self.p.room_dwell:
+            out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=self.user, from_=self.room or "NIL", to=room)))
+            self.room = self.place = room
+        elif room == self.room:
+            self.room_dwell.update(room, s.t)
+        held = self.stop_dwell.update(stop, s.t)
+        if stop != self.at_stop and (not stop or held >= self.p.stop_dwell):
+            if stop:
+                origin = self.place if self.place != stop else self.room
+                out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=self.user, from_=origin, to=stop)))
+                self.place = stop
+            self.at_stop = stop
+
+    # ------------------------------------------------------------------ hands
+
+    def _hand(self, h: str, s: SimState, out: list[Event]) -> None:
+        st = self.hands[h]
+        hand = s.hands[h]
+        st.trail.append(hand.p)
+        if len(st.trail) > self.window + 1:
+            st.trail.popleft()
+        held = s.held.get(h, "")
+        if held != st.holding:
+            if held:
+                where = self.scene.support_at(self.sim.object_pose(held).p)
+                out.append(self._cd(s.t, CD.of("GRASP", actor=self.user, object=held, from_=where, to=self.hands_atom)))
+            if st.holding:
+                self.settling.append((st.holding, s.t))
+            st.holding, st.poured = held, ""
+        self._handles(h, st, s, out)
+        if held and self.scene.objects[held].kind.pours:
+            self._pour(held, st, s, out)
+        if not held and h not in s.handles:
+            self._point(h, st, s, out)
+        else:
+            st.aim.update("", s.t)
+
+    def _handles(self, h: str, st: _Hand, s: SimState, out: list[Event]) -> None:
+        hand = s.hands[h].position
+        near = ""
+        for cab, xy in self.cabinets:
+            if (hand[0] - xy[0]) ** 2 + (hand[1] - xy[1]) ** 2 < 2.0 and \
+                    np.linalg.norm(self.sim.handle_position(cab) - hand) < self.p.handle_near:
+                near = cab
+        if near and near != st.handle_near:
+            out.append(self._cd(s.t, CD.of("MOVE", actor=self.user, object=self.hands_atom, to=f"{near}-handle")))
+            st.handle_near = near
+        elif not near and st.handle_near and \
+                np.linalg.norm(self.sim.handle_position(st.handle_near) - hand) > 2.5 * self.p.handle_near:
+            st.handle_near = ""
+        door = s.handles.get(h, "")
+        if door != st.door:
+            st.door, st.door_start, st.propelled = door, s.doors.get(door, 0.0), False
+        if door and not st.propelled and abs(s.doors[door] - st.door_start) >= self.p.door_moved:
+            st.propelled = True
+            opening = s.doors[door] > st.door_start
+            out.append(self._cd(s.t, CD.of("PROPEL", actor=self.user, object=door, from_=self.hands_atom),
+                                door="opens" if opening else "closes"))
+
+    def _pour(self, held: str, st: _Hand, s: SimState, out: list[Event]) -> None:
+        pose = self.sim.object_pose(held)
+        up = pose.axis(2)
+        into = ""
+        if math.acos(max(-1.0, min(1.0, float(up[2])))) >= self.p.pour_tilt:
+            top = pose.transform((0, 0, self.scene.objects[held].kind.size[2] / 2))
+            for c in self.containers:
+                if c == held:
+                    continue
+                cp = self.sim.object_pose(c)
+                kind = self.scene.objects[c].kind
+                rim = cp.p[2] + kind.size[2] / 2
+                if (math.hypot(top[0] - cp.p[0], top[1] - cp.p[1]) <= kind.size[0] / 2 + self.p.pour_reach
+                        and 0.0 <= top[2] - rim <= 0.3):
+                    into = c
+                    break
+        if st.pour.update(into, s.t) >= self.p.pour_dwell and into and into != st.poured:
+            st.poured = into
+            out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=held, from_=held, to=into)))
+
+    def _point(self, h: str, st: _Hand, s: SimState, out: list[Event]) -> None:
+        target, hit = self._aim(h, st, s)
+        if not target:
+            if st.idle_since is None:
+                st.idle_since = s.t
+            if s.t - st.idle_since > self.p.point_dwell:
+                st.attended = ""
+            st.aim.update("", s.t)
+            return
+        st.idle_since = None
+        if st.aim.update(target, s.t) >= self.p.point_dwell and target != st.attended:
+            st.attended = target
+            assert hit is not None
+            out.append(self._cd(s.t, CD.of("ATTEND", actor=self.user, object=POINTING_OBJECT, to=target),
+                                hit=[round(v, 2) for v in hit.point], hand=h))
+
+    def _aim(self, h: str, st: _Hand, s: SimState) -> tuple[str, Hit | None]:
+        """What the hand points at now, or ""."""
+        hand, head = s.hands[h], s.head
+        arm = hand.position - head.position
+        reach = float(np.linalg.norm(arm))
+        if reach < self.p.point_min_arm:
+            return "", None
+        eye_hand = arm / reach
+        if eye_hand[2] < -math.sin(self.p.point_max_down):
+            return "", None
+        finger = hand.axis(0)
+        if float(np.dot(finger, eye_hand)) < math.cos(self.p.point_finger):
+            return "", None
+        if len(st.trail) <= self.window:
+            return "", None
+        speed = float(np.linalg.norm(np.subtract(st.trail[-1], st.trail[0]))) / self.p.point_window
+        if speed > self.p.point_steady:
+            return "", None
+        hit = self.sim.raycast(hand.p, eye_hand + finger)
+        if hit is None or hit.distance < self.p.point_reach:
+            return "", None
+        return self._name(hit, eye_hand + finger), hit
+
+    def _name(self, hit: Hit, direction: np.ndarray) -> str:
+        """The thing a ray hit: an object, a furniture item (any part of it), the robot, or
+        the room whose floor or wall it met."""
+        thing = hit.thing
+        if thing in self.scene.objects or thing in self.scene.furniture or thing == "robot":
+            return thing
+        back = np.array(hit.point) - 0.15 * direction / np.linalg.norm(direction)
+        return self.scene.room_at(back[0], back[1])
+
+    # ------------------------------------------------------------------ released things
+
+    def _settle(self, s: SimState, out: list[Event]) -> None:
+        still = []
+        for name, since in self.settling:
+            if self.sim.object_resting(name) or s.t - since >= self.p.settle_timeout:
+                where = self.scene.support_at(self.sim.object_pose(name).p)
+                out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=name, from_=self.hands_atom, to=where)))
+            else:
+                still.append((name, since))
+        self.settling = still

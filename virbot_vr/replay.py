@@ -1,0 +1,117 @@
+"""Replaying a trajectory in the SAPIEN house: drive the avatar, perceive, take pictures.
+
+The event stream comes out as it happens (``on_event``), so a bad record halfway through a
+file still leaves everything perceived before it written.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import VirbotError
+from .events import Event
+from .images import save_png
+from .perception import Perceiver, speech_event
+from .scene import Scene, load_scene
+from .sim import Sim
+from .trajectory import PoseRecord, SpeechRecord, open_trajectory
+from .usersim import initial_pose
+from .vocabulary import load_vocabulary
+
+_SIMS: dict[tuple[str, bool, str], Sim] = {}
+
+
+def shared_sim(scene: str = "kitchen", visual: bool = False, shader: str = "default") -> Sim:
+    """One simulation per scene and mode for the process: built once, reset for each replay."""
+    key = (scene, visual, shader)
+    if key not in _SIMS:
+        _SIMS[key] = Sim(load_scene(scene), visual=visual, shader=shader)
+    return _SIMS[key]
+
+
+@dataclass(frozen=True)
+class ReplayResult:
+    events: tuple[Event, ...]
+    frames: int
+    duration: float
+    """Seconds of trajectory time replayed."""
+    snapshots: tuple[Path, ...]
+
+
+def replay(trajectory: str | Path, *, on_event: Callable[[Event], None] | None = None,
+           sim: Sim | None = None, snapshots: Path | None = None, every: float = 1.0,
+           camera: str = "kitchen", size: tuple[int, int] = (640, 480), until: float | None = None,
+           on_frame: Callable[[float], None] | None = None) -> ReplayResult:
+    """Replay a trajectory file (or bundled name) and perceive; stop after ``until`` seconds.
+
+    With ``snapshots`` a picture from ``camera`` is saved every ``every`` seconds (that needs
+    a renderer); without, the replay runs physics-only unless ``sim`` says otherwise.
+    """
+    events: list[Event] = []
+    shots: list[Path] = []
+
+    def emit(e: Event) -> None:
+        events.append(e)
+        if on_event:
+            on_event(e)
+
+    with open_trajectory(trajectory) as reader:
+        h = reader.header
+        if sim is None:
+            sim = shared_sim(h.scene, visual=snapshots is not None)
+        if snapshots is not None and not sim.visual:
+            raise VirbotError(f"cannot take snapshots: {sim.why_not_visual}")
+        if sim.scene.name != h.scene:
+            raise VirbotError(f"the trajectory is for scene {h.scene!r}, the simulation holds {sim.scene.name!r}",
+                              reader.where, 1)
+        if h.user not in sim.scene.people:
+            raise VirbotError(f"the scene has no avatar settings for {h.user!r}", reader.where, 1)
+        sim.reset(h.rate_hz, h.user)
+        vocab = load_vocabulary(Path(sim.scene.source).parent / "vocabulary.toml") \
+            if Path(sim.scene.source).exists() else load_vocabulary()
+        perceiver = Perceiver(sim.scene, vocab, sim, h.user, h.rate_hz)
+        frames, t, next_shot = 0, 0.0, 0.0
+        for rec in reader:
+            if until is not None and rec.t > until + 1e-9:
+                break
+            t = rec.t
+            if isinstance(rec, SpeechRecord):
+                emit(speech_event(rec))
+                continue
+            assert isinstance(rec, PoseRecord)
+            state = sim.step(rec)
+            frames += 1
+            for e in perceiver.step(state):
+                emit(e)
+            if snapshots is not None and rec.t + 1e-9 >= next_shot:
+                path = snapshots / f"{camera}-{rec.t:07.2f}.png"
+                save_png(sim.render(camera, *size), path)
+                shots.append(path)
+                next_shot += every
+            if on_frame:
+                on_frame(rec.t)
+    return ReplayResult(tuple(events), frames, t, tuple(shots))
+
+
+def snapshot(out: Path, trajectory: str | Path | None = None, at: float | None = None,
+             camera: str = "kitchen", size: tuple[int, int] = (640, 480), scene: str = "kitchen",
+             shader: str = "default") -> Path:
+    """A picture of the house from a named camera: at the start, or ``at`` seconds into a
+    trajectory (replayed up to then)."""
+    sim = shared_sim(scene, visual=True, shader=shader) if trajectory is None else None
+    if trajectory is not None:
+        with open_trajectory(trajectory) as reader:
+            scene = reader.header.scene
+        sim = shared_sim(scene, visual=True, shader=shader)
+        replay(trajectory, sim=sim, until=at)
+    else:
+        assert sim is not None
+        sim.reset()
+        user = next((n for n in sim.scene.start if n in sim.scene.people), next(iter(sim.scene.people)))
+        sim.step(initial_pose(sim.scene, user))
+    save_png(sim.render(camera, *size), out)
+    return out
+
+
