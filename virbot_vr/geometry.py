@@ -73,11 +73,11 @@ def quat_conj(q: Sequence[float]) -> tuple[float, float, float, float]:
 
 
 def quat_rotate(q: Sequence[float], v: Sequence[float]) -> Vec:
+    """``v`` turned by ``q`` (plain floats: numpy's cross costs more than the whole formula)."""
     w, x, y, z = q
-    u = np.array((x, y, z))
-    v = np.asarray(v, dtype=float)
-    t = 2.0 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
+    vx, vy, vz = float(v[0]), float(v[1]), float(v[2])
+    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
+    return np.array((vx + w * tx + y * tz - z * ty, vy + w * ty + z * tx - x * tz, vz + w * tz + x * ty - y * tx))
 
 
 def quat_about(axis: Sequence[float], angle: float) -> tuple[float, float, float, float]:

@@ -249,7 +249,7 @@ class _Checker:
     def pose(self, v: object, what: str, line: int) -> Pose:
         if not isinstance(v, list) or len(v) != 7:
             raise self.fail(f"{what} must be [x, y, z, qw, qx, qy, qz]", line)
-        if not all(_finite(x) for x in v):
+        if not all(type(x) in (int, float) for x in v) or not math.isfinite(sum(v)):
             raise self.fail(f"{what} holds a value that is not a finite number", line)
         n = math.sqrt(sum(x * x for x in v[3:]))
         if abs(n - 1.0) > QUAT_TOLERANCE:
