@@ -221,6 +221,9 @@ class Instance:
     last: str | None = None
     """The step that happened most recently."""
     ended: bool = False
+    origin: Mapping[str, str] = field(default_factory=dict)
+    """Variable -> the step that bound it: a repeated step may bind its own anew (the milk
+    first, then the bread)."""
 
     def state(self, step: str) -> StepState:
         return self.steps.get(step, StepState())
@@ -317,9 +320,11 @@ class ScriptTracker:
             seen = inst.state(step.name).status == "observed"
             if seen and "repeat" not in step.flags:
                 continue
-            b = self._fits(inst.script, step, cd, inst.bindings)
+            own = {k: v for k, v in inst.bindings.items()
+                   if not (seen and inst.origin.get(k) in (step.name, *_followers(inst.script, step)))}
+            b = self._fits(inst.script, step, cd, own)
             if b is not None:
-                fits.append((_news(b, inst.bindings), seen, i, step, b))
+                fits.append((_news(b, own), seen, i, step, {**inst.bindings, **b}))
         if not fits:
             return []
         # The most specific step wins: the one that needs the fewest new bindings to fit
@@ -338,7 +343,9 @@ class ScriptTracker:
                         {"script": script.name, "step": step.name, "status": "observed",
                          "bindings": _json(new)})]
         index = script.steps.index(step)
-        required_before = [s for s in script.steps[:index] if "optional" not in s.flags]
+        # Steps come in any order, so only a step the script requires implies the required
+        # steps before it (taking the milk means the fridge was opened); the end implies all.
+        required_before = [] if "optional" in step.flags else script.steps[:index]
         later = script.steps if "ends" in step.flags else required_before
         for s in later:
             if "optional" in s.flags or "robot" in s.flags or steps.get(s.name, StepState()).status != "pending":
@@ -347,8 +354,9 @@ class ScriptTracker:
             steps[s.name] = StepState("inferred", t, inferred)
             events.append(Event(t, "script", inferred, f"{script.name}/{s.name} inferred",
                                 {"script": script.name, "step": s.name, "status": "inferred"}))
+        origin = {**inst.origin, **{k: step.name for k in new}}
         inst = replace(inst, bindings=MappingProxyType(dict(bindings)), steps=MappingProxyType(steps),
-                       last=step.name, ended="ends" in step.flags)
+                       last=step.name, ended="ends" in step.flags, origin=MappingProxyType(origin))
         self.active[actor] = inst
         self.due.pop((actor, step.name), None)
         if "robot" not in step.flags and index + 1 < len(script.steps):
@@ -427,6 +435,16 @@ def _instantiate(cd: CD, bindings: Mapping[str, object]) -> CD:
     done = substitute(cd, bindings)  # type: ignore[arg-type]
     assert isinstance(done, CD)
     return substitute(done, {v: NIL for v in variables(done)})  # type: ignore[return-value]
+
+
+def _followers(script: Script, step: Step) -> tuple[str, ...]:
+    """The robot steps that answer ``step`` (they share its variables)."""
+    i = script.steps.index(step) + 1
+    out = []
+    while i < len(script.steps) and "robot" in script.steps[i].flags:
+        out.append(script.steps[i].name)
+        i += 1
+    return tuple(out)
 
 
 def _news(b: Mapping[str, object], old: Mapping[str, object]) -> int:
