@@ -7,6 +7,7 @@ import argparse
 import json
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from .errors import VirbotError
 
@@ -58,6 +59,91 @@ def _check(args: argparse.Namespace) -> int:
     return 1 if problems else 0
 
 
+def _size(text: str) -> tuple[int, int]:
+    w, _, h = text.lower().partition("x")
+    if not (w.isdigit() and h.isdigit() and 16 <= int(w) <= 4096 and 16 <= int(h) <= 4096):
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 640x480, not {text!r}")
+    return int(w), int(h)
+
+
+def _replay(args: argparse.Namespace) -> int:
+    """Replay a trajectory in the SAPIEN house; print (and save) the events as they come."""
+    from contextlib import ExitStack
+
+    from .events import write_jsonl
+    from .session import run_session
+    from .trajectory import resolve
+
+    path = resolve(args.trajectory)
+    with ExitStack() as stack:
+        out = stack.enter_context(open(args.events, "w", encoding="utf-8")) if args.events else None
+        bar = None
+        if sys.stdout.isatty() and not args.quiet:
+            from tqdm import tqdm
+
+            with open(path, "rb") as f:
+                total = sum(1 for _ in f) - 1
+            bar = stack.enter_context(tqdm(total=total, unit="frame", leave=False))
+
+        def on_event(e) -> None:
+            if out:
+                write_jsonl([e], out)
+                out.flush()
+            if not args.quiet:
+                (bar.write if bar else print)(e.line())
+
+        result = run_session(path, on_event=on_event, snapshots=args.snapshots, every=args.every,
+                             camera=args.camera, size=args.size,
+                             on_frame=(lambda t: bar.update()) if bar else None).replay
+    if args.snapshots and not args.quiet:
+        print(f"# {len(result.snapshots)} snapshots in {args.snapshots}", file=sys.stderr)
+    return 0
+
+
+def _snapshot(args: argparse.Namespace) -> int:
+    """One off-screen picture from a named camera, at the start or into a trajectory."""
+    from .replay import snapshot
+    from .trajectory import resolve
+
+    if args.at is not None and args.trajectory is None:
+        raise VirbotError("--at needs --trajectory")
+    trajectory = resolve(args.trajectory) if args.trajectory else None
+    snapshot(args.out, trajectory, args.at, args.camera, args.size)
+    return 0
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    """Act a storyboard out into a trajectory file."""
+    from .trajectory import save_trajectory
+    from .usersim import load_story, simulate
+
+    save_trajectory(simulate(load_story(args.story)), args.out)
+    return 0
+
+
+def _ask(args: argparse.Namespace) -> int:
+    """Replay a trajectory silently, then answer questions about it."""
+    from .session import run_session
+    from .trajectory import resolve
+
+    from .trajectory import open_trajectory
+
+    path = resolve(args.trajectory)
+    with open_trajectory(path) as reader:
+        speaker = args.speaker or reader.header.user
+    session = run_session(path)
+    t = session.replay.duration
+    answered = False
+    for question in args.questions:
+        for e in session.interface.speech(t, speaker, [question]):
+            if e.source == "answer":
+                answered = True
+                print(f"{e.text}" + (f"  {e.cd}" if e.cd else "") + f"  [{e.data['basis']}]")
+            elif e.source == "language" and e.cd is not None and e.cd.primitive == "SPEAK":
+                print(f"(not a question I understand) {e.cd}")
+    return 0 if answered else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="virbot", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -78,6 +164,35 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("check", help="validate every data file (errors as file:line)")
     p.set_defaults(func=_check)
+
+    p = sub.add_parser("replay", help="replay a user trajectory in the SAPIEN house and perceive")
+    p.add_argument("trajectory", metavar="TRAJECTORY", help="a .jsonl file or a bundled name (breakfast-mother)")
+    p.add_argument("--events", type=Path, metavar="FILE", help="also write the events as JSON Lines")
+    p.add_argument("--snapshots", type=Path, metavar="DIR", help="save pictures here while replaying")
+    p.add_argument("--every", type=float, default=1.0, metavar="SECONDS", help="seconds between snapshots")
+    p.add_argument("--camera", default="kitchen", help="camera for --snapshots")
+    p.add_argument("--size", type=_size, default=(640, 480), help="snapshot size, WIDTHxHEIGHT")
+    p.add_argument("--quiet", action="store_true", help="print nothing (use with --events)")
+    p.set_defaults(func=_replay)
+
+    p = sub.add_parser("snapshot", help="render the house off-screen from a named camera")
+    p.add_argument("--trajectory", metavar="T", help="replay this trajectory first")
+    p.add_argument("--at", type=float, metavar="SECONDS", help="how far into the trajectory")
+    p.add_argument("--camera", default="kitchen", help="kitchen, house, robot or user")
+    p.add_argument("--size", type=_size, default=(640, 480), help="WIDTHxHEIGHT")
+    p.add_argument("--out", type=Path, required=True, metavar="FILE.png")
+    p.set_defaults(func=_snapshot)
+
+    p = sub.add_parser("ask", help="replay a trajectory silently, then answer questions about it")
+    p.add_argument("--trajectory", required=True, metavar="T", help="a .jsonl file or a bundled name")
+    p.add_argument("--speaker", help="who asks (default: the trajectory's user)")
+    p.add_argument("questions", nargs="+", metavar="QUESTION")
+    p.set_defaults(func=_ask)
+
+    p = sub.add_parser("simulate", help="act a storyboard out into a trajectory file")
+    p.add_argument("story", metavar="STORY", help="a story .toml or a bundled name (breakfast-mother)")
+    p.add_argument("--out", type=Path, required=True, metavar="FILE.jsonl")
+    p.set_defaults(func=_simulate)
 
     return parser
 

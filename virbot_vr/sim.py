@@ -218,12 +218,14 @@ class Sim:
                 b.add_sphere_visual(radius=a.head_radius, material=self._colour(a.skin_colour))
                 b.add_box_visual(pose=sapien.Pose([a.head_radius * 0.8, 0, 0.02]), half_size=[0.03, 0.07, 0.02],
                                  material=self._colour((0.1, 0.1, 0.1)))
-                b.add_cylinder_visual(pose=sapien.Pose([0, 0, -0.55], list(_X_TO_Z)), radius=0.17, half_length=0.4,
-                                      material=self._colour((0.5, 0.5, 0.55)))
             else:
                 self._add(b, part, collide=False)
             ent = b.build_kinematic(name=f"user/{name}")
             self.avatar[name] = ent
+        b = self.sc.create_actor_builder()
+        b.add_cylinder_visual(pose=sapien.Pose([0, 0, 0], list(_X_TO_Z)), radius=0.16, half_length=0.42,
+                              material=self._colour((0.5, 0.5, 0.55)))
+        self.avatar["body"] = b.build_kinematic(name="user/body")
 
     # ------------------------------------------------------------------------ running
 
@@ -259,6 +261,10 @@ class Sim:
         closed_at = self.scene.avatar.grip_closed
         if self.visual:
             self.avatar["head"].set_pose(_sp(frame.head))
+            gaze = frame.head.axis(0)
+            yaw = math.atan2(gaze[1], gaze[0])
+            back = (frame.head.p[0] - 0.08 * math.cos(yaw), frame.head.p[1] - 0.08 * math.sin(yaw), frame.head.p[2] - 0.68)
+            self.avatar["body"].set_pose(_sp(Pose.of(back, yaw_quat(yaw))))
             for h in HANDS:
                 self.avatar[h].set_pose(_sp(frame.hands[h]))
         for h in HANDS:
