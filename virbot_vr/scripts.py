@@ -466,8 +466,9 @@ def answer(question: CD, tracker: ScriptTracker, world: WorldState | None) -> An
         inst = tracker.active.get(who) if isinstance(who, str) else None
         if inst is None:
             return Answer(None, f"I do not know what the {who} is doing", "unknown")
-        step = inst.last or inst.script.steps[0].name
-        text = f"The {who} is {inst.script.title}: {inst.script.step(step).text}"
+        step = inst.last or NIL
+        text = f"The {who} is {inst.script.title}: " + (
+            inst.script.step(step).text if inst.last else "it has just begun")
         if inst.ended:
             text = f"The {who} has finished {inst.script.title}"
         return Answer(CD.of("DOING", actor=who, script=inst.script.name, step=step), text, "script")

@@ -34,7 +34,7 @@ class Session:
 
 
 def run_session(trajectory: str | Path, on_event: Callable[[Event], None] | None = None,
-                **replay_options: object) -> Session:
+                on_frame: Callable[[float], None] | None = None, **replay_options: object) -> Session:
     """Replay ``trajectory`` and understand it as it goes."""
     from .replay import shared_sim  # the simulation is built once per process
 
@@ -66,6 +66,8 @@ def run_session(trajectory: str | Path, on_event: Callable[[Event], None] | None
     def frame(t: float) -> None:
         for x in interface().tick(t):
             emit(x)
+        if on_frame:
+            on_frame(t)
 
     from .trajectory import open_trajectory
 

@@ -1,0 +1,58 @@
+"""End to end: the bundled trajectories replayed in SAPIEN with the interface listening."""
+
+from __future__ import annotations
+
+import pytest
+
+from virbot_vr.cli import main
+from virbot_vr.session import run_session
+
+
+@pytest.fixture(scope="module")
+def breakfast():
+    return run_session("breakfast-mother")
+
+
+def lines(session, *sources: str) -> list[str]:
+    return [e.line() for e in session.events if e.source in sources]
+
+
+def test_breakfast_picks_milk_activates_the_script_and_hands_over(breakfast) -> None:
+    language = lines(breakfast, "language")
+    assert "7.29 language chose 'robot bring the milk' in the context of making-breakfast" in language
+    assert "27.70 language chose 'the food is ready': a step of a script" in language
+    script = [e.text for e in breakfast.events if e.source == "script"]
+    assert script[0] == "making-breakfast activated for mother (?actor = mother, ?actor-place = dining-room)"
+    assert "making-breakfast/pour observed (?container-obj = milk)" in script
+    assert script[-4:] == ["making-breakfast/food-ready observed", "making-breakfast ended",
+                           "having-breakfast activated for mother (?actor = mother)",
+                           "making-breakfast/robot-serves due: goal for the planner"]
+    fused = lines(breakfast, "fusion")
+    assert fused == [
+        "5.24 fusion (PTRANS (ACTOR robot) (OBJECT robot) (FROM bedroom) (TO kitchen)) (FROM from world)",
+        "7.29 fusion (ATRANS (ACTOR robot) (OBJECT milk) (FROM fridge) (TO mother)) (FROM from world)",
+        "26.00 fusion (ATRANS (ACTOR robot) (OBJECT bread) (FROM counter) (TO mother)) (FROM from world)"]
+    goal = [e for e in breakfast.events if e.data.get("goal") and e.source == "script"]
+    assert str(goal[-1].cd) == "(PTRANS (ACTOR robot) (OBJECT food) (FROM kitchen) (TO dining-table))"
+
+
+def test_put_that_there_fills_to_from_pointing() -> None:
+    session = run_session("put-that-there")
+    assert lines(session, "fusion")[-1].endswith(
+        "fusion (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM shelf) (TO coffee-table)) "
+        "(FROM from world, TO from pointing)")
+
+
+def test_ask_answers_from_world_and_script(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["ask", "--trajectory", "breakfast-mother", "Where is the newspaper?", "Who has the milk?",
+                 "What is the mother doing?", "Did the mother use a glass for the milk?"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("The newspaper is at the shelf") and out[0].endswith("[world]")
+    assert out[1].startswith("Nobody has the milk; it is at the kitchen-table")
+    assert "(DOING (ACTOR mother) (SCRIPT having-breakfast)" in out[2]
+    assert out[3].startswith("Yes (I saw it)") and out[3].endswith("[observed]")
+
+
+def test_same_trajectory_same_stream_byte_for_byte(breakfast) -> None:
+    again = run_session("breakfast-mother")
+    assert [e.to_json() for e in again.events] == [e.to_json() for e in breakfast.events]
