@@ -46,6 +46,14 @@ def _demo(args: argparse.Namespace) -> int:
             print(f"{' | '.join(nbest)}")
             for cd in choice.cds:
                 print(f"    {cd}")
+    from .session import run_session
+
+    print("\n# the bundled breakfast: the mother's trajectory replayed in the SAPIEN house")
+    session = run_session("breakfast-mother", on_event=lambda e: print(e.line()))
+    for question in ("Where is the milk?", "What is the mother doing?", "Did the mother use a glass for the milk?"):
+        answer = next(e for e in session.interface.speech(session.replay.duration, "mother", [question])
+                      if e.source in ("answer", "language") and (e.source == "answer" or e.text.startswith("none")))
+        print(f"# {question} -> {answer.text}")
     return 0
 
 
