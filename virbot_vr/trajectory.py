@@ -254,7 +254,7 @@ class _Checker:
         n = math.sqrt(sum(x * x for x in v[3:]))
         if abs(n - 1.0) > QUAT_TOLERANCE:
             raise self.fail(f"{what} quaternion is not a unit quaternion (norm {n:.4f})", line)
-        return Pose.of(v[:3], [x / n for x in v[3:]])
+        return Pose.of(v[:3], v[3:])  # as written (rounded), so files round-trip byte for byte
 
     def speech(self, obj: dict[str, Any], t: float, line: int) -> SpeechRecord:
         if set(obj) != {"t", "speech"}:
