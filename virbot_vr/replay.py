@@ -6,19 +6,21 @@ file still leaves everything perceived before it written.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 from .errors import VirbotError
 from .events import Event
 from .images import save_png
 from .perception import Perceiver, speech_event
-from .scene import Scene, load_scene
+from .files import scene_dir
+from .scene import load_scene
 from .sim import Sim
-from .trajectory import PoseRecord, SpeechRecord, open_trajectory
+from .trajectory import Header, Record, SpeechRecord, Trajectory, open_trajectory
 from .usersim import initial_pose
-from .vocabulary import load_vocabulary
+from .vocabulary import Vocabulary, load_vocabulary
 
 _SIMS: dict[tuple[str, bool, str], Sim] = {}
 
@@ -40,15 +42,27 @@ class ReplayResult:
     snapshots: tuple[Path, ...]
 
 
-def replay(trajectory: str | Path, *, on_event: Callable[[Event], None] | None = None,
+def replay(trajectory: str | Path | Trajectory, *, on_event: Callable[[Event], None] | None = None,
            sim: Sim | None = None, snapshots: Path | None = None, every: float = 1.0,
            camera: str = "kitchen", size: tuple[int, int] = (640, 480), until: float | None = None,
            on_frame: Callable[[float], None] | None = None) -> ReplayResult:
-    """Replay a trajectory file (or bundled name) and perceive; stop after ``until`` seconds.
+    """Replay a trajectory (a file, a bundled name, or one in memory) and perceive; stop
+    after ``until`` seconds.
 
     With ``snapshots`` a picture from ``camera`` is saved every ``every`` seconds (that needs
     a renderer); without, the replay runs physics-only unless ``sim`` says otherwise.
     """
+    if isinstance(trajectory, Trajectory):
+        return _run(trajectory.header, trajectory.source or "<trajectory>", iter(trajectory.records), sim,
+                    on_event, snapshots, every, camera, size, until, on_frame)
+    with open_trajectory(trajectory) as reader:
+        return _run(reader.header, reader.where, iter(reader), sim, on_event, snapshots, every, camera, size,
+                    until, on_frame)
+
+
+def _run(h: Header, where: str, records: Iterator[Record], sim: Sim | None,
+         on_event: Callable[[Event], None] | None, snapshots: Path | None, every: float, camera: str,
+         size: tuple[int, int], until: float | None, on_frame: Callable[[float], None] | None) -> ReplayResult:
     events: list[Event] = []
     shots: list[Path] = []
 
@@ -57,42 +71,42 @@ def replay(trajectory: str | Path, *, on_event: Callable[[Event], None] | None =
         if on_event:
             on_event(e)
 
-    with open_trajectory(trajectory) as reader:
-        h = reader.header
-        if sim is None:
-            sim = shared_sim(h.scene, visual=snapshots is not None)
-        if snapshots is not None and not sim.visual:
-            raise VirbotError(f"cannot take snapshots: {sim.why_not_visual}")
-        if sim.scene.name != h.scene:
-            raise VirbotError(f"the trajectory is for scene {h.scene!r}, the simulation holds {sim.scene.name!r}",
-                              reader.where, 1)
-        if h.user not in sim.scene.people:
-            raise VirbotError(f"the scene has no avatar settings for {h.user!r}", reader.where, 1)
-        sim.reset(h.rate_hz, h.user)
-        vocab = load_vocabulary(Path(sim.scene.source).parent / "vocabulary.toml") \
-            if Path(sim.scene.source).exists() else load_vocabulary()
-        perceiver = Perceiver(sim.scene, vocab, sim, h.user, h.rate_hz)
-        frames, t, next_shot = 0, 0.0, 0.0
-        for rec in reader:
-            if until is not None and rec.t > until + 1e-9:
-                break
-            t = rec.t
-            if isinstance(rec, SpeechRecord):
-                emit(speech_event(rec))
-                continue
-            assert isinstance(rec, PoseRecord)
-            state = sim.step(rec)
-            frames += 1
-            for e in perceiver.step(state):
-                emit(e)
-            if snapshots is not None and rec.t + 1e-9 >= next_shot:
-                path = snapshots / f"{camera}-{rec.t:07.2f}.png"
-                save_png(sim.render(camera, *size), path)
-                shots.append(path)
-                next_shot += every
-            if on_frame:
-                on_frame(rec.t)
+    if sim is None:
+        sim = shared_sim(h.scene, visual=snapshots is not None)
+    if snapshots is not None and not sim.visual:
+        raise VirbotError(f"cannot take snapshots: {sim.why_not_visual}")
+    if sim.scene.name != h.scene:
+        raise VirbotError(f"the trajectory is for scene {h.scene!r}, the simulation holds {sim.scene.name!r}",
+                          where, 1)
+    if h.user not in sim.scene.people:
+        raise VirbotError(f"the scene has no avatar settings for {h.user!r}", where, 1)
+    sim.reset(h.rate_hz, h.user)
+    perceiver = Perceiver(sim.scene, _vocabulary(h.scene), sim, h.user, h.rate_hz)
+    frames, t, next_shot = 0, 0.0, 0.0
+    for rec in records:
+        if until is not None and rec.t > until + 1e-9:
+            break
+        t = rec.t
+        if isinstance(rec, SpeechRecord):
+            emit(speech_event(rec))
+            continue
+        state = sim.step(rec)
+        frames += 1
+        for e in perceiver.step(state):
+            emit(e)
+        if snapshots is not None and rec.t + 1e-9 >= next_shot:
+            path = snapshots / f"{camera}-{rec.t:07.2f}.png"
+            save_png(sim.render(camera, *size), path)
+            shots.append(path)
+            next_shot += every
+        if on_frame:
+            on_frame(rec.t)
     return ReplayResult(tuple(events), frames, t, tuple(shots))
+
+
+@lru_cache(maxsize=None)
+def _vocabulary(scene: str) -> Vocabulary:
+    return load_vocabulary(scene_dir(scene) / "vocabulary.toml")
 
 
 def snapshot(out: Path, trajectory: str | Path | None = None, at: float | None = None,

@@ -371,6 +371,7 @@ class Sim:
             fwd = np.subtract(spec.look_at, spec.position)
             local = sapien.Pose(list(spec.position), list(quat_look(fwd, spec.up)))
             label = f"camera/{name}/{width}x{height}"
+            sapien.render.set_camera_shader_dir(self.shader)
             if spec.mount:
                 mount = self.robot if spec.mount == "robot" else self.avatar["head"]
                 cam = self.sc.add_mounted_camera(label, mount, local, width, height, spec.fov, 0.05, 40.0)
