@@ -402,8 +402,13 @@ class ScriptTracker:
 
 @dataclass(frozen=True)
 class _Context:
-    """Says whether a reading makes sense in a script: its objects must be of the kinds the
-    script makes likely (food and kitchen tools while making breakfast)."""
+    """Says whether a reading makes sense in a script: the objects it names must be of the
+    kinds the script makes likely (food and kitchen tools while making breakfast).
+
+    Every slot counts, not only OBJECT and VALUE: a portable object can also be where
+    something goes or comes from ("put the eggs in the pen" names the pen, not breakfast,
+    and must lose to "put the eggs in the pan"), and acts nested in a CD are looked into.
+    Rooms, furniture and people are never objects here, so they are never rejected."""
 
     script: Script | None
     language: Language
@@ -411,15 +416,25 @@ class _Context:
     def __call__(self, reading: Reading) -> str:
         if self.script is None or not self.script.likely:
             return ""
-        vocabulary = self.language.vocabulary
         for cd in reading.cds:
-            for slot in ("OBJECT", "VALUE"):
-                thing = cd.get(slot)
-                if isinstance(thing, str) and vocabulary.kind(thing) == "object":
-                    if not any(vocabulary.in_category(thing, c) for c in self.script.likely):
-                        likely = " or ".join(sorted(self.script.likely))
-                        return f"{thing} is not {likely}: unlikely while {self.script.title}"
+            thing = self._unlikely(cd)
+            if thing:
+                likely = " or ".join(sorted(self.script.likely))
+                return f"{thing} is not {likely}: unlikely while {self.script.title}"
         return ""
+
+    def _unlikely(self, cd: CD) -> str | None:
+        """The first object of ``cd`` (in slot order, nested CDs included) of no likely kind."""
+        vocabulary = self.language.vocabulary
+        for _, thing in cd.slots:
+            if isinstance(thing, CD):
+                found = self._unlikely(thing)
+                if found:
+                    return found
+            elif isinstance(thing, str) and vocabulary.kind(thing) == "object":
+                if not any(vocabulary.in_category(thing, c) for c in self.script.likely):
+                    return thing
+        return None
 
 
 def context_for(script_name: str, language: Language, folder: Path | None = None) -> _Context:
