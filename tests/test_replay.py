@@ -1,0 +1,129 @@
+"""Replaying the bundled trajectories in SAPIEN gives exactly the CDs their stories imply,
+byte for byte the same each time; the CLI keeps what it perceived before a bad line."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import pytest
+
+from virbot_vr.cli import main
+from virbot_vr.events import write_jsonl
+from virbot_vr.replay import replay, shared_sim
+from virbot_vr.scene import load_scene
+from virbot_vr.sim import Sim
+from virbot_vr.trajectory import dumps, resolve
+from virbot_vr.usersim import load_story, simulate
+
+EXPECTED = {
+    "breakfast-mother": [
+        "perception (PTRANS (ACTOR mother) (OBJECT mother) (FROM dining-room) (TO kitchen))",
+        'speech "robot come to the kitchen" 0.83 | "robot come to the chicken" 0.41',
+        'speech "robot bring the mail" 0.61 | "robot bring the milk" 0.58 | "robot bring the ink" 0.40',
+        "perception (PTRANS (ACTOR mother) (OBJECT mother) (FROM kitchen) (TO fridge))",
+        "perception (MOVE (ACTOR mother) (OBJECT mother-hands) (TO fridge-handle))",
+        "perception (PROPEL (ACTOR mother) (OBJECT fridge) (FROM mother-hands))",
+        "perception (GRASP (ACTOR mother) (OBJECT milk) (FROM fridge) (TO mother-hands))",
+        "perception (PTRANS (ACTOR mother) (OBJECT mother) (FROM fridge) (TO kitchen-table))",
+        "perception (PTRANS (ACTOR mother) (OBJECT milk) (FROM milk) (TO glass))",
+        "perception (PTRANS (ACTOR mother) (OBJECT milk) (FROM mother-hands) (TO kitchen-table))",
+        'speech "robot bring the bread" 0.72 | "robot bring the bed" 0.44',
+        'speech "the food is ready" 0.80 | "the fruit is ready" 0.37',
+    ],
+    "newspaper-father": [
+        'speech "robot bring the newspaper" 0.71 | "robot bring the milk" 0.44',
+        "perception (ATTEND (ACTOR father) (OBJECT hand) (TO newspaper))",
+    ],
+    "put-that-there": [
+        "perception (PTRANS (ACTOR mother) (OBJECT mother) (FROM kitchen) (TO dining-room))",
+        "perception (PTRANS (ACTOR mother) (OBJECT mother) (FROM dining-room) (TO living-room))",
+        'speech "put the newspaper over there" 0.77 | "put the newspaper over here" 0.52',
+        "perception (ATTEND (ACTOR mother) (OBJECT hand) (TO coffee-table))",
+    ],
+}
+
+
+def _untimed(events) -> list[str]:
+    return [e.line().split(" ", 1)[1] for e in events]
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_bundled_trajectory_gives_the_story_cds(name: str) -> None:
+    assert _untimed(replay(name).events) == EXPECTED[name]
+
+
+def test_the_pointing_comes_with_the_words() -> None:
+    events = replay("put-that-there").events
+    said = next(e for e in events if e.source == "speech")
+    pointed = next(e for e in events if e.cd is not None and e.cd.primitive == "ATTEND")
+    assert 0.0 <= pointed.t - said.t <= 2.0
+    x, y, z = pointed.data["hit"]
+    assert load_scene().support_at((x, y, z + 0.05)) == "coffee-table"
+
+
+def test_the_door_really_swings_and_the_milk_moves() -> None:
+    sim = shared_sim()
+    result = replay("breakfast-mother", sim=sim)
+    assert result.frames > 2000
+    assert sim.joints["fridge"].drive_target > 1.3
+    assert float(sim.arts["fridge"].qpos[0]) > 1.3  # the joint angle, read from PhysX
+    milk = sim.object_pose("milk").p
+    assert sim.scene.support_at(milk) == "kitchen-table"
+    assert abs(milk[0] - 2.50) < 0.03 and abs(milk[1] - 5.12) < 0.03
+    assert sim.scene.support_at(sim.object_pose("eggs").p) == "fridge"
+
+
+def _stream(events) -> bytes:
+    out = io.StringIO()
+    write_jsonl(events, out)
+    return out.getvalue().encode()
+
+
+def test_replay_is_deterministic() -> None:
+    first = _stream(replay("breakfast-mother").events)
+    again = _stream(replay("breakfast-mother").events)
+    fresh = _stream(replay("breakfast-mother", sim=Sim(load_scene(), visual=False)).events)
+    assert first == again == fresh
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_bundled_trajectories_are_what_their_stories_make(name: str) -> None:
+    made = simulate(load_story(name))
+    lines = [dumps(made.header)] + [dumps(r) for r in made.records]
+    assert resolve(name).read_text().splitlines() == lines
+
+
+def test_physics_only_replay_without_renderer() -> None:
+    sim = Sim(load_scene(), visual=False)
+    assert not sim.visual and sim.why_not_visual
+    assert _untimed(replay("put-that-there", sim=sim).events) == EXPECTED["put-that-there"]
+
+
+def test_cli_replay_keeps_events_before_a_bad_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    lines = resolve("put-that-there").read_text().splitlines()
+    bad_line = 950  # t = 10.5 s: after the ATTEND at 9.07 s
+    lines[bad_line - 1] = lines[bad_line - 1].replace('"head":[', '"head":["x",', 1)
+    path = tmp_path / "broken.jsonl"
+    path.write_text("\n".join(lines) + "\n")
+    events = tmp_path / "events.jsonl"
+    code = main(["replay", str(path), "--events", str(events), "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2
+    assert len(err) == 1 and f"broken.jsonl:{bad_line}:" in err[0] and "Traceback" not in err[0]
+    kept = events.read_text().splitlines()
+    assert sum('"source":"perception"' in k for k in kept) >= 3
+    assert any("ATTEND" in k for k in kept)
+
+
+def test_cli_replay_prints_event_lines(capsys: pytest.CaptureFixture) -> None:
+    assert main(["replay", "newspaper-father"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert any(line.endswith("perception (ATTEND (ACTOR father) (OBJECT hand) (TO newspaper))") for line in out)
+    assert any(' speech "robot bring the newspaper" 0.71' in line for line in out)
+
+
+def test_cli_mistakes_are_one_line(capsys: pytest.CaptureFixture) -> None:
+    assert main(["replay", "no-such-story"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no-such-story" in err[0]
