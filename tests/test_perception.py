@@ -1,0 +1,93 @@
+"""Perception on live SAPIEN geometry: pointing names what the ray hits, a door pulled by
+its handle gives MOVE then PROPEL, and the renderer draws the house."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from virbot_vr.cli import main
+from virbot_vr.perception import speech_event
+from virbot_vr.replay import replay, shared_sim
+from virbot_vr.scene import load_scene
+from virbot_vr.sim import Sim, render_unavailable
+from virbot_vr.trajectory import SpeechRecord
+from virbot_vr.usersim import UserSim
+
+
+def _cds(events) -> list[str]:
+    return [str(e.cd) for e in events if e.cd is not None]
+
+
+@pytest.mark.parametrize("start, target", [
+    ("living-room", "tv"), ("living-room", "sofa"), ("living-room", "shelf"), ("living-room", "mail"),
+    ("kitchen", "fridge"), ("kitchen", "stove"), ("kitchen", "glass"), ("dining-room", "dining-table"),
+])
+def test_pointing_names_the_target(start: str, target: str) -> None:
+    scene = load_scene()
+    u = UserSim(scene, "mother", start, rate_hz=60)
+    u.wait(0.3)
+    u.point(target)
+    cds = _cds(replay(u.trajectory()).events)
+    assert cds == [f"(ATTEND (ACTOR mother) (OBJECT hand) (TO {target}))"]
+
+
+def test_pointing_at_the_floor_names_the_room() -> None:
+    scene = load_scene()
+    u = UserSim(scene, "mother", "dining-room", rate_hz=60)
+    u.point("dining-room", offset=(0.8, -0.5, -0.9))
+    assert _cds(replay(u.trajectory()).events) == ["(ATTEND (ACTOR mother) (OBJECT hand) (TO dining-room))"]
+
+
+def test_hands_at_rest_and_reaching_are_not_pointing() -> None:
+    scene = load_scene()
+    u = UserSim(scene, "mother", "kitchen-table", rate_hz=60)
+    u.wait(2.0)
+    u.grab("glass")
+    u.put("kitchen-table", at=(2.6, 5.0))
+    cds = _cds(replay(u.trajectory()).events)
+    assert cds == ["(GRASP (ACTOR mother) (OBJECT glass) (FROM kitchen-table) (TO mother-hands))",
+                   "(PTRANS (ACTOR mother) (OBJECT glass) (FROM mother-hands) (TO kitchen-table))"]
+
+
+def test_cupboard_opens_and_closes() -> None:
+    scene = load_scene()
+    u = UserSim(scene, "mother", "cupboard", rate_hz=60, yaw=np.pi / 2)
+    u.open("cupboard")
+    u.grab("coffee")
+    u.put("counter", at=(1.9, 7.5))
+    cds = _cds(replay(u.trajectory()).events)
+    assert cds[:3] == ["(MOVE (ACTOR mother) (OBJECT mother-hands) (TO cupboard-handle))",
+                       "(PROPEL (ACTOR mother) (OBJECT cupboard) (FROM mother-hands))",
+                       "(GRASP (ACTOR mother) (OBJECT coffee) (FROM cupboard) (TO mother-hands))"]
+    assert cds[-1] == "(PTRANS (ACTOR mother) (OBJECT coffee) (FROM mother-hands) (TO counter))"
+    assert shared_sim().arts["cupboard"].qpos[0] > 1.2
+
+
+def test_speech_lines_carry_the_nbest_list() -> None:
+    e = speech_event(SpeechRecord(3.2, (("robot bring the mail", 0.61), ("robot bring the milk", 0.58))))
+    assert e.line() == '3.20 speech "robot bring the mail" 0.61 | "robot bring the milk" 0.58'
+    assert e.data["nbest"] == [["robot bring the mail", 0.61], ["robot bring the milk", 0.58]]
+
+
+def test_raycast_hits_live_geometry() -> None:
+    sim = shared_sim()
+    sim.reset()
+    hit = sim.raycast((0.55, 6.5, 1.1), (0.15, 1.0, 0.0))
+    assert hit is not None and hit.thing == "fridge" and hit.entity.startswith("fridge/")
+
+
+def test_render_with_the_real_renderer(tmp_path) -> None:
+    reason = render_unavailable()
+    if reason:  # no Vulkan here: the CLI must say so in one line, not crash
+        code = main(["snapshot", "--out", str(tmp_path / "x.png")])
+        assert code == 2
+        return
+    sim = Sim(load_scene(), visual=True, shader="trivial")
+    for camera in ("kitchen", "house"):
+        img = sim.render(camera, 160, 120)
+        assert img.shape == (120, 160, 3) and img.dtype == np.uint8
+        assert img.std() > 20  # a picture, not a blank
+    from virbot_vr.replay import snapshot
+    out = snapshot(tmp_path / "k.png", "put-that-there", 9.0, "user", (96, 72), shader="trivial")
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
