@@ -4,7 +4,10 @@ Each frame perception reads the SAPIEN state after the step and reports, once ea
 
 - PTRANS of the user between rooms and to a furniture stop, from the head position;
 - ATTEND when a hand points (arm out, finger on the eye-hand line, held still) and the ray
-  rests on the same thing for a dwell; SAPIEN's raycast names what it hits;
+  rests on the same thing for a dwell. SAPIEN's raycast on the live geometry finds what the
+  ray meets; since pointing is rough (several degrees), the thing meant is the visible one
+  whose aim point lies nearest the ray within a cone, else what the ray hit (a point on a
+  surface names its furniture, on the floor or a wall its room);
 - GRASP when a hand closes on an object, PTRANS from the hands to where it comes to rest;
 - MOVE of a hand to a handle, PROPEL when a held door turns;
 - PTRANS of what a tipped container holds into the container under its top (milk to glass).
@@ -85,6 +88,8 @@ class Perceiver:
         self.stop_names = [pl.stop for pl in stops]
         self.stop_xy = np.array([pl.xy for pl in stops])
         self.stop_r2 = np.array([pl.radius ** 2 for pl in stops])
+        self.furniture_names = list(scene.furniture)
+        self.furniture_aims = np.array([scene.aim_point(n) for n in self.furniture_names])
         self.cabinets = [(n, f.pose.p[:2]) for n, f in scene.furniture.items() if f.kind.door]
         self.containers = [n for n in scene.objects if vocabulary.in_category(n, "container")]
         self.room = ""
@@ -235,10 +240,30 @@ class Perceiver:
         speed = float(np.linalg.norm(np.subtract(st.trail[-1], st.trail[0]))) / self.p.point_window
         if speed > self.p.point_steady:
             return "", None
-        hit = self.sim.raycast(hand.p, eye_hand + finger)
+        ray = eye_hand + finger
+        ray /= np.linalg.norm(ray)
+        hit = self.sim.raycast(hand.p, ray)
         if hit is None or hit.distance < self.p.point_reach:
             return "", None
-        return self._name(hit, eye_hand + finger), hit
+        return self._meant(hand.position, ray, hit, s), hit
+
+    def _meant(self, origin: np.ndarray, ray: np.ndarray, hit: Hit, s: SimState) -> str:
+        """The visible thing whose aim point is nearest the ray (within the cone), else the
+        thing the ray hit."""
+        held = set(s.held.values())
+        names = self.furniture_names + [n for n in self.scene.objects if n not in held]
+        points = np.vstack([self.furniture_aims] + [self.sim.object_pose(n).position for n in names[len(self.furniture_names):]])
+        v = points - origin
+        dist = np.linalg.norm(v, axis=1)
+        cos = (v @ ray) / dist
+        inside = np.flatnonzero(cos >= math.cos(self.p.point_cone))
+        for i in inside[np.argsort(-cos[inside])][:6]:
+            name = names[i]
+            seen = self.sim.raycast(origin, v[i], float(dist[i]) + 0.5)
+            if seen is not None and (seen.thing == name or (name in self.scene.furniture and
+                                                             np.linalg.norm(np.subtract(seen.point, points[i])) < 0.15)):
+                return name
+        return self._name(hit, ray)
 
     def _name(self, hit: Hit, direction: np.ndarray) -> str:
         """The thing a ray hit: an object, a furniture item (any part of it), the robot, or

@@ -78,6 +78,8 @@ class Kind:
     shelves: tuple[float, ...]
     """Heights of the surfaces a cabinet holds things on: its floor first."""
     door: DoorSpec | None
+    aim: str
+    """Where people point at it: "top" (the middle of its top) or "centre"."""
 
     def door_parts(self) -> tuple[Part, Part]:
         """(panel, handle) in the door's frame: origin on the hinge axis at the floor."""
@@ -243,6 +245,8 @@ class PerceptionParams:
     point_steady: float
     point_window: float
     point_reach: float
+    point_cone: float
+    """Radians."""
     handle_near: float
     door_moved: float
     """Radians."""
@@ -342,6 +346,14 @@ class Scene:
                 if part.holds_xy(point, 0.03) and top - 0.05 <= point[2] <= top + 0.4 and top > best_top:
                     best, best_top = name, top
         return best or self.room_at(point[0], point[1])
+
+    def aim_point(self, furniture: str) -> np.ndarray:
+        """Where people point at a furniture item (objects: their centre, wherever they are)."""
+        box = self.boxes[furniture]
+        centre = (np.array(box.lo) + np.array(box.hi)) / 2
+        if self.furniture[furniture].kind.aim == "top":
+            centre[2] = box.hi[2]
+        return centre
 
     def entity_owner(self, entity: str) -> str:
         """The thing an entity of the simulation belongs to: ``fridge/door`` is the fridge."""
@@ -541,7 +553,7 @@ class _Loader:
 
     def kinds(self) -> dict[str, Kind]:
         out = {}
-        allowed = {"shape", "size", "colour", "mass", "pours", "parts", "wall", "shelves", "door",
+        allowed = {"shape", "size", "colour", "mass", "pours", "parts", "wall", "shelves", "door", "aim",
                    "top", "leg", "seat_height", "back", "arm"}
         for name, spec in self.table("kinds").items():
             spec = self.fields(f"kinds.{name}", "shape", spec, allowed, {"shape", "size"}) if isinstance(spec, dict) \
@@ -572,8 +584,11 @@ class _Loader:
                 if shape != "cabinet":
                     raise f("only a cabinet has a door")
                 door = self.door(spec["door"], f)
+            aim = spec.get("aim", "centre")
+            if aim not in ("top", "centre"):
+                raise f("aim is top or centre")
             out[name] = Kind(name, shape, size, colour, mass, bool(spec.get("pours", False)),  # type: ignore[arg-type]
-                             parts, shelves, door)
+                             parts, shelves, door, aim)
         return out
 
     def part(self, p: Any, colour: Colour, f: Any) -> Part:
@@ -745,7 +760,7 @@ class _Loader:
         extra = sorted(set(spec) - set(names))
         if extra:
             raise self.fail("perception", extra[0], f"perception: unknown setting {extra[0]!r}")
-        angles = {"point_max_down", "point_finger", "door_moved", "pour_tilt"}
+        angles = {"point_max_down", "point_finger", "point_cone", "door_moved", "pour_tilt"}
         values = {}
         for n in names:
             f = lambda m, n=n: self.fail("perception", n, f"perception {n}: {m}")  # noqa: E731

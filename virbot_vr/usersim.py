@@ -23,7 +23,6 @@ from .files import display, load_toml, scene_dir
 from .geometry import Pose, angle_between, quat_about, quat_look, quat_mul, slerp, yaw_quat
 from .scene import Scene, load_scene, top_under
 from .trajectory import HANDS, Header, PoseRecord, Record, SpeechRecord, Trajectory
-from .vocabulary import load_vocabulary
 
 TURN_RATE = math.radians(220.0)
 """How fast a head turns, rad/s."""
@@ -69,7 +68,8 @@ class Story:
     jitter: float
     """Standard deviation (m) of the noise added to head and hand positions."""
     pointing_noise: float
-    """Standard deviation (degrees, per axis) of how far a pointing gesture misses."""
+    """How far a pointing gesture misses: the RMS angle (degrees) between the finger's ray
+    and the true direction (each of two axes drawn with sigma = noise / sqrt 2)."""
     steps: tuple[Step, ...]
 
 
@@ -140,20 +140,21 @@ class UserSim:
 
     def __init__(self, scene: Scene, user: str, start: str, rate_hz: float = 90.0, seed: int = 0,
                  jitter: float = 0.0, pointing_noise: float = 0.0, seated: bool = False,
-                 yaw: float | None = None) -> None:
+                 yaw: float | None = None, xy: Sequence[float] | None = None) -> None:
+        """``start`` is the place node walks begin from; ``xy`` puts the user elsewhere
+        near it (metres), as benchmarks do."""
         self.scene = scene
         self.user = user
         self.person = scene.people[user]
-        self.vocab = load_vocabulary(scene_dir(scene.name) / "vocabulary.toml")
         self.dt = 1.0 / rate_hz
         self.rate_hz = rate_hz
         self.rng = np.random.default_rng(seed)
         self.jitter = jitter
-        self.pointing_noise = math.radians(pointing_noise)
+        self.pointing_noise = math.radians(pointing_noise) / math.sqrt(2.0)
         self.records: list[Record] = []
         self.frame = 0
         self.place = start
-        self.xy = np.array(scene.places[start].xy, dtype=float)
+        self.xy = np.array(xy if xy is not None else scene.places[start].xy, dtype=float)
         st = scene.start.get(user)
         self.yaw = yaw if yaw is not None else (st.yaw if st and st.at == start else 0.0)
         self.seated = seated
@@ -250,15 +251,8 @@ class UserSim:
             xy = self.scene.places[self.scene.start["robot"].at].xy
             return np.array((*xy, 1.0))
         if name in self.scene.furniture:
-            box = self.scene.boxes[name]
-            centre = (np.array(box.lo) + np.array(box.hi)) / 2
-            if "surface" in self._categories(name) and self.scene.furniture[name].kind.shape != "cabinet":
-                centre[2] = box.hi[2]
-            return centre
+            return self.scene.aim_point(name)
         return np.array((*self.scene.places[name].xy, 0.9))
-
-    def _categories(self, name: str) -> frozenset[str]:
-        return self.vocab[name].categories if name in self.vocab else frozenset()
 
     # ------------------------------------------------------------------ actions
 

@@ -1,0 +1,134 @@
+"""Pointing accuracy: the user simulator points at random targets from random spots with
+angular noise of 0, 3, 7 and 12 degrees (the RMS angle between the pointing ray and the true
+direction); perception replays each gesture in SAPIEN and we count the ATTEND CDs that name
+the right target.
+
+Targets are the furniture items and the objects, each seen from a spot in its room 1 to
+3.5 m away with a clear line of sight (a noise-free ray from the eyes hits it). Some are
+ambiguous by nature (a book lying in the middle of the nightstand, the plate at the centre of
+the table): the share is also given for targets whose aim point is at least --separation
+degrees from every other thing's, as the user sees them.
+
+    .venv/bin/python benchmarks/pointing.py [--trials 200] [--seed 1]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from virbot_vr.replay import replay, shared_sim  # noqa: E402
+from virbot_vr.scene import Scene  # noqa: E402
+from virbot_vr.usersim import UserSim  # noqa: E402
+
+NOISE_DEGREES = (0.0, 3.0, 7.0, 12.0)
+GOALS = {3.0: 0.98, 7.0: 0.90}
+RATE_HZ = 45.0
+
+
+@dataclass(frozen=True)
+class Trial:
+    target: str
+    xy: tuple[float, float]
+    start: str
+    """The room's place node (the user stands near it)."""
+    kind: str
+    """furniture or object."""
+    distance: float
+    separation: float
+    """Degrees from the target's aim point to the nearest other thing's, seen from the eyes."""
+
+
+def trials(scene: Scene, n: int, rng: np.random.Generator) -> list[Trial]:
+    sim = shared_sim(scene.name)
+    sim.reset()
+    names = sorted(scene.furniture) + sorted(scene.objects)
+    eye = scene.people["mother"].eye_height
+    probe = UserSim(scene, "mother", "kitchen")
+    out: list[Trial] = []
+    while len(out) < n:
+        target = names[int(rng.integers(len(names)))]
+        thing = scene.furniture.get(target) or scene.objects[target]
+        if thing.support and scene.objects[target].inside:
+            continue  # behind a closed door
+        room = next(r for r in scene.rooms if r.name == thing.room)
+        aim = probe.target(target)
+        for _ in range(60):
+            x0, y0, x1, y1 = room.rect
+            xy = (float(rng.uniform(x0 + 0.4, x1 - 0.4)), float(rng.uniform(y0 + 0.4, y1 - 0.4)))
+            head = np.array((*xy, eye))
+            dist = float(np.linalg.norm(aim - head))
+            down = math.degrees(math.asin((head[2] - aim[2]) / dist)) if dist else 90.0
+            if not 1.0 <= dist <= 3.5 or down > 55.0 or any(b.contains((*xy, 1.0), 0.25) for b in scene.boxes.values()):
+                continue
+            hit = sim.raycast(head, aim - head)
+            if hit is not None and hit.thing == target:
+                start = next(p.name for p in scene.places.values() if p.room == room.name and not p.stop and not p.door)
+                others = [probe.target(n) for n in names if n != target]
+                sep = min(_angle(aim - head, o - head) for o in others)
+                out.append(Trial(target, xy, start, "furniture" if target in scene.furniture else "object", dist, sep))
+                break
+    return out
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> float:
+    c = float(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b)))
+    return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+
+
+def run(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int, separation: float
+        ) -> dict[str, tuple[int, int]]:
+    """(right, total) per target kind, for the well separated targets, and overall."""
+    sim = shared_sim(scene.name)
+    score: dict[str, list[int]] = {"all": [0, 0], "furniture": [0, 0], "object": [0, 0], "separated": [0, 0]}
+    for i, tr in enumerate(trial_list):
+        aim = UserSim(scene, "mother", tr.start, xy=tr.xy).target(tr.target)
+        yaw = math.atan2(aim[1] - tr.xy[1], aim[0] - tr.xy[0])
+        u = UserSim(scene, "mother", tr.start, rate_hz=RATE_HZ, seed=seed * 100_003 + i, pointing_noise=noise,
+                    xy=tr.xy, yaw=yaw)
+        u.wait(0.2)
+        u.point(tr.target, seconds=1.2)
+        attends = [e.cd.get("TO") for e in replay(u.trajectory(), sim=sim).events
+                   if e.cd is not None and e.cd.primitive == "ATTEND"]
+        right = int(bool(attends) and attends[0] == tr.target)
+        for key in ("all", tr.kind) + (("separated",) if tr.separation >= separation else ()):
+            score[key][0] += right
+            score[key][1] += 1
+    return {k: (v[0], v[1]) for k, v in score.items()}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--trials", type=int, default=200)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--separation", type=float, default=15.0, help="degrees between a target and its neighbours")
+    args = ap.parse_args(argv)
+    scene = shared_sim().scene
+    trial_list = trials(scene, args.trials, np.random.default_rng(args.seed))
+    mean = sum(t.distance for t in trial_list) / len(trial_list)
+    n_sep = sum(t.separation >= args.separation for t in trial_list)
+    print(f"pointing accuracy: {len(trial_list)} random targets, eye-target distance 1.0-3.5 m (mean {mean:.2f} m); "
+          f"{n_sep} of them at least {args.separation:.0f}° from any other thing")
+    print(f"{'noise':>7} {'all':>7} {'furniture':>10} {'objects':>8} {'separated':>10}  goal (separated)")
+    ok = True
+    for noise in NOISE_DEGREES:
+        s = run(trial_list, scene, noise, args.seed, args.separation)
+        share = {k: r / n if n else float("nan") for k, (r, n) in s.items()}
+        goal = GOALS.get(noise)
+        met = "" if goal is None else (f">= {goal:.0%} " + ("met" if share["separated"] >= goal else "MISSED"))
+        ok &= goal is None or share["separated"] >= goal
+        print(f"{noise:>5.0f}°  {share['all']:>6.1%} {share['furniture']:>10.1%} {share['object']:>8.1%} "
+              f"{share['separated']:>10.1%}  {met}")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
