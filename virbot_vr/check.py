@@ -36,13 +36,20 @@ def _rules(path: Path) -> object:
     return RuleBase([path])
 
 
+def _planner_rules(path: Path) -> object:
+    from .planner import RULE_FUNCTIONS
+    from .rulebase import RuleBase
+
+    return RuleBase([path], {name: (lambda *args: "no-path") for name in RULE_FUNCTIONS})
+
+
 # (glob under the project, loader): every loader raises VirbotError for a mistake.
 CHECKS: list[tuple[str, Callable[[Path], object]]] = [
     ("scenes/*/vocabulary.toml", _vocabulary),
     ("scenes/*/lexicon.toml", _language),
     ("scripts_cd/*.cd", _script),
     ("fusion/*.clp", _rules),
-    ("rules/*.clp", _rules),
+    ("rules/*.clp", _planner_rules),
 ]
 
 

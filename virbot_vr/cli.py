@@ -19,7 +19,7 @@ def _understand(args: argparse.Namespace) -> int:
 
     language = load_language(args.scene)
     context = None
-    if args.context:
+    if args.context and args.context != "none":
         from .scripts import context_for
 
         context = context_for(args.context, language)
@@ -162,7 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--speaker", default="user", help="who speaks (me = this person)")
     p.add_argument("--json", action="store_true", help="one JSON object per CD")
     p.add_argument("--explain", action="store_true", help="say why each hypothesis was kept or rejected")
-    p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context")
+    p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context (none: the house alone)")
     p.add_argument("--scene", default="kitchen", help=argparse.SUPPRESS)
     p.set_defaults(func=_understand)
 

@@ -70,8 +70,12 @@ class Fusion:
             obj = m.cd.get("OBJECT")
             if isinstance(obj, str) and obj in self.vocabulary:
                 rb.assert_fact("mentioned", name=obj, kind=self.kind(obj), time=m.t)
-        for thing, place in sorted(world.at.items()):
-            rb.assert_fact("at", thing=thing, place=place)
+        # Only where the things in play are: the robot, the command's object, what was
+        # pointed at or mentioned (the whole house would cost more than the rules).
+        relevant = {"robot", slots["object"], *(g.cd.get("TO") for g in gestures),
+                    *(m.cd.get("OBJECT") for m in mentioned)}
+        for thing in sorted(x for x in relevant if isinstance(x, str) and x in world.at):
+            rb.assert_fact("at", thing=thing, place=world.at[thing])
         rb.run()
         filled = tuple(sorted((f["slot"], f["value"], f["how"]) for f in rb.facts("filled")))
         asks = sorted(rb.facts("ask"), key=lambda a: a["slot"] != "object")

@@ -56,12 +56,31 @@ def _strip(line: str) -> str:
     return "".join(out)
 
 
+class _Captured(clips.Router):
+    """Keeps what CLIPS prints (errors, warnings, printout) instead of letting it reach the
+    terminal; errors reach the user once, as a VirbotError."""
+
+    def __init__(self) -> None:
+        super().__init__("virbot-capture", 35)
+        self.text: list[str] = []
+
+    def query(self, name: str) -> bool:
+        return name in ("stdout", "stderr", "stdwrn", "t")
+
+    def write(self, name: str, message: str) -> None:
+        self.text.append(message)
+        del self.text[:-200]
+
+
 class RuleBase:
     """One CLIPS environment holding rule files, with facts in and facts out."""
 
     def __init__(self, files: Iterable[Path], functions: Mapping[str, Callable[..., Any]] | None = None) -> None:
         self.env = clips.Environment()
         self._errors: list[str] = []
+        self._templates: dict[str, Any] = {}
+        self.printed = _Captured()
+        self.env.add_router(self.printed)
         for name, fn in (functions or {}).items():
             self.env.define_function(self._guarded(fn), name=name)
         for path in files:
@@ -94,8 +113,11 @@ class RuleBase:
         CLIPS memory behind at exit; reset does not.)"""
         self.env.reset()
 
-    def assert_fact(self, template: str, **slots: Any) -> clips.Fact:
-        return self.env.find_template(template).assert_fact(**{k: _value(v) for k, v in slots.items()})
+    def assert_fact(self, template: str, **slots: Any) -> None:
+        tpl = self._templates.get(template)
+        if tpl is None:
+            tpl = self._templates[template] = self.env.find_template(template)
+        tpl.assert_fact(**{k: _value(v) for k, v in slots.items()})
 
     def run(self, limit: int | None = None) -> int:
         fired = self.env.run(limit) if limit is not None else self.env.run()
@@ -128,12 +150,17 @@ def _python(v: Any) -> Any:
 
 
 def _clips_message(e: clips.CLIPSError) -> str:
-    lines = [ln.strip() for ln in str(e).splitlines() if ln.strip()]
-    return "CLIPS: " + " ".join(lines[-2:]) if lines else "CLIPS could not load the file"
+    """The first sentence CLIPS says about the error, without its file and line."""
+    text = " ".join(str(e).split())
+    text = re.sub(r"\S+, Line \d+: ", "", text).split(" ERROR:")[0]
+    return f"CLIPS: {text}" if text else "CLIPS could not load the file"
 
 
 def _error_line(text: str, message: str) -> int | None:
-    """CLIPS names the construct it choked on; point at its line."""
+    """CLIPS says "file, Line N" or names the construct it choked on; point at its line."""
+    at = re.search(r", Line (\d+):", message)
+    if at:
+        return int(at.group(1))
     m = re.search(r"(defrule|deftemplate|deffacts|deffunction)\s*:?\s*([^\s()]+)", message)
     if m:
         for i, line in enumerate(text.splitlines(), 1):

@@ -249,10 +249,21 @@ class ScriptTracker:
     due: dict[tuple[str, str], CD] = field(default_factory=dict)
     """(actor, robot step) -> its goal, waiting for :meth:`goals` unless a command covers it."""
 
+    def __post_init__(self) -> None:
+        # Trigger steps by primitive: an observation only tries the steps it could match.
+        self._triggers: dict[str, list[tuple[int, int, Script, Step]]] = {}
+        for n, script in enumerate(self.scripts.values()):
+            for i, step in enumerate(script.steps):
+                if "trigger" in step.flags:
+                    for prim in dict.fromkeys(cd.primitive for cd in step.cds):
+                        self._triggers.setdefault(prim, []).append((n, i, script, step))
+
     # -- matching
     def _fits(self, script: Script, step: Step, cd: CD, bindings: Mapping[str, object]) -> dict | None:
-        cd = canonical_quotes(cd, self.language)
+        """Bindings under which ``cd`` (its quotes canonical already) is ``step``, or None."""
         for pattern in step.cds:
+            if pattern.primitive != cd.primitive:
+                continue
             b = match(pattern, cd, bindings)
             if b is not None and all(self._typed(script, var, val) for var, val in b.items()
                                      if bindings.get(var) != val):
@@ -273,25 +284,24 @@ class ScriptTracker:
     def observe(self, cd: CD, t: float) -> list[Event]:
         """Feed one observed or spoken CD; returns the script events it causes."""
         actor = self._actor_of(cd)
+        canon = canonical_quotes(cd, self.language)
         if actor == "robot":
             events = []
             for who in sorted(self.active):
-                events += self._advance(who, cd, t, robot_only=True)
+                events += self._advance(who, cd, canon, t, robot_only=True)
             return events
         inst = self.active.get(actor)
         if inst is not None and not inst.ended:
-            events = self._advance(actor, cd, t)
+            events = self._advance(actor, cd, canon, t)
             if events:
                 return events
         fits = []
-        for n, script in enumerate(self.scripts.values()):
+        for n, i, script, step in self._triggers.get(cd.primitive, ()):
             if inst is not None and script.name == inst.script.name and not inst.ended:
                 continue
-            for i, step in enumerate(script.steps):
-                if "trigger" in step.flags:
-                    b = self._fits(script, step, cd, {})
-                    if b is not None:
-                        fits.append((len(b), n, i, script, step, b))
+            b = self._fits(script, step, canon, {})
+            if b is not None:
+                fits.append((len(b), n, i, script, step, b))
         if not fits:
             return []
         _, _, _, script, step, b = min(fits, key=lambda f: f[:3])
@@ -309,7 +319,7 @@ class ScriptTracker:
             events += self._mark(actor, step, cd, bindings, t)
         return events
 
-    def _advance(self, actor: str, cd: CD, t: float, robot_only: bool = False) -> list[Event]:
+    def _advance(self, actor: str, cd: CD, canon: CD, t: float, robot_only: bool = False) -> list[Event]:
         inst = self.active[actor]
         if inst.ended:
             return []
@@ -322,7 +332,7 @@ class ScriptTracker:
                 continue
             own = {k: v for k, v in inst.bindings.items()
                    if not (seen and inst.origin.get(k) in (step.name, *_followers(inst.script, step)))}
-            b = self._fits(inst.script, step, cd, own)
+            b = self._fits(inst.script, step, canon, own)
             if b is not None:
                 fits.append((_news(b, own), seen, i, step, {**inst.bindings, **b}))
         if not fits:
