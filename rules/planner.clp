@@ -1,0 +1,357 @@
+;;; The actions planner (Savage et al., section 3.1): a goal CD and the world model in, sub-task
+;;; CDs and micro-instructions out, one at a time. Each micro-instruction is carried out in the
+;;; simulation; what the simulation then shows comes back as facts, and further rules fire,
+;;; "until the robot reaches the place where the object is supposed to be".
+;;;
+;;; Python gives these rules one function: (movements-planner FROM TO), the best global path
+;;; (Dijkstra over the place graph) as a multifield of places, or the symbol no-path.
+
+;; ------------------------------------------------------------------------ the world model
+(deftemplate at "where a thing or agent is: a place, a furniture item, or an agent holding it"
+  (slot thing) (slot place))
+(deftemplate is "what kind of thing a name is: object, furniture, room, person or robot"
+  (slot name) (slot kind))
+(deftemplate door "a cabinet's door: open or closed" (slot of) (slot state))
+(deftemplate located "the place node a furniture item, room or agent's spot stands for"
+  (slot name) (slot place))
+(deftemplate observe "what the simulation shows after an action: replaces the old fact"
+  (slot thing) (slot place))
+(deftemplate observe-door (slot of) (slot state))
+
+;; ------------------------------------------------------------------------------ the goal
+(deftemplate goal
+  (slot id) (slot primitive) (slot actor) (slot object) (slot from) (slot to)
+  (slot phase (default start)) (slot tries (default 0)))
+
+;; ------------------------------------------------------------------------------ outputs
+;; Sub-task CDs, queries to the movements planner and its answers, the robot's words, in the
+;; order issued (seq), and the micro-instruction waiting for the simulation.
+(deftemplate subtask (slot seq) (slot primitive) (slot actor) (slot object) (slot from) (slot to))
+(deftemplate query (slot seq) (slot from) (slot to))
+(deftemplate answer (slot seq) (multislot places))
+(deftemplate say (slot seq) (slot text))
+(deftemplate action (slot seq) (slot op) (slot object) (slot from) (slot to) (slot status (default pending)))
+(deftemplate outcome (slot seq) (slot ok) (slot why))
+(deftemplate done (slot goal) (slot ok) (slot why))
+
+(defglobal ?*seq* = 0)
+(deffunction next-seq () (bind ?*seq* (+ ?*seq* 1)) ?*seq*)
+
+;; ------------------------------------------------------------------ keeping the model true
+(defrule observed-place "the simulation's word replaces the model's"
+  (declare (salience 100))
+  ?o <- (observe (thing ?x) (place ?p))
+  =>
+  (do-for-all-facts ((?a at)) (eq ?a:thing ?x) (retract ?a))
+  (assert (at (thing ?x) (place ?p)))
+  (retract ?o))
+
+(defrule observed-door
+  (declare (salience 100))
+  ?o <- (observe-door (of ?f) (state ?s))
+  ?d <- (door (of ?f))
+  =>
+  (modify ?d (state ?s))
+  (retract ?o))
+
+(deffunction place-of (?x)
+  "The place node where ?x is found: its own node, its furniture's, its holder's."
+  (bind ?hops 0)
+  (while (< ?hops 5)
+    (bind ?node (find-fact ((?l located)) (eq ?l:name ?x)))
+    (if (> (length$ ?node) 0) then (return (fact-slot-value (nth$ 1 ?node) place)))
+    (bind ?where (find-fact ((?a at)) (eq ?a:thing ?x)))
+    (if (= (length$ ?where) 0) then (return nil))
+    (bind ?x (fact-slot-value (nth$ 1 ?where) place))
+    (bind ?hops (+ ?hops 1)))
+  nil)
+
+(deffunction act (?op ?object ?from ?to)
+  (assert (action (seq (next-seq)) (op ?op) (object ?object) (from ?from) (to ?to))))
+
+(deffunction subtask (?prim ?actor ?object ?from ?to)
+  (assert (subtask (seq (next-seq)) (primitive ?prim) (actor ?actor) (object ?object) (from ?from) (to ?to))))
+
+(deffunction speak (?text)
+  (assert (say (seq (next-seq)) (text ?text))))
+
+;; ------------------------------------------------------------- going somewhere, leg by leg
+(deftemplate going (slot goal) (slot to) (multislot legs))
+
+(defrule plan-path "(MOVEMENTS-PLANNER get-best-global-path here to there)"
+  ?g <- (going (goal ?id) (to ?there) (legs))
+  (at (thing robot) (place ?here&~?there))
+  (not (action (status pending)))
+  (not (routed ?id ?there))
+  =>
+  (assert (query (seq (next-seq)) (from ?here) (to ?there)))
+  (bind ?path (movements-planner ?here ?there))
+  (assert (routed ?id ?there))
+  (if (eq ?path no-path)
+   then (speak (str-cat "I cannot find a way from the " ?here " to the " ?there "."))
+        (retract ?g)
+        (assert (blocked ?id ?there))
+   else (assert (answer (seq (next-seq)) (places ?path)))
+        (modify ?g (legs (rest$ ?path)))))
+
+(defrule next-leg "one PTRANS per leg, FROM and TO chained"
+  ?g <- (going (goal ?id) (legs ?next $?rest))
+  (at (thing robot) (place ?here))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (subtask PTRANS robot robot ?here ?next)
+  (act move robot ?here ?next)
+  (modify ?g (legs ?rest)))
+
+(defrule leg-failed "the way is blocked: say so and look for another way"
+  (declare (salience 10))
+  ?o <- (outcome (ok FALSE) (why blocked))
+  ?a <- (action (op move) (from ?from) (to ?to) (status failed))
+  ?g <- (going (goal ?id) (to ?there))
+  ?r <- (routed ?id ?there)
+  =>
+  (speak (str-cat "The way from the " ?from " to the " ?to " is blocked; I will go around."))
+  (retract ?o ?a ?r)
+  (modify ?g (legs)))
+
+(defrule arrived
+  ?g <- (going (goal ?id) (to ?there) (legs))
+  (at (thing robot) (place ?there))
+  (not (action (status pending)))
+  =>
+  (retract ?g)
+  (do-for-all-facts ((?r routed)) (eq (nth$ 1 ?r:implied) ?id) (retract ?r))
+  (assert (arrived ?id ?there)))
+
+(defrule action-failed "the simulation could not carry it out: the rules below decide what next"
+  (declare (salience 60))
+  (outcome (seq ?s) (ok FALSE))
+  ?a <- (action (seq ?s) (status pending))
+  =>
+  (modify ?a (status failed)))
+
+(defrule unexpected-failure "no rule knows better: say so and give the goal up"
+  (declare (salience -50))
+  ?o <- (outcome (seq ?s) (ok FALSE) (why ?why))
+  ?a <- (action (seq ?s) (op ?op) (object ?x))
+  ?g <- (goal (id ?id) (phase ~failed&~finished))
+  =>
+  (retract ?o ?a)
+  (speak (str-cat "I could not " ?op " the " ?x ": " ?why "."))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why ?why))))
+
+(defrule action-succeeded "a micro-instruction the simulation carried out"
+  (declare (salience 50))
+  ?o <- (outcome (seq ?s) (ok TRUE))
+  ?a <- (action (seq ?s))
+  =>
+  (retract ?o ?a))
+
+;; -------------------------------------------------------------------------- PTRANS robot
+(defrule go-to-place "Robot, go to the kitchen"
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?to) (phase start))
+  (test (neq (place-of ?to) nil))
+  =>
+  (modify ?g (phase going))
+  (assert (going (goal ?id) (to (place-of ?to)))))
+
+(defrule go-nowhere-known
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?to) (phase start))
+  (test (eq (place-of ?to) nil))
+  =>
+  (speak (str-cat "I do not know where the " ?to " is."))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why unknown-place))))
+
+(defrule went
+  ?g <- (goal (id ?id) (primitive PTRANS) (object robot) (phase going))
+  ?a <- (arrived ?id ?p)
+  =>
+  (retract ?a)
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why arrived))))
+
+;; ------------------------------------------------------ fetching: go to a thing, grasp it
+(defrule fetch "ATRANS, PTRANS of an object and GRASP all start by going to the object"
+  ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o&~robot) (phase start))
+  (is (name ?o) (kind object))
+  (at (thing ?o) (place ?where&~robot))
+  (not (is (name ?where) (kind person)))
+  =>
+  (modify ?g (phase fetching))
+  (assert (going (goal ?id) (to (place-of ?where)))))
+
+(defrule already-holding
+  ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o) (phase start))
+  (at (thing ?o) (place robot))
+  =>
+  (modify ?g (phase holding)))
+
+(defrule nowhere-to-fetch
+  (declare (salience -10))
+  ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o&~robot) (phase start))
+  =>
+  (speak (str-cat "I do not know where the " ?o " is."))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why unknown-object))))
+
+(defrule open-before-taking "the thing is in a closed fridge or cupboard: open it first"
+  (declare (salience 5))
+  ?g <- (goal (id ?id) (object ?o) (phase fetching))
+  (arrived ?id ?p)
+  (at (thing ?o) (place ?box))
+  (door (of ?box) (state closed))
+  (not (action (status pending)))
+  =>
+  (subtask PROPEL robot ?box robot-hand NIL)
+  (act open ?box robot-hand ?box))
+
+(defrule grasp-it "GRASP (ACTOR robot) (OBJECT o) (FROM o's place) (TO robot-hand)"
+  ?g <- (goal (id ?id) (object ?o) (phase fetching))
+  ?a <- (arrived ?id ?p)
+  (at (thing ?o) (place ?where&~robot))
+  (not (door (of ?where) (state closed)))
+  (not (action (status pending)))
+  =>
+  (subtask GRASP robot ?o ?where robot-hand)
+  (act grasp ?o ?where robot-hand)
+  (retract ?a)
+  (modify ?g (phase grasping)))
+
+(defrule not-where-believed "arrived, and the simulation does not show the thing there"
+  ?g <- (goal (id ?id) (object ?o) (phase grasping) (tries ?n))
+  ?out <- (outcome (seq ?s) (ok FALSE) (why not-there))
+  ?a <- (action (seq ?s) (op grasp) (from ?where))
+  =>
+  (retract ?out ?a)
+  (speak (str-cat "The " ?o " is not at the " ?where "."))
+  (if (< ?n 1)
+   then (modify ?g (phase start) (tries (+ ?n 1)))
+   else (speak (str-cat "I cannot find the " ?o ". Where is it?"))
+        (modify ?g (phase failed))
+        (assert (done (goal ?id) (ok FALSE) (why not-found)))))
+
+(defrule grasped
+  ?g <- (goal (id ?id) (object ?o) (phase grasping))
+  (at (thing ?o) (place robot))
+  (not (action (status pending)))
+  =>
+  (modify ?g (phase holding)))
+
+;; ----------------------------------------------------------- delivering: ATRANS to a person
+(defrule deliver-to-person
+  ?g <- (goal (id ?id) (primitive ATRANS) (to ?who) (phase holding))
+  (is (name ?who) (kind person))
+  (at (thing ?who) (place ?p))
+  =>
+  (modify ?g (phase delivering))
+  (assert (going (goal ?id) (to (place-of ?who)))))
+
+(defrule nobody-to-give-to
+  ?g <- (goal (id ?id) (primitive ATRANS) (object ?o) (to ?who) (phase holding))
+  (not (at (thing ?who)))
+  =>
+  (speak (str-cat "I cannot find the " ?who " to give the " ?o " to. I will keep it."))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why nobody))))
+
+(defrule hand-over "the object changes hands: (ATRANS (ACTOR robot) (OBJECT o) (FROM robot) (TO who))"
+  ?g <- (goal (id ?id) (primitive ATRANS) (object ?o) (to ?who) (phase delivering))
+  ?a <- (arrived ?id ?p)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (subtask ATRANS robot ?o robot ?who)
+  (act hand-over ?o robot ?who)
+  (modify ?g (phase handing)))
+
+(defrule handed
+  ?g <- (goal (id ?id) (primitive ATRANS) (object ?o) (to ?who) (phase handing))
+  (at (thing ?o) (place ?who))
+  (not (action (status pending)))
+  =>
+  (speak (str-cat "Here is the " ?o "."))
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why delivered))))
+
+;; ---------------------------------------------------------- carrying: PTRANS to a place
+(defrule carry-to-place
+  ?g <- (goal (id ?id) (primitive PTRANS) (object ?o&~robot) (to ?to) (phase holding))
+  (test (neq (place-of ?to) nil))
+  =>
+  (modify ?g (phase carrying))
+  (assert (going (goal ?id) (to (place-of ?to)))))
+
+(defrule put-down "PTRANS (ACTOR robot) (OBJECT o) (FROM robot-hand) (TO place)"
+  ?g <- (goal (id ?id) (primitive PTRANS) (object ?o) (to ?to) (phase carrying))
+  ?a <- (arrived ?id ?p)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (subtask PTRANS robot ?o robot-hand ?to)
+  (act place ?o robot ?to)
+  (modify ?g (phase placing)))
+
+(defrule placed
+  ?g <- (goal (id ?id) (primitive PTRANS) (object ?o) (to ?to) (phase placing))
+  (at (thing ?o) (place ?to))
+  (not (action (status pending)))
+  =>
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why placed))))
+
+(defrule grasp-only
+  ?g <- (goal (id ?id) (primitive GRASP) (phase holding))
+  =>
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why holding))))
+
+;; ------------------------------------------------------- following, looking, speaking
+(defrule follow-person "go with the father: PTRANS robot robot TO the father's place"
+  (declare (salience 5))
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?who) (phase start))
+  (is (name ?who) (kind person))
+  (at (thing ?who) (place ?p))
+  =>
+  (modify ?g (phase going))
+  (assert (going (goal ?id) (to (place-of ?who)))))
+
+(defrule look "ATTEND: turn the robot's eyes to the target"
+  ?g <- (goal (id ?id) (primitive ATTEND) (actor robot) (to ?x) (phase start))
+  =>
+  (subtask ATTEND robot eyes NIL ?x)
+  (act look eyes robot ?x)
+  (modify ?g (phase looking)))
+
+(defrule looked
+  ?g <- (goal (id ?id) (primitive ATTEND) (phase looking))
+  (not (action (status pending)))
+  =>
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why looked))))
+
+(defrule tell "SPEAK: say the message to the person"
+  ?g <- (goal (id ?id) (primitive SPEAK) (actor robot) (object ?text) (to ?who) (phase start))
+  =>
+  (speak ?text)
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why said))))
+
+;; ------------------------------------------------------------------------------ questions
+(defrule where-is "LOC (OBJECT x) (AT ?): answered from the world model"
+  ?g <- (goal (id ?id) (primitive LOC) (object ?x) (phase start))
+  (at (thing ?x) (place ?p))
+  =>
+  (speak (str-cat "The " ?x " is at the " ?p "."))
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why answered))))
+
+(defrule where-is-unknown
+  ?g <- (goal (id ?id) (primitive LOC) (object ?x) (phase start))
+  (not (at (thing ?x)))
+  =>
+  (speak (str-cat "I do not know where the " ?x " is."))
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok FALSE) (why unknown))))

@@ -1,0 +1,189 @@
+"""The planner subsystem (the paper's section 3): the actions planner is the CLIPS rule base
+in ``rules/*.clp``; the movements planner is Dijkstra over the house's place graph.
+
+A goal CD goes in. The rules issue sub-task CDs and one micro-instruction at a time; the
+robot's body carries each out (in the simulation) and reports what the simulation now shows,
+which goes back into the rules as facts, until the goal is done or the rules give it up.
+Every CD, query, answer, reply and action is an event.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol
+
+import networkx as nx
+
+from .cd import CD, NIL, Quote
+from .errors import VirbotError
+from .events import Event
+from .files import data_path
+from .rulebase import RuleBase
+from .vocabulary import Vocabulary
+from .world import WorldState
+
+RULE_FUNCTIONS = ("movements-planner",)
+"""The Python functions the planner's rules may call."""
+
+MAX_ACTIONS = 200
+"""A plan longer than this is a rule loop, not a plan."""
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What the body reports for one micro-instruction (a result value, not an exception)."""
+
+    ok: bool
+    why: str = ""
+    """For a failure: blocked, not-there, nobody... (the rules react to these words)."""
+    t: float = 0.0
+    """Simulation time when the action ended."""
+
+
+class Body(Protocol):
+    """The robot as the planner sees it: micro-instructions in, outcomes out."""
+
+    def act(self, op: str, obj: str, from_: str, to: str, path: tuple[str, ...]) -> Outcome: ...
+
+    def world(self) -> WorldState:
+        """What the simulation shows now."""
+        ...
+
+
+@dataclass
+class MovementsPlanner:
+    """Dijkstra on the place graph, edge weight = length in metres."""
+
+    graph: nx.Graph
+    blocked: set[frozenset[str]] = field(default_factory=set)
+
+    def best_global_path(self, a: str, b: str) -> tuple[str, ...] | None:
+        g = self.graph
+        if self.blocked:
+            g = nx.restricted_view(g, [], [tuple(e) for e in self.blocked])
+        try:
+            return tuple(nx.dijkstra_path(g, a, b, weight="length"))
+        except (nx.NetworkXNoPath, nx.NodeNotFound):
+            return None
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    goal: CD
+    ok: bool
+    why: str
+    events: tuple[Event, ...]
+
+
+class Planner:
+    """The actions planner: rules loaded once, one goal at a time."""
+
+    def __init__(self, vocabulary: Vocabulary, graph: nx.Graph, locate: Mapping[str, str],
+                 folder: Path | None = None) -> None:
+        """``locate``: furniture, rooms and place nodes -> the place node the robot stops at."""
+        self.vocabulary = vocabulary
+        self.movements = MovementsPlanner(graph)
+        self.locate = dict(locate)
+        files = sorted((folder or data_path("rules")).glob("*.clp"))
+        if not files:
+            raise VirbotError("no rule files", str(folder or data_path("rules")))
+        self.rules = RuleBase(files, {"movements-planner": self._path})
+        self._count = 0
+
+    def _path(self, a: str, b: str) -> object:
+        path = self.movements.best_global_path(str(a), str(b))
+        if path is None:
+            import clips  # noqa: F401  (the symbol type only; rulebase owns the engine)
+            return "no-path"
+        return list(path)
+
+    def _assert_world(self, world: WorldState, doors_closed: Iterable[str]) -> None:
+        rb = self.rules
+        for entry in self.vocabulary:
+            rb.assert_fact("is", name=entry.name, kind=entry.kind)
+        for name, place in sorted(self.locate.items()):
+            rb.assert_fact("located", name=name, place=place)
+        for thing, place in sorted(world.at.items()):
+            rb.assert_fact("at", thing=thing, place=place)
+        for box in sorted(doors_closed):
+            rb.assert_fact("door", of=box, state="open" if box in world.open else "closed")
+
+    def execute(self, goal: CD, body: Body, t: float = 0.0, cabinets: Iterable[str] = ()) -> PlanResult:
+        """Plan and carry out one goal CD; the events tell everything that happened."""
+        rb = self.rules
+        rb.reset()
+        rb.env.eval("(bind ?*seq* 0)") if False else None
+        self._count += 1
+        gid = f"g{self._count}"
+        world = body.world()
+        self._assert_world(world, cabinets)
+        slots = {k: goal.get(k.upper()) for k in ("actor", "object", "from", "to")}
+        values = {k: (v.text if isinstance(v, Quote) else v if isinstance(v, str) else NIL) for k, v in slots.items()}
+        rb.assert_fact("goal", id=gid, primitive=goal.primitive, **{("from" if k == "from" else k): v
+                                                                     for k, v in values.items()})
+        events = [Event(t, "planner", goal, "goal")]
+        seen = 0
+        for _ in range(MAX_ACTIONS):
+            rb.run()
+            out, seen = self._news(seen, t)
+            events += out
+            done = rb.facts("done")
+            pending = [a for a in rb.facts("action") if a["status"] == "pending"]
+            if done and not pending:
+                d = done[0]
+                events.append(Event(t, "planner", None, f"goal {'done' if d['ok'] == 'TRUE' else 'given up'}: {d['why']}",
+                                    {"goal": str(goal), "ok": d["ok"] == "TRUE"}))
+                return PlanResult(goal, d["ok"] == "TRUE", str(d["why"]), tuple(events))
+            if not pending:
+                events.append(Event(t, "planner", None, "goal given up: no rule applies"))
+                return PlanResult(goal, False, "stuck", tuple(events))
+            a = pending[0]
+            path = ()
+            outcome = body.act(a["op"], a["object"], a["from"], a["to"], path)
+            t = outcome.t or t
+            text = f"({a['op']} {a['object']} {a['from']} {a['to']})" + ("" if outcome.ok else f" failed: {outcome.why}")
+            events.append(Event(t, "robot", None, text, {"ok": outcome.ok}))
+            if not outcome.ok and a["op"] == "move" and outcome.why == "blocked":
+                self.movements.blocked.add(frozenset((a["from"], a["to"])))
+            self._observe(world, body.world())
+            world = body.world()
+            rb.assert_fact("outcome", seq=a["seq"], ok="TRUE" if outcome.ok else "FALSE", why=outcome.why or "ok")
+        raise VirbotError(f"the plan for {goal} ran past {MAX_ACTIONS} actions: a rule loops")
+
+    def _observe(self, before: WorldState, after: WorldState) -> None:
+        for thing, place in sorted(after.at.items()):
+            if before.at.get(thing) != place:
+                self.rules.assert_fact("observe", thing=thing, place=place)
+        for box in sorted(after.open ^ before.open):
+            self.rules.assert_fact("observe-door", of=box, state="open" if box in after.open else "closed")
+
+    def _news(self, seen: int, t: float) -> tuple[list[Event], int]:
+        """The sub-tasks, queries, answers and replies issued since ``seen``, in order."""
+        rb = self.rules
+        found: list[tuple[int, Event]] = []
+        for f in rb.facts("subtask"):
+            if f["seq"] > seen:
+                cd = CD.of(f["primitive"], actor=f["actor"], object=f["object"], from_=f["from"], to=f["to"])
+                found.append((f["seq"], Event(t, "planner", cd)))
+        for f in rb.facts("query"):
+            if f["seq"] > seen:
+                found.append((f["seq"], Event(t, "planner", None,
+                                              f"(MOVEMENTS-PLANNER get-best-global-path {f['from']} to {f['to']})")))
+        for f in rb.facts("answer"):
+            if f["seq"] > seen:
+                found.append((f["seq"], Event(t, "planner", None,
+                                              f"(best-global-path {' '.join(map(str, f['places']))})",
+                                              {"path": list(map(str, f["places"]))})))
+        for f in rb.facts("say"):
+            if f["seq"] > seen:
+                cd = CD.of("SPEAK", actor="robot", object=Quote(str(f["text"])))
+                found.append((f["seq"], Event(t, "say", cd, str(f["text"]))))
+        for f in rb.facts("action"):
+            seen_max = f["seq"]
+            found.append((seen_max, None))  # type: ignore[arg-type]
+        found = [x for x in found if x[0] > seen]
+        found.sort(key=lambda x: x[0])
+        new_seen = max([seen, *(s for s, _ in found)])
+        return [e for _, e in found if e is not None], new_seen
