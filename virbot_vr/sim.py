@@ -245,6 +245,9 @@ class Sim:
             self.arts[name].set_qvel(np.zeros(1))
             joint.set_drive_target(0.0)
         self.grips = {h: _Grip() for h in HANDS}
+        self.robot_holds = ""
+        self.given: dict[str, str] = {}
+        """Object -> the person the robot handed it to (it stays in their hands)."""
         start = self.scene.start["robot"]
         xy = self.scene.places[start.at].xy
         self.set_robot(xy[0], xy[1], start.yaw)
@@ -283,6 +286,7 @@ class Sim:
                 f = self.scene.furniture[g.door]
                 target = min(max(f.door_angle_of(hand.p), 0.0), f.kind.door.max_angle)  # type: ignore[union-attr]
                 self.joints[g.door].set_drive_target(target)
+        self._carry()
         self.sc.step()
         return SimState(self.t, frame.head, frame.hands, frame.grips,
                         {h: g.obj for h, g in self.grips.items() if g.obj},
@@ -322,6 +326,59 @@ class Sim:
         if g.door:
             self.joints[g.door].set_drive_target(float(self.arts[g.door].qpos[0]))
         g.obj, g.door = "", ""
+
+    # ------------------------------------------------------------------------ the robot
+
+    def robot_hand(self) -> Pose:
+        """The robot's hand in the world: what it holds rides just above it."""
+        return self.robot_pose * Pose.of(self.scene.robot.hand)
+
+    def _carry(self) -> None:
+        if self.robot_holds:
+            above = self.robot_hand() * Pose.of((0.0, 0.0, self.scene.robot.hand_size[2] / 2 + 0.06))
+            self.bodies[self.robot_holds].set_kinematic_target(_sp(above))
+
+    def robot_take(self, obj: str, reach: float) -> bool:
+        """Grasp ``obj`` if the hand reaches it from where the base stands (no one holds it)."""
+        if obj not in self.bodies or obj in {g.obj for g in self.grips.values()} or obj in self.given:
+            return False
+        p = self.bodies[obj].entity.pose.p
+        if math.dist((p[0], p[1]), self.robot_pose.p[:2]) > reach:
+            return False
+        self.bodies[obj].kinematic = True
+        self.robot_holds = obj
+        return True
+
+    def robot_release(self, point: Sequence[float]) -> None:
+        """Put what the hand holds down with its centre at ``point``; physics settles it."""
+        body = self.bodies[self.robot_holds]
+        body.kinematic = False
+        body.entity.set_pose(_sp(Pose.of(tuple(point))))
+        body.linear_velocity = [0, 0, 0]
+        body.angular_velocity = [0, 0, 0]
+        body.wake_up()
+        self.robot_holds = ""
+
+    def robot_give(self, person: str, point: Sequence[float]) -> None:
+        """Hand what the robot holds to a person, who keeps it at ``point`` (their hands)."""
+        obj = self.robot_holds
+        self.bodies[obj].set_kinematic_target(_sp(Pose.of(tuple(point))))
+        self.bodies[obj].entity.set_pose(_sp(Pose.of(tuple(point))))
+        self.given[obj] = person
+        self.robot_holds = ""
+
+    def set_door(self, cabinet: str, angle: float) -> None:
+        """Drive a cabinet's door towards ``angle`` radians (the robot pulling it)."""
+        self.joints[cabinet].set_drive_target(angle)
+
+    def idle(self, dt: float) -> None:
+        """Advance the physics with the avatar still: the robot acting between user frames."""
+        self.t += dt
+        self._carry()
+        self.sc.step()
+
+    def door_angles(self) -> dict[str, float]:
+        return {n: float(a.qpos[0]) for n, a in self.arts.items()}
 
     # ------------------------------------------------------------------------ reading
 
