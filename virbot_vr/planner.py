@@ -43,9 +43,15 @@ class Outcome:
 
 
 class Body(Protocol):
-    """The robot as the planner sees it: micro-instructions in, outcomes out."""
+    """The robot as the planner sees it: micro-instructions begun, then advanced over time."""
 
-    def act(self, op: str, obj: str, from_: str, to: str, path: tuple[str, ...]) -> Outcome: ...
+    def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
+        """Start one; an Outcome at once if it cannot start (a blocked way)."""
+        ...
+
+    def update(self, dt: float) -> Outcome | None:
+        """Advance the current one by ``dt`` seconds; its Outcome when it ends."""
+        ...
 
     def world(self) -> WorldState:
         """What the simulation shows now."""
@@ -69,21 +75,15 @@ class MovementsPlanner:
             return None
 
 
-@dataclass(frozen=True)
-class PlanResult:
-    goal: CD
-    ok: bool
-    why: str
-    events: tuple[Event, ...]
-
-
 class Planner:
     """The actions planner: rules loaded once, one goal at a time."""
 
     def __init__(self, vocabulary: Vocabulary, graph: nx.Graph, locate: Mapping[str, str],
-                 folder: Path | None = None) -> None:
-        """``locate``: furniture, rooms and place nodes -> the place node the robot stops at."""
+                 cabinets: Iterable[str] = (), folder: Path | None = None) -> None:
+        """``locate``: furniture, rooms and place nodes -> the place node the robot stops at;
+        ``cabinets``: the furniture with a door."""
         self.vocabulary = vocabulary
+        self.cabinets = frozenset(cabinets)
         self.movements = MovementsPlanner(graph)
         self.locate = dict(locate)
         files = sorted((folder or data_path("rules")).glob("*.clp"))
@@ -94,10 +94,7 @@ class Planner:
 
     def _path(self, a: str, b: str) -> object:
         path = self.movements.best_global_path(str(a), str(b))
-        if path is None:
-            import clips  # noqa: F401  (the symbol type only; rulebase owns the engine)
-            return "no-path"
-        return list(path)
+        return "no-path" if path is None else list(path)
 
     def _assert_world(self, world: WorldState, doors_closed: Iterable[str]) -> None:
         rb = self.rules
@@ -110,47 +107,10 @@ class Planner:
         for box in sorted(doors_closed):
             rb.assert_fact("door", of=box, state="open" if box in world.open else "closed")
 
-    def execute(self, goal: CD, body: Body, t: float = 0.0, cabinets: Iterable[str] = ()) -> PlanResult:
-        """Plan and carry out one goal CD; the events tell everything that happened."""
-        rb = self.rules
-        rb.reset()
-        rb.env.eval("(bind ?*seq* 0)") if False else None
+    def start(self, goal: CD, body: Body, t: float = 0.0) -> Execution:
+        """Begin carrying out one goal CD (one at a time: the rules hold one plan)."""
         self._count += 1
-        gid = f"g{self._count}"
-        world = body.world()
-        self._assert_world(world, cabinets)
-        slots = {k: goal.get(k.upper()) for k in ("actor", "object", "from", "to")}
-        values = {k: (v.text if isinstance(v, Quote) else v if isinstance(v, str) else NIL) for k, v in slots.items()}
-        rb.assert_fact("goal", id=gid, primitive=goal.primitive, **{("from" if k == "from" else k): v
-                                                                     for k, v in values.items()})
-        events = [Event(t, "planner", goal, "goal")]
-        seen = 0
-        for _ in range(MAX_ACTIONS):
-            rb.run()
-            out, seen = self._news(seen, t)
-            events += out
-            done = rb.facts("done")
-            pending = [a for a in rb.facts("action") if a["status"] == "pending"]
-            if done and not pending:
-                d = done[0]
-                events.append(Event(t, "planner", None, f"goal {'done' if d['ok'] == 'TRUE' else 'given up'}: {d['why']}",
-                                    {"goal": str(goal), "ok": d["ok"] == "TRUE"}))
-                return PlanResult(goal, d["ok"] == "TRUE", str(d["why"]), tuple(events))
-            if not pending:
-                events.append(Event(t, "planner", None, "goal given up: no rule applies"))
-                return PlanResult(goal, False, "stuck", tuple(events))
-            a = pending[0]
-            path = ()
-            outcome = body.act(a["op"], a["object"], a["from"], a["to"], path)
-            t = outcome.t or t
-            text = f"({a['op']} {a['object']} {a['from']} {a['to']})" + ("" if outcome.ok else f" failed: {outcome.why}")
-            events.append(Event(t, "robot", None, text, {"ok": outcome.ok}))
-            if not outcome.ok and a["op"] == "move" and outcome.why == "blocked":
-                self.movements.blocked.add(frozenset((a["from"], a["to"])))
-            self._observe(world, body.world())
-            world = body.world()
-            rb.assert_fact("outcome", seq=a["seq"], ok="TRUE" if outcome.ok else "FALSE", why=outcome.why or "ok")
-        raise VirbotError(f"the plan for {goal} ran past {MAX_ACTIONS} actions: a rule loops")
+        return Execution(self, goal, body, f"g{self._count}", t)
 
     def _observe(self, before: WorldState, after: WorldState) -> None:
         for thing, place in sorted(after.at.items()):
@@ -187,3 +147,83 @@ class Planner:
         found.sort(key=lambda x: x[0])
         new_seen = max([seen, *(s for s, _ in found)])
         return [e for _, e in found if e is not None], new_seen
+
+
+class Execution:
+    """One goal being carried out: the rules decide, the body acts, frame by frame."""
+
+    def __init__(self, planner: Planner, goal: CD, body: Body, gid: str, t: float) -> None:
+        self.planner, self.goal, self.body, self.gid = planner, goal, body, gid
+        self.done = False
+        self.ok = False
+        self.why = ""
+        self._events: list[Event] = [Event(t, "planner", goal, "goal")]
+        self._seen = 0
+        self._action: dict | None = None
+        self._actions = 0
+        rb = planner.rules
+        rb.reset()
+        self.world = body.world()
+        cabinets = [n for n in planner.locate if n in planner.cabinets]
+        planner._assert_world(self.world, cabinets)
+        values = {}
+        for k in ("actor", "object", "from", "to"):
+            v = goal.get(k.upper())
+            values[k] = v.text if isinstance(v, Quote) else v if isinstance(v, str) else NIL
+        rb.assert_fact("goal", id=gid, primitive=goal.primitive, **values)
+        self._decide(t)
+
+    def _decide(self, t: float) -> None:
+        """Let the rules fire, then begin the next micro-instruction or end the goal."""
+        rb = self.planner.rules
+        while not self.done:
+            rb.run()
+            news, self._seen = self.planner._news(self._seen, t)
+            self._events += news
+            pending = [a for a in rb.facts("action") if a["status"] == "pending"]
+            finished = rb.facts("done")
+            if finished and not pending:
+                d = finished[0]
+                self._finish(t, d["ok"] == "TRUE", str(d["why"]))
+                return
+            if not pending:
+                self._finish(t, False, "no rule applies")
+                return
+            self._actions += 1
+            if self._actions > MAX_ACTIONS:
+                raise VirbotError(f"the plan for {self.goal} ran past {MAX_ACTIONS} actions: a rule loops")
+            self._action = pending[0]
+            a = self._action
+            outcome = self.body.begin(a["op"], a["object"], a["from"], a["to"])
+            if outcome is None:
+                return
+            self._after(outcome, t)
+
+    def _after(self, outcome: Outcome, t: float) -> None:
+        a = self._action
+        assert a is not None
+        text = f"({a['op']} {a['object']} {a['from']} {a['to']})" + ("" if outcome.ok else f" failed: {outcome.why}")
+        self._events.append(Event(t, "robot", None, text, {"ok": outcome.ok}))
+        if not outcome.ok and a["op"] == "move" and outcome.why == "blocked":
+            self.planner.movements.blocked.add(frozenset((a["from"], a["to"])))
+        after = self.body.world()
+        self.planner._observe(self.world, after)
+        self.world = after
+        self.planner.rules.assert_fact("outcome", seq=a["seq"], ok="TRUE" if outcome.ok else "FALSE",
+                                       why=outcome.why or "ok")
+        self._action = None
+
+    def _finish(self, t: float, ok: bool, why: str) -> None:
+        self.done, self.ok, self.why = True, ok, why
+        self._events.append(Event(t, "planner", None, f"goal {'done' if ok else 'given up'}: {why}",
+                                  {"goal": str(self.goal), "ok": ok}))
+
+    def advance(self, t: float, dt: float) -> list[Event]:
+        """Let ``dt`` seconds pass for the robot; the events that happened."""
+        if not self.done and self._action is not None:
+            outcome = self.body.update(dt)
+            if outcome is not None:
+                self._after(outcome, t)
+                self._decide(t)
+        out, self._events = self._events, []
+        return out

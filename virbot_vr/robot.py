@@ -1,0 +1,246 @@
+"""The robot's body in the simulation: micro-instructions carried out over simulated time.
+
+A micro-instruction (move to the next place, grasp, open, put down, hand over, look) is
+begun, then advanced frame by frame at a realistic pace, so the robot works while the user
+goes on. When one ends, the world model is read back from the simulation, not from the plan.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cd import CD
+from .events import Event
+from .planner import Execution, Outcome, Planner
+from .scene import Scene
+from .sim import Sim
+from .vocabulary import Vocabulary
+from .world import WorldState
+
+SPEED = 0.6
+"""Base speed, metres per second (a service robot indoors)."""
+TURN = math.radians(120.0)
+"""Turning speed, radians per second."""
+REACH = 1.1
+"""How far from the base the hand can take something, metres."""
+DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "open": 2.5, "look": 1.0}
+"""Seconds each manipulation takes."""
+OPEN_ANGLE = math.radians(85.0)
+CLEARANCE = 0.22
+"""Height of the ray that checks a leg is free (below table tops, above the floor), metres."""
+
+
+@dataclass
+class _Doing:
+    op: str
+    obj: str
+    from_: str
+    to: str
+    elapsed: float = 0.0
+    waypoints: list[tuple[float, float]] = field(default_factory=list)
+
+
+class SimBody:
+    """The robot as the planner drives it, inside one :class:`Sim`."""
+
+    def __init__(self, sim: Sim, people: dict[str, str] | None = None) -> None:
+        self.sim = sim
+        self.scene: Scene = sim.scene
+        self.place = sim.scene.start["robot"].at
+        """The place node the robot last reached."""
+        self.people = dict(people or {n: s.at for n, s in sim.scene.start.items() if n != "robot"})
+        """Person -> the place node where they are (the user's is kept up to date by the replay)."""
+        self.doing: _Doing | None = None
+
+    # -- what the simulation shows
+    def world(self) -> WorldState:
+        sim, scene = self.sim, self.scene
+        held_by_user = {g.obj: sim.user for g in sim.grips.values() if g.obj}
+        at: dict[str, str] = {}
+        for name in scene.objects:
+            if name == sim.robot_holds:
+                at[name] = "robot"
+            elif name in sim.given:
+                at[name] = sim.given[name]
+            elif name in held_by_user:
+                at[name] = held_by_user[name]
+            else:
+                at[name] = scene.support_at(sim.object_pose(name).p)
+        at["robot"] = self.place
+        at.update(self.people)
+        room_of = {n: f.room for n, f in scene.furniture.items()}
+        room_of.update({r.name: r.name for r in scene.rooms})
+        room_of.update({p.name: p.room for p in scene.places.values() if p.room})
+        opened = frozenset(n for n, a in sim.door_angles().items() if a > math.radians(30))
+        return WorldState(at=at, room_of=room_of, agents=frozenset({"robot", *self.people}), open=opened)
+
+    # -- doing things
+    def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
+        """Start a micro-instruction; an Outcome at once when it cannot even start."""
+        self.doing = _Doing(op, obj, from_, to)
+        if op == "move":
+            if to not in self.scene.places:
+                return self._end(False, "unknown-place")
+            a = np.array(self.sim.robot_pose.p[:2])
+            b = np.array(self.scene.places[to].xy)
+            if self._blocked(a, b):
+                return self._end(False, "blocked")
+            self.doing.waypoints = [tuple(b)]
+        return None
+
+    def update(self, dt: float) -> Outcome | None:
+        """Advance the current micro-instruction by ``dt`` seconds; its Outcome when it ends."""
+        d = self.doing
+        if d is None:
+            return None
+        d.elapsed += dt
+        if d.op == "move":
+            return self._drive(d, dt)
+        if d.op == "look":
+            target = self._point_of(d.to)
+            if target is not None:
+                self._turn_towards(target, dt)
+        if d.elapsed < DURATION.get(d.op, 1.0):
+            if d.op == "open":
+                self.sim.set_door(d.obj, OPEN_ANGLE * min(1.0, d.elapsed / DURATION["open"]))
+            return None
+        return self._finish(d)
+
+    def _finish(self, d: _Doing) -> Outcome:
+        sim = self.sim
+        if d.op == "grasp":
+            if self.scene.support_at(sim.object_pose(d.obj).p) != d.from_ and d.obj not in sim.given:
+                return self._end(False, "not-there")
+            return self._end(*(True, "") if sim.robot_take(d.obj, REACH) else (False, "not-there"))
+        if d.op == "open":
+            sim.set_door(d.obj, OPEN_ANGLE)
+            return self._end(True, "")
+        if d.op == "place":
+            if not sim.robot_holds:
+                return self._end(False, "empty-hand")
+            sim.robot_release(self._surface_point(d.to))
+            return self._end(True, "")
+        if d.op == "hand-over":
+            if d.to not in self.people or not sim.robot_holds:
+                return self._end(False, "nobody")
+            sim.robot_give(d.to, self._hands_of(d.to))
+            return self._end(True, "")
+        return self._end(True, "")
+
+    def _end(self, ok: bool, why: str) -> Outcome:
+        self.doing = None
+        return Outcome(ok, why, self.sim.t)
+
+    # -- motion
+    def _drive(self, d: _Doing, dt: float) -> Outcome | None:
+        goal = np.array(d.waypoints[0])
+        pose = self.sim.robot_pose
+        here = np.array(pose.p[:2])
+        delta = goal - here
+        dist = float(np.linalg.norm(delta))
+        if dist < 1e-3:
+            self.place = d.to
+            return self._end(True, "")
+        heading = math.atan2(delta[1], delta[0])
+        yaw = self._yaw()
+        turn = (heading - yaw + math.pi) % (2 * math.pi) - math.pi
+        if abs(turn) > math.radians(5):
+            self._set(here, yaw + math.copysign(min(abs(turn), TURN * dt), turn))
+            return None
+        step = min(dist, SPEED * dt)
+        self._set(here + delta / dist * step, heading)
+        return None
+
+    def _yaw(self) -> float:
+        q = self.sim.robot_pose.q
+        return math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
+
+    def _set(self, xy: np.ndarray, yaw: float) -> None:
+        self.sim.set_robot(float(xy[0]), float(xy[1]), yaw)
+
+    def _turn_towards(self, target: np.ndarray, dt: float) -> None:
+        here = np.array(self.sim.robot_pose.p[:2])
+        heading = math.atan2(target[1] - here[1], target[0] - here[0])
+        yaw = self._yaw()
+        turn = (heading - yaw + math.pi) % (2 * math.pi) - math.pi
+        self._set(here, yaw + math.copysign(min(abs(turn), TURN * dt), turn))
+
+    def _blocked(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Something stands on the straight leg from a to b (ray at knee height)."""
+        length = float(np.linalg.norm(b - a))
+        if length < 0.05:
+            return False
+        direction = np.array([*(b - a) / length, 0.0])
+        hit = self.sim.raycast((a[0], a[1], CLEARANCE), direction, length)
+        return hit is not None and hit.thing not in ("robot",) and not hit.thing.startswith("user")
+
+    # -- where things are
+    def _point_of(self, name: str) -> np.ndarray | None:
+        if name in self.scene.places:
+            return np.array(self.scene.places[name].xy)
+        if name in self.scene.furniture:
+            return np.array(self.scene.furniture[name].pose.p[:2])
+        if name in self.people and self.people[name] in self.scene.places:
+            return np.array(self.scene.places[self.people[name]].xy)
+        return None
+
+    def _surface_point(self, furniture: str) -> tuple[float, float, float]:
+        """A free spot on top of (or inside) a furniture item, towards the robot."""
+        box = self.scene.boxes[furniture]
+        robot = np.array(self.sim.robot_pose.p[:2])
+        centre = (np.array(box.lo[:2]) + np.array(box.hi[:2])) / 2
+        toward = robot - centre
+        half = (np.array(box.hi[:2]) - np.array(box.lo[:2])) / 2
+        n = np.linalg.norm(toward)
+        spot = centre + (toward / n * min(0.25, float(np.min(half)) * 0.6) if n > 1e-6 else 0.0)
+        top = max(part.hi[2] for part in self.scene.part_boxes[furniture] if part.holds_xy(spot))  \
+            if any(part.holds_xy(spot) for part in self.scene.part_boxes[furniture]) else box.hi[2]
+        return (float(spot[0]), float(spot[1]), float(top) + 0.08)
+
+    def _hands_of(self, person: str) -> tuple[float, float, float]:
+        node = self.scene.places[self.people[person]]
+        return (node.xy[0], node.xy[1], 0.9)
+
+
+def planner_for(scene: Scene, vocabulary: Vocabulary) -> Planner:
+    """The actions planner over this scene's place graph and furniture."""
+    locate = {p.name: p.name for p in scene.places.values()}
+    for name in scene.furniture:
+        stops = [p.name for p in scene.places.values() if p.stop == name]
+        if stops:
+            locate[name] = stops[0]
+    cabinets = [n for n, f in scene.furniture.items() if f.kind.door is not None]
+    return Planner(vocabulary, scene.graph, locate, cabinets)
+
+
+class Robot:
+    """The robot: goals queue up and are carried out one after the other, as time passes."""
+
+    def __init__(self, planner: Planner, body: SimBody) -> None:
+        self.planner = planner
+        self.body = body
+        self.queue: list[tuple[float, CD]] = []
+        self.current: Execution | None = None
+        self.results: list[Execution] = []
+
+    @property
+    def busy(self) -> bool:
+        return self.current is not None or bool(self.queue)
+
+    def submit(self, goal: CD, t: float) -> None:
+        self.queue.append((t, goal))
+
+    def advance(self, t: float, dt: float) -> list[Event]:
+        events: list[Event] = []
+        if self.current is None and self.queue:
+            _, goal = self.queue.pop(0)
+            self.current = self.planner.start(goal, self.body, t)
+        if self.current is not None:
+            events += self.current.advance(t, dt)
+            if self.current.done:
+                self.results.append(self.current)
+                self.current = None
+        return events
