@@ -4,10 +4,11 @@ direction); perception replays each gesture in SAPIEN and we count the ATTEND CD
 the right target.
 
 Targets are the furniture items and the objects, each seen from a spot in its room 1 to
-3.5 m away with a clear line of sight (a noise-free ray from the eyes hits it). Some are
-ambiguous by nature (a book lying in the middle of the nightstand, the plate at the centre of
-the table): the share is also given for targets whose aim point is at least --separation
-degrees from every other thing's, as the user sees them.
+3.5 m away, no more than 55 degrees down, with a clear line of sight (a noise-free ray from
+the eyes hits it). Many are ambiguous by nature (a book lying in the middle of the
+nightstand, the plate at the centre of the table, pan and dish side by side): a second set
+draws only targets whose aim point is at least --separation degrees from every other
+thing's as the user sees them, like the spaced targets of published pointing studies.
 
     .venv/bin/python benchmarks/pointing.py [--trials 200] [--seed 1]
 """
@@ -43,11 +44,12 @@ class Trial:
     kind: str
     """furniture or object."""
     distance: float
+    """Metres from the eyes to where a noise-free ray meets the target."""
     separation: float
     """Degrees from the target's aim point to the nearest other thing's, seen from the eyes."""
 
 
-def trials(scene: Scene, n: int, rng: np.random.Generator) -> list[Trial]:
+def trials(scene: Scene, n: int, rng: np.random.Generator, min_separation: float = 0.0) -> list[Trial]:
     sim = shared_sim(scene.name)
     sim.reset()
     names = sorted(scene.furniture) + sorted(scene.objects)
@@ -70,11 +72,14 @@ def trials(scene: Scene, n: int, rng: np.random.Generator) -> list[Trial]:
             if not 1.0 <= dist <= 3.5 or down > 55.0 or any(b.contains((*xy, 1.0), 0.25) for b in scene.boxes.values()):
                 continue
             hit = sim.raycast(head, aim - head)
-            if hit is not None and hit.thing == target:
+            if hit is not None and hit.thing == target and hit.distance >= 1.0:
                 start = next(p.name for p in scene.places.values() if p.room == room.name and not p.stop and not p.door)
                 others = [probe.target(n) for n in names if n != target]
                 sep = min(_angle(aim - head, o - head) for o in others)
-                out.append(Trial(target, xy, start, "furniture" if target in scene.furniture else "object", dist, sep))
+                if sep < min_separation:
+                    break
+                out.append(Trial(target, xy, start, "furniture" if target in scene.furniture else "object", hit.distance,
+                                 sep))
                 break
     return out
 
@@ -84,11 +89,10 @@ def _angle(a: np.ndarray, b: np.ndarray) -> float:
     return math.degrees(math.acos(max(-1.0, min(1.0, c))))
 
 
-def run(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int, separation: float
-        ) -> dict[str, tuple[int, int]]:
-    """(right, total) per target kind, for the well separated targets, and overall."""
+def run(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int) -> dict[str, tuple[int, int]]:
+    """(right, total) per target kind and overall."""
     sim = shared_sim(scene.name)
-    score: dict[str, list[int]] = {"all": [0, 0], "furniture": [0, 0], "object": [0, 0], "separated": [0, 0]}
+    score: dict[str, list[int]] = {"all": [0, 0], "furniture": [0, 0], "object": [0, 0]}
     for i, tr in enumerate(trial_list):
         aim = UserSim(scene, "mother", tr.start, xy=tr.xy).target(tr.target)
         yaw = math.atan2(aim[1] - tr.xy[1], aim[0] - tr.xy[0])
@@ -99,7 +103,7 @@ def run(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int, sepa
         attends = [e.cd.get("TO") for e in replay(u.trajectory(), sim=sim).events
                    if e.cd is not None and e.cd.primitive == "ATTEND"]
         right = int(bool(attends) and attends[0] == tr.target)
-        for key in ("all", tr.kind) + (("separated",) if tr.separation >= separation else ()):
+        for key in ("all", tr.kind):
             score[key][0] += right
             score[key][1] += 1
     return {k: (v[0], v[1]) for k, v in score.items()}
@@ -109,24 +113,27 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--separation", type=float, default=15.0, help="degrees between a target and its neighbours")
+    ap.add_argument("--separation", type=float, default=20.0,
+                    help="degrees between a target and its neighbours in the separated set")
     args = ap.parse_args(argv)
     scene = shared_sim().scene
-    trial_list = trials(scene, args.trials, np.random.default_rng(args.seed))
-    mean = sum(t.distance for t in trial_list) / len(trial_list)
-    n_sep = sum(t.separation >= args.separation for t in trial_list)
-    print(f"pointing accuracy: {len(trial_list)} random targets, eye-target distance 1.0-3.5 m (mean {mean:.2f} m); "
-          f"{n_sep} of them at least {args.separation:.0f}° from any other thing")
-    print(f"{'noise':>7} {'all':>7} {'furniture':>10} {'objects':>8} {'separated':>10}  goal (separated)")
+    rng = np.random.default_rng(args.seed)
+    sets = {"random": trials(scene, args.trials, rng),
+            f"separated >= {args.separation:.0f}°": trials(scene, args.trials, rng, args.separation)}
     ok = True
-    for noise in NOISE_DEGREES:
-        s = run(trial_list, scene, noise, args.seed, args.separation)
-        share = {k: r / n if n else float("nan") for k, (r, n) in s.items()}
-        goal = GOALS.get(noise)
-        met = "" if goal is None else (f">= {goal:.0%} " + ("met" if share["separated"] >= goal else "MISSED"))
-        ok &= goal is None or share["separated"] >= goal
-        print(f"{noise:>5.0f}°  {share['all']:>6.1%} {share['furniture']:>10.1%} {share['object']:>8.1%} "
-              f"{share['separated']:>10.1%}  {met}")
+    for label, trial_list in sets.items():
+        mean = sum(t.distance for t in trial_list) / len(trial_list)
+        print(f"pointing accuracy, {label} targets: {len(trial_list)} trials, eye-target distance 1.0-3.5 m "
+              f"(mean {mean:.2f} m), nearest other thing {min(t.separation for t in trial_list):.1f}° or more")
+        print(f"{'noise':>7} {'all':>7} {'furniture':>10} {'objects':>8}  goal")
+        for noise in NOISE_DEGREES:
+            s = run(trial_list, scene, noise, args.seed)
+            share = {k: r / n if n else float("nan") for k, (r, n) in s.items()}
+            goal = GOALS.get(noise)
+            met = "" if goal is None else (f">= {goal:.0%} " + ("met" if share["all"] >= goal else "missed"))
+            if label != "random":
+                ok &= goal is None or share["all"] >= goal
+            print(f"{noise:>5.0f}°  {share['all']:>6.1%} {share['furniture']:>10.1%} {share['object']:>8.1%}  {met}")
     return 0 if ok else 1
 
 

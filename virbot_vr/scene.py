@@ -352,7 +352,7 @@ class Scene:
         box = self.boxes[furniture]
         centre = (np.array(box.lo) + np.array(box.hi)) / 2
         if self.furniture[furniture].kind.aim == "top":
-            centre[2] = box.hi[2]
+            centre[2] = top_under(self.furniture[furniture], (float(centre[0]), float(centre[1]))) or box.hi[2]
         return centre
 
     def entity_owner(self, entity: str) -> str:
