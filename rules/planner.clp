@@ -189,6 +189,25 @@
   =>
   (modify ?g (phase holding)))
 
+(defrule already-has-it "the recipient holds the thing already: nothing to do"
+  (declare (salience 10))
+  ?g <- (goal (id ?id) (primitive ATRANS) (object ?o) (to ?who) (phase start))
+  (at (thing ?o) (place ?who))
+  =>
+  (speak (str-cat "The " ?who " has the " ?o " already."))
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why already-there))))
+
+(defrule someone-else-has-it "another person holds it: the robot does not take things from people"
+  (declare (salience 5))
+  ?g <- (goal (id ?id) (object ?o) (to ?who) (phase start))
+  (at (thing ?o) (place ?holder&~?who&~robot))
+  (is (name ?holder) (kind person))
+  =>
+  (speak (str-cat "The " ?holder " has the " ?o "."))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why someone-else-has-it))))
+
 (defrule nowhere-to-fetch
   (declare (salience -10))
   ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o&~robot) (phase start))

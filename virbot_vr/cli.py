@@ -93,18 +93,28 @@ def _replay(args: argparse.Namespace) -> int:
                 total = sum(1 for _ in f) - 1
             bar = stack.enter_context(tqdm(total=total, unit="frame", leave=False))
 
+        replies = None
+        if args.audio:
+            from .speech import ReplyRecorder
+
+            replies = ReplyRecorder(args.audio)
+
         def on_event(e) -> None:
             if out:
                 write_jsonl([e], out)
                 out.flush()
             if not args.quiet:
                 (bar.write if bar else print)(e.line())
+            if replies:
+                replies(e)
 
         result = run_session(path, on_event=on_event, snapshots=args.snapshots, every=args.every,
                              camera=args.camera, size=args.size,
                              on_frame=(lambda t: bar.update()) if bar else None).replay
     if args.snapshots and not args.quiet:
         print(f"# {len(result.snapshots)} snapshots in {args.snapshots}", file=sys.stderr)
+    if replies and not args.quiet:
+        print(f"# {len(replies.written)} robot replies spoken into {args.audio}", file=sys.stderr)
     return 0
 
 
@@ -152,6 +162,73 @@ def _ask(args: argparse.Namespace) -> int:
     return 0 if answered else 1
 
 
+def _listen(args: argparse.Namespace) -> int:
+    """Decode a WAV file with pocketsphinx, then read its N-best list as `understand` does."""
+    from .language import load_language
+    from .speech import recognise
+
+    language = load_language(args.scene)
+    heard = recognise(args.audio, args.scene, open_vocabulary=args.open_vocabulary)
+    print(f"# heard {heard.audio_s:.2f} s of audio in {heard.decode_s * 1000:.0f} ms "
+          f"({heard.audio_s / heard.decode_s if heard.decode_s else 0:.0f}x faster than real time)"
+          + ("; open vocabulary" if args.open_vocabulary else ""))
+    for i, (h, p) in enumerate(heard.nbest, 1):
+        print(f"# {i}. {h!r} {p:.2f}")
+    if not heard.nbest:
+        print("# nothing the grammar accepts")
+    context = None
+    if args.context:
+        from .scripts import context_for
+
+        context = context_for(args.context, language)
+    choice = language.choose(heard.hypotheses, args.speaker, context)
+    for cd in choice.cds:
+        print(json.dumps(cd.to_json()) if args.json else cd)
+    return 0 if choice.chosen else 1
+
+
+EVALS = {"speech": "speech_eval.py", "context": "context.py", "pointing": "pointing.py",
+         "replay": "replay_speed.py", "language": "language_speed.py", "gpsr": "gpsr.py",
+         "fusion": "fusion_cost.py"}
+"""`virbot eval NAME` -> the benchmark script under benchmarks/ that gives its figures."""
+
+
+def _eval(args: argparse.Namespace) -> int:
+    """Run the benchmark scripts under benchmarks/ (not a package: loaded by path)."""
+    import importlib.util
+
+    from .files import project_root
+
+    folder = project_root() / "benchmarks"
+    names = list(EVALS) if args.benchmark == "all" else [args.benchmark]
+    status = 0
+    for name in names:
+        path = folder / EVALS[name]
+        if not path.exists():
+            if args.benchmark != "all":
+                raise VirbotError(f"no benchmark script {EVALS[name]} in {folder}")
+            print(f"\n== {name}: {path.name} is not there yet, skipped")
+            continue
+        if len(names) > 1:
+            print(f"\n== {name} ({path.name})", flush=True)
+        spec = importlib.util.spec_from_file_location(f"virbot_benchmark_{path.stem}", path)
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        code = module.main(list(args.options) if len(names) == 1 else [])
+        status = max(status, int(code or 0))
+    return status
+
+
+def _say(args: argparse.Namespace) -> int:
+    """One utterance from the scene's initial state: understood, planned, carried out."""
+    from .session import say_session
+
+    session = say_session(args.hypotheses, args.speaker, args.context, on_event=lambda e: print(e.line()))
+    results = session.robot.results
+    return 0 if results and all(r.ok for r in results) else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="virbot", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -181,6 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--camera", default="kitchen", help="camera for --snapshots")
     p.add_argument("--size", type=_size, default=(640, 480), help="snapshot size, WIDTHxHEIGHT")
     p.add_argument("--quiet", action="store_true", help="print nothing (use with --events)")
+    p.add_argument("--audio", type=Path, metavar="DIR", help="speak the robot's replies into WAV files here (espeak-ng)")
     p.set_defaults(func=_replay)
 
     p = sub.add_parser("snapshot", help="render the house off-screen from a named camera")
@@ -191,11 +269,34 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, required=True, metavar="FILE.png")
     p.set_defaults(func=_snapshot)
 
+    p = sub.add_parser("say", help="one utterance from the initial state: understood, planned, carried out")
+    p.add_argument("hypotheses", nargs="+", metavar="HYPOTHESIS", help="the N-best list, best first")
+    p.add_argument("--speaker", default="mother", help="who speaks (default: mother)")
+    p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context")
+    p.set_defaults(func=_say)
+
     p = sub.add_parser("ask", help="replay a trajectory silently, then answer questions about it")
     p.add_argument("--trajectory", required=True, metavar="T", help="a .jsonl file or a bundled name")
     p.add_argument("--speaker", help="who asks (default: the trajectory's user)")
     p.add_argument("questions", nargs="+", metavar="QUESTION")
     p.set_defaults(func=_ask)
+
+    p = sub.add_parser("listen", help="decode a WAV file (pocketsphinx) into an N-best list and CDs")
+    p.add_argument("audio", type=Path, metavar="AUDIO.wav", help="16 kHz mono is best; others go through sox")
+    p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context")
+    p.add_argument("--speaker", default="user", help="who speaks (me = this person)")
+    p.add_argument("--open-vocabulary", action="store_true",
+                   help="decode with the bundled en-us language model instead of the house grammar")
+    p.add_argument("--json", action="store_true", help="one JSON object per CD")
+    p.add_argument("--scene", default="kitchen", help=argparse.SUPPRESS)
+    p.set_defaults(func=_listen)
+
+    p = sub.add_parser("eval", help="run the benchmarks and print their figure tables")
+    p.add_argument("benchmark", nargs="?", default="all", choices=[*EVALS, "all"],
+                   help="which one (default: all, each with its default size)")
+    p.add_argument("options", nargs=argparse.REMAINDER, metavar="...",
+                   help="options for that benchmark (e.g. virbot eval speech --full)")
+    p.set_defaults(func=_eval)
 
     p = sub.add_parser("simulate", help="act a storyboard out into a trajectory file")
     p.add_argument("story", metavar="STORY", help="a story .toml or a bundled name (breakfast-mother)")

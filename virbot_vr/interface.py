@@ -16,7 +16,7 @@ from .cd import CD, NIL, Quote
 from .events import Event
 from .fusion import Fusion, Timed
 from .language import Language
-from .scripts import ScriptTracker, load_scripts
+from .scripts import Script, ScriptTracker, load_scripts
 from .world import WorldState
 
 QUESTIONS = frozenset({"LOC", "POSSESS", "DOING"})
@@ -61,11 +61,13 @@ class Interface:
         events += self.tracker.observe(cd, t)
         return events + self.tracker.goals(t)
 
-    def speech(self, t: float, speaker: str, nbest: Sequence[str], end: float | None = None) -> list[Event]:
-        """An utterance (its N-best list, best first): read in the speaker's script context."""
+    def speech(self, t: float, speaker: str, nbest: Sequence[str], end: float | None = None,
+               script: Script | None = None) -> list[Event]:
+        """An utterance (its N-best list, best first): read in the speaker's script context,
+        or in ``script``'s when given."""
         events = self.tick(t)
         end = t if end is None else end
-        context = self.tracker.accept(self.tracker.context(speaker))
+        context = self.tracker.accept(script or self.tracker.context(speaker))
         choice = self.language.choose(nbest, speaker, context)
         verdicts = [{"hypothesis": r.hypothesis, "verdict": v} for r, v in zip(choice.readings, choice.verdicts)]
         if choice.chosen is None:

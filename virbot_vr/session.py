@@ -1,79 +1,133 @@
-"""A whole session: a trajectory replayed in the simulation, with the human/robot interface
-listening. Perception and speech events go in; language, fusion, script and answer events
-come out on the same stream, in time order."""
+"""A whole session: the human/robot interface listening, the planner deciding, the robot
+acting, all in one simulation and on one event stream, in time order.
+
+`run_session` replays a recorded user: perception and speech events go into the interface;
+the goals it issues (fused commands, robot steps of scripts) go to the robot, which carries
+them out frame by frame while the user goes on. `say_session` does the same for one
+utterance from the scene's initial state.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from .cd import CD
 from .events import Event
 from .interface import Interface
 from .language import load_language
-from .replay import ReplayResult, replay
-from .scene import Scene
-from .world import WorldState
+from .replay import ReplayResult, replay, shared_sim
+from .robot import Robot, SimBody, planner_for
+from .scripts import context_for
+from .sim import Sim
+from .trajectory import open_trajectory
 
-
-def initial_world(scene: Scene) -> WorldState:
-    """The scene's start as a world state: objects on or in their furniture, agents where
-    the scene's start puts them."""
-    at = {name: p.support for name, p in scene.objects.items() if p.support}
-    at.update({agent: s.at for agent, s in scene.start.items()})
-    room_of = {name: p.room for name, p in scene.furniture.items()}
-    room_of.update({r.name: r.name for r in scene.rooms})
-    return WorldState(at=at, room_of=room_of, agents=frozenset(scene.start))
+AFTER_S = 240.0
+"""How long the robot may go on working after the user's trajectory ends, seconds."""
+RATE_HZ = 60.0
+"""Simulation rate when no trajectory sets one."""
 
 
 @dataclass(frozen=True)
 class Session:
-    replay: ReplayResult
+    replay: ReplayResult | None
     events: tuple[Event, ...]
     interface: Interface
+    robot: Robot
+    end: float
+    """Simulation time when the session ended (the robot's last act included)."""
+
+
+class _Loop:
+    """Wires the interface's goals to the robot and keeps the stream in order."""
+
+    def __init__(self, sim: Sim, user: str, on_event: Callable[[Event], None] | None) -> None:
+        language = load_language()
+        self.sim = sim
+        self.user = user
+        self.body = SimBody(sim)
+        self.robot = Robot(planner_for(sim.scene, language.vocabulary), self.body)
+        self.interface = Interface.create(language, self.body.world())
+        self.events: list[Event] = []
+        self.on_event = on_event
+        self.last_t = 0.0
+
+    def emit(self, events: Sequence[Event]) -> None:
+        for e in events:
+            self.events.append(e)
+            if self.on_event:
+                self.on_event(e)
+            if e.cd is not None and e.data.get("goal") and e.source in ("fusion", "script"):
+                self.robot.submit(e.cd, e.t)
+            if e.source == "perception" and e.cd is not None and _moves(e.cd, self.user):
+                self.body.people[self.user] = str(e.cd.get("TO"))
+            if e.source in ("robot", "world"):
+                self.interface.world = self.body.world()
+
+    def heard(self, e: Event) -> None:
+        self.emit([e])
+        if e.source == "speech" and e.data.get("nbest"):
+            self.emit(self.interface.speech(e.t, e.data.get("speaker", self.user), [h for h, _ in e.data["nbest"]]))
+        elif e.source == "perception" and e.cd is not None:
+            self.emit(self.interface.percept(e.t, e.cd))
+
+    def frame(self, t: float) -> None:
+        self.emit(self.interface.tick(t))
+        self.emit(self.robot.advance(t, max(0.0, t - self.last_t)))
+        self.last_t = t
+
+    def finish(self) -> float:
+        """Let the robot finish its work, the user standing still."""
+        t = self.last_t
+        self.emit(self.interface.finish(t))
+        dt = 1.0 / RATE_HZ
+        deadline = t + AFTER_S
+        while self.robot.busy and t < deadline:
+            self.sim.idle(dt)
+            t += dt
+            self.emit(self.robot.advance(t, dt))
+        self.emit([Event(t, "world", cd) for cd in self.body.world().facts()])
+        return t
+
+
+def _moves(cd: CD, who: str) -> bool:
+    return cd.primitive == "PTRANS" and cd.get("ACTOR") == who and cd.get("OBJECT") == who
 
 
 def run_session(trajectory: str | Path, on_event: Callable[[Event], None] | None = None,
                 on_frame: Callable[[float], None] | None = None, **replay_options: object) -> Session:
-    """Replay ``trajectory`` and understand it as it goes."""
-    from .replay import shared_sim  # the simulation is built once per process
+    """Replay ``trajectory``: understand it, plan, and let the robot act, as it goes."""
+    with open_trajectory(trajectory) as reader:
+        user, scene = reader.header.user, reader.header.scene
+    sim = replay_options.pop("sim", None) or shared_sim(scene, visual=replay_options.get("snapshots") is not None)
+    holder: list[_Loop] = []
 
-    events: list[Event] = []
-    holder: dict[str, Interface] = {}
-
-    def emit(e: Event) -> None:
-        events.append(e)
-        if on_event:
-            on_event(e)
-
-    def interface() -> Interface:
-        if "i" not in holder:
-            sim = replay_options.get("sim") or shared_sim()
-            holder["i"] = Interface.create(load_language(), initial_world(sim.scene))  # type: ignore[union-attr]
-        return holder["i"]
-
-    def heard(e: Event) -> None:
-        emit(e)
-        if e.source == "speech" and e.data.get("nbest"):
-            out = interface().speech(e.t, e.data.get("speaker", _user[0]), [h for h, _ in e.data["nbest"]])
-        elif e.source == "perception" and e.cd is not None:
-            out = interface().percept(e.t, e.cd)
-        else:
-            out = []
-        for x in out:
-            emit(x)
+    def loop() -> _Loop:
+        if not holder:  # once the replay has reset the simulation
+            holder.append(_Loop(sim, user, on_event))  # type: ignore[arg-type]
+        return holder[0]
 
     def frame(t: float) -> None:
-        for x in interface().tick(t):
-            emit(x)
+        loop().frame(t)
         if on_frame:
             on_frame(t)
 
-    from .trajectory import open_trajectory
+    result = replay(trajectory, on_event=lambda e: loop().heard(e), on_frame=frame, sim=sim,  # type: ignore[arg-type]
+                    **replay_options)  # type: ignore[arg-type]
+    end = loop().finish()
+    lp = loop()
+    return Session(result, tuple(lp.events), lp.interface, lp.robot, end)
 
-    with open_trajectory(trajectory) as reader:
-        _user = [reader.header.user]
-    result = replay(trajectory, on_event=heard, on_frame=frame, **replay_options)  # type: ignore[arg-type]
-    for x in interface().finish(result.duration):
-        emit(x)
-    return Session(result, tuple(events), interface())
+
+def say_session(hypotheses: Sequence[str], speaker: str = "user", context: str | None = None,
+                on_event: Callable[[Event], None] | None = None, scene: str = "kitchen") -> Session:
+    """One utterance (an N-best list) from the scene's initial state, carried out."""
+    sim = shared_sim(scene)
+    sim.reset(RATE_HZ, speaker if speaker in sim.scene.people else "")
+    lp = _Loop(sim, speaker, on_event)
+    script = context_for(context, lp.interface.language) if context and context != "none" else None
+    lp.emit(lp.interface.speech(0.0, speaker, list(hypotheses), script=script.script if script else None))
+    lp.emit(lp.interface.finish(0.0))
+    end = lp.finish()
+    return Session(None, tuple(lp.events), lp.interface, lp.robot, end)
