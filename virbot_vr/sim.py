@@ -167,7 +167,7 @@ class Sim:
             self._build_avatar()
             sc.set_ambient_light([0.45, 0.45, 0.45])
             sc.add_directional_light([0.3, 0.5, -1.0], [0.9, 0.88, 0.82], shadow=True,
-                                     position=[w / 2, d / 2, 6], shadow_scale=8.0, shadow_map_size=2048)
+                                     position=[w / 2, d / 2, 6], shadow_scale=8.0, shadow_map_size=1024)
             sc.add_point_light([w / 2, d / 2, 2.2], [1.5, 1.5, 1.4])
 
     def _furniture(self, f: Placed) -> None:
@@ -366,6 +366,13 @@ class Sim:
         self.bodies[obj].entity.set_pose(_sp(Pose.of(tuple(point))))
         self.given[obj] = person
         self.robot_holds = ""
+
+    def move_object(self, name: str, point: Sequence[float]) -> None:
+        """Put a free object somewhere else (a person tidying up behind the robot's back)."""
+        body = self.bodies[name]
+        body.entity.set_pose(_sp(Pose.of(tuple(point))))
+        body.linear_velocity = [0, 0, 0]
+        body.wake_up()
 
     def set_door(self, cabinet: str, angle: float) -> None:
         """Drive a cabinet's door towards ``angle`` radians (the robot pulling it)."""

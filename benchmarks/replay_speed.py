@@ -1,0 +1,59 @@
+"""Replay speed without rendering: the bundled 90 Hz trajectories replayed physics-only
+(reading and checking the file, PhysX stepping, perception), on one core. Prints frames per
+second and the ratio to real time (goal: >= 100x).
+
+    .venv/bin/python benchmarks/replay_speed.py [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from virbot_vr.replay import replay, shared_sim  # noqa: E402
+
+TRAJECTORIES = ("breakfast-mother", "newspaper-father", "put-that-there")
+GOAL = 100.0
+
+
+def measure(name: str, repeat: int) -> tuple[int, float, float]:
+    """(frames, trajectory seconds, best wall seconds) of replaying one trajectory."""
+    best = float("inf")
+    frames, duration = 0, 0.0
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = replay(name)
+        best = min(best, time.perf_counter() - t0)
+        frames, duration = result.frames, result.duration
+    return frames, duration, best
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeat", type=int, default=3, help="replays of each; the fastest counts")
+    args = ap.parse_args(argv)
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})  # one core
+    t0 = time.perf_counter()
+    shared_sim()
+    print(f"replay speed, physics only, one core (scene built once in {time.perf_counter() - t0:.2f} s)")
+    print(f"{'trajectory':<18} {'frames':>7} {'seconds':>8} {'frames/s':>9} {'x real time':>12}")
+    total_frames, total_time, total_wall = 0, 0.0, 0.0
+    for name in TRAJECTORIES:
+        frames, duration, wall = measure(name, args.repeat)
+        total_frames, total_time, total_wall = total_frames + frames, total_time + duration, total_wall + wall
+        print(f"{name:<18} {frames:>7} {duration:>8.1f} {frames / wall:>9.0f} {duration / wall:>11.0f}x")
+    ratio = total_time / total_wall
+    print(f"{'all':<18} {total_frames:>7} {total_time:>8.1f} {total_frames / total_wall:>9.0f} {ratio:>11.0f}x"
+          f"  (goal >= {GOAL:.0f}x: {'met' if ratio >= GOAL else 'missed'})")
+    return 0 if ratio >= GOAL else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
