@@ -127,3 +127,23 @@ def test_cli_mistakes_are_one_line(capsys: pytest.CaptureFixture) -> None:
     assert main(["replay", "no-such-story"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "no-such-story" in err[0]
+
+
+def test_without_vulkan_replay_runs_and_snapshot_says_why(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "VK_ICD_FILENAMES": str(tmp_path / "no-such-icd.json")}
+
+    def virbot(*args: str) -> subprocess.CompletedProcess:
+        code = f"import sys; from virbot_vr.cli import main; sys.exit(main({list(args)!r}))"
+        return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+
+    shot = virbot("snapshot", "--out", str(tmp_path / "x.png"))
+    assert shot.returncode == 2 and not (tmp_path / "x.png").exists()
+    assert shot.stderr.strip().count("\n") == 0 and "cannot render" in shot.stderr and "Traceback" not in shot.stderr
+    events = tmp_path / "events.jsonl"
+    run = virbot("replay", "put-that-there", "--quiet", "--events", str(events))
+    assert run.returncode == 0, run.stderr
+    assert "(ATTEND (ACTOR mother) (OBJECT hand) (TO coffee-table))" in events.read_text()

@@ -1,0 +1,81 @@
+"""The user simulator: storyboards are checked with file:line errors, walks follow the place
+graph, heads turn to targets, and the same seed gives the same bytes."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from virbot_vr.errors import VirbotError
+from virbot_vr.scene import load_scene
+from virbot_vr.trajectory import PoseRecord, dumps
+from virbot_vr.usersim import UserSim, load_story, simulate
+
+STORY = '''user = "mother"
+start = "kitchen"
+seed = 3
+
+[[step]]
+do = "walk"
+to = "living-room"
+
+[[step]]
+do = "{do}"
+{arg}
+'''
+
+
+def _story(tmp_path: Path, do: str, arg: str) -> Path:
+    path = tmp_path / "s.toml"
+    path.write_text(STORY.format(do=do, arg=arg))
+    return path
+
+
+@pytest.mark.parametrize("do, arg, message", [
+    ("dance", "", "each step needs do = one of"),
+    ("walk", 'to = "attic"', "unknown to 'attic'"),
+    ("grab", 'thing = "milk"', "unknown argument 'thing'"),
+    ("open", 'door = "sofa"', "unknown door 'sofa'"),
+    ("pour", 'into = "glass"', "holds nothing"),
+])
+def test_story_mistakes_name_the_step_line(tmp_path: Path, do: str, arg: str, message: str) -> None:
+    with pytest.raises(VirbotError) as err:
+        simulate(load_story(_story(tmp_path, do, arg)))
+    assert message in err.value.message
+    assert err.value.source.endswith("s.toml") and err.value.line == 9
+
+
+def test_walk_follows_the_place_graph_through_the_doors() -> None:
+    scene = load_scene()
+    u = UserSim(scene, "mother", "bedroom", rate_hz=60)
+    u.walk("fridge")
+    heads = np.array([r.head.p for r in u.records if isinstance(r, PoseRecord)])
+    for door in ("door-dining-bed", "door-kitchen-dining"):
+        assert np.min(np.linalg.norm(heads[:, :2] - scene.places[door].xy, axis=1)) < 0.05
+    steps = np.linalg.norm(np.diff(heads[:, :2], axis=0), axis=1) * 60
+    assert steps.max() <= scene.people["mother"].speed * 1.01  # walking pace, no jumps
+    assert np.linalg.norm(heads[-1, :2] - scene.places["fridge"].xy) < 1e-6
+
+
+def test_the_head_turns_to_what_is_looked_at() -> None:
+    scene = load_scene()
+    u = UserSim(scene, "father", "sofa", seated=True, yaw=math.pi / 2)
+    u.look("tv", 1.5)
+    last = u.records[-1]
+    gaze = last.head.axis(0)
+    to_tv = scene.aim_point("tv") - np.array(last.head.p)
+    assert math.degrees(math.acos(np.dot(gaze, to_tv) / np.linalg.norm(to_tv))) < 1.0
+    assert last.head.p[2] == pytest.approx(scene.people["father"].eye_height - scene.avatar.seated_drop)
+
+
+def test_same_seed_same_bytes_other_seed_other_noise() -> None:
+    story = load_story("put-that-there")
+    a = [dumps(r) for r in simulate(story).records]
+    b = [dumps(r) for r in simulate(story).records]
+    assert a == b
+    other = [dumps(r) for r in simulate(dataclasses.replace(story, seed=story.seed + 1)).records]
+    assert len(other) == len(a) and other != a
