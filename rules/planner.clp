@@ -115,6 +115,14 @@
   (retract ?o ?a ?r)
   (modify ?g (legs)))
 
+(defrule no-way-there "no path at all: the goal cannot be reached"
+  ?g <- (goal (id ?id) (phase ?ph&~failed&~finished))
+  ?b <- (blocked ?id ?there)
+  =>
+  (retract ?b)
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why no-path))))
+
 (defrule arrived
   ?g <- (going (goal ?id) (to ?there) (legs))
   (at (thing robot) (place ?there))
@@ -220,17 +228,29 @@
   (declare (salience 5))
   ?g <- (goal (id ?id) (object ?o) (phase fetching))
   (arrived ?id ?p)
-  (at (thing ?o) (place ?box))
+  (at (thing ?o) (place ?box&:(eq (place-of ?box) ?p)))
   (door (of ?box) (state closed))
   (not (action (status pending)))
   =>
   (subtask PROPEL robot ?box robot-hand NIL)
   (act open ?box robot-hand ?box))
 
+(defrule seen-elsewhere "on the way the robot saw the thing somewhere else: go there instead"
+  ?g <- (goal (id ?id) (object ?o) (phase fetching) (tries ?n))
+  ?a <- (arrived ?id ?p)
+  (at (thing ?o) (place ?where&~robot))
+  (test (neq (place-of ?where) ?p))
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (speak (str-cat "The " ?o " is not at the " ?p "; I saw it at the " ?where "."))
+  (modify ?g (phase start) (tries (+ ?n 1))))
+
 (defrule grasp-it "GRASP (ACTOR robot) (OBJECT o) (FROM o's place) (TO robot-hand)"
   ?g <- (goal (id ?id) (object ?o) (phase fetching))
   ?a <- (arrived ?id ?p)
   (at (thing ?o) (place ?where&~robot))
+  (test (eq (place-of ?where) ?p))
   (not (door (of ?where) (state closed)))
   (not (action (status pending)))
   =>

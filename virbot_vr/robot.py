@@ -29,6 +29,8 @@ REACH = 1.1
 DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "open": 2.5, "look": 1.0}
 """Seconds each manipulation takes."""
 OPEN_ANGLE = math.radians(85.0)
+BODY_RADIUS = 0.35
+"""Half the robot base's width plus a margin, metres."""
 CLEARANCE = 0.22
 """Height of the ray that checks a leg is free (below table tops, above the floor), metres."""
 
@@ -54,9 +56,12 @@ class SimBody:
         self.people = dict(people or {n: s.at for n, s in sim.scene.start.items() if n != "robot"})
         """Person -> the place node where they are (the user's is kept up to date by the replay)."""
         self.doing: _Doing | None = None
+        self._known: dict[str, str] | None = None
+        self._open: set[str] = set()
 
     # -- what the simulation shows
-    def world(self) -> WorldState:
+    def _truth(self) -> tuple[dict[str, str], frozenset[str]]:
+        """Where everything really is in the simulation, and which doors are open."""
         sim, scene = self.sim, self.scene
         held_by_user = {g.obj: sim.user for g in sim.grips.values() if g.obj}
         at: dict[str, str] = {}
@@ -69,13 +74,42 @@ class SimBody:
                 at[name] = held_by_user[name]
             else:
                 at[name] = scene.support_at(sim.object_pose(name).p)
+        opened = frozenset(n for n, a in sim.door_angles().items() if a > math.radians(30))
+        return at, opened
+
+    def world(self) -> WorldState:
+        """The robot's world model: what it knew, corrected by what it can see now (the room
+        it stands in, not inside closed cabinets) and by what it did itself."""
+        scene = self.scene
+        truth, opened = self._truth()
+        if self._known is None:  # the robot starts knowing the house as it was left
+            self._known, self._open = dict(truth), set(opened)
+        here = scene.room_at(*self.sim.robot_pose.p[:2])
+        for name, place in truth.items():
+            room = self._room(place)
+            hidden = place in scene.furniture and scene.furniture[place].kind.door is not None \
+                and place not in opened
+            if place in ("robot", *self.sim.given.values()) or (room == here and not hidden):
+                self._known[name] = place
+        for cabinet in scene.furniture:
+            if scene.furniture[cabinet].room == here and scene.furniture[cabinet].kind.door is not None:
+                (self._open.add if cabinet in opened else self._open.discard)(cabinet)
+        at = dict(self._known)
         at["robot"] = self.place
         at.update(self.people)
         room_of = {n: f.room for n, f in scene.furniture.items()}
         room_of.update({r.name: r.name for r in scene.rooms})
         room_of.update({p.name: p.room for p in scene.places.values() if p.room})
-        opened = frozenset(n for n, a in sim.door_angles().items() if a > math.radians(30))
-        return WorldState(at=at, room_of=room_of, agents=frozenset({"robot", *self.people}), open=opened)
+        return WorldState(at=at, room_of=room_of, agents=frozenset({"robot", *self.people}),
+                          open=frozenset(self._open))
+
+    def _room(self, place: str) -> str:
+        if place in self.scene.furniture:
+            return self.scene.furniture[place].room
+        if place in self.people:
+            node = self.scene.places.get(self.people[place])
+            return node.room if node else ""
+        return place if any(r.name == place for r in self.scene.rooms) else ""
 
     # -- doing things
     def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
@@ -86,7 +120,7 @@ class SimBody:
                 return self._end(False, "unknown-place")
             a = np.array(self.sim.robot_pose.p[:2])
             b = np.array(self.scene.places[to].xy)
-            if self._blocked(a, b):
+            if self._blocked(a, b, self.scene.places[to].stop):
                 return self._end(False, "blocked")
             self.doing.waypoints = [tuple(b)]
         return None
@@ -168,14 +202,18 @@ class SimBody:
         turn = (heading - yaw + math.pi) % (2 * math.pi) - math.pi
         self._set(here, yaw + math.copysign(min(abs(turn), TURN * dt), turn))
 
-    def _blocked(self, a: np.ndarray, b: np.ndarray) -> bool:
-        """Something stands on the straight leg from a to b (ray at knee height)."""
+    def _blocked(self, a: np.ndarray, b: np.ndarray, serves: str) -> bool:
+        """Something stands on the straight leg from a to b (ray at knee height); the
+        furniture the destination is the stop of does not count (the robot goes up to it)."""
         length = float(np.linalg.norm(b - a))
         if length < 0.05:
             return False
-        direction = np.array([*(b - a) / length, 0.0])
-        hit = self.sim.raycast((a[0], a[1], CLEARANCE), direction, length)
-        return hit is not None and hit.thing not in ("robot",) and not hit.thing.startswith("user")
+        if length <= BODY_RADIUS:
+            return False
+        unit = (b - a) / length
+        start = a + unit * BODY_RADIUS  # from the rim of the base: the ray must not hit the robot
+        hit = self.sim.raycast((start[0], start[1], CLEARANCE), (unit[0], unit[1], 0.0), length - BODY_RADIUS)
+        return hit is not None and hit.thing not in ("robot", serves) and not hit.thing.startswith("user")
 
     # -- where things are
     def _point_of(self, name: str) -> np.ndarray | None:

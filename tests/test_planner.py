@@ -1,0 +1,164 @@
+"""The planner subsystem: the paper's two examples as exact CD sequences, Dijkstra paths equal
+to networkx's, failures that are said and recovered, and the world as the simulation shows it."""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+import pytest
+
+from virbot_vr.cd import parse
+from virbot_vr.cli import main
+from virbot_vr.events import Event
+from virbot_vr.language import Language
+from virbot_vr.replay import shared_sim
+from virbot_vr.robot import Robot, SimBody, planner_for
+from virbot_vr.session import say_session
+
+
+@pytest.fixture()
+def robot(language: Language) -> Robot:
+    sim = shared_sim()
+    sim.reset(60.0, "mother")
+    return Robot(planner_for(sim.scene, language.vocabulary), SimBody(sim))
+
+
+def run(robot: Robot, goal: str, limit: float = 200.0) -> list[Event]:
+    sim = robot.body.sim
+    robot.submit(parse(goal), sim.t)
+    events: list[Event] = []
+    while robot.busy and sim.t < limit:
+        sim.idle(1 / 60)
+        events += robot.advance(sim.t, 1 / 60)
+    return events
+
+
+def planned(events: list[Event]) -> list[str]:
+    return [str(e.cd) if e.cd is not None else e.text for e in events if e.source in ("planner", "say")]
+
+
+def legs(path: list[str]) -> list[str]:
+    return [f"(PTRANS (ACTOR robot) (OBJECT robot) (FROM {a}) (TO {b}))" for a, b in zip(path, path[1:])]
+
+
+def test_robot_go_to_the_kitchen(robot: Robot) -> None:
+    graph = robot.body.scene.graph
+    best = nx.shortest_path(graph, "bedroom", "kitchen", weight="length")
+    events = run(robot, "(PTRANS (ACTOR robot) (OBJECT robot) (FROM bedroom) (TO kitchen))")
+    assert planned(events) == [
+        "(PTRANS (ACTOR robot) (OBJECT robot) (FROM bedroom) (TO kitchen))",
+        "(MOVEMENTS-PLANNER get-best-global-path bedroom to kitchen)",
+        f"(best-global-path {' '.join(best)})",
+        *legs(best),
+        "goal done: arrived"]
+    assert best == ["bedroom", "door-dining-bed", "dining-room", "door-kitchen-dining", "kitchen"]
+    # the simulation has the robot there, not just the facts
+    kitchen = robot.body.scene.places["kitchen"].xy
+    assert np.allclose(robot.body.sim.robot_pose.p[:2], kitchen, atol=0.01)
+    assert robot.body.world().at["robot"] == "kitchen"
+
+
+def test_robot_give_the_newspaper_to_the_father(robot: Robot) -> None:
+    scene = robot.body.scene
+    to_paper = nx.shortest_path(scene.graph, "bedroom", "shelf", weight="length")
+    to_father = nx.shortest_path(scene.graph, "shelf", "sofa", weight="length")
+    events = run(robot, "(ATRANS (ACTOR robot) (OBJECT newspaper) (TO father) (FROM shelf))")
+    assert planned(events) == [
+        "(ATRANS (ACTOR robot) (OBJECT newspaper) (TO father) (FROM shelf))",
+        "(MOVEMENTS-PLANNER get-best-global-path bedroom to shelf)",
+        f"(best-global-path {' '.join(to_paper)})",
+        *legs(to_paper),
+        "(GRASP (ACTOR robot) (OBJECT newspaper) (FROM shelf) (TO robot-hand))",
+        "(MOVEMENTS-PLANNER get-best-global-path shelf to sofa)",
+        f"(best-global-path {' '.join(to_father)})",
+        *legs(to_father),
+        "(ATRANS (ACTOR robot) (OBJECT newspaper) (FROM robot) (TO father))",
+        '(SPEAK (ACTOR robot) (OBJECT "Here is the newspaper."))',
+        "goal done: delivered"]
+    world = robot.body.world()
+    assert world.holder("newspaper") == "father" and world.at["robot"] == "sofa"
+    assert "(POSSESS (OBJECT father) (VALUE newspaper))" in [str(f) for f in world.facts()]
+    paper = robot.body.sim.object_pose("newspaper").p
+    assert np.linalg.norm(np.subtract(paper[:2], scene.places["sofa"].xy)) < 0.05  # in his hands
+
+
+def test_closed_fridge_is_opened_before_taking_the_milk(robot: Robot) -> None:
+    events = run(robot, "(ATRANS (ACTOR robot) (OBJECT milk) (TO mother))")
+    cds = planned(events)
+    opened = cds.index("(PROPEL (ACTOR robot) (OBJECT fridge) (FROM robot-hand) (TO NIL))")
+    assert cds[opened + 1] == "(GRASP (ACTOR robot) (OBJECT milk) (FROM fridge) (TO robot-hand))"
+    assert robot.body.sim.door_angles()["fridge"] > 0.6  # the door really swung (against the base)
+    assert robot.body.world().holder("milk") == "mother"
+
+
+def test_put_the_newspaper_on_the_coffee_table(robot: Robot) -> None:
+    events = run(robot, "(PTRANS (ACTOR robot) (OBJECT newspaper) (TO coffee-table))")
+    assert planned(events)[-2:] == ["(PTRANS (ACTOR robot) (OBJECT newspaper) (FROM robot-hand) (TO coffee-table))",
+                                    "goal done: placed"]
+    sim = robot.body.sim
+    for _ in range(120):  # let it settle
+        sim.idle(1 / 60)
+    assert robot.body.scene.support_at(sim.object_pose("newspaper").p) == "coffee-table"
+
+
+def test_not_where_believed_is_said_and_replanned(robot: Robot) -> None:
+    """Someone moved the newspaper to the coffee table; the model still says the shelf."""
+    sim = robot.body.sim
+    robot.submit(parse("(ATRANS (ACTOR robot) (OBJECT newspaper) (TO father))"), sim.t)
+    events = robot.advance(sim.t, 0.0)
+    table = robot.body.scene.boxes["coffee-table"]
+    sim.move_object("newspaper", ((table.lo[0] + table.hi[0]) / 2, (table.lo[1] + table.hi[1]) / 2, table.hi[2] + 0.05))
+    while robot.busy and sim.t < 200:
+        sim.idle(1 / 60)
+        events += robot.advance(sim.t, 1 / 60)
+    said = [e.text for e in events if e.source == "say"]
+    assert said[0] == "The newspaper is not at the shelf; I saw it at the coffee-table."
+    assert said[-1] == "Here is the newspaper."
+    cds = planned(events)
+    assert "(GRASP (ACTOR robot) (OBJECT newspaper) (FROM coffee-table) (TO robot-hand))" in cds
+    assert robot.results[-1].ok and robot.body.world().holder("newspaper") == "father"
+
+
+def test_blocked_way_is_said_and_a_detour_taken(robot: Robot) -> None:
+    """A box in the dining room's door to the kitchen: the robot goes round by the hallway."""
+    door = robot.body.scene.places["door-kitchen-dining"].xy
+    robot.body.sim.move_object("cereal", (door[0] - 0.3, door[1], 0.2))
+    events = run(robot, "(PTRANS (ACTOR robot) (OBJECT robot) (TO kitchen))", limit=300)
+    said = [e.text for e in events if e.source == "say"]
+    assert any("is blocked; I will go around" in s for s in said)
+    assert robot.results[-1].ok and robot.body.world().at["robot"] == "kitchen"
+    paths = [e.data["path"] for e in events if "path" in e.data]
+    assert len(paths) == 2 and "hallway" in paths[1]
+
+
+def test_nobody_to_give_to_is_said(robot: Robot) -> None:
+    events = run(robot, "(ATRANS (ACTOR robot) (OBJECT keys) (TO john))")
+    said = [e.text for e in events if e.source == "say"]
+    assert said == ["I cannot find the john to give the keys to. I will keep it."]
+    assert not robot.results[-1].ok and robot.body.world().holder("keys") == "robot"
+
+
+def test_where_is_answered_from_the_world_model(robot: Robot) -> None:
+    events = run(robot, "(LOC (OBJECT newspaper) (AT ?))")
+    assert [e.text for e in events if e.source == "say"] == ["The newspaper is at the shelf."]
+
+
+def test_follow_the_father(robot: Robot) -> None:
+    events = run(robot, "(PTRANS (ACTOR robot) (OBJECT robot) (TO father))")
+    assert planned(events)[-1] == "goal done: arrived" and robot.body.world().at["robot"] == "sofa"
+
+
+def test_say_prints_the_whole_loop(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["say", "--speaker", "mother", "Robot, give the newspaper to the Father"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[1] == "0.00 language (ATRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO father))"
+    assert any(line.endswith("say (SPEAK (ACTOR robot) (OBJECT \"Here is the newspaper.\")) Here is the newspaper.")
+               for line in out)
+    assert out[-1].endswith("world (LOC (OBJECT spoon) (AT kitchen-table))")
+    assert any(line.endswith("world (POSSESS (OBJECT father) (VALUE newspaper))") for line in out)
+
+
+def test_say_deictic_without_gesture_asks(capsys: pytest.CaptureFixture[str]) -> None:
+    session = say_session(["put that there"], "mother")
+    asks = [e for e in session.events if e.source == "fusion"]
+    assert asks and asks[0].cd.primitive == "SPEAK" and not session.robot.results
