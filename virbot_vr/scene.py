@@ -228,6 +228,10 @@ class Avatar:
     grip_closed: float
     seated_drop: float
     """How much lower (m) the eyes are when sitting."""
+    body_size: tuple[float, float]
+    """Diameter and height (m) of the body drawn under the head."""
+    body_colour: Colour
+    glasses_colour: Colour
 
 
 @dataclass(frozen=True)
@@ -752,7 +756,9 @@ class _Loader:
         return Avatar(_num(a, "head_radius", 0.1, f), _vec(a.get("hand_size"), 3, "hand_size", f, 0.001),  # type: ignore[arg-type]
                       self.colour(a.get("skin_colour", [0.9, 0.75, 0.6]), f),
                       _num(a, "grab_radius", 0.15, f), _num(a, "grip_closed", 0.5, f),
-                      _num(a, "seated_drop", 0.6, f))
+                      _num(a, "seated_drop", 0.6, f), _vec(a.get("body_size", [0.32, 0.84]), 2, "body_size", f, 0.01),  # type: ignore[arg-type]
+                      self.colour(a.get("body_colour", [0.5, 0.5, 0.55]), f),
+                      self.colour(a.get("glasses_colour", [0.1, 0.1, 0.1]), f))
 
     def perception(self) -> PerceptionParams:
         spec = self.table("perception")

@@ -208,23 +208,21 @@ class Sim:
         self.handle_links[f.name] = next(link.entity for link in art.links if link.name == f"{f.name}/handle")
 
     def _build_avatar(self) -> None:
+        """Head (a sphere with dark glasses showing where it looks), two hands and a body,
+        visual only: the user's body does not push things, the hands grab by rule."""
         a = self.scene.avatar
-        parts = {"head": Part("cylinder", (0, 0, 0), (2 * a.head_radius,) * 3, a.skin_colour),
-                 "left": Part("box", (0, 0, 0), a.hand_size, a.skin_colour),
-                 "right": Part("box", (0, 0, 0), a.hand_size, a.skin_colour)}
-        for name, part in parts.items():
-            b = self.sc.create_actor_builder()
-            if name == "head":
-                b.add_sphere_visual(radius=a.head_radius, material=self._colour(a.skin_colour))
-                b.add_box_visual(pose=sapien.Pose([a.head_radius * 0.8, 0, 0.02]), half_size=[0.03, 0.07, 0.02],
-                                 material=self._colour((0.1, 0.1, 0.1)))
-            else:
-                self._add(b, part, collide=False)
-            ent = b.build_kinematic(name=f"user/{name}")
-            self.avatar[name] = ent
         b = self.sc.create_actor_builder()
-        b.add_cylinder_visual(pose=sapien.Pose([0, 0, 0], list(_X_TO_Z)), radius=0.16, half_length=0.42,
-                              material=self._colour((0.5, 0.5, 0.55)))
+        b.add_sphere_visual(radius=a.head_radius, material=self._colour(a.skin_colour))
+        b.add_box_visual(pose=sapien.Pose([a.head_radius * 0.8, 0, 0.02]), half_size=[0.03, 0.07, 0.02],
+                         material=self._colour(a.glasses_colour))
+        self.avatar["head"] = b.build_kinematic(name="user/head")
+        for hand in HANDS:
+            b = self.sc.create_actor_builder()
+            self._add(b, Part("box", (0, 0, 0), a.hand_size, a.skin_colour), collide=False)
+            self.avatar[hand] = b.build_kinematic(name=f"user/{hand}")
+        b = self.sc.create_actor_builder()
+        self._add(b, Part("cylinder", (0, 0, 0), (a.body_size[0], a.body_size[0], a.body_size[1]), a.body_colour),
+                  collide=False)
         self.avatar["body"] = b.build_kinematic(name="user/body")
 
     # ------------------------------------------------------------------------ running
@@ -266,7 +264,8 @@ class Sim:
             self.avatar["head"].set_pose(_sp(frame.head))
             gaze = frame.head.axis(0)
             yaw = math.atan2(gaze[1], gaze[0])
-            back = (frame.head.p[0] - 0.08 * math.cos(yaw), frame.head.p[1] - 0.08 * math.sin(yaw), frame.head.p[2] - 0.68)
+            drop = self.scene.avatar.head_radius + self.scene.avatar.body_size[1] / 2 + 0.1
+            back = (frame.head.p[0] - 0.08 * math.cos(yaw), frame.head.p[1] - 0.08 * math.sin(yaw), frame.head.p[2] - drop)
             self.avatar["body"].set_pose(_sp(Pose.of(back, yaw_quat(yaw))))
             for h in HANDS:
                 self.avatar[h].set_pose(_sp(frame.hands[h]))

@@ -20,7 +20,7 @@ import numpy as np
 
 from .errors import VirbotError
 from .files import display, load_toml, scene_dir
-from .geometry import Pose, angle_between, quat_about, quat_look, quat_mul, slerp, yaw_quat
+from .geometry import Pose, quat_about, quat_look, quat_mul, slerp, yaw_quat
 from .scene import Scene, load_scene, top_under
 from .trajectory import HANDS, Header, PoseRecord, Record, SpeechRecord, Trajectory
 
