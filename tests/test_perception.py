@@ -88,6 +88,9 @@ def test_render_with_the_real_renderer(tmp_path) -> None:
         img = sim.render(camera, 160, 120)
         assert img.shape == (120, 160, 3) and img.dtype == np.uint8
         assert img.std() > 20  # a picture, not a blank
+    shots = replay("put-that-there", sim=sim, snapshots=tmp_path / "shots", every=5.0, camera="user", size=(64, 48))
+    assert [p.name for p in shots.snapshots] == ["user-0000.00.png", "user-0005.00.png", "user-0010.00.png"]
+    assert _cds(shots.events)[-1] == "(ATTEND (ACTOR mother) (OBJECT hand) (TO coffee-table))"
     from virbot_vr.replay import snapshot
     out = snapshot(tmp_path / "k.png", "put-that-there", 9.0, "user", (96, 72), shader="trivial")
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
