@@ -56,3 +56,27 @@ def test_ask_answers_from_world_and_script(capsys: pytest.CaptureFixture[str]) -
 def test_same_trajectory_same_stream_byte_for_byte(breakfast) -> None:
     again = run_session("breakfast-mother")
     assert [e.to_json() for e in again.events] == [e.to_json() for e in breakfast.events]
+
+
+def test_breakfast_ends_with_the_robot_having_served(breakfast) -> None:
+    """Asserted on the simulation: the bread is in the mother's hands, the food on the table."""
+    sim = breakfast.robot.body.sim
+    assert sim.given == {"bread": "mother"}
+    assert sim.scene.support_at(sim.object_pose("food").p) == "dining-table"
+    assert sim.scene.support_at(sim.object_pose("milk").p) == "kitchen-table"  # where she left it
+    said = [e.text for e in breakfast.events if e.source == "say"]
+    assert said == ["The mother has the milk already.", "Here is the bread."]
+    done = [e.text for e in breakfast.events if e.source == "planner" and e.text.startswith("goal ")]
+    assert done == ["goal done: arrived", "goal done: already-there", "goal done: delivered", "goal done: placed"]
+    world = [str(e.cd) for e in breakfast.events if e.source == "world"]
+    assert "(LOC (OBJECT food) (AT dining-table))" in world and "(POSSESS (OBJECT mother) (VALUE bread))" in world
+
+
+def test_newspaper_father_gets_his_newspaper() -> None:
+    session = run_session("newspaper-father")
+    sim = session.robot.body.sim
+    assert sim.given == {"newspaper": "father"}
+    paper = sim.object_pose("newspaper").p
+    sofa = sim.scene.places["sofa"].xy
+    assert abs(paper[0] - sofa[0]) < 0.05 and abs(paper[1] - sofa[1]) < 0.05
+    assert [e.text for e in session.events if e.source == "say"] == ["Here is the newspaper."]
