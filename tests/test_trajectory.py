@@ -119,6 +119,9 @@ def test_csv_import(tmp_path: Path) -> None:
     imported = import_csv(path, "mother")
     assert imported.header.rate_hz == pytest.approx(90, rel=0.01)
     assert [dumps(r) for r in imported.records] == [dumps(r) for r in tr.poses[:50]]
+    from virbot_vr.cli import main
+    assert main(["import-csv", str(path), "--user", "mother", "--out", str(tmp_path / "vr.jsonl")]) == 0
+    assert load_trajectory(tmp_path / "vr.jsonl").poses[10] == imported.poses[10]
     rows[10] = rows[10].replace(",", ",x", 1)
     path.write_text("\n".join(rows) + "\n")
     with pytest.raises(VirbotError) as err:

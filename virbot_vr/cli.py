@@ -139,6 +139,14 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _import_csv(args: argparse.Namespace) -> int:
+    """A VR logger's CSV pose stream as a trajectory file."""
+    from .trajectory import import_csv, save_trajectory
+
+    save_trajectory(import_csv(args.csv, args.user, args.scene, args.rate), args.out)
+    return 0
+
+
 def _ask(args: argparse.Namespace) -> int:
     """Replay a trajectory silently, then answer questions about it."""
     from .session import run_session
@@ -302,6 +310,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("story", metavar="STORY", help="a story .toml or a bundled name (breakfast-mother)")
     p.add_argument("--out", type=Path, required=True, metavar="FILE.jsonl")
     p.set_defaults(func=_simulate)
+
+    p = sub.add_parser("import-csv", help="a CSV pose stream (t, head, left, right, grips) as a trajectory")
+    p.add_argument("csv", type=Path, metavar="FILE.csv")
+    p.add_argument("--user", required=True, help="who wore the headset (a person of the scene)")
+    p.add_argument("--scene", default="kitchen")
+    p.add_argument("--rate", type=float, metavar="HZ", help="frames per second (default: from the times)")
+    p.add_argument("--out", type=Path, required=True, metavar="FILE.jsonl")
+    p.set_defaults(func=_import_csv)
 
     return parser
 
