@@ -3,8 +3,10 @@
 ;;; simulation; what the simulation then shows comes back as facts, and further rules fire,
 ;;; "until the robot reaches the place where the object is supposed to be".
 ;;;
-;;; Python gives these rules one function: (movements-planner FROM TO), the best global path
-;;; (Dijkstra over the place graph) as a multifield of places, or the symbol no-path.
+;;; Python gives these rules two functions: (movements-planner FROM TO), the best global path
+;;; (Dijkstra over the place graph) as a multifield of places, or the symbol no-path; and
+;;; (place-node X), the place node where the robot stands to reach furniture, a room or a
+;;; node X, or nil.
 
 ;; ------------------------------------------------------------------------ the world model
 (deftemplate at "where a thing or agent is: a place, a furniture item, or an agent holding it"
@@ -12,8 +14,6 @@
 (deftemplate is "what kind of thing a name is: object, furniture, room, person or robot"
   (slot name) (slot kind))
 (deftemplate door "a cabinet's door: open or closed" (slot of) (slot state))
-(deftemplate located "the place node a furniture item, room or agent's spot stands for"
-  (slot name) (slot place))
 (deftemplate observe "what the simulation shows after an action: replaces the old fact"
   (slot thing) (slot place))
 (deftemplate observe-door (slot of) (slot state))
@@ -55,16 +55,24 @@
   (retract ?o))
 
 (deffunction place-of (?x)
-  "The place node where ?x is found: its own node, its furniture's, its holder's."
+  "The place node where ?x is found: its own node, its furniture's, its holder's.
+   (place-node X) is Python's answer for furniture, rooms and nodes."
   (bind ?hops 0)
   (while (< ?hops 5)
-    (bind ?node (find-fact ((?l located)) (eq ?l:name ?x)))
-    (if (> (length$ ?node) 0) then (return (fact-slot-value (nth$ 1 ?node) place)))
+    (bind ?node (place-node ?x))
+    (if (neq ?node nil) then (return ?node))
     (bind ?where (find-fact ((?a at)) (eq ?a:thing ?x)))
     (if (= (length$ ?where) 0) then (return nil))
     (bind ?x (fact-slot-value (nth$ 1 ?where) place))
     (bind ?hops (+ ?hops 1)))
   nil)
+
+(deffunction forget-reported (?n)
+  "Python has read every output up to ?n: drop those facts."
+  (do-for-all-facts ((?f subtask)) (<= ?f:seq ?n) (retract ?f))
+  (do-for-all-facts ((?f query)) (<= ?f:seq ?n) (retract ?f))
+  (do-for-all-facts ((?f answer)) (<= ?f:seq ?n) (retract ?f))
+  (do-for-all-facts ((?f say)) (<= ?f:seq ?n) (retract ?f)))
 
 (deffunction act (?op ?object ?from ?to)
   (assert (action (seq (next-seq)) (op ?op) (object ?object) (from ?from) (to ?to))))

@@ -24,7 +24,7 @@ from .rulebase import RuleBase
 from .vocabulary import Vocabulary
 from .world import WorldState
 
-RULE_FUNCTIONS = ("movements-planner",)
+RULE_FUNCTIONS = ("movements-planner", "place-node")
 """The Python functions the planner's rules may call."""
 
 MAX_ACTIONS = 200
@@ -89,19 +89,22 @@ class Planner:
         files = sorted((folder or data_path("rules")).glob("*.clp"))
         if not files:
             raise VirbotError("no rule files", str(folder or data_path("rules")))
-        self.rules = RuleBase(files, {"movements-planner": self._path})
+        self.rules = RuleBase(files, {"movements-planner": self._path, "place-node": self._node})
         self._count = 0
 
     def _path(self, a: str, b: str) -> object:
         path = self.movements.best_global_path(str(a), str(b))
         return "no-path" if path is None else list(path)
 
+    def _node(self, name: str) -> str:
+        """The place node a furniture item, room or node stands for; nil when none."""
+        return self.locate.get(str(name), "nil")
+
     def _assert_world(self, world: WorldState, doors_closed: Iterable[str]) -> None:
         rb = self.rules
         for entry in self.vocabulary:
-            rb.assert_fact("is", name=entry.name, kind=entry.kind)
-        for name, place in sorted(self.locate.items()):
-            rb.assert_fact("located", name=name, place=place)
+            if entry.kind in ("object", "person", "robot"):  # what the rules ask about
+                rb.assert_fact("is", name=entry.name, kind=entry.kind)
         for thing, place in sorted(world.at.items()):
             rb.assert_fact("at", thing=thing, place=place)
         for box in sorted(doors_closed):
@@ -140,13 +143,11 @@ class Planner:
             if f["seq"] > seen:
                 cd = CD.of("SPEAK", actor="robot", object=Quote(str(f["text"])))
                 found.append((f["seq"], Event(t, "say", cd, str(f["text"]))))
-        for f in rb.facts("action"):
-            seen_max = f["seq"]
-            found.append((seen_max, None))  # type: ignore[arg-type]
-        found = [x for x in found if x[0] > seen]
         found.sort(key=lambda x: x[0])
         new_seen = max([seen, *(s for s, _ in found)])
-        return [e for _, e in found if e is not None], new_seen
+        if found:
+            rb.call("forget-reported", new_seen)  # read once: later reads stay short
+        return [e for _, e in found], new_seen
 
 
 class Execution:

@@ -90,7 +90,7 @@ class RuleBase:
         """Python exceptions inside a rule do not stop CLIPS's run(); keep them to raise after."""
         def call(*args: Any) -> Any:
             try:
-                return fn(*args)
+                return _value(fn(*args))  # Python strings come back to the rules as symbols
             except VirbotError as e:
                 self._errors.append(str(e))
             except Exception as e:  # a bug in a registered function: re-raised after run()
@@ -125,6 +125,10 @@ class RuleBase:
             errors, self._errors = self._errors, []
             raise VirbotError("; ".join(errors))
         return fired
+
+    def call(self, function: str, *args: Any) -> Any:
+        """Call a function the rule files define (deffunction), with Python values."""
+        return _python(self.env.find_function(function)(*(_value(a) for a in args)))
 
     def facts(self, template: str) -> list[dict[str, Any]]:
         """Every fact of a template, as {slot: value} (symbols as str, multislots as tuples).

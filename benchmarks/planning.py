@@ -1,0 +1,143 @@
+"""Planning latency: goal CD to complete plan, CLIPS rules and Dijkstra included.
+
+The robot's motion is left out (it takes simulated seconds, not computation): a body that
+carries each micro-instruction out at once stands in for the simulation, so what is timed is
+the planner's own work. First the paper's two examples in the kitchen house (target: median
+under 20 ms), then synthetic houses of 1,000 and 10,000 places with 1,000 objects, to show
+how the cost grows. Prints its figures; `main()` is what `virbot eval` calls.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import statistics
+import time
+from dataclasses import dataclass, field, replace
+
+import networkx as nx
+
+from virbot_vr.cd import CD, parse
+from virbot_vr.language import load_language
+from virbot_vr.planner import Outcome, Planner
+from virbot_vr.scene import load_scene
+from virbot_vr.vocabulary import Vocabulary, make_entry
+from virbot_vr.world import WorldState
+
+PAPER = ["(PTRANS (ACTOR robot) (OBJECT robot) (FROM bedroom) (TO kitchen))",
+         "(ATRANS (ACTOR robot) (OBJECT newspaper) (TO father) (FROM shelf))"]
+
+
+@dataclass
+class InstantBody:
+    """Carries every micro-instruction out at once, on a world state."""
+
+    state: WorldState
+    start: WorldState = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.start = self.state
+
+    def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
+        s = self.state
+        if op == "move":
+            s = s.moved("robot", to)
+        elif op == "grasp":
+            s = s.moved(obj, "robot")
+        elif op in ("place", "hand-over"):
+            s = s.moved(obj, to)
+        elif op == "open":
+            s = replace(s, open=s.open | {obj})
+        self.state = s
+        return Outcome(True)
+
+    def update(self, dt: float) -> Outcome | None:
+        return None
+
+    def world(self) -> WorldState:
+        return self.state
+
+
+def time_goal(planner: Planner, body: InstantBody, goal: CD) -> tuple[float, bool]:
+    body.state = body.start
+    planner.movements.blocked.clear()
+    t0 = time.perf_counter()
+    run = planner.start(goal, body)
+    assert run.done, "an instant body finishes every plan at once"
+    return time.perf_counter() - t0, run.ok
+
+
+def initial_world(scene) -> WorldState:
+    """The scene's start: objects on or in their furniture, agents at their places."""
+    at = {name: p.support for name, p in scene.objects.items() if p.support}
+    at.update({agent: s.at for agent, s in scene.start.items()})
+    room_of = {name: p.room for name, p in scene.furniture.items()}
+    return WorldState(at=at, room_of=room_of, agents=frozenset(scene.start))
+
+
+def kitchen() -> tuple[Planner, InstantBody]:
+    scene = load_scene()
+    language = load_language()
+    locate = {p.name: p.name for p in scene.places.values()}
+    cabinets = [n for n, f in scene.furniture.items() if f.kind.door is not None]
+    return Planner(language.vocabulary, scene.graph, locate, cabinets), InstantBody(initial_world(scene))
+
+
+def synthetic(places: int, objects: int, seed: int = 7) -> tuple[Planner, InstantBody, list[CD]]:
+    """A grid of rooms (each a node) with furniture stops hanging off them."""
+    rng = random.Random(seed)
+    side = max(2, int(places ** 0.5))
+    g = nx.grid_2d_graph(side, side)
+    g = nx.relabel_nodes(g, {n: f"p{n[0]}-{n[1]}" for n in g.nodes})
+    for a, b in g.edges:
+        g.edges[a, b]["length"] = 1.0 + rng.random()
+    nodes = sorted(g.nodes)
+    entries = {n: make_entry(n, "furniture") for n in nodes}
+    names = [f"thing{i}" for i in range(objects)]
+    entries.update({n: make_entry(n, "object") for n in names})
+    entries["robot"] = make_entry("robot", "robot", hands="robot-hand")
+    entries["father"] = make_entry("father", "person")
+    at = {n: rng.choice(nodes) for n in names}
+    at["robot"] = nodes[0]
+    at["father"] = nodes[-1]
+    world = WorldState(at=at, room_of={n: n for n in nodes}, agents=frozenset({"robot", "father"}))
+    planner = Planner(Vocabulary(entries), g, {n: n for n in nodes})
+    goals = [parse(f"(PTRANS (ACTOR robot) (OBJECT robot) (TO {nodes[-1]}))"),
+             parse(f"(ATRANS (ACTOR robot) (OBJECT {names[0]}) (TO father))")]
+    return planner, InstantBody(world), goals
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeat", type=int, default=50, help="timed runs per goal")
+    args = ap.parse_args(argv)
+    planner, body = kitchen()
+    print("planning: goal CD to complete plan (CLIPS rules + Dijkstra; motion left out)")
+    for text in PAPER:
+        goal = parse(text)
+        times = [time_goal(planner, body, goal)[0] * 1000 for _ in range(args.repeat)]
+        ok = time_goal(planner, body, goal)[1]
+        med = statistics.median(times)
+        print(f"  kitchen ({len(planner.movements.graph)} places)  {text[:60]:62} median {med:6.2f} ms  "
+              f"p95 {sorted(times)[int(0.95 * len(times)) - 1]:6.2f} ms  {'ok' if ok else 'FAILED'}  "
+              f"target 20 ms: {'met' if med < 20 else 'MISSED'}")
+    for places in (1_000, 10_000):
+        planner, body, goals = synthetic(places, 1_000)
+        for goal in goals:
+            times = [time_goal(planner, body, goal)[0] * 1000 for _ in range(max(3, args.repeat // 10))]
+            t0 = time.perf_counter()
+            planner.movements.best_global_path(*_ends(planner, goal, body))
+            dijkstra = (time.perf_counter() - t0) * 1000
+            print(f"  grid ({len(planner.movements.graph):>6} places, 1,000 objects)  {str(goal)[:48]:50} "
+                  f"median {statistics.median(times):8.2f} ms  (one Dijkstra {dijkstra:6.2f} ms)")
+    return 0
+
+
+def _ends(planner: Planner, goal: CD, body: InstantBody) -> tuple[str, str]:
+    at = body.start.at
+    target = goal.get("TO") if goal.primitive == "PTRANS" else at[str(goal.get("OBJECT"))]
+    return at["robot"], str(target)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
