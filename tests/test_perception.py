@@ -19,17 +19,19 @@ def _cds(events) -> list[str]:
     return [str(e.cd) for e in events if e.cd is not None]
 
 
-@pytest.mark.parametrize("start, target", [
-    ("living-room", "tv"), ("living-room", "sofa"), ("living-room", "shelf"), ("living-room", "mail"),
-    ("kitchen", "fridge"), ("kitchen", "stove"), ("kitchen", "glass"), ("dining-room", "dining-table"),
+@pytest.mark.parametrize("user, start, target", [
+    ("mother", "living-room", "tv"), ("mother", "living-room", "father"), ("mother", "living-room", "shelf"),
+    ("mother", "living-room", "mail"), ("mother", "kitchen", "fridge"), ("mother", "kitchen", "stove"),
+    ("mother", "kitchen", "glass"), ("mother", "dining-room", "dining-table"),
+    ("father", "coffee-table", "sofa"),  # the father's own figure is not there when he is the user
 ])
-def test_pointing_names_the_target(start: str, target: str) -> None:
+def test_pointing_names_the_target(user: str, start: str, target: str) -> None:
     scene = load_scene()
-    u = UserSim(scene, "mother", start, rate_hz=60)
+    u = UserSim(scene, user, start, rate_hz=60)
     u.wait(0.3)
     u.point(target)
     cds = _cds(replay(u.trajectory()).events)
-    assert cds == [f"(ATTEND (ACTOR mother) (OBJECT hand) (TO {target}))"]
+    assert cds == [f"(ATTEND (ACTOR {user}) (OBJECT hand) (TO {target}))"]
 
 
 def test_pointing_at_the_floor_names_the_room() -> None:

@@ -251,8 +251,11 @@ class Perceiver:
         """The visible thing whose aim point is nearest the ray (within the cone), else the
         thing the ray hit."""
         held = set(s.held.values())
-        names = self.furniture_names + [n for n in self.scene.objects if n not in held]
-        points = np.vstack([self.furniture_aims] + [self.sim.object_pose(n).position for n in names[len(self.furniture_names):]])
+        objects = [n for n in self.scene.objects if n not in held]
+        people = self.sim.people_present()
+        names = self.furniture_names + objects + list(people)
+        points = np.vstack([self.furniture_aims] + [self.sim.object_pose(n).position for n in objects]
+                           + list(people.values()))
         v = points - origin
         dist = np.linalg.norm(v, axis=1)
         cos = (v @ ray) / dist
@@ -269,7 +272,7 @@ class Perceiver:
         """The thing a ray hit: an object, a furniture item (any part of it), the robot, or
         the room whose floor or wall it met."""
         thing = hit.thing
-        if thing in self.scene.objects or thing in self.scene.furniture or thing == "robot":
+        if thing in self.scene.objects or thing in self.scene.furniture or thing in self.scene.people or thing == "robot":
             return thing
         back = np.array(hit.point) - 0.15 * direction / np.linalg.norm(direction)
         return self.scene.room_at(back[0], back[1])

@@ -359,6 +359,25 @@ class Scene:
             centre[2] = top_under(self.furniture[furniture], (float(centre[0]), float(centre[1]))) or box.hi[2]
         return centre
 
+    def figure_parts(self, person: str) -> tuple[Part, Part]:
+        """(head, body) of someone in the house who is not the user, in the frame on the
+        floor under their head (where the start puts them, seated or standing)."""
+        a, st = self.avatar, self.start[person]
+        eye = self.people[person].eye_height - (a.seated_drop if st.seated else 0.0)
+        d, h = a.body_size
+        return (Part("cylinder", (0.0, 0.0, eye), (2 * a.head_radius,) * 3, a.skin_colour),  # type: ignore[arg-type]
+                Part("cylinder", (-0.08, 0.0, eye - a.head_radius - 0.1 - h / 2), (d, d, h), self.people[person].colour))
+
+    def chest(self, person: str) -> tuple[float, float, float]:
+        """Where one points at a person, in their figure's frame."""
+        body = self.figure_parts(person)[1]
+        return (body.centre[0], body.centre[1], body.centre[2] + body.size[2] / 4)
+
+    def start_pose(self, agent: str) -> Pose:
+        """Where the start puts an agent: on the floor of its place, turned by its yaw."""
+        st = self.start[agent]
+        return Pose.of((*self.places[st.at].xy, 0.0), yaw_quat(st.yaw))
+
     def entity_owner(self, entity: str) -> str:
         """The thing an entity of the simulation belongs to: ``fridge/door`` is the fridge."""
         return entity.split("/")[0]

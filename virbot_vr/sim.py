@@ -163,6 +163,7 @@ class Sim:
             self._add(b, part)
         self._add(b, Part("box", s.robot.hand, s.robot.hand_size, s.robot.hand_colour))
         self.robot = b.build_kinematic(name="robot")
+        self.figures = {name: self._figure(name) for name in s.start if name in s.people}
         if self.visual:
             self._build_avatar()
             sc.set_ambient_light([0.45, 0.45, 0.45])
@@ -207,6 +208,15 @@ class Sim:
         self.joints[f.name] = joint
         self.handle_links[f.name] = next(link.entity for link in art.links if link.name == f"{f.name}/handle")
 
+    def _figure(self, person: str) -> sapien.Entity:
+        """Someone who is in the house but not the trajectory's user: head and body where
+        the scene's start puts them (rays hit them, so pointing at a person works)."""
+        b = self.sc.create_actor_builder()
+        head, body = self.scene.figure_parts(person)
+        self._add(b, head)
+        self._add(b, body)
+        return b.build_kinematic(name=person)
+
     def _build_avatar(self) -> None:
         """Head (a sphere with dark glasses showing where it looks), two hands and a body,
         visual only: the user's body does not push things, the hands grab by rule."""
@@ -249,6 +259,8 @@ class Sim:
         start = self.scene.start["robot"]
         xy = self.scene.places[start.at].xy
         self.set_robot(xy[0], xy[1], start.yaw)
+        for name, figure in self.figures.items():  # the user is the avatar: their figure goes under the floor
+            figure.set_pose(_sp(self.scene.start_pose(name) if name != user else Pose.of((0.0, 0.0, -10.0))))
         for name in self.bodies:
             self.bodies[name].put_to_sleep()
 
@@ -387,6 +399,11 @@ class Sim:
         return {n: float(a.qpos[0]) for n, a in self.arts.items()}
 
     # ------------------------------------------------------------------------ reading
+
+    def people_present(self) -> dict[str, np.ndarray]:
+        """Each person standing or sitting in the house (not the user): their chest, metres."""
+        return {name: _pose(figure.pose).transform(self.scene.chest(name)) for name, figure in self.figures.items()
+                if name != self.user}
 
     def object_pose(self, name: str) -> Pose:
         return _pose(self.bodies[name].entity.pose)

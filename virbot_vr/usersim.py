@@ -126,7 +126,8 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
 
 
 def _known_target(scene: Scene, name: object) -> bool:
-    return name in scene.objects or name in scene.furniture or name in scene.places or name == "robot"
+    return (name in scene.objects or name in scene.furniture or name in scene.places or name == "robot"
+            or (name in scene.people and name in scene.start))
 
 
 def min_jerk(s: float) -> float:
@@ -247,6 +248,8 @@ class UserSim:
         """The point one looks or points at on a thing."""
         if name in self.objects:
             return np.array(self.objects[name].p)
+        if name in self.scene.people and name in self.scene.start:
+            return self.scene.start_pose(name).transform(self.scene.chest(name))
         if name == "robot":
             xy = self.scene.places[self.scene.start["robot"].at].xy
             return np.array((*xy, 1.0))
