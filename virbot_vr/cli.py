@@ -34,27 +34,29 @@ def _understand(args: argparse.Namespace) -> int:
 
 
 def _demo(args: argparse.Namespace) -> int:
-    """The main job: the paper's sentences through the system (the breakfast replay later)."""
-    from .files import scene_dir, read_text
-    from .language import load_language
+    """The main job: the bundled breakfast replayed in the SAPIEN house, understood, planned
+    and carried out by the robot; the event stream and snapshots go to --out."""
+    from .sim import render_unavailable
 
-    language = load_language()
-    for line in read_text(scene_dir() / "paper-sentences.txt").splitlines():
-        if line.strip() and not line.startswith("#"):
-            nbest = [h.strip() for h in line.split("|")]
-            choice = language.choose(nbest, args.speaker)
-            print(f"{' | '.join(nbest)}")
-            for cd in choice.cds:
-                print(f"    {cd}")
-    from .session import run_session
+    args.out.mkdir(parents=True, exist_ok=True)
+    why = render_unavailable()
+    if why:
+        print(f"# no snapshots: {why}", file=sys.stderr)
+    replay = argparse.Namespace(trajectory="breakfast-mother", events=args.out / "events.jsonl",
+                                snapshots=None if why else args.out / "snapshots", every=args.every,
+                                camera="kitchen", size=(640, 480), quiet=False, audio=None)
+    status = _replay(replay)
+    if not why:  # the robot works on after the user's trajectory ends: show how it left things
+        from .images import save_png
+        from .replay import shared_sim
 
-    print("\n# the bundled breakfast: the mother's trajectory replayed in the SAPIEN house")
-    session = run_session("breakfast-mother", on_event=lambda e: print(e.line()))
-    for question in ("Where is the milk?", "What is the mother doing?", "Did the mother use a glass for the milk?"):
-        answer = next(e for e in session.interface.speech(session.replay.duration, "mother", [question])
-                      if e.source in ("answer", "language") and (e.source == "answer" or e.text.startswith("none")))
-        print(f"# {question} -> {answer.text}")
-    return 0
+        sim = shared_sim(visual=True)
+        for camera in ("house", "robot"):
+            save_png(sim.render(camera, 640, 480), replay.snapshots / f"{camera}-final.png")
+    print(f"# events in {replay.events}", file=sys.stderr)
+    questions = ["Where is the newspaper?", "Who has the bread?", "Where is the food?",
+                 "What is the mother doing?", "Did the mother use a glass for the milk?"]
+    return status or _ask(argparse.Namespace(trajectory="breakfast-mother", speaker=None, questions=questions))
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -251,8 +253,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scene", default="kitchen", help=argparse.SUPPRESS)
     p.set_defaults(func=_understand)
 
-    p = sub.add_parser("demo", help="the main job: the paper's examples end to end")
-    p.add_argument("--speaker", default="mother", help=argparse.SUPPRESS)
+    p = sub.add_parser("demo", help="the main job: the bundled breakfast, end to end")
+    p.add_argument("--out", type=Path, default=Path("out/breakfast"), help="where events and snapshots go")
+    p.add_argument("--every", type=float, default=10.0, metavar="SECONDS", help="seconds between snapshots")
     p.set_defaults(func=_demo)
 
     p = sub.add_parser("check", help="validate every data file (errors as file:line)")
