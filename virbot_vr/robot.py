@@ -103,6 +103,12 @@ class SimBody:
         return WorldState(at=at, room_of=room_of, agents=frozenset({"robot", *self.people}),
                           open=frozenset(self._open))
 
+    def notice(self, thing: str) -> None:
+        """The VR system saw the user act on ``thing``: the model learns where it is now."""
+        truth, _ = self._truth()
+        if self._known is not None and thing in truth:
+            self._known[thing] = truth[thing]
+
     def _room(self, place: str) -> str:
         if place in self.scene.furniture:
             return self.scene.furniture[place].room

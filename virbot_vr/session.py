@@ -60,9 +60,14 @@ class _Loop:
                 self.on_event(e)
             if e.cd is not None and e.data.get("goal") and e.source in ("fusion", "script"):
                 self.robot.submit(e.cd, e.t)
-            if e.source == "perception" and e.cd is not None and _moves(e.cd, self.user):
-                self.body.people[self.user] = str(e.cd.get("TO"))
-            if e.source in ("robot", "world"):
+            if e.source == "perception" and e.cd is not None:
+                if _moves(e.cd, self.user):
+                    self.body.people[self.user] = str(e.cd.get("TO"))
+                thing = e.cd.get("OBJECT")
+                if isinstance(thing, str) and thing in self.sim.scene.objects:
+                    self.body.notice(thing)
+            if e.source in ("robot", "perception"):
+                # One world model: what the robot knows, and what the VR system saw the user do.
                 self.interface.world = self.body.world()
 
     def heard(self, e: Event) -> None:
