@@ -33,7 +33,7 @@ class Part:
     """One primitive of a body, in the body's frame."""
 
     shape: str
-    """box or cylinder (a cylinder stands along z)."""
+    """box, cylinder (standing along z) or sphere (people's heads)."""
     centre: Vec3
     """Metres, in the body frame."""
     size: Vec3
@@ -365,7 +365,7 @@ class Scene:
         a, st = self.avatar, self.start[person]
         eye = self.people[person].eye_height - (a.seated_drop if st.seated else 0.0)
         d, h = a.body_size
-        return (Part("cylinder", (0.0, 0.0, eye), (2 * a.head_radius,) * 3, a.skin_colour),  # type: ignore[arg-type]
+        return (Part("sphere", (0.0, 0.0, eye), (2 * a.head_radius,) * 3, a.skin_colour),  # type: ignore[arg-type]
                 Part("cylinder", (-0.08, 0.0, eye - a.head_radius - 0.1 - h / 2), (d, d, h), self.people[person].colour))
 
     def chest(self, person: str) -> tuple[float, float, float]:

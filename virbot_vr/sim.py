@@ -122,7 +122,13 @@ class Sim:
     def _add(self, b: object, part: Part, collide: bool = True, at: Pose | None = None) -> None:
         local = (at or Pose()) * Pose.of(part.centre)
         half = [s / 2 for s in part.size]
-        if part.shape == "cylinder":
+        if part.shape == "sphere":
+            pose = _sp(local)
+            if collide:
+                b.add_sphere_collision(pose=pose, radius=half[0])
+            if self.visual:
+                b.add_sphere_visual(pose=pose, radius=half[0], material=self._colour(part.colour))
+        elif part.shape == "cylinder":
             pose = _sp(local * Pose.of((0, 0, 0), _X_TO_Z))
             if collide:
                 b.add_cylinder_collision(pose=pose, radius=half[0], half_length=half[2])
