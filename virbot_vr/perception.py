@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .cd import CD
+from .cd import CD, NIL
 from .events import Event
 from .scene import Scene
 from .sim import Hit, Sim, SimState
@@ -128,7 +128,7 @@ class Perceiver:
             self.stop_dwell.update(stop, s.t)
             return
         if room and room != self.room and self.room_dwell.update(room, s.t) >= self.p.room_dwell:
-            out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=self.user, from_=self.room or "NIL", to=room)))
+            out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=self.user, from_=self.room or NIL, to=room)))
             self.room = self.place = room
         elif room == self.room:
             self.room_dwell.update(room, s.t)
