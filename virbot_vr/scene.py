@@ -235,6 +235,28 @@ class Avatar:
 
 
 @dataclass(frozen=True)
+class Lights:
+    ambient: Colour
+    sun_direction: Vec3
+    sun_colour: Colour
+    """RGB intensities (may exceed 1)."""
+    shadow: bool
+    shadow_map: int
+    """Pixels along a side of the sun's shadow map."""
+    lamps: tuple[tuple[Vec3, Colour], ...]
+    """(position in metres, RGB intensity) of each point light."""
+
+
+@dataclass(frozen=True)
+class PhysicsParams:
+    door_stiffness: float
+    """N m/rad: the drive turning a door towards the hand on its handle."""
+    door_damping: float
+    door_force: float
+    hinge_damping: float
+
+
+@dataclass(frozen=True)
 class PerceptionParams:
     """Thresholds perception reads the simulation with (see [perception] in scene.toml)."""
 
@@ -301,6 +323,8 @@ class Scene:
     robot: RobotSpec
     start: Mapping[str, Start]
     perception: PerceptionParams
+    lights: Lights
+    physics: PhysicsParams
 
     def room_at(self, x: float, y: float) -> str:
         """The room holding a floor point, or "" outside the house."""
@@ -530,7 +554,8 @@ class _Loader:
             furniture=MappingProxyType(furniture), objects=MappingProxyType(objects),
             places=MappingProxyType(places), edges=edges, cameras=MappingProxyType(self.cameras()),
             people=MappingProxyType(people), avatar=self.avatar(), robot=self.robot(),
-            start=MappingProxyType(self.start(places, people)), perception=self.perception())
+            start=MappingProxyType(self.start(places, people)), perception=self.perception(),
+            lights=self.lights(), physics=self.physics())
         return scene
 
     def rooms(self) -> dict[str, Room]:
@@ -778,6 +803,39 @@ class _Loader:
                       _num(a, "seated_drop", 0.6, f), _vec(a.get("body_size", [0.32, 0.84]), 2, "body_size", f, 0.01),  # type: ignore[arg-type]
                       self.colour(a.get("body_colour", [0.5, 0.5, 0.55]), f),
                       self.colour(a.get("glasses_colour", [0.1, 0.1, 0.1]), f))
+
+    def lights(self) -> Lights:
+        spec = self.table("lights")
+        f = lambda m: self.fail("lights", None, f"lights: {m}")  # noqa: E731
+        sun = spec.get("sun", {})
+        if not isinstance(sun, dict) or set(sun) - {"direction", "colour", "shadow", "shadow_map"}:
+            raise f("sun = { direction = [x, y, z], colour = [r, g, b], shadow = true, shadow_map = 1024 }")
+        lamps = spec.get("lamps", [])
+        if not isinstance(lamps, list) or not all(isinstance(x, dict) and set(x) == {"position", "colour"} for x in lamps):
+            raise f("lamps = [{ position = [x, y, z], colour = [r, g, b] }, ...]")
+        shadow_map = sun.get("shadow_map", 1024)
+        if not isinstance(shadow_map, int) or not 64 <= shadow_map <= 8192:
+            raise f("shadow_map is a whole number of pixels from 64 to 8192")
+        return Lights(_vec(spec.get("ambient", [0.4, 0.4, 0.4]), 3, "ambient", f, 0.0),  # type: ignore[arg-type]
+                      _vec(sun.get("direction", [0.3, 0.5, -1.0]), 3, "sun direction", f),  # type: ignore[arg-type]
+                      _vec(sun.get("colour", [0.9, 0.9, 0.9]), 3, "sun colour", f, 0.0),  # type: ignore[arg-type]
+                      bool(sun.get("shadow", True)), shadow_map,
+                      tuple((_vec(x["position"], 3, "lamp position", f), _vec(x["colour"], 3, "lamp colour", f, 0.0))
+                            for x in lamps))  # type: ignore[misc]
+
+    def physics(self) -> PhysicsParams:
+        spec = self.table("physics")
+        names = list(PhysicsParams.__dataclass_fields__)
+        extra = sorted(set(spec) - set(names))
+        if extra:
+            raise self.fail("physics", extra[0], f"physics: unknown setting {extra[0]!r}")
+        values = {}
+        for n in names:
+            f = lambda m, n=n: self.fail("physics", n, f"physics {n}: {m}")  # noqa: E731
+            values[n] = _num(spec, n, None, f)
+            if values[n] < 0:
+                raise f("must not be negative")
+        return PhysicsParams(**values)
 
     def perception(self) -> PerceptionParams:
         spec = self.table("perception")

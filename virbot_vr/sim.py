@@ -172,10 +172,13 @@ class Sim:
         self.figures = {name: self._figure(name) for name in s.start if name in s.people}
         if self.visual:
             self._build_avatar()
-            sc.set_ambient_light([0.45, 0.45, 0.45])
-            sc.add_directional_light([0.3, 0.5, -1.0], [0.9, 0.88, 0.82], shadow=True,
-                                     position=[w / 2, d / 2, 6], shadow_scale=8.0, shadow_map_size=1024)
-            sc.add_point_light([w / 2, d / 2, 2.2], [1.5, 1.5, 1.4])
+            li = s.lights
+            sc.set_ambient_light(list(li.ambient))
+            sc.add_directional_light(list(li.sun_direction), list(li.sun_colour), shadow=li.shadow,
+                                     position=[w / 2, d / 2, 6], shadow_scale=max(w, d) * 0.8,
+                                     shadow_map_size=li.shadow_map)
+            for position, colour in li.lamps:
+                sc.add_point_light(list(position), list(colour))
 
     def _furniture(self, f: Placed) -> None:
         kind = f.kind
@@ -199,7 +202,7 @@ class Sim:
         door.set_joint_name(f"{f.name}/hinge")
         door.set_joint_properties("revolute", [[0.0, kind.door.max_angle]],
                                   sapien.Pose(list(kind.hinge_point()), list(axis)), sapien.Pose([0, 0, 0], list(axis)),
-                                  friction=0.0, damping=5.0)
+                                  friction=0.0, damping=self.scene.physics.hinge_damping)
         grip = ab.create_link_builder(door)
         grip.set_name(f"{f.name}/handle")
         self._add(grip, handle)
@@ -209,7 +212,8 @@ class Sim:
         art = ab.build(fix_root_link=True)
         art.name = f.name
         joint = art.active_joints[0]
-        joint.set_drive_property(stiffness=4000.0, damping=400.0, force_limit=2000.0)
+        ph = self.scene.physics
+        joint.set_drive_property(stiffness=ph.door_stiffness, damping=ph.door_damping, force_limit=ph.door_force)
         self.arts[f.name] = art
         self.joints[f.name] = joint
         self.handle_links[f.name] = next(link.entity for link in art.links if link.name == f"{f.name}/handle")
