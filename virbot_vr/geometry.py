@@ -24,7 +24,7 @@ class Pose:
 
     @classmethod
     def of(cls, p: Sequence[float], q: Sequence[float] = (1.0, 0.0, 0.0, 0.0)) -> Pose:
-        return cls(tuple(float(v) for v in p), tuple(float(v) for v in q))  # type: ignore[arg-type]
+        return cls(tuple(map(float, p)), tuple(map(float, q)))  # type: ignore[arg-type]
 
     @classmethod
     def from_list(cls, values: Sequence[float]) -> Pose:

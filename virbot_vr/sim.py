@@ -44,7 +44,7 @@ def _sp(p: Pose) -> sapien.Pose:
 
 
 def _pose(p: sapien.Pose) -> Pose:
-    return Pose.of(p.p, p.q)
+    return Pose(tuple(p.p.tolist()), tuple(p.q.tolist()))  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
