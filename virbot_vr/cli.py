@@ -199,7 +199,7 @@ def _listen(args: argparse.Namespace) -> int:
 
 EVALS = {"speech": "speech_eval.py", "context": "context.py", "pointing": "pointing.py",
          "replay": "replay_speed.py", "language": "language_speed.py", "gpsr": "gpsr.py",
-         "fusion": "fusion_cost.py"}
+         "fusion": "fusion_cost.py", "render": "render_speed.py"}
 """`virbot eval NAME` -> the benchmark script under benchmarks/ that gives its figures."""
 
 
@@ -237,6 +237,24 @@ def _say(args: argparse.Namespace) -> int:
     session = say_session(args.hypotheses, args.speaker, args.context, on_event=lambda e: print(e.line()))
     results = session.robot.results
     return 0 if results and all(r.ok for r in results) else 1
+
+
+def _view(args: argparse.Namespace) -> int:
+    """The session in meshcat: a live server on 127.0.0.1, or a static page with --html."""
+    from .trajectory import resolve
+    from .viewer import record_page, serve
+
+    path = resolve(args.trajectory)
+    if args.html:
+        html = record_page(path, args.html)
+        print(f"wrote {args.html} ({len(html.encode()) / 1e6:.1f} MB): open it in a browser, no server needed")
+        return 0
+    try:
+        serve(path, args.port, on_ready=lambda url: print(f"open {url}", flush=True))
+    except KeyboardInterrupt:
+        print("stopped", file=sys.stderr)
+        return 130
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -313,6 +331,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("story", metavar="STORY", help="a story .toml or a bundled name (breakfast-mother)")
     p.add_argument("--out", type=Path, required=True, metavar="FILE.jsonl")
     p.set_defaults(func=_simulate)
+
+    p = sub.add_parser("view", help="watch a session in meshcat: live in a browser, or a static page")
+    p.add_argument("--trajectory", default="breakfast-mother", metavar="T",
+                   help="a .jsonl file or a bundled name (default: breakfast-mother)")
+    p.add_argument("--port", type=int, metavar="N", help="web port on 127.0.0.1 (default: the first free from 7000)")
+    p.add_argument("--html", type=Path, metavar="FILE", help="write a self-contained page of the whole replay instead")
+    p.set_defaults(func=_view)
 
     p = sub.add_parser("import-csv", help="a CSV pose stream (t, head, left, right, grips) as a trajectory")
     p.add_argument("csv", type=Path, metavar="FILE.csv")

@@ -21,6 +21,7 @@ live at the speed of the simulation clock, then leaves the recording on the page
 from __future__ import annotations
 
 import argparse
+import base64
 import bisect
 import contextlib
 import ctypes
@@ -203,7 +204,8 @@ def label_png(text: str) -> bytes:
     probe = ImageDraw.Draw(Image.new("L", (1, 1)))
     tw = int(probe.textlength(text, font=font)) + 24
     img = Image.new("RGBA", (tw, 64), (0, 0, 0, 0))
-    ImageDraw.Draw(img).text((tw / 2, 32), text, fill=(255, 255, 250, 230), font=font, anchor="mm")
+    ImageDraw.Draw(img).text((tw / 2, 32), text, fill=(255, 255, 250, 255), font=font, anchor="mm",
+                              stroke_width=3, stroke_fill=(40, 45, 60, 255))
     return _png(img)
 
 
@@ -287,15 +289,17 @@ class _PageWindow:
             find_node(self.tree, path[:-1]).pop(path[-1], None)
 
     def get_scene(self) -> str:
-        from meshcat.servers.zmqserver import VIEWER_ROOT, create_command
+        """The page: meshcat's viewer script and every command, decoded in one go (meshcat's
+        own page fetches each command from a data URL, which takes seconds for a house)."""
+        from meshcat.servers.zmqserver import VIEWER_ROOT
 
-        commands = []
+        blobs = []
         for node in walk(self.tree):
             for blob in (node.object, *node.properties, node.transform, node.animation):
                 if blob is not None:
-                    commands.append(create_command(blob))
+                    blobs.append('"' + base64.b64encode(blob).decode("ascii") + '"')
         js = Path(VIEWER_ROOT, "main.min.js").read_text(encoding="utf-8")
-        return _PAGE.format(js=js, commands="".join(commands))
+        return _PAGE.format(js=js, commands=",\n".join(blobs))
 
 
 _PAGE = """<!DOCTYPE html>
@@ -309,7 +313,18 @@ _PAGE = """<!DOCTYPE html>
 <script>{js}</script>
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var virbotCommands = [
 {commands}
+];
+for (const text of virbotCommands) {{
+  const raw = atob(text);
+  const bytes = new Uint8Array(raw.length);
+  for (let i = 0; i < raw.length; i++) bytes[i] = raw.charCodeAt(i);
+  viewer.handle_command_bytearray(bytes);
+}}
+virbotCommands = null;
+window.virbotLoaded = performance.now();
+requestAnimationFrame(() => requestAnimationFrame(() => {{ window.virbotDrawn = performance.now(); }}));
 </script>
 </body>
 </html>
@@ -437,9 +452,11 @@ def draw_house(stage: Stage, scene: Scene) -> None:
                   _material(np.clip(np.multiply(scene.floor_colour, shade), 0, 1)),
                   tf.translation_matrix(((x0 + x1) / 2, (y0 + y1) / 2, -0.01)))
         png = label_png(room.name)
-        lw = 0.28 * Image.open(io.BytesIO(png)).width / 64
-        stage.add(f"house/{room.name}/label", _Plane(lw, 0.28), _picture(png),
-                  tf.translation_matrix((x0 + 0.15 + lw / 2, y0 + 0.3, 0.012)))
+        lw = 0.3 * Image.open(io.BytesIO(png)).width / 64
+        # a sign standing on the room's south wall, leaning back towards the default view
+        stage.add(f"house/{room.name}/label", _Plane(lw, 0.3), _picture(png),
+                  tf.translation_matrix(((x0 + x1) / 2, y0 + 0.1, scene.wall_height + 0.18))
+                  @ tf.rotation_matrix(math.radians(60), (1, 0, 0)))
     t = scene.wall_thickness
     for i, wall in enumerate(scene.walls):
         for j, (x0, y0, x1, y1) in enumerate(wall.pieces()):
