@@ -3,13 +3,14 @@ named camera at 640x480 with the default shader, saved as PNGs, and the steady t
 frame (goal: < 100 ms). The house is shown 9 s into put-that-there (the mother pointing at
 the coffee table).
 
-    .venv/bin/python benchmarks/render_speed.py [--out DIR] [--frames 20]
+    .venv/bin/python benchmarks/render_speed.py [--out DIR] [--frames 20] [--shader trivial]
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -25,7 +26,8 @@ GOAL_MS = 100.0
 
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", type=Path, default=Path("snapshots"), help="where the PNGs go")
+    ap.add_argument("--out", type=Path, default=Path(tempfile.gettempdir()) / "virbot-snapshots",
+                    help="where the PNGs go (default: a folder in the system's temporary directory)")
     ap.add_argument("--frames", type=int, default=20, help="frames timed per camera")
     ap.add_argument("--size", default="640x480")
     ap.add_argument("--shader", default="default", help="default (lit, shadows) or trivial (unlit)")

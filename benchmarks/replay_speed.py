@@ -38,15 +38,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3, help="replays of each; the fastest counts")
     args = ap.parse_args(argv)
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})  # one core
+    if not hasattr(os, "sched_setaffinity"):
+        return _run(args.repeat)
+    cores = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {sorted(cores)[-1]})  # one core
+    try:
+        return _run(args.repeat)
+    finally:
+        os.sched_setaffinity(0, cores)
+
+
+def _run(repeat: int) -> int:
     t0 = time.perf_counter()
     shared_sim()
     print(f"replay speed, physics only, one core (scene built once in {time.perf_counter() - t0:.2f} s)")
     print(f"{'trajectory':<18} {'frames':>7} {'seconds':>8} {'frames/s':>9} {'x real time':>12}")
     total_frames, total_time, total_wall = 0, 0.0, 0.0
     for name in TRAJECTORIES:
-        frames, duration, wall = measure(name, args.repeat)
+        frames, duration, wall = measure(name, repeat)
         total_frames, total_time, total_wall = total_frames + frames, total_time + duration, total_wall + wall
         print(f"{name:<18} {frames:>7} {duration:>8.1f} {frames / wall:>9.0f} {duration / wall:>11.0f}x")
     ratio = total_time / total_wall

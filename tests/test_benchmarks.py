@@ -31,11 +31,9 @@ def test_pointing_benchmark_prints_each_noise_level(capsys: pytest.CaptureFixtur
 def test_replay_speed_benchmark(capsys: pytest.CaptureFixture) -> None:
     import os
     cores = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else None
-    try:
-        code = _load("replay_speed").main(["--repeat", "1"])
-    finally:
-        if cores:
-            os.sched_setaffinity(0, cores)
+    code = _load("replay_speed").main(["--repeat", "1"])
+    if cores:
+        assert os.sched_getaffinity(0) == cores  # the benchmark gives the other cores back
     out = capsys.readouterr().out
     assert code in (0, 1)
     assert "breakfast-mother" in out and "x real time" in out and "goal >= 100x" in out
