@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import VirbotError
+
 
 def png_bytes(rgb: np.ndarray) -> bytes:
     """An 8-bit RGB PNG of an ``height x width x 3`` uint8 array."""
@@ -22,5 +24,9 @@ def png_bytes(rgb: np.ndarray) -> bytes:
 
 
 def save_png(rgb: np.ndarray, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(png_bytes(np.ascontiguousarray(rgb, dtype=np.uint8)))
+    """Write the picture, making its folder; a path that cannot be written is a user error."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(png_bytes(np.ascontiguousarray(rgb, dtype=np.uint8)))
+    except OSError as e:
+        raise VirbotError(f"cannot write the picture: {e.strerror or e}", str(path)) from None
