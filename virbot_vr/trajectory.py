@@ -291,9 +291,12 @@ def write_trajectory(header: Header, records: Iterable[Record], out: IO[str]) ->
 
 
 def save_trajectory(trajectory: Trajectory, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", encoding="utf-8") as f:
-        write_trajectory(trajectory.header, trajectory.records, f)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "w", encoding="utf-8") as f:
+            write_trajectory(trajectory.header, trajectory.records, f)
+    except OSError as e:
+        raise VirbotError(f"cannot write the trajectory: {e.strerror or e}", display(path)) from None
 
 
 # ------------------------------------------------------------------------------- CSV
