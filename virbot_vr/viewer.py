@@ -32,22 +32,25 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+import warnings
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-import meshcat
-import meshcat.geometry as g
-import meshcat.transformations as tf
 import numpy as np
 import umsgpack
-from meshcat.animation import Animation
-from meshcat.servers.tree import SceneTree, find_node, walk
 from PIL import Image, ImageDraw, ImageFont
 
-from .cd import CD
+with warnings.catch_warnings():  # meshcat's server module imports zmq.eventloop.ioloop (deprecated)
+    warnings.simplefilter("ignore", DeprecationWarning)
+    import meshcat
+    import meshcat.geometry as g
+    import meshcat.transformations as tf
+    from meshcat.animation import Animation
+    from meshcat.servers.tree import SceneTree, find_node, walk
+
 from .errors import VirbotError
 from .events import Event
 from .geometry import Pose, quat_look, yaw_quat
@@ -291,14 +294,12 @@ class _PageWindow:
     def get_scene(self) -> str:
         """The page: meshcat's viewer script and every command, decoded in one go (meshcat's
         own page fetches each command from a data URL, which takes seconds for a house)."""
-        from meshcat.servers.zmqserver import VIEWER_ROOT
-
         blobs = []
         for node in walk(self.tree):
             for blob in (node.object, *node.properties, node.transform, node.animation):
                 if blob is not None:
                     blobs.append('"' + base64.b64encode(blob).decode("ascii") + '"')
-        js = Path(VIEWER_ROOT, "main.min.js").read_text(encoding="utf-8")
+        js = Path(meshcat.__file__).parent.joinpath("viewer", "dist", "main.min.js").read_text(encoding="utf-8")
         return _PAGE.format(js=js, commands=",\n".join(blobs))
 
 
