@@ -43,10 +43,32 @@ def _planner_rules(path: Path) -> object:
     return RuleBase([path], {name: (lambda *args: "no-path") for name in RULE_FUNCTIONS})
 
 
+def _scene(path: Path) -> object:
+    from .scene import load_scene
+
+    return load_scene(path)
+
+
+def _story(path: Path) -> object:
+    from .scene import load_scene
+    from .usersim import load_story
+
+    return load_story(path, load_scene(path.parent.parent / "scene.toml"))
+
+
+def _trajectory(path: Path) -> object:
+    from .trajectory import load_trajectory
+
+    return load_trajectory(path)
+
+
 # (glob under the project, loader): every loader raises VirbotError for a mistake.
 CHECKS: list[tuple[str, Callable[[Path], object]]] = [
     ("scenes/*/vocabulary.toml", _vocabulary),
     ("scenes/*/lexicon.toml", _language),
+    ("scenes/*/scene.toml", _scene),
+    ("scenes/*/stories/*.toml", _story),
+    ("scenes/*/trajectories/*.jsonl", _trajectory),
     ("scripts_cd/*.cd", _script),
     ("fusion/*.clp", _rules),
     ("rules/*.clp", _planner_rules),
