@@ -10,10 +10,11 @@ from pathlib import Path
 import pytest
 
 BENCHMARK = Path(__file__).resolve().parent.parent / "benchmarks" / "context.py"
-CONTEXT_RIGHT = 93
+CONTEXT_RIGHT = 97
 """Utterances of benchmarks/data/context_nbest.txt read right with the script's context, as
-measured (of 110; 92 before _Context looked at every slot, 83 without context, 21 taking
-hypothesis 1). It must not fall."""
+measured (of 110; 93 before an unknown name after "the" made a hypothesis senseless, 92
+before _Context looked at every slot; 87 without context, 19 taking hypothesis 1). It must
+not fall."""
 
 
 @pytest.fixture(scope="module")

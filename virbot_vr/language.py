@@ -28,7 +28,7 @@ ROLES = frozenset({"object", "place", "person", "companion", "source", "target",
 _PREPOSITIONS = ("goal", "source", "with", "for", "transparent")
 _DEICTICS = ("place_deictic", "thing_deictic", "person_deictic")
 _WORD_LISTS = ("ignore", *_PREPOSITIONS, *_DEICTICS, "speaker", "robot", "clause", "anaphoric",
-               "yes_no")
+               "yes_no", "determiners")
 
 
 @dataclass(frozen=True)
@@ -98,6 +98,9 @@ class Lexicon:
     verbs: dict[str, Verb] = field(hash=False)
     repeat: str
     anaphoric: frozenset[str]
+    determiners: frozenset[str] = frozenset()
+    """Words after which a name must follow ("the ..."): an unknown word there is a thing
+    nobody here knows, so the hypothesis makes no sense (misheard "the farther")."""
 
 
 def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
@@ -144,7 +147,7 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
             for alias in entry.aliases:
                 phrases.setdefault(tuple(plural(alias).split()), ("entity", entry.name))
     for kind in _WORD_LISTS:
-        if kind == "anaphoric":
+        if kind in ("anaphoric", "determiners"):  # properties of words, not words of their own
             continue
         for phrase in word_lists.get(kind, []):
             key = tuple(words(phrase).split())
@@ -185,7 +188,8 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
     if not isinstance(repeat, str):
         raise VirbotError("[replies] needs repeat = \"...\" (what the robot says when lost)", where, None)
     return Lexicon(phrases, max(len(k) for k in phrases), verbs, repeat,
-                   frozenset(words(w) for w in word_lists.get("anaphoric", [])))
+                   frozenset(words(w) for w in word_lists.get("anaphoric", [])),
+                   frozenset(words(w) for w in word_lists.get("determiners", [])))
 
 
 def plural(phrase: str) -> str:
@@ -287,6 +291,9 @@ class Language:
         clauses = self._clauses(toks)
         if not any(t.kind == "verb" for t in toks):
             return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
+        unnamed = self._unknown_name(toks)
+        if unnamed:
+            return Reading(hypothesis, (), f"{unnamed!r} names nothing in the house", ignored)
         cds: list[CD] = []
         last_object: str | None = None
         asks = bool(toks) and toks[0].kind == "yes_no"
@@ -303,6 +310,22 @@ class Language:
                         last_object = obj
                         break
         return Reading(hypothesis, tuple(cds), "", ignored)
+
+    def _unknown_name(self, toks: list[Token]) -> str:
+        """An unknown word right where a name belongs: after "the" or a preposition (outside
+        the words of a message, which may say anything)."""
+        verb: Verb | None = None
+        for i, (a, b) in enumerate(zip(toks, toks[1:])):
+            if a.kind == "verb":
+                verb = self.lexicon.verbs[a.value]
+            if verb is not None and verb.message:
+                continue
+            after = toks[i + 2] if i + 2 < len(toks) else None
+            modifies = after is not None and after.kind in ("entity", "unknown", *_DEICTICS)
+            if a.kind == "ignore" and a.value in self.lexicon.determiners and b.kind == "unknown" \
+                    and not modifies:  # "the red cup": an adjective, not a name
+                return b.value
+        return ""
 
     def _clauses(self, toks: list[Token]) -> list[list[Token]]:
         """Split at "and then"...; a part with no verb of its own shares the previous verb
