@@ -69,6 +69,17 @@ def _check(args: argparse.Namespace) -> int:
     return 1 if problems else 0
 
 
+def _person(name: str) -> str:
+    """A --speaker: a person of the house's vocabulary, or "user" for someone unknown."""
+    from .vocabulary import load_vocabulary
+
+    vocabulary = load_vocabulary()
+    if name == "user" or vocabulary.kind(name) == "person":
+        return name
+    people = ", ".join(e.name for e in vocabulary.of_kind("person"))
+    raise argparse.ArgumentTypeError(f"unknown person {name!r} (people: {people}, or user)")
+
+
 def _size(text: str) -> tuple[int, int]:
     w, _, h = text.lower().partition("x")
     if not (w.isdigit() and h.isdigit() and 16 <= int(w) <= 4096 and 16 <= int(h) <= 4096):
@@ -264,7 +275,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("understand", help="spoken or typed command(s) to CDs")
     p.add_argument("hypotheses", nargs="+", metavar="HYPOTHESIS",
                    help="the N-best list of one utterance, best first")
-    p.add_argument("--speaker", default="user", help="who speaks (me = this person)")
+    p.add_argument("--speaker", type=_person, default="user", help="who speaks (me = this person)")
     p.add_argument("--json", action="store_true", help="one JSON object per CD")
     p.add_argument("--explain", action="store_true", help="say why each hypothesis was kept or rejected")
     p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context (none: the house alone)")
@@ -300,20 +311,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("say", help="one utterance from the initial state: understood, planned, carried out")
     p.add_argument("hypotheses", nargs="+", metavar="HYPOTHESIS", help="the N-best list, best first")
-    p.add_argument("--speaker", default="mother", help="who speaks (default: mother)")
+    p.add_argument("--speaker", type=_person, default="mother", help="who speaks (default: mother)")
     p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context")
     p.set_defaults(func=_say)
 
     p = sub.add_parser("ask", help="replay a trajectory silently, then answer questions about it")
     p.add_argument("--trajectory", required=True, metavar="T", help="a .jsonl file or a bundled name")
-    p.add_argument("--speaker", help="who asks (default: the trajectory's user)")
+    p.add_argument("--speaker", type=_person, help="who asks (default: the trajectory's user)")
     p.add_argument("questions", nargs="+", metavar="QUESTION")
     p.set_defaults(func=_ask)
 
     p = sub.add_parser("listen", help="decode a WAV file (pocketsphinx) into an N-best list and CDs")
     p.add_argument("audio", type=Path, metavar="AUDIO.wav", help="16 kHz mono is best; others go through sox")
     p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context")
-    p.add_argument("--speaker", default="user", help="who speaks (me = this person)")
+    p.add_argument("--speaker", type=_person, default="user", help="who speaks (me = this person)")
     p.add_argument("--open-vocabulary", action="store_true",
                    help="decode with the bundled en-us language model instead of the house grammar")
     p.add_argument("--json", action="store_true", help="one JSON object per CD")
