@@ -211,7 +211,7 @@ def test_live_page_then_sigterm_leaves_no_server(browser) -> None:
         watch = _Watch(page)
         page.goto(url)
         page.wait_for_selector("canvas")
-        page.wait_for_function('viewer.scene_tree.find(["meshcat", "robot", "part-0", "<object>"]).object.type'
+        page.wait_for_function('viewer.scene_tree.find(["meshcat", "robot", "body", "<object>"]).object.type'
                                ' === "Mesh"', timeout=15000)
         page.wait_for_timeout(1500)  # the replay has begun: the browser is there
         _not_blank(page.screenshot())

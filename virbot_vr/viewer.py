@@ -68,6 +68,8 @@ FACE_HOLD_S = {"attentive": 2.5, "content": 4.0, "puzzled": 5.0}
 EXPRESSIONS = ("neutral", "attentive", "content", "puzzled")
 CAMERA = "/Cameras/default/rotated/<object>"
 """meshcat's camera node; things under it stay fixed on the screen (the caption panel)."""
+HELD_RADIUS = 0.2
+"""The halo round what the robot holds, metres (meshcat's animation keys no scale)."""
 HUD_DISTANCE = 0.2
 """How far in front of the camera the caption panel floats, metres (near plane 0.01)."""
 
@@ -78,7 +80,7 @@ def expression_after(event: Event) -> str | None:
     """The face an event asks for, or None when it leaves the face as it is.
 
     Speech heard: attentive. A command understood (a fusion or script goal, the planner
-    taking a goal): content. The robot asking again (a SPEAK by the robot that is a
+    taking a goal) or carried out: content. The robot asking again (a SPEAK by the robot that is a
     question, fusion asking which one is meant, a goal given up): puzzled.
     """
     cd = event.cd
@@ -91,7 +93,7 @@ def expression_after(event: Event) -> str | None:
         return "puzzled"
     if event.source in ("fusion", "script") and event.data.get("goal"):
         return "content"
-    if event.source == "planner" and cd is not None and event.text == "goal":
+    if event.source == "planner" and (cd is not None and event.text == "goal" or event.text.startswith("goal done")):
         return "content"
     if event.source == "planner" and event.text.startswith("goal given up"):
         return "puzzled"
@@ -262,6 +264,30 @@ def _segment(a: Sequence[float], b: Sequence[float], width: float, height: float
     length = float(np.linalg.norm(v))
     m = _matrix(Pose.of((a + b) / 2, quat_look(v if length > 1e-9 else (1, 0, 0))))
     return g.Box([max(length, 1e-3), width, height]), m
+
+
+Piece = tuple[Part, np.ndarray]
+"""A part and the transform from its frame to the mesh's."""
+
+
+def _merged(pieces: Sequence[Piece]) -> tuple[g.Geometry, g.Material]:
+    """Many coloured parts as one mesh with vertex colours: one draw call instead of one a
+    part, which is what keeps a software-rendered page quick."""
+    import trimesh
+
+    verts, cols = [], []
+    for part, m in pieces:
+        if part.shape == "cylinder":
+            mesh = trimesh.creation.cylinder(radius=part.size[0] / 2, height=part.size[2], sections=20)
+        else:
+            mesh = trimesh.creation.box(extents=part.size)
+        mesh.apply_transform(m @ tf.translation_matrix(part.centre))
+        tri = mesh.vertices[mesh.faces].reshape(-1, 3)  # unshared corners: flat shading
+        verts.append(tri)
+        cols.append(np.tile(np.asarray(part.colour, float), (len(tri), 1)))
+    v = np.vstack(verts)
+    return (g.TriangularMeshGeometry(v, np.arange(len(v)).reshape(-1, 3), np.vstack(cols)),
+            g.MeshLambertMaterial(color=0xFFFFFF, vertexColors=True))
 
 
 class _PageWindow:
@@ -454,27 +480,25 @@ def draw_house(stage: Stage, scene: Scene) -> None:
                   tf.translation_matrix(((x0 + x1) / 2, (y0 + y1) / 2, -0.01)))
         png = label_png(room.name)
         lw = 0.3 * Image.open(io.BytesIO(png)).width / 64
-        # a sign standing on the room's south wall, leaning back towards the default view
+        # a sign on the west end of the room's south wall, leaning back towards the default view
         stage.add(f"house/{room.name}/label", _Plane(lw, 0.3), _picture(png),
-                  tf.translation_matrix(((x0 + x1) / 2, y0 + 0.1, scene.wall_height + 0.18))
+                  tf.translation_matrix((x0 + 0.25 + lw / 2, y0 + 0.1, scene.wall_height + 0.18))
                   @ tf.rotation_matrix(math.radians(60), (1, 0, 0)))
     t = scene.wall_thickness
-    for i, wall in enumerate(scene.walls):
-        for j, (x0, y0, x1, y1) in enumerate(wall.pieces()):
+    walls: list[Piece] = []
+    for wall in scene.walls:
+        for x0, y0, x1, y1 in wall.pieces():
             size = (x1 - x0 + t, t, scene.wall_height) if y0 == y1 else (t, y1 - y0 + t, scene.wall_height)
-            stage.add(f"house/walls/wall-{i + 1}/{j}", g.Box(list(size)), _material(scene.wall_colour),
-                      tf.translation_matrix(((x0 + x1) / 2, (y0 + y1) / 2, scene.wall_height / 2)))
+            walls.append((Part("box", ((x0 + x1) / 2, (y0 + y1) / 2, scene.wall_height / 2), size,  # type: ignore[arg-type]
+                               scene.wall_colour), np.eye(4)))
+    stage.add("house/walls", *_merged(walls))
     for f in scene.furniture.values():
         base = f"house/{f.room}/{f.name}"
         stage.place(base, _matrix(f.pose))
-        for i, part in enumerate(f.kind.parts):
-            geom, m = _part_geometry(part)
-            stage.add(f"{base}/part-{i}", geom, _material(part.colour), m)
+        stage.add(f"{base}/body", *_merged([(part, np.eye(4)) for part in f.kind.parts]))
         if f.kind.door is not None:
             door = f"{base}/door"
-            for name, part in zip(("panel", "handle"), f.kind.door_parts()):
-                geom, m = _part_geometry(part)
-                stage.add(f"{door}/{name}", geom, _material(part.colour), m)
+            stage.add(f"{door}/body", *_merged([(part, np.eye(4)) for part in f.kind.door_parts()]))
             rest = _matrix(f.pose.inverse() * f.door_pose(0.0))
             stage.place(door, rest)
             stage.start_track(door, "pose", rest)
@@ -489,16 +513,19 @@ def draw_house(stage: Stage, scene: Scene) -> None:
 
 
 def _draw_places(stage: Stage, scene: Scene) -> None:
+    """The topological map on the floor: edges as thin blue bars, places as discs (doors orange)."""
     colour = (0.25, 0.45, 0.75)
+    pieces: list[Piece] = []
     for a, b, _ in scene.edges:
-        pa, pb = scene.places[a].xy, scene.places[b].xy
-        geom, m = _segment((*pa, 0.006), (*pb, 0.006), 0.025, 0.004)
-        stage.add(f"house/places/edges/{a}--{b}", geom, _material(colour, 0.8), m)
+        pa, pb = np.array((*scene.places[a].xy, 0.006)), np.array((*scene.places[b].xy, 0.006))
+        length = float(np.linalg.norm(pb - pa))
+        m = _matrix(Pose.of((pa + pb) / 2, quat_look(pb - pa)))
+        pieces.append((Part("box", (0.0, 0.0, 0.0), (length, 0.025, 0.004), colour), m))
     for p in scene.places.values():
-        cyl = g.Cylinder(0.006, 0.07 if p.stop else 0.1)
-        cyl.radialSegments = 16
-        stage.add(f"house/places/nodes/{p.name}", cyl, _material((0.95, 0.6, 0.2) if p.door else colour),
-                  tf.translation_matrix((*p.xy, 0.008)) @ tf.rotation_matrix(math.pi / 2, (1, 0, 0)))
+        r = 0.07 if p.stop else 0.1
+        pieces.append((Part("cylinder", (*p.xy, 0.008), (2 * r, 2 * r, 0.006),  # type: ignore[arg-type]
+                            (0.95, 0.6, 0.2) if p.door else colour), np.eye(4)))
+    stage.add("house/places", *_merged(pieces))
 
 
 def _draw_user(stage: Stage, scene: Scene) -> None:
@@ -523,10 +550,8 @@ FACE_SIZE = (0.27, 0.2)
 
 def _draw_robot(stage: Stage, scene: Scene) -> None:
     r = scene.robot
-    for i, part in enumerate(r.parts):
-        geom, m = _part_geometry(part)
-        stage.add(f"robot/part-{i}", geom, _material(part.colour), m)
-    stage.add("robot/hand", g.Box(list(r.hand_size)), _material(r.hand_colour), tf.translation_matrix(r.hand))
+    body = [(part, np.eye(4)) for part in r.parts] + [(Part("box", r.hand, r.hand_size, r.hand_colour), np.eye(4))]
+    stage.add("robot/body", *_merged(body))
     # the face looks along +x: the picture's x along +y, its y along +z
     turn = np.array([[0, 0, 1, 0], [1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 1]], float)
     for e in EXPRESSIONS:
@@ -538,7 +563,7 @@ def _draw_robot(stage: Stage, scene: Scene) -> None:
     m = _matrix(Pose.of((*xy, 0.0), yaw_quat(start.yaw)))
     stage.place("robot", m)
     stage.start_track("robot", "pose", m)
-    stage.add("overlays/held", g.Sphere(1.0), _material((1.0, 0.85, 0.2), 0.35), visible=False)
+    stage.add("overlays/held", g.Sphere(HELD_RADIUS), _material((1.0, 0.85, 0.2), 0.4), visible=False)
     stage.start_track("overlays/held", "visible", False)
     stage.start_track("overlays/held", "pose", np.eye(4))
 
@@ -628,8 +653,8 @@ class Recorder:
         n = self._next()
         geom, m = _segment(hand.p, hit, 0.015, 0.015)
         self.stage.add(f"overlays/ray/{n}", geom, g.MeshBasicMaterial(color=0xE02020), m, visible=False)
-        s = g.Sphere(0.06)
-        self.stage.add(f"overlays/hit/{n}", s, g.MeshBasicMaterial(color=0xFF3030, opacity=0.7),
+        s = g.Sphere(0.07)
+        self.stage.add(f"overlays/hit/{n}", s, g.MeshBasicMaterial(color=0xFF2020, opacity=0.75),
                        tf.translation_matrix(hit), visible=False)
         for kind in ("ray", "hit"):
             path = f"overlays/{kind}/{n}"
@@ -708,9 +733,7 @@ class Recorder:
         held = sim.robot_holds
         changes[("overlays/held", "visible")] = bool(held)
         if held:
-            o = sim.object_pose(held)
-            r = 0.6 * max(scene.objects[held].kind.size) + 0.05
-            changes[("overlays/held", "pose")] = tf.translation_matrix(o.p) @ np.diag([r, r, r, 1.0])
+            changes[("overlays/held", "pose")] = tf.translation_matrix(sim.object_pose(held).p)
         if s.face != "neutral" and t >= s.face_until:
             s.face = "neutral"
         for e in EXPRESSIONS:
@@ -720,9 +743,8 @@ class Recorder:
         s.overlays = [o for o in s.overlays if t < o.until + 1.0]
         if s.says and t >= s.says_until:
             s.says = ""
-        holding = f"  · holding {held}" if held else ""
-        caption = Caption(s.heard, s.understood, s.script, s.doing + holding if s.doing else holding.strip(" ·"),
-                          s.says, s.face)
+        doing = " · ".join(x for x in (f"holding {held}" if held else "", s.doing) if x)
+        caption = Caption(s.heard, s.understood, s.script, doing, s.says, s.face)
         if caption != s.caption:
             changes[(self._caption(s.caption), "visible")] = False
             changes[(self._caption(caption), "visible")] = True
