@@ -120,9 +120,11 @@ def test_not_where_believed_is_said_and_replanned(robot: Robot) -> None:
 
 
 def test_blocked_way_is_said_and_a_detour_taken(robot: Robot) -> None:
-    """A box in the dining room's door to the kitchen: the robot goes round by the hallway."""
+    """Boxes across the dining room's door to the kitchen: no way through, even round them;
+    the robot says so and goes round by the hallway."""
     door = robot.body.scene.places["door-kitchen-dining"].xy
-    robot.body.sim.move_object("cereal", (door[0] - 0.3, door[1], 0.2))
+    for box, dy in (("cereal", -0.35), ("coffee", 0.0), ("juice", 0.35)):
+        robot.body.sim.move_object(box, (door[0], door[1] + dy, 0.2))  # in the door gap
     events = run(robot, "(PTRANS (ACTOR robot) (OBJECT robot) (TO kitchen))", limit=300)
     said = [e.text for e in events if e.source == "say"]
     assert any("is blocked; I will go around" in s for s in said)
@@ -162,3 +164,17 @@ def test_say_deictic_without_gesture_asks(capsys: pytest.CaptureFixture[str]) ->
     session = say_session(["put that there"], "mother")
     asks = [e for e in session.events if e.source == "fusion"]
     assert asks and asks[0].cd.primitive == "SPEAK" and not session.robot.results
+
+
+def test_an_obstacle_in_a_room_is_driven_around(robot: Robot) -> None:
+    """A box dropped halfway along a leg: the finer path inside the room goes round it."""
+    scene = robot.body.scene
+    a, b = scene.places["dining-room"].xy, scene.places["door-kitchen-dining"].xy
+    box = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2, 0.2)
+    robot.body.sim.move_object("cereal", box)
+    events = run(robot, "(PTRANS (ACTOR robot) (OBJECT robot) (TO kitchen))")
+    moves = [e.text for e in events if e.source == "robot"]
+    assert "(move robot dining-room door-kitchen-dining) around an obstacle" in " ".join(moves)
+    assert robot.results[-1].ok and robot.body.world().at["robot"] == "kitchen"
+    rest = robot.body.sim.object_pose("cereal").p
+    assert abs(rest[0] - box[0]) < 0.05 and abs(rest[1] - box[1]) < 0.05  # not pushed aside

@@ -40,6 +40,8 @@ class Outcome:
     """For a failure: blocked, not-there, nobody... (the rules react to these words)."""
     t: float = 0.0
     """Simulation time when the action ended."""
+    note: str = ""
+    """How it went, for the event stream (a detour around an obstacle)."""
 
 
 class Body(Protocol):
@@ -203,7 +205,8 @@ class Execution:
     def _after(self, outcome: Outcome, t: float) -> None:
         a = self._action
         assert a is not None
-        text = f"({a['op']} {a['object']} {a['from']} {a['to']})" + ("" if outcome.ok else f" failed: {outcome.why}")
+        text = f"({a['op']} {a['object']} {a['from']} {a['to']})" + ("" if outcome.ok else f" failed: {outcome.why}") \
+            + (f" {outcome.note}" if outcome.note else "")
         self._events.append(Event(t, "robot", None, text, {"ok": outcome.ok}))
         if not outcome.ok and a["op"] == "move" and outcome.why == "blocked":
             self.planner.movements.blocked.add(frozenset((a["from"], a["to"])))

@@ -8,8 +8,10 @@ goes on. When one ends, the world model is read back from the simulation, not fr
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+import networkx as nx
 import numpy as np
 
 from .cd import CD
@@ -31,8 +33,89 @@ DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "open": 2.5, "look": 1
 OPEN_ANGLE = math.radians(85.0)
 BODY_RADIUS = 0.35
 """Half the robot base's width plus a margin, metres."""
-CLEARANCE = 0.22
-"""Height of the ray that checks a leg is free (below table tops, above the floor), metres."""
+RAY_HEIGHTS = (0.06, 0.22)
+"""Heights of the rays that check a leg is free (below table tops, above the floor), metres."""
+
+
+class FloorMap:
+    """Where the base can go: an occupancy grid of the house (walls and furniture grown by
+    the robot's size), searched when the straight leg between two places is blocked: the
+    finer path inside the rooms that the place graph leaves out."""
+
+    CELL = 0.1
+    """Grid cell, metres."""
+    MARGIN = 0.8 * 0.35
+    """How far the base's centre keeps from an obstacle, metres."""
+
+    def __init__(self, scene: Scene) -> None:
+        w, d = scene.size
+        self.shape = (int(math.ceil(w / self.CELL)) + 1, int(math.ceil(d / self.CELL)) + 1)
+        self.static = np.zeros(self.shape, dtype=bool)
+        t = scene.wall_thickness / 2
+        for wall in scene.walls:
+            for x0, y0, x1, y1 in wall.pieces():
+                self._fill(self.static, min(x0, x1) - t, min(y0, y1) - t, max(x0, x1) + t, max(y0, y1) + t)
+        for box in scene.boxes.values():
+            self._fill(self.static, box.lo[0], box.lo[1], box.hi[0], box.hi[1])
+        self.graph = nx.grid_2d_graph(*self.shape)
+
+    def _fill(self, grid: np.ndarray, x0: float, y0: float, x1: float, y1: float) -> None:
+        m = self.MARGIN
+        i0, j0 = self.cell((x0 - m, y0 - m))
+        i1, j1 = self.cell((x1 + m, y1 + m))
+        grid[max(i0, 0):i1 + 1, max(j0, 0):j1 + 1] = True
+
+    def cell(self, xy: Sequence[float]) -> tuple[int, int]:
+        return (min(max(int(round(xy[0] / self.CELL)), 0), self.shape[0] - 1),
+                min(max(int(round(xy[1] / self.CELL)), 0), self.shape[1] - 1))
+
+    def path(self, a: Sequence[float], b: Sequence[float],
+             obstacles: Sequence[tuple[float, float, float, float]]) -> list[tuple[float, float]] | None:
+        """Waypoints from a to b around the obstacles (x0, y0, x1, y1), or None."""
+        occupied = self.static.copy()
+        for box in obstacles:
+            self._fill(occupied, *box)
+        start, goal = self.cell(a), self.cell(b)
+        for c in (start, goal):  # the base stands there already, or will: near furniture
+            occupied[max(c[0] - 2, 0):c[0] + 3, max(c[1] - 2, 0):c[1] + 3] = False
+
+        def cost(u: tuple[int, int], v: tuple[int, int], _: dict) -> float | None:
+            return None if occupied[v] else 1.0
+
+        try:
+            cells = nx.astar_path(self.graph, start, goal, heuristic=lambda u, v: math.dist(u, v), weight=cost)
+        except nx.NetworkXNoPath:
+            return None
+        points = [(i * self.CELL, j * self.CELL) for i, j in cells]
+        points[0], points[-1] = (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
+        return self._shortcut(points, occupied)
+
+    def _shortcut(self, points: list[tuple[float, float]], occupied: np.ndarray) -> list[tuple[float, float]]:
+        """Drop the waypoints a straight free line can skip."""
+        out = [points[0]]
+        i = 0
+        while i < len(points) - 1:
+            j = len(points) - 1
+            while j > i + 1 and not self._clear(points[i], points[j], occupied):
+                j -= 1
+            out.append(points[j])
+            i = j
+        return out[1:]
+
+    def _clear(self, p: Sequence[float], q: Sequence[float], occupied: np.ndarray) -> bool:
+        n = max(2, int(math.dist(p, q) / (self.CELL / 2)))
+        return not any(occupied[self.cell((p[0] + (q[0] - p[0]) * k / n, p[1] + (q[1] - p[1]) * k / n))]
+                       for k in range(1, n))
+
+
+_FLOORS: dict[str, FloorMap] = {}
+
+
+def _floor_map(scene: Scene) -> FloorMap:
+    """One grid per scene file: the walls and furniture do not move."""
+    if scene.source not in _FLOORS:
+        _FLOORS[scene.source] = FloorMap(scene)
+    return _FLOORS[scene.source]
 
 
 @dataclass
@@ -43,6 +126,7 @@ class _Doing:
     to: str
     elapsed: float = 0.0
     waypoints: list[tuple[float, float]] = field(default_factory=list)
+    note: str = ""
 
 
 class SimBody:
@@ -56,6 +140,7 @@ class SimBody:
         self.people = dict(people or {n: s.at for n, s in sim.scene.start.items() if n != "robot"})
         """Person -> the place node where they are (the user's is kept up to date by the replay)."""
         self.doing: _Doing | None = None
+        self.floor = _floor_map(sim.scene)
         self._known: dict[str, str] | None = None
         self._open: set[str] = set()
 
@@ -126,9 +211,13 @@ class SimBody:
                 return self._end(False, "unknown-place")
             a = np.array(self.sim.robot_pose.p[:2])
             b = np.array(self.scene.places[to].xy)
-            if self._blocked(a, b, self.scene.places[to].stop):
-                return self._end(False, "blocked")
             self.doing.waypoints = [tuple(b)]
+            if self._blocked(a, b, self.scene.places[to].stop):
+                detour = self.floor.path(a, b, self._floor_obstacles())
+                if detour is None:
+                    return self._end(False, "blocked")
+                self.doing.waypoints = detour
+                self.doing.note = f"around an obstacle ({len(detour) - 1} waypoints)"
         return None
 
     def update(self, dt: float) -> Outcome | None:
@@ -170,9 +259,20 @@ class SimBody:
             return self._end(True, "")
         return self._end(True, "")
 
-    def _end(self, ok: bool, why: str) -> Outcome:
+    def _end(self, ok: bool, why: str, note: str = "") -> Outcome:
         self.doing = None
-        return Outcome(ok, why, self.sim.t)
+        return Outcome(ok, why, self.sim.t, note)
+
+    def _floor_obstacles(self) -> list[tuple[float, float, float, float]]:
+        """Footprints of the free objects lying on the floor (fallen or left there)."""
+        out = []
+        rooms = {r.name for r in self.scene.rooms}
+        for name, placed in self.scene.objects.items():
+            p = self.sim.object_pose(name).p
+            if name != self.sim.robot_holds and self.scene.support_at(p) in rooms:
+                r = max(placed.kind.size[:2]) / 2
+                out.append((p[0] - r, p[1] - r, p[0] + r, p[1] + r))
+        return out
 
     # -- motion
     def _drive(self, d: _Doing, dt: float) -> Outcome | None:
@@ -182,8 +282,11 @@ class SimBody:
         delta = goal - here
         dist = float(np.linalg.norm(delta))
         if dist < 1e-3:
+            d.waypoints.pop(0)
+            if d.waypoints:
+                return None
             self.place = d.to
-            return self._end(True, "")
+            return self._end(True, "", d.note)
         heading = math.atan2(delta[1], delta[0])
         yaw = self._yaw()
         turn = (heading - yaw + math.pi) % (2 * math.pi) - math.pi
@@ -209,17 +312,21 @@ class SimBody:
         self._set(here, yaw + math.copysign(min(abs(turn), TURN * dt), turn))
 
     def _blocked(self, a: np.ndarray, b: np.ndarray, serves: str) -> bool:
-        """Something stands on the straight leg from a to b (ray at knee height); the
+        """Something stands in the base's way along the straight leg from a to b: rays from
+        the rim of the base, at its middle and both sides, low and at knee height. The
         furniture the destination is the stop of does not count (the robot goes up to it)."""
         length = float(np.linalg.norm(b - a))
-        if length < 0.05:
-            return False
         if length <= BODY_RADIUS:
             return False
         unit = (b - a) / length
-        start = a + unit * BODY_RADIUS  # from the rim of the base: the ray must not hit the robot
-        hit = self.sim.raycast((start[0], start[1], CLEARANCE), (unit[0], unit[1], 0.0), length - BODY_RADIUS)
-        return hit is not None and hit.thing not in ("robot", serves) and not hit.thing.startswith("user")
+        side = np.array([-unit[1], unit[0]])
+        for offset in (0.0, -0.8 * BODY_RADIUS, 0.8 * BODY_RADIUS):
+            start = a + unit * BODY_RADIUS + side * offset
+            for height in RAY_HEIGHTS:
+                hit = self.sim.raycast((start[0], start[1], height), (unit[0], unit[1], 0.0), length - BODY_RADIUS)
+                if hit is not None and hit.thing not in ("robot", serves) and not hit.thing.startswith("user"):
+                    return True
+        return False
 
     # -- where things are
     def _point_of(self, name: str) -> np.ndarray | None:
