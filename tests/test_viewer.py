@@ -25,6 +25,7 @@ from PIL import Image
 from virbot_vr.cli import main
 from virbot_vr.cd import CD, Quote
 from virbot_vr.events import Event
+from virbot_vr.scene import load_scene
 from virbot_vr.viewer import Stage, _PageWindow, expression_after, play
 
 CHROMIUM = "/usr/bin/chromium"
@@ -138,6 +139,12 @@ def test_static_page_draws_the_house(browser, recorded: tuple[Stage, Path]) -> N
     page.wait_for_timeout(400)
     _not_blank(page.screenshot())
     assert page.evaluate('viewer.scene_tree.find(["meshcat", "overlays", "ray", "1"]).object.visible')
+    # played to its end, the page keeps the last frame: the newspaper on the coffee table
+    page.evaluate("viewer.animator.reset(); viewer.animator.mixer.timeScale = 200; viewer.animator.play()")
+    page.wait_for_function("!viewer.animator.playing", timeout=10000)
+    at = page.evaluate('viewer.scene_tree.find(["meshcat", "objects", "newspaper"]).object.position.toArray()')
+    table = load_scene().boxes["coffee-table"]
+    assert table.holds_xy(at) and at[2] > table.hi[2] - 0.05, f"the newspaper ended at {at}"
     assert not watch.errors, watch.errors
     assert watch.requests == [path.as_uri()], f"the page is not self-contained: {watch.requests}"
     page.close()
@@ -230,6 +237,15 @@ def test_ctrl_c_leaves_no_server() -> None:
     servers = _children(proc.pid)
     proc.send_signal(signal.SIGINT)
     assert proc.wait(10) == 130
+    assert _gone(servers[0])
+
+
+def test_killed_view_takes_its_server_along() -> None:
+    """Even SIGKILL, which no handler sees: the server asked the kernel to end it with its parent."""
+    proc, _ = _start_view(_free_port())
+    servers = _children(proc.pid)
+    proc.kill()
+    proc.wait(10)
     assert _gone(servers[0])
 
 

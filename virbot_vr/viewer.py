@@ -49,6 +49,7 @@ with warnings.catch_warnings():  # meshcat's server module imports zmq.eventloop
     import meshcat.geometry as g
     import meshcat.transformations as tf
     from meshcat.animation import Animation
+    from meshcat.commands import SetAnimation
     from meshcat.servers.tree import SceneTree, find_node, walk
 
 from .errors import VirbotError
@@ -450,7 +451,17 @@ class Stage:
             if tr.keyed is not None and tr.keyed != tr.seen:
                 self._key(key, tr.seen, tr.value)
         if self.anim.clips:
-            self.vis.set_animation(self.anim, play=play, repetitions=1)
+            self.vis.window.send(_SetAnimation(self.anim, play=play, repetitions=1))
+
+
+class _SetAnimation(SetAnimation):
+    """meshcat's set_animation, kept at its last frame when it ends (meshcat-python cannot
+    say so; without it three.js puts everything back where it was before the animation)."""
+
+    def lower(self) -> dict[str, Any]:
+        data = super().lower()
+        data["options"]["clampWhenFinished"] = True
+        return data
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -581,7 +592,7 @@ def aim_camera(stage: Stage, position: Sequence[float], scene: Scene) -> None:
 class _Overlay:
     path: str
     until: float
-    visible: bool = True
+    """Simulation time it goes at, seconds."""
 
 
 @dataclass
@@ -668,13 +679,14 @@ class Recorder:
             return
         n = self._next()
         base = f"overlays/path/{n}"
-        for i, (a, b) in enumerate(zip(pts, pts[1:])):
-            geom, m = _segment((*a, 0.02), (*b, 0.02), 0.07, 0.01)
-            self.stage.add(f"{base}/{i}", geom, g.MeshBasicMaterial(color=0xFF8C1A, opacity=0.85), m)
-        end = g.Cylinder(0.01, 0.16)
-        self.stage.add(f"{base}/goal", end, g.MeshBasicMaterial(color=0xFF8C1A),
-                       tf.translation_matrix((*pts[-1], 0.02)) @ tf.rotation_matrix(math.pi / 2, (1, 0, 0)))
-        self.stage.hide(base)
+        colour = (1.0, 0.55, 0.1)
+        pieces: list[Piece] = []
+        for a, b in zip(pts, pts[1:]):
+            pa, pb = np.array((*a, 0.02)), np.array((*b, 0.02))
+            m = _matrix(Pose.of((pa + pb) / 2, quat_look(pb - pa)))
+            pieces.append((Part("box", (0.0, 0.0, 0.0), (float(np.linalg.norm(pb - pa)), 0.07, 0.01), colour), m))
+        pieces.append((Part("cylinder", (*pts[-1], 0.02), (0.32, 0.32, 0.012), colour), np.eye(4)))  # type: ignore[arg-type]
+        self.stage.add(base, *_merged(pieces), visible=False)
         self.stage.start_track(base, "visible", False)
         self.state.overlays.append(_Overlay(base, math.inf))
         self.state.path = base
@@ -707,8 +719,9 @@ class Recorder:
         return self.captions[c]
 
     # -- frames
-    def on_frame(self, t: float) -> None:
-        if t + 1e-9 < self.next_t or self.sim is None:
+    def on_frame(self, t: float, last: bool = False) -> None:
+        """Sample the simulation (at the stage's rate; ``last``: now, whatever the rate)."""
+        if (t + 1e-9 < self.next_t and not last) or self.sim is None:
             return
         self.next_t = (math.floor(t * self.stage.fps + 1e-6) + 1) / self.stage.fps
         sim, scene, s = self.sim, self.scene, self.state
@@ -749,6 +762,8 @@ class Recorder:
             changes[(self._caption(s.caption), "visible")] = False
             changes[(self._caption(caption), "visible")] = True
             s.caption = caption
+        if last:  # a keyframe of its own, after every other
+            t = max(t, (self.stage.frame + 1) / self.stage.fps)
         self.stage.show(t, changes)
 
 
@@ -797,7 +812,8 @@ def play(stage: Stage, trajectory: str | Path, on_event: Callable[[Event], None]
         if on_event:
             on_event(e)
 
-    run_session(trajectory, on_event=heard, on_frame=rec.on_frame, sim=_Watched(rec.sim, rec.on_frame))
+    session = run_session(trajectory, on_event=heard, on_frame=rec.on_frame, sim=_Watched(rec.sim, rec.on_frame))
+    rec.on_frame(session.end, last=True)  # the robot's last act (it put something down, say)
     return rec
 
 
