@@ -31,7 +31,7 @@ FLAGS = ["--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disa
          "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 GOAL_MB, GOAL_S = 20.0, 3.0
 
-HOUSE = ((5.0, -1.0, 8.2), (5.0, 4.3, 0.0))
+HOUSE = ((5.0, 0.6, 10.0), (5.0, 4.5, 0.0))
 """The whole house from the south, high up: (eye, target), world metres."""
 SHOTS = [  # (file, seconds into the session, camera: (eye, target), "kitchen" or "robot-face", what it shows)
     ("viewer-breakfast-07s-asks-for-milk.png", 7.6, HOUSE,
@@ -87,10 +87,26 @@ def _robot(page) -> list[float]:
         return [o.position.x, o.position.y, o.position.z, yaw]; })()""")
 
 
+def _faces(path: Path) -> None:
+    """The robot's four expressions side by side, named (docs/viewer-faces.png)."""
+    from PIL import Image, ImageDraw
+
+    from virbot_vr.viewer import EXPRESSIONS, _font, face_png
+
+    sheet = Image.new("RGB", (4 * 180 + 20, 170), (236, 238, 242))
+    draw = ImageDraw.Draw(sheet)
+    for i, e in enumerate(EXPRESSIONS):
+        face = Image.open(io.BytesIO(face_png(e))).convert("RGBA")
+        sheet.paste(face, (20 + i * 180, 12), face)
+        draw.text((20 + i * 180 + 80, 145), e, fill=(40, 45, 60), font=_font(18), anchor="mm")
+    sheet.save(path, optimize=True)
+
+
 def _small_png(png: bytes, path: Path) -> None:
     from PIL import Image
 
-    img = Image.open(io.BytesIO(png)).convert("RGB").quantize(colors=256, method=Image.MEDIANCUT)
+    img = Image.open(io.BytesIO(png)).convert("RGB")
+    img = img.quantize(colors=256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
     img.save(path, optimize=True)
 
 
@@ -134,6 +150,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 if args.shots and i == 0:
                     scene = load_scene()
                     args.shots.mkdir(parents=True, exist_ok=True)
+                    _faces(args.shots / "viewer-faces.png")
+                    print(f"  {args.shots / 'viewer-faces.png'}: the robot's expressions")
                     for name, at, camera, what in SHOTS:
                         _small_png(_shoot(page, scene, at, camera), args.shots / name)
                         print(f"  {args.shots / name}: {at:.1f} s, {what}")

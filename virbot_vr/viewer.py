@@ -271,9 +271,9 @@ Piece = tuple[Part, np.ndarray]
 """A part and the transform from its frame to the mesh's."""
 
 
-def _merged(pieces: Sequence[Piece]) -> tuple[g.Geometry, g.Material]:
+def _merged(pieces: Sequence[Piece], lit: bool = True) -> tuple[g.Geometry, g.Material]:
     """Many coloured parts as one mesh with vertex colours: one draw call instead of one a
-    part, which is what keeps a software-rendered page quick."""
+    part. ``lit=False``: flat colours that stand out (overlays)."""
     import trimesh
 
     verts, cols = [], []
@@ -288,7 +288,7 @@ def _merged(pieces: Sequence[Piece]) -> tuple[g.Geometry, g.Material]:
         cols.append(np.tile(np.asarray(part.colour, float), (len(tri), 1)))
     v = np.vstack(verts)
     return (g.TriangularMeshGeometry(v, np.arange(len(v)).reshape(-1, 3), np.vstack(cols)),
-            g.MeshLambertMaterial(color=0xFFFFFF, vertexColors=True))
+            (g.MeshLambertMaterial if lit else g.MeshBasicMaterial)(color=0xFFFFFF, vertexColors=True))
 
 
 class _PageWindow:
@@ -679,14 +679,14 @@ class Recorder:
             return
         n = self._next()
         base = f"overlays/path/{n}"
-        colour = (1.0, 0.55, 0.1)
+        colour = (1.0, 0.5, 0.05)
         pieces: list[Piece] = []
         for a, b in zip(pts, pts[1:]):
             pa, pb = np.array((*a, 0.02)), np.array((*b, 0.02))
             m = _matrix(Pose.of((pa + pb) / 2, quat_look(pb - pa)))
-            pieces.append((Part("box", (0.0, 0.0, 0.0), (float(np.linalg.norm(pb - pa)), 0.07, 0.01), colour), m))
+            pieces.append((Part("box", (0.0, 0.0, 0.0), (float(np.linalg.norm(pb - pa)), 0.11, 0.012), colour), m))
         pieces.append((Part("cylinder", (*pts[-1], 0.02), (0.32, 0.32, 0.012), colour), np.eye(4)))  # type: ignore[arg-type]
-        self.stage.add(base, *_merged(pieces), visible=False)
+        self.stage.add(base, *_merged(pieces, lit=False), visible=False)
         self.stage.start_track(base, "visible", False)
         self.state.overlays.append(_Overlay(base, math.inf))
         self.state.path = base
