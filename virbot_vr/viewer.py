@@ -398,9 +398,6 @@ class Stage:
     def place(self, path: str, matrix: np.ndarray) -> None:
         self.vis[path].set_transform(matrix)
 
-    def hide(self, path: str) -> None:
-        self.vis[path].set_property("visible", False)
-
     def start_track(self, path: str, what: str, value: Any) -> None:
         """Something that will change; ``what`` is "pose" (a 4x4 matrix) or "visible"."""
         self.tracks[(path, what)] = _Track(value, self.frame)
