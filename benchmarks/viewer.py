@@ -37,7 +37,7 @@ SHOTS = [  # (file, seconds into the session, camera: (eye, target), "kitchen" o
     ("viewer-breakfast-07s-asks-for-milk.png", 7.6, HOUSE,
      "the mother asks for the milk; the robot's face is content, its planned path runs from the bedroom"),
     ("viewer-breakfast-16s-milk-from-fridge.png", 16.3, "kitchen",
-     "the fridge door open, the mother holding the milk; the robot arriving in the kitchen"),
+     "the fridge door open, the mother at it taking the milk; the robot on its way in"),
     ("viewer-breakfast-20s-face-content.png", 20.4, "robot-face",
      "the robot's face, content: it arrived, and says the mother has the milk already"),
     ("viewer-breakfast-33s-robot-holds-bread.png", 33.0, "kitchen",
