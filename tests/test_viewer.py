@@ -8,6 +8,7 @@ port is taken, and leaves no server process behind after SIGTERM or Ctrl-C.
 
 from __future__ import annotations
 
+import ctypes
 import io
 import os
 import selectors
@@ -156,10 +157,15 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def _die_with_pytest() -> None:
+    """In the child: SIGTERM when the test process dies (a killed test run leaves no viewer)."""
+    ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+
+
 def _start_view(port: int) -> tuple[subprocess.Popen, str]:
     proc = subprocess.Popen([sys.executable, "-c", "from virbot_vr.cli import entry; entry()",
                              "view", "--trajectory", SHORT, "--port", str(port)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_die_with_pytest)
     sel = selectors.DefaultSelector()
     sel.register(proc.stdout, selectors.EVENT_READ)
     deadline = time.monotonic() + 20
