@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 from types import MappingProxyType
@@ -289,6 +289,8 @@ class RobotSpec:
     hand: Vec3
     hand_size: Vec3
     hand_colour: Colour
+    faces: Mapping[str, tuple[Part, ...]] = field(default_factory=dict)
+    """Expression -> the parts (eyes, mouth) drawn on the head for it."""
 
 
 @dataclass(frozen=True)
@@ -861,9 +863,14 @@ class _Loader:
         parts = r.get("parts")
         if not isinstance(parts, list) or not parts:
             raise f("the robot needs parts")
+        faces = r.get("faces", {})
+        if not isinstance(faces, dict) or not all(isinstance(v, list) and v for v in faces.values()):
+            raise f("faces: each expression needs a list of parts")
         return RobotSpec(tuple(self.part(p, (0.5, 0.5, 0.5), f) for p in parts),
                          _vec(r.get("hand"), 3, "hand", f), _vec(r.get("hand_size"), 3, "hand_size", f, 0.001),  # type: ignore[arg-type]
-                         self.colour(r.get("hand_colour", [0.2, 0.2, 0.2]), f))
+                         self.colour(r.get("hand_colour", [0.2, 0.2, 0.2]), f),
+                         MappingProxyType({e: tuple(self.part(p, (0.1, 0.1, 0.1), f) for p in ps)
+                                           for e, ps in faces.items()}))
 
     def start(self, places: dict[str, Place], people: dict[str, Person]) -> dict[str, Start]:
         out = {}

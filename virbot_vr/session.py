@@ -15,6 +15,7 @@ from pathlib import Path
 
 from .cd import CD
 from .events import Event
+from .face import Face
 from .interface import Interface
 from .language import load_language
 from .replay import ReplayResult, replay, shared_sim
@@ -52,12 +53,15 @@ class _Loop:
         self.events: list[Event] = []
         self.on_event = on_event
         self.last_t = 0.0
+        self.face = Face()
 
     def emit(self, events: Sequence[Event]) -> None:
         for e in events:
             self.events.append(e)
             if self.on_event:
                 self.on_event(e)
+            if self.face.see(e):
+                self.sim.set_face(self.face.expression)
             if e.cd is not None and e.data.get("goal") and e.source in ("fusion", "script"):
                 self.robot.submit(e.cd, e.t)
             if e.source == "perception" and e.cd is not None:
@@ -78,6 +82,8 @@ class _Loop:
             self.emit(self.interface.percept(e.t, e.cd))
 
     def frame(self, t: float) -> None:
+        if self.face.at(t):
+            self.sim.set_face(self.face.expression)
         self.emit(self.interface.tick(t))
         self.emit(self.robot.advance(t, max(0.0, t - self.last_t)))
         self.last_t = t
@@ -91,6 +97,8 @@ class _Loop:
         while self.robot.busy and t < deadline:
             self.sim.idle(dt)
             t += dt
+            if self.face.at(t):
+                self.sim.set_face(self.face.expression)
             self.emit(self.robot.advance(t, dt))
         self.emit([Event(t, "world", cd) for cd in self.body.world().facts()])
         return t

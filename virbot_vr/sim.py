@@ -170,7 +170,13 @@ class Sim:
         self._add(b, Part("box", s.robot.hand, s.robot.hand_size, s.robot.hand_colour))
         self.robot = b.build_kinematic(name="robot")
         self.figures = {name: self._figure(name) for name in s.start if name in s.people}
+        self.faces: dict[str, sapien.Entity] = {}
         if self.visual:
+            for expression, parts in s.robot.faces.items():
+                b = sc.create_actor_builder()
+                for part in parts:
+                    self._add(b, part, collide=False)
+                self.faces[expression] = b.build_kinematic(name=f"robot/face/{expression}")
             self._build_avatar()
             li = s.lights
             sc.set_ambient_light(list(li.ambient))
@@ -266,6 +272,7 @@ class Sim:
         self.robot_holds = ""
         self.given: dict[str, str] = {}
         """Object -> the person the robot handed it to (it stays in their hands)."""
+        self.face = "neutral"
         start = self.scene.start["robot"]
         xy = self.scene.places[start.at].xy
         self.set_robot(xy[0], xy[1], start.yaw)
@@ -277,6 +284,18 @@ class Sim:
     def set_robot(self, x: float, y: float, yaw: float) -> None:
         self.robot_pose = Pose.of((x, y, 0.0), yaw_quat(yaw))
         self.robot.set_pose(_sp(self.robot_pose))
+        self._place_face()
+
+    def set_face(self, expression: str) -> None:
+        """Show one of the robot's expressions (neutral, attentive, content, puzzled)."""
+        if expression in self.faces:
+            self.face = expression
+            self._place_face()
+
+    def _place_face(self) -> None:
+        away = _sp(Pose.of((0.0, 0.0, -50.0)))  # the other faces wait out of sight
+        for expression, entity in self.faces.items():
+            entity.set_pose(_sp(self.robot_pose) if expression == self.face else away)
 
     def step(self, frame: PoseRecord) -> SimState:
         """Drive the avatar to ``frame``, let the hands act, and advance the physics."""

@@ -54,6 +54,7 @@ with warnings.catch_warnings():  # meshcat's server module imports zmq.eventloop
 
 from .errors import VirbotError
 from .events import Event
+from .face import EXPRESSIONS, FACE_HOLD_S, expression_after
 from .geometry import Pose, quat_look, yaw_quat
 from .scene import Part, Scene
 from .trajectory import HANDS, PoseRecord, open_trajectory
@@ -64,9 +65,6 @@ RAY_S = 3.0
 """How long a pointing ray stays drawn after its ATTEND, seconds."""
 SAYS_S = 5.0
 """How long the caption keeps what the robot said, seconds."""
-FACE_HOLD_S = {"attentive": 2.5, "content": 4.0, "puzzled": 5.0}
-"""How long each expression holds before the face goes back to neutral, seconds."""
-EXPRESSIONS = ("neutral", "attentive", "content", "puzzled")
 CAMERA = "/Cameras/default/rotated/<object>"
 """meshcat's camera node; things under it stay fixed on the screen (the caption panel)."""
 HELD_RADIUS = 0.2
@@ -76,30 +74,6 @@ HUD_DISTANCE = 0.2
 
 
 # ---------------------------------------------------------------------------- the face
-
-def expression_after(event: Event) -> str | None:
-    """The face an event asks for, or None when it leaves the face as it is.
-
-    Speech heard: attentive. A command understood (a fusion or script goal, the planner
-    taking a goal) or carried out: content. The robot asking again (a SPEAK by the robot that is a
-    question, fusion asking which one is meant, a goal given up): puzzled.
-    """
-    cd = event.cd
-    if event.source == "speech":
-        return "attentive"
-    if cd is not None and cd.primitive == "SPEAK" and str(cd.get("ACTOR")) == "robot":
-        said = str(cd.get("OBJECT"))
-        return "puzzled" if "?" in said or event.text.startswith("asks") else None
-    if event.source == "fusion" and event.text.startswith("asks"):
-        return "puzzled"
-    if event.source in ("fusion", "script") and event.data.get("goal"):
-        return "content"
-    if event.source == "planner" and (cd is not None and event.text == "goal" or event.text.startswith("goal done")):
-        return "content"
-    if event.source == "planner" and event.text.startswith("goal given up"):
-        return "puzzled"
-    return None
-
 
 @lru_cache(maxsize=None)
 def face_png(expression: str, width: int = 160, height: int = 120) -> bytes:
