@@ -210,7 +210,8 @@ def _listen(args: argparse.Namespace) -> int:
 
 EVALS = {"speech": "speech_eval.py", "context": "context.py", "pointing": "pointing.py",
          "replay": "replay_speed.py", "language": "language_speed.py", "gpsr": "gpsr.py",
-         "fusion": "fusion_cost.py", "render": "render_speed.py"}
+         "fusion": "fusion_cost.py", "render": "render_speed.py", "planning": "planning.py",
+         "viewer": "viewer.py"}
 """`virbot eval NAME` -> the benchmark script under benchmarks/ that gives its figures."""
 
 
@@ -269,7 +270,9 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="virbot", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="virbot", description="virbot-vr: speech and gestures to Conceptual Dependency, scripts, "
+                                   "planning and a robot acting in a SAPIEN house (after Savage et al.)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("understand", help="spoken or typed command(s) to CDs")
