@@ -80,3 +80,14 @@ def test_newspaper_father_gets_his_newspaper() -> None:
     sofa = sim.scene.places["sofa"].xy
     assert abs(paper[0] - sofa[0]) < 0.05 and abs(paper[1] - sofa[1]) < 0.05
     assert [e.text for e in session.events if e.source == "say"] == ["Here is the newspaper."]
+
+
+def test_questions_in_speech_records_are_answered_in_the_stream() -> None:
+    session = run_session("questions-father")
+    answers = [(str(e.cd) if e.cd else "", e.text, e.data["basis"]) for e in session.events if e.source == "answer"]
+    assert answers == [
+        ("(LOC (OBJECT keys) (AT shelf))", "The keys are at the shelf, in the living-room", "world"),
+        ("", "Nobody has the milk; it is at the fridge", "world"),
+        ("", "I do not know what the mother is doing", "unknown")]
+    chosen = [e.text for e in session.events if e.source == "language" and e.text.startswith("chose")]
+    assert chosen[0] == "chose 'robot where are my keys'"  # "my cheese" names nothing in the house

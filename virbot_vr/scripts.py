@@ -504,7 +504,8 @@ def answer(question: CD, tracker: ScriptTracker, world: WorldState | None) -> An
             return Answer(None, f"I do not know where the {thing} is", "unknown")
         room = world.room(thing)
         held = world.holder(thing)
-        text = (f"The {held} has the {thing}" if held else f"The {thing} is at the {place}") + (
+        be = "are" if thing.endswith("s") and not thing.endswith("ss") else "is"  # the keys are
+        text = (f"The {held} has the {thing}" if held else f"The {thing} {be} at the {place}") + (
             f", in the {room}" if room and room != place else "")
         return Answer(CD.of("LOC", object=thing, at=place), text, "world")
     if world is not None and q.primitive == "LOC" and q.get("OBJECT") == "?":
