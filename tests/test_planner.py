@@ -178,3 +178,9 @@ def test_an_obstacle_in_a_room_is_driven_around(robot: Robot) -> None:
     assert robot.results[-1].ok and robot.body.world().at["robot"] == "kitchen"
     rest = robot.body.sim.object_pose("cereal").p
     assert abs(rest[0] - box[0]) < 0.05 and abs(rest[1] - box[1]) < 0.05  # not pushed aside
+
+
+def test_virbot_eval_planning_prints_its_figures(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["eval", "planning", "--repeat", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "target 20 ms: met" in out and "10000 places" in out

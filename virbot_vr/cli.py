@@ -236,6 +236,7 @@ def _eval(args: argparse.Namespace) -> int:
         spec = importlib.util.spec_from_file_location(f"virbot_benchmark_{path.stem}", path)
         assert spec is not None and spec.loader is not None
         module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module  # dataclasses in a benchmark look their module up
         spec.loader.exec_module(module)
         code = module.main(list(args.options) if len(names) == 1 else [])
         status = max(status, int(code or 0))
