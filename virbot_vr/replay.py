@@ -15,7 +15,7 @@ from .errors import VirbotError
 from .events import Event
 from .images import save_png
 from .perception import Perceiver, speech_event
-from .files import scene_dir
+from .files import project_root, scene_dir
 from .scene import load_scene
 from .sim import Sim
 from .trajectory import Header, Record, SpeechRecord, Trajectory, open_trajectory
@@ -53,11 +53,26 @@ def replay(trajectory: str | Path | Trajectory, *, on_event: Callable[[Event], N
     a renderer); without, the replay runs physics-only unless ``sim`` says otherwise.
     """
     if isinstance(trajectory, Trajectory):
-        return _run(trajectory.header, trajectory.source or "<trajectory>", iter(trajectory.records), sim,
+        base = Path(trajectory.source).parent if trajectory.source else Path.cwd()
+        if not base.is_absolute() and not base.is_dir():
+            base = project_root() / base  # sources are written relative to the project
+        return _run(trajectory.header, trajectory.source or "<trajectory>",
+                    _heard(iter(trajectory.records), base, trajectory.header.scene), sim,
                     on_event, snapshots, every, camera, size, until, on_frame)
     with open_trajectory(trajectory) as reader:
-        return _run(reader.header, reader.where, iter(reader), sim, on_event, snapshots, every, camera, size,
-                    until, on_frame)
+        return _run(reader.header, reader.where, _heard(iter(reader), reader.path.parent, reader.header.scene),
+                    sim, on_event, snapshots, every, camera, size, until, on_frame)
+
+
+def _heard(records: Iterator[Record], base: Path, scene: str) -> Iterator[Record]:
+    """Speech records that carry only audio (``"audio": "file.wav"``, relative to the
+    trajectory's folder) get the recogniser's N-best list before anything reads them."""
+    for rec in records:
+        if isinstance(rec, SpeechRecord) and rec.audio and not rec.nbest:
+            from .speech import with_decoded_audio
+
+            rec = with_decoded_audio(rec, base, scene)
+        yield rec
 
 
 def _run(h: Header, where: str, records: Iterator[Record], sim: Sim | None,

@@ -76,7 +76,8 @@ class _Loop:
 
     def heard(self, e: Event) -> None:
         self.emit([e])
-        if e.source == "speech" and e.data.get("nbest"):
+        # audio the recogniser heard nothing in comes as an empty list: the robot asks again
+        if e.source == "speech" and (e.data.get("nbest") or e.data.get("audio")):
             self.emit(self.interface.speech(e.t, e.data.get("speaker", self.user), [h for h, _ in e.data["nbest"]]))
         elif e.source == "perception" and e.cd is not None:
             self.emit(self.interface.percept(e.t, e.cd))

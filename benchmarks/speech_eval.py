@@ -1,0 +1,513 @@
+"""Spoken commands in noise: the paper's experiment (section 5) with a real recogniser.
+
+A seeded corpus of commands over the house vocabulary (data/speech_commands.toml: go with X,
+go to P, give X to Y, where is X, bring, put), each said by the actor of one script and with
+its intended CD sequence, is spoken by espeak-ng in several voices and speeds, mixed with
+white noise (seeded numpy) at several signal-to-noise ratios (measured over the speech, not
+the padding), and decoded by pocketsphinx with the house grammar (virbot_vr.speech).
+
+For each SNR it prints, as the paper's table does, the share of actors, objects, recipients,
+verbs and questions of the sentence found in the top hypothesis, the share of utterances
+whose top hypothesis holds words that were not said (insertions and substitutions), and the
+share of commands carried out correctly, i.e. whose final CDs equal the intended ones:
+
+- (a) literal: the top hypothesis taken literally; it must be the words said (normalised:
+  lower case, punctuation dropped), or the robot does not do the right thing;
+- (b) CDs: `Language.choose` over the N-best list, without context;
+- (c) CDs + context: `Language.choose` with the context of the command's script
+  (`scripts.context_for`) and the world state (a person the command hands something to or
+  goes with must be in the house, a thing must be somewhere in it).
+
+"asks" columns give the share where the robot asks to repeat instead (not counted correct,
+but better than doing the wrong thing). A plot of (a)-(c) against SNR goes to
+docs/speech-eval.png. Decoding time is measured per utterance on one core (pocketsphinx is
+single-threaded) as the real-time factor, N-best search included.
+
+    .venv/bin/python benchmarks/speech_eval.py [--full] [--seed N] [--commands N]
+        [--snr 20 10 5 ...] [--plot FILE.png] [--misses] [--by-voice]
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import os
+import random
+import statistics
+import sys
+import time
+import tomllib
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from virbot_vr.cd import CD, NIL, parse_all
+from virbot_vr.files import project_root
+from virbot_vr.language import Language, Reading, load_language, normalise
+from virbot_vr.scripts import context_for, load_scripts
+from virbot_vr.speech import RATE_HZ, Recogniser, Recognition, Voice, synthesize
+
+DATA = Path(__file__).resolve().parent / "data" / "speech_commands.toml"
+PLOT = project_root() / "docs" / "speech-eval.png"
+CLEAN = None
+SMALL_SNRS: tuple[float | None, ...] = (CLEAN, 15, 10, 7, 5, 3)
+FULL_SNRS: tuple[float | None, ...] = (CLEAN, 25, 20, 15, 12, 10, 8, 7, 6, 5, 4, 3, 2, 0)
+SMALL_VOICES = (Voice("en-us", 160), Voice("en-us+f3", 140), Voice("en-gb", 170))
+FULL_VOICES = (*SMALL_VOICES, Voice("en-us+m3", 190), Voice("en-gb+f4", 150), Voice("en-us", 130),
+               Voice("en-gb-x-rp", 160), Voice("en-us+f2", 175))
+WAYS = ("literal", "CDs", "CDs+context", "context grammar")
+CATEGORIES = ("actors", "objects", "recipients", "places", "verbs", "questions")
+PAPER = {"actors": 0.94, "objects": 0.90, "recipients": 0.73, "verbs": 0.83, "questions": 0.86,
+         "inserted": 0.70, "literal": 0.30, "CDs+context": 0.75}
+"""The paper's figures (section 5), "under noise conditions"; places it does not give."""
+
+
+# ----------------------------------------------------------------------------- the corpus
+
+@dataclass(frozen=True)
+class Command:
+    index: int
+    kind: str
+    script: str
+    speaker: str
+    said: str
+    """The words espeak-ng speaks."""
+    cds: tuple[CD, ...]
+    """The intended CD sequence."""
+
+
+def make_corpus(language: Language, n: int, seed: int, data: Path = DATA) -> list[Command]:
+    """``n`` commands, the kinds in turn, slots and wrappers drawn with ``seed``."""
+    spec = tomllib.loads(data.read_text(encoding="utf-8"))
+    scripts = load_scripts(language)
+    vocabulary = language.vocabulary
+    rng = random.Random(seed)
+    rooms = [e.name for e in vocabulary.of_kind("room")]
+    surfaces = [e.name for e in vocabulary.of_kind("furniture") if "surface" in e.categories]
+    people = ("father", "mother")
+    out = []
+    for i in range(n):
+        template = spec["command"][i % len(spec["command"])]
+        script = sorted(spec["speakers"])[rng.randrange(len(spec["speakers"]))]
+        speaker = spec["speakers"][script]
+        likely = scripts[script].likely
+        objects = [e.name for e in vocabulary.of_kind("object") if e.categories & likely]
+        slots = {"object": rng.choice(objects), "room": rng.choice(rooms), "surface": rng.choice(surfaces),
+                 "person": next(p for p in people if p != speaker), "speaker": speaker}
+        words = {k: v.replace("-", " ") for k, v in slots.items()}
+        question = template["cd"].startswith("(LOC")
+        before = rng.choice(spec["wrap"]["ask" if question else "before"])
+        after = "" if question else rng.choice(spec["wrap"]["after"])
+        said = " ".join(p for p in (before, template["say"].format(**words), after) if p)
+        cds = tuple(parse_all(template["cd"].format(**slots), str(data)))
+        out.append(Command(i, template["kind"], script, speaker, said, cds))
+    return out
+
+
+def check_corpus(language: Language, corpus: Sequence[Command]) -> list[str]:
+    """Each command read from its own words must give its intended CDs (else the corpus or
+    the lexicon is wrong, and the speech figures would mean nothing)."""
+    bad = []
+    for c in corpus:
+        got = language.read(c.said, c.speaker).cds
+        if got != c.cds:
+            bad.append(f"{c.said!r}: reads as {' '.join(map(str, got)) or 'nothing'}, meant {' '.join(map(str, c.cds))}")
+    return bad
+
+
+# ----------------------------------------------------------------------------- audio
+
+def speech_power(samples: np.ndarray) -> float:
+    """Mean power over the samples that are speech (20 ms frames within 30 dB of the loudest)."""
+    x = samples.astype(np.float64)
+    frame = RATE_HZ // 50
+    frames = x[: len(x) // frame * frame].reshape(-1, frame)
+    power = (frames ** 2).mean(axis=1)
+    loud = power[power > power.max() * 10 ** (-30 / 10)]
+    return float(loud.mean()) if len(loud) else 0.0
+
+
+def noisy(samples: np.ndarray, snr_db: float | None, seed: int) -> np.ndarray:
+    """The samples with white noise at ``snr_db`` (None: clean)."""
+    if snr_db is None:
+        return samples
+    rng = np.random.default_rng(seed)
+    noise = rng.standard_normal(len(samples))
+    noise *= np.sqrt(speech_power(samples) / 10 ** (snr_db / 10))
+    return np.clip(samples + noise, -32768, 32767).astype("<i2")
+
+
+# ----------------------------------------------------------------------------- scoring
+
+@dataclass
+class Outcome:
+    command: Command
+    voice: str
+    snr: float | None
+    nbest: tuple[str, ...]
+    found: dict[str, tuple[int, int]]
+    """Category -> (recognised, present) in this utterance."""
+    inserted: bool
+    right: dict[str, bool]
+    asked: dict[str, bool]
+    got: dict[str, tuple[CD, ...]]
+    audio_s: float
+    decode_s: float
+    """The best hypothesis's search (house grammar), seconds."""
+    nbest_s: float
+    """The N-best search on top, seconds."""
+
+
+def _categories(language: Language, words: list[str], speaker: str) -> dict[str, list[tuple[str, str]]]:
+    vocabulary = language.vocabulary
+    out: dict[str, list[tuple[str, str]]] = defaultdict(list)
+    for t in language.tokens(words):
+        key = (t.kind, t.value)
+        kind = vocabulary.kind(t.value) if t.kind == "entity" else None
+        if kind == "robot":
+            out["actors"].append(key)
+        elif kind == "object":
+            out["objects"].append(key)
+        elif kind == "person" or t.kind == "speaker":
+            out["recipients"].append(key)
+        elif kind in ("room", "furniture"):
+            out["places"].append(key)
+        elif t.kind == "verb":
+            out["questions" if t.value.startswith(("where", "who")) else "verbs"].append(key)
+    return out
+
+
+def _said_words_found(language: Language, said: str, heard: str, speaker: str) -> dict[str, tuple[int, int]]:
+    want = _categories(language, normalise(said), speaker)
+    have = _categories(language, normalise(heard), speaker)
+    found = {}
+    for cat in CATEGORIES:
+        pool = list(have.get(cat, []))
+        hits = 0
+        for key in want.get(cat, []):
+            if key in pool:
+                pool.remove(key)
+                hits += 1
+        found[cat] = (hits, len(want.get(cat, [])))
+    return found
+
+
+def _inserted(said: str, heard: str) -> bool:
+    """Whether the hypothesis holds a word that is not in the words said, in order."""
+    a, b = normalise(said), normalise(heard)
+    matched = sum(m.size for m in difflib.SequenceMatcher(a=a, b=b, autojunk=False).get_matching_blocks())
+    return matched < len(b)
+
+
+class WorldCheck:
+    """Context from the world state: whoever a command hands something to or goes with is in
+    the house, and the things it names are somewhere in it."""
+
+    def __init__(self, language: Language) -> None:
+        from virbot_vr.scene import load_scene
+        from virbot_vr.world import WorldState
+
+        scene = load_scene("kitchen")
+        at = {name: p.support for name, p in scene.objects.items() if p.support}
+        at.update({agent: s.at for agent, s in scene.start.items()})
+        self.world = WorldState(at=at, agents=frozenset(scene.start))
+        self.vocabulary = language.vocabulary
+
+    def __call__(self, reading: Reading) -> str:
+        for cd in reading.cds:
+            for _, v in cd.slots:
+                if not isinstance(v, str) or v in (NIL, "?"):
+                    continue
+                kind = self.vocabulary.kind(v)
+                if kind == "person" and v not in self.world.agents:
+                    return f"the {v} is not in the house"
+                if kind == "object" and self.world.where(v) is None:
+                    return f"there is no {v} in the house"
+        return ""
+
+
+def score(language: Language, command: Command, voice: str, snr: float | None, nbest: tuple[str, ...],
+          nbest_in_context: tuple[str, ...], context, heard: Recognition) -> Outcome:
+    top = nbest[0] if nbest else ""
+    right, asked, got = {}, {}, {}
+    literal = bool(top) and normalise(top) == normalise(command.said)
+    right["literal"], asked["literal"], got["literal"] = literal, not top, command.cds if literal else ()
+    for way, hyps, accept in (("CDs", nbest, None), ("CDs+context", nbest, context),
+                              ("context grammar", nbest_in_context, context)):
+        choice = language.choose(hyps, command.speaker, accept)
+        got[way] = choice.chosen.cds if choice.chosen else ()
+        asked[way] = choice.chosen is None
+        right[way] = choice.chosen is not None and choice.chosen.cds == command.cds
+    return Outcome(command, voice, snr, nbest, _said_words_found(language, command.said, top, command.speaker),
+                   _inserted(command.said, top) if top else False, right, asked, got, heard.audio_s,
+                   heard.decode_s, heard.nbest_s)
+
+
+# ----------------------------------------------------------------------------- the run
+
+_STATE: dict[str, object] = {}
+
+
+def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbest: int) -> None:
+    """One worker's recogniser (the house grammar plus one context grammar per script)."""
+    language = load_language()
+    world = WorldCheck(language)
+    recogniser = Recogniser(language, nbest=nbest)
+    scripts = load_scripts(language)
+    accept = {}
+    for name, script in scripts.items():
+        def keep(entry, likely=script.likely):
+            if entry.kind == "object":
+                return bool(entry.categories & likely)
+            if entry.kind == "person":
+                return entry.name in world.world.agents
+            return True
+        recogniser.add_context(name, keep)
+        accept[name] = (lambda sc: lambda r: sc(r) or world(r))(context_for(name, language))
+    recogniser.setup()
+    _STATE.update(language=language, recogniser=recogniser, accept=accept, seed=seed, snrs=tuple(snrs),
+                  voices=tuple(voices))
+
+
+def _utterances(item: tuple[int, Command]) -> list[Outcome]:
+    """Every noise level of one command in one voice."""
+    vi, c = item
+    language: Language = _STATE["language"]  # type: ignore[assignment]
+    recogniser: Recogniser = _STATE["recogniser"]  # type: ignore[assignment]
+    voice = _STATE["voices"][vi]  # type: ignore[index]
+    clean = synthesize(c.said, voice)
+    out = []
+    for si, snr in enumerate(_STATE["snrs"]):  # type: ignore[arg-type]
+        audio = noisy(clean, snr, int(_STATE["seed"]) * 1_000_003 + c.index * 1009 + vi * 101 + si)
+        heard = recogniser.decode(audio)
+        in_context = recogniser.decode(audio, c.script)
+        out.append(score(language, c, voice.label(), snr, tuple(heard.hypotheses), tuple(in_context.hypotheses),
+                         _STATE["accept"][c.script], heard))  # type: ignore[index]
+    return out
+
+
+def run(corpus: Sequence[Command], voices: Sequence[Voice], snrs: Sequence[float | None], seed: int,
+        jobs: int = 1, nbest: int = 5) -> list[Outcome]:
+    items = [(vi, c) for vi in range(len(voices)) for c in corpus]
+    t0 = time.perf_counter()
+    outcomes: list[Outcome] = []
+
+    def progress() -> None:
+        if sys.stderr.isatty():
+            print(f"\r{len(outcomes)}/{len(items) * len(snrs)} utterances decoded ({time.perf_counter() - t0:.0f} s)",
+                  end="", file=sys.stderr, flush=True)
+
+    if jobs <= 1:
+        _setup(seed, snrs, voices, nbest)
+        for item in items:
+            outcomes += _utterances(item)
+            progress()
+    else:
+        import multiprocessing
+
+        with multiprocessing.get_context("fork").Pool(jobs, _setup, (seed, snrs, voices, nbest)) as pool:
+            for got in pool.imap(_utterances, items):
+                outcomes += got
+                progress()
+    if sys.stderr.isatty():
+        print(file=sys.stderr)
+    return outcomes
+
+
+def snr_label(snr: float | None) -> str:
+    return "clean" if snr is None else f"{snr:g} dB"
+
+
+@dataclass
+class Row:
+    label: str
+    n: int = 0
+    found: dict[str, list[int]] = field(default_factory=lambda: {c: [0, 0] for c in CATEGORIES})
+    inserted: int = 0
+    right: dict[str, int] = field(default_factory=lambda: dict.fromkeys(WAYS, 0))
+    asked: dict[str, int] = field(default_factory=lambda: dict.fromkeys(WAYS, 0))
+
+    def add(self, o: Outcome) -> None:
+        self.n += 1
+        for cat, (hits, present) in o.found.items():
+            self.found[cat][0] += hits
+            self.found[cat][1] += present
+        self.inserted += o.inserted
+        for w in WAYS:
+            self.right[w] += o.right[w]
+            self.asked[w] += o.asked[w]
+
+    def share(self, way: str) -> float:
+        return self.right[way] / self.n if self.n else float("nan")
+
+
+def tally(outcomes: Sequence[Outcome], key) -> dict[object, Row]:
+    rows: dict[object, Row] = {}
+    for o in outcomes:
+        k = key(o)
+        rows.setdefault(k, Row(str(k))).add(o)
+    return rows
+
+
+def _pct(a: int, b: int) -> str:
+    return f"{100 * a / b:5.0f}%" if b else "    - "
+
+
+def print_table(rows: dict[object, Row], first: str = "SNR") -> None:
+    heads = ["actors", "objects", "recip.", "places", "verbs", "quest.", "insert", "(a)lit", "(b)CDs",
+             "(c)ctx", "(d)gram", "asks b", "asks c", "asks d"]
+    print(f"{first:>18} {'n':>4} " + " ".join(f"{h:>6}" for h in heads))
+    for label, r in rows.items():
+        cells = [_pct(*r.found[c]) for c in CATEGORIES] + [_pct(r.inserted, r.n)]
+        cells += [_pct(r.right[w], r.n) for w in WAYS] + [_pct(r.asked[w], r.n) for w in WAYS[1:]]
+        print(f"{label:>18} {r.n:>4} " + " ".join(cells))
+    print(f"{'paper (noisy)':>18} {'':>4} " + " ".join(
+        f"{100 * PAPER[k]:5.0f}%" if k in PAPER else "    - "
+        for k in ("actors", "objects", "recipients", "places", "verbs", "questions", "inserted",
+                  "literal", "CDs", "CDs+context", "context grammar")))
+
+
+# ----------------------------------------------------------------------------- the plot
+
+def plot(rows: dict[float | None, Row], path: Path, title: str) -> Path:
+    """(a), (b), (c) against SNR, drawn with OpenCV (clean at the right end)."""
+    import cv2
+
+    w, h, left, right, top, bottom = 960, 560, 80, 240, 50, 70
+    img = np.full((h, w, 3), 255, np.uint8)
+    snrs = [s for s in rows if s is not None]
+    xs_db = sorted(snrs)
+    has_clean = CLEAN in rows
+    lo, hi = (min(xs_db), max(xs_db)) if xs_db else (0.0, 1.0)
+    span = max(hi - lo, 1.0)
+    clean_at = hi + span * 0.15
+
+    def x_of(snr: float | None) -> int:
+        v = clean_at if snr is None else snr
+        return int(left + (v - lo) / (clean_at - lo if has_clean else span) * (w - left - right))
+
+    def y_of(share: float) -> int:
+        return int(top + (1 - share) * (h - top - bottom))
+
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    for pct in range(0, 101, 10):
+        y = y_of(pct / 100)
+        cv2.line(img, (left, y), (w - right, y), (225, 225, 225), 1)
+        cv2.putText(img, f"{pct}%", (left - 55, y + 5), font, 0.45, (60, 60, 60), 1, cv2.LINE_AA)
+    for s in [*xs_db, *([CLEAN] if has_clean else [])]:
+        x = x_of(s)
+        cv2.line(img, (x, h - bottom), (x, h - bottom + 6), (60, 60, 60), 1)
+        label = "clean" if s is None else f"{s:g}"
+        cv2.putText(img, label, (x - 4 * len(label), h - bottom + 22), font, 0.45, (60, 60, 60), 1, cv2.LINE_AA)
+    cv2.rectangle(img, (left, top), (w - right, h - bottom), (60, 60, 60), 1)
+    cv2.putText(img, "signal-to-noise ratio (dB)", (left + 200, h - 20), font, 0.55, (30, 30, 30), 1, cv2.LINE_AA)
+    cv2.putText(img, title, (left, 30), font, 0.55, (30, 30, 30), 1, cv2.LINE_AA)
+    colours = {"literal": (40, 40, 220), "CDs": (0, 150, 230), "CDs+context": (30, 150, 30),
+               "context grammar": (170, 60, 120)}
+    names = {"literal": "(a) literal", "CDs": "(b) CDs", "CDs+context": "(c) CDs + context",
+             "context grammar": "(d) + context grammar"}
+    order = [*xs_db, *([CLEAN] if has_clean else [])]
+    for i, way in enumerate(WAYS):
+        pts = [(x_of(s), y_of(rows[s].share(way))) for s in order]
+        for a, b in zip(pts, pts[1:]):
+            cv2.line(img, a, b, colours[way], 2, cv2.LINE_AA)
+        for p in pts:
+            cv2.circle(img, p, 4, colours[way], -1, cv2.LINE_AA)
+        y = top + 20 + 26 * i
+        cv2.line(img, (w - right + 15, y), (w - right + 45, y), colours[way], 2, cv2.LINE_AA)
+        cv2.putText(img, names[way], (w - right + 52, y + 5), font, 0.45, (30, 30, 30), 1, cv2.LINE_AA)
+    for key, y_share, colour in (("literal", PAPER["literal"], colours["literal"]),
+                                 ("CDs+context", PAPER["CDs+context"], colours["CDs+context"])):
+        y = y_of(y_share)
+        for x in range(left, w - right, 12):
+            cv2.line(img, (x, y), (min(x + 5, w - right), y), colour, 1)
+    y = top + 20 + 26 * len(WAYS)
+    cv2.putText(img, "dashed: the paper", (w - right + 15, y + 5), font, 0.42, (30, 30, 30), 1, cv2.LINE_AA)
+    cv2.putText(img, "(30% / 75%)", (w - right + 15, y + 24), font, 0.42, (30, 30, 30), 1, cv2.LINE_AA)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not cv2.imwrite(str(path), img):
+        raise OSError(f"cannot write {path}")
+    return path
+
+
+# ----------------------------------------------------------------------------- main
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--full", action="store_true", help="the big run: more commands, voices and SNRs")
+    ap.add_argument("--seed", type=int, default=7, help="corpus and noise seed")
+    ap.add_argument("--commands", type=int, help="how many commands (default 14; 70 with --full)")
+    ap.add_argument("--snr", type=float, nargs="+", metavar="DB", help="SNRs to test (clean is always added)")
+    ap.add_argument("--nbest", type=int, default=5, help="N-best size (1: the best hypothesis only)")
+    ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="worker processes")
+    ap.add_argument("--plot", type=Path, default=PLOT, help="where the PNG goes (default: %(default)s)")
+    ap.add_argument("--no-plot", action="store_true")
+    ap.add_argument("--misses", action="store_true", help="list what (c) gets wrong")
+    ap.add_argument("--by-voice", action="store_true", help="one table row per voice too")
+    args = ap.parse_args(argv)
+    language = load_language()
+    n = args.commands or (70 if args.full else 14)
+    voices = FULL_VOICES if args.full else SMALL_VOICES
+    snrs: tuple[float | None, ...] = (CLEAN, *sorted(args.snr, reverse=True)) if args.snr else (
+        FULL_SNRS if args.full else SMALL_SNRS)
+    corpus = make_corpus(language, n, args.seed)
+    bad = check_corpus(language, corpus)
+    if bad:
+        print("the corpus does not read as intended:\n  " + "\n  ".join(bad), file=sys.stderr)
+        return 1
+    t0 = time.perf_counter()
+    outcomes = run(corpus, voices, snrs, args.seed, args.jobs, args.nbest)
+    wall = time.perf_counter() - t0
+    kinds = sorted({c.kind for c in corpus})
+    print(f"speech benchmark: {len(corpus)} commands (seed {args.seed}; {', '.join(kinds)}) x "
+          f"{len(voices)} espeak-ng voices ({', '.join(v.label() for v in voices)}) x {len(snrs)} noise "
+          f"levels = {len(outcomes)} utterances, decoded by pocketsphinx in {wall:.0f} s ({args.jobs} processes)")
+    print("columns: share of the sentence's actors/objects/recipients/places/verbs/questions found in the top "
+          "hypothesis; utterances whose top hypothesis has words not said; commands carried out correctly by "
+          "(a) the top hypothesis taken literally, (b) CDs over the N-best list, (c) CDs with script context and "
+          "world state, (d) as (c), decoded with the script's context grammar (only the objects it makes likely, "
+          "only people in the house); asks: the robot asks to repeat")
+    rows = tally(outcomes, lambda o: o.snr)
+    print_table({snr_label(k): r for k, r in rows.items()})  # type: ignore[arg-type]
+    if args.by_voice:
+        print()
+        print_table({f"{o_key[0]} {snr_label(o_key[1])}": r
+                     for o_key, r in tally(outcomes, lambda o: (o.voice, o.snr)).items()}, "voice, SNR")
+    print()
+    print_table({k: r for k, r in tally(outcomes, lambda o: o.command.kind).items()}, "kind (all SNRs)")
+    # Where the literal reading is nearest the paper's 30%.
+    noisy_rows = {k: r for k, r in rows.items() if k is not None}
+    if noisy_rows:
+        near = min(noisy_rows, key=lambda k: (abs(noisy_rows[k].share("literal") - PAPER["literal"]), -k))
+        r = noisy_rows[near]
+        print(f"\nat {snr_label(near)}, where (a) literal is {r.share('literal'):.0%} (the paper: 30%): "
+              f"(b) CDs {r.share('CDs'):.0%}, (c) CDs + context {r.share('CDs+context'):.0%} "
+              f"(the paper: 75%; goal >= 95%: {'met' if r.share('CDs+context') >= 0.95 else 'MISSED'}), "
+              f"(d) with the context grammar {r.share('context grammar'):.0%}")
+    audio = sum(o.audio_s for o in outcomes)
+    best = sum(o.decode_s for o in outcomes) / audio
+    with_nbest = sum(o.decode_s + o.nbest_s for o in outcomes) / audio
+    worst = max((o.decode_s + o.nbest_s) / o.audio_s for o in outcomes)
+    print(f"decoding (house grammar, one core per process): best hypothesis RTF {best:.3f} ({1 / best:.0f}x faster "
+          f"than real time); with the {args.nbest}-best lattice search RTF {with_nbest:.3f} "
+          f"({1 / with_nbest:.1f}x), worst utterance {worst:.2f}; goal >= 20x: best hypothesis "
+          f"{'met' if 1 / best >= 20 else 'MISSED'}, with N-best {'met' if 1 / with_nbest >= 20 else 'MISSED'}")
+    if not args.no_plot:
+        path = plot(rows, args.plot, f"{len(corpus)} commands x {len(voices)} voices, seed {args.seed}: "
+                    "commands carried out correctly")
+        print(f"plot: {path}")
+    if args.misses:
+        print("\n(c) wrong:")
+        for o in outcomes:
+            if not o.right["CDs+context"]:
+                got = " ".join(map(str, o.got["CDs+context"])) or "asks to repeat"
+                print(f"  [{snr_label(o.snr)} {o.voice} {o.command.script}] said {o.command.said!r}; "
+                      f"heard {' | '.join(o.nbest) or 'nothing'}; got {got}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,153 @@
+"""Real speech: espeak-ng says commands, pocketsphinx hears them, language reads the CDs."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from virbot_vr.cd import parse
+from virbot_vr.cli import main
+from virbot_vr.errors import VirbotError
+from virbot_vr.language import Language
+from virbot_vr.speech import (Recogniser, Voice, build_grammar, reply_text, shared_recogniser,
+                              speak_to_file, synthesize, write_wav)
+
+pytestmark = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng is not installed")
+
+
+@pytest.fixture(scope="module")
+def recogniser() -> Recogniser:
+    return shared_recogniser()
+
+
+@pytest.mark.parametrize("said, voice, meant", [
+    ("robot, go to the kitchen", Voice("en-us", 160), "(PTRANS (ACTOR robot) (OBJECT robot) (FROM NIL) (TO kitchen))"),
+    ("give the newspaper to the father", Voice("en-us+f3", 140),
+     "(ATRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO father))"),
+    ("where is the mail", Voice("en-gb", 170), "(LOC (OBJECT mail) (AT ?))"),
+])
+def test_spoken_commands_give_their_cds(recogniser: Recogniser, language: Language, said: str, voice: Voice,
+                                        meant: str) -> None:
+    heard = recogniser.decode(synthesize(said, voice))
+    assert heard.nbest, "the grammar accepted nothing"
+    assert len(set(heard.hypotheses)) == len(heard.hypotheses)  # de-duplicated
+    assert abs(sum(p for _, p in heard.nbest) - 1.0) < 0.01
+    assert language.choose(heard.hypotheses, "mother").cds == (parse(meant),)
+    assert heard.real_time_factor < 1.0
+
+
+def test_grammar_covers_every_object_place_and_person(language: Language) -> None:
+    text = build_grammar(language).text
+    rules = dict(re.findall(r"^<(\w+)> = (.*);$", text, re.M))
+    said = {kind: {w.strip(" ()") for w in rules[rule].split("|")}
+            for kind, rule in (("object", "object"), ("room", "place_name"), ("furniture", "place_name"),
+                               ("person", "person_name"))}
+    for entry in language.vocabulary:
+        if entry.kind in said:
+            assert entry.name.replace("-", " ") in said[entry.kind], entry.name
+    # the verbs it listens for are the lexicon's words, put in by the template's {verb ...} fields
+    assert "(give | hand)" in text and "(bring | fetch)" in text and "{" not in text
+
+
+def test_a_bad_template_field_names_file_and_line(tmp_path: Path, language: Language) -> None:
+    bad = tmp_path / "grammar.jsgf.in"
+    bad.write_text("#JSGF V1.0;\ngrammar g;\npublic <s> = {verb go: go | fly} home;\n")
+    with pytest.raises(VirbotError, match=r"'fly' is not a word of \[verbs.go\]") as e:
+        build_grammar(language, bad)
+    assert e.value.line == 3
+
+
+def test_a_context_grammar_only_listens_for_likely_things(language: Language) -> None:
+    r = Recogniser(language, nbest=1)
+    r.add_context("food", lambda e: e.kind != "object" or "food" in e.categories)
+    objects = re.search(r"^<object> = (.*);$", r.contexts["food"].text, re.M).group(1)
+    assert "milk" in objects and "mail" not in objects and "newspaper" not in objects
+
+
+def test_noise_still_gives_a_command_or_a_repeat_request(recogniser: Recogniser, language: Language) -> None:
+    speech = synthesize("robot, bring me the milk", Voice("en-us", 160))
+    rng = np.random.default_rng(3)
+    loud = np.clip(speech + rng.standard_normal(len(speech)) * speech.std() * 2, -32768, 32767).astype("<i2")
+    heard = recogniser.decode(loud)
+    choice = language.choose(heard.hypotheses, "mother")
+    assert choice.cds  # something to do, or the robot asks again
+    if choice.chosen is None:
+        assert choice.cds[0].primitive == "SPEAK" and choice.cds[0].get("ACTOR") == "robot"
+    silence = recogniser.decode(np.zeros(16000, dtype="<i2"))
+    assert language.choose(silence.hypotheses, "mother").chosen is None
+
+
+def test_virbot_listen(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    wav = speak_to_file("robot, bring me the milk please", tmp_path / "milk.wav", Voice("en-us+f3", 140))
+    assert main(["listen", str(wav), "--context", "making-breakfast", "--speaker", "mother"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert any(line.startswith("# 1. ") for line in out)
+    assert out[-1] == "(ATRANS (ACTOR robot) (OBJECT milk) (FROM NIL) (TO mother))"
+
+
+def test_listen_resamples_other_rates(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    import subprocess
+
+    src = speak_to_file("go to the kitchen", tmp_path / "a.wav")
+    stereo = tmp_path / "stereo44k.wav"
+    subprocess.run(["sox", str(src), "-r", "44100", "-c", "2", str(stereo)], check=True)
+    assert main(["listen", str(stereo), "--json"]) == 0
+    cd = json.loads(capsys.readouterr().out.splitlines()[-1])
+    assert "kitchen" in json.dumps(cd)
+
+
+@pytest.mark.parametrize("content, message", [(None, "no such audio file"), (b"hello", "not a WAV file")])
+def test_bad_audio_is_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture, content: bytes | None,
+                                          message: str) -> None:
+    path = tmp_path / "x.wav"
+    if content is not None:
+        path.write_bytes(content)
+    assert main(["listen", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and err.startswith("virbot: ")
+
+
+def test_robot_replies_are_spoken(tmp_path: Path, language: Language) -> None:
+    from virbot_vr.events import Event
+    from virbot_vr.speech import ReplyRecorder
+
+    repeat = language.repeat_request("mother")
+    assert reply_text(Event(1.0, "language", repeat)) == language.lexicon.repeat
+    assert reply_text(Event(1.0, "language", parse("(PTRANS (ACTOR robot) (OBJECT robot) (TO kitchen))"))) is None
+    assert reply_text(Event(1.0, "answer", None, "The milk is at the fridge")) == "The milk is at the fridge"
+    record = ReplyRecorder(tmp_path / "replies")
+    path = record(Event(2.5, "language", repeat))
+    assert path is not None and path.stat().st_size > 10_000
+
+
+def test_a_trajectory_speech_record_may_carry_audio(tmp_path: Path) -> None:
+    """The replay decodes `"audio": "file.wav"` (relative to the trajectory) before the
+    interface reads it."""
+    from virbot_vr.files import data_path
+    from virbot_vr.session import run_session
+
+    bundled = data_path("scenes", "kitchen", "trajectories", "breakfast-mother.jsonl")
+    lines = bundled.read_text().splitlines()
+    header, poses = lines[0], [line for line in lines[1:] if '"speech"' not in line][:20]
+    t = json.loads(poses[-1])["t"]
+    speak_to_file("robot, go to the kitchen", tmp_path / "sounds" / "go.wav")
+    path = tmp_path / "spoken.jsonl"
+    speech = json.dumps({"t": t, "speech": {"audio": "sounds/go.wav"}})
+    path.write_text("\n".join([header, *poses, speech]) + "\n")
+    session = run_session(path)
+    heard = next(e for e in session.events if e.source == "speech")
+    assert heard.data["audio"] == "sounds/go.wav" and heard.data["nbest"]
+    assert any(e.source == "language" and e.cd == parse("(PTRANS (ACTOR robot) (OBJECT robot) (FROM NIL) (TO kitchen))")
+               for e in session.events)
+
+
+def test_write_wav_round_trips(tmp_path: Path) -> None:
+    from virbot_vr.speech import read_wav
+
+    x = (np.sin(np.arange(1600) / 5) * 1000).astype("<i2")
+    assert np.array_equal(read_wav(write_wav(x, tmp_path / "s.wav")), x)

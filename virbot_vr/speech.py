@@ -1,0 +1,482 @@
+"""Real speech: audio in through pocketsphinx, audio out through espeak-ng.
+
+The only module that imports pocketsphinx. Recognition listens with a JSGF grammar that
+``scenes/<scene>/grammar.jsgf.in`` spells out and this module fills with the scene's words
+(every alias of the vocabulary, the lexicon's verb words), so a researcher who adds a thing
+to the house can say it at once. What the recogniser hears comes back as an N-best list,
+best first, the form `Language.choose` and the trajectories' speech records take.
+
+Measured facts this follows (notes/stack-on-cpu.md section 5): decode with ``bestpath=False``
+(the lattice rescoring can end a sentence halfway through the grammar); keep only hypotheses
+the grammar accepts; pocketsphinx's ``nbest()`` repeats the same words under different
+segmentations, so the list is de-duplicated by words; and a little silence around the speech
+keeps the last word from being swallowed.
+
+The open-vocabulary mode decodes with the bundled en-us language model instead, to show
+what the robot would hear without the house's grammar.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+import subprocess
+import tempfile
+import time
+import wave
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .errors import VirbotError
+from .files import display, read_text, scene_dir
+from .language import Language, load_language
+from .vocabulary import Entry, words
+
+RATE_HZ = 16000
+"""The sample rate the acoustic model wants (mono, 16-bit)."""
+PAD_S = 0.3
+"""Silence put before and after synthesized speech (seconds)."""
+NBEST_SCAN = 200
+"""How many raw N-best entries to look through (most are the same words again; the scan
+costs as much as the decoding itself, so it stops early)."""
+ACOUSTIC_SCALE = 10.0
+"""Log-likelihood differences are divided by this before they become the posterior-like
+scores of the N-best list (the usual acoustic weight; the order does not depend on it)."""
+_FIELD = re.compile(r"\{([a-z]+)(?:\s+([a-z][a-z0-9-]*))?(?:\s*:\s*([^{}]*))?\}")
+
+
+# ----------------------------------------------------------------------------- the grammar
+
+@lru_cache(maxsize=1)
+def dictionary_words() -> frozenset[str]:
+    """The words the bundled pronouncing dictionary can say (alternates like read(2) folded)."""
+    from pocketsphinx import get_model_path
+
+    path = Path(get_model_path()) / "en-us" / "cmudict-en-us.dict"
+    with open(path, encoding="utf-8") as f:
+        return frozenset(line.split(" ", 1)[0].split("(", 1)[0] for line in f if line.strip())
+
+
+@dataclass(frozen=True)
+class Grammar:
+    """A filled-in grammar: the JSGF text and what went into it."""
+
+    text: str
+    aliases: dict[str, tuple[str, ...]]
+    """Field (objects, places, people, robot) -> the aliases written into the grammar."""
+    left_out: tuple[str, ...]
+    """Aliases the pronouncing dictionary cannot say ("tpr8"), so the grammar lacks them."""
+
+
+def build_grammar(language: Language, template: Path | None = None, scene: str = "kitchen",
+                  keep: Callable[[Entry], bool] | None = None) -> Grammar:
+    """Fill the scene's grammar template with its vocabulary and lexicon; every mistake of the
+    template names its file and line. ``keep`` leaves out the things it says no to (a
+    script's context grammar: only the objects the script makes likely)."""
+    template = template or scene_dir(scene) / "grammar.jsgf.in"
+    where = display(template)
+    known = dictionary_words()
+    vocabulary, lexicon = language.vocabulary, language.lexicon
+    kinds = {"objects": ("object",), "places": ("room", "furniture"), "people": ("person",),
+             "robot": ("robot",)}
+    aliases: dict[str, tuple[str, ...]] = {}
+    left_out: list[str] = []
+    for field, ks in kinds.items():
+        said: dict[str, None] = {}
+        for entry in vocabulary:
+            if entry.kind not in ks or (keep is not None and not keep(entry)):
+                continue
+            for alias in entry.aliases:
+                alias = alias[4:] if alias.startswith("the ") else alias
+                if all(w in known for w in alias.split()):
+                    said.setdefault(alias)
+                else:
+                    left_out.append(alias)
+        aliases[field] = tuple(said)
+
+    def fill(m: re.Match[str], line: int) -> str:
+        kind, name, chosen = m.group(1), m.group(2), m.group(3)
+        if kind in kinds and name == "names" and chosen is None:
+            said = [e.name.replace("-", " ") for e in vocabulary if e.kind in kinds[kind]
+                    and (keep is None or keep(e)) and all(w in known for w in e.name.split("-"))]
+            if not said:
+                raise VirbotError(f"{{{kind} names}}: nothing of that kind to say", where, line)
+            return "(" + " | ".join(said) + ")"
+        if kind in kinds and name is None and chosen is None:
+            if not aliases[kind]:
+                raise VirbotError(f"{{{kind}}}: the vocabulary has nothing to say for it", where, line)
+            return "(" + " | ".join(aliases[kind]) + ")"
+        if kind == "verb" and name:
+            verb_words = [" ".join(k) for k, v in lexicon.phrases.items() if v == ("verb", name)]
+            if not verb_words:
+                raise VirbotError(f"{{verb {name}}}: the lexicon has no verb {name!r}", where, line)
+            return "(" + " | ".join(_pick(verb_words, chosen, f"a word of [verbs.{name}]", where, line, known)) + ")"
+        if kind == "ignore" and name is None and chosen is not None:
+            ignored = [" ".join(k) for k, v in lexicon.phrases.items() if v[0] == "ignore"]
+            return "(" + " | ".join(_pick(ignored, chosen, "in the lexicon's ignore list", where, line, known)) + ")"
+        raise VirbotError(f"unknown field {m.group(0)!r} (fields: {{objects}} {{places}} {{people}} "
+                          "{robot}, each also as {objects names}; {verb NAME} {verb NAME: w | w} "
+                          "{ignore: w | w})", where, line)
+
+    out: list[str] = []
+    for i, raw in enumerate(read_text(template).splitlines(), 1):
+        if raw.lstrip().startswith("//"):
+            continue
+        out.append(_FIELD.sub(lambda m: fill(m, i), raw))
+    text = "\n".join(out) + "\n"
+    if not text.startswith("#JSGF"):
+        raise VirbotError("a JSGF grammar must start with #JSGF V1.0;", where, 1)
+    unsayable = sorted({w for w in re.findall(r"(?<![<\w])[a-z][a-z']*(?![\w>])", _jsgf_body(text))
+                        if w not in known})
+    if unsayable:
+        raise VirbotError(f"the pronouncing dictionary cannot say {unsayable[0]!r}", where,
+                          _line_with(template, unsayable[0]))
+    return Grammar(text, aliases, tuple(dict.fromkeys(left_out)))
+
+
+def _jsgf_body(text: str) -> str:
+    """The rule bodies (right of =), where the spoken words are."""
+    return "\n".join(part.split("=", 1)[1] for part in text.split(";") if "=" in part)
+
+
+def _line_with(path: Path, word: str) -> int | None:
+    for i, line in enumerate(read_text(path).splitlines(), 1):
+        if re.search(rf"\b{re.escape(word)}\b", line):
+            return i
+    return None
+
+
+def _pick(allowed: Sequence[str], chosen: str | None, what: str, where: str, line: int,
+          known: frozenset[str]) -> list[str]:
+    if chosen is None:
+        return [w for w in allowed if all(x in known for x in w.split())]
+    picked = [words(w) for w in chosen.split("|") if w.strip()]
+    for w in picked:
+        if w not in allowed:
+            raise VirbotError(f"{w!r} is not {what}", where, line)
+    return picked
+
+
+# ----------------------------------------------------------------------------- audio files
+
+def read_wav(path: Path | str) -> np.ndarray:
+    """The samples of a WAV file as 16 kHz mono int16 (resampled with sox when it is not)."""
+    path = Path(path)
+    where = display(path)
+    if not path.is_file():
+        raise VirbotError("no such audio file" if not path.exists() else "not a file", where)
+    try:
+        with wave.open(str(path), "rb") as w:
+            rate, channels, width, n = w.getframerate(), w.getnchannels(), w.getsampwidth(), w.getnframes()
+            data = w.readframes(n)
+    except (wave.Error, EOFError) as e:
+        if not _sox_reads(path):
+            raise VirbotError(f"not a WAV file ({e or 'too short for a header'})", where) from None
+        rate, channels, width, data = 0, 0, 0, b""
+    except OSError as e:
+        raise VirbotError(e.strerror or str(e), where) from None
+    if (rate, channels, width) == (RATE_HZ, 1, 2):
+        return np.frombuffer(data, dtype="<i2").copy()
+    return _resampled(path)
+
+
+def _sox_reads(path: Path) -> bool:
+    """sox can read some WAVs the wave module cannot (float samples, extensible headers)."""
+    if shutil.which("sox") is None or path.suffix.lower() != ".wav":
+        return False
+    r = subprocess.run(["soxi", str(path)], capture_output=True)
+    return r.returncode == 0
+
+
+def _resampled(path: Path) -> np.ndarray:
+    if shutil.which("sox") is None:
+        raise VirbotError("the audio is not 16 kHz mono 16-bit, and sox (to convert it) is not installed",
+                          display(path))
+    r = subprocess.run(["sox", str(path), "-t", "raw", "-r", str(RATE_HZ), "-c", "1", "-b", "16",
+                        "-e", "signed-integer", "-L", "-"], capture_output=True)
+    if r.returncode != 0:
+        msg = r.stderr.decode(errors="replace").strip().splitlines()
+        raise VirbotError(f"sox cannot convert it: {msg[-1] if msg else 'unknown error'}", display(path))
+    return np.frombuffer(r.stdout, dtype="<i2").copy()
+
+
+def write_wav(samples: np.ndarray, path: Path | str) -> Path:
+    """16 kHz mono 16-bit WAV."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(RATE_HZ)
+        w.writeframes(np.asarray(samples, dtype="<i2").tobytes())
+    return path
+
+
+# ----------------------------------------------------------------------------- recognition
+
+@dataclass(frozen=True)
+class Recognition:
+    """What the recogniser heard in one utterance."""
+
+    nbest: tuple[tuple[str, float], ...]
+    """Distinct hypotheses, best first, each with a posterior-like score (they sum to 1)."""
+    audio_s: float
+    """Seconds of audio decoded."""
+    decode_s: float
+    """Wall seconds the search for the best hypothesis took."""
+    nbest_s: float = 0.0
+    """Wall seconds the N-best search took on top (pocketsphinx builds a word lattice)."""
+
+    @property
+    def hypotheses(self) -> list[str]:
+        return [h for h, _ in self.nbest]
+
+    @property
+    def real_time_factor(self) -> float:
+        """Seconds of computing per second of audio, N-best search included."""
+        return (self.decode_s + self.nbest_s) / self.audio_s if self.audio_s else 0.0
+
+
+class Recogniser:
+    """A pocketsphinx decoder for one scene's grammar (or the open language model); build it
+    once, then decode many utterances. Context grammars (:meth:`add_context`) share its
+    acoustic model: decoding in a context switches the search, nothing is reloaded."""
+
+    def __init__(self, language: Language | None = None, scene: str = "kitchen", *,
+                 open_vocabulary: bool = False, grammar: Grammar | None = None, nbest: int = 5) -> None:
+        self.language = language or load_language(scene)
+        self.scene = scene
+        self.open_vocabulary = open_vocabulary
+        self.size = nbest
+        """How many distinct hypotheses to return (1: the best only, no N-best search)."""
+        self.grammar = None if open_vocabulary else grammar or build_grammar(self.language, scene=scene)
+        self.contexts: dict[str, Grammar] = {}
+        self._decoder = None
+        self._fsgs: dict[str, object] = {}
+        self._active = "house"
+
+    def setup(self) -> None:
+        """Start the decoder (about 0.2 s: the acoustic model and the dictionary)."""
+        if self._decoder is not None:
+            return
+        from pocketsphinx import Decoder
+
+        if self.grammar is None:
+            self._decoder = Decoder(loglevel="FATAL")
+            return
+        with tempfile.TemporaryDirectory(prefix="virbot-jsgf-") as tmp:
+            path = Path(tmp) / "virbot.jsgf"
+            path.write_text(self.grammar.text, encoding="utf-8")
+            try:
+                self._decoder = Decoder(jsgf=str(path), bestpath=False, loglevel="FATAL")
+            except RuntimeError as e:
+                raise VirbotError(f"pocketsphinx rejects the grammar: {e}", "grammar.jsgf.in") from None
+        self._fsgs["house"] = self._decoder.get_fsg()
+        self._active = "house"
+        for name, grammar in self.contexts.items():
+            self._add_search(name, grammar)
+
+    def add_context(self, name: str, keep: Callable[[Entry], bool]) -> None:
+        """A second grammar, the house's with only the things ``keep`` says yes to: what the
+        paper's scripts do to recognition ("it rejects words that do not fit into the
+        currently active script"). Decode in it with ``decode(..., context=name)``."""
+        if self.grammar is None:
+            raise VirbotError("the open-vocabulary recogniser has no grammar to restrict")
+        grammar = build_grammar(self.language, scene=self.scene, keep=keep)
+        self.contexts[name] = grammar
+        if self._decoder is not None:
+            self._add_search(name, grammar)
+
+    def _add_search(self, name: str, grammar: Grammar) -> None:
+        d = self._decoder
+        assert d is not None
+        d.add_jsgf_string(f"ctx-{name}", grammar.text)
+        d.activate_search(f"ctx-{name}")
+        self._fsgs[name] = d.get_fsg()
+        d.activate_search(self._search_name("house"))
+        self._active = "house"
+
+    def _search_name(self, name: str) -> str:
+        return "_default" if name == "house" else f"ctx-{name}"
+
+    def decode_file(self, path: Path | str, context: str | None = None) -> Recognition:
+        return self.decode(read_wav(path), context)
+
+    def decode(self, samples: np.ndarray, context: str | None = None) -> Recognition:
+        """Decode 16 kHz mono int16 samples into a de-duplicated N-best list (in a context
+        grammar when ``context`` names one)."""
+        self.setup()
+        d = self._decoder
+        assert d is not None
+        name = context or "house"
+        if context is not None and context not in self.contexts:
+            raise VirbotError(f"no context grammar {context!r} (known: {', '.join(self.contexts) or 'none'})")
+        if self.grammar is not None and name != self._active:
+            d.activate_search(self._search_name(name))
+            self._active = name
+        fsg = self._fsgs.get(name) if self.grammar is not None else None
+        t0 = time.perf_counter()
+        d.start_utt()
+        d.process_raw(np.asarray(samples, dtype="<i2").tobytes(), full_utt=True)
+        d.end_utt()
+        best = d.hyp()
+        t1 = time.perf_counter()
+        scored: dict[str, float] = {}
+        lmath = d.get_logmath()
+        if best is not None:
+            self._keep(scored, fsg, best.hypstr, float(lmath.log(best.best_score)) if fsg is None else None)
+        if self.size > 1:
+            for i, entry in enumerate(d.nbest()):
+                if i >= NBEST_SCAN or len(scored) >= self.size:
+                    break
+                if entry is not None:
+                    self._keep(scored, fsg, entry.hypstr, float(lmath.log(entry.score)))
+        t2 = time.perf_counter()
+        ranked = _ranked(scored)
+        return Recognition(tuple(ranked[: self.size]), len(samples) / RATE_HZ, t1 - t0, t2 - t1)
+
+    @staticmethod
+    def _keep(scored: dict[str, float], fsg: object, hyp: str, log_score: float | None) -> None:
+        text = " ".join(hyp.split())
+        if not text or (text in scored and log_score is None):
+            return
+        if fsg is not None and not fsg.accept(text):  # type: ignore[attr-defined]
+            return
+        if text not in scored or (log_score is not None and (math.isnan(scored[text]) or log_score > scored[text])):
+            scored[text] = math.nan if log_score is None else log_score
+
+
+def _ranked(scored: dict[str, float]) -> list[tuple[str, float]]:
+    """Best first (the decoder's own best hypothesis stays first), scores as posteriors."""
+    if not scored:
+        return []
+    items = list(scored.items())
+    finite = [s for _, s in items if not math.isnan(s)]
+    top = max(finite) if finite else 0.0
+    # The 1-best has no N-best score of its own until the N-best scan meets it: give it the best.
+    logs = [(h, top if math.isnan(s) else s) for h, s in items]
+    first = logs[0][0]
+    logs.sort(key=lambda hs: (hs[0] != first, -hs[1]))
+    base = math.log(1.0001) / ACOUSTIC_SCALE
+    weights = [math.exp((s - top) * base) for _, s in logs]
+    total = sum(weights)
+    return [(h, round(w / total, 4)) for (h, _), w in zip(logs, weights)]
+
+
+@lru_cache(maxsize=4)
+def shared_recogniser(scene: str = "kitchen", open_vocabulary: bool = False) -> Recogniser:
+    """One recogniser per scene and mode for the process (the decoder takes a while to start)."""
+    return Recogniser(scene=scene, open_vocabulary=open_vocabulary)
+
+
+def recognise(path: Path | str, scene: str = "kitchen", open_vocabulary: bool = False) -> Recognition:
+    """Decode one WAV file with the scene's grammar (or the open language model)."""
+    return shared_recogniser(scene, open_vocabulary).decode_file(path)
+
+
+# ----------------------------------------------------------------------------- synthesis
+
+@dataclass(frozen=True)
+class Voice:
+    """An espeak-ng voice: ``-v name -s words-per-minute -p pitch``."""
+
+    name: str = "en-us"
+    speed: int = 160
+    """Words per minute."""
+    pitch: int = 50
+    """0..99."""
+
+    def label(self) -> str:
+        return f"{self.name}@{self.speed}"
+
+
+def synthesize(text: str, voice: Voice = Voice(), pad_s: float = PAD_S) -> np.ndarray:
+    """Speak ``text`` with espeak-ng: 16 kHz mono int16 samples with ``pad_s`` of silence at
+    each end (espeak's own rate is resampled with sox)."""
+    if shutil.which("espeak-ng") is None:
+        raise VirbotError("espeak-ng is not installed (apt-get install espeak-ng)")
+    with tempfile.TemporaryDirectory(prefix="virbot-tts-") as tmp:
+        raw = Path(tmp) / "espeak.wav"
+        r = subprocess.run(["espeak-ng", "-v", voice.name, "-s", str(voice.speed), "-p", str(voice.pitch),
+                            "-w", str(raw), "--", text], capture_output=True)
+        if r.returncode != 0 or not raw.exists():
+            msg = r.stderr.decode(errors="replace").strip() or f"exit status {r.returncode}"
+            raise VirbotError(f"espeak-ng failed for voice {voice.name!r}: {msg.splitlines()[0]}")
+        samples = read_wav(raw)
+    pad = np.zeros(int(pad_s * RATE_HZ), dtype="<i2")
+    return np.concatenate([pad, samples, pad])
+
+
+def speak_to_file(text: str, path: Path | str, voice: Voice = Voice()) -> Path:
+    """Speak ``text`` into a 16 kHz WAV file."""
+    return write_wav(synthesize(text, voice), path)
+
+
+def speak_cd_text(cd: object) -> str | None:
+    """What a robot SPEAK CD says aloud: its quoted OBJECT (None for other CDs, for another
+    speaker, or for an answer not known yet)."""
+    from .cd import CD, Quote
+
+    if not isinstance(cd, CD) or cd.primitive != "SPEAK" or cd.get("ACTOR") != "robot":
+        return None
+    said = cd.get("OBJECT")
+    if isinstance(said, Quote) and said.text.strip():
+        return said.text
+    return None
+
+
+# ----------------------------------------------------------------------------- trajectories
+
+def with_decoded_audio(record: object, base: Path | None, scene: str = "kitchen") -> object:
+    """A speech record whose ``audio`` (a WAV path, relative to the trajectory's folder) is
+    decoded into its N-best list; records with an N-best list already, or without audio,
+    come back as they are."""
+    from .trajectory import SpeechRecord
+
+    if not isinstance(record, SpeechRecord) or not record.audio or record.nbest:
+        return record
+    path = Path(record.audio)
+    if not path.is_absolute() and base is not None:
+        path = base / path
+    heard = recognise(path, scene)
+    return SpeechRecord(record.t, heard.nbest, record.audio)
+
+
+# ----------------------------------------------------------------------------- replies aloud
+
+def reply_text(event: object) -> str | None:
+    """What the robot says aloud at an event: a language or fusion event whose CD is a robot
+    SPEAK with quoted words ("Sorry, I did not understand..."), or an answer's text."""
+    from .events import Event
+
+    if not isinstance(event, Event):
+        return None
+    if event.source == "answer" and event.text:
+        return event.text
+    if event.source in ("language", "fusion"):
+        return speak_cd_text(event.cd)
+    return None
+
+
+class ReplyRecorder:
+    """Writes each robot reply of an event stream to ``folder/NNN-T.wav`` (``virbot replay
+    --audio DIR``)."""
+
+    def __init__(self, folder: Path, voice: Voice = Voice("en-us+m3", 165)) -> None:
+        self.folder = Path(folder)
+        self.voice = voice
+        self.written: list[Path] = []
+
+    def __call__(self, event: object) -> Path | None:
+        text = reply_text(event)
+        if text is None:
+            return None
+        path = self.folder / f"{len(self.written) + 1:03d}-{event.t:07.2f}s.wav"  # type: ignore[attr-defined]
+        speak_to_file(text, path, self.voice)
+        self.written.append(path)
+        return path
