@@ -208,9 +208,8 @@ def _p95(xs: list[float]) -> float:
 def fusion_world() -> WorldState:
     """The kitchen scene's start (21 objects, 3 agents), each furniture item placed in its
     room as well: 38 `at` facts for fusion."""
-    from virbot_vr.session import initial_world
 
-    world = initial_world(load_scene())
+    world = load_scene().initial_world()
     furniture = {f: r for f, r in world.room_of.items() if f != r}
     return WorldState(at={**furniture, **world.at}, room_of=world.room_of, agents=world.agents,
                       open=world.open)

@@ -67,20 +67,12 @@ def time_goal(planner: Planner, body: InstantBody, goal: CD) -> tuple[float, boo
     return time.perf_counter() - t0, run.ok
 
 
-def initial_world(scene) -> WorldState:
-    """The scene's start: objects on or in their furniture, agents at their places."""
-    at = {name: p.support for name, p in scene.objects.items() if p.support}
-    at.update({agent: s.at for agent, s in scene.start.items()})
-    room_of = {name: p.room for name, p in scene.furniture.items()}
-    return WorldState(at=at, room_of=room_of, agents=frozenset(scene.start))
-
-
 def kitchen() -> tuple[Planner, InstantBody]:
     scene = load_scene()
     language = load_language()
     locate = {p.name: p.name for p in scene.places.values()}
     cabinets = [n for n, f in scene.furniture.items() if f.kind.door is not None]
-    return Planner(language.vocabulary, scene.graph, locate, cabinets), InstantBody(initial_world(scene))
+    return Planner(language.vocabulary, scene.graph, locate, cabinets), InstantBody(scene.initial_world())
 
 
 def synthetic(places: int, objects: int, seed: int = 7) -> tuple[Planner, InstantBody, list[CD]]:

@@ -22,6 +22,7 @@ from .errors import VirbotError
 from .files import display, line_of, load_toml, scene_dir
 from .geometry import Pose, quat_about, yaw_quat
 from .vocabulary import Vocabulary, load_vocabulary
+from .world import WorldState
 
 SHAPES = ("box", "cylinder", "table", "chair", "sofa", "cabinet", "parts")
 Vec3 = tuple[float, float, float]
@@ -403,6 +404,16 @@ class Scene:
         """Where the start puts an agent: on the floor of its place, turned by its yaw."""
         st = self.start[agent]
         return Pose.of((*self.places[st.at].xy, 0.0), yaw_quat(st.yaw))
+
+    def initial_world(self) -> WorldState:
+        """The start as a world state: objects on or in their furniture, agents at their
+        places, every door shut (what the robot knows before it has looked)."""
+        at = {name: p.support for name, p in self.objects.items() if p.support}
+        at.update({agent: s.at for agent, s in self.start.items()})
+        room_of = {name: f.room for name, f in self.furniture.items()}
+        room_of.update({r.name: r.name for r in self.rooms})
+        return WorldState(at=MappingProxyType(at), room_of=MappingProxyType(room_of),
+                          agents=frozenset(self.start))
 
     def entity_owner(self, entity: str) -> str:
         """The thing an entity of the simulation belongs to: ``fridge/door`` is the fridge."""
