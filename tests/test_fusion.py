@@ -145,6 +145,6 @@ def test_check_covers_rules_and_scripts(capsys: pytest.CaptureFixture[str]) -> N
 
 
 def test_virbot_eval_fusion_prints_its_figures(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["eval", "fusion", "--seconds", "0.2", "--scripts", "10", "--passes", "2"]) == 0
+    assert main(["eval", "fusion", "--seconds", "0.2", "--passes", "2"]) == 0
     out = capsys.readouterr().out
     assert "CDs fused/s" in out and "(FROM shelf) (TO coffee-table)" in out
