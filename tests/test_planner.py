@@ -184,3 +184,12 @@ def test_virbot_eval_planning_prints_its_figures(capsys: pytest.CaptureFixture[s
     assert main(["eval", "planning", "--repeat", "3"]) == 0
     out = capsys.readouterr().out
     assert "target 20 ms: met" in out and "10000 places" in out
+
+
+def test_say_speaks_the_robots_replies_with_espeak(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+    import wave
+
+    assert main(["say", "--audio", str(tmp_path), "Robot, give the newspaper to the Father"]) == 0
+    (wav,) = sorted(tmp_path.glob("*.wav"))
+    with wave.open(str(wav)) as w:
+        assert w.getnframes() / w.getframerate() > 0.5  # "Here is the newspaper." takes a while to say

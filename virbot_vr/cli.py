@@ -247,7 +247,20 @@ def _say(args: argparse.Namespace) -> int:
     """One utterance from the scene's initial state: understood, planned, carried out."""
     from .session import say_session
 
-    session = say_session(args.hypotheses, args.speaker, args.context, on_event=lambda e: print(e.line()))
+    replies = None
+    if args.audio:
+        from .speech import ReplyRecorder
+
+        replies = ReplyRecorder(args.audio)
+
+    def on_event(e) -> None:
+        print(e.line())
+        if replies:
+            replies(e)
+
+    session = say_session(args.hypotheses, args.speaker, args.context, on_event=on_event)
+    if replies:
+        print(f"# {len(replies.written)} robot replies spoken into {args.audio}", file=sys.stderr)
     results = session.robot.results
     return 0 if results and all(r.ok for r in results) else 1
 
@@ -317,6 +330,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("hypotheses", nargs="+", metavar="HYPOTHESIS", help="the N-best list, best first")
     p.add_argument("--speaker", type=_person, default="mother", help="who speaks (default: mother)")
     p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context")
+    p.add_argument("--audio", type=Path, metavar="DIR", help="speak the robot's replies into WAV files here (espeak-ng)")
     p.set_defaults(func=_say)
 
     p = sub.add_parser("ask", help="replay a trajectory silently, then answer questions about it")

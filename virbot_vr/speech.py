@@ -450,15 +450,16 @@ def with_decoded_audio(record: object, base: Path | None, scene: str = "kitchen"
 # ----------------------------------------------------------------------------- replies aloud
 
 def reply_text(event: object) -> str | None:
-    """What the robot says aloud at an event: a language or fusion event whose CD is a robot
-    SPEAK with quoted words ("Sorry, I did not understand..."), or an answer's text."""
+    """What the robot says aloud at an event: a language, fusion or planner (say) event whose
+    CD is a robot SPEAK with quoted words ("Sorry, I did not understand...", "Here is the
+    milk."), or an answer's text."""
     from .events import Event
 
     if not isinstance(event, Event):
         return None
     if event.source == "answer" and event.text:
         return event.text
-    if event.source in ("language", "fusion"):
+    if event.source in ("language", "fusion", "say"):  # say: the planner's words ("Here is the milk.")
         return speak_cd_text(event.cd)
     return None
 
