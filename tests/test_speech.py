@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -16,9 +15,6 @@ from virbot_vr.errors import VirbotError
 from virbot_vr.language import Language
 from virbot_vr.speech import (Recogniser, Voice, build_grammar, reply_text, shared_recogniser,
                               speak_to_file, synthesize, write_wav)
-
-pytestmark = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng is not installed")
-
 
 @pytest.fixture(scope="module")
 def recogniser() -> Recogniser:

@@ -35,15 +35,14 @@ FLAGS = ["--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disa
 SHORT = "put-that-there"
 """11.7 s of user, the robot done at 33.6 s: pointing, a ray, a planned path, a carried object."""
 
-sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
-needs_chromium = pytest.mark.skipif(not Path(CHROMIUM).exists(), reason="Debian's chromium is not installed")
+# No skips: the set-up installs Debian's chromium and playwright; a missing one is a failure.
+from playwright.sync_api import sync_playwright  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def browser(tmp_path_factory: pytest.TempPathFactory):
     """One headless Chromium (a fresh profile) for the module."""
-    if not Path(CHROMIUM).exists():
-        pytest.skip("Debian's chromium is not installed")
+    assert Path(CHROMIUM).exists(), "Debian's chromium is missing: run bash tools/bootstrap.sh test as root"
     with sync_playwright() as p:
         ctx = p.chromium.launch_persistent_context(
             str(tmp_path_factory.mktemp("chromium-profile")), executable_path=CHROMIUM, headless=True,
@@ -125,7 +124,6 @@ def test_recording_moves_what_moves(recorded: tuple[Stage, Path]) -> None:
 
 # ------------------------------------------------------------------------------ in a browser
 
-@needs_chromium
 def test_static_page_draws_the_house(browser, recorded: tuple[Stage, Path]) -> None:
     _, path = recorded
     page = browser.new_page()
@@ -211,7 +209,6 @@ def _listening(port: int) -> list[str]:
     return found
 
 
-@needs_chromium
 def test_live_page_then_sigterm_leaves_no_server(browser) -> None:
     port = _free_port()
     proc, url = _start_view(port)
