@@ -23,8 +23,20 @@ but better than doing the wrong thing). A plot of (a)-(c) against SNR goes to
 docs/speech-eval.png. Decoding time is measured per utterance on one core (pocketsphinx is
 single-threaded) as the real-time factor, N-best search included.
 
-    .venv/bin/python benchmarks/speech_eval.py [--full] [--seed N] [--commands N]
-        [--snr 20 10 5 ...] [--plot FILE.png] [--misses] [--by-voice]
+(d) is one step further, the paper's other use of scripts ("it rejects words that do not fit
+into the currently active script"): the same audio decoded again with the script's context
+grammar (the house grammar with only the objects the script makes likely and only the people
+in the house), then read as (c). The corpus draws its objects from the script's likely kinds,
+so (d) never meets a command it cannot hear; a user asking for the mail while making
+breakfast would be heard as something else.
+
+The default run (14 commands, 3 voices, 6 noise levels: 252 utterances, two decodings each)
+takes about 3.5 minutes on 2 cores; ``--full`` (56 commands, 6 voices, 12 levels: 4,032
+utterances) about 25 minutes.
+
+    .venv/bin/python benchmarks/speech_eval.py [--full] [--seed N] [--commands N] [--nbest N]
+        [--snr 20 10 5 ...] [--jobs N] [--plot FILE.png] [--misses] [--by-voice]
+    virbot eval speech [the same options]
 """
 
 from __future__ import annotations
@@ -54,10 +66,9 @@ DATA = Path(__file__).resolve().parent / "data" / "speech_commands.toml"
 PLOT = project_root() / "docs" / "speech-eval.png"
 CLEAN = None
 SMALL_SNRS: tuple[float | None, ...] = (CLEAN, 15, 10, 7, 5, 3)
-FULL_SNRS: tuple[float | None, ...] = (CLEAN, 25, 20, 15, 12, 10, 8, 7, 6, 5, 4, 3, 2, 0)
+FULL_SNRS: tuple[float | None, ...] = (CLEAN, 20, 15, 12, 10, 8, 7, 6, 5, 4, 3, 0)
 SMALL_VOICES = (Voice("en-us", 160), Voice("en-us+f3", 140), Voice("en-gb", 170))
-FULL_VOICES = (*SMALL_VOICES, Voice("en-us+m3", 190), Voice("en-gb+f4", 150), Voice("en-us", 130),
-               Voice("en-gb-x-rp", 160), Voice("en-us+f2", 175))
+FULL_VOICES = (*SMALL_VOICES, Voice("en-us+m3", 190), Voice("en-gb+f4", 150), Voice("en-us", 130))
 WAYS = ("literal", "CDs", "CDs+context", "context grammar")
 CATEGORIES = ("actors", "objects", "recipients", "places", "verbs", "questions")
 PAPER = {"actors": 0.94, "objects": 0.90, "recipients": 0.73, "verbs": 0.83, "questions": 0.86,
@@ -439,7 +450,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--full", action="store_true", help="the big run: more commands, voices and SNRs")
     ap.add_argument("--seed", type=int, default=7, help="corpus and noise seed")
-    ap.add_argument("--commands", type=int, help="how many commands (default 14; 70 with --full)")
+    ap.add_argument("--commands", type=int, help="how many commands (default 14; 56 with --full)")
     ap.add_argument("--snr", type=float, nargs="+", metavar="DB", help="SNRs to test (clean is always added)")
     ap.add_argument("--nbest", type=int, default=5, help="N-best size (1: the best hypothesis only)")
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="worker processes")
@@ -449,7 +460,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--by-voice", action="store_true", help="one table row per voice too")
     args = ap.parse_args(argv)
     language = load_language()
-    n = args.commands or (70 if args.full else 14)
+    n = args.commands or (56 if args.full else 14)
     voices = FULL_VOICES if args.full else SMALL_VOICES
     snrs: tuple[float | None, ...] = (CLEAN, *sorted(args.snr, reverse=True)) if args.snr else (
         FULL_SNRS if args.full else SMALL_SNRS)

@@ -147,3 +147,25 @@ def test_write_wav_round_trips(tmp_path: Path) -> None:
 
     x = (np.sin(np.arange(1600) / 5) * 1000).astype("<i2")
     assert np.array_equal(read_wav(write_wav(x, tmp_path / "s.wav")), x)
+
+
+def test_the_speech_benchmark_runs_seeded(capsys: pytest.CaptureFixture, language: Language) -> None:
+    import importlib.util
+    import sys
+
+    from virbot_vr.files import project_root
+
+    path = project_root() / "benchmarks" / "speech_eval.py"
+    spec = importlib.util.spec_from_file_location("virbot_benchmark_speech_eval", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    first = module.make_corpus(language, 7, 3)
+    assert first == module.make_corpus(language, 7, 3) and not module.check_corpus(language, first)
+    assert {c.kind for c in first} == {"go with X", "go to P", "give X to Y", "where is X", "bring X",
+                                       "bring X to Y", "put X on P"}
+    assert main(["eval", "speech", "--commands", "1", "--snr", "10", "--no-plot", "--jobs", "1", "--nbest", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "(a)lit" in out and "RTF" in out
+    assert "clean" in out and "10 dB" in out
