@@ -32,7 +32,7 @@ breakfast would be heard as something else.
 
 The default run (14 commands, 3 voices, 6 noise levels: 252 utterances, two decodings each)
 takes about 3.5 minutes on 2 cores; ``--full`` (56 commands, 6 voices, 12 levels: 4,032
-utterances) about 25 minutes.
+utterances) just under an hour.
 
     .venv/bin/python benchmarks/speech_eval.py [--full] [--seed N] [--commands N] [--nbest N]
         [--snr 20 10 5 ...] [--jobs N] [--plot FILE.png] [--misses] [--by-voice]
