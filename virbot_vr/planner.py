@@ -102,14 +102,14 @@ class Planner:
         """The place node a furniture item, room or node stands for; nil when none."""
         return self.locate.get(str(name), "nil")
 
-    def _assert_world(self, world: WorldState, doors_closed: Iterable[str]) -> None:
+    def _assert_world(self, world: WorldState) -> None:
         rb = self.rules
         for entry in self.vocabulary:
             if entry.kind in ("object", "person", "robot"):  # what the rules ask about
                 rb.assert_fact("is", name=entry.name, kind=entry.kind)
         for thing, place in sorted(world.at.items()):
             rb.assert_fact("at", thing=thing, place=place)
-        for box in sorted(doors_closed):
+        for box in sorted(self.cabinets):
             rb.assert_fact("door", of=box, state="open" if box in world.open else "closed")
 
     def start(self, goal: CD, body: Body, t: float = 0.0) -> Execution:
@@ -167,8 +167,7 @@ class Execution:
         rb = planner.rules
         rb.reset()
         self.world = body.world()
-        cabinets = [n for n in planner.locate if n in planner.cabinets]
-        planner._assert_world(self.world, cabinets)
+        planner._assert_world(self.world)
         values = {}
         for k in ("actor", "object", "from", "to"):
             v = goal.get(k.upper())

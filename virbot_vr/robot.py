@@ -182,10 +182,7 @@ class SimBody:
         at = dict(self._known)
         at["robot"] = self.place
         at.update(self.people)
-        room_of = {n: f.room for n, f in scene.furniture.items()}
-        room_of.update({r.name: r.name for r in scene.rooms})
-        room_of.update({p.name: p.room for p in scene.places.values() if p.room})
-        return WorldState(at=at, room_of=room_of, agents=frozenset({"robot", *self.people}),
+        return WorldState(at=at, room_of=scene.room_of, agents=frozenset({"robot", *self.people}),
                           open=frozenset(self._open))
 
     def notice(self, thing: str) -> None:

@@ -405,14 +405,20 @@ class Scene:
         st = self.start[agent]
         return Pose.of((*self.places[st.at].xy, 0.0), yaw_quat(st.yaw))
 
+    @cached_property
+    def room_of(self) -> Mapping[str, str]:
+        """Furniture, place nodes and rooms -> the room they are in (a room is in itself)."""
+        out = {p.name: p.room for p in self.places.values() if p.room}
+        out.update({name: f.room for name, f in self.furniture.items()})
+        out.update({r.name: r.name for r in self.rooms})
+        return MappingProxyType(out)
+
     def initial_world(self) -> WorldState:
         """The start as a world state: objects on or in their furniture, agents at their
         places, every door shut (what the robot knows before it has looked)."""
         at = {name: p.support for name, p in self.objects.items() if p.support}
         at.update({agent: s.at for agent, s in self.start.items()})
-        room_of = {name: f.room for name, f in self.furniture.items()}
-        room_of.update({r.name: r.name for r in self.rooms})
-        return WorldState(at=MappingProxyType(at), room_of=MappingProxyType(room_of),
+        return WorldState(at=MappingProxyType(at), room_of=self.room_of,
                           agents=frozenset(self.start))
 
     def entity_owner(self, entity: str) -> str:

@@ -82,9 +82,12 @@ class _Loop:
         elif e.source == "perception" and e.cd is not None:
             self.emit(self.interface.percept(e.t, e.cd))
 
-    def frame(self, t: float) -> None:
+    def relax_face(self, t: float) -> None:
         if self.face.at(t):
             self.sim.set_face(self.face.expression)
+
+    def frame(self, t: float) -> None:
+        self.relax_face(t)
         self.emit(self.interface.tick(t))
         self.emit(self.robot.advance(t, max(0.0, t - self.last_t)))
         self.last_t = t
@@ -98,8 +101,7 @@ class _Loop:
         while self.robot.busy and t < deadline:
             self.sim.idle(dt)
             t += dt
-            if self.face.at(t):
-                self.sim.set_face(self.face.expression)
+            self.relax_face(t)
             self.emit(self.robot.advance(t, dt))
         self.emit([Event(t, "world", cd) for cd in self.body.world().facts()])
         return t
