@@ -3,12 +3,21 @@ angular noise of 0, 3, 7 and 12 degrees (the RMS angle between the pointing ray 
 direction); perception replays each gesture in SAPIEN and we count the ATTEND CDs that name
 the right target.
 
+People look at what they point at, and so does the simulated user: the face is off target
+by the same noise as the finger, drawn independently, and perception takes both cues
+(``gaze_weight`` in the scene's [perception]). Furniture is pointed at where it stands
+apart from the things on and around it (a free stretch of the table, the chair's back), as
+``Scene.aim_from`` works out from the user's eyes; perception expects the same.
+
 Targets are the furniture items and the objects, each seen from a spot in its room 1 to
 3.5 m away, no more than 55 degrees down, with a clear line of sight (a noise-free ray from
 the eyes hits it). Many are ambiguous by nature (a book lying in the middle of the
-nightstand, the plate at the centre of the table, pan and dish side by side): a second set
-draws only targets whose aim point is at least --separation degrees from every other
-thing's as the user sees them, like the spaced targets of published pointing studies.
+nightstand, the cup in front of the food on the counter, pan and dish side by side): the
+"ideal" column is what an observer that knows every aim point and the noise exactly gets
+with the same two cues (the nearest visible aim point to the noisy ray, 50 draws a trial),
+the most any reading of the gesture can reach on these targets. A second set draws only
+targets whose aim point is at least --separation degrees from every other thing's as the
+user sees them, like the spaced targets of published pointing studies.
 
     .venv/bin/python benchmarks/pointing.py [--trials 200] [--seed 1]
 """
@@ -28,7 +37,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from virbot_vr.replay import replay, shared_sim  # noqa: E402
 from virbot_vr.scene import Scene  # noqa: E402
-from virbot_vr.usersim import UserSim  # noqa: E402
+from virbot_vr.sim import Sim  # noqa: E402
+from virbot_vr.usersim import UserSim, off_target  # noqa: E402
 
 NOISE_DEGREES = (0.0, 3.0, 7.0, 12.0)
 GOALS = {3.0: 0.98, 7.0: 0.90}
@@ -49,12 +59,37 @@ class Trial:
     """Degrees from the target's aim point to the nearest other thing's, seen from the eyes."""
 
 
+@dataclass(frozen=True)
+class View:
+    """Every thing one could point at, as the user at a spot sees it."""
+
+    eye: np.ndarray
+    names: list[str]
+    aims: np.ndarray
+    """Where one points to show each thing from the eye (``UserSim.aim``)."""
+
+
+def view(scene: Scene, start: str, xy: tuple[float, float]) -> View:
+    probe = UserSim(scene, "mother", start, xy=xy)
+    names = sorted(scene.furniture) + sorted(scene.objects) + [p for p in scene.people
+                                                              if p != "mother" and p in scene.start]
+    return View(probe.head(), names, np.array([probe.aim(n) for n in names]))
+
+
+def visible(sim: Sim, v: View) -> np.ndarray:
+    """Whether a noise-free ray from the eye reaches each aim point (what perception checks)."""
+    out = np.zeros(len(v.names), dtype=bool)
+    for i, (name, aim) in enumerate(zip(v.names, v.aims)):
+        hit = sim.raycast(v.eye, aim - v.eye, float(np.linalg.norm(aim - v.eye)) + 0.5)
+        out[i] = hit is not None and (hit.thing == name or float(np.linalg.norm(np.subtract(hit.point, aim))) < 0.15)
+    return out
+
+
 def trials(scene: Scene, n: int, rng: np.random.Generator, min_separation: float = 0.0) -> list[Trial]:
     sim = shared_sim(scene.name)
     sim.reset()
     names = sorted(scene.furniture) + sorted(scene.objects)
     eye = scene.people["mother"].eye_height
-    probe = UserSim(scene, "mother", "kitchen")
     out: list[Trial] = []
     while len(out) < n:
         target = names[int(rng.integers(len(names)))]
@@ -62,20 +97,23 @@ def trials(scene: Scene, n: int, rng: np.random.Generator, min_separation: float
         if thing.support and scene.objects[target].inside:
             continue  # behind a closed door
         room = next(r for r in scene.rooms if r.name == thing.room)
-        aim = probe.target(target)
+        start = next(p.name for p in scene.places.values() if p.room == room.name and not p.stop and not p.door)
         for _ in range(60):
             x0, y0, x1, y1 = room.rect
             xy = (float(rng.uniform(x0 + 0.4, x1 - 0.4)), float(rng.uniform(y0 + 0.4, y1 - 0.4)))
             head = np.array((*xy, eye))
+            if any(b.contains((*xy, 1.0), 0.25) for b in scene.boxes.values()):
+                continue
+            aim = UserSim(scene, "mother", start, xy=xy).aim(target)
             dist = float(np.linalg.norm(aim - head))
             down = math.degrees(math.asin((head[2] - aim[2]) / dist)) if dist else 90.0
-            if not 1.0 <= dist <= 3.5 or down > 55.0 or any(b.contains((*xy, 1.0), 0.25) for b in scene.boxes.values()):
+            if not 1.0 <= dist <= 3.5 or down > 55.0:
                 continue
             hit = sim.raycast(head, aim - head)
             if hit is not None and hit.thing == target and hit.distance >= 1.0:
-                start = next(p.name for p in scene.places.values() if p.room == room.name and not p.stop and not p.door)
-                others = [probe.target(n) for n in names if n != target]
-                sep = min(_angle(aim - head, o - head) for o in others)
+                v = view(scene, start, xy)
+                i = v.names.index(target)
+                sep = min(_angle(aim - head, o - head) for j, o in enumerate(v.aims) if j != i)
                 if sep < min_separation:
                     break
                 out.append(Trial(target, xy, start, "furniture" if target in scene.furniture else "object", hit.distance,
@@ -89,15 +127,43 @@ def _angle(a: np.ndarray, b: np.ndarray) -> float:
     return math.degrees(math.acos(max(-1.0, min(1.0, c))))
 
 
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
+
+
+def ideal(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int, draws: int = 50) -> float:
+    """The share an observer knowing every aim point and the noise would get right with the
+    finger and the face (fused as perception fuses them): nearest visible aim point wins."""
+    sim = shared_sim(scene.name)
+    p = scene.perception
+    rng = np.random.default_rng(seed)
+    sigma = math.radians(noise) / math.sqrt(2.0)
+    right = 0
+    for tr in trial_list:
+        v = view(scene, tr.start, tr.xy)
+        seen = visible(sim, v)
+        seen[v.names.index(tr.target)] = True
+        rays = np.array([_unit(a - v.eye) for a in v.aims[seen]])
+        names = [n for n, s in zip(v.names, seen) if s]
+        true = _unit(v.aims[v.names.index(tr.target)] - v.eye)
+        for _ in range(draws):
+            finger, face = off_target(true, sigma, rng), off_target(true, sigma, rng)
+            ray = finger
+            if float(np.dot(face, finger)) >= math.cos(p.gaze_cone):
+                ray = _unit((1.0 - p.gaze_weight) * finger + p.gaze_weight * face)
+            right += names[int(np.argmax(rays @ ray))] == tr.target
+    return right / (draws * len(trial_list))
+
+
 def run(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int) -> dict[str, tuple[int, int]]:
     """(right, total) per target kind and overall."""
     sim = shared_sim(scene.name)
     score: dict[str, list[int]] = {"all": [0, 0], "furniture": [0, 0], "object": [0, 0]}
     for i, tr in enumerate(trial_list):
-        aim = UserSim(scene, "mother", tr.start, xy=tr.xy).target(tr.target)
+        aim = UserSim(scene, "mother", tr.start, xy=tr.xy).aim(tr.target)
         yaw = math.atan2(aim[1] - tr.xy[1], aim[0] - tr.xy[0])
         u = UserSim(scene, "mother", tr.start, rate_hz=RATE_HZ, seed=seed * 100_003 + i, pointing_noise=noise,
-                    xy=tr.xy, yaw=yaw)
+                    gaze_noise=noise, xy=tr.xy, yaw=yaw)
         u.wait(0.2)
         u.point(tr.target, seconds=1.2)
         attends = [e.cd.get("TO") for e in replay(u.trajectory(), sim=sim).events
@@ -124,16 +190,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     for label, trial_list in sets.items():
         mean = sum(t.distance for t in trial_list) / len(trial_list)
         print(f"pointing accuracy, {label} targets: {len(trial_list)} trials, eye-target distance 1.0-3.5 m "
-              f"(mean {mean:.2f} m), nearest other thing {min(t.separation for t in trial_list):.1f}° or more")
-        print(f"{'noise':>7} {'all':>7} {'furniture':>10} {'objects':>8}  goal")
+              f"(mean {mean:.2f} m), nearest other thing {min(t.separation for t in trial_list):.1f}° or more; "
+              f"finger and face each off by the noise")
+        print(f"{'noise':>7} {'all':>7} {'furniture':>10} {'objects':>8} {'ideal':>7}  goal")
         for noise in NOISE_DEGREES:
             s = run(trial_list, scene, noise, args.seed)
             share = {k: r / n if n else float("nan") for k, (r, n) in s.items()}
+            best = ideal(trial_list, scene, noise, args.seed)
             goal = GOALS.get(noise)
             met = "" if goal is None else (f">= {goal:.0%} " + ("met" if share["all"] >= goal else "missed"))
             if label != "random":
                 ok &= goal is None or share["all"] >= goal
-            print(f"{noise:>5.0f}°  {share['all']:>6.1%} {share['furniture']:>10.1%} {share['object']:>8.1%}  {met}")
+            print(f"{noise:>5.0f}°  {share['all']:>6.1%} {share['furniture']:>10.1%} {share['object']:>8.1%} "
+                  f"{best:>7.1%}  {met}")
     return 0 if ok else 1
 
 

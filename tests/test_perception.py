@@ -96,3 +96,40 @@ def test_render_with_the_real_renderer(tmp_path) -> None:
     from virbot_vr.replay import snapshot
     out = snapshot(tmp_path / "k.png", "put-that-there", 9.0, "user", (96, 72), shader="trivial")
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _angle_to(eye: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    u, v = a - eye, b - eye
+    return float(np.degrees(np.arccos(np.clip(u @ v / np.linalg.norm(u) / np.linalg.norm(v), -1, 1))))
+
+
+def test_furniture_is_pointed_at_where_it_stands_apart() -> None:
+    """A table is shown by a free stretch of its top, not the plate in its middle; a chair
+    beyond a table by its back, which the table does not hide."""
+    scene = load_scene()
+    u = UserSim(scene, "mother", "kitchen-table")
+    eye, things = u.head(), [np.array(o.pose.p) for n, o in scene.objects.items() if o.room == "kitchen"]
+    aim, middle = u.aim("kitchen-table"), scene.aim_point("kitchen-table")
+    assert min(_angle_to(eye, aim, t) for t in things) > min(_angle_to(eye, middle, t) for t in things) + 3.0
+    assert abs(aim[2] - middle[2]) < 0.03  # on the top, where one puts things
+    across = UserSim(scene, "mother", "dining-room", xy=(5.5, 5.0))
+    eye, seat, chair = across.head(), scene.aim_point("chair"), across.aim("chair")
+    assert shared_sim().raycast(eye, seat - eye).thing == "dining-table"
+    assert shared_sim().raycast(eye, chair - eye).thing == "chair"
+
+
+def test_the_face_steadies_a_rough_gesture() -> None:
+    """With the finger 10 degrees off, the face turned to the target names it more often
+    than the finger alone (the face turned away, outside the gaze cone)."""
+    scene = load_scene()
+
+    def right(gaze_noise: float) -> int:
+        n = 0
+        for seed in range(20):
+            u = UserSim(scene, "mother", "kitchen-table", rate_hz=60, seed=seed, pointing_noise=10.0,
+                        gaze_noise=gaze_noise)
+            u.point("glass")
+            n += _cds(replay(u.trajectory()).events)[:1] == ["(ATTEND (ACTOR mother) (OBJECT hand) (TO glass))"]
+        return n
+    with_face, finger_alone = right(0.0), right(90.0)
+    assert with_face >= finger_alone + 3

@@ -142,3 +142,49 @@ def slerp(a: Sequence[float], b: Sequence[float], s: float) -> tuple[float, floa
         q = (math.sin((1 - s) * th) * qa + math.sin(s * th) * qb) / math.sin(th)
     q = q / np.linalg.norm(q)
     return tuple(float(c) for c in q)  # type: ignore[return-value]
+
+
+def facing_samples(box: Box3, eye: Sequence[float], n: int = 4, inset: float = 0.15,
+                   grazing: float = 0.2) -> np.ndarray:
+    """Points on the faces of ``box`` that face ``eye`` (not seen edge-on), an n x n grid
+    on each, kept ``inset`` of the face's size from its rim and 1 cm out from it."""
+    lo, hi, e = np.asarray(box.lo, dtype=float), np.asarray(box.hi, dtype=float), np.asarray(eye, dtype=float)
+    grid = np.linspace(inset, 1.0 - inset, n)
+    u, v = (g.ravel() for g in np.meshgrid(grid, grid))
+    out = []
+    for axis in range(3):
+        for side, normal in ((lo, -1.0), (hi, 1.0)):
+            centre = (lo + hi) / 2
+            centre[axis] = side[axis]
+            to_eye = e - centre
+            if normal * to_eye[axis] <= grazing * float(np.linalg.norm(to_eye)):
+                continue
+            a, b = (i for i in range(3) if i != axis)
+            pts = np.empty((len(u), 3))
+            pts[:, axis] = side[axis] + normal * 0.01
+            pts[:, a] = lo[a] + u * (hi[a] - lo[a])
+            pts[:, b] = lo[b] + v * (hi[b] - lo[b])
+            out.append(pts)
+    return np.vstack(out) if out else np.empty((0, 3))
+
+
+def segments_blocked(eye: Sequence[float], points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """For each point, whether the segment from ``eye`` to it enters one of the boxes
+    (rows of ``lo``/``hi``) on the way: a slab test, all pairs at once."""
+    if not len(points) or not len(lo):
+        return np.zeros(len(points), dtype=bool)
+    e = np.asarray(eye, dtype=float)
+    d = points[:, None, :] - e
+    d = np.where(np.abs(d) < 1e-12, 1e-12, d)
+    t1, t2 = (lo[None] - e) / d, (hi[None] - e) / d
+    enter = np.minimum(t1, t2).max(axis=2)
+    leave = np.maximum(t1, t2).min(axis=2)
+    return ((enter < leave) & (enter > 0.0) & (enter < 0.999)).any(axis=1)
+
+
+def angles_from(eye: Sequence[float], points: np.ndarray, direction: Sequence[float]) -> np.ndarray:
+    """Angle (radians) between ``direction`` and the line from ``eye`` to each point."""
+    v = np.asarray(points, dtype=float) - np.asarray(eye, dtype=float)
+    d = np.asarray(direction, dtype=float)
+    cos = (v @ d) / (np.linalg.norm(v, axis=1) * np.linalg.norm(d))
+    return np.arccos(np.clip(cos, -1.0, 1.0))

@@ -4,10 +4,13 @@ Each frame perception reads the SAPIEN state after the step and reports, once ea
 
 - PTRANS of the user between rooms and to a furniture stop, from the head position;
 - ATTEND when a hand points (arm out, finger on the eye-hand line, held still) and the ray
-  rests on the same thing for a dwell. SAPIEN's raycast on the live geometry finds what the
+  rests on the same thing for a dwell. The ray is the eye-hand line and the finger, with the
+  face's direction when it looks where the hand points (people look at what they point at:
+  two rough cues are better than one). SAPIEN's raycast on the live geometry finds what the
   ray meets; since pointing is rough (several degrees), the thing meant is the visible one
-  whose aim point lies nearest the ray within a cone, else what the ray hit (a point on a
-  surface names its furniture, on the floor or a wall its room);
+  whose aim point lies nearest the ray within a cone (an object's middle; for furniture the
+  free part of it a person would point at from there, ``Scene.aim_from``), else what the ray
+  hit (a point on a surface names its furniture, on the floor or a wall its room);
 - GRASP when a hand closes on an object, PTRANS from the hands to where it comes to rest;
 - MOVE of a hand to a handle, PROPEL when a held door turns;
 - PTRANS of what a tipped container holds into the container under its top (milk to glass).
@@ -26,6 +29,7 @@ import numpy as np
 
 from .cd import CD, NIL
 from .events import Event
+from .geometry import angles_from
 from .scene import Scene
 from .sim import Hit, Sim, SimState
 from .trajectory import HANDS, SpeechRecord
@@ -90,6 +94,9 @@ class Perceiver:
         self.stop_r2 = np.array([pl.radius ** 2 for pl in stops])
         self.furniture_names = list(scene.furniture)
         self.furniture_aims = np.array([scene.aim_point(n) for n in self.furniture_names])
+        boxes = [scene.boxes[n] for n in self.furniture_names]
+        self.furniture_centres = np.array([(np.array(b.lo) + b.hi) / 2 for b in boxes])
+        self.furniture_radii = np.array([np.linalg.norm(np.subtract(b.hi, b.lo)) / 2 for b in boxes])
         self.cabinets = [(n, f.pose.p[:2]) for n, f in scene.furniture.items() if f.kind.door]
         self.containers = [n for n in scene.objects if vocabulary.in_category(n, "container")]
         self.room = ""
@@ -99,6 +106,9 @@ class Perceiver:
         self.stop_dwell = _Dwell()
         self.hands = {h: _Hand() for h in HANDS}
         self.settling: list[tuple[str, float]] = []
+        self._aims_for: tuple[bytes, bytes] = (b"", b"")
+        self._aims: dict[int, np.ndarray] = {}
+        """Furniture aim points worked out from where the user stood (``_furniture_aims``)."""
         self.started = False
 
     def _cd(self, t: float, cd: CD, **data: object) -> Event:
@@ -242,6 +252,10 @@ class Perceiver:
             return "", None
         ray = eye_hand + finger
         ray /= np.linalg.norm(ray)
+        face = head.axis(0)
+        if float(np.dot(face, ray)) >= math.cos(self.p.gaze_cone):
+            ray = (1.0 - self.p.gaze_weight) * ray + self.p.gaze_weight * face
+            ray /= np.linalg.norm(ray)
         hit = self.sim.raycast(hand.p, ray)
         if hit is None or hit.distance < self.p.point_reach:
             return "", None
@@ -254,8 +268,8 @@ class Perceiver:
         objects = [n for n in self.scene.objects if n not in held]
         people = self.sim.people_present()
         names = self.furniture_names + objects + list(people)
-        points = np.vstack([self.furniture_aims] + [self.sim.object_pose(n).position for n in objects]
-                           + list(people.values()))
+        things = np.array([self.sim.object_pose(n).position for n in objects] + list(people.values()))
+        points = np.vstack([self._furniture_aims(s.head.position, ray, things), things])
         v = points - origin
         dist = np.linalg.norm(v, axis=1)
         cos = (v @ ray) / dist
@@ -267,6 +281,23 @@ class Perceiver:
                                                              np.linalg.norm(np.subtract(seen.point, points[i])) < 0.15)):
                 return name
         return self._name(hit, ray)
+
+    def _furniture_aims(self, eye: np.ndarray, ray: np.ndarray, things: np.ndarray) -> np.ndarray:
+        """Where the user would point to show each furniture item from ``eye`` (as the user
+        simulator does: ``Scene.aim_from``); worked out only for items near the ray, the
+        others keep their fixed aim point."""
+        dist = np.linalg.norm(self.furniture_centres - eye, axis=1)
+        size = np.arcsin(np.clip(self.furniture_radii / dist, 0.0, 1.0))
+        near = angles_from(eye, self.furniture_centres, ray) - size < math.radians(self.p.point_cone)
+        aims = self.furniture_aims.copy()
+        where = (np.round(eye, 2).tobytes(), np.round(things, 2).tobytes())
+        if where != self._aims_for:
+            self._aims_for, self._aims = where, {}
+        for i in np.flatnonzero(near):
+            if i not in self._aims:
+                self._aims[i] = self.scene.aim_from(self.furniture_names[i], eye, things)
+            aims[i] = self._aims[i]
+        return aims
 
     def _name(self, hit: Hit, direction: np.ndarray) -> str:
         """The thing a ray hit: an object, a furniture item (any part of it), the robot, or

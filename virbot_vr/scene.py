@@ -20,13 +20,17 @@ import numpy as np
 
 from .errors import VirbotError
 from .files import display, line_of, load_toml, scene_dir
-from .geometry import Pose, quat_about, yaw_quat
+from .geometry import Pose, angles_from, facing_samples, quat_about, segments_blocked, yaw_quat
 from .vocabulary import Vocabulary, load_vocabulary
 from .world import WorldState
 
 SHAPES = ("box", "cylinder", "table", "chair", "sofa", "cabinet", "parts")
 Vec3 = tuple[float, float, float]
 Colour = tuple[float, float, float]
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
 @dataclass(frozen=True)
@@ -274,6 +278,9 @@ class PerceptionParams:
     point_reach: float
     point_cone: float
     """Radians."""
+    gaze_cone: float
+    """Radians."""
+    gaze_weight: float
     handle_near: float
     door_moved: float
     """Radians."""
@@ -385,6 +392,49 @@ class Scene:
         if self.furniture[furniture].kind.aim == "top":
             centre[2] = top_under(self.furniture[furniture], (float(centre[0]), float(centre[1]))) or box.hi[2]
         return centre
+
+    @cached_property
+    def _occluders(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every furniture part's box, as (lo, hi) rows: what hides a point from the eyes."""
+        parts = [b for boxes in self.part_boxes.values() for b in boxes]
+        return np.array([b.lo for b in parts], dtype=float), np.array([b.hi for b in parts], dtype=float)
+
+    def aim_from(self, furniture: str, eye: Sequence[float], others: np.ndarray) -> np.ndarray:
+        """Where someone at ``eye`` points to show a furniture item: the point of it in
+        sight that stands furthest (up to 12 degrees) from every other thing one could
+        mean (``others``: objects, people; and the other furniture's aim points), nearest
+        its middle among equals. People point at a free stretch of a table, not at the
+        plate in its middle, and at a chair's back when the table hides its seat; perception
+        expects the same, which is what tells the two apart."""
+        e = np.asarray(eye, dtype=float)
+        box = self.boxes[furniture]
+        samples = np.vstack([facing_samples(b, e) for b in self.part_boxes[furniture]])
+        c, half = (np.array(box.lo) + box.hi) / 2, (np.array(box.hi) - box.lo) / 2
+        off = np.abs(samples - c) / half
+        if self.furniture[furniture].kind.aim == "top":
+            level = top_under(self.furniture[furniture], (float(c[0]), float(c[1]))) or box.hi[2]
+            body = samples[:, 2] >= level - 0.02
+        else:
+            body = off[:, 2] <= 0.6
+        samples = samples[body & (off[:, 0] <= 0.8) & (off[:, 1] <= 0.8)]
+        lo, hi = self._occluders
+        span_lo, span_hi = np.minimum(e, box.lo), np.maximum(e, box.hi)
+        between = np.all((lo <= span_hi) & (hi >= span_lo), axis=1)
+        samples = samples[~segments_blocked(e, samples, lo[between], hi[between])]
+        names, aims = self._static_aims
+        home = aims[names.index(furniture)]
+        if not len(samples):
+            return home
+        rivals = np.vstack([np.asarray(others, dtype=float).reshape(-1, 3), np.delete(aims, names.index(furniture), 0)])
+        cos = _unit(samples - e) @ _unit(rivals - e).T
+        clearance = np.arccos(np.clip(cos.max(axis=1), -1.0, 1.0))
+        score = np.minimum(clearance, math.radians(12.0)) - 0.2 * angles_from(e, samples, home - e)
+        return samples[int(np.argmax(score))]
+
+    @cached_property
+    def _static_aims(self) -> tuple[list[str], np.ndarray]:
+        names = list(self.furniture)
+        return names, np.array([self.aim_point(n) for n in names])
 
     def figure_parts(self, person: str) -> tuple[Part, Part]:
         """(head, body) of someone in the house who is not the user, in the frame on the
@@ -862,7 +912,7 @@ class _Loader:
         extra = sorted(set(spec) - set(names))
         if extra:
             raise self.fail("perception", extra[0], f"perception: unknown setting {extra[0]!r}")
-        angles = {"point_max_down", "point_finger", "point_cone", "door_moved", "pour_tilt"}
+        angles = {"point_max_down", "point_finger", "point_cone", "gaze_cone", "door_moved", "pour_tilt"}
         values = {}
         for n in names:
             f = lambda m, n=n: self.fail("perception", n, f"perception {n}: {m}")  # noqa: E731

@@ -70,6 +70,8 @@ class Story:
     pointing_noise: float
     """How far a pointing gesture misses: the RMS angle (degrees) between the finger's ray
     and the true direction (each of two axes drawn with sigma = noise / sqrt 2)."""
+    gaze_noise: float
+    """The same for the head while pointing: how far the face turns from the target."""
     steps: tuple[Step, ...]
 
 
@@ -122,12 +124,25 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
     return Story(path.stem, where, scene.name, user, start, bool(data.get("seated", False)),
                  None if yaw is None else math.radians(float(yaw)), float(data.get("rate_hz", 90)),
                  int(data.get("seed", 0)), float(data.get("jitter", 0.0)),
-                 float(data.get("pointing_noise", 0.0)), tuple(steps))
+                 float(data.get("pointing_noise", 0.0)), float(data.get("gaze_noise", 0.0)), tuple(steps))
 
 
 def _known_target(scene: Scene, name: object) -> bool:
     return (name in scene.objects or name in scene.furniture or name in scene.places or name == "robot"
             or (name in scene.people and name in scene.start))
+
+
+def off_target(d: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:
+    """``d`` turned by random angles about two axes across it (sigma radians each): how a
+    gesture or a glance misses."""
+    if not sigma:
+        return d
+    a = np.cross(d, (0, 0, 1.0))
+    a /= np.linalg.norm(a)
+    b = np.cross(d / np.linalg.norm(d), a)
+    for axis in (a, b):
+        d = Pose.of((0, 0, 0), quat_about(axis, rng.normal(0.0, sigma))).rotate(d)
+    return d
 
 
 def min_jerk(s: float) -> float:
@@ -141,7 +156,7 @@ class UserSim:
 
     def __init__(self, scene: Scene, user: str, start: str, rate_hz: float = 90.0, seed: int = 0,
                  jitter: float = 0.0, pointing_noise: float = 0.0, seated: bool = False,
-                 yaw: float | None = None, xy: Sequence[float] | None = None) -> None:
+                 yaw: float | None = None, xy: Sequence[float] | None = None, gaze_noise: float = 0.0) -> None:
         """``start`` is the place node walks begin from; ``xy`` puts the user elsewhere
         near it (metres), as benchmarks do."""
         self.scene = scene
@@ -152,6 +167,7 @@ class UserSim:
         self.rng = np.random.default_rng(seed)
         self.jitter = jitter
         self.pointing_noise = math.radians(pointing_noise) / math.sqrt(2.0)
+        self.gaze_noise = math.radians(gaze_noise) / math.sqrt(2.0)
         self.records: list[Record] = []
         self.frame = 0
         self.place = start
@@ -257,6 +273,16 @@ class UserSim:
             return self.scene.aim_point(name)
         return np.array((*self.scene.places[name].xy, 0.9))
 
+    def aim(self, name: str) -> np.ndarray:
+        """The point one points at to show a thing from where one stands: an object's or
+        person's middle, a furniture item's free part in sight (``Scene.aim_from``)."""
+        if name not in self.scene.furniture:
+            return self.target(name)
+        held = {obj for obj, _ in self.held.values()}
+        others = [p.p for n, p in self.objects.items() if n not in held]
+        others += [self.target(p) for p in self.scene.people if p != self.user and p in self.scene.start]
+        return self.scene.aim_from(name, self.head(), np.array(others, dtype=float))
+
     # ------------------------------------------------------------------ actions
 
     def wait(self, seconds: float) -> None:
@@ -349,18 +375,13 @@ class UserSim:
     def point(self, at: str, offset: Sequence[float] = (0, 0, 0), hand: str = "right", seconds: float = 1.5,
               nbest: Sequence[Sequence[Any]] | None = None) -> None:
         """Point with the arm out, the finger on the eye-target line (off by the noise)."""
-        goal = self.target(at) + np.asarray(offset, dtype=float)
-        self.gaze = goal
-        d = goal - self.head()
-        d /= np.linalg.norm(d)
-        if self.pointing_noise:
-            a = np.cross(d, (0, 0, 1.0))
-            a /= np.linalg.norm(a)
-            b = np.cross(d, a)
-            for axis in (a, b):
-                d = Pose.of((0, 0, 0), quat_about(axis, self.rng.normal(0.0, self.pointing_noise))).rotate(d)
+        goal = self.aim(at) + np.asarray(offset, dtype=float)
+        to_goal = goal - self.head()
+        d = off_target(to_goal / np.linalg.norm(to_goal), self.pointing_noise, self.rng)
+        look = off_target(to_goal, self.gaze_noise, self.rng)
+        self.gaze = self.head() + look
         self.turn_to(self.xy + d[:2], 0.4)
-        self.gaze = goal
+        self.gaze = self.head() + look
         pose = Pose.of(self.head() + 0.58 * d, quat_look(d))
         self._move_hand(hand, pose, 0.6)
         if nbest:
@@ -466,7 +487,7 @@ def simulate(story: Story, scene: Scene | None = None) -> Trajectory:
     """The trajectory a story gives (the same story and seed give the same bytes)."""
     scene = scene or load_scene(story.scene)
     u = UserSim(scene, story.user, story.start, story.rate_hz, story.seed, story.jitter,
-                story.pointing_noise, story.seated, story.yaw)
+                story.pointing_noise, story.seated, story.yaw, gaze_noise=story.gaze_noise)
     for step in story.steps:
         try:
             _ACTIONS[step.do](u, step.args)
