@@ -259,24 +259,24 @@ class Perceiver:
         hit = self.sim.raycast(hand.p, ray)
         if hit is None or hit.distance < self.p.point_reach:
             return "", None
-        return self._meant(hand.position, ray, hit, s), hit
+        return self._meant(head.position, ray, hit, s), hit
 
-    def _meant(self, origin: np.ndarray, ray: np.ndarray, hit: Hit, s: SimState) -> str:
-        """The visible thing whose aim point is nearest the ray (within the cone), else the
-        thing the ray hit."""
+    def _meant(self, eye: np.ndarray, ray: np.ndarray, hit: Hit, s: SimState) -> str:
+        """The thing in the user's sight whose aim point is nearest the ray (within the
+        cone), else the thing the ray hit."""
         held = set(s.held.values())
         objects = [n for n in self.scene.objects if n not in held]
         people = self.sim.people_present()
         names = self.furniture_names + objects + list(people)
         things = np.array([self.sim.object_pose(n).position for n in objects] + list(people.values()))
-        points = np.vstack([self._furniture_aims(s.head.position, ray, things), things])
-        v = points - origin
+        points = np.vstack([self._furniture_aims(eye, ray, things), things])
+        v = points - eye
         dist = np.linalg.norm(v, axis=1)
         cos = (v @ ray) / dist
         inside = np.flatnonzero(cos >= math.cos(self.p.point_cone))
         for i in inside[np.argsort(-cos[inside])][:6]:
             name = names[i]
-            seen = self.sim.raycast(origin, v[i], float(dist[i]) + 0.5)
+            seen = self.sim.raycast(eye, v[i], float(dist[i]) + 0.5)
             if seen is not None and (seen.thing == name or (name in self.scene.furniture and
                                                              np.linalg.norm(np.subtract(seen.point, points[i])) < 0.15)):
                 return name
