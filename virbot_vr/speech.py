@@ -6,11 +6,19 @@ The only module that imports pocketsphinx. Recognition listens with a JSGF gramm
 to the house can say it at once. What the recogniser hears comes back as an N-best list,
 best first, the form `Language.choose` and the trajectories' speech records take.
 
-Measured facts this follows (notes/stack-on-cpu.md section 5): decode with ``bestpath=False``
-(the lattice rescoring can end a sentence halfway through the grammar); keep only hypotheses
-the grammar accepts; pocketsphinx's ``nbest()`` repeats the same words under different
-segmentations, so the list is de-duplicated by words; and a little silence around the speech
-keeps the last word from being swallowed.
+Measured facts this follows (notes/stack-on-cpu.md section 5, benchmarks/speech_eval.py):
+decode with ``bestpath=False`` (the lattice rescoring can end a sentence halfway through the
+grammar); keep only hypotheses the grammar accepts; a little silence around the speech keeps
+the last word from being swallowed; and pocketsphinx carries its noise estimate from one
+utterance to the next, so each utterance starts afresh (else the same audio decodes
+differently after other audio).
+
+The N-best list is not pocketsphinx's: its lattice N-best costs 5-8 times the decoding and
+holds mostly the same words under other segmentations. Instead each thing, place or person of
+the best hypothesis is heard again: its stretch of audio is decoded against a one-slot grammar
+(every word of that kind), whose short lattice gives the other words it could have been with
+their acoustic scores; the N-best list is the best hypothesis with one or two of those words
+swapped in, ordered by what each swap loses. In heavy noise the audio is Wiener-filtered first.
 
 The open-vocabulary mode decodes with the bundled en-us language model instead, to show
 what the robot would hear without the house's grammar.
@@ -41,9 +49,19 @@ RATE_HZ = 16000
 """The sample rate the acoustic model wants (mono, 16-bit)."""
 PAD_S = 0.3
 """Silence put before and after synthesized speech (seconds)."""
-NBEST_SCAN = 200
-"""How many raw N-best entries to look through (most are the same words again; the scan
-costs as much as the decoding itself, so it stops early)."""
+NBEST_SCAN = 60
+"""How many raw N-best entries of a one-slot lattice (or of the open-vocabulary one) to look
+through (most are the same word again, with or without an article)."""
+SLOT_MARGIN_S = 0.15
+"""Audio kept either side of a word's stretch when it is heard again (seconds): the best
+hypothesis's word boundaries are only as good as its words."""
+SLOT_ALTERNATIVES = 4
+"""At most this many other words per slot."""
+DENOISE_BELOW_DB = 10.0
+"""Wiener-filter the audio before decoding when its estimated signal-to-noise ratio
+(:func:`estimated_snr_db`) is below this (dB). Measured with the speech benchmark on seed
+101 (not the reported seed 7): at 7 dB and below it makes the best hypothesis right more
+often (7 dB: 55% -> 62%, 3 dB: 23% -> 42%); at 10 dB and in clean speech it did not help."""
 ACOUSTIC_SCALE = 10.0
 """Log-likelihood differences are divided by this before they become the posterior-like
 scores of the N-best list (the usual acoustic weight; the order does not depend on it)."""
@@ -71,6 +89,9 @@ class Grammar:
     """Field (objects, places, people, robot) -> the aliases written into the grammar."""
     left_out: tuple[str, ...]
     """Aliases the pronouncing dictionary cannot say ("tpr8"), so the grammar lacks them."""
+    slots: dict[str, tuple[str, ...]]
+    """Field (objects, places, people) -> every name or alias of that kind the filled grammar
+    says (the template may write some itself: "| dad | mom"): the words one slot can be."""
 
 
 def build_grammar(language: Language, template: Path | None = None, scene: str = "kitchen",
@@ -136,7 +157,20 @@ def build_grammar(language: Language, template: Path | None = None, scene: str =
     if unsayable:
         raise VirbotError(f"the pronouncing dictionary cannot say {unsayable[0]!r}", where,
                           _line_with(template, unsayable[0]))
-    return Grammar(text, aliases, tuple(dict.fromkeys(left_out)))
+    body = " " + " ".join(re.findall(r"[a-z][a-z']*", _jsgf_body(text))) + " "
+    slots = {}
+    for field, ks in kinds.items():
+        if field == "robot":
+            continue
+        said = {}
+        for entry in vocabulary:
+            if entry.kind in ks and (keep is None or keep(entry)):
+                for phrase in (entry.name.replace("-", " "), *entry.aliases):
+                    phrase = phrase[4:] if phrase.startswith("the ") else phrase
+                    if f" {phrase} " in body:
+                        said.setdefault(phrase)
+        slots[field] = tuple(said)
+    return Grammar(text, aliases, tuple(dict.fromkeys(left_out)), slots)
 
 
 def _jsgf_body(text: str) -> str:
@@ -217,6 +251,49 @@ def write_wav(samples: np.ndarray, path: Path | str) -> Path:
     return path
 
 
+# ----------------------------------------------------------------------------- noise
+
+def estimated_snr_db(samples: np.ndarray, frame: int = 512) -> float:
+    """The signal-to-noise ratio as the audio itself shows it (dB): the louder half of its
+    frames against the quietest tenth (the pauses, where only the noise is)."""
+    x = np.asarray(samples, dtype=np.float64)
+    n = len(x) // frame
+    if n < 10:
+        return math.inf
+    power = np.sort((x[: n * frame].reshape(n, frame) ** 2).mean(axis=1))
+    quiet, loud = power[: n // 10].mean(), power[n // 2:].mean()
+    return math.inf if quiet <= 1e-9 else float(10 * math.log10(max(loud, 1e-9) / quiet))
+
+
+def denoised(samples: np.ndarray, n_fft: int = 512, hop: int = 256, quiet: float = 0.1,
+             smoothing: float = 0.98, floor: float = 0.1) -> np.ndarray:
+    """A Wiener filter (decision-directed a-priori SNR, Ephraim and Malah) with the noise's
+    spectrum taken from the quietest ``quiet`` share of frames: pocketsphinx's own noise
+    removal is not enough for the en-us model in heavy white noise. ``floor`` keeps a little
+    of every bin (less of it leaves "musical" noise that the model hears as words)."""
+    x = np.asarray(samples, dtype=np.float64)
+    window = np.hanning(n_fft + 1)[:-1]
+    padded = np.concatenate([np.zeros(n_fft), x, np.zeros(n_fft)])
+    frames = 1 + (len(padded) - n_fft) // hop
+    at = np.arange(n_fft)[None, :] + hop * np.arange(frames)[:, None]
+    spectrum = np.fft.rfft(padded[at] * window, axis=1)
+    power = np.abs(spectrum) ** 2
+    quietest = np.argsort(power.sum(axis=1))[: max(1, int(frames * quiet))]
+    noise = np.maximum(power[quietest].mean(axis=0), 1e-3 * n_fft)
+    gains = np.empty_like(power)
+    previous = np.zeros(power.shape[1])
+    for t in range(frames):
+        prior = smoothing * previous / noise + (1 - smoothing) * np.maximum(power[t] / noise - 1, 0)
+        gains[t] = np.maximum(prior / (1 + prior), floor)
+        previous = gains[t] ** 2 * power[t]
+    pieces = np.fft.irfft(spectrum * gains, n=n_fft, axis=1) * window
+    out, weight = np.zeros(len(padded)), np.zeros(len(padded))
+    np.add.at(out, at, pieces)
+    np.add.at(weight, at, np.broadcast_to(window ** 2, pieces.shape))
+    out = (out / np.maximum(weight, 1e-8))[n_fft: n_fft + len(x)]
+    return np.clip(np.round(out), -32768, 32767).astype("<i2")
+
+
 # ----------------------------------------------------------------------------- recognition
 
 @dataclass(frozen=True)
@@ -228,9 +305,11 @@ class Recognition:
     audio_s: float
     """Seconds of audio decoded."""
     decode_s: float
-    """Wall seconds the search for the best hypothesis took."""
+    """Wall seconds the best hypothesis took (the noise filter, when used, included)."""
     nbest_s: float = 0.0
-    """Wall seconds the N-best search took on top (pocketsphinx builds a word lattice)."""
+    """Wall seconds the N-best list took on top (its slots heard again)."""
+    denoised: bool = False
+    """Whether the audio was noisy enough to be filtered first."""
 
     @property
     def hypotheses(self) -> list[str]:
@@ -242,10 +321,25 @@ class Recognition:
         return (self.decode_s + self.nbest_s) / self.audio_s if self.audio_s else 0.0
 
 
+@dataclass(frozen=True)
+class _Slot:
+    """A thing, place or person in the best hypothesis: which words, which field, and the
+    audio it was heard in (sample indices)."""
+
+    field: str
+    first: int
+    end: int
+    """Word positions: words[first:end] is the slot's phrase."""
+    start_sample: int
+    end_sample: int
+
+
 class Recogniser:
     """A pocketsphinx decoder for one scene's grammar (or the open language model); build it
     once, then decode many utterances. Context grammars (:meth:`add_context`) share its
-    acoustic model: decoding in a context switches the search, nothing is reloaded."""
+    acoustic model: decoding in a context switches the search, nothing is reloaded. A second
+    decoder hears the slots again for the N-best list (its own, so its short utterances never
+    disturb the first one's searches)."""
 
     def __init__(self, language: Language | None = None, scene: str = "kitchen", *,
                  open_vocabulary: bool = False, grammar: Grammar | None = None, nbest: int = 5) -> None:
@@ -257,11 +351,13 @@ class Recogniser:
         self.grammar = None if open_vocabulary else grammar or build_grammar(self.language, scene=scene)
         self.contexts: dict[str, Grammar] = {}
         self._decoder = None
+        self._slot_decoder = None
+        self._slot_searches: dict[tuple[str, ...], str] = {}
         self._fsgs: dict[str, object] = {}
         self._active = "house"
 
     def setup(self) -> None:
-        """Start the decoder (about 0.2 s: the acoustic model and the dictionary)."""
+        """Start the decoders (about 0.2 s each: the acoustic model and the dictionary)."""
         if self._decoder is not None:
             return
         from pocketsphinx import Decoder
@@ -274,8 +370,11 @@ class Recogniser:
             path.write_text(self.grammar.text, encoding="utf-8")
             try:
                 self._decoder = Decoder(jsgf=str(path), bestpath=False, loglevel="FATAL")
+                if self.size > 1:
+                    self._slot_decoder = Decoder(jsgf=str(path), bestpath=False, loglevel="FATAL")
             except RuntimeError as e:
                 raise VirbotError(f"pocketsphinx rejects the grammar: {e}", "grammar.jsgf.in") from None
+        self._cmn = self._decoder.get_cmn()
         self._fsgs["house"] = self._decoder.get_fsg()
         self._active = "house"
         for name, grammar in self.contexts.items():
@@ -321,34 +420,131 @@ class Recogniser:
             self._active = name
         fsg = self._fsgs.get(name) if self.grammar is not None else None
         t0 = time.perf_counter()
-        d.start_utt()
-        d.process_raw(np.asarray(samples, dtype="<i2").tobytes(), full_utt=True)
-        d.end_utt()
-        best = d.hyp()
+        noisy = estimated_snr_db(samples) < DENOISE_BELOW_DB
+        if noisy:
+            samples = denoised(samples)
+        best = self._utterance(d, samples)
         t1 = time.perf_counter()
         scored: dict[str, float] = {}
         lmath = d.get_logmath()
         if best is not None:
-            self._keep(scored, fsg, best.hypstr, float(lmath.log(best.best_score)) if fsg is None else None)
-        if self.size > 1:
+            # With a grammar the swaps' scores are losses against the best: it scores 0.
+            self._keep(scored, fsg, best.hypstr, float(lmath.log(best.best_score)) if fsg is None else 0.0)
+        if self.size > 1 and fsg is None:
             for i, entry in enumerate(d.nbest()):
                 if i >= NBEST_SCAN or len(scored) >= self.size:
                     break
                 if entry is not None:
                     self._keep(scored, fsg, entry.hypstr, float(lmath.log(entry.score)))
+        elif self.size > 1 and scored:
+            grammar = self.grammar if context is None else self.contexts[context]
+            assert grammar is not None
+            for text, loss in self._swaps(samples, next(iter(scored)), grammar):
+                self._keep(scored, fsg, text, -loss)
+                if len(scored) >= self.size:
+                    break
         t2 = time.perf_counter()
         ranked = _ranked(scored)
-        return Recognition(tuple(ranked[: self.size]), len(samples) / RATE_HZ, t1 - t0, t2 - t1)
+        return Recognition(tuple(ranked[: self.size]), len(samples) / RATE_HZ, t1 - t0, t2 - t1, noisy)
+
+    def _utterance(self, decoder: object, samples: np.ndarray) -> object:
+        """One utterance decoded on its own: the feature extractor's noise estimate and the
+        cepstral mean start afresh, so what came before cannot change what is heard."""
+        d = decoder
+        d.reinit_feat()  # type: ignore[attr-defined]
+        d.set_cmn(self._cmn)  # type: ignore[attr-defined]
+        d.start_utt()  # type: ignore[attr-defined]
+        d.process_raw(np.asarray(samples, dtype="<i2").tobytes(), full_utt=True)  # type: ignore[attr-defined]
+        d.end_utt()  # type: ignore[attr-defined]
+        return d.hyp()  # type: ignore[attr-defined]
+
+    def _slots(self, words: Sequence[str], grammar: Grammar, samples: np.ndarray) -> list[_Slot]:
+        """The things, places and people of the best hypothesis (longest phrase first) and
+        where in the audio each was heard, from the decoder's word segmentation."""
+        d = self._decoder
+        assert d is not None
+        owner: list[tuple[int, int]] = []
+        for seg in d.seg():
+            for _ in seg.word.split("(", 1)[0].split() if seg.word[:1] not in "<[+" else ():
+                owner.append((seg.start_frame, seg.end_frame))
+        if len(owner) != len(words):
+            return []
+        phrases = sorted(((tuple(p.split()), f) for f, ps in grammar.slots.items() for p in ps),
+                         key=lambda pf: -len(pf[0]))
+        frame_s = 1 / float(d.config["frate"])
+        out, i = [], 0
+        while i < len(words):
+            for phrase, field in phrases:
+                if tuple(words[i: i + len(phrase)]) == phrase:
+                    j = i + len(phrase)
+                    a = max(0, int((owner[i][0] * frame_s - SLOT_MARGIN_S) * RATE_HZ))
+                    b = min(len(samples), int(((owner[j - 1][1] + 1) * frame_s + SLOT_MARGIN_S) * RATE_HZ))
+                    out.append(_Slot(field, i, j, a, b))
+                    i = j
+                    break
+            else:
+                i += 1
+        return out
+
+    def _heard_again(self, samples: np.ndarray, slot: _Slot, grammar: Grammar) -> dict[str, float]:
+        """The words ``slot`` could be, each with its log acoustic score on the slot's audio,
+        from the lattice of a one-slot grammar."""
+        d = self._slot_decoder
+        assert d is not None
+        choices = grammar.slots[slot.field]
+        search = self._slot_searches.get(choices)
+        if search is None:
+            search = f"slot-{len(self._slot_searches)}"
+            d.add_jsgf_string(search, f"#JSGF V1.0;\ngrammar slot;\npublic <slot> = [the | a | my] "
+                                      f"({' | '.join(choices)});\n")
+            self._slot_searches[choices] = search
+        if d.current_search() != search:
+            d.activate_search(search)
+        if self._utterance(d, samples[slot.start_sample: slot.end_sample]) is None:
+            return {}
+        lmath = d.get_logmath()
+        heard: dict[str, float] = {}
+        for i, entry in enumerate(d.nbest()):
+            if i >= NBEST_SCAN or len(heard) > SLOT_ALTERNATIVES:
+                break
+            said = entry.hypstr.split()
+            word = " ".join(said[1:] if said[:1] in (["the"], ["a"], ["my"]) else said)
+            if word and word not in heard:
+                heard[word] = float(lmath.log(entry.score))
+        return heard
+
+    def _swaps(self, samples: np.ndarray, best: str, grammar: Grammar) -> list[tuple[str, float]]:
+        """The best hypothesis with one or two slots' words swapped for what the slot may also
+        have been, each with the log score it loses, least first."""
+        words = best.split()
+        swaps: list[list[tuple[_Slot, str, float]]] = []
+        for slot in self._slots(words, grammar, samples):
+            heard = self._heard_again(samples, slot, grammar)
+            if not heard:
+                continue
+            own = heard.get(" ".join(words[slot.first: slot.end]), max(heard.values()))
+            swaps.append([(slot, w, max(own - s, 0.0)) for w, s in heard.items()
+                          if w != " ".join(words[slot.first: slot.end])])
+
+        def swapped(*changes: tuple[_Slot, str, float]) -> tuple[str, float]:
+            out = list(words)
+            for slot, word, _ in sorted(changes, key=lambda c: -c[0].first):
+                out[slot.first: slot.end] = word.split()
+            return " ".join(out), sum(c[2] for c in changes)
+
+        found = [swapped(c) for options in swaps for c in options]
+        for i, first in enumerate(swaps):
+            for second in swaps[i + 1:]:
+                found += [swapped(a, b) for a in first for b in second]
+        return sorted(found, key=lambda tl: tl[1])
 
     @staticmethod
-    def _keep(scored: dict[str, float], fsg: object, hyp: str, log_score: float | None) -> None:
+    def _keep(scored: dict[str, float], fsg: object, hyp: str, log_score: float) -> None:
         text = " ".join(hyp.split())
-        if not text or (text in scored and log_score is None):
+        if not text or (fsg is not None and not fsg.accept(text)):  # type: ignore[attr-defined]
             return
-        if fsg is not None and not fsg.accept(text):  # type: ignore[attr-defined]
-            return
-        if text not in scored or (log_score is not None and (math.isnan(scored[text]) or log_score > scored[text])):
-            scored[text] = math.nan if log_score is None else log_score
+        if text not in scored or log_score > scored[text]:
+            scored[text] = log_score
 
 
 def _ranked(scored: dict[str, float]) -> list[tuple[str, float]]:
@@ -356,16 +552,13 @@ def _ranked(scored: dict[str, float]) -> list[tuple[str, float]]:
     if not scored:
         return []
     items = list(scored.items())
-    finite = [s for _, s in items if not math.isnan(s)]
-    top = max(finite) if finite else 0.0
-    # The 1-best has no N-best score of its own until the N-best scan meets it: give it the best.
-    logs = [(h, top if math.isnan(s) else s) for h, s in items]
-    first = logs[0][0]
-    logs.sort(key=lambda hs: (hs[0] != first, -hs[1]))
+    first = items[0][0]
+    items.sort(key=lambda hs: (hs[0] != first, -hs[1]))
+    top = max(s for _, s in items)
     base = math.log(1.0001) / ACOUSTIC_SCALE
-    weights = [math.exp((s - top) * base) for _, s in logs]
+    weights = [math.exp((s - top) * base) for _, s in items]
     total = sum(weights)
-    return [(h, round(w / total, 4)) for (h, _), w in zip(logs, weights)]
+    return [(h, round(w / total, 4)) for (h, _), w in zip(items, weights)]
 
 
 @lru_cache(maxsize=4)
