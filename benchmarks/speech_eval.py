@@ -21,7 +21,10 @@ share of commands carried out correctly, i.e. whose final CDs equal the intended
 "asks" columns give the share where the robot asks to repeat instead (not counted correct,
 but better than doing the wrong thing). A plot of (a)-(c) against SNR goes to
 docs/speech-eval.png. Decoding time is measured per utterance on one core (pocketsphinx is
-single-threaded) as the real-time factor, N-best search included.
+single-threaded) as the real-time factor, the noise filter and the N-best list included (the
+recogniser's N-best: each thing, place and person of the best hypothesis heard again against a
+one-slot grammar, virbot_vr.speech). Each utterance is decoded on its own (pocketsphinx's noise
+estimate and cepstral mean reset), so the figures do not depend on the order or the --jobs.
 
 (d) is one step further, the paper's other use of scripts ("it rejects words that do not fit
 into the currently active script"): the same audio decoded again with the script's context
@@ -503,7 +506,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     with_nbest = sum(o.decode_s + o.nbest_s for o in outcomes) / audio
     worst = max((o.decode_s + o.nbest_s) / o.audio_s for o in outcomes)
     print(f"decoding (house grammar, one core per process): best hypothesis RTF {best:.3f} ({1 / best:.0f}x faster "
-          f"than real time); with the {args.nbest}-best lattice search RTF {with_nbest:.3f} "
+          f"than real time, noise filter included); with the {args.nbest}-best list (slots heard again) RTF {with_nbest:.3f} "
           f"({1 / with_nbest:.1f}x), worst utterance {worst:.2f}; goal >= 20x: best hypothesis "
           f"{'met' if 1 / best >= 20 else 'MISSED'}, with N-best {'met' if 1 / with_nbest >= 20 else 'MISSED'}")
     if not args.no_plot:

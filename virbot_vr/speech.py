@@ -507,6 +507,8 @@ class Recogniser:
         for i, entry in enumerate(d.nbest()):
             if i >= NBEST_SCAN or len(heard) > SLOT_ALTERNATIVES:
                 break
+            if entry is None:
+                continue
             said = entry.hypstr.split()
             word = " ".join(said[1:] if said[:1] in (["the"], ["a"], ["my"]) else said)
             if word and word not in heard:
