@@ -218,7 +218,9 @@ def _inserted(said: str, heard: str) -> bool:
 
 class WorldCheck:
     """Context from the world state: whoever a command hands something to or goes with is in
-    the house, and the things it names are somewhere in it."""
+    the house, and the things it names are somewhere in it; and the robot knows who speaks,
+    who calls herself "me", not by her name ("give the mom the coffee", said by the mother,
+    is something else misheard)."""
 
     def __init__(self, language: Language) -> None:
         from virbot_vr.scene import load_scene
@@ -228,9 +230,10 @@ class WorldCheck:
         at = {name: p.support for name, p in scene.objects.items() if p.support}
         at.update({agent: s.at for agent, s in scene.start.items()})
         self.world = WorldState(at=at, agents=frozenset(scene.start))
+        self.language = language
         self.vocabulary = language.vocabulary
 
-    def __call__(self, reading: Reading) -> str:
+    def __call__(self, reading: Reading, speaker: str | None = None) -> str:
         for cd in reading.cds:
             for _, v in cd.slots:
                 if not isinstance(v, str) or v in (NIL, "?"):
@@ -240,6 +243,9 @@ class WorldCheck:
                     return f"the {v} is not in the house"
                 if kind == "object" and self.world.where(v) is None:
                     return f"there is no {v} in the house"
+        if speaker is not None and any(t.kind == "entity" and t.value == speaker
+                                       for t in self.language.tokens(normalise(reading.hypothesis))):
+            return f"the {speaker} is speaking, and would say me"
         return ""
 
 
@@ -249,8 +255,11 @@ def score(language: Language, command: Command, voice: str, snr: float | None, n
     right, asked, got = {}, {}, {}
     literal = bool(top) and normalise(top) == normalise(command.said)
     right["literal"], asked["literal"], got["literal"] = literal, not top, command.cds if literal else ()
-    for way, hyps, accept in (("CDs", nbest, None), ("CDs+context", nbest, context),
-                              ("context grammar", nbest_in_context, context)):
+    def in_context(reading: Reading) -> str:
+        return context(reading, command.speaker)
+
+    for way, hyps, accept in (("CDs", nbest, None), ("CDs+context", nbest, in_context),
+                              ("context grammar", nbest_in_context, in_context)):
         choice = language.choose(hyps, command.speaker, accept)
         got[way] = choice.chosen.cds if choice.chosen else ()
         asked[way] = choice.chosen is None
@@ -280,7 +289,7 @@ def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbe
                 return entry.name in world.world.agents
             return True
         recogniser.add_context(name, keep)
-        accept[name] = (lambda sc: lambda r: sc(r) or world(r))(context_for(name, language))
+        accept[name] = (lambda sc: lambda r, speaker: sc(r) or world(r, speaker))(context_for(name, language))
     recogniser.setup()
     _STATE.update(language=language, recogniser=recogniser, accept=accept, seed=seed, snrs=tuple(snrs),
                   voices=tuple(voices))

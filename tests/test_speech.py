@@ -65,6 +65,30 @@ def test_a_context_grammar_only_listens_for_likely_things(language: Language) ->
     assert "milk" in objects and "mail" not in objects and "newspaper" not in objects
 
 
+def _noisy(samples: np.ndarray, snr_db: float, seed: int) -> np.ndarray:
+    noise = np.random.default_rng(seed).standard_normal(len(samples))
+    noise *= samples.astype(np.float64).std() / 10 ** (snr_db / 20)
+    return np.clip(samples + noise, -32768, 32767).astype("<i2")
+
+
+def test_an_utterance_is_heard_the_same_whatever_came_before(recogniser: Recogniser) -> None:
+    milk = _noisy(synthesize("robot, bring me the milk", Voice("en-us", 160)), 6, 1)
+    other = _noisy(synthesize("go to the bathroom", Voice("en-gb", 170)), 3, 2)
+    first = recogniser.decode(milk).nbest
+    recogniser.decode(other)
+    recogniser.decode(np.zeros(8000, dtype="<i2"))
+    assert recogniser.decode(milk).nbest == first
+
+
+def test_the_nbest_list_offers_other_things_for_each_slot(recogniser: Recogniser, language: Language) -> None:
+    heard = recogniser.decode(_noisy(synthesize("give the milk to the father", Voice("en-us", 160)), 6, 4))
+    assert len(heard.nbest) > 1 and heard.denoised
+    readings = [language.read(h, "mother") for h in heard.hypotheses]
+    assert all(r.ok for r in readings)  # every swap stays inside the grammar
+    assert len({r.cds for r in readings}) == len(readings)  # each one means something else
+    assert heard.real_time_factor < 0.2
+
+
 def test_noise_still_gives_a_command_or_a_repeat_request(recogniser: Recogniser, language: Language) -> None:
     speech = synthesize("robot, bring me the milk", Voice("en-us", 160))
     rng = np.random.default_rng(3)

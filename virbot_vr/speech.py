@@ -103,8 +103,8 @@ def build_grammar(language: Language, template: Path | None = None, scene: str =
     where = display(template)
     known = dictionary_words()
     vocabulary, lexicon = language.vocabulary, language.lexicon
-    kinds = {"objects": ("object",), "places": ("room", "furniture"), "people": ("person",),
-             "robot": ("robot",)}
+    kinds = {"objects": ("object",), "places": ("room", "furniture"), "furniture": ("furniture",),
+             "people": ("person",), "robot": ("robot",)}
     aliases: dict[str, tuple[str, ...]] = {}
     left_out: list[str] = []
     for field, ks in kinds.items():
@@ -140,8 +140,8 @@ def build_grammar(language: Language, template: Path | None = None, scene: str =
         if kind == "ignore" and name is None and chosen is not None:
             ignored = [" ".join(k) for k, v in lexicon.phrases.items() if v[0] == "ignore"]
             return "(" + " | ".join(_pick(ignored, chosen, "in the lexicon's ignore list", where, line, known)) + ")"
-        raise VirbotError(f"unknown field {m.group(0)!r} (fields: {{objects}} {{places}} {{people}} "
-                          "{robot}, each also as {objects names}; {verb NAME} {verb NAME: w | w} "
+        raise VirbotError(f"unknown field {m.group(0)!r} (fields: {{objects}} {{places}} {{furniture}} "
+                          "{people} {robot}, each also as {objects names}; {verb NAME} {verb NAME: w | w} "
                           "{ignore: w | w})", where, line)
 
     out: list[str] = []
@@ -323,10 +323,9 @@ class Recognition:
 
 @dataclass(frozen=True)
 class _Slot:
-    """A thing, place or person in the best hypothesis: which words, which field, and the
-    audio it was heard in (sample indices)."""
+    """A thing, place or person in the best hypothesis: which words, and the audio it was
+    heard in (sample indices)."""
 
-    field: str
     first: int
     end: int
     """Word positions: words[first:end] is the slot's phrase."""
@@ -439,7 +438,7 @@ class Recogniser:
         elif self.size > 1 and scored:
             grammar = self.grammar if context is None else self.contexts[context]
             assert grammar is not None
-            for text, loss in self._swaps(samples, next(iter(scored)), grammar):
+            for text, loss in self._swaps(samples, next(iter(scored)), grammar, fsg):
                 self._keep(scored, fsg, text, -loss)
                 if len(scored) >= self.size:
                     break
@@ -469,29 +468,27 @@ class Recogniser:
                 owner.append((seg.start_frame, seg.end_frame))
         if len(owner) != len(words):
             return []
-        phrases = sorted(((tuple(p.split()), f) for f, ps in grammar.slots.items() for p in ps),
-                         key=lambda pf: -len(pf[0]))
+        phrases = sorted({tuple(p.split()) for ps in grammar.slots.values() for p in ps}, key=lambda p: -len(p))
         frame_s = 1 / float(d.config["frate"])
         out, i = [], 0
         while i < len(words):
-            for phrase, field in phrases:
+            for phrase in phrases:
                 if tuple(words[i: i + len(phrase)]) == phrase:
                     j = i + len(phrase)
                     a = max(0, int((owner[i][0] * frame_s - SLOT_MARGIN_S) * RATE_HZ))
                     b = min(len(samples), int(((owner[j - 1][1] + 1) * frame_s + SLOT_MARGIN_S) * RATE_HZ))
-                    out.append(_Slot(field, i, j, a, b))
+                    out.append(_Slot(i, j, a, b))
                     i = j
                     break
             else:
                 i += 1
         return out
 
-    def _heard_again(self, samples: np.ndarray, slot: _Slot, grammar: Grammar) -> dict[str, float]:
-        """The words ``slot`` could be, each with its log acoustic score on the slot's audio,
-        from the lattice of a one-slot grammar."""
+    def _heard_again(self, samples: np.ndarray, slot: _Slot, choices: tuple[str, ...]) -> dict[str, float]:
+        """The words ``slot`` could be (of ``choices``), each with its log acoustic score on the
+        slot's audio, from the lattice of a one-slot grammar."""
         d = self._slot_decoder
         assert d is not None
-        choices = grammar.slots[slot.field]
         search = self._slot_searches.get(choices)
         if search is None:
             search = f"slot-{len(self._slot_searches)}"
@@ -515,18 +512,24 @@ class Recogniser:
                 heard[word] = float(lmath.log(entry.score))
         return heard
 
-    def _swaps(self, samples: np.ndarray, best: str, grammar: Grammar) -> list[tuple[str, float]]:
+    def _swaps(self, samples: np.ndarray, best: str, grammar: Grammar, fsg: object) -> list[tuple[str, float]]:
         """The best hypothesis with one or two slots' words swapped for what the slot may also
-        have been, each with the log score it loses, least first."""
+        have been (the words the grammar allows there), each with the log score it loses,
+        least first."""
         words = best.split()
         swaps: list[list[tuple[_Slot, str, float]]] = []
         for slot in self._slots(words, grammar, samples):
-            heard = self._heard_again(samples, slot, grammar)
+            own = " ".join(words[slot.first: slot.end])
+            fields = [f for f, ps in grammar.slots.items() if own in ps]
+            said = dict.fromkeys(p for f in fields for p in grammar.slots[f])
+            choices = tuple(p for p in said if p == own or fsg.accept(  # type: ignore[attr-defined]
+                " ".join([*words[: slot.first], p, *words[slot.end:]])))
+            heard = self._heard_again(samples, slot, choices)
             if not heard:
                 continue
-            own = heard.get(" ".join(words[slot.first: slot.end]), max(heard.values()))
-            swaps.append([(slot, w, max(own - s, 0.0)) for w, s in heard.items()
-                          if w != " ".join(words[slot.first: slot.end])])
+            # A word the slot's own decoding prefers loses less than nothing.
+            score = heard.get(own, max(heard.values()))
+            swaps.append([(slot, w, score - s) for w, s in heard.items() if w != own])
 
         def swapped(*changes: tuple[_Slot, str, float]) -> tuple[str, float]:
             out = list(words)
