@@ -10,7 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from virbot_vr.cli import main
 from virbot_vr.errors import VirbotError
+from virbot_vr.files import scene_dir
 from virbot_vr.scene import load_scene
 from virbot_vr.trajectory import PoseRecord, dumps
 from virbot_vr.usersim import UserSim, load_story, simulate
@@ -79,3 +81,20 @@ def test_same_seed_same_bytes_other_seed_other_noise() -> None:
     assert a == b
     other = [dumps(r) for r in simulate(dataclasses.replace(story, seed=story.seed + 1)).records]
     assert len(other) == len(a) and other != a
+
+
+@pytest.mark.parametrize("change, message", [
+    (('seed = 13', 'gaze_noise = "lots"'), "7: gaze_noise must be a number of at least 0"),
+    (('seed = 13', 'pointing_noise = -3'), "7: pointing_noise must be a number of at least 0"),
+    (('seed = 13', 'seed = 1.5'), "7: seed must be a whole number"),
+    (('for = 2.2', 'for = "long"'), "14: point: for must be a positive number"),
+    (('nbest = [["put the newspaper over there", 0.77], ["put the newspaper over here", 0.52]]',
+      'nbest = ["put it there"]'), '14: point: nbest must be a list of ["words", score] pairs'),
+])
+def test_bad_story_values_name_their_line(tmp_path, capsys, change, message) -> None:
+    text = (scene_dir("kitchen") / "stories" / "put-that-there.toml").read_text()
+    assert change[0] in text
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace(change[0], change[1]))
+    assert main(["simulate", str(bad), "--out", str(tmp_path / "x.jsonl")]) == 2
+    assert capsys.readouterr().err.strip() == f"virbot: {bad}:{message}"

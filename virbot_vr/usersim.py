@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from .errors import VirbotError
-from .files import display, load_toml, scene_dir
+from .files import display, line_of, load_toml, scene_dir
 from .geometry import Pose, quat_about, quat_look, quat_mul, slerp, yaw_quat
 from .scene import Scene, load_scene, top_under
 from .trajectory import HANDS, Header, PoseRecord, Record, SpeechRecord, Trajectory
@@ -117,14 +117,38 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
                 raise fail(f"{do}: unknown {key} {args[key]!r}", line)
         if "at" in args and do in ("look", "point") and not _known_target(scene, args["at"]):
             raise fail(f"{do}: unknown target {args['at']!r}", line)
+        key, size = {"put": ("at", 2), "point": ("offset", 3)}.get(do, ("", 0))
+        if key in args and not _numbers(args[key], size):
+            raise fail(f"{do}: {key} must be a list of {size} numbers", line)
+        for key in ("for", "angle"):
+            if key in args and not (_number(args[key]) and args[key] > 0):
+                raise fail(f"{do}: {key} must be a positive number", line)
+        if "nbest" in args and not (isinstance(args["nbest"], list) and args["nbest"] and all(
+                isinstance(h, list) and len(h) == 2 and isinstance(h[0], str) and _number(h[1]) for h in args["nbest"])):
+            raise fail(f"{do}: nbest must be a list of [\"words\", score] pairs", line)
         steps.append(Step(do, MappingProxyType(args), line))
     if not steps:
         raise fail("a story needs [[step]] entries")
+    for key, least in (("rate_hz", 1.0), ("seed", 0.0), ("jitter", 0.0), ("pointing_noise", 0.0),
+                       ("gaze_noise", 0.0), ("yaw", -math.inf)):
+        if key in data and not (_number(data[key]) and data[key] >= least):
+            line = line_of(lines, key)
+            raise fail(f"{key} must be a number" + (f" of at least {least:g}" if least > -math.inf else ""), line)
+    if "seed" in data and not isinstance(data["seed"], int):
+        raise fail("seed must be a whole number", line_of(lines, "seed"))
     yaw = data.get("yaw")
     return Story(path.stem, where, scene.name, user, start, bool(data.get("seated", False)),
                  None if yaw is None else math.radians(float(yaw)), float(data.get("rate_hz", 90)),
                  int(data.get("seed", 0)), float(data.get("jitter", 0.0)),
                  float(data.get("pointing_noise", 0.0)), float(data.get("gaze_noise", 0.0)), tuple(steps))
+
+
+def _number(v: object) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _numbers(v: object, n: int) -> bool:
+    return isinstance(v, list) and len(v) == n and all(_number(x) for x in v)
 
 
 def _known_target(scene: Scene, name: object) -> bool:
