@@ -231,7 +231,10 @@ def _resampled(path: Path) -> np.ndarray:
     if shutil.which("sox") is None:
         raise VirbotError("the audio is not 16 kHz mono 16-bit, and sox (to convert it) is not installed",
                           display(path))
-    r = subprocess.run(["sox", str(path), "-t", "raw", "-r", str(RATE_HZ), "-c", "1", "-b", "16",
+    # -R: sox's dither (which it adds when it writes 16 bits) repeatable, so the same file
+    # always gives the same samples and the speech benchmark is reproducible. Not -D: without
+    # dither espeak's digital silences leave pocketsphinx hearing nothing at all.
+    r = subprocess.run(["sox", "-R", str(path), "-t", "raw", "-r", str(RATE_HZ), "-c", "1", "-b", "16",
                         "-e", "signed-integer", "-L", "-"], capture_output=True)
     if r.returncode != 0:
         msg = r.stderr.decode(errors="replace").strip().splitlines()
