@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -85,6 +86,20 @@ def _size(text: str) -> tuple[int, int]:
     if not (w.isdigit() and h.isdigit() and 16 <= int(w) <= 4096 and 16 <= int(h) <= 4096):
         raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 640x480, not {text!r}")
     return int(w), int(h)
+
+
+def _seconds(positive: bool) -> Callable[[str], float]:
+    """An argparse type: a finite number of seconds, above zero or at least zero."""
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            v = math.nan
+        if not math.isfinite(v) or v < 0 or (positive and v == 0):
+            raise argparse.ArgumentTypeError(f"expected a {'positive' if positive else 'non-negative'} number of "
+                                             f"seconds, not {text!r}")
+        return v
+    return parse
 
 
 def _replay(args: argparse.Namespace) -> int:
@@ -301,7 +316,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demo", help="the main job: the bundled breakfast, end to end")
     p.add_argument("--out", type=Path, default=Path("out/breakfast"), help="where events and snapshots go")
-    p.add_argument("--every", type=float, default=10.0, metavar="SECONDS", help="seconds between snapshots")
+    p.add_argument("--every", type=_seconds(True), default=10.0, metavar="SECONDS", help="seconds between snapshots")
     p.set_defaults(func=_demo)
 
     p = sub.add_parser("check", help="validate every data file (errors as file:line)")
@@ -311,7 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("trajectory", metavar="TRAJECTORY", help="a .jsonl file or a bundled name (breakfast-mother)")
     p.add_argument("--events", type=Path, metavar="FILE", help="also write the events as JSON Lines")
     p.add_argument("--snapshots", type=Path, metavar="DIR", help="save pictures here while replaying")
-    p.add_argument("--every", type=float, default=1.0, metavar="SECONDS", help="seconds between snapshots")
+    p.add_argument("--every", type=_seconds(True), default=1.0, metavar="SECONDS", help="seconds between snapshots")
     p.add_argument("--camera", default="kitchen", help="camera for --snapshots")
     p.add_argument("--size", type=_size, default=(640, 480), help="snapshot size, WIDTHxHEIGHT")
     p.add_argument("--quiet", action="store_true", help="print nothing (use with --events)")
@@ -320,7 +335,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("snapshot", help="render the house off-screen from a named camera")
     p.add_argument("--trajectory", metavar="T", help="replay this trajectory first")
-    p.add_argument("--at", type=float, metavar="SECONDS", help="how far into the trajectory")
+    p.add_argument("--at", type=_seconds(False), metavar="SECONDS", help="how far into the trajectory")
     p.add_argument("--camera", default="kitchen", help="kitchen, house, robot or user")
     p.add_argument("--size", type=_size, default=(640, 480), help="WIDTHxHEIGHT")
     p.add_argument("--out", type=Path, required=True, metavar="FILE.png")
