@@ -147,3 +147,16 @@ def test_without_vulkan_replay_runs_and_snapshot_says_why(tmp_path: Path) -> Non
     run = virbot("replay", "put-that-there", "--quiet", "--events", str(events))
     assert run.returncode == 0, run.stderr
     assert "(ATTEND (ACTOR mother) (OBJECT hand) (TO coffee-table))" in events.read_text()
+
+
+@pytest.mark.parametrize("argv", [
+    ["replay", "put-that-there", "--snapshots", "SNAPS", "--every", "0"],
+    ["replay", "put-that-there", "--snapshots", "SNAPS", "--every", "nan"],
+    ["snapshot", "--trajectory", "put-that-there", "--at", "-5", "--out", "SNAPS/a.png"],
+])
+def test_cli_refuses_bad_seconds(tmp_path: Path, capsys: pytest.CaptureFixture, argv: list[str]) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main([a.replace("SNAPS", str(tmp_path)) for a in argv])
+    assert stop.value.code == 2
+    assert "number of seconds" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
