@@ -5,6 +5,10 @@ point at, grab, open a door, pour, put down, say. The simulator turns them into 
 the trajectory's rate: walking along the shortest path of the place graph with a speed ramp
 and a slight head bob, the head turning towards what matters, hands reaching on minimum-jerk
 paths. Optional seeded noise jitters the poses and turns each pointing gesture off target.
+
+A story's header: ``user``, ``start`` (a place), ``yaw`` (degrees), ``seated``, ``rate_hz``,
+``seed``, ``jitter`` (metres), ``pointing_noise`` and ``gaze_noise`` (degrees RMS: how far
+the finger and the face miss the target while pointing).
 """
 
 from __future__ import annotations
