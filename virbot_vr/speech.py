@@ -57,11 +57,18 @@ SLOT_MARGIN_S = 0.15
 hypothesis's word boundaries are only as good as its words."""
 SLOT_ALTERNATIVES = 4
 """At most this many other words per slot."""
-DENOISE_BELOW_DB = 10.0
+DENOISE_BELOW_DB = 30.0
 """Wiener-filter the audio before decoding when its estimated signal-to-noise ratio
-(:func:`estimated_snr_db`) is below this (dB). Measured with the speech benchmark on seed
-101 (not the reported seed 7): at 7 dB and below it makes the best hypothesis right more
-often (7 dB: 55% -> 62%, 3 dB: 23% -> 42%); at 10 dB and in clean speech it did not help."""
+(:func:`estimated_snr_db`) is below this (dB), i.e. whenever there is noise to speak of
+(espeak's clean speech estimates at over 100 dB). Measured with the speech benchmark on seed
+101, not the reported seed 7: commands right with CDs and context at 20/15/10/7/5 dB went
+from 74/64/62/62/60% to 86/74/71/62/60% (10 dB and 7 dB were filtered in both runs)."""
+SEARCH = {"topn": 6, "beam": 1e-40, "pbeam": 1e-35, "wbeam": 1e-25}
+"""pocketsphinx's search settings for the grammars (its defaults: topn 4, beams 1e-48, 1e-48,
+7e-29): more Gaussians per frame hear noisy speech better, narrower beams pay for them. Tuned
+with the speech benchmark on seed 101, not the reported seed 7: commands right with CDs and
+context at clean/15/10/7/5 dB went from 90/74/71/62/60% to 93/76/69/67/57%, decoding about 4%
+faster (topn 8 gave 93/79/71/67/62% but about 7% slower, too near 20x real time)."""
 ACOUSTIC_SCALE = 10.0
 """Log-likelihood differences are divided by this before they become the posterior-like
 scores of the N-best list (the usual acoustic weight; the order does not depend on it)."""
@@ -272,7 +279,8 @@ def denoised(samples: np.ndarray, n_fft: int = 512, hop: int = 256, quiet: float
              smoothing: float = 0.98, floor: float = 0.1) -> np.ndarray:
     """A Wiener filter (decision-directed a-priori SNR, Ephraim and Malah) with the noise's
     spectrum taken from the quietest ``quiet`` share of frames: pocketsphinx's own noise
-    removal is not enough for the en-us model in heavy white noise. ``floor`` keeps a little
+    removal is not enough for the en-us model in heavy white noise (``hop`` must divide
+    ``n_fft``). ``floor`` keeps a little
     of every bin (less of it leaves "musical" noise that the model hears as words)."""
     x = np.asarray(samples, dtype=np.float64)
     window = np.hanning(n_fft + 1)[:-1]
@@ -290,9 +298,11 @@ def denoised(samples: np.ndarray, n_fft: int = 512, hop: int = 256, quiet: float
         gains[t] = np.maximum(prior / (1 + prior), floor)
         previous = gains[t] ** 2 * power[t]
     pieces = np.fft.irfft(spectrum * gains, n=n_fft, axis=1) * window
-    out, weight = np.zeros(len(padded)), np.zeros(len(padded))
-    np.add.at(out, at, pieces)
-    np.add.at(weight, at, np.broadcast_to(window ** 2, pieces.shape))
+    out, weight = np.zeros(len(padded) + n_fft), np.zeros(len(padded) + n_fft)
+    for k in range(0, n_fft, hop):  # overlap-add, one hop-wide column of frames at a time
+        part = slice(k, k + frames * hop)
+        out[part] += pieces[:, k: k + hop].ravel()
+        weight[part] += np.tile(window[k: k + hop] ** 2, frames)
     out = (out / np.maximum(weight, 1e-8))[n_fft: n_fft + len(x)]
     return np.clip(np.round(out), -32768, 32767).astype("<i2")
 
@@ -371,9 +381,9 @@ class Recogniser:
             path = Path(tmp) / "virbot.jsgf"
             path.write_text(self.grammar.text, encoding="utf-8")
             try:
-                self._decoder = Decoder(jsgf=str(path), bestpath=False, loglevel="FATAL")
+                self._decoder = Decoder(jsgf=str(path), bestpath=False, loglevel="FATAL", **SEARCH)
                 if self.size > 1:
-                    self._slot_decoder = Decoder(jsgf=str(path), bestpath=False, loglevel="FATAL")
+                    self._slot_decoder = Decoder(jsgf=str(path), bestpath=False, loglevel="FATAL", **SEARCH)
             except RuntimeError as e:
                 raise VirbotError(f"pocketsphinx rejects the grammar: {e}", "grammar.jsgf.in") from None
         self._cmn = self._decoder.get_cmn()
