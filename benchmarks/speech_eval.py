@@ -34,8 +34,17 @@ so (d) never meets a command it cannot hear; a user asking for the mail while ma
 breakfast would be heard as something else.
 
 The default run (14 commands, 3 voices, 6 noise levels: 252 utterances, two decodings each)
-takes about 3.5 minutes on 2 cores; ``--full`` (56 commands, 6 voices, 12 levels: 4,032
-utterances) just under an hour.
+takes about 35 seconds on 2 cores; ``--full`` (56 commands, 6 voices, 12 levels: 4,032
+utterances) about 16 times that (estimated from the default run's pace, not re-measured).
+
+Measured (default run, seed 7, 2 cores shared with other work), commands carried out correctly
+by (a)/(b)/(c)/(d): clean 62/93/93/95%, 15 dB 24/90/93/95%, 10 dB 36/81/86/88%, 7 dB
+33/67/76/79%, 5 dB 29/60/62/60%, 3 dB 21/57/62/64%. The literal column is low even in light
+noise because it counts every word: the noise filter leaves short sounds heard as "the",
+"my", "uh" (the meaning survives, as (b) shows). Where (a) is nearest 30% (5 dB), (c) is 62%:
+the goal of 95% is missed. Decoding RTF 0.039 for the best hypothesis and 0.047 (21x faster
+than real time) with the 5-best list; goal 20x met, narrowly. The decoder settings, the noise
+filter's threshold and its parameters were tuned on seed 101, never on seed 7.
 
     .venv/bin/python benchmarks/speech_eval.py [--full] [--seed N] [--commands N] [--nbest N]
         [--snr 20 10 5 ...] [--jobs N] [--plot FILE.png] [--misses] [--by-voice]
