@@ -477,8 +477,10 @@ class Recogniser:
         assert d is not None
         owner: list[tuple[int, int]] = []
         for seg in d.seg():
-            for _ in seg.word.split("(", 1)[0].split() if seg.word[:1] not in "<[+" else ():
-                owner.append((seg.start_frame, seg.end_frame))
+            if seg.word[:1] in "<[+":  # silence and noise fillers
+                continue
+            # A grammar word may be several spoken ones ("could you"), or an alternate "the(2)".
+            owner += [(seg.start_frame, seg.end_frame)] * len(seg.word.split("(", 1)[0].split())
         if len(owner) != len(words):
             return []
         phrases = sorted({tuple(p.split()) for ps in grammar.slots.values() for p in ps}, key=lambda p: -len(p))
@@ -537,6 +539,8 @@ class Recogniser:
             said = dict.fromkeys(p for f in fields for p in grammar.slots[f])
             choices = tuple(p for p in said if p == own or fsg.accept(  # type: ignore[attr-defined]
                 " ".join([*words[: slot.first], p, *words[slot.end:]])))
+            if len(choices) < 2:
+                continue
             heard = self._heard_again(samples, slot, choices)
             if not heard:
                 continue
