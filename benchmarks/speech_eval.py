@@ -14,9 +14,11 @@ share of commands carried out correctly, i.e. whose final CDs equal the intended
 - (a) literal: the top hypothesis taken literally; it must be the words said (normalised:
   lower case, punctuation dropped), or the robot does not do the right thing;
 - (b) CDs: `Language.choose` over the N-best list, without context;
-- (c) CDs + context: `Language.choose` with the context of the command's script
-  (`scripts.context_for`) and the world state (a person the command hands something to or
-  goes with must be in the house, a thing must be somewhere in it).
+- (c) CDs + context: `Language.choose` with the context the robot uses in a replay
+  (`scripts.context_for`, as `Interface.speech` gets it): the objects the command's script
+  makes likely, the world state (a person the command hands something to or goes with must
+  be in the house, a thing must be somewhere in it) and who speaks (the mother asks for
+  something for "me", not for "the mother").
 
 "asks" columns give the share where the robot asks to repeat instead (not counted correct,
 but better than doing the wrong thing). A plot of (a)-(c) against SNR goes to
@@ -63,14 +65,15 @@ import time
 import tomllib
 from collections import defaultdict
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from virbot_vr.cd import CD, NIL, parse_all
+from virbot_vr.cd import CD, parse_all
 from virbot_vr.files import project_root
-from virbot_vr.language import Language, Reading, load_language, normalise
+from virbot_vr.scene import load_scene
+from virbot_vr.language import Language, load_language, normalise
 from virbot_vr.scripts import context_for, load_scripts
 from virbot_vr.speech import RATE_HZ, Recogniser, Recognition, Voice, synthesize
 
@@ -225,48 +228,13 @@ def _inserted(said: str, heard: str) -> bool:
     return matched < len(b)
 
 
-class WorldCheck:
-    """Context from the world state: whoever a command hands something to or goes with is in
-    the house, and the things it names are somewhere in it; and the robot knows who speaks,
-    who calls herself "me", not by her name ("give the mom the coffee", said by the mother,
-    is something else misheard)."""
-
-    def __init__(self, language: Language) -> None:
-        from virbot_vr.scene import load_scene
-        from virbot_vr.world import WorldState
-
-        scene = load_scene("kitchen")
-        at = {name: p.support for name, p in scene.objects.items() if p.support}
-        at.update({agent: s.at for agent, s in scene.start.items()})
-        self.world = WorldState(at=at, agents=frozenset(scene.start))
-        self.language = language
-        self.vocabulary = language.vocabulary
-
-    def __call__(self, reading: Reading, speaker: str | None = None) -> str:
-        for cd in reading.cds:
-            for _, v in cd.slots:
-                if not isinstance(v, str) or v in (NIL, "?"):
-                    continue
-                kind = self.vocabulary.kind(v)
-                if kind == "person" and v not in self.world.agents:
-                    return f"the {v} is not in the house"
-                if kind == "object" and self.world.where(v) is None:
-                    return f"there is no {v} in the house"
-        if speaker is not None and any(t.kind == "entity" and t.value == speaker
-                                       for t in self.language.tokens(normalise(reading.hypothesis))):
-            return f"the {speaker} is speaking, and would say me"
-        return ""
-
-
 def score(language: Language, command: Command, voice: str, snr: float | None, nbest: tuple[str, ...],
           nbest_in_context: tuple[str, ...], context, heard: Recognition) -> Outcome:
     top = nbest[0] if nbest else ""
     right, asked, got = {}, {}, {}
     literal = bool(top) and normalise(top) == normalise(command.said)
     right["literal"], asked["literal"], got["literal"] = literal, not top, command.cds if literal else ()
-    def in_context(reading: Reading) -> str:
-        return context(reading, command.speaker)
-
+    in_context = replace(context, speaker=command.speaker)
     for way, hyps, accept in (("CDs", nbest, None), ("CDs+context", nbest, in_context),
                               ("context grammar", nbest_in_context, in_context)):
         choice = language.choose(hyps, command.speaker, accept)
@@ -286,7 +254,7 @@ _STATE: dict[str, object] = {}
 def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbest: int) -> None:
     """One worker's recogniser (the house grammar plus one context grammar per script)."""
     language = load_language()
-    world = WorldCheck(language)
+    world = load_scene("kitchen").initial_world()
     recogniser = Recogniser(language, nbest=nbest)
     scripts = load_scripts(language)
     accept = {}
@@ -295,10 +263,10 @@ def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbe
             if entry.kind == "object":
                 return bool(entry.categories & likely)
             if entry.kind == "person":
-                return entry.name in world.world.agents
+                return entry.name in world.agents
             return True
         recogniser.add_context(name, keep)
-        accept[name] = (lambda sc: lambda r, speaker: sc(r) or world(r, speaker))(context_for(name, language))
+        accept[name] = replace(context_for(name, language), world=world)
     recogniser.setup()
     _STATE.update(language=language, recogniser=recogniser, accept=accept, seed=seed, snrs=tuple(snrs),
                   voices=tuple(voices))

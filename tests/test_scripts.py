@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -12,6 +13,7 @@ from virbot_vr.errors import VirbotError
 from virbot_vr.events import Event
 from virbot_vr.files import data_path
 from virbot_vr.language import Language
+from virbot_vr.scene import load_scene
 from virbot_vr.scripts import ScriptTracker, context_for, load_script, load_scripts
 from virbot_vr.world import WorldState
 
@@ -156,3 +158,14 @@ def test_bad_script_names_file_and_line(tmp_path: Path, language: Language, old:
     with pytest.raises(VirbotError) as e:
         load_script(path, language)
     assert f"making-breakfast.cd:{line}:" in str(e.value) + ":" and what in str(e.value), str(e.value)
+
+
+def test_context_knows_the_world_and_who_speaks(language: Language) -> None:
+    """Whoever a command hands something to must be in the house; the speaker says "me"."""
+    context = replace(context_for("having-breakfast", language), world=load_scene().initial_world(), speaker="mother")
+    nbest = ["give the mom the bread", "give the john the bread", "give me the bread"]
+    choice = language.choose(nbest, "mother", context)
+    assert choice.verdicts[:2] == ("rejected: the mother is speaking, and would say me",
+                                   "rejected: the john is not in the house")
+    assert choice.chosen is not None and choice.chosen.hypothesis == "give me the bread"
+    assert language.choose(["what is the mother doing"], "mother", context).chosen is not None

@@ -67,7 +67,7 @@ class Interface:
         or in ``script``'s when given."""
         events = self.tick(t)
         end = t if end is None else end
-        context = self.tracker.accept(script or self.tracker.context(speaker))
+        context = self.tracker.accept(script or self.tracker.context(speaker), self.world, speaker)
         choice = self.language.choose(nbest, speaker, context)
         verdicts = [{"hypothesis": r.hypothesis, "verdict": v} for r, v in zip(choice.readings, choice.verdicts)]
         if choice.chosen is None:

@@ -21,7 +21,7 @@ from .cd import CD, NIL, Quote, is_var, match, parse_all, substitute, variables
 from .errors import VirbotError
 from .events import Event
 from .files import data_path, display, read_text
-from .language import Language, Reading
+from .language import Language, Reading, normalise
 from .world import WorldState
 
 FLAGS = frozenset({"trigger", "optional", "repeat", "robot", "ends"})
@@ -402,8 +402,9 @@ class ScriptTracker:
             inst = next(iter(self.active.values()))
         return inst.script if inst else None
 
-    def accept(self, script: Script | None) -> _Context:
-        return _Context(script, self.language)
+    def accept(self, script: Script | None, world: WorldState | None = None, speaker: str | None = None) -> _Context:
+        """What makes sense now: in ``script``, in the ``world`` as it is, said by ``speaker``."""
+        return _Context(script, self.language, world, speaker)
 
     # -- questions
     def answer(self, question: CD, world: WorldState | None = None) -> Answer:
@@ -422,8 +423,18 @@ class _Context:
 
     script: Script | None
     language: Language
+    world: WorldState | None = None
+    """When known, what a reading names must be there: whoever it hands something to or goes
+    with is in the house, the things it names are somewhere in it."""
+    speaker: str | None = None
+    """When known, a command to bring something to the speaker, or to go to them, that names
+    them is something else misheard: people say "me", not their own name ("give the mom the
+    coffee", said by the mother)."""
 
     def __call__(self, reading: Reading) -> str:
+        return self._out_of_script(reading) or self._not_there(reading) or self._self_named(reading)
+
+    def _out_of_script(self, reading: Reading) -> str:
         if self.script is None or not self.script.likely:
             return ""
         for cd in reading.cds:
@@ -432,6 +443,29 @@ class _Context:
                 likely = " or ".join(sorted(self.script.likely))
                 return f"{thing} is not {likely}: unlikely while {self.script.title}"
         return ""
+
+    def _not_there(self, reading: Reading) -> str:
+        if self.world is None:
+            return ""
+        vocabulary = self.language.vocabulary
+        for cd in reading.cds:
+            for _, v in cd.slots:
+                if not isinstance(v, str) or v in (NIL, "?"):
+                    continue
+                kind = vocabulary.kind(v)
+                if kind == "person" and v not in self.world.agents:
+                    return f"the {v} is not in the house"
+                if kind == "object" and self.world.where(v) is None:
+                    return f"there is no {v} in the house"
+        return ""
+
+    def _self_named(self, reading: Reading) -> str:
+        if self.speaker is None or all(cd.get("TO") != self.speaker for cd in reading.cds):
+            return ""
+        if not any(t.kind == "entity" and t.value == self.speaker
+                   for t in self.language.tokens(normalise(reading.hypothesis))):
+            return ""
+        return f"the {self.speaker} is speaking, and would say me"
 
     def _unlikely(self, cd: CD) -> str | None:
         """The first object of ``cd`` (in slot order, nested CDs included) of no likely kind."""
