@@ -36,17 +36,26 @@ so (d) never meets a command it cannot hear; a user asking for the mail while ma
 breakfast would be heard as something else.
 
 The default run (14 commands, 3 voices, 6 noise levels: 252 utterances, two decodings each)
-takes about 35 seconds on 2 cores; ``--full`` (56 commands, 6 voices, 12 levels: 4,032
-utterances) about 16 times that (estimated from the default run's pace, not re-measured).
+takes about 30 seconds on 2 cores; ``--full`` (56 commands, 6 voices, 12 levels: 4,032
+utterances) 9 minutes (543 s of decoding, measured). The plot in docs/ is the --full run's.
 
-Measured (default run, seed 7, 2 cores shared with other work), commands carried out correctly
-by (a)/(b)/(c)/(d): clean 62/93/93/95%, 15 dB 24/90/93/95%, 10 dB 36/81/86/88%, 7 dB
-33/67/76/79%, 5 dB 29/60/62/60%, 3 dB 21/57/62/64%. The literal column is low even in light
-noise because it counts every word: the noise filter leaves short sounds heard as "the",
-"my", "uh" (the meaning survives, as (b) shows). Where (a) is nearest 30% (5 dB), (c) is 62%:
-the goal of 95% is missed. Decoding RTF 0.039 for the best hypothesis and 0.047 (21x faster
-than real time) with the 5-best list; goal 20x met, narrowly. The decoder settings, the noise
-filter's threshold and its parameters were tuned on seed 101, never on seed 7.
+Measured, seed 7 (commands carried out correctly by (a)/(b)/(c)/(d)):
+
+- --full, 336 utterances a level: clean 62/91/92/93%, 20 dB 36/79/87/88%, 15 dB
+  32/77/85/87%, 10 dB 31/71/75/78%, 8 dB 30/65/72/74%, 7 dB 30/62/66/68%, 5 dB
+  34/61/66/67%, 3 dB 28/55/59/61%, 0 dB 18/41/43/43%. Where (a) is nearest 30% (8 dB), (c)
+  is 72% (the paper: 75%): the goal of 95% is missed. RTF 0.041 for the best hypothesis and
+  0.049 (20.3x faster than real time) with the 5-best list, with other work on the second
+  core.
+- default, 42 utterances a level (so +-13 points at 95% confidence): clean 62/93/93/95%,
+  15 dB 24/90/93/95%, 10 dB 36/81/86/88%, 7 dB 33/67/76/79%, 5 dB 29/60/62/60%, 3 dB
+  21/57/62/64%; RTF 0.032 and 0.039 (25x) on an idle machine.
+
+The literal column is low even in light noise because it counts every word: the noise filter
+leaves short sounds heard as "the", "my", "uh" (the meaning survives, as (b) shows), so (a)
+sits near 30% from 20 dB down to 3 dB and "the level where (a) is near 30%" is ill-defined;
+at 20 dB (c) is 87%. The decoder settings, the noise filter's threshold and its parameters
+were tuned on seed 101, never on seed 7.
 
     .venv/bin/python benchmarks/speech_eval.py [--full] [--seed N] [--commands N] [--nbest N]
         [--snr 20 10 5 ...] [--jobs N] [--plot FILE.png] [--misses] [--by-voice]
