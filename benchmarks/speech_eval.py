@@ -21,9 +21,9 @@ share of commands carried out correctly, i.e. whose final CDs equal the intended
   something for "me", not for "the mother").
 
 "asks" columns give the share where the robot asks to repeat instead (not counted correct,
-but better than doing the wrong thing). A plot of (a)-(c) against SNR goes to
-docs/speech-eval.png. Decoding time is measured per utterance on one core (pocketsphinx is
-single-threaded) as the real-time factor, the noise filter and the N-best list included (the
+but better than doing the wrong thing). A plot of (a)-(d) against SNR goes to
+docs/speech-eval.png for --full, out/speech-eval.png otherwise. Decoding time is measured
+per utterance on one core (pocketsphinx is single-threaded) as the real-time factor, the noise filter and the N-best list included (the
 recogniser's N-best: each thing, place and person of the best hypothesis heard again against a
 one-slot grammar, virbot_vr.speech). Each utterance is decoded on its own (pocketsphinx's noise
 estimate and cepstral mean reset), so the figures do not depend on the order or the --jobs.
@@ -80,7 +80,7 @@ from pathlib import Path
 import numpy as np
 
 from virbot_vr.cd import CD, parse_all
-from virbot_vr.files import project_root
+from virbot_vr.files import display, project_root
 from virbot_vr.scene import load_scene
 from virbot_vr.language import Language, load_language, normalise
 from virbot_vr.scripts import context_for, load_scripts
@@ -88,6 +88,8 @@ from virbot_vr.speech import RATE_HZ, Recogniser, Recognition, Voice, synthesize
 
 DATA = Path(__file__).resolve().parent / "data" / "speech_commands.toml"
 PLOT = project_root() / "docs" / "speech-eval.png"
+"""The --full run's plot, kept in the repository; other runs' go to out/."""
+PLOT_OTHER = project_root() / "out" / "speech-eval.png"
 CLEAN = None
 SMALL_SNRS: tuple[float | None, ...] = (CLEAN, 15, 10, 7, 5, 3)
 FULL_SNRS: tuple[float | None, ...] = (CLEAN, 20, 15, 12, 10, 8, 7, 6, 5, 4, 3, 0)
@@ -452,7 +454,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--snr", type=float, nargs="+", metavar="DB", help="SNRs to test (clean is always added)")
     ap.add_argument("--nbest", type=int, default=5, help="N-best size (1: the best hypothesis only)")
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="worker processes")
-    ap.add_argument("--plot", type=Path, default=PLOT, help="where the PNG goes (default: %(default)s)")
+    ap.add_argument("--plot", type=Path, help=f"where the PNG goes (default: {display(PLOT)} for --full, "
+                                             f"else {display(PLOT_OTHER)})")
     ap.add_argument("--no-plot", action="store_true")
     ap.add_argument("--misses", action="store_true", help="list what (c) gets wrong")
     ap.add_argument("--by-voice", action="store_true", help="one table row per voice too")
@@ -505,7 +508,7 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"({1 / with_nbest:.1f}x), worst utterance {worst:.2f}; goal >= 20x: best hypothesis "
           f"{'met' if 1 / best >= 20 else 'MISSED'}, with N-best {'met' if 1 / with_nbest >= 20 else 'MISSED'}")
     if not args.no_plot:
-        path = plot(rows, args.plot, f"{len(corpus)} commands x {len(voices)} voices, seed {args.seed}: "
+        path = plot(rows, args.plot or (PLOT if args.full else PLOT_OTHER), f"{len(corpus)} commands x {len(voices)} voices, seed {args.seed}: "
                     "commands carried out correctly")
         print(f"plot: {path}")
     if args.misses:
