@@ -35,6 +35,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from virbot_vr.geometry import unit  # noqa: E402
 from virbot_vr.replay import replay, shared_sim  # noqa: E402
 from virbot_vr.scene import Scene  # noqa: E402
 from virbot_vr.sim import Sim  # noqa: E402
@@ -127,10 +128,6 @@ def _angle(a: np.ndarray, b: np.ndarray) -> float:
     return math.degrees(math.acos(max(-1.0, min(1.0, c))))
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v)
-
-
 def ideal(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int, draws: int = 50) -> float:
     """The share an observer knowing every aim point and the noise would get right with the
     finger and the face (fused as perception fuses them): nearest visible aim point wins."""
@@ -143,14 +140,14 @@ def ideal(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int, dr
         v = view(scene, tr.start, tr.xy)
         seen = visible(sim, v)
         seen[v.names.index(tr.target)] = True
-        rays = np.array([_unit(a - v.eye) for a in v.aims[seen]])
+        rays = np.array([unit(a - v.eye) for a in v.aims[seen]])
         names = [n for n, s in zip(v.names, seen) if s]
-        true = _unit(v.aims[v.names.index(tr.target)] - v.eye)
+        true = unit(v.aims[v.names.index(tr.target)] - v.eye)
         for _ in range(draws):
             finger, face = off_target(true, sigma, rng), off_target(true, sigma, rng)
             ray = finger
             if float(np.dot(face, finger)) >= math.cos(p.gaze_cone):
-                ray = _unit((1.0 - p.gaze_weight) * finger + p.gaze_weight * face)
+                ray = unit((1.0 - p.gaze_weight) * finger + p.gaze_weight * face)
             right += names[int(np.argmax(rays @ ray))] == tr.target
     return right / (draws * len(trial_list))
 

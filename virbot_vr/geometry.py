@@ -182,6 +182,12 @@ def segments_blocked(eye: Sequence[float], points: np.ndarray, lo: np.ndarray, h
     return ((enter < leave) & (enter > 0.0) & (enter < 0.999)).any(axis=1)
 
 
+def unit(v: np.ndarray) -> np.ndarray:
+    """``v`` (a vector, or rows of them) scaled to length 1."""
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
 def angles_from(eye: Sequence[float], points: np.ndarray, direction: Sequence[float]) -> np.ndarray:
     """Angle (radians) between ``direction`` and the line from ``eye`` to each point."""
     v = np.asarray(points, dtype=float) - np.asarray(eye, dtype=float)

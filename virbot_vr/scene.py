@@ -20,17 +20,13 @@ import numpy as np
 
 from .errors import VirbotError
 from .files import display, line_of, load_toml, scene_dir
-from .geometry import Pose, angles_from, facing_samples, quat_about, segments_blocked, yaw_quat
+from .geometry import Pose, angles_from, facing_samples, quat_about, segments_blocked, unit, yaw_quat
 from .vocabulary import Vocabulary, load_vocabulary
 from .world import WorldState
 
 SHAPES = ("box", "cylinder", "table", "chair", "sofa", "cabinet", "parts")
 Vec3 = tuple[float, float, float]
 Colour = tuple[float, float, float]
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
 @dataclass(frozen=True)
@@ -411,6 +407,7 @@ class Scene:
         samples = np.vstack([facing_samples(b, e) for b in self.part_boxes[furniture]])
         c, half = (np.array(box.lo) + box.hi) / 2, (np.array(box.hi) - box.lo) / 2
         off = np.abs(samples - c) / half
+        # One points at a table's top, a cabinet's body: not at legs, plinths or rims.
         if self.furniture[furniture].kind.aim == "top":
             level = top_under(self.furniture[furniture], (float(c[0]), float(c[1]))) or box.hi[2]
             body = samples[:, 2] >= level - 0.02
@@ -426,8 +423,9 @@ class Scene:
         if not len(samples):
             return home
         rivals = np.vstack([np.asarray(others, dtype=float).reshape(-1, 3), np.delete(aims, names.index(furniture), 0)])
-        cos = _unit(samples - e) @ _unit(rivals - e).T
+        cos = unit(samples - e) @ unit(rivals - e).T
         clearance = np.arccos(np.clip(cos.max(axis=1), -1.0, 1.0))
+        # Clearance beyond 12 degrees buys nothing; each degree from the middle costs 0.2.
         score = np.minimum(clearance, math.radians(12.0)) - 0.2 * angles_from(e, samples, home - e)
         return samples[int(np.argmax(score))]
 
