@@ -433,8 +433,10 @@ class Language:
             if 0 < at < end and rest[at - 1].kind == "goal":
                 recipient, rest = rest[at - 1:at + 1], rest[:at - 1]
         if rest:
-            start, end = rest[0].start, rest[-1].end
-            said = [w for w in ws[start:end]]
+            # The message is the words as said, those the clause ignores too ("tell dad to go
+            # to the kitchen": "to go" is a filler elsewhere).
+            start = recipient[0].end if recipient and recipient[0] is after[0] else rest[0].start
+            said = list(ws[start:rest[-1].end])
             while said and said[0] in ("that", "to", "about"):
                 said.pop(0)
             if said:
