@@ -96,6 +96,9 @@ FULL_SNRS: tuple[float | None, ...] = (CLEAN, 20, 15, 12, 10, 8, 7, 6, 5, 4, 3, 
 SMALL_VOICES = (Voice("en-us", 160), Voice("en-us+f3", 140), Voice("en-gb", 170))
 FULL_VOICES = (*SMALL_VOICES, Voice("en-us+m3", 190), Voice("en-gb+f4", 150), Voice("en-us", 130))
 WAYS = ("literal", "CDs", "CDs+context", "context grammar")
+CEILING = "in N-best"
+"""The share whose N-best list (house grammar) holds a hypothesis meaning the intended CDs:
+the most any choice among those hypotheses, with whatever context, can carry out."""
 CATEGORIES = ("actors", "objects", "recipients", "places", "verbs", "questions")
 PAPER = {"actors": 0.94, "objects": 0.90, "recipients": 0.73, "verbs": 0.83, "questions": 0.86,
          "inserted": 0.70, "literal": 0.30, "CDs+context": 0.75}
@@ -252,6 +255,7 @@ def score(language: Language, command: Command, voice: str, snr: float | None, n
         got[way] = choice.chosen.cds if choice.chosen else ()
         asked[way] = choice.chosen is None
         right[way] = choice.chosen is not None and choice.chosen.cds == command.cds
+    right[CEILING] = any(language.read(h, command.speaker).cds == command.cds for h in nbest)
     return Outcome(command, voice, snr, nbest, _said_words_found(language, command.said, top, command.speaker),
                    _inserted(command.said, top) if top else False, right, asked, got, heard.audio_s,
                    heard.decode_s, heard.nbest_s)
@@ -338,7 +342,7 @@ class Row:
     n: int = 0
     found: dict[str, list[int]] = field(default_factory=lambda: {c: [0, 0] for c in CATEGORIES})
     inserted: int = 0
-    right: dict[str, int] = field(default_factory=lambda: dict.fromkeys(WAYS, 0))
+    right: dict[str, int] = field(default_factory=lambda: dict.fromkeys((*WAYS, CEILING), 0))
     asked: dict[str, int] = field(default_factory=lambda: dict.fromkeys(WAYS, 0))
 
     def add(self, o: Outcome) -> None:
@@ -350,6 +354,7 @@ class Row:
         for w in WAYS:
             self.right[w] += o.right[w]
             self.asked[w] += o.asked[w]
+        self.right[CEILING] += o.right[CEILING]
 
     def share(self, way: str) -> float:
         return self.right[way] / self.n if self.n else float("nan")
@@ -369,16 +374,16 @@ def _pct(a: int, b: int) -> str:
 
 def print_table(rows: dict[object, Row], first: str = "SNR") -> None:
     heads = ["actors", "objects", "recip.", "places", "verbs", "quest.", "insert", "(a)lit", "(b)CDs",
-             "(c)ctx", "(d)gram", "asks b", "asks c", "asks d"]
+             "(c)ctx", "(d)gram", "nbest", "asks b", "asks c", "asks d"]
     print(f"{first:>18} {'n':>4} " + " ".join(f"{h:>6}" for h in heads))
     for label, r in rows.items():
         cells = [_pct(*r.found[c]) for c in CATEGORIES] + [_pct(r.inserted, r.n)]
-        cells += [_pct(r.right[w], r.n) for w in WAYS] + [_pct(r.asked[w], r.n) for w in WAYS[1:]]
+        cells += [_pct(r.right[w], r.n) for w in (*WAYS, CEILING)] + [_pct(r.asked[w], r.n) for w in WAYS[1:]]
         print(f"{label:>18} {r.n:>4} " + " ".join(cells))
     print(f"{'paper (noisy)':>18} {'':>4} " + " ".join(
         f"{100 * PAPER[k]:5.0f}%" if k in PAPER else "    - "
         for k in ("actors", "objects", "recipients", "places", "verbs", "questions", "inserted",
-                  "literal", "CDs", "CDs+context", "context grammar")))
+                  "literal", "CDs", "CDs+context", "context grammar", CEILING)))
 
 
 # ----------------------------------------------------------------------------- the plot
@@ -481,7 +486,8 @@ def main(argv: Sequence[str] | None = None) -> int:
           "hypothesis; utterances whose top hypothesis has words not said; commands carried out correctly by "
           "(a) the top hypothesis taken literally, (b) CDs over the N-best list, (c) CDs with script context and "
           "world state, (d) as (c), decoded with the script's context grammar (only the objects it makes likely, "
-          "only people in the house); asks: the robot asks to repeat")
+          "only people in the house); nbest: the N-best list holds the intended CDs at all (the most any "
+          "context can choose); asks: the robot asks to repeat")
     rows = tally(outcomes, lambda o: o.snr)
     print_table({snr_label(k): r for k, r in rows.items()})  # type: ignore[arg-type]
     if args.by_voice:
@@ -498,7 +504,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"\nat {snr_label(near)}, where (a) literal is {r.share('literal'):.0%} (the paper: 30%): "
               f"(b) CDs {r.share('CDs'):.0%}, (c) CDs + context {r.share('CDs+context'):.0%} "
               f"(the paper: 75%; goal >= 95%: {'met' if r.share('CDs+context') >= 0.95 else 'MISSED'}), "
-              f"(d) with the context grammar {r.share('context grammar'):.0%}")
+              f"(d) with the context grammar {r.share('context grammar'):.0%}; the N-best list holds the "
+              f"intended CDs in {r.share(CEILING):.0%}")
     audio = sum(o.audio_s for o in outcomes)
     best = sum(o.decode_s for o in outcomes) / audio
     with_nbest = sum(o.decode_s + o.nbest_s for o in outcomes) / audio
