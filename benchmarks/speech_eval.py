@@ -37,16 +37,17 @@ breakfast would be heard as something else.
 
 The default run (14 commands, 3 voices, 6 noise levels: 252 utterances, two decodings each)
 takes about 30 seconds on 2 cores; ``--full`` (56 commands, 6 voices, 12 levels: 4,032
-utterances) 9 minutes (543 s of decoding, measured). The plot in docs/ is the --full run's.
+utterances) 8 minutes (463 s of decoding, measured). The plot in docs/ is the --full run's.
 
 Measured, seed 7 (commands carried out correctly by (a)/(b)/(c)/(d)):
 
-- --full, 336 utterances a level: clean 62/91/92/93%, 20 dB 36/79/87/88%, 15 dB
-  32/77/85/87%, 10 dB 31/71/75/78%, 8 dB 30/65/72/74%, 7 dB 30/62/66/68%, 5 dB
-  34/61/66/67%, 3 dB 28/55/59/61%, 0 dB 18/41/43/43%. Where (a) is nearest 30% (8 dB), (c)
-  is 72% (the paper: 75%): the goal of 95% is missed. RTF 0.041 for the best hypothesis and
-  0.049 (20.3x faster than real time) with the 5-best list, with other work on the second
-  core.
+- --full, 336 utterances a level (463 s of decoding on an idle machine): clean 62/91/92/93%,
+  20 dB 36/79/87/88%, 15 dB 32/77/85/87%, 10 dB 31/71/75/78%, 8 dB 30/65/72/74%, 7 dB
+  30/62/66/68%, 5 dB 34/61/66/67%, 3 dB 28/55/59/61%, 0 dB 18/41/43/43%. Where (a) is
+  nearest 30% (8 dB), (c) is 72% (the paper: 75%): the goal of 95% is missed. The N-best
+  list holds the intended CDs at all in 78% there (94% clean, 81% at 10 dB, 74% at 5 dB): no
+  context choosing among its hypotheses can do better, the rest is for the recogniser. RTF
+  0.035 for the best hypothesis and 0.042 (24x faster than real time) with the 5-best list.
 - default, 42 utterances a level (so +-13 points at 95% confidence): clean 62/93/93/95%,
   15 dB 24/90/93/95%, 10 dB 36/81/86/88%, 7 dB 33/67/76/79%, 5 dB 29/60/62/60%, 3 dB
   21/57/62/64%; RTF 0.032 and 0.039 (25x) on an idle machine.
