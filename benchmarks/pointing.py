@@ -36,9 +36,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from virbot_vr.geometry import unit  # noqa: E402
+from virbot_vr.perception import in_sight, pointing_ray  # noqa: E402
 from virbot_vr.replay import replay, shared_sim  # noqa: E402
 from virbot_vr.scene import Scene  # noqa: E402
-from virbot_vr.sim import Sim  # noqa: E402
 from virbot_vr.usersim import UserSim, off_target  # noqa: E402
 
 NOISE_DEGREES = (0.0, 3.0, 7.0, 12.0)
@@ -75,15 +75,6 @@ def view(scene: Scene, start: str, xy: tuple[float, float]) -> View:
     names = sorted(scene.furniture) + sorted(scene.objects) + [p for p in scene.people
                                                               if p != "mother" and p in scene.start]
     return View(probe.head(), names, np.array([probe.aim(n) for n in names]))
-
-
-def visible(sim: Sim, v: View) -> np.ndarray:
-    """Whether a noise-free ray from the eye reaches each aim point (what perception checks)."""
-    out = np.zeros(len(v.names), dtype=bool)
-    for i, (name, aim) in enumerate(zip(v.names, v.aims)):
-        hit = sim.raycast(v.eye, aim - v.eye, float(np.linalg.norm(aim - v.eye)) + 0.5)
-        out[i] = hit is not None and (hit.thing == name or float(np.linalg.norm(np.subtract(hit.point, aim))) < 0.15)
-    return out
 
 
 def trials(scene: Scene, n: int, rng: np.random.Generator, min_separation: float = 0.0) -> list[Trial]:
@@ -132,22 +123,18 @@ def ideal(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int, dr
     """The share an observer knowing every aim point and the noise would get right with the
     finger and the face (fused as perception fuses them): nearest visible aim point wins."""
     sim = shared_sim(scene.name)
-    p = scene.perception
     rng = np.random.default_rng(seed)
     sigma = math.radians(noise) / math.sqrt(2.0)
     right = 0
     for tr in trial_list:
         v = view(scene, tr.start, tr.xy)
-        seen = visible(sim, v)
+        seen = np.array([in_sight(sim, v.eye, n, a, n in scene.furniture) for n, a in zip(v.names, v.aims)])
         seen[v.names.index(tr.target)] = True
         rays = np.array([unit(a - v.eye) for a in v.aims[seen]])
         names = [n for n, s in zip(v.names, seen) if s]
         true = unit(v.aims[v.names.index(tr.target)] - v.eye)
         for _ in range(draws):
-            finger, face = off_target(true, sigma, rng), off_target(true, sigma, rng)
-            ray = finger
-            if float(np.dot(face, finger)) >= math.cos(p.gaze_cone):
-                ray = unit((1.0 - p.gaze_weight) * finger + p.gaze_weight * face)
+            ray = pointing_ray(off_target(true, sigma, rng), off_target(true, sigma, rng), scene.perception)
             right += names[int(np.argmax(rays @ ray))] == tr.target
     return right / (draws * len(trial_list))
 

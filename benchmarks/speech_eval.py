@@ -256,7 +256,8 @@ def score(language: Language, command: Command, voice: str, snr: float | None, n
         got[way] = choice.chosen.cds if choice.chosen else ()
         asked[way] = choice.chosen is None
         right[way] = choice.chosen is not None and choice.chosen.cds == command.cds
-    right[CEILING] = any(language.read(h, command.speaker).cds == command.cds for h in nbest)
+        if way == "CDs":  # every hypothesis of the house grammar's list, read
+            right[CEILING] = any(r.cds == command.cds for r in choice.readings)
     return Outcome(command, voice, snr, nbest, _said_words_found(language, command.said, top, command.speaker),
                    _inserted(command.said, top) if top else False, right, asked, got, heard.audio_s,
                    heard.decode_s, heard.nbest_s)

@@ -29,8 +29,8 @@ import numpy as np
 
 from .cd import CD, NIL
 from .events import Event
-from .geometry import angles_from
-from .scene import Scene
+from .geometry import angles_from, unit
+from .scene import PerceptionParams, Scene
 from .sim import Hit, Sim, SimState
 from .trajectory import HANDS, SpeechRecord
 from .vocabulary import Vocabulary
@@ -77,6 +77,22 @@ class _Hand:
     poured: str = ""
 
 
+def pointing_ray(eye_finger: np.ndarray, face: np.ndarray, p: PerceptionParams) -> np.ndarray:
+    """The direction a gesture points: the eye-hand line and the finger (``eye_finger``),
+    with the face's direction mixed in when it looks where the hand points."""
+    if float(np.dot(face, eye_finger)) < math.cos(p.gaze_cone):
+        return eye_finger
+    return unit((1.0 - p.gaze_weight) * eye_finger + p.gaze_weight * face)
+
+
+def in_sight(sim: Sim, eye: np.ndarray, name: str, point: np.ndarray, furniture: bool) -> bool:
+    """Whether the user at ``eye`` sees ``name`` at ``point``: a ray there meets it (for
+    furniture, any part of it near the point)."""
+    seen = sim.raycast(eye, point - eye, float(np.linalg.norm(point - eye)) + 0.5)
+    return seen is not None and (seen.thing == name or (furniture and
+                                                        float(np.linalg.norm(np.subtract(seen.point, point))) < 0.15))
+
+
 class Perceiver:
     """Turns each simulated frame into percept events for one user."""
 
@@ -93,7 +109,6 @@ class Perceiver:
         self.stop_xy = np.array([pl.xy for pl in stops])
         self.stop_r2 = np.array([pl.radius ** 2 for pl in stops])
         self.furniture_names = list(scene.furniture)
-        self.furniture_aims = np.array([scene.aim_point(n) for n in self.furniture_names])
         boxes = [scene.boxes[n] for n in self.furniture_names]
         self.furniture_centres = np.array([(np.array(b.lo) + b.hi) / 2 for b in boxes])
         self.furniture_radii = np.array([np.linalg.norm(np.subtract(b.hi, b.lo)) / 2 for b in boxes])
@@ -250,12 +265,7 @@ class Perceiver:
         speed = float(np.linalg.norm(np.subtract(st.trail[-1], st.trail[0]))) / self.p.point_window
         if speed > self.p.point_steady:
             return "", None
-        ray = eye_hand + finger
-        ray /= np.linalg.norm(ray)
-        face = head.axis(0)
-        if float(np.dot(face, ray)) >= math.cos(self.p.gaze_cone):
-            ray = (1.0 - self.p.gaze_weight) * ray + self.p.gaze_weight * face
-            ray /= np.linalg.norm(ray)
+        ray = pointing_ray(unit(eye_hand + finger), head.axis(0), self.p)
         hit = self.sim.raycast(hand.p, ray)
         if hit is None or hit.distance < self.p.point_reach:
             return "", None
@@ -270,16 +280,11 @@ class Perceiver:
         names = self.furniture_names + objects + list(people)
         things = np.array([self.sim.object_pose(n).position for n in objects] + list(people.values()))
         points = np.vstack([self._furniture_aims(eye, ray, things), things])
-        v = points - eye
-        dist = np.linalg.norm(v, axis=1)
-        cos = (v @ ray) / dist
+        cos = np.cos(angles_from(eye, points, ray))
         inside = np.flatnonzero(cos >= math.cos(self.p.point_cone))
         for i in inside[np.argsort(-cos[inside])][:6]:
-            name = names[i]
-            seen = self.sim.raycast(eye, v[i], float(dist[i]) + 0.5)
-            if seen is not None and (seen.thing == name or (name in self.scene.furniture and
-                                                             np.linalg.norm(np.subtract(seen.point, points[i])) < 0.15)):
-                return name
+            if in_sight(self.sim, eye, names[i], points[i], names[i] in self.scene.furniture):
+                return names[i]
         return self._name(hit, ray)
 
     def _furniture_aims(self, eye: np.ndarray, ray: np.ndarray, things: np.ndarray) -> np.ndarray:
@@ -289,7 +294,7 @@ class Perceiver:
         dist = np.linalg.norm(self.furniture_centres - eye, axis=1)
         size = np.arcsin(np.clip(self.furniture_radii / dist, 0.0, 1.0))
         near = angles_from(eye, self.furniture_centres, ray) - size < math.radians(self.p.point_cone)
-        aims = self.furniture_aims.copy()
+        aims = self.scene.furniture_aims.copy()
         where = (np.round(eye, 2).tobytes(), np.round(things, 2).tobytes())
         if where != self._aims_for:
             self._aims_for, self._aims = where, {}

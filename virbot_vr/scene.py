@@ -418,11 +418,11 @@ class Scene:
         span_lo, span_hi = np.minimum(e, box.lo), np.maximum(e, box.hi)
         between = np.all((lo <= span_hi) & (hi >= span_lo), axis=1)
         samples = samples[~segments_blocked(e, samples, lo[between], hi[between])]
-        names, aims = self._static_aims
-        home = aims[names.index(furniture)]
+        i = self._furniture_index[furniture]
+        home = self.furniture_aims[i]
         if not len(samples):
             return home
-        rivals = np.vstack([np.asarray(others, dtype=float).reshape(-1, 3), np.delete(aims, names.index(furniture), 0)])
+        rivals = np.vstack([np.asarray(others, dtype=float).reshape(-1, 3), np.delete(self.furniture_aims, i, 0)])
         cos = unit(samples - e) @ unit(rivals - e).T
         clearance = np.arccos(np.clip(cos.max(axis=1), -1.0, 1.0))
         # Clearance beyond 12 degrees buys nothing; each degree from the middle costs 0.2.
@@ -430,9 +430,13 @@ class Scene:
         return samples[int(np.argmax(score))]
 
     @cached_property
-    def _static_aims(self) -> tuple[list[str], np.ndarray]:
-        names = list(self.furniture)
-        return names, np.array([self.aim_point(n) for n in names])
+    def furniture_aims(self) -> np.ndarray:
+        """Each furniture item's fixed aim point (``aim_point``), rows in ``furniture`` order."""
+        return np.array([self.aim_point(n) for n in self.furniture])
+
+    @cached_property
+    def _furniture_index(self) -> Mapping[str, int]:
+        return {n: i for i, n in enumerate(self.furniture)}
 
     def figure_parts(self, person: str) -> tuple[Part, Part]:
         """(head, body) of someone in the house who is not the user, in the frame on the
