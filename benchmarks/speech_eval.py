@@ -3,8 +3,11 @@
 A seeded corpus of commands over the house vocabulary (data/speech_commands.toml: go with X,
 go to P, give X to Y, where is X, bring, put), each said by the actor of one script and with
 its intended CD sequence, is spoken by espeak-ng in several voices and speeds, mixed with
-white noise (seeded numpy) at several signal-to-noise ratios (measured over the speech, not
-the padding), and decoded by pocketsphinx with the house grammar (virbot_vr.speech).
+sox's noise (white by default; --noise pink or brown) at several signal-to-noise ratios
+(measured over the speech, not the padding; each utterance takes its own seeded stretch of
+two minutes of sox -R noise) and decoded by pocketsphinx with the house grammar
+(virbot_vr.speech), its acoustic model adapted to espeak-ng speech by the scene's enrollment
+transform (--no-adaptation: the bundled model as it is).
 
 For each SNR it prints, as the paper's table does, the share of actors, objects, recipients,
 verbs and questions of the sentence found in the top hypothesis, the share of utterances
@@ -21,12 +24,11 @@ share of commands carried out correctly, i.e. whose final CDs equal the intended
   something for "me", not for "the mother").
 
 "asks" columns give the share where the robot asks to repeat instead (not counted correct,
-but better than doing the wrong thing). A plot of (a)-(d) against SNR goes to
-docs/speech-eval.png for --full, out/speech-eval.png otherwise. Decoding time is measured
-per utterance on one core (pocketsphinx is single-threaded) as the real-time factor, the noise filter and the N-best list included (the
-recogniser's N-best: each thing, place and person of the best hypothesis heard again against a
-one-slot grammar, virbot_vr.speech). Each utterance is decoded on its own (pocketsphinx's noise
-estimate and cepstral mean reset), so the figures do not depend on the order or the --jobs.
+but better than doing the wrong thing); "nbest" the share whose N-best list holds the
+intended CDs at all, the most any context could choose. A plot of (a)-(d) against SNR goes
+to docs/speech-eval.png for --full, out/speech-eval.png otherwise. Each utterance is decoded
+on its own (pocketsphinx's noise estimate and cepstral mean reset), so the figures do not
+depend on the order or the --jobs.
 
 (d) is one step further, the paper's other use of scripts ("it rejects words that do not fit
 into the currently active script"): the same audio decoded again with the script's context
@@ -35,31 +37,38 @@ in the house), then read as (c). The corpus draws its objects from the script's 
 so (d) never meets a command it cannot hear; a user asking for the mail while making
 breakfast would be heard as something else.
 
+Speed: the real-time factor of decoding (noise filter and N-best list included) is measured
+twice: over the whole run, with --jobs processes side by side, and with this process decoding
+alone on one core (an even sample of 24 of the run's utterances, the median of three passes),
+which is what the goal (20x faster than real time on one core) asks.
+
 The default run (14 commands, 3 voices, 6 noise levels: 252 utterances, two decodings each)
-takes about 30 seconds on 2 cores; ``--full`` (56 commands, 6 voices, 12 levels: 4,032
-utterances) 8 minutes (463 s of decoding, measured). The plot in docs/ is the --full run's.
+takes about 40 seconds on 2 cores; ``--full`` (56 commands, 6 voices, 12 levels: 4,032
+utterances) 8 to 9 minutes. The plot in docs/ is the --full run's.
 
-Measured, seed 7 (commands carried out correctly by (a)/(b)/(c)/(d)):
+Measured, --full, seed 7, white noise, 336 utterances a level (a 95% interval of about +-5
+points); commands carried out correctly by (a)/(b)/(c)/(d), then the N-best ceiling:
 
-- --full, 336 utterances a level (463 s of decoding on an idle machine): clean 62/91/92/93%,
-  20 dB 36/79/87/88%, 15 dB 32/77/85/87%, 10 dB 31/71/75/78%, 8 dB 30/65/72/74%, 7 dB
-  30/62/66/68%, 5 dB 34/61/66/67%, 3 dB 28/55/59/61%, 0 dB 18/41/43/43%. Where (a) is
-  nearest 30% (8 dB), (c) is 72% (the paper: 75%): the goal of 95% is missed. The N-best
-  list holds the intended CDs at all in 78% there (94% clean, 81% at 10 dB, 74% at 5 dB): no
-  context choosing among its hypotheses can do better, the rest is for the recogniser. RTF
-  0.035 for the best hypothesis and 0.042 (24x faster than real time) with the 5-best list.
-- default, 42 utterances a level (so +-13 points at 95% confidence): clean 62/93/93/95%,
-  15 dB 24/90/93/95%, 10 dB 36/81/86/88%, 7 dB 33/67/76/79%, 5 dB 29/60/62/60%, 3 dB
-  21/57/62/64%; RTF 0.032 and 0.039 (25x) on an idle machine.
+- adapted (the default): clean 65/95/95/95/97%, 20 dB 57/83/90/92/92%, 15 dB 55/80/87/88/92%,
+  10 dB 50/74/80/82/87%, 8 dB 40/68/75/76/85%, 5 dB 42/66/70/71/79%, 3 dB 37/59/62/63/73%,
+  0 dB 25/47/51/52/62%. RTF alone 0.031 for the best hypothesis and 0.038 (26.6x) with the
+  5-best list; 0.046 (21.7x) with two processes side by side.
+- bundled model (--no-adaptation): clean 62/91/92/93/94%, 20 dB 36/80/86/89/90%, 15 dB
+  31/76/85/85/90%, 10 dB 31/69/75/78/82%, 8 dB 29/65/71/72/79%, 5 dB 30/59/62/64/70%, 3 dB
+  31/56/60/60/68%, 0 dB 20/41/43/44/52%. RTF alone 0.041 (24.4x).
 
-The literal column is low even in light noise because it counts every word: the noise filter
-leaves short sounds heard as "the", "my", "uh" (the meaning survives, as (b) shows), so (a)
-sits near 30% from 20 dB down to 3 dB and "the level where (a) is near 30%" is ill-defined;
-at 20 dB (c) is 87%. The decoder settings, the noise filter's threshold and its parameters
-were tuned on seed 101, never on seed 7.
+The goal, (c) >= 95% where (a) is near the paper's 30%, is missed either way. With the
+bundled model (a) is flat, within 3 points of 30% from 15 dB down to 3 dB (the noise filter
+leaves short sounds heard as "the", "my", "uh"), and (c) there is 85% at best; adapted, (a)
+falls to 30% only between 3 and 0 dB, where (c) is 51-62%. (c) reaches 95% in clean speech
+with the adapted model. In every condition (c) is within a few points of the N-best ceiling:
+the rest is for the recogniser. Pink and brown noise are easier (bundled model, --full
+white/pink: (c) 71/85% at 8 dB, 62/76% at 5 dB). The decoder settings, the noise filter and
+the enrollment were tuned on seed 101, never on seed 7.
 
     .venv/bin/python benchmarks/speech_eval.py [--full] [--seed N] [--commands N] [--nbest N]
-        [--snr 20 10 5 ...] [--jobs N] [--plot FILE.png] [--misses] [--by-voice]
+        [--snr 20 10 5 ...] [--noise white|pink|brown] [--no-adaptation] [--jobs N]
+        [--plot FILE.png] [--misses] [--by-voice]
     virbot eval speech [the same options]
 """
 
@@ -85,7 +94,7 @@ from virbot_vr.files import display, project_root
 from virbot_vr.scene import load_scene
 from virbot_vr.language import Language, load_language, normalise
 from virbot_vr.scripts import context_for, load_scripts
-from virbot_vr.speech import RATE_HZ, Recogniser, Recognition, Voice, synthesize
+from virbot_vr.speech import COLOURS, Recogniser, Recognition, Voice, adaptation_file, synthesize, with_noise
 
 DATA = Path(__file__).resolve().parent / "data" / "speech_commands.toml"
 PLOT = project_root() / "docs" / "speech-eval.png"
@@ -104,6 +113,9 @@ CATEGORIES = ("actors", "objects", "recipients", "places", "verbs", "questions")
 PAPER = {"actors": 0.94, "objects": 0.90, "recipients": 0.73, "verbs": 0.83, "questions": 0.86,
          "inserted": 0.70, "literal": 0.30, "CDs+context": 0.75}
 """The paper's figures (section 5), "under noise conditions"; places it does not give."""
+NEAR = 0.03
+"""How near the paper's 30% the literal column must be for a level to count as the paper's
+condition (336 utterances a level in --full: a 95% interval of about +-5 points)."""
 
 
 # ----------------------------------------------------------------------------- the corpus
@@ -160,26 +172,6 @@ def check_corpus(language: Language, corpus: Sequence[Command]) -> list[str]:
 
 
 # ----------------------------------------------------------------------------- audio
-
-def speech_power(samples: np.ndarray) -> float:
-    """Mean power over the samples that are speech (20 ms frames within 30 dB of the loudest)."""
-    x = samples.astype(np.float64)
-    frame = RATE_HZ // 50
-    frames = x[: len(x) // frame * frame].reshape(-1, frame)
-    power = (frames ** 2).mean(axis=1)
-    loud = power[power > power.max() * 10 ** (-30 / 10)]
-    return float(loud.mean()) if len(loud) else 0.0
-
-
-def noisy(samples: np.ndarray, snr_db: float | None, seed: int) -> np.ndarray:
-    """The samples with white noise at ``snr_db`` (None: clean)."""
-    if snr_db is None:
-        return samples
-    rng = np.random.default_rng(seed)
-    noise = rng.standard_normal(len(samples))
-    noise *= np.sqrt(speech_power(samples) / 10 ** (snr_db / 10))
-    return np.clip(samples + noise, -32768, 32767).astype("<i2")
-
 
 # ----------------------------------------------------------------------------- scoring
 
@@ -268,11 +260,11 @@ def score(language: Language, command: Command, voice: str, snr: float | None, n
 _STATE: dict[str, object] = {}
 
 
-def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbest: int) -> None:
+def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbest: int, colour: str = "white", adapted: bool = True) -> None:
     """One worker's recogniser (the house grammar plus one context grammar per script)."""
     language = load_language()
     world = load_scene("kitchen").initial_world()
-    recogniser = Recogniser(language, nbest=nbest)
+    recogniser = Recogniser(language, nbest=nbest, adapted=adapted)
     scripts = load_scripts(language)
     accept = {}
     for name, script in scripts.items():
@@ -286,7 +278,11 @@ def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbe
         accept[name] = replace(context_for(name, language), world=world)
     recogniser.setup()
     _STATE.update(language=language, recogniser=recogniser, accept=accept, seed=seed, snrs=tuple(snrs),
-                  voices=tuple(voices))
+                  voices=tuple(voices), colour=colour)
+
+
+def _noise_seed(seed: int, command: Command, voice: int, level: int) -> int:
+    return seed * 1_000_003 + command.index * 1009 + voice * 101 + level
 
 
 def _utterances(item: tuple[int, Command]) -> list[Outcome]:
@@ -298,7 +294,7 @@ def _utterances(item: tuple[int, Command]) -> list[Outcome]:
     clean = synthesize(c.said, voice)
     out = []
     for si, snr in enumerate(_STATE["snrs"]):  # type: ignore[arg-type]
-        audio = noisy(clean, snr, int(_STATE["seed"]) * 1_000_003 + c.index * 1009 + vi * 101 + si)
+        audio = with_noise(clean, snr, _noise_seed(int(_STATE["seed"]), c, vi, si), str(_STATE["colour"]))
         heard = recogniser.decode(audio)
         in_context = recogniser.decode(audio, c.script)
         out.append(score(language, c, voice.label(), snr, tuple(heard.hypotheses), tuple(in_context.hypotheses),
@@ -307,7 +303,7 @@ def _utterances(item: tuple[int, Command]) -> list[Outcome]:
 
 
 def run(corpus: Sequence[Command], voices: Sequence[Voice], snrs: Sequence[float | None], seed: int,
-        jobs: int = 1, nbest: int = 5) -> list[Outcome]:
+        jobs: int = 1, nbest: int = 5, colour: str = "white", adapted: bool = True) -> list[Outcome]:
     items = [(vi, c) for vi in range(len(voices)) for c in corpus]
     t0 = time.perf_counter()
     outcomes: list[Outcome] = []
@@ -318,20 +314,42 @@ def run(corpus: Sequence[Command], voices: Sequence[Voice], snrs: Sequence[float
                   end="", file=sys.stderr, flush=True)
 
     if jobs <= 1:
-        _setup(seed, snrs, voices, nbest)
+        _setup(seed, snrs, voices, nbest, colour, adapted)
         for item in items:
             outcomes += _utterances(item)
             progress()
     else:
         import multiprocessing
 
-        with multiprocessing.get_context("fork").Pool(jobs, _setup, (seed, snrs, voices, nbest)) as pool:
+        with multiprocessing.get_context("fork").Pool(jobs, _setup, (seed, snrs, voices, nbest, colour, adapted)) as pool:
             for got in pool.imap(_utterances, items):
                 outcomes += got
                 progress()
     if sys.stderr.isatty():
         print(file=sys.stderr)
     return outcomes
+
+
+def one_core_speed(corpus: Sequence[Command], voices: Sequence[Voice], snrs: Sequence[float | None], seed: int,
+                   nbest: int, colour: str, adapted: bool = True, utterances: int = 24,
+                   rounds: int = 3) -> tuple[float, float]:
+    """The real-time factors of the best hypothesis and of the whole N-best list with this
+    process decoding alone (the goal is per core; in the run, the workers share the machine's
+    caches and memory): an even sample of the run's utterances, the median of ``rounds``."""
+    pairs = [(vi, c) for vi in range(len(voices)) for c in corpus]
+    # Every noise level in turn, each with other commands and voices (7919 is prime).
+    sample = [(*pairs[k * 7919 % len(pairs)], k % len(snrs)) for k in range(min(utterances, len(pairs) * len(snrs)))]
+    clean = {(vi, c.index): synthesize(c.said, voices[vi]) for vi, c, _ in sample}
+    audio = [with_noise(clean[vi, c.index], snrs[si], _noise_seed(seed, c, vi, si), colour) for vi, c, si in sample]
+    recogniser = Recogniser(load_language(), nbest=nbest, adapted=adapted)
+    recogniser.decode(audio[0])  # the first decode of a process warms its caches
+    best, whole = [], []
+    for _ in range(rounds):
+        heard = [recogniser.decode(a) for a in audio]
+        seconds = sum(h.audio_s for h in heard)
+        best.append(sum(h.decode_s for h in heard) / seconds)
+        whole.append(sum(h.decode_s + h.nbest_s for h in heard) / seconds)
+    return statistics.median(best), statistics.median(whole)
 
 
 def snr_label(snr: float | None) -> str:
@@ -460,6 +478,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--commands", type=int, help="how many commands (default 14; 56 with --full)")
     ap.add_argument("--snr", type=float, nargs="+", metavar="DB", help="SNRs to test (clean is always added)")
     ap.add_argument("--nbest", type=int, default=5, help="N-best size (1: the best hypothesis only)")
+    ap.add_argument("--noise", choices=COLOURS, default="white", help="the colour of sox's noise (default white)")
+    ap.add_argument("--no-adaptation", action="store_true",
+                    help="the bundled acoustic model as it is, without the scene's enrollment transform")
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="worker processes")
     ap.add_argument("--plot", type=Path, help=f"where the PNG goes (default: {display(PLOT)} for --full, "
                                              f"else {display(PLOT_OTHER)})")
@@ -478,12 +499,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("the corpus does not read as intended:\n  " + "\n  ".join(bad), file=sys.stderr)
         return 1
     t0 = time.perf_counter()
-    outcomes = run(corpus, voices, snrs, args.seed, args.jobs, args.nbest)
+    adapted = not args.no_adaptation
+    outcomes = run(corpus, voices, snrs, args.seed, args.jobs, args.nbest, args.noise, adapted)
     wall = time.perf_counter() - t0
     kinds = sorted({c.kind for c in corpus})
     print(f"speech benchmark: {len(corpus)} commands (seed {args.seed}; {', '.join(kinds)}) x "
-          f"{len(voices)} espeak-ng voices ({', '.join(v.label() for v in voices)}) x {len(snrs)} noise "
-          f"levels = {len(outcomes)} utterances, decoded by pocketsphinx in {wall:.0f} s ({args.jobs} processes)")
+          f"{len(voices)} espeak-ng voices ({', '.join(v.label() for v in voices)}) x {len(snrs)} levels of "
+          f"{args.noise} noise = {len(outcomes)} utterances, decoded by pocketsphinx in {wall:.0f} s ({args.jobs} processes)")
+    transform = adaptation_file() if adapted else None
+    print("acoustic model: pocketsphinx's en-us, " + (
+        f"adapted to espeak-ng speech by {display(transform)} (enrolled with other voices and sentences: "
+        "tools/enroll_speech.py)" if transform else "as bundled (no adaptation)"))
     print("columns: share of the sentence's actors/objects/recipients/places/verbs/questions found in the top "
           "hypothesis; utterances whose top hypothesis has words not said; commands carried out correctly by "
           "(a) the top hypothesis taken literally, (b) CDs over the N-best list, (c) CDs with script context and "
@@ -498,24 +524,36 @@ def main(argv: Sequence[str] | None = None) -> int:
                      for o_key, r in tally(outcomes, lambda o: (o.voice, o.snr)).items()}, "voice, SNR")
     print()
     print_table({k: r for k, r in tally(outcomes, lambda o: o.command.kind).items()}, "kind (all SNRs)")
-    # Where the literal reading is nearest the paper's 30%.
+    # Where the literal reading is near the paper's 30%: within NEAR of it (the literal column
+    # is flat over a wide range of noise, so one level would be an arbitrary pick).
     noisy_rows = {k: r for k, r in rows.items() if k is not None}
-    if noisy_rows:
-        near = min(noisy_rows, key=lambda k: (abs(noisy_rows[k].share("literal") - PAPER["literal"]), -k))
-        r = noisy_rows[near]
-        print(f"\nat {snr_label(near)}, where (a) literal is {r.share('literal'):.0%} (the paper: 30%): "
-              f"(b) CDs {r.share('CDs'):.0%}, (c) CDs + context {r.share('CDs+context'):.0%} "
-              f"(the paper: 75%; goal >= 95%: {'met' if r.share('CDs+context') >= 0.95 else 'MISSED'}), "
-              f"(d) with the context grammar {r.share('context grammar'):.0%}; the N-best list holds the "
-              f"intended CDs in {r.share(CEILING):.0%}")
+    near = [k for k, r in noisy_rows.items() if abs(r.share("literal") - PAPER["literal"]) <= NEAR]
+    if near:
+        best_at = max(near, key=lambda k: (noisy_rows[k].share("CDs+context"), k))
+        r = noisy_rows[best_at]
+        there = ", ".join(f"{noisy_rows[k].share('CDs+context'):.0%}" for k in near)
+        print(f"\n(a) literal is within {NEAR:.0%} of the paper's 30% at {', '.join(snr_label(k) for k in near)}; "
+              f"there (c) CDs + context carries out {there} (the paper: 75%). Goal (c) >= 95% at any of them: "
+              f"{'met' if r.share('CDs+context') >= 0.95 else 'MISSED'}; the best is {snr_label(best_at)}: (a) "
+              f"{r.share('literal'):.0%}, (b) {r.share('CDs'):.0%}, (c) {r.share('CDs+context'):.0%}, (d) "
+              f"{r.share('context grammar'):.0%}, and the N-best list holds the intended CDs in {r.share(CEILING):.0%}")
+    elif noisy_rows:
+        k = min(noisy_rows, key=lambda k: abs(noisy_rows[k].share("literal") - PAPER["literal"]))
+        r = noisy_rows[k]
+        print(f"\n(a) literal is not within {NEAR:.0%} of the paper's 30% at any level tested; nearest is "
+              f"{snr_label(k)}: (a) {r.share('literal'):.0%}, (c) CDs + context {r.share('CDs+context'):.0%} (goal "
+              f">= 95% there: {'met' if r.share('CDs+context') >= 0.95 else 'MISSED'}), N-best ceiling "
+              f"{r.share(CEILING):.0%}")
     audio = sum(o.audio_s for o in outcomes)
-    best = sum(o.decode_s for o in outcomes) / audio
-    with_nbest = sum(o.decode_s + o.nbest_s for o in outcomes) / audio
+    shared = sum(o.decode_s + o.nbest_s for o in outcomes) / audio
     worst = max((o.decode_s + o.nbest_s) / o.audio_s for o in outcomes)
-    print(f"decoding (house grammar, one core per process): best hypothesis RTF {best:.3f} ({1 / best:.0f}x faster "
-          f"than real time, noise filter included); with the {args.nbest}-best list (slots heard again) RTF {with_nbest:.3f} "
-          f"({1 / with_nbest:.1f}x), worst utterance {worst:.2f}; goal >= 20x: best hypothesis "
-          f"{'met' if 1 / best >= 20 else 'MISSED'}, with N-best {'met' if 1 / with_nbest >= 20 else 'MISSED'}")
+    best, with_nbest = one_core_speed(corpus, voices, snrs, args.seed, args.nbest, args.noise, adapted)
+    print(f"decoding alone on one core (house grammar, noise filter included): best hypothesis RTF {best:.3f} "
+          f"({1 / best:.0f}x faster than real time); with the {args.nbest}-best list (slots heard again) RTF "
+          f"{with_nbest:.3f} ({1 / with_nbest:.1f}x); goal >= 20x: best hypothesis "
+          f"{'met' if 1 / best >= 20 else 'MISSED'}, with N-best {'met' if 1 / with_nbest >= 20 else 'MISSED'}. "
+          f"In the run, {args.jobs} processes side by side: RTF {shared:.3f} ({1 / shared:.1f}x), worst utterance "
+          f"{worst:.2f}")
     if not args.no_plot:
         path = plot(rows, args.plot or (PLOT if args.full else PLOT_OTHER), f"{len(corpus)} commands x {len(voices)} voices, seed {args.seed}: "
                     "commands carried out correctly")

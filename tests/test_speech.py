@@ -13,8 +13,8 @@ from virbot_vr.cd import parse
 from virbot_vr.cli import main
 from virbot_vr.errors import VirbotError
 from virbot_vr.language import Language
-from virbot_vr.speech import (Recogniser, Voice, build_grammar, reply_text, shared_recogniser,
-                              speak_to_file, synthesize, write_wav)
+from virbot_vr.speech import (Recogniser, Voice, build_grammar, check_mllr, noise_pool, reply_text,
+                              shared_recogniser, speak_to_file, speech_power, synthesize, with_noise, write_wav)
 
 @pytest.fixture(scope="module")
 def recogniser() -> Recogniser:
@@ -173,7 +173,9 @@ def test_write_wav_round_trips(tmp_path: Path) -> None:
     assert np.array_equal(read_wav(write_wav(x, tmp_path / "s.wav")), x)
 
 
-def test_the_speech_benchmark_runs_seeded(capsys: pytest.CaptureFixture, language: Language) -> None:
+@pytest.fixture(scope="module")
+def speech_eval():
+    """benchmarks/speech_eval.py as a module (benchmarks/ is not a package)."""
     import importlib.util
     import sys
 
@@ -185,11 +187,102 @@ def test_the_speech_benchmark_runs_seeded(capsys: pytest.CaptureFixture, languag
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)
-    first = module.make_corpus(language, 7, 3)
-    assert first == module.make_corpus(language, 7, 3) and not module.check_corpus(language, first)
+    return module
+
+
+def test_the_speech_benchmark_runs_seeded(capsys: pytest.CaptureFixture, language: Language, speech_eval) -> None:
+    first = speech_eval.make_corpus(language, 7, 3)
+    assert first == speech_eval.make_corpus(language, 7, 3) and not speech_eval.check_corpus(language, first)
     assert {c.kind for c in first} == {"go with X", "go to P", "give X to Y", "where is X", "bring X",
                                        "bring X to Y", "put X on P"}
-    assert main(["eval", "speech", "--commands", "1", "--snr", "10", "--no-plot", "--jobs", "1", "--nbest", "1"]) == 0
+    assert main(["eval", "speech", "--commands", "1", "--snr", "10", "--no-plot", "--jobs", "1", "--nbest", "1",
+                 "--noise", "pink"]) == 0
     out = capsys.readouterr().out
-    assert "(a)lit" in out and "RTF" in out
+    assert "(a)lit" in out and "pink noise" in out
     assert "clean" in out and "10 dB" in out
+    assert re.search(r"alone on one core .* RTF 0\.\d+ \(\d+x faster", out)
+
+
+@pytest.mark.parametrize("colour, slope", [("white", 0.0), ("pink", -3.0), ("brown", -6.0)])
+def test_noise_is_sox_s_colour_at_the_asked_snr(colour: str, slope: float) -> None:
+    speech = synthesize("bring me the milk", Voice("en-us", 160))
+    mixed = with_noise(speech, 5.0, 11, colour)
+    assert np.array_equal(mixed, with_noise(speech, 5.0, 11, colour))  # seeded
+    assert not np.array_equal(mixed, with_noise(speech, 5.0, 12, colour))  # another stretch
+    noise = mixed.astype(np.float64) - speech
+    snr = 10 * np.log10(speech_power(speech) / (noise ** 2).mean())
+    assert snr == pytest.approx(5.0, abs=0.3)
+    # dB per octave of the noise's spectrum between 250 Hz and 4 kHz
+    power = np.abs(np.fft.rfft(noise_pool(colour)[: 2 ** 18])) ** 2
+    freq = np.fft.rfftfreq(2 ** 18, 1 / 16000)
+    band = [10 * np.log10(power[(freq >= f) & (freq < 2 * f)].mean()) for f in (250, 500, 1000, 2000)]
+    assert np.diff(band).mean() == pytest.approx(slope, abs=1.0)
+
+
+def test_the_scene_s_transform_adapts_the_model_to_espeak_voices(language: Language) -> None:
+    from virbot_vr.speech import adaptation_file
+
+    transform = adaptation_file("kitchen")
+    assert transform is not None and transform.name == "espeak-ng.mllr"
+    adapted, bundled = Recogniser(language, nbest=1), Recogniser(language, nbest=1, adapted=False)
+    assert adapted.adaptation == transform and bundled.adaptation is None
+    # A British voice the enrollment never used: the bundled model hears "food" for "spoon".
+    audio = synthesize("robot please give the spoon to the mother please", Voice("en-gb", 170))
+    assert "spoon" in adapted.decode(audio).hypotheses[0]
+    assert "spoon" not in bundled.decode(audio).hypotheses[0]
+
+
+@pytest.mark.parametrize("change, line, message", [
+    (lambda ls: ls[:1] + ["2"] + ls[2:], 2, "3 feature streams"),
+    (lambda ls: ls[:4] + [ls[4] + " 0.5"] + ls[5:], 5, "row 2 of the matrix"),
+    (lambda ls: ls[:5] + ["0 nan " + " ".join(ls[5].split()[2:])] + ls[6:], 6, "row 3 of the matrix"),
+    (lambda ls: ls[:30], 30, "ends before"),
+    (lambda ls: ls + ["1 2 3"], 51, "text after"),
+    (lambda ls: ["2"] + ls[1:], 1, "one regression class"),
+])
+def test_a_bad_transform_names_file_and_line(tmp_path: Path, change, line: int, message: str | None) -> None:
+    from virbot_vr.speech import adaptation_file
+
+    good = adaptation_file("kitchen")
+    assert good is not None
+    bad = tmp_path / "bad.mllr"
+    bad.write_text("\n".join(change(good.read_text().splitlines())) + "\n")
+    with pytest.raises(VirbotError) as e:
+        check_mllr(bad)
+    assert e.value.line == line and e.value.source is not None and e.value.source.endswith("bad.mllr")
+    assert message is None or message in e.value.message
+
+
+def test_enrollment_shares_no_voice_or_house_word_with_the_benchmark(language: Language, speech_eval) -> None:
+    import tomllib
+
+    from virbot_vr.files import scene_dir
+
+    spec = tomllib.loads((scene_dir("kitchen") / "speech" / "enrollment.toml").read_text())
+    variant = lambda name: name.split("+")[1] if "+" in name else ""  # noqa: E731
+    tested = {v.name for v in speech_eval.FULL_VOICES}
+    assert not {v["name"] for v in spec["voices"]} & tested
+    assert not {variant(v["name"]) for v in spec["voices"]} & {variant(n) for n in tested} - {""}
+    house = {w for e in language.vocabulary.entries.values() if e.kind != "verb"
+             for alias in (e.name, *e.aliases) for w in alias.replace("-", " ").split()} - {"the", "a", "of", "my"}
+    said = {w for s in spec["sentences"] for w in s.split()}
+    assert len(spec["sentences"]) >= 30 and not said & house, said & house
+
+
+def test_sendump_unpacks_to_mixture_weights(tmp_path: Path) -> None:
+    import importlib.util
+
+    from pocketsphinx import get_model_path
+
+    from virbot_vr.files import project_root
+
+    spec = importlib.util.spec_from_file_location("virbot_enroll_speech", project_root() / "tools" / "enroll_speech.py")
+    assert spec is not None and spec.loader is not None
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    out = tmp_path / "mixture_weights"
+    assert tool.mixture_weights(Path(get_model_path()) / "en-us" / "en-us" / "sendump", out) == (5126, 3, 128)
+    data = out.read_bytes()
+    start = data.index(b"endhdr\n") + 7 + 4 + 16
+    weights = np.frombuffer(data, "<f4", offset=start).reshape(5126, 3, 128)
+    assert np.allclose(weights.sum(axis=2), 1.0, atol=0.1)  # each senone's densities, per stream

@@ -69,6 +69,9 @@ SEARCH = {"topn": 6, "beam": 1e-40, "pbeam": 1e-35, "wbeam": 1e-25}
 with the speech benchmark on seed 101, not the reported seed 7: commands right with CDs and
 context at clean/15/10/7/5 dB went from 90/74/71/62/60% to 93/76/69/67/57%, decoding about 4%
 faster (topn 8 gave 93/79/71/67/62% but about 7% slower, too near 20x real time)."""
+ADAPTATION = "espeak-ng.mllr"
+"""The file, in a scene's speech/ folder, that adapts the bundled en-us acoustic model to the
+household's voices (a global MLLR transform, made by tools/enroll_speech.py)."""
 ACOUSTIC_SCALE = 10.0
 """Log-likelihood differences are divided by this before they become the posterior-like
 scores of the N-best list (the usual acoustic weight; the order does not depend on it)."""
@@ -275,6 +278,13 @@ def estimated_snr_db(samples: np.ndarray, frame: int = 512) -> float:
     return math.inf if quiet <= 1e-9 else float(10 * math.log10(max(loud, 1e-9) / quiet))
 
 
+def as_heard(samples: np.ndarray) -> tuple[np.ndarray, bool]:
+    """The audio as the recogniser decodes it, and whether it was noisy enough to filter
+    (the enrollment audio of tools/enroll_speech.py goes through the same)."""
+    noisy = estimated_snr_db(samples) < DENOISE_BELOW_DB
+    return (denoised(samples) if noisy else samples), noisy
+
+
 def denoised(samples: np.ndarray, n_fft: int = 512, hop: int = 256, quiet: float = 0.1,
              smoothing: float = 0.98, floor: float = 0.1) -> np.ndarray:
     """A Wiener filter (decision-directed a-priori SNR, Ephraim and Malah) with the noise's
@@ -346,6 +356,53 @@ class _Slot:
     end_sample: int
 
 
+def adaptation_file(scene: str = "kitchen") -> Path | None:
+    """The scene's MLLR transform of the acoustic model (``speech/espeak-ng.mllr``, made by
+    tools/enroll_speech.py), checked; None when the scene has none."""
+    path = scene_dir(scene) / "speech" / ADAPTATION
+    if not path.exists():
+        return None
+    check_mllr(path)
+    return path
+
+
+def check_mllr(path: Path) -> None:
+    """An MLLR transform for the en-us model as pocketsphinx reads it (one class, three
+    streams, then per stream its size 13, a 13 x 13 matrix, a bias and a variance scale), or
+    a one-line error naming the file and line: pocketsphinx itself aborts on a bad one."""
+    lines = read_text(path).splitlines()
+    at = 0
+
+    def numbers(count: int, what: str) -> list[float]:
+        nonlocal at
+        if at >= len(lines):
+            raise VirbotError(f"the transform ends before {what}", display(path), at)
+        try:
+            values = [float(v) for v in lines[at].split()]
+        except ValueError:
+            values = []
+        at += 1
+        if len(values) != count or not all(map(math.isfinite, values)):
+            raise VirbotError(f"expected {count} finite number{'s' if count != 1 else ''} ({what})", display(path), at)
+        return values
+
+    if numbers(1, "the number of classes") != [1.0]:
+        raise VirbotError("only one regression class is supported", display(path), at)
+    if numbers(1, "the number of feature streams") != [3.0]:
+        raise VirbotError("the en-us model has 3 feature streams (cepstra, their deltas, delta-deltas)",
+                          display(path), at)
+    for _ in range(3):
+        if numbers(1, "the size of a stream") != [13.0]:
+            raise VirbotError("each feature stream of the en-us model has 13 dimensions", display(path), at)
+        n = 13
+        for row in range(n):
+            numbers(n, f"row {row + 1} of the matrix")
+        numbers(n, "the bias")
+        numbers(n, "the variance scale")
+    if any(line.strip() for line in lines[at:]):
+        raise VirbotError("text after the last stream", display(path), at + 1)
+
+
 class Recogniser:
     """A pocketsphinx decoder for one scene's grammar (or the open language model); build it
     once, then decode many utterances. Context grammars (:meth:`add_context`) share its
@@ -354,9 +411,12 @@ class Recogniser:
     disturb the first one's searches)."""
 
     def __init__(self, language: Language | None = None, scene: str = "kitchen", *,
-                 open_vocabulary: bool = False, grammar: Grammar | None = None, nbest: int = 5) -> None:
+                 open_vocabulary: bool = False, grammar: Grammar | None = None, nbest: int = 5,
+                 adapted: bool = True) -> None:
         self.language = language or load_language(scene)
         self.scene = scene
+        self.adaptation = adaptation_file(scene) if adapted else None
+        """The MLLR transform the acoustic model is adapted with (None: the bundled model as is)."""
         self.open_vocabulary = open_vocabulary
         self.size = nbest
         """How many distinct hypotheses to return (1: the best only, no N-best search)."""
@@ -374,16 +434,18 @@ class Recogniser:
             return
         from pocketsphinx import Decoder
 
+        acoustic = {} if self.adaptation is None else {"mllr": str(self.adaptation)}
         if self.grammar is None:
-            self._decoder = Decoder(loglevel="FATAL")
+            self._decoder = Decoder(loglevel="FATAL", **acoustic)
             return
         with tempfile.TemporaryDirectory(prefix="virbot-jsgf-") as tmp:
             path = Path(tmp) / "virbot.jsgf"
             path.write_text(self.grammar.text, encoding="utf-8")
             try:
-                self._decoder = Decoder(jsgf=str(path), bestpath=False, loglevel="FATAL", **SEARCH)
+                self._decoder = Decoder(jsgf=str(path), bestpath=False, loglevel="FATAL", **SEARCH, **acoustic)
                 if self.size > 1:
-                    self._slot_decoder = Decoder(jsgf=str(path), bestpath=False, loglevel="FATAL", **SEARCH)
+                    self._slot_decoder = Decoder(jsgf=str(path), bestpath=False, loglevel="FATAL", **SEARCH,
+                                                 **acoustic)
             except RuntimeError as e:
                 raise VirbotError(f"pocketsphinx rejects the grammar: {e}", "grammar.jsgf.in") from None
         self._cmn = self._decoder.get_cmn()
@@ -432,9 +494,7 @@ class Recogniser:
             self._active = name
         fsg = self._fsgs.get(name) if self.grammar is not None else None
         t0 = time.perf_counter()
-        noisy = estimated_snr_db(samples) < DENOISE_BELOW_DB
-        if noisy:
-            samples = denoised(samples)
+        samples, noisy = as_heard(samples)
         best = self._utterance(d, samples)
         t1 = time.perf_counter()
         scored: dict[str, float] = {}
@@ -625,6 +685,48 @@ def synthesize(text: str, voice: Voice = Voice(), pad_s: float = PAD_S) -> np.nd
         samples = read_wav(raw)
     pad = np.zeros(int(pad_s * RATE_HZ), dtype="<i2")
     return np.concatenate([pad, samples, pad])
+
+
+def speech_power(samples: np.ndarray) -> float:
+    """Mean power over the samples that are speech (20 ms frames within 30 dB of the loudest)."""
+    x = samples.astype(np.float64)
+    frame = RATE_HZ // 50
+    frames = x[: len(x) // frame * frame].reshape(-1, frame)
+    power = (frames ** 2).mean(axis=1)
+    loud = power[power > power.max() * 10 ** (-30 / 10)]
+    return float(loud.mean()) if len(loud) else 0.0
+
+
+COLOURS = ("white", "pink", "brown")
+"""sox's noise generators: white (flat, the hardest on the recogniser), pink (an even share
+of power per octave, like a fan or a running tap) and brown (most of it low, like a fridge's
+hum or traffic)."""
+NOISE_POOL_S = 120.0
+
+
+@lru_cache(maxsize=len(COLOURS))
+def noise_pool(colour: str) -> np.ndarray:
+    """Two minutes of sox's ``colour`` noise at 16 kHz, unit power; sox -R makes it the same
+    on every run and machine, and each utterance takes its own seeded stretch of it."""
+    if shutil.which("sox") is None:
+        raise VirbotError("making noise needs sox (apt-get install sox)")
+    with tempfile.TemporaryDirectory(prefix="virbot-noise-") as tmp:
+        path = Path(tmp) / f"{colour}.wav"
+        subprocess.run(["sox", "-R", "-n", "-r", str(RATE_HZ), "-b", "16", "-c", "1", str(path), "synth",
+                        str(NOISE_POOL_S), f"{colour}noise"], check=True, capture_output=True)
+        pool = read_wav(path).astype(np.float64)
+    pool -= pool.mean()
+    return pool / np.sqrt((pool ** 2).mean())
+
+
+def with_noise(samples: np.ndarray, snr_db: float | None, seed: int, colour: str = "white") -> np.ndarray:
+    """The samples with ``colour`` noise at ``snr_db`` (None: clean)."""
+    if snr_db is None:
+        return samples
+    pool = noise_pool(colour)
+    start = int(np.random.default_rng(seed).integers(len(pool) - len(samples)))
+    noise = pool[start: start + len(samples)] * np.sqrt(speech_power(samples) / 10 ** (snr_db / 10))
+    return np.clip(samples + noise, -32768, 32767).astype("<i2")
 
 
 def speak_to_file(text: str, path: Path | str, voice: Voice = Voice()) -> Path:
