@@ -110,6 +110,17 @@ def test_virbot_listen(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     assert out[-1] == "(ATRANS (ACTOR robot) (OBJECT milk) (FROM NIL) (TO mother))"
 
 
+def test_listen_without_adaptation_uses_the_bundled_model(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    wav = speak_to_file("robot please give the spoon to the mother please", tmp_path / "spoon.wav", Voice("en-gb", 170))
+    main(["listen", str(wav), "--no-adaptation"])
+    bundled = capsys.readouterr().out
+    assert main(["listen", str(wav)]) == 0
+    adapted = capsys.readouterr().out
+    assert "not adapted" in bundled and "not adapted" not in adapted
+    assert adapted.splitlines()[-1] == "(ATRANS (ACTOR robot) (OBJECT spoon) (FROM NIL) (TO mother))"
+    assert "(OBJECT spoon)" not in bundled.splitlines()[-1]
+
+
 def test_listen_resamples_other_rates(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     import subprocess
 

@@ -204,10 +204,11 @@ def _listen(args: argparse.Namespace) -> int:
     from .speech import recognise
 
     language = load_language(args.scene)
-    heard = recognise(args.audio, args.scene, open_vocabulary=args.open_vocabulary)
+    heard = recognise(args.audio, args.scene, open_vocabulary=args.open_vocabulary, adapted=not args.no_adaptation)
     print(f"# heard {heard.audio_s:.2f} s of audio in {heard.decode_s * 1000:.0f} ms "
           f"({heard.audio_s / heard.decode_s if heard.decode_s else 0:.0f}x faster than real time)"
-          + ("; open vocabulary" if args.open_vocabulary else ""))
+          + ("; open vocabulary" if args.open_vocabulary else "")
+          + ("; bundled acoustic model, not adapted" if args.no_adaptation else ""))
     for i, (h, p) in enumerate(heard.nbest, 1):
         print(f"# {i}. {h!r} {p:.2f}")
     if not heard.nbest:
@@ -360,6 +361,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--speaker", type=_person, default="user", help="who speaks (me = this person)")
     p.add_argument("--open-vocabulary", action="store_true",
                    help="decode with the bundled en-us language model instead of the house grammar")
+    p.add_argument("--no-adaptation", action="store_true",
+                   help="the bundled acoustic model as it is, without the scene's espeak-ng enrollment")
     p.add_argument("--json", action="store_true", help="one JSON object per CD")
     p.add_argument("--scene", default="kitchen", help=argparse.SUPPRESS)
     p.set_defaults(func=_listen)

@@ -644,14 +644,16 @@ def _ranked(scored: dict[str, float]) -> list[tuple[str, float]]:
 
 
 @lru_cache(maxsize=4)
-def shared_recogniser(scene: str = "kitchen", open_vocabulary: bool = False) -> Recogniser:
+def shared_recogniser(scene: str = "kitchen", open_vocabulary: bool = False, adapted: bool = True) -> Recogniser:
     """One recogniser per scene and mode for the process (the decoder takes a while to start)."""
-    return Recogniser(scene=scene, open_vocabulary=open_vocabulary)
+    return Recogniser(scene=scene, open_vocabulary=open_vocabulary, adapted=adapted)
 
 
-def recognise(path: Path | str, scene: str = "kitchen", open_vocabulary: bool = False) -> Recognition:
-    """Decode one WAV file with the scene's grammar (or the open language model)."""
-    return shared_recogniser(scene, open_vocabulary).decode_file(path)
+def recognise(path: Path | str, scene: str = "kitchen", open_vocabulary: bool = False,
+              adapted: bool = True) -> Recognition:
+    """Decode one WAV file with the scene's grammar (or the open language model), the acoustic
+    model adapted by the scene's transform unless ``adapted`` is False."""
+    return shared_recogniser(scene, open_vocabulary, adapted).decode_file(path)
 
 
 # ----------------------------------------------------------------------------- synthesis
