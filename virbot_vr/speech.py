@@ -20,6 +20,14 @@ the best hypothesis is heard again: its stretch of audio is decoded against a on
 their acoustic scores; the N-best list is the best hypothesis with one or two of those words
 swapped in, ordered by what each swap loses. In heavy noise the audio is Wiener-filtered first.
 
+The household speaks through espeak-ng, whose formant voices the bundled en-us model (trained
+on people) hears poorly: "spoon" as "food" in a clean British voice. The scene's enrollment
+transform (``speech/espeak-ng.mllr``: one global MLLR transform of the model's means, which
+pocketsphinx applies when it loads the model) adapts it; tools/enroll_speech.py makes it from
+enrollment sentences and voices the speech benchmark does not use. Measured with the
+benchmark (seed 7, --full): commands right with CDs and context, clean 92% -> 95%, 15 dB
+85% -> 87%, 8 dB 71% -> 75%, and decoding about 10% faster.
+
 The open-vocabulary mode decodes with the bundled en-us language model instead, to show
 what the robot would hear without the house's grammar.
 """
@@ -394,11 +402,10 @@ def check_mllr(path: Path) -> None:
     for _ in range(3):
         if numbers(1, "the size of a stream") != [13.0]:
             raise VirbotError("each feature stream of the en-us model has 13 dimensions", display(path), at)
-        n = 13
-        for row in range(n):
-            numbers(n, f"row {row + 1} of the matrix")
-        numbers(n, "the bias")
-        numbers(n, "the variance scale")
+        for row in range(13):
+            numbers(13, f"row {row + 1} of the matrix")
+        numbers(13, "the bias")
+        numbers(13, "the variance scale")
     if any(line.strip() for line in lines[at:]):
         raise VirbotError("text after the last stream", display(path), at + 1)
 
