@@ -26,7 +26,7 @@ transform (``speech/espeak-ng.mllr``: one global MLLR transform of the model's m
 pocketsphinx applies when it loads the model) adapts it; tools/enroll_speech.py makes it from
 enrollment sentences and voices the speech benchmark does not use. Measured with the
 benchmark (seed 7, --full): commands right with CDs and context, clean 92% -> 95%, 15 dB
-85% -> 87%, 8 dB 71% -> 75%, and decoding about 10% faster.
+85% -> 87%, 8 dB 71% -> 75%, and decoding a little faster (RTF 0.038 against 0.041).
 
 The open-vocabulary mode decodes with the bundled en-us language model instead, to show
 what the robot would hear without the house's grammar.
