@@ -49,10 +49,10 @@ utterances) 8 to 9 minutes. The plot in docs/ is the --full run's.
 Measured, --full, seed 7, white noise, 336 utterances a level (a 95% interval of about +-5
 points); commands carried out correctly by (a)/(b)/(c)/(d), then the N-best ceiling:
 
-- adapted (the default): clean 65/95/95/95/97%, 20 dB 57/83/90/92/92%, 15 dB 55/80/87/88/92%,
-  10 dB 50/74/80/82/87%, 8 dB 40/68/75/76/85%, 5 dB 42/66/70/71/79%, 3 dB 37/59/62/63/73%,
-  0 dB 25/47/51/52/62%. RTF alone 0.031 for the best hypothesis and 0.038 (26.6x) with the
-  5-best list; 0.046 (21.7x) with two processes side by side.
+- adapted (the default): clean 64/94/94/94/97%, 20 dB 59/84/92/93/93%, 15 dB 57/82/89/90/92%,
+  10 dB 49/77/83/83/89%, 8 dB 40/70/77/77/87%, 5 dB 44/67/70/72/79%, 3 dB 38/60/64/65/73%,
+  0 dB 28/47/51/52/61%. RTF alone 0.031 for the best hypothesis and 0.037 (26.7x) with the
+  5-best list; 0.039 (25.6x) with two processes side by side.
 - bundled model (--no-adaptation): clean 62/91/92/93/94%, 20 dB 36/80/86/89/90%, 15 dB
   31/76/85/85/90%, 10 dB 31/69/75/78/82%, 8 dB 29/65/71/72/79%, 5 dB 30/59/62/64/70%, 3 dB
   31/56/60/60/68%, 0 dB 20/41/43/44/52%. RTF alone 0.041 (24.4x).
@@ -60,8 +60,8 @@ points); commands carried out correctly by (a)/(b)/(c)/(d), then the N-best ceil
 The goal, (c) >= 95% where (a) is near the paper's 30%, is missed either way. With the
 bundled model (a) is flat, within 3 points of 30% from 15 dB down to 3 dB (the noise filter
 leaves short sounds heard as "the", "my", "uh"), and (c) there is 85% at best; adapted, (a)
-falls to 30% only between 3 and 0 dB, where (c) is 51-62%. (c) reaches 95% in clean speech
-with the adapted model. In every condition (c) is within a few points of the N-best ceiling:
+falls to 30% only at 0 dB, where (c) is 51%. (c) is 94% in clean speech with the adapted
+model, 92% at 20 dB. In every condition (c) is within a few points of the N-best ceiling:
 the rest is for the recogniser. Pink and brown noise are easier (bundled model, --full
 white/pink: (c) 71/85% at 8 dB, 62/76% at 5 dB). The decoder settings, the noise filter and
 the enrollment were tuned on seed 101, never on seed 7.

@@ -25,8 +25,8 @@ on people) hears poorly: "spoon" as "food" in a clean British voice. The scene's
 transform (``speech/espeak-ng.mllr``: one global MLLR transform of the model's means, which
 pocketsphinx applies when it loads the model) adapts it; tools/enroll_speech.py makes it from
 enrollment sentences and voices the speech benchmark does not use. Measured with the
-benchmark (seed 7, --full): commands right with CDs and context, clean 92% -> 95%, 15 dB
-85% -> 87%, 8 dB 71% -> 75%, and decoding a little faster (RTF 0.038 against 0.041).
+benchmark (seed 7, --full): commands right with CDs and context, clean 92% -> 94%, 15 dB
+85% -> 89%, 8 dB 71% -> 77%, and decoding a little faster (RTF 0.037 against 0.041).
 
 The open-vocabulary mode decodes with the bundled en-us language model instead, to show
 what the robot would hear without the house's grammar.
