@@ -7,7 +7,7 @@ sox's noise (white by default; --noise pink or brown) at several signal-to-noise
 (measured over the speech, not the padding; each utterance takes its own seeded stretch of
 two minutes of sox -R noise) and decoded by pocketsphinx with the house grammar
 (virbot_vr.speech), its acoustic model adapted to espeak-ng speech by the scene's enrollment
-transform (--no-adaptation: the bundled model as it is).
+(MAP estimates made with other voices and sentences; --no-adaptation: the bundled model).
 
 For each SNR it prints, as the paper's table does, the share of actors, objects, recipients,
 verbs and questions of the sentence found in the top hypothesis, the share of utterances
@@ -49,19 +49,22 @@ utterances) 8 to 9 minutes. The plot in docs/ is the --full run's.
 Measured, --full, seed 7, white noise, 336 utterances a level (a 95% interval of about +-5
 points); commands carried out correctly by (a)/(b)/(c)/(d), then the N-best ceiling:
 
-- adapted (the default): clean 64/94/94/94/97%, 20 dB 59/84/92/93/93%, 15 dB 57/82/89/90/92%,
-  10 dB 49/77/83/83/89%, 8 dB 40/70/77/77/87%, 5 dB 44/67/70/72/79%, 3 dB 38/60/64/65/73%,
-  0 dB 28/47/51/52/61%. RTF alone 0.031 for the best hypothesis and 0.037 (26.7x) with the
-  5-best list; 0.039 (25.6x) with two processes side by side.
+- adapted (the default): clean 83/100/100/100/100%, 20 dB 89/98/98/98/99%, 15 dB
+  83/97/97/97/99%, 10 dB 81/94/95/95/96%, 8 dB 80/93/93/94/96%, 5 dB 69/81/83/85/90%, 3 dB
+  62/74/77/79/86%, 0 dB 49/60/64/64/73%; below the range, -2 dB 27/43/46/50/54%, -4 dB
+  10/25/27/31/30%. RTF alone 0.031 for the best hypothesis and 0.038 (26.2x) with the 5-best
+  list, 0.038 with two processes side by side; at -2 to -6 dB decoding slows to 0.052
+  (19.4x).
 - bundled model (--no-adaptation): clean 62/91/92/93/94%, 20 dB 36/80/86/89/90%, 15 dB
   31/76/85/85/90%, 10 dB 31/69/75/78/82%, 8 dB 29/65/71/72/79%, 5 dB 30/59/62/64/70%, 3 dB
   31/56/60/60/68%, 0 dB 20/41/43/44/52%. RTF alone 0.041 (24.4x).
 
 The goal, (c) >= 95% where (a) is near the paper's 30%, is missed either way. With the
 bundled model (a) is flat, within 3 points of 30% from 15 dB down to 3 dB (the noise filter
-leaves short sounds heard as "the", "my", "uh"), and (c) there is 85% at best; adapted, (a)
-falls to 30% only at 0 dB, where (c) is 51%. (c) is 94% in clean speech with the adapted
-model, 92% at 20 dB. In every condition (c) is within a few points of the N-best ceiling:
+leaves short sounds heard as "the", "my", "uh"), and (c) there is 85% at best. Adapted, (c)
+is 95% or more down to 10 dB (93% at 8 dB), but (a) rises with it (80% at 8 dB) and falls to
+30% only near -2 dB, where (c) is 46%: the better the recogniser, the heavier the noise the
+yardstick moves to. In every condition (c) is within a few points of the N-best ceiling:
 the rest is for the recogniser. Pink and brown noise are easier (bundled model, --full
 white/pink: (c) 71/85% at 8 dB, 62/76% at 5 dB). The decoder settings, the noise filter and
 the enrollment were tuned on seed 101, never on seed 7.
@@ -480,7 +483,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--nbest", type=int, default=5, help="N-best size (1: the best hypothesis only)")
     ap.add_argument("--noise", choices=COLOURS, default="white", help="the colour of sox's noise (default white)")
     ap.add_argument("--no-adaptation", action="store_true",
-                    help="the bundled acoustic model as it is, without the scene's enrollment transform")
+                    help="the bundled acoustic model as it is, without the scene's enrollment")
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="worker processes")
     ap.add_argument("--plot", type=Path, help=f"where the PNG goes (default: {display(PLOT)} for --full, "
                                              f"else {display(PLOT_OTHER)})")
@@ -506,10 +509,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"speech benchmark: {len(corpus)} commands (seed {args.seed}; {', '.join(kinds)}) x "
           f"{len(voices)} espeak-ng voices ({', '.join(v.label() for v in voices)}) x {len(snrs)} levels of "
           f"{args.noise} noise = {len(outcomes)} utterances, decoded by pocketsphinx in {wall:.0f} s ({args.jobs} processes)")
-    transform = adaptation_file() if adapted else None
+    enrolled = adaptation_file() if adapted else None
     print("acoustic model: pocketsphinx's en-us, " + (
-        f"adapted to espeak-ng speech by {display(transform)} (enrolled with other voices and sentences: "
-        "tools/enroll_speech.py)" if transform else "as bundled (no adaptation)"))
+        f"adapted to espeak-ng speech by {display(enrolled)}/ (enrolled with other voices and sentences: "
+        "tools/enroll_speech.py)" if enrolled else "as bundled (no adaptation)"))
     print("columns: share of the sentence's actors/objects/recipients/places/verbs/questions found in the top "
           "hypothesis; utterances whose top hypothesis has words not said; commands carried out correctly by "
           "(a) the top hypothesis taken literally, (b) CDs over the N-best list, (c) CDs with script context and "

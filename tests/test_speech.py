@@ -13,7 +13,7 @@ from virbot_vr.cd import parse
 from virbot_vr.cli import main
 from virbot_vr.errors import VirbotError
 from virbot_vr.language import Language
-from virbot_vr.speech import (Recogniser, Voice, build_grammar, check_mllr, noise_pool, reply_text,
+from virbot_vr.speech import (Recogniser, Voice, build_grammar, check_parameters, noise_pool, reply_text,
                               shared_recogniser, speak_to_file, speech_power, synthesize, with_noise, write_wav)
 
 @pytest.fixture(scope="module")
@@ -230,13 +230,13 @@ def test_noise_is_sox_s_colour_at_the_asked_snr(colour: str, slope: float) -> No
     assert np.diff(band).mean() == pytest.approx(slope, abs=1.0)
 
 
-def test_the_scene_s_transform_adapts_the_model_to_espeak_voices(language: Language) -> None:
+def test_the_scene_s_parameters_adapt_the_model_to_espeak_voices(language: Language) -> None:
     from virbot_vr.speech import adaptation_file
 
-    transform = adaptation_file("kitchen")
-    assert transform is not None and transform.name == "espeak-ng.mllr"
+    adapted_folder = adaptation_file("kitchen")
+    assert adapted_folder is not None and adapted_folder.name == "en-us-espeak"
     adapted, bundled = Recogniser(language, nbest=1), Recogniser(language, nbest=1, adapted=False)
-    assert adapted.adaptation == transform and bundled.adaptation is None
+    assert adapted.adaptation == adapted_folder and bundled.adaptation is None
     # A British voice the enrollment never used: the bundled model hears "food" for "spoon".
     audio = synthesize("robot please give the spoon to the mother please", Voice("en-gb", 170))
     assert "spoon" in adapted.decode(audio).hypotheses[0]
@@ -244,24 +244,22 @@ def test_the_scene_s_transform_adapts_the_model_to_espeak_voices(language: Langu
 
 
 @pytest.mark.parametrize("change, line, message", [
-    (lambda ls: ls[:1] + ["2"] + ls[2:], 2, "3 feature streams"),
-    (lambda ls: ls[:4] + [ls[4] + " 0.5"] + ls[5:], 5, "row 2 of the matrix"),
-    (lambda ls: ls[:5] + ["0 nan " + " ".join(ls[5].split()[2:])] + ls[6:], 6, "row 3 of the matrix"),
-    (lambda ls: ls[:30], 30, "ends before"),
-    (lambda ls: ls + ["1 2 3"], 51, "text after"),
-    (lambda ls: ["2"] + ls[1:], 1, "one regression class"),
+    (lambda b: b[:-4], None, "another model's shape"),
+    (lambda b: b + b"\0\0\0\0", None, "another model's shape"),
+    (lambda b: b"s4" + b[2:], 1, "no s3 header"),
 ])
-def test_a_bad_transform_names_file_and_line(tmp_path: Path, change, line: int, message: str | None) -> None:
+def test_a_bad_parameter_file_names_the_file(tmp_path: Path, change, line: int | None, message: str) -> None:
     from virbot_vr.speech import adaptation_file
 
     good = adaptation_file("kitchen")
     assert good is not None
-    bad = tmp_path / "bad.mllr"
-    bad.write_text("\n".join(change(good.read_text().splitlines())) + "\n")
+    means = (good / "means").read_bytes()
+    bad = tmp_path / "means"
+    bad.write_bytes(change(means))
     with pytest.raises(VirbotError) as e:
-        check_mllr(bad)
-    assert e.value.line == line and e.value.source is not None and e.value.source.endswith("bad.mllr")
-    assert message is None or message in e.value.message
+        check_parameters(bad, len(means))
+    assert e.value.line == line and e.value.source is not None and e.value.source.endswith("means")
+    assert message in e.value.message
 
 
 def test_enrollment_shares_no_voice_or_house_word_with_the_benchmark(language: Language, speech_eval) -> None:

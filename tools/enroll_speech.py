@@ -1,10 +1,11 @@
 """Adapt the bundled en-us acoustic model to a household's voices: speak the scene's
 enrollment sentences (scenes/<scene>/speech/enrollment.toml) with espeak-ng, clean and in
-noise, collect Baum-Welch statistics over them with SphinxTrain and solve for one global MLLR
-transform, written to scenes/<scene>/speech/espeak-ng.mllr, which the recogniser then loads.
+noise, collect Baum-Welch statistics over them with SphinxTrain and take MAP estimates of the
+model's means, variances and transition matrices, written to
+scenes/<scene>/speech/en-us-espeak/, which the recogniser loads in place of the bundled ones.
 
-The transform is committed; this script is only needed to make it again. It needs Debian's
-sphinxtrain (bw, mllr_solve), sphinxbase-utils (sphinx_fe) and pocketsphinx
+The parameters are committed; this script is only needed to make them again. It needs Debian's
+sphinxtrain (bw, map_adapt), sphinxbase-utils (sphinx_fe) and pocketsphinx
 (pocketsphinx_mdef_convert) packages, besides espeak-ng and sox. The model's mixture weights
 ship only in pocketsphinx's compressed form (sendump); bw wants them plain, so they are
 unpacked here first.
@@ -29,10 +30,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from virbot_vr.errors import VirbotError  # noqa: E402
 from virbot_vr.files import display, read_text, scene_dir  # noqa: E402
-from virbot_vr.speech import ADAPTATION, Voice, as_heard, check_mllr, synthesize, with_noise, write_wav  # noqa: E402
+from virbot_vr.speech import ADAPTED, Voice, adaptation_file, as_heard, synthesize, with_noise, write_wav  # noqa: E402
 
 BW = Path("/usr/lib/sphinxtrain/bw")
-MLLR_SOLVE = Path("/usr/lib/sphinxtrain/mllr_solve")
+MAP_ADAPT = Path("/usr/lib/sphinxtrain/map_adapt")
 
 
 def mixture_weights(sendump: Path, out: Path) -> tuple[int, int, int]:
@@ -98,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         from pocketsphinx import get_model_path
 
-        for tool in ("sphinx_fe", "pocketsphinx_mdef_convert", str(BW), str(MLLR_SOLVE)):
+        for tool in ("sphinx_fe", "pocketsphinx_mdef_convert", str(BW), str(MAP_ADAPT)):
             if shutil.which(tool) is None:
                 raise VirbotError(f"{tool} is missing (apt-get install sphinxtrain sphinxbase-utils pocketsphinx)")
         voices, sentences, snrs, seed = enrollment(args.scene)
@@ -128,10 +129,15 @@ def main(argv: list[str] | None = None) -> int:
              "-dictfn", str(model / "en-us" / "cmudict-en-us.dict"), "-fdictfn", str(hmm / "noisedict"),
              "-ctlfn", str(work / "fileids"), "-lsnfn", str(work / "transcription"), "-cepdir", str(work),
              "-accumdir", str(work / "accum")], work / "bw.log")
-        out = scene_dir(args.scene) / "speech" / ADAPTATION
-        run([str(MLLR_SOLVE), "-meanfn", str(hmm / "means"), "-varfn", str(hmm / "variances"),
-             "-outmllrfn", str(out), "-accumdir", str(work / "accum")], work / "mllr.log")
-        check_mllr(out)
+        out = scene_dir(args.scene) / "speech" / ADAPTED
+        out.mkdir(parents=True, exist_ok=True)
+        run([str(MAP_ADAPT), "-moddeffn", str(hmm / "mdef.txt"), "-ts2cbfn", ".ptm.",
+             "-meanfn", str(hmm / "means"), "-varfn", str(hmm / "variances"),
+             "-mixwfn", str(hmm / "mixture_weights"), "-tmatfn", str(hmm / "transition_matrices"),
+             "-accumdir", str(work / "accum"), "-mapmeanfn", str(out / "means"), "-mapvarfn", str(out / "variances"),
+             "-mapmixwfn", str(work / "mixture_weights"), "-maptmatfn", str(out / "transition_matrices")],
+            work / "map.log")
+        adaptation_file(args.scene)  # checked as the recogniser checks it
     except VirbotError as e:
         print(f"enroll_speech: {e}", file=sys.stderr)
         return 2

@@ -21,12 +21,11 @@ their acoustic scores; the N-best list is the best hypothesis with one or two of
 swapped in, ordered by what each swap loses. In heavy noise the audio is Wiener-filtered first.
 
 The household speaks through espeak-ng, whose formant voices the bundled en-us model (trained
-on people) hears poorly: "spoon" as "food" in a clean British voice. The scene's enrollment
-transform (``speech/espeak-ng.mllr``: one global MLLR transform of the model's means, which
-pocketsphinx applies when it loads the model) adapts it; tools/enroll_speech.py makes it from
-enrollment sentences and voices the speech benchmark does not use. Measured with the
-benchmark (seed 7, --full): commands right with CDs and context, clean 92% -> 94%, 15 dB
-85% -> 89%, 8 dB 71% -> 77%, and decoding a little faster (RTF 0.037 against 0.041).
+on people) hears poorly: "spoon" as "food" in a clean British voice. The scene's adapted
+parameters (``speech/en-us-espeak/``: MAP estimates of the model's means, variances and
+transition matrices) take their place; tools/enroll_speech.py makes them from enrollment
+sentences and voices the speech benchmark does not use. Measured with the benchmark (seed
+7, --full): see benchmarks/speech_eval.py.
 
 The open-vocabulary mode decodes with the bundled en-us language model instead, to show
 what the robot would hear without the house's grammar.
@@ -34,6 +33,7 @@ what the robot would hear without the house's grammar.
 
 from __future__ import annotations
 
+import atexit
 import math
 import re
 import shutil
@@ -77,9 +77,11 @@ SEARCH = {"topn": 6, "beam": 1e-40, "pbeam": 1e-35, "wbeam": 1e-25}
 with the speech benchmark on seed 101, not the reported seed 7: commands right with CDs and
 context at clean/15/10/7/5 dB went from 90/74/71/62/60% to 93/76/69/67/57%, decoding about 4%
 faster (topn 8 gave 93/79/71/67/62% but about 7% slower, too near 20x real time)."""
-ADAPTATION = "espeak-ng.mllr"
-"""The file, in a scene's speech/ folder, that adapts the bundled en-us acoustic model to the
-household's voices (a global MLLR transform, made by tools/enroll_speech.py)."""
+ADAPTED = "en-us-espeak"
+"""The folder, in a scene's speech/ folder, of the acoustic model's parameters adapted to the
+household's voices (MAP estimates of the means, variances and transition matrices, made by
+tools/enroll_speech.py); the model's other files are the bundled ones."""
+ADAPTED_FILES = ("means", "variances", "transition_matrices")
 ACOUSTIC_SCALE = 10.0
 """Log-likelihood differences are divided by this before they become the posterior-like
 scores of the N-best list (the usual acoustic weight; the order does not depend on it)."""
@@ -365,49 +367,47 @@ class _Slot:
 
 
 def adaptation_file(scene: str = "kitchen") -> Path | None:
-    """The scene's MLLR transform of the acoustic model (``speech/espeak-ng.mllr``, made by
-    tools/enroll_speech.py), checked; None when the scene has none."""
-    path = scene_dir(scene) / "speech" / ADAPTATION
-    if not path.exists():
+    """The scene's adapted acoustic parameters (``speech/en-us-espeak/``), checked; None when
+    the scene has none."""
+    folder = scene_dir(scene) / "speech" / ADAPTED
+    if not folder.is_dir():
         return None
-    check_mllr(path)
-    return path
+    bundled = bundled_model()
+    for name in ADAPTED_FILES:
+        check_parameters(folder / name, (bundled / name).stat().st_size)
+    return folder
 
 
-def check_mllr(path: Path) -> None:
-    """An MLLR transform for the en-us model as pocketsphinx reads it (one class, three
-    streams, then per stream its size 13, a 13 x 13 matrix, a bias and a variance scale), or
-    a one-line error naming the file and line: pocketsphinx itself aborts on a bad one."""
-    lines = read_text(path).splitlines()
-    at = 0
+def bundled_model() -> Path:
+    """pocketsphinx's en-us acoustic model folder."""
+    from pocketsphinx import get_model_path
 
-    def numbers(count: int, what: str) -> list[float]:
-        nonlocal at
-        if at >= len(lines):
-            raise VirbotError(f"the transform ends before {what}", display(path), at)
-        try:
-            values = [float(v) for v in lines[at].split()]
-        except ValueError:
-            values = []
-        at += 1
-        if len(values) != count or not all(map(math.isfinite, values)):
-            raise VirbotError(f"expected {count} finite number{'s' if count != 1 else ''} ({what})", display(path), at)
-        return values
+    return Path(get_model_path()) / "en-us" / "en-us"
 
-    if numbers(1, "the number of classes") != [1.0]:
-        raise VirbotError("only one regression class is supported", display(path), at)
-    if numbers(1, "the number of feature streams") != [3.0]:
-        raise VirbotError("the en-us model has 3 feature streams (cepstra, their deltas, delta-deltas)",
-                          display(path), at)
-    for _ in range(3):
-        if numbers(1, "the size of a stream") != [13.0]:
-            raise VirbotError("each feature stream of the en-us model has 13 dimensions", display(path), at)
-        for row in range(13):
-            numbers(13, f"row {row + 1} of the matrix")
-        numbers(13, "the bias")
-        numbers(13, "the variance scale")
-    if any(line.strip() for line in lines[at:]):
-        raise VirbotError("text after the last stream", display(path), at + 1)
+
+def check_parameters(path: Path, size: int) -> None:
+    """A SphinxTrain parameter file of the bundled model's shape (its size), or a one-line
+    error naming the file: pocketsphinx aborts the process on a bad one."""
+    try:
+        data = path.read_bytes()
+    except OSError as e:
+        raise VirbotError(e.strerror or str(e), display(path)) from None
+    if not data.startswith(b"s3\n") or b"endhdr\n" not in data[:256]:
+        raise VirbotError("not a SphinxTrain parameter file (no s3 header)", display(path), 1)
+    if len(data) != size:
+        raise VirbotError(f"{len(data)} bytes, but the bundled model's file has {size}: another model's shape",
+                          display(path))
+
+
+@lru_cache(maxsize=4)
+def _model_folder(adapted: Path) -> Path:
+    """The bundled model with the adapted parameters in place of its own (a folder of links
+    that lives as long as the process)."""
+    folder = Path(tempfile.mkdtemp(prefix="virbot-model-"))
+    atexit.register(shutil.rmtree, folder, True)
+    for f in bundled_model().iterdir():
+        (folder / f.name).symlink_to(adapted / f.name if f.name in ADAPTED_FILES else f)
+    return folder
 
 
 class Recogniser:
@@ -423,7 +423,7 @@ class Recogniser:
         self.language = language or load_language(scene)
         self.scene = scene
         self.adaptation = adaptation_file(scene) if adapted else None
-        """The MLLR transform the acoustic model is adapted with (None: the bundled model as is)."""
+        """The adapted acoustic parameters (None: the bundled model as it is)."""
         self.open_vocabulary = open_vocabulary
         self.size = nbest
         """How many distinct hypotheses to return (1: the best only, no N-best search)."""
@@ -441,7 +441,7 @@ class Recogniser:
             return
         from pocketsphinx import Decoder
 
-        acoustic = {} if self.adaptation is None else {"mllr": str(self.adaptation)}
+        acoustic = {} if self.adaptation is None else {"hmm": str(_model_folder(self.adaptation.resolve()))}
         if self.grammar is None:
             self._decoder = Decoder(loglevel="FATAL", **acoustic)
             return
@@ -659,7 +659,7 @@ def shared_recogniser(scene: str = "kitchen", open_vocabulary: bool = False, ada
 def recognise(path: Path | str, scene: str = "kitchen", open_vocabulary: bool = False,
               adapted: bool = True) -> Recognition:
     """Decode one WAV file with the scene's grammar (or the open language model), the acoustic
-    model adapted by the scene's transform unless ``adapted`` is False."""
+    model adapted by the scene's enrollment unless ``adapted`` is False."""
     return shared_recogniser(scene, open_vocabulary, adapted).decode_file(path)
 
 
