@@ -97,7 +97,7 @@ from virbot_vr.files import display, project_root
 from virbot_vr.scene import load_scene
 from virbot_vr.language import Language, load_language, normalise
 from virbot_vr.scripts import context_for, load_scripts
-from virbot_vr.speech import COLOURS, Recogniser, Recognition, Voice, adaptation_file, synthesize, with_noise
+from virbot_vr.speech import COLOURS, Recogniser, Recognition, Voice, adapted_parameters, synthesize, with_noise
 
 DATA = Path(__file__).resolve().parent / "data" / "speech_commands.toml"
 PLOT = project_root() / "docs" / "speech-eval.png"
@@ -263,7 +263,8 @@ def score(language: Language, command: Command, voice: str, snr: float | None, n
 _STATE: dict[str, object] = {}
 
 
-def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbest: int, colour: str = "white", adapted: bool = True) -> None:
+def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbest: int, colour: str = "white",
+           adapted: bool = True) -> None:
     """One worker's recogniser (the house grammar plus one context grammar per script)."""
     language = load_language()
     world = load_scene("kitchen").initial_world()
@@ -509,7 +510,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"speech benchmark: {len(corpus)} commands (seed {args.seed}; {', '.join(kinds)}) x "
           f"{len(voices)} espeak-ng voices ({', '.join(v.label() for v in voices)}) x {len(snrs)} levels of "
           f"{args.noise} noise = {len(outcomes)} utterances, decoded by pocketsphinx in {wall:.0f} s ({args.jobs} processes)")
-    enrolled = adaptation_file() if adapted else None
+    enrolled = adapted_parameters() if adapted else None
     print("acoustic model: pocketsphinx's en-us, " + (
         f"adapted to espeak-ng speech by {display(enrolled)}/ (enrolled with other voices and sentences: "
         "tools/enroll_speech.py)" if enrolled else "as bundled (no adaptation)"))
@@ -530,23 +531,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     # Where the literal reading is near the paper's 30%: within NEAR of it (the literal column
     # is flat over a wide range of noise, so one level would be an arbitrary pick).
     noisy_rows = {k: r for k, r in rows.items() if k is not None}
-    near = [k for k, r in noisy_rows.items() if abs(r.share("literal") - PAPER["literal"]) <= NEAR]
+    off = {k: abs(r.share("literal") - PAPER["literal"]) for k, r in noisy_rows.items()}
+    near = [k for k, d in off.items() if d <= NEAR] or ([min(off, key=off.__getitem__)] if off else [])
     if near:
         best_at = max(near, key=lambda k: (noisy_rows[k].share("CDs+context"), k))
         r = noisy_rows[best_at]
         there = ", ".join(f"{noisy_rows[k].share('CDs+context'):.0%}" for k in near)
-        print(f"\n(a) literal is within {NEAR:.0%} of the paper's 30% at {', '.join(snr_label(k) for k in near)}; "
-              f"there (c) CDs + context carries out {there} (the paper: 75%). Goal (c) >= 95% at any of them: "
+        where = (f"within {NEAR:.0%} of the paper's 30% at" if off[near[0]] <= NEAR else
+                 f"not within {NEAR:.0%} of the paper's 30% at any level tested; nearest at")
+        print(f"\n(a) literal is {where} {', '.join(snr_label(k) for k in near)}; "
+              f"there (c) CDs + context carries out {there} (the paper: 75%). Goal (c) >= 95% there: "
               f"{'met' if r.share('CDs+context') >= 0.95 else 'MISSED'}; the best is {snr_label(best_at)}: (a) "
               f"{r.share('literal'):.0%}, (b) {r.share('CDs'):.0%}, (c) {r.share('CDs+context'):.0%}, (d) "
               f"{r.share('context grammar'):.0%}, and the N-best list holds the intended CDs in {r.share(CEILING):.0%}")
-    elif noisy_rows:
-        k = min(noisy_rows, key=lambda k: abs(noisy_rows[k].share("literal") - PAPER["literal"]))
-        r = noisy_rows[k]
-        print(f"\n(a) literal is not within {NEAR:.0%} of the paper's 30% at any level tested; nearest is "
-              f"{snr_label(k)}: (a) {r.share('literal'):.0%}, (c) CDs + context {r.share('CDs+context'):.0%} (goal "
-              f">= 95% there: {'met' if r.share('CDs+context') >= 0.95 else 'MISSED'}), N-best ceiling "
-              f"{r.share(CEILING):.0%}")
     audio = sum(o.audio_s for o in outcomes)
     shared = sum(o.decode_s + o.nbest_s for o in outcomes) / audio
     worst = max((o.decode_s + o.nbest_s) / o.audio_s for o in outcomes)
@@ -555,7 +552,7 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"({1 / best:.0f}x faster than real time); with the {args.nbest}-best list (slots heard again) RTF "
           f"{with_nbest:.3f} ({1 / with_nbest:.1f}x); goal >= 20x: best hypothesis "
           f"{'met' if 1 / best >= 20 else 'MISSED'}, with N-best {'met' if 1 / with_nbest >= 20 else 'MISSED'}. "
-          f"In the run, {args.jobs} processes side by side: RTF {shared:.3f} ({1 / shared:.1f}x), worst utterance "
+          f"In the run ({args.jobs} process{'es side by side' if args.jobs > 1 else ''}): RTF {shared:.3f} ({1 / shared:.1f}x), worst utterance "
           f"{worst:.2f}")
     if not args.no_plot:
         path = plot(rows, args.plot or (PLOT if args.full else PLOT_OTHER), f"{len(corpus)} commands x {len(voices)} voices, seed {args.seed}: "

@@ -65,15 +65,9 @@ def test_a_context_grammar_only_listens_for_likely_things(language: Language) ->
     assert "milk" in objects and "mail" not in objects and "newspaper" not in objects
 
 
-def _noisy(samples: np.ndarray, snr_db: float, seed: int) -> np.ndarray:
-    noise = np.random.default_rng(seed).standard_normal(len(samples))
-    noise *= samples.astype(np.float64).std() / 10 ** (snr_db / 20)
-    return np.clip(samples + noise, -32768, 32767).astype("<i2")
-
-
 def test_an_utterance_is_heard_the_same_whatever_came_before(recogniser: Recogniser) -> None:
-    milk = _noisy(synthesize("robot, bring me the milk", Voice("en-us", 160)), 6, 1)
-    other = _noisy(synthesize("go to the bathroom", Voice("en-gb", 170)), 3, 2)
+    milk = with_noise(synthesize("robot, bring me the milk", Voice("en-us", 160)), 6, 1)
+    other = with_noise(synthesize("go to the bathroom", Voice("en-gb", 170)), 3, 2)
     first = recogniser.decode(milk).nbest
     recogniser.decode(other)
     recogniser.decode(np.zeros(8000, dtype="<i2"))
@@ -81,7 +75,7 @@ def test_an_utterance_is_heard_the_same_whatever_came_before(recogniser: Recogni
 
 
 def test_the_nbest_list_offers_other_things_for_each_slot(recogniser: Recogniser, language: Language) -> None:
-    heard = recogniser.decode(_noisy(synthesize("give the milk to the father", Voice("en-us", 160)), 6, 4))
+    heard = recogniser.decode(with_noise(synthesize("give the milk to the father", Voice("en-us", 160)), 6, 4))
     assert len(heard.nbest) > 1 and heard.denoised
     readings = [language.read(h, "mother") for h in heard.hypotheses]
     assert all(r.ok for r in readings)  # every swap stays inside the grammar
@@ -231,9 +225,9 @@ def test_noise_is_sox_s_colour_at_the_asked_snr(colour: str, slope: float) -> No
 
 
 def test_the_scene_s_parameters_adapt_the_model_to_espeak_voices(language: Language) -> None:
-    from virbot_vr.speech import adaptation_file
+    from virbot_vr.speech import adapted_parameters
 
-    adapted_folder = adaptation_file("kitchen")
+    adapted_folder = adapted_parameters("kitchen")
     assert adapted_folder is not None and adapted_folder.name == "en-us-espeak"
     adapted, bundled = Recogniser(language, nbest=1), Recogniser(language, nbest=1, adapted=False)
     assert adapted.adaptation == adapted_folder and bundled.adaptation is None
@@ -249,9 +243,9 @@ def test_the_scene_s_parameters_adapt_the_model_to_espeak_voices(language: Langu
     (lambda b: b"s4" + b[2:], 1, "no s3 header"),
 ])
 def test_a_bad_parameter_file_names_the_file(tmp_path: Path, change, line: int | None, message: str) -> None:
-    from virbot_vr.speech import adaptation_file
+    from virbot_vr.speech import adapted_parameters
 
-    good = adaptation_file("kitchen")
+    good = adapted_parameters("kitchen")
     assert good is not None
     means = (good / "means").read_bytes()
     bad = tmp_path / "means"
@@ -278,10 +272,10 @@ def test_enrollment_shares_no_voice_or_house_word_with_the_benchmark(language: L
     assert len(spec["sentences"]) >= 30 and not said & house, said & house
 
 
-def test_sendump_unpacks_to_mixture_weights(tmp_path: Path) -> None:
+@pytest.fixture(scope="module")
+def enroll_tool():
+    """tools/enroll_speech.py as a module."""
     import importlib.util
-
-    from pocketsphinx import get_model_path
 
     from virbot_vr.files import project_root
 
@@ -289,9 +283,32 @@ def test_sendump_unpacks_to_mixture_weights(tmp_path: Path) -> None:
     assert spec is not None and spec.loader is not None
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
+    return tool
+
+
+def test_sendump_unpacks_to_mixture_weights(tmp_path: Path, enroll_tool) -> None:
+    from virbot_vr.speech import bundled_model
+
     out = tmp_path / "mixture_weights"
-    assert tool.mixture_weights(Path(get_model_path()) / "en-us" / "en-us" / "sendump", out) == (5126, 3, 128)
+    assert enroll_tool.mixture_weights(bundled_model() / "sendump", out) == (5126, 3, 128)
     data = out.read_bytes()
     start = data.index(b"endhdr\n") + 7 + 4 + 16
     weights = np.frombuffer(data, "<f4", offset=start).reshape(5126, 3, 128)
     assert np.allclose(weights.sum(axis=2), 1.0, atol=0.1)  # each senone's densities, per stream
+
+
+@pytest.mark.parametrize("text, line, message", [
+    ('seed = 5\nsnrs = [15, "loud"]\nvoices = []\nsentences = []\n', 2, "a bad snrs"),
+    ('seed = 5\nsnrs = []\nvoices = [{ name = "en-us" }]\nsentences = []\n', 3, "a bad voices"),
+    ('seed = 5\nsnrs = []\nvoices = []\n', None, "no sentences"),
+    ('seed = 5\nsnrs = [1,, 2]\n', 2, "TOML syntax"),
+])
+def test_a_bad_enrollment_file_names_file_and_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, enroll_tool,
+                                                   text: str, line: int | None, message: str) -> None:
+    (tmp_path / "speech").mkdir()
+    (tmp_path / "speech" / "enrollment.toml").write_text(text)
+    monkeypatch.setattr(enroll_tool, "scene_dir", lambda scene: tmp_path)
+    with pytest.raises(VirbotError) as e:
+        enroll_tool.enrollment("house")
+    assert e.value.source is not None and e.value.source.endswith("enrollment.toml")
+    assert e.value.line == line and message in e.value.message

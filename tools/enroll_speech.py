@@ -21,7 +21,6 @@ import struct
 import subprocess
 import sys
 import tempfile
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -29,8 +28,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from virbot_vr.errors import VirbotError  # noqa: E402
-from virbot_vr.files import display, read_text, scene_dir  # noqa: E402
-from virbot_vr.speech import ADAPTED, Voice, adaptation_file, as_heard, synthesize, with_noise, write_wav  # noqa: E402
+from virbot_vr.files import display, line_of, load_toml, read_text, scene_dir  # noqa: E402
+from virbot_vr.speech import (ADAPTED, Voice, adapted_parameters, as_heard, bundled_model, synthesize,  # noqa: E402
+                              with_noise, write_wav)
 
 BW = Path("/usr/lib/sphinxtrain/bw")
 MAP_ADAPT = Path("/usr/lib/sphinxtrain/map_adapt")
@@ -75,14 +75,20 @@ def mixture_weights(sendump: Path, out: Path) -> tuple[int, int, int]:
 
 def enrollment(scene: str) -> tuple[list[Voice], list[str], list[float | None], int]:
     path = scene_dir(scene) / "speech" / "enrollment.toml"
+    spec, lines = load_toml(path)
+    key = "seed"
     try:
-        spec = tomllib.loads(read_text(path))
-        voices = [Voice(str(v["name"]), int(v["speed"])) for v in spec["voices"]]
-        sentences = [str(s) for s in spec["sentences"]]
-        snrs = [None, *(float(s) for s in spec["snrs"])]
         seed = int(spec["seed"])
-    except (tomllib.TOMLDecodeError, KeyError, TypeError, ValueError) as e:
-        raise VirbotError(f"not an enrollment file ({e})", display(path)) from None
+        key = "snrs"
+        snrs = [None, *(float(s) for s in spec["snrs"])]
+        key = "voices"
+        voices = [Voice(str(v["name"]), int(v["speed"])) for v in spec["voices"]]
+        key = "sentences"
+        sentences = [str(s) for s in spec["sentences"]]
+    except (KeyError, TypeError, ValueError) as e:
+        what = f"no {key}" if isinstance(e, KeyError) and str(e).strip("'\"") == key else f"a bad {key} ({e})"
+        raise VirbotError(f"{what}: the file wants seed, snrs, voices (name, speed) and sentences",
+                          display(path), line_of(lines, key)) from None
     return voices, sentences, snrs, seed
 
 
@@ -97,16 +103,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scene", default="kitchen")
     args = ap.parse_args(argv)
     try:
-        from pocketsphinx import get_model_path
-
         for tool in ("sphinx_fe", "pocketsphinx_mdef_convert", str(BW), str(MAP_ADAPT)):
             if shutil.which(tool) is None:
                 raise VirbotError(f"{tool} is missing (apt-get install sphinxtrain sphinxbase-utils pocketsphinx)")
         voices, sentences, snrs, seed = enrollment(args.scene)
-        model = Path(get_model_path())
         work = Path(tempfile.mkdtemp(prefix="virbot-enroll-"))
         hmm = work / "hmm"
-        shutil.copytree(model / "en-us" / "en-us", hmm)
+        shutil.copytree(bundled_model(), hmm)
         shape = mixture_weights(hmm / "sendump", hmm / "mixture_weights")
         run(["pocketsphinx_mdef_convert", "-text", str(hmm / "mdef"), str(hmm / "mdef.txt")], work / "mdef.log")
         ids, lines = [], []
@@ -126,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
         (work / "accum").mkdir()
         run([str(BW), "-hmmdir", str(hmm), "-moddeffn", str(hmm / "mdef.txt"), "-ts2cbfn", ".ptm.",
              "-feat", "1s_c_d_dd", "-svspec", "0-12/13-25/26-38", "-cmn", "batch", "-agc", "none",
-             "-dictfn", str(model / "en-us" / "cmudict-en-us.dict"), "-fdictfn", str(hmm / "noisedict"),
+             "-dictfn", str(bundled_model().parent / "cmudict-en-us.dict"), "-fdictfn", str(hmm / "noisedict"),
              "-ctlfn", str(work / "fileids"), "-lsnfn", str(work / "transcription"), "-cepdir", str(work),
              "-accumdir", str(work / "accum")], work / "bw.log")
         out = scene_dir(args.scene) / "speech" / ADAPTED
@@ -137,11 +140,12 @@ def main(argv: list[str] | None = None) -> int:
              "-accumdir", str(work / "accum"), "-mapmeanfn", str(out / "means"), "-mapvarfn", str(out / "variances"),
              "-mapmixwfn", str(work / "mixture_weights"), "-maptmatfn", str(out / "transition_matrices")],
             work / "map.log")
-        adaptation_file(args.scene)  # checked as the recogniser checks it
+        adapted_parameters(args.scene)  # checked as the recogniser checks it
     except VirbotError as e:
         print(f"enroll_speech: {e}", file=sys.stderr)
         return 2
-    aligned = read_text(work / "bw.log").count("utt>") - read_text(work / "bw.log").count(" ignored")
+    log = read_text(work / "bw.log")
+    aligned = log.count("utt>") - log.count(" ignored")
     print(f"{len(ids)} enrollment utterances ({len(voices)} voices x {len(sentences)} sentences x "
           f"{len(snrs)} conditions, {aligned} aligned; mixture weights {shape[0]}x{shape[1]}x{shape[2]}) -> "
           f"{display(out)}")

@@ -93,9 +93,7 @@ _FIELD = re.compile(r"\{([a-z]+)(?:\s+([a-z][a-z0-9-]*))?(?:\s*:\s*([^{}]*))?\}"
 @lru_cache(maxsize=1)
 def dictionary_words() -> frozenset[str]:
     """The words the bundled pronouncing dictionary can say (alternates like read(2) folded)."""
-    from pocketsphinx import get_model_path
-
-    path = Path(get_model_path()) / "en-us" / "cmudict-en-us.dict"
+    path = bundled_model().parent / "cmudict-en-us.dict"
     with open(path, encoding="utf-8") as f:
         return frozenset(line.split(" ", 1)[0].split("(", 1)[0] for line in f if line.strip())
 
@@ -366,7 +364,7 @@ class _Slot:
     end_sample: int
 
 
-def adaptation_file(scene: str = "kitchen") -> Path | None:
+def adapted_parameters(scene: str = "kitchen") -> Path | None:
     """The scene's adapted acoustic parameters (``speech/en-us-espeak/``), checked; None when
     the scene has none."""
     folder = scene_dir(scene) / "speech" / ADAPTED
@@ -389,13 +387,15 @@ def check_parameters(path: Path, size: int) -> None:
     """A SphinxTrain parameter file of the bundled model's shape (its size), or a one-line
     error naming the file: pocketsphinx aborts the process on a bad one."""
     try:
-        data = path.read_bytes()
+        with path.open("rb") as f:
+            head = f.read(256)
+        length = path.stat().st_size
     except OSError as e:
         raise VirbotError(e.strerror or str(e), display(path)) from None
-    if not data.startswith(b"s3\n") or b"endhdr\n" not in data[:256]:
+    if not head.startswith(b"s3\n") or b"endhdr\n" not in head:
         raise VirbotError("not a SphinxTrain parameter file (no s3 header)", display(path), 1)
-    if len(data) != size:
-        raise VirbotError(f"{len(data)} bytes, but the bundled model's file has {size}: another model's shape",
+    if length != size:
+        raise VirbotError(f"{length} bytes, but the bundled model's file has {size}: another model's shape",
                           display(path))
 
 
@@ -422,7 +422,7 @@ class Recogniser:
                  adapted: bool = True) -> None:
         self.language = language or load_language(scene)
         self.scene = scene
-        self.adaptation = adaptation_file(scene) if adapted else None
+        self.adaptation = adapted_parameters(scene) if adapted else None
         """The adapted acoustic parameters (None: the bundled model as it is)."""
         self.open_vocabulary = open_vocabulary
         self.size = nbest
