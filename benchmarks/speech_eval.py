@@ -43,31 +43,32 @@ alone on one core (an even sample of 24 of the run's utterances, the median of t
 which is what the goal (20x faster than real time on one core) asks.
 
 The default run (14 commands, 3 voices, 6 noise levels: 252 utterances, two decodings each)
-takes about 40 seconds on 2 cores; ``--full`` (56 commands, 6 voices, 12 levels: 4,032
-utterances) 8 to 9 minutes. The plot in docs/ is the --full run's.
+takes about 40 seconds on 2 cores; ``--full`` (56 commands, 6 voices, 13 levels: 4,368
+utterances) about 9 minutes. The plot in docs/ is the --full run's.
 
 Measured, --full, seed 7, white noise, 336 utterances a level (a 95% interval of about +-5
 points); commands carried out correctly by (a)/(b)/(c)/(d), then the N-best ceiling:
 
-- adapted (the default): clean 83/100/100/100/100%, 20 dB 89/98/98/98/99%, 15 dB
-  83/97/97/97/99%, 10 dB 81/94/95/95/96%, 8 dB 80/93/93/94/96%, 5 dB 69/81/83/85/90%, 3 dB
-  62/74/77/79/86%, 0 dB 49/60/64/64/73%; below the range, -2 dB 27/43/46/50/54%, -4 dB
-  10/25/27/31/30%. RTF alone 0.031 for the best hypothesis and 0.038 (26.2x) with the 5-best
-  list, 0.038 with two processes side by side; at -2 to -6 dB decoding slows to 0.052
-  (19.4x).
-- bundled model (--no-adaptation): clean 62/91/92/93/94%, 20 dB 36/80/86/89/90%, 15 dB
-  31/76/85/85/90%, 10 dB 31/69/75/78/82%, 8 dB 29/65/71/72/79%, 5 dB 30/59/62/64/70%, 3 dB
-  31/56/60/60/68%, 0 dB 20/41/43/44/52%. RTF alone 0.041 (24.4x).
+- adapted (the default): clean 85/100/100/100/100%, 20 dB 90/99/99/99/100%, 15 dB
+  85/96/97/97/99%, 12 dB 80/95/95/95/96%, 10 dB 78/93/95/95/96%, 8 dB 72/93/94/94/97%, 5 dB
+  66/83/86/87/94%, 3 dB 64/81/83/85/92%, 0 dB 56/70/73/73/85%, -3 dB 29/44/48/52/56%; below
+  the range (--snr -4 -6), -4 dB 20/38/43/48/47%, -6 dB 6/17/23/24/26%. RTF alone 0.029 for
+  the best hypothesis and 0.035 (28.7x) with the 5-best list, 0.043 with two processes side
+  by side; at -4 and -6 dB decoding slows to 0.056 (17.9x).
+- bundled model (--no-adaptation; 12 levels, without -3 dB): clean 62/91/92/93/94%, 20 dB
+  36/80/86/89/90%, 15 dB 31/76/85/85/90%, 10 dB 31/69/75/78/82%, 8 dB 29/65/71/72/79%, 5 dB
+  30/59/62/64/70%, 3 dB 31/56/60/60/68%, 0 dB 20/41/43/44/52%. RTF alone 0.041 (24.4x).
 
 The goal, (c) >= 95% where (a) is near the paper's 30%, is missed either way. With the
 bundled model (a) is flat, within 3 points of 30% from 15 dB down to 3 dB (the noise filter
 leaves short sounds heard as "the", "my", "uh"), and (c) there is 85% at best. Adapted, (c)
-is 95% or more down to 10 dB (93% at 8 dB), but (a) rises with it (80% at 8 dB) and falls to
-30% only near -2 dB, where (c) is 46%: the better the recogniser, the heavier the noise the
-yardstick moves to. In every condition (c) is within a few points of the N-best ceiling:
-the rest is for the recogniser. Pink and brown noise are easier (bundled model, --full
-white/pink: (c) 71/85% at 8 dB, 62/76% at 5 dB). The decoder settings, the noise filter and
-the enrollment were tuned on seed 101, never on seed 7.
+is 95% or more down to 10 dB (94% at 8 dB), but (a) rises with it (72% at 8 dB) and falls to
+30% only at -3 dB, where (c) is 48% and the N-best list holds the intended CDs in 56%: the
+better the recogniser, the heavier the noise the yardstick moves to. In every condition (c)
+is within a few points of the N-best ceiling: the rest is for the recogniser. Pink and brown
+noise are easier (bundled model, --full white/pink: (c) 71/85% at 8 dB, 62/76% at 5 dB).
+The decoder settings, the noise filter and the enrollment were tuned on seed 101, never on
+seed 7.
 
     .venv/bin/python benchmarks/speech_eval.py [--full] [--seed N] [--commands N] [--nbest N]
         [--snr 20 10 5 ...] [--noise white|pink|brown] [--no-adaptation] [--jobs N]
@@ -105,7 +106,7 @@ PLOT = project_root() / "docs" / "speech-eval.png"
 PLOT_OTHER = project_root() / "out" / "speech-eval.png"
 CLEAN = None
 SMALL_SNRS: tuple[float | None, ...] = (CLEAN, 15, 10, 7, 5, 3)
-FULL_SNRS: tuple[float | None, ...] = (CLEAN, 20, 15, 12, 10, 8, 7, 6, 5, 4, 3, 0)
+FULL_SNRS: tuple[float | None, ...] = (CLEAN, 20, 15, 12, 10, 8, 7, 6, 5, 4, 3, 0, -3)
 SMALL_VOICES = (Voice("en-us", 160), Voice("en-us+f3", 140), Voice("en-gb", 170))
 FULL_VOICES = (*SMALL_VOICES, Voice("en-us+m3", 190), Voice("en-gb+f4", 150), Voice("en-us", 130))
 WAYS = ("literal", "CDs", "CDs+context", "context grammar")
@@ -555,8 +556,8 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"In the run ({args.jobs} process{'es side by side' if args.jobs > 1 else ''}): RTF {shared:.3f} ({1 / shared:.1f}x), worst utterance "
           f"{worst:.2f}")
     if not args.no_plot:
-        path = plot(rows, args.plot or (PLOT if args.full else PLOT_OTHER), f"{len(corpus)} commands x {len(voices)} voices, seed {args.seed}: "
-                    "commands carried out correctly")
+        path = plot(rows, args.plot or (PLOT if args.full else PLOT_OTHER), f"{len(corpus)} commands x {len(voices)} voices, seed {args.seed}, {args.noise} noise, "
+                    f"{'adapted' if enrolled else 'bundled'} model: commands carried out correctly")
         print(f"plot: {path}")
     if args.misses:
         print("\n(c) wrong:")
