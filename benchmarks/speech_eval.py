@@ -105,7 +105,7 @@ PLOT = project_root() / "docs" / "speech-eval.png"
 """The --full run's plot, kept in the repository; other runs' go to out/."""
 PLOT_OTHER = project_root() / "out" / "speech-eval.png"
 CLEAN = None
-SMALL_SNRS: tuple[float | None, ...] = (CLEAN, 15, 10, 7, 5, 3)
+SMALL_SNRS: tuple[float | None, ...] = (CLEAN, 15, 10, 5, 0, -3)
 FULL_SNRS: tuple[float | None, ...] = (CLEAN, 20, 15, 12, 10, 8, 7, 6, 5, 4, 3, 0, -3)
 SMALL_VOICES = (Voice("en-us", 160), Voice("en-us+f3", 140), Voice("en-gb", 170))
 FULL_VOICES = (*SMALL_VOICES, Voice("en-us+m3", 190), Voice("en-gb+f4", 150), Voice("en-us", 130))

@@ -224,6 +224,19 @@ def test_noise_is_sox_s_colour_at_the_asked_snr(colour: str, slope: float) -> No
     assert np.diff(band).mean() == pytest.approx(slope, abs=1.0)
 
 
+def test_noise_for_audio_longer_than_the_pool_comes_round_again() -> None:
+    long = (3000 * np.sin(np.arange(int(16000 * 130)) * 0.05)).astype("<i2")  # 130 s, the pool is 120 s
+    mixed = with_noise(long, 10.0, 3)
+    noise = mixed.astype(np.float64) - long
+    assert len(mixed) == len(long)
+    assert 10 * np.log10(speech_power(long) / (noise ** 2).mean()) == pytest.approx(10.0, abs=0.3)
+
+
+def test_sox_failing_is_one_line() -> None:
+    with pytest.raises(VirbotError, match="^sox could not make purple noise: .+"):
+        noise_pool("purple")  # sox has no such generator
+
+
 def test_the_scene_s_parameters_adapt_the_model_to_espeak_voices(language: Language) -> None:
     from virbot_vr.speech import adapted_parameters
 

@@ -721,8 +721,11 @@ def noise_pool(colour: str) -> np.ndarray:
         raise VirbotError("making noise needs sox (apt-get install sox)")
     with tempfile.TemporaryDirectory(prefix="virbot-noise-") as tmp:
         path = Path(tmp) / f"{colour}.wav"
-        subprocess.run(["sox", "-R", "-n", "-r", str(RATE_HZ), "-b", "16", "-c", "1", str(path), "synth",
-                        str(NOISE_POOL_S), f"{colour}noise"], check=True, capture_output=True)
+        done = subprocess.run(["sox", "-R", "-n", "-r", str(RATE_HZ), "-b", "16", "-c", "1", str(path), "synth",
+                               str(NOISE_POOL_S), f"{colour}noise"], capture_output=True, text=True)
+        if done.returncode != 0:
+            why = (done.stderr.strip().splitlines() or [f"exit status {done.returncode}"])[-1]
+            raise VirbotError(f"sox could not make {colour} noise: {why}")
         pool = read_wav(path).astype(np.float64)
     pool -= pool.mean()
     return pool / np.sqrt((pool ** 2).mean())
@@ -733,6 +736,8 @@ def with_noise(samples: np.ndarray, snr_db: float | None, seed: int, colour: str
     if snr_db is None:
         return samples
     pool = noise_pool(colour)
+    if len(samples) >= len(pool):  # longer than the pool: it comes round again
+        pool = np.tile(pool, len(samples) // len(pool) + 2)
     start = int(np.random.default_rng(seed).integers(len(pool) - len(samples)))
     noise = pool[start: start + len(samples)] * np.sqrt(speech_power(samples) / 10 ** (snr_db / 10))
     return np.clip(samples + noise, -32768, 32767).astype("<i2")
