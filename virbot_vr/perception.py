@@ -142,7 +142,7 @@ class Perceiver:
     def _whereabouts(self, s: SimState, out: list[Event]) -> None:
         x, y = s.head.p[0], s.head.p[1]
         room = self.scene.room_at(x, y)
-        d2 = np.sum((self.stop_xy - (x, y)) ** 2, axis=1)
+        d2 = ((self.stop_xy - (x, y)) ** 2).sum(axis=1)
         i = int(np.argmin(d2))
         stop = self.stop_names[i] if d2[i] <= self.stop_r2[i] else ""
         if not self.started:
@@ -190,17 +190,17 @@ class Perceiver:
             st.aim.update("", s.t)
 
     def _handles(self, h: str, st: _Hand, s: SimState, out: list[Event]) -> None:
-        hand = s.hands[h].position
+        hand = s.hands[h].p
         near = ""
         for cab, xy in self.cabinets:
             if (hand[0] - xy[0]) ** 2 + (hand[1] - xy[1]) ** 2 < 2.0 and \
-                    np.linalg.norm(self.sim.handle_position(cab) - hand) < self.p.handle_near:
+                    math.dist(self.sim.handle_position(cab), hand) < self.p.handle_near:
                 near = cab
         if near and near != st.handle_near:
             out.append(self._cd(s.t, CD.of("MOVE", actor=self.user, object=self.hands_atom, to=f"{near}-handle")))
             st.handle_near = near
         elif not near and st.handle_near and \
-                np.linalg.norm(self.sim.handle_position(st.handle_near) - hand) > 2.5 * self.p.handle_near:
+                math.dist(self.sim.handle_position(st.handle_near), hand) > 2.5 * self.p.handle_near:
             st.handle_near = ""
         door = s.handles.get(h, "")
         if door != st.door:
@@ -250,20 +250,17 @@ class Perceiver:
     def _aim(self, h: str, st: _Hand, s: SimState) -> tuple[str, Hit | None]:
         """What the hand points at now, or ""."""
         hand, head = s.hands[h], s.head
-        arm = hand.position - head.position
-        reach = float(np.linalg.norm(arm))
-        if reach < self.p.point_min_arm:
-            return "", None
-        eye_hand = arm / reach
-        if eye_hand[2] < -math.sin(self.p.point_max_down):
-            return "", None
-        finger = hand.axis(0)
-        if float(np.dot(finger, eye_hand)) < math.cos(self.p.point_finger):
-            return "", None
+        # The cheap tests first (on tuples): most frames point at nothing.
         if len(st.trail) <= self.window:
             return "", None
-        speed = float(np.linalg.norm(np.subtract(st.trail[-1], st.trail[0]))) / self.p.point_window
-        if speed > self.p.point_steady:
+        reach = math.dist(hand.p, head.p)
+        if reach < self.p.point_min_arm or (hand.p[2] - head.p[2]) / reach < -math.sin(self.p.point_max_down):
+            return "", None
+        if math.dist(st.trail[-1], st.trail[0]) / self.p.point_window > self.p.point_steady:
+            return "", None
+        eye_hand = np.subtract(hand.p, head.p) / reach
+        finger = hand.axis(0)
+        if float(np.dot(finger, eye_hand)) < math.cos(self.p.point_finger):
             return "", None
         ray = pointing_ray(unit(eye_hand + finger), head.axis(0), self.p)
         hit = self.sim.raycast(hand.p, ray)

@@ -203,6 +203,10 @@ def _json(text: str, where: str, line: int) -> dict[str, Any]:
     return obj
 
 
+_REAL = frozenset((int, float))
+"""The types of a JSON number (not bool, whose type is its own)."""
+
+
 def _finite(x: object) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
@@ -249,12 +253,13 @@ class _Checker:
     def pose(self, v: object, what: str, line: int) -> Pose:
         if not isinstance(v, list) or len(v) != 7:
             raise self.fail(f"{what} must be [x, y, z, qw, qx, qy, qz]", line)
-        if not all(type(x) in (int, float) for x in v) or not math.isfinite(sum(v)):
+        if not _REAL.issuperset(map(type, v)) or not math.isfinite(sum(v)):
             raise self.fail(f"{what} holds a value that is not a finite number", line)
-        n = math.sqrt(sum(x * x for x in v[3:]))
+        x, y, z, qw, qx, qy, qz = map(float, v)  # as written (rounded), so files round-trip byte for byte
+        n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
         if abs(n - 1.0) > QUAT_TOLERANCE:
             raise self.fail(f"{what} quaternion is not a unit quaternion (norm {n:.4f})", line)
-        return Pose.of(v[:3], v[3:])  # as written (rounded), so files round-trip byte for byte
+        return Pose((x, y, z), (qw, qx, qy, qz))
 
     def speech(self, obj: dict[str, Any], t: float, line: int) -> SpeechRecord:
         if set(obj) != {"t", "speech"}:
