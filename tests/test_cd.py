@@ -100,3 +100,14 @@ def test_substitute_and_variables() -> None:
 def test_json_form() -> None:
     cd = parse('(SPEAK (ACTOR robot) (OBJECT "hi") (TO mother))')
     assert cd.to_json() == {"primitive": "SPEAK", "ACTOR": "robot", "OBJECT": {"quote": "hi"}, "TO": "mother"}
+
+
+def test_cds_nested_too_deep_are_a_mistake_not_a_crash() -> None:
+    from virbot_vr.cd import MAX_DEPTH
+
+    def nested(n: int) -> str:
+        return "(MTRANS (OBJECT " * n + "x" + "))" * n
+
+    assert parse(nested(MAX_DEPTH), "deep.cd").primitive == "MTRANS"
+    with pytest.raises(VirbotError, match=rf"^deep\.cd:1:\d+: CDs nested more than {MAX_DEPTH} deep"):
+        parse(nested(3000), "deep.cd")

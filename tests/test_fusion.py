@@ -103,6 +103,10 @@ def test_complete_commands_only_get_from(fusion: Fusion, language: Language) -> 
     ('(defrule r (a) => (load "/tmp/evil.clp"))', 1, "load"),
     ('(defrule r (a) => (batch* "x.bat"))', 1, "batch*"),
     ('(defrule r (a) => (eval "(system ls)"))', 1, "eval"),
+    ('(defrule r (a) => (funcall (sym-cat sys tem) "touch x"))', 1, "funcall"),
+    ('(defrule r (a) => (\n  system "touch x"))', 2, "system"),
+    ('(defrule r (a) => (printout t "a\n" (system "touch x")))', 2, "system"),
+    ('(defrule r (a) => (printout t "\\"" (system "x")))', 1, "system"),  # an escaped quote
 ])
 def test_rule_files_may_not_reach_outside(tmp_path: Path, text: str, line: int, name: str) -> None:
     path = tmp_path / "evil.clp"
@@ -114,6 +118,13 @@ def test_rule_files_may_not_reach_outside(tmp_path: Path, text: str, line: int, 
 
 def test_forbidden_names_inside_strings_and_comments_are_fine() -> None:
     check_rules('(defrule r "do not (system) me" (a) => (assert (b))) ; (remove)', "ok.clp")
+
+
+def test_rule_files_without_a_template_the_code_needs(tmp_path: Path) -> None:
+    path = tmp_path / "empty.clp"
+    path.write_text("; nothing here\n")
+    with pytest.raises(VirbotError, match=r"empty\.clp: the rule files define no template 'question'"):
+        RuleBase([path]).facts("question")
 
 
 def test_clips_syntax_errors_are_one_line_with_the_file(tmp_path: Path) -> None:

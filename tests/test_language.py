@@ -193,3 +193,7 @@ def test_check_reports_every_broken_file_and_exits_nonzero(tmp_path: Path, monke
     captured = capsys.readouterr()
     assert "scenes/kitchen/vocabulary.toml:" in captured.err and "unknown section [pets]" in captured.err
     assert "Traceback" not in captured.err
+    # --speaker reads the vocabulary while the arguments are parsed: still one line, exit 2
+    assert main(["understand", "--speaker", "mother", "robot go to the kitchen"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unknown section [pets]" in err

@@ -160,3 +160,20 @@ def test_cli_refuses_bad_seconds(tmp_path: Path, capsys: pytest.CaptureFixture, 
     assert stop.value.code == 2
     assert "number of seconds" in capsys.readouterr().err
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["view", "--port", "99999"], "expected a port from 1024 to 65535"),
+    (["import-csv", "x.csv", "--user", "mother", "--rate", "-5", "--out", "x.jsonl"], "expected frames per second"),
+])
+def test_cli_refuses_bad_numbers(capsys: pytest.CaptureFixture, argv: list[str], message: str) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main(argv)
+    assert stop.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_an_output_that_cannot_be_written_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert main(["replay", "put-that-there", "--quiet", "--events", str(tmp_path)]) == 2  # a folder
+    assert capsys.readouterr().err == f"virbot: {tmp_path}: Is a directory\n"
+    assert main(["replay", "put-that-there", "--quiet", "--events", str(tmp_path / "no" / "e.jsonl")]) == 2
+    assert capsys.readouterr().err == f"virbot: {tmp_path / 'no' / 'e.jsonl'}: No such file or directory\n"

@@ -137,6 +137,16 @@ def test_bad_audio_is_one_line_and_exit_2(tmp_path: Path, capsys: pytest.Capture
     assert err.count("\n") == 1 and message in err and err.startswith("virbot: ")
 
 
+def test_a_wav_without_samples_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    import wave
+
+    path = tmp_path / "empty.wav"
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(1), w.setsampwidth(2), w.setframerate(16000)
+    assert main(["listen", str(path)]) == 2
+    assert capsys.readouterr().err == f"virbot: {path}: no audio in it (0 samples)\n"
+
+
 def test_robot_replies_are_spoken(tmp_path: Path, language: Language) -> None:
     from virbot_vr.events import Event
     from virbot_vr.speech import ReplyRecorder

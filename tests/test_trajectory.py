@@ -73,6 +73,12 @@ def test_good_records_parse(tmp_path: Path) -> None:
     (_pose(0.02, wave=True), 3, "unknown field 'wave'"),
     ({"t": 0.02, "speech": {"nbest": [["robot", "high"]]}}, 3, "[text, score]"),
     ([1, 2], 3, "must be a JSON object"),
+    ('{"t": 0.02, "head": [1%s, 5, 1.6, 1, 0, 0, 0]}' % ("0" * 400), 3, "not a finite number"),  # overflows a float
+    (_pose(0.02, right=[1e300, 4.8, 0.8, 1, 0, 0, 0]), 3, "more than 10000 m from the scene's origin"),
+    ("[" * 100_000 + "]" * 100_000, 3, "nested too deep"),
+    ({"t": 10 ** 400}, 3, "t must be a finite number"),
+    ({"t": 0.02, "speech": {"nbest": 5}}, 3, "[text, score]"),
+    ({"t": 0.02, "speech": {"nbest": [["robot", 10 ** 400]]}}, 3, "[text, score]"),
 ])
 def test_bad_records_are_named_by_file_and_line(tmp_path: Path, bad: object, line: int, message: str) -> None:
     path = _write(tmp_path, [HEADER, _pose(0.0), bad, _pose(1.0)])
@@ -89,6 +95,9 @@ def test_bad_records_are_named_by_file_and_line(tmp_path: Path, bad: object, lin
     ({**HEADER, "format": "bvh"}, "not a trajectory"),
     ({**HEADER, "version": 2}, "unsupported trajectory version"),
     ({**HEADER, "rate_hz": 0}, "rate_hz must be a positive number"),
+    ({**HEADER, "rate_hz": 10 ** 400}, "rate_hz must be a positive number"),
+    ({**HEADER, "scene": ""}, "the header must name the scene"),
+    ({**HEADER, "scene": "../scenes/kitchen"}, "the header must name the scene"),
 ])
 def test_bad_headers(tmp_path: Path, header: dict, message: str) -> None:
     with pytest.raises(VirbotError) as err:
@@ -105,6 +114,36 @@ def test_reading_is_lazy_so_earlier_records_survive(tmp_path: Path) -> None:
         for rec in reader:
             seen.append(rec.t)
     assert seen == [0.0, 0.01] and err.value.line == 4
+
+
+def test_a_byte_that_is_not_utf8_is_named_by_line(tmp_path: Path) -> None:
+    path = _write(tmp_path, [HEADER, _pose(0.0), _pose(0.01)])
+    path.write_bytes(path.read_bytes() + b'{"t": 9\xe9}\n')
+    with pytest.raises(VirbotError) as err:
+        load_trajectory(path)
+    assert err.value.line == 4 and "not UTF-8" in err.value.message
+
+
+def test_audio_that_cannot_be_heard_names_the_trajectory_line(tmp_path: Path) -> None:
+    from virbot_vr.replay import replay
+
+    path = _write(tmp_path, [HEADER, _pose(0.0), {"t": 0.005, "speech": {"audio": "nowhere.wav"}}, _pose(0.01)])
+    with pytest.raises(VirbotError) as err:
+        replay(path)
+    assert err.value.line == 3 and "nowhere.wav: no such audio file" in err.value.message
+
+
+@pytest.mark.parametrize("data, line, message", [
+    (b"\n0.2\xe9,1\n", 3, "not UTF-8"),
+    (b'\n"' + b"x" * 200_000 + b'"\n', 3, "not CSV: field larger than field limit"),
+])
+def test_csv_that_is_not_text_or_not_csv(tmp_path: Path, data: bytes, line: int, message: str) -> None:
+    path = tmp_path / "vr.csv"
+    row = ",".join(["0.0", *["1,1,1.6,1,0,0,0"] * 3, "0", "0"])
+    path.write_bytes((",".join(CSV_COLUMNS) + "\n" + row).encode() + data)
+    with pytest.raises(VirbotError) as err:
+        import_csv(path, "mother")
+    assert err.value.line == line and message in err.value.message
 
 
 def test_csv_import(tmp_path: Path) -> None:

@@ -84,12 +84,18 @@ def test_same_seed_same_bytes_other_seed_other_noise() -> None:
 
 
 @pytest.mark.parametrize("change, message", [
-    (('seed = 13', 'gaze_noise = "lots"'), "7: gaze_noise must be a number of at least 0"),
-    (('seed = 13', 'pointing_noise = -3'), "7: pointing_noise must be a number of at least 0"),
+    (('seed = 13', 'gaze_noise = "lots"'), "7: gaze_noise must be a number of at least 0 and at most 90"),
+    (('seed = 13', 'pointing_noise = -3'), "7: pointing_noise must be a number of at least 0 and at most 90"),
     (('seed = 13', 'seed = 1.5'), "7: seed must be a whole number"),
-    (('for = 2.2', 'for = "long"'), "14: point: for must be a positive number"),
+    (('rate_hz = 90', 'rate_hz = 1e7'), "6: rate_hz must be a number of at least 1 and at most 1000"),
+    (('for = 2.2', 'for = "long"'), "14: point: for must be a positive number up to 3600"),
+    (('for = 2.2', 'for = 1e7'), "14: point: for must be a positive number up to 3600"),
+    (('at = "coffee-table"', 'at = ["coffee-table"]'), "14: point: unknown target ['coffee-table']"),
+    (('user = "mother"', 'user = ["mother"]'), "3: user must be one of mother, father, john, mary"),
     (('nbest = [["put the newspaper over there", 0.77], ["put the newspaper over here", 0.52]]',
       'nbest = ["put it there"]'), '14: point: nbest must be a list of ["words", score] pairs'),
+    (('nbest = [["put the newspaper over there", 0.77], ["put the newspaper over here", 0.52]]',
+      'nbest = [["", 0.5]]'), '14: point: nbest must be a list of ["words", score] pairs'),
 ])
 def test_bad_story_values_name_their_line(tmp_path, capsys, change, message) -> None:
     text = (scene_dir("kitchen") / "stories" / "put-that-there.toml").read_text()

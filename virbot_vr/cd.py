@@ -154,11 +154,16 @@ def _position(text: str, offset: int) -> tuple[int, int]:
     return line, offset - (text.rfind("\n", 0, offset) + 1) + 1
 
 
+MAX_DEPTH = 32
+"""CDs nested deeper than this are a mistake (the paper's go to three levels)."""
+
+
 class _Parser:
     def __init__(self, text: str) -> None:
         self.text = text
         self.toks = list(_tokens(text))
         self.i = 0
+        self.depth = 0
 
     def peek(self) -> tuple[str, str, int]:
         return self.toks[self.i] if self.i < len(self.toks) else ("end", "", len(self.text))
@@ -172,7 +177,16 @@ class _Parser:
         return tok
 
     def cd(self) -> CD:
-        self.take("open", "'(' opening a CD")
+        _, _, start = self.take("open", "'(' opening a CD")
+        self.depth += 1
+        if self.depth > MAX_DEPTH:
+            raise _ParseError(f"CDs nested more than {MAX_DEPTH} deep", start)
+        try:
+            return self._slots()
+        finally:
+            self.depth -= 1
+
+    def _slots(self) -> CD:
         _, head, at = self.take("atom", "a CD primitive such as PTRANS")
         primitive = head.upper()
         if primitive not in PRIMITIVES:

@@ -102,6 +102,26 @@ def _seconds(positive: bool) -> Callable[[str], float]:
     return parse
 
 
+def _port(text: str) -> int:
+    """An argparse type: a TCP port a user may listen on."""
+    if not (text.isdigit() and 1024 <= int(text) <= 65535):
+        raise argparse.ArgumentTypeError(f"expected a port from 1024 to 65535, not {text!r}")
+    return int(text)
+
+
+def _rate(text: str) -> float:
+    """An argparse type: frames per second, as a trajectory header allows them."""
+    from .trajectory import MAX_RATE_HZ
+
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and 0 < v <= MAX_RATE_HZ):
+        raise argparse.ArgumentTypeError(f"expected frames per second above 0 and up to {MAX_RATE_HZ:g}, not {text!r}")
+    return v
+
+
 def _replay(args: argparse.Namespace) -> int:
     """Replay a trajectory in the SAPIEN house; print (and save) the events as they come."""
     from contextlib import ExitStack
@@ -382,7 +402,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("view", help="watch a session in meshcat: live in a browser, or a static page")
     p.add_argument("--trajectory", default="breakfast-mother", metavar="T",
                    help="a .jsonl file or a bundled name (default: breakfast-mother)")
-    p.add_argument("--port", type=int, metavar="N", help="web port on 127.0.0.1 (default: the first free from 7000)")
+    p.add_argument("--port", type=_port, metavar="N", help="web port on 127.0.0.1 (default: the first free from 7000)")
     p.add_argument("--html", type=Path, metavar="FILE", help="write a self-contained page of the whole replay instead")
     p.set_defaults(func=_view)
 
@@ -390,7 +410,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("csv", type=Path, metavar="FILE.csv")
     p.add_argument("--user", required=True, help="who wore the headset (a person of the scene)")
     p.add_argument("--scene", default="kitchen")
-    p.add_argument("--rate", type=float, metavar="HZ", help="frames per second (default: from the times)")
+    p.add_argument("--rate", type=_rate, metavar="HZ", help="frames per second (default: from the times)")
     p.add_argument("--out", type=Path, required=True, metavar="FILE.jsonl")
     p.set_defaults(func=_import_csv)
 
@@ -399,11 +419,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
     try:
+        args = parser.parse_args(argv)  # --speaker reads the vocabulary, which may be broken
         return args.func(args)
     except VirbotError as e:
         print(f"virbot: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:  # a file the user named cannot be read or written (a folder, no such folder, ...)
+        print(f"virbot: {e.filename}: {e.strerror}" if e.filename and e.strerror else f"virbot: {e}", file=sys.stderr)
         return 2
 
 

@@ -15,7 +15,7 @@ from .errors import VirbotError
 from .events import Event
 from .images import save_png
 from .perception import Perceiver, speech_event
-from .files import project_root, scene_dir
+from .files import display, project_root, scene_dir
 from .scene import load_scene
 from .sim import Sim
 from .trajectory import Header, Record, SpeechRecord, Trajectory, open_trajectory
@@ -57,21 +57,24 @@ def replay(trajectory: str | Path | Trajectory, *, on_event: Callable[[Event], N
         if not base.is_absolute() and not base.is_dir():
             base = project_root() / base  # sources are written relative to the project
         return _run(trajectory.header, trajectory.source or "<trajectory>",
-                    _heard(iter(trajectory.records), base, trajectory.header.scene), sim,
+                    _heard(iter(trajectory.records), base, trajectory.header.scene, trajectory.source or "<trajectory>"), sim,
                     on_event, snapshots, every, camera, size, until, on_frame)
     with open_trajectory(trajectory) as reader:
-        return _run(reader.header, reader.where, _heard(iter(reader), reader.path.parent, reader.header.scene),
+        return _run(reader.header, reader.where, _heard(iter(reader), reader.path.parent, reader.header.scene, reader.where),
                     sim, on_event, snapshots, every, camera, size, until, on_frame)
 
 
-def _heard(records: Iterator[Record], base: Path, scene: str) -> Iterator[Record]:
+def _heard(records: Iterator[Record], base: Path, scene: str, where: str) -> Iterator[Record]:
     """Speech records that carry only audio (``"audio": "file.wav"``, relative to the
     trajectory's folder) get the recogniser's N-best list before anything reads them."""
-    for rec in records:
+    for line, rec in enumerate(records, 2):  # the header is line 1; blank lines come only at the end
         if isinstance(rec, SpeechRecord) and rec.audio and not rec.nbest:
             from .speech import with_decoded_audio
 
-            rec = with_decoded_audio(rec, base, scene)
+            try:
+                rec = with_decoded_audio(rec, base, scene)
+            except VirbotError as e:
+                raise VirbotError(f"audio {e}", where, line) from None
         yield rec
 
 
@@ -134,7 +137,10 @@ def snapshot(out: Path, trajectory: str | Path | None = None, at: float | None =
         with open_trajectory(trajectory) as reader:
             scene = reader.header.scene
         sim = shared_sim(scene, visual=True, shader=shader)
-        replay(trajectory, sim=sim, until=at)
+        done = replay(trajectory, sim=sim, until=at)
+        if at is not None and at > done.duration + 1e-6:
+            raise VirbotError(f"--at {at:g} s is after the trajectory's end ({done.duration:.2f} s)",
+                              display(Path(trajectory)))
     else:
         assert sim is not None
         sim.reset()

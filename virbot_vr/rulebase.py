@@ -24,33 +24,48 @@ FORBIDDEN = frozenset({
     "save-facts", "bload", "bsave", "bload-instances", "bsave-instances", "load-instances",
     "restore-instances", "save-instances", "batch", "batch*", "dribble-on", "dribble-off",
     "read", "readline", "read-number", "get-char", "put-char", "format", "exit", "apropos",
-    "constructs-to-c", "build", "eval", "set-break", "remove-break",
+    "constructs-to-c", "build", "eval", "funcall", "set-break", "remove-break",
 })
+"""(``funcall`` calls a function named at run time: ``(funcall (sym-cat sys tem) ...)``.)"""
 _CALL = re.compile(r"\(\s*([^\s()\";]+)")
 
 
 def check_rules(text: str, source: str) -> None:
-    """Refuse rule text that calls a forbidden function (outside strings and comments)."""
-    for lineno, line in enumerate(text.splitlines(), 1):
-        code = _strip(line)
-        for m in _CALL.finditer(code):
-            name = m.group(1).lower()
-            if name in FORBIDDEN:
-                raise VirbotError(f"rule files may not call {name!r}: it reaches outside the simulation",
-                                  source, lineno, m.start(1) + 1)
+    """Refuse rule text that calls a forbidden function (outside strings and comments; CLIPS
+    allows a newline between the parenthesis and the name, and strings over several lines)."""
+    code = _strip(text)
+    for m in _CALL.finditer(code):
+        name = m.group(1).lower()
+        if name in FORBIDDEN:
+            start = code.rfind("\n", 0, m.start(1)) + 1
+            raise VirbotError(f"rule files may not call {name!r}: it reaches outside the simulation",
+                              source, code.count("\n", 0, m.start(1)) + 1, m.start(1) - start + 1)
 
 
-def _strip(line: str) -> str:
-    """A line without its strings and its ; comment (same length up to the comment)."""
-    out, in_string = [], False
-    for ch in line:
-        if ch == '"':
-            in_string = not in_string
+def _strip(text: str) -> str:
+    """The text with its strings and ; comments blanked out (newlines kept, so lines and
+    columns stay where they were)."""
+    out, in_string, in_comment, escaped = [], False, False, False
+    for ch in text:
+        if ch == "\n":
+            in_comment = False
+            out.append(ch)
+        elif in_comment:
             out.append(" ")
         elif in_string:
+            if escaped:
+                escaped = False
+            elif ch == "\\":
+                escaped = True
+            elif ch == '"':
+                in_string = False
+            out.append(" ")
+        elif ch == '"':
+            in_string = True
             out.append(" ")
         elif ch == ";":
-            break
+            in_comment = True
+            out.append(" ")
         else:
             out.append(ch)
     return "".join(out)
@@ -83,6 +98,7 @@ class RuleBase:
         self.env.add_router(self.printed)
         for name, fn in (functions or {}).items():
             self.env.define_function(self._guarded(fn), name=name)
+        self.sources: list[str] = []
         for path in files:
             self.load(path)
 
@@ -103,6 +119,7 @@ class RuleBase:
         text = read_text(path)
         where = display(path)
         check_rules(text, where)
+        self.sources.append(where)
         try:
             self.env.load(str(path))
         except clips.CLIPSError as e:
@@ -114,10 +131,18 @@ class RuleBase:
         self.env.reset()
 
     def assert_fact(self, template: str, **slots: Any) -> None:
-        tpl = self._templates.get(template)
+        self._template(template).assert_fact(**{k: _value(v) for k, v in slots.items()})
+
+    def _template(self, name: str) -> Any:
+        """A deftemplate the code relies on; a rule file set without it is the user's mistake."""
+        tpl = self._templates.get(name)
         if tpl is None:
-            tpl = self._templates[template] = self.env.find_template(template)
-        tpl.assert_fact(**{k: _value(v) for k, v in slots.items()})
+            try:
+                tpl = self._templates[name] = self.env.find_template(name)
+            except LookupError:
+                raise VirbotError(f"the rule files define no template {name!r}",
+                                  ", ".join(self.sources) or "no rule files") from None
+        return tpl
 
     def run(self, limit: int | None = None) -> int:
         fired = self.env.run(limit) if limit is not None else self.env.run()
@@ -133,8 +158,7 @@ class RuleBase:
     def facts(self, template: str) -> list[dict[str, Any]]:
         """Every fact of a template, as {slot: value} (symbols as str, multislots as tuples).
         Iterating the template, not ``env.facts()``: the latter leaks CLIPS memory."""
-        return [{k: _python(v) for k, v in dict(fact).items()}
-                for fact in self.env.find_template(template).facts()]
+        return [{k: _python(v) for k, v in dict(fact).items()} for fact in self._template(template).facts()]
 
 
 def _value(v: Any) -> Any:

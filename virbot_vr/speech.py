@@ -228,13 +228,14 @@ def read_wav(path: Path | str) -> np.ndarray:
             data = w.readframes(n)
     except (wave.Error, EOFError) as e:
         if not _sox_reads(path):
-            raise VirbotError(f"not a WAV file ({e or 'too short for a header'})", where) from None
+            raise VirbotError(f"not a WAV file ({str(e) or 'too short for a header'})", where) from None
         rate, channels, width, data = 0, 0, 0, b""
     except OSError as e:
         raise VirbotError(e.strerror or str(e), where) from None
-    if (rate, channels, width) == (RATE_HZ, 1, 2):
-        return np.frombuffer(data, dtype="<i2").copy()
-    return _resampled(path)
+    samples = np.frombuffer(data, dtype="<i2").copy() if (rate, channels, width) == (RATE_HZ, 1, 2) else _resampled(path)
+    if not len(samples):
+        raise VirbotError("no audio in it (0 samples)", where)
+    return samples
 
 
 def _sox_reads(path: Path) -> bool:

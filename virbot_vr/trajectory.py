@@ -12,6 +12,7 @@ replay keeps what it perceived before the bad line.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from collections.abc import Iterable, Iterator, Mapping
@@ -30,6 +31,9 @@ VERSION = 1
 HANDS = ("left", "right")
 QUAT_TOLERANCE = 0.01
 """How far from 1 a quaternion's norm may be (rounding in files, VR logger jitter)."""
+MAX_COORDINATE_M = 10_000.0
+"""Farther from the origin than this a pose is a mistake (a house is metres across)."""
+MAX_RATE_HZ = 10_000.0
 _POSE_KEYS = {"t", "head", "left", "right", "grip"}
 
 
@@ -120,11 +124,12 @@ class TrajectoryReader:
         self.path = path
         self.where = display(path)
         try:
-            self._file: IO[str] = open(path, encoding="utf-8")
+            self._file: IO[bytes] = open(path, "rb")  # decoded line by line, so a bad byte has a line
         except FileNotFoundError:
             raise VirbotError("no such file", self.where) from None
         except OSError as e:
             raise VirbotError(e.strerror or str(e), self.where) from None
+        self.line = 0
         first = self._read_line()
         if first is None:
             self._file.close()
@@ -137,10 +142,11 @@ class TrajectoryReader:
         self.line = 1
 
     def _read_line(self) -> str | None:
+        data = self._file.readline()
         try:
-            text = self._file.readline()
+            text = data.decode("utf-8")
         except UnicodeDecodeError as e:
-            raise VirbotError(f"not UTF-8 text ({e.reason})", self.where) from None
+            raise VirbotError(f"not UTF-8 text ({e.reason})", self.where, self.line + 1, e.start + 1) from None
         return text if text else None
 
     def __enter__(self) -> TrajectoryReader:
@@ -177,8 +183,8 @@ def parse_header(text: str, where: str) -> Header:
     if obj.get("version") != VERSION:
         raise VirbotError(f"unsupported trajectory version {obj.get('version')!r} (this reads {VERSION})", where, 1)
     scene, user, rate = obj.get("scene"), obj.get("user"), obj.get("rate_hz")
-    if not isinstance(scene, str):
-        raise VirbotError("the header must name the scene", where, 1)
+    if not isinstance(scene, str) or not scene.strip() or scene.startswith(".") or "/" in scene or "\\" in scene:
+        raise VirbotError("the header must name the scene (a folder of scenes/)", where, 1)
     try:
         folder = scene_dir(scene)
     except VirbotError as e:
@@ -187,8 +193,8 @@ def parse_header(text: str, where: str) -> Header:
     if not isinstance(user, str) or vocab.kind(user) != "person":
         people = ", ".join(e.name for e in vocab.of_kind("person"))
         raise VirbotError(f"unknown user {user!r} (people of {scene}: {people})", where, 1)
-    if not _finite(rate) or rate <= 0:
-        raise VirbotError("rate_hz must be a positive number", where, 1)
+    if not _finite(rate) or not 0 < rate <= MAX_RATE_HZ:
+        raise VirbotError(f"rate_hz must be a positive number up to {MAX_RATE_HZ:g}", where, 1)
     extra = {k: v for k, v in obj.items() if k not in ("format", "version", "scene", "user", "rate_hz")}
     return Header(scene, user, float(rate), MappingProxyType(extra))
 
@@ -198,6 +204,8 @@ def _json(text: str, where: str, line: int) -> dict[str, Any]:
         obj = json.loads(text)
     except json.JSONDecodeError as e:
         raise VirbotError(f"not JSON: {e.msg}", where, line, e.colno) from None
+    except RecursionError:
+        raise VirbotError("JSON nested too deep", where, line) from None
     if not isinstance(obj, dict):
         raise VirbotError("a record must be a JSON object", where, line)
     return obj
@@ -208,7 +216,10 @@ _REAL = frozenset((int, float))
 
 
 def _finite(x: object) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+    try:
+        return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+    except OverflowError:  # a JSON integer of hundreds of digits
+        return False
 
 
 class _Checker:
@@ -253,9 +264,15 @@ class _Checker:
     def pose(self, v: object, what: str, line: int) -> Pose:
         if not isinstance(v, list) or len(v) != 7:
             raise self.fail(f"{what} must be [x, y, z, qw, qx, qy, qz]", line)
-        if not _REAL.issuperset(map(type, v)) or not math.isfinite(sum(v)):
+        try:
+            x, y, z, qw, qx, qy, qz = map(float, v)  # as written (rounded), so files round-trip byte for byte
+            finite = _REAL.issuperset(map(type, v)) and math.isfinite(x + y + z + qw + qx + qy + qz)
+        except (OverflowError, TypeError, ValueError):
+            finite = False
+        if not finite:
             raise self.fail(f"{what} holds a value that is not a finite number", line)
-        x, y, z, qw, qx, qy, qz = map(float, v)  # as written (rounded), so files round-trip byte for byte
+        if max(abs(x), abs(y), abs(z)) > MAX_COORDINATE_M:
+            raise self.fail(f"{what} is more than {MAX_COORDINATE_M:g} m from the scene's origin", line)
         n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
         if abs(n - 1.0) > QUAT_TOLERANCE:
             raise self.fail(f"{what} quaternion is not a unit quaternion (norm {n:.4f})", line)
@@ -268,6 +285,8 @@ class _Checker:
         if not isinstance(sp, dict) or set(sp) - {"nbest", "audio"} or not sp:
             raise self.fail('speech must be {"nbest": [[text, score], ...]} (or "audio": file)', line)
         nbest = []
+        if not isinstance(sp.get("nbest", []), list):
+            raise self.fail("each N-best entry is [text, score]", line)
         for item in sp.get("nbest", []):
             if (not isinstance(item, list) or len(item) != 2 or not isinstance(item[0], str)
                     or not item[0].strip() or not _finite(item[1])):
@@ -318,18 +337,22 @@ def import_csv(path: Path, user: str, scene: str = "kitchen", rate_hz: float | N
     header = parse_header(json.dumps({"format": FORMAT, "version": VERSION, "scene": scene, "user": user,
                                       "rate_hz": rate_hz or 1.0}), where)
     try:
-        f = open(path, encoding="utf-8", newline="")
+        data = path.read_bytes()
     except OSError as e:
         raise VirbotError(e.strerror or str(e), where) from None
-    with f:
-        rows = csv.reader(f)
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise VirbotError(f"not UTF-8 text ({e.reason})", where, data.count(b"\n", 0, e.start) + 1) from None
+    rows = csv.reader(io.StringIO(text, newline=""))
+    records: list[Record] = []
+    try:
         names = [c.strip() for c in next(rows, [])]
         missing = [c for c in CSV_COLUMNS[:-2] if c not in names]
         if missing:
             raise VirbotError(f"missing column {missing[0]!r} (columns: {', '.join(CSV_COLUMNS)})", where, 1)
         col = {n: i for i, n in enumerate(names)}
         check = _Checker(where)
-        records: list[Record] = []
         for line, row in enumerate(rows, 2):
             if not row:
                 continue
@@ -342,6 +365,8 @@ def import_csv(path: Path, user: str, scene: str = "kitchen", rate_hz: float | N
                 obj[part] = [vals[f"{part}_{c}"] for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]
             obj["grip"] = {h: vals.get(f"{h}_grip", 0.0) for h in HANDS}
             records.append(check.record(json.dumps(obj), line))
+    except csv.Error as e:
+        raise VirbotError(f"not CSV: {e}", where, rows.line_num) from None
     if not records:
         raise VirbotError("no pose rows", where, 2)
     if rate_hz is None:

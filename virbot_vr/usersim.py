@@ -30,6 +30,8 @@ from .trajectory import HANDS, Header, PoseRecord, Record, SpeechRecord, Traject
 
 TURN_RATE = math.radians(220.0)
 """How fast a head turns, rad/s."""
+MAX_STEP_S = 3600.0
+"""The longest a story step may last (seconds): longer is a typo, and would take long to act out."""
 _ARGS: dict[str, tuple[set[str], set[str]]] = {
     # action: (required, optional) arguments
     "walk": ({"to"}, set()),
@@ -89,22 +91,26 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
     path = story_path(name_or_path)
     data, lines = load_toml(path)
     where = display(path)
-    scene = scene or load_scene(str(data.get("scene", "kitchen")))
 
     def fail(msg: str, line: int | None = None) -> VirbotError:
         return VirbotError(msg, where, line)
 
+    if scene is None:
+        try:
+            scene = load_scene(str(data.get("scene", "kitchen")))
+        except VirbotError as e:
+            raise fail(f"scene: {e}", line_of(lines, "scene")) from None
     user = data.get("user")
-    if user not in scene.people:
-        raise fail(f"user must be one of {', '.join(scene.people)}", 1)
+    if not _one_of(user, scene.people):
+        raise fail(f"user must be one of {', '.join(scene.people)}", line_of(lines, "user"))
     start = data.get("start")
-    if start not in scene.places:
-        raise fail(f"start must be a place of the scene, not {start!r}", 1)
+    if not _one_of(start, scene.places):
+        raise fail(f"start must be a place of the scene, not {start!r}", line_of(lines, "start"))
     heads = [i for i, text in enumerate(lines, 1) if text.strip() == "[[step]]"]
     steps = []
     for i, spec in enumerate(data.get("step", [])):
         line = heads[i] if i < len(heads) else None
-        if not isinstance(spec, dict) or spec.get("do") not in _ARGS:
+        if not isinstance(spec, dict) or not _one_of(spec.get("do"), _ARGS):
             raise fail(f"each step needs do = one of {', '.join(_ARGS)}", line)
         do = spec["do"]
         required, optional = _ARGS[do]
@@ -117,27 +123,30 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
             raise fail(f"{do}: hand is left or right", line)
         for key, known in (("to", scene.places), ("object", scene.objects), ("into", scene.objects),
                            ("on", scene.furniture), ("door", {n for n, f in scene.furniture.items() if f.kind.door})):
-            if key in args and args[key] not in known:
+            if key in args and not _one_of(args[key], known):
                 raise fail(f"{do}: unknown {key} {args[key]!r}", line)
-        if "at" in args and do in ("look", "point") and not _known_target(scene, args["at"]):
+        if "at" in args and do in ("look", "point") and not (isinstance(args["at"], str)
+                                                             and _known_target(scene, args["at"])):
             raise fail(f"{do}: unknown target {args['at']!r}", line)
         key, size = {"put": ("at", 2), "point": ("offset", 3)}.get(do, ("", 0))
         if key in args and not _numbers(args[key], size):
             raise fail(f"{do}: {key} must be a list of {size} numbers", line)
-        for key in ("for", "angle"):
-            if key in args and not (_number(args[key]) and args[key] > 0):
-                raise fail(f"{do}: {key} must be a positive number", line)
+        for key, most in (("for", MAX_STEP_S), ("angle", 360.0)):
+            if key in args and not (_number(args[key]) and 0 < args[key] <= most):
+                raise fail(f"{do}: {key} must be a positive number up to {most:g}", line)
         if "nbest" in args and not (isinstance(args["nbest"], list) and args["nbest"] and all(
-                isinstance(h, list) and len(h) == 2 and isinstance(h[0], str) and _number(h[1]) for h in args["nbest"])):
+                isinstance(h, list) and len(h) == 2 and isinstance(h[0], str) and h[0].strip() and _number(h[1])
+                for h in args["nbest"])):
             raise fail(f"{do}: nbest must be a list of [\"words\", score] pairs", line)
         steps.append(Step(do, MappingProxyType(args), line))
     if not steps:
         raise fail("a story needs [[step]] entries")
-    for key, least in (("rate_hz", 1.0), ("seed", 0.0), ("jitter", 0.0), ("pointing_noise", 0.0),
-                       ("gaze_noise", 0.0), ("yaw", -math.inf)):
-        if key in data and not (_number(data[key]) and data[key] >= least):
+    for key, least, most in (("rate_hz", 1.0, 1000.0), ("seed", 0.0, math.inf), ("jitter", 0.0, 1.0),
+                             ("pointing_noise", 0.0, 90.0), ("gaze_noise", 0.0, 90.0), ("yaw", -math.inf, math.inf)):
+        if key in data and not (_number(data[key]) and least <= data[key] <= most):
             line = line_of(lines, key)
-            raise fail(f"{key} must be a number" + (f" of at least {least:g}" if least > -math.inf else ""), line)
+            raise fail(f"{key} must be a number" + (f" of at least {least:g}" if least > -math.inf else "")
+                       + (f" and at most {most:g}" if most < math.inf else ""), line)
     if "seed" in data and not isinstance(data["seed"], int):
         raise fail("seed must be a whole number", line_of(lines, "seed"))
     yaw = data.get("yaw")
@@ -145,6 +154,11 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
                  None if yaw is None else math.radians(float(yaw)), float(data.get("rate_hz", 90)),
                  int(data.get("seed", 0)), float(data.get("jitter", 0.0)),
                  float(data.get("pointing_noise", 0.0)), float(data.get("gaze_noise", 0.0)), tuple(steps))
+
+
+def _one_of(v: object, known: object) -> bool:
+    """``v`` is a name (a string) among ``known`` (a list in a TOML file is not a name)."""
+    return isinstance(v, str) and v in known  # type: ignore[operator]
 
 
 def _number(v: object) -> bool:
