@@ -197,3 +197,19 @@ def test_check_reports_every_broken_file_and_exits_nonzero(tmp_path: Path, monke
     assert main(["understand", "--speaker", "mother", "robot go to the kitchen"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "unknown section [pets]" in err
+
+
+def test_check_finds_what_only_the_files_together_show(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    import shutil
+
+    for folder in ("scenes", "fusion", "rules", "scripts_cd"):
+        shutil.copytree(data_path(folder), tmp_path / folder)
+    script = tmp_path / "scripts_cd" / "having-breakfast.cd"
+    script.write_text(script.read_text().replace("next: tidying-up", "next: nosuch"))
+    monkeypatch.setenv("VIRBOT_HOME", str(tmp_path))
+    assert main(["check"]) == 1
+    assert "having-breakfast.cd:10: next script 'nosuch' does not exist" in capsys.readouterr().err
+    monkeypatch.setenv("VIRBOT_HOME", str(tmp_path / "nowhere"))
+    assert main(["check"]) == 1
+    assert "no data files here" in capsys.readouterr().err

@@ -75,6 +75,20 @@ CHECKS: list[tuple[str, Callable[[Path], object]]] = [
 ]
 
 
+def _together(root: Path) -> None:
+    """What only the files together can show: a script's ``next`` names another script, and
+    the rule files define every template the code asserts and reads."""
+    from .fusion import TEMPLATES as FUSION
+    from .language import load_language
+    from .planner import RULE_FUNCTIONS, TEMPLATES as PLANNER
+    from .rulebase import RuleBase
+    from .scripts import load_scripts
+
+    load_scripts(load_language())
+    RuleBase(sorted(root.glob("fusion/*.clp"))).require(FUSION)
+    RuleBase(sorted(root.glob("rules/*.clp")), {name: (lambda *args: "no-path") for name in RULE_FUNCTIONS}).require(PLANNER)
+
+
 def check_all() -> tuple[list[str], int]:
     """(one line per problem, number of files checked)."""
     problems: list[str] = []
@@ -87,4 +101,11 @@ def check_all() -> tuple[list[str], int]:
                 load(path)
             except VirbotError as e:
                 problems.append(str(e))
+    if not checked:
+        problems.append(f"{root}: no data files here (scenes/, fusion/, rules/, scripts_cd/)")
+    elif not problems:
+        try:
+            _together(root)
+        except VirbotError as e:
+            problems.append(str(e))
     return problems, checked

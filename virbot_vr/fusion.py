@@ -37,12 +37,17 @@ class Timed:
     cd: CD
 
 
+TEMPLATES = ("command", "gesture", "mentioned", "at", "filled", "ask", "question", "fusion-window")
+"""The deftemplates the code asserts and reads: the fusion rule files must define them."""
+
+
 class Fusion:
     """The fusion rule base, loaded once; :meth:`fuse` is cheap to call again and again."""
 
     def __init__(self, vocabulary: Vocabulary, folder: Path | None = None) -> None:
         self.vocabulary = vocabulary
         self.rules = RuleBase(sorted((folder or data_path("fusion")).glob("*.clp")))
+        self.rules.require(TEMPLATES)
         self.rules.reset()
         self.questions = {(q["slot"], q["why"]): q["text"] for q in self.rules.facts("question")}
 

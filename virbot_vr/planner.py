@@ -77,6 +77,11 @@ class MovementsPlanner:
             return None
 
 
+TEMPLATES = ("is", "at", "door", "observe", "observe-door", "goal", "outcome", "subtask", "query", "answer",
+             "say", "action", "done")
+"""The deftemplates the code asserts and reads: the planner's rule files must define them."""
+
+
 class Planner:
     """The actions planner: rules loaded once, one goal at a time."""
 
@@ -92,6 +97,7 @@ class Planner:
         if not files:
             raise VirbotError("no rule files", str(folder or data_path("rules")))
         self.rules = RuleBase(files, {"movements-planner": self._path, "place-node": self._node})
+        self.rules.require(TEMPLATES)
         self._count = 0
 
     def _path(self, a: str, b: str) -> object:

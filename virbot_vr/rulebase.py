@@ -133,6 +133,11 @@ class RuleBase:
     def assert_fact(self, template: str, **slots: Any) -> None:
         self._template(template).assert_fact(**{k: _value(v) for k, v in slots.items()})
 
+    def require(self, templates: Iterable[str]) -> None:
+        """Fail now, naming the files, if a deftemplate the code asserts or reads is missing."""
+        for name in templates:
+            self._template(name)
+
     def _template(self, name: str) -> Any:
         """A deftemplate the code relies on; a rule file set without it is the user's mistake."""
         tpl = self._templates.get(name)
