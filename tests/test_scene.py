@@ -97,6 +97,8 @@ def _broken_copy(tmp_path: Path, old: str, new: str) -> Path:
     ('["bedroom", "bed"], ["bedroom", "nightstand"],', '["bedroom", "bed"], ["bedroom", "nightstand"], ["bed", "attic"],',
      "unknown place 'attic'", "edges"),
     ('shape = "table"', 'shape = "trestle"', "unknown shape 'trestle'", "[kinds.kitchen-table]"),
+    ('mother = { eye_height = 1.60', 'mother = { eye_height = -1.60', "eye_height must be a positive number",
+     "mother"),
 ])
 def test_scene_mistakes_name_file_and_line(tmp_path: Path, old: str, new: str, message: str, line_has: str) -> None:
     path = _broken_copy(tmp_path, old, new)

@@ -142,6 +142,7 @@ def test_world_answers_where_and_who(tracker: ScriptTracker, language: Language)
     ("likely: food, kitchen-tool", "likely: food, gadgets", "unknown category 'gadgets'"),
     ("(TO glass))", "(TO tumbler-glass))", "unknown word 'tumbler-glass'"),
     ("title: making breakfast", "colour: blue", "unknown header 'colour'"),
+    ("where: kitchen", "where: garage", "where: 'garage' is not a room or furniture of the house"),
 ])
 def test_bad_script_names_file_and_line(tmp_path: Path, language: Language, old: str, new: str, what: str) -> None:
     text = data_path("scripts_cd", "making-breakfast.cd").read_text()

@@ -91,6 +91,8 @@ def test_same_seed_same_bytes_other_seed_other_noise() -> None:
     (('for = 2.2', 'for = "long"'), "14: point: for must be a positive number up to 3600"),
     (('for = 2.2', 'for = 1e7'), "14: point: for must be a positive number up to 3600"),
     (('at = "coffee-table"', 'at = ["coffee-table"]'), "14: point: unknown target ['coffee-table']"),
+    (('[[step]]\ndo = "point"\nat = "coffee-table"', '[[ step ]]\ndo = "point"\nat = "moon"'),
+     "14: point: unknown target 'moon'"),
     (('user = "mother"', 'user = ["mother"]'), "3: user must be one of mother, father, john, mary"),
     (('nbest = [["put the newspaper over there", 0.77], ["put the newspaper over here", 0.52]]',
       'nbest = ["put it there"]'), '14: point: nbest must be a list of ["words", score] pairs'),

@@ -102,6 +102,13 @@ def _seconds(positive: bool) -> Callable[[str], float]:
     return parse
 
 
+def _png(text: str) -> Path:
+    """An argparse type: where a picture goes (PNG is what it writes)."""
+    if not text.lower().endswith(".png"):
+        raise argparse.ArgumentTypeError(f"the picture is a PNG: name a .png file, not {text!r}")
+    return Path(text)
+
+
 def _port(text: str) -> int:
     """An argparse type: a TCP port a user may listen on."""
     if not (text.isdigit() and 1024 <= int(text) <= 65535):
@@ -359,7 +366,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--at", type=_seconds(False), metavar="SECONDS", help="how far into the trajectory")
     p.add_argument("--camera", default="kitchen", help="kitchen, house, robot or user")
     p.add_argument("--size", type=_size, default=(640, 480), help="WIDTHxHEIGHT")
-    p.add_argument("--out", type=Path, required=True, metavar="FILE.png")
+    p.add_argument("--out", type=_png, required=True, metavar="FILE.png")
     p.set_defaults(func=_snapshot)
 
     p = sub.add_parser("say", help="one utterance from the initial state: understood, planned, carried out")

@@ -539,10 +539,10 @@ def _shape_parts(shape: str, size: Vec3, colour: Colour, spec: dict[str, Any],
     raise AssertionError(shape)
 
 
-def _num(spec: dict[str, Any], key: str, default: float | None, fail: Any) -> float:
+def _num(spec: dict[str, Any], key: str, default: float | None, fail: Any, positive: bool = False) -> float:
     v = spec.get(key, default)
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise fail(f"{key} must be a number")
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or (positive and v <= 0):
+        raise fail(f"{key} must be a {'positive ' if positive else ''}number")
     return float(v)
 
 
@@ -618,7 +618,8 @@ class _Loader:
         people = self.people()
         scene = Scene(
             name=name, source=self.where, size=size,  # type: ignore[arg-type]
-            wall_height=_num(house, "wall_height", 2.3, hf), wall_thickness=_num(house, "wall_thickness", 0.1, hf),
+            wall_height=_num(house, "wall_height", 2.3, hf, True),
+            wall_thickness=_num(house, "wall_thickness", 0.1, hf, True),
             floor_colour=self.colour(house.get("floor_colour", [0.6, 0.5, 0.4]), hf),
             wall_colour=self.colour(house.get("wall_colour", [0.9, 0.9, 0.9]), hf),
             rooms=tuple(rooms.values()), walls=walls, kinds=MappingProxyType(kinds),
@@ -861,7 +862,7 @@ class _Loader:
             f = lambda m, n=name: self.fail("people", n, f"{n}: {m}")  # noqa: E731
             if self.vocab.kind(name) != "person":
                 raise f("not a person of the vocabulary")
-            out[name] = Person(name, _num(spec, "eye_height", None, f), _num(spec, "speed", 1.0, f),
+            out[name] = Person(name, _num(spec, "eye_height", None, f, True), _num(spec, "speed", 1.0, f, True),
                                self.colour(spec.get("colour", [0.5, 0.5, 0.5]), f))
         return out
 

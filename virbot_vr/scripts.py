@@ -135,6 +135,8 @@ def load_script(path: Path, language: Language) -> Script:
             raise fail(f"unknown category {unknown[0]!r}", line)
         return cats
 
+    if "where" in header and vocabulary.kind(header["where"][0]) not in ("room", "furniture"):
+        raise fail(f"where: {header['where'][0]!r} is not a room or furniture of the house", header["where"][1])
     types: dict[str, frozenset[str]] = {}
     if "types" in header:
         text, line = header["types"]

@@ -14,6 +14,7 @@ the finger and the face miss the target while pointing).
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -106,7 +107,7 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
     start = data.get("start")
     if not _one_of(start, scene.places):
         raise fail(f"start must be a place of the scene, not {start!r}", line_of(lines, "start"))
-    heads = [i for i, text in enumerate(lines, 1) if text.strip() == "[[step]]"]
+    heads = [i for i, text in enumerate(lines, 1) if re.match(r"\s*\[\[\s*step\s*\]\]", text)]
     steps = []
     for i, spec in enumerate(data.get("step", [])):
         line = heads[i] if i < len(heads) else None
