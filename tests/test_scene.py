@@ -99,6 +99,9 @@ def _broken_copy(tmp_path: Path, old: str, new: str) -> Path:
     ('shape = "table"', 'shape = "trestle"', "unknown shape 'trestle'", "[kinds.kitchen-table]"),
     ('mother = { eye_height = 1.60', 'mother = { eye_height = -1.60', "eye_height must be a positive number",
      "mother"),
+    ('in = "fridge",   shelf = 2, at = [0.24', 'in = "fridge",   shelf = "two", at = [0.24',
+     "shelf must be a whole number from 0 to 3 (fridge has 4)", "milk"),
+    ('in = "fridge",   shelf = 2, at = [0.24', 'in = "sofa", at = [0.24', "sofa has no shelves", "milk"),
 ])
 def test_scene_mistakes_name_file_and_line(tmp_path: Path, old: str, new: str, message: str, line_has: str) -> None:
     path = _broken_copy(tmp_path, old, new)

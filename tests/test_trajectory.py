@@ -133,6 +133,13 @@ def test_audio_that_cannot_be_heard_names_the_trajectory_line(tmp_path: Path) ->
     assert err.value.line == 3 and "nowhere.wav: no such audio file" in err.value.message
 
 
+def test_csv_with_a_column_twice(tmp_path: Path) -> None:
+    path = tmp_path / "vr.csv"
+    path.write_text(",".join([*CSV_COLUMNS, "head_x"]) + "\n")
+    with pytest.raises(VirbotError, match=r"vr\.csv:1: column 'head_x' appears twice"):
+        import_csv(path, "mother")
+
+
 @pytest.mark.parametrize("data, line, message", [
     (b"\n0.2\xe9,1\n", 3, "not UTF-8"),
     (b'\n"' + b"x" * 200_000 + b'"\n', 3, "not CSV: field larger than field limit"),

@@ -772,8 +772,11 @@ class _Loader:
                 if inside:
                     shelves = holder.kind.shelves
                     shelf = spec.get("shelf", 0)
-                    if not holder.kind.shelves or not isinstance(shelf, int) or not 0 <= shelf < len(shelves):
-                        raise f(f"{support} has shelves 0..{len(shelves) - 1}")
+                    if not shelves:
+                        raise f(f"{support} has no shelves to put things in (use on = {support!r})")
+                    if isinstance(shelf, bool) or not isinstance(shelf, int) or not 0 <= shelf < len(shelves):
+                        raise f(f"shelf must be a whole number from 0 to {len(shelves) - 1} ({support} has "
+                                f"{len(shelves)})")
                     z = shelves[shelf]
                 else:
                     z = top_under(holder, (x, y))

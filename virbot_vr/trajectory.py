@@ -348,6 +348,9 @@ def import_csv(path: Path, user: str, scene: str = "kitchen", rate_hz: float | N
     records: list[Record] = []
     try:
         names = [c.strip() for c in next(rows, [])]
+        twice = sorted({n for n in names if names.count(n) > 1 and n})
+        if twice:
+            raise VirbotError(f"column {twice[0]!r} appears twice", where, 1)
         missing = [c for c in CSV_COLUMNS[:-2] if c not in names]
         if missing:
             raise VirbotError(f"missing column {missing[0]!r} (columns: {', '.join(CSV_COLUMNS)})", where, 1)
