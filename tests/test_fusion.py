@@ -107,6 +107,11 @@ def test_complete_commands_only_get_from(fusion: Fusion, language: Language) -> 
     ('(defrule r (a) => (\n  system "touch x"))', 2, "system"),
     ('(defrule r (a) => (printout t "a\n" (system "touch x")))', 2, "system"),
     ('(defrule r (a) => (printout t "\\"" (system "x")))', 1, "system"),  # an escaped quote
+    ('(defmethod system ((?c STRING)) (call-next-method))', 1, "call-next-method"),
+    ('(defrule r (a) => (call-specific-method system 1 "touch x"))', 1, "call-specific-method"),
+    ('(defrule r (a) => (with-open-file ("x" f "w") (printout f "hi")))', 1, "with-open-file"),
+    ('(defrule r (a) => (bsave-facts "x" local))', 1, "bsave-facts"),
+    ('(defrule r (a) => (chdir "/tmp"))', 1, "chdir"),
 ])
 def test_rule_files_may_not_reach_outside(tmp_path: Path, text: str, line: int, name: str) -> None:
     path = tmp_path / "evil.clp"
@@ -118,6 +123,16 @@ def test_rule_files_may_not_reach_outside(tmp_path: Path, text: str, line: int, 
 
 def test_forbidden_names_inside_strings_and_comments_are_fine() -> None:
     check_rules('(defrule r "do not (system) me" (a) => (assert (b))) ; (remove)', "ok.clp")
+
+
+def test_rules_that_never_stop_end_with_an_error(tmp_path: Path) -> None:
+    path = tmp_path / "loop.clp"
+    path.write_text("(deftemplate cnt (slot n))\n(deffacts zero (cnt (n 0)))\n"
+                    "(defrule more (cnt (n ?n)) => (assert (cnt (n (+ ?n 1)))))\n")
+    rules = RuleBase([path])
+    rules.reset()
+    with pytest.raises(VirbotError, match=r"loop\.clp: the rules fired 1000 times and would go on"):
+        rules.run(1000)
 
 
 def test_rule_files_without_a_template_the_code_needs(tmp_path: Path) -> None:

@@ -179,6 +179,9 @@ def test_bad_lexicon_frame_names_file_and_line(tmp_path: Path) -> None:
     clash = good.replace('words = ["doing"]', 'words = ["doing", "bring"]')
     with pytest.raises(VirbotError, match="'bring' is both verb"):
         load_lexicon(vocab, write(tmp_path, "lexicon.toml", clash))
+    number = good.replace('words = ["follow",', 'words = [5, "follow",')
+    with pytest.raises(VirbotError, match=r"lexicon\.toml:\d+: verb follow: needs a non-empty list of words"):
+        load_lexicon(vocab, write(tmp_path, "lexicon.toml", number))
 
 
 def test_check_reports_every_broken_file_and_exits_nonzero(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,

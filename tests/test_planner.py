@@ -166,6 +166,12 @@ def test_say_deictic_without_gesture_asks(capsys: pytest.CaptureFixture[str]) ->
     assert asks and asks[0].cd.primitive == "SPEAK" and not session.robot.results
 
 
+def test_a_thing_brought_to_a_room_is_put_down_on_its_floor() -> None:
+    session = say_session(["robot bring the milk to the kitchen"], "father")
+    assert session.robot.results and all(r.ok for r in session.robot.results)
+    assert "(LOC (OBJECT milk) (AT kitchen))" in [str(e.cd) for e in session.events if e.source == "world"]
+
+
 def test_an_obstacle_in_a_room_is_driven_around(robot: Robot) -> None:
     """A box dropped halfway along a leg: the finer path inside the room goes round it."""
     scene = robot.body.scene

@@ -166,6 +166,7 @@ def test_cli_refuses_bad_seconds(tmp_path: Path, capsys: pytest.CaptureFixture, 
     (["view", "--port", "99999"], "expected a port from 1024 to 65535"),
     (["import-csv", "x.csv", "--user", "mother", "--rate", "-5", "--out", "x.jsonl"], "expected frames per second"),
     (["snapshot", "--out", "x.jpg"], "name a .png file"),
+    (["say", "robot bring the milk " * 100], "at most 1000"),
 ])
 def test_cli_refuses_bad_numbers(capsys: pytest.CaptureFixture, argv: list[str], message: str) -> None:
     with pytest.raises(SystemExit) as stop:

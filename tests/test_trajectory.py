@@ -77,6 +77,8 @@ def test_good_records_parse(tmp_path: Path) -> None:
     (_pose(0.02, right=[1e300, 4.8, 0.8, 1, 0, 0, 0]), 3, "more than 10000 m from the scene's origin"),
     ("[" * 100_000 + "]" * 100_000, 3, "nested too deep"),
     ({"t": 10 ** 400}, 3, "t must be a finite number"),
+    ('{"t": %s}' % ("9" * 5000), 3, "a number of more than 4300 digits"),  # past Python's int-parsing limit
+    ({"t": 0.02, "speech": {"nbest": [["robot bring the milk " * 100, 0.5]]}}, 3, "at most 1000"),
     ({"t": 0.02, "speech": {"nbest": 5}}, 3, "[text, score]"),
     ({"t": 0.02, "speech": {"nbest": [["robot", 10 ** 400]]}}, 3, "[text, score]"),
 ])
@@ -114,6 +116,13 @@ def test_reading_is_lazy_so_earlier_records_survive(tmp_path: Path) -> None:
         for rec in reader:
             seen.append(rec.t)
     assert seen == [0.0, 0.01] and err.value.line == 4
+
+
+def test_a_symlink_loop_is_one_line(tmp_path: Path) -> None:
+    (tmp_path / "a.jsonl").symlink_to(tmp_path / "b.jsonl")
+    (tmp_path / "b.jsonl").symlink_to(tmp_path / "a.jsonl")
+    with pytest.raises(VirbotError, match="a.jsonl: Too many levels of symbolic links"):
+        load_trajectory(tmp_path / "a.jsonl")
 
 
 def test_a_byte_that_is_not_utf8_is_named_by_line(tmp_path: Path) -> None:

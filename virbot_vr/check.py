@@ -108,4 +108,4 @@ def check_all() -> tuple[list[str], int]:
             _together(root)
         except VirbotError as e:
             problems.append(str(e))
-    return problems, checked
+    return list(dict.fromkeys(problems)), checked  # a broken lexicon breaks every file read with it: once

@@ -102,6 +102,15 @@ def _seconds(positive: bool) -> Callable[[str], float]:
     return parse
 
 
+def _utterance(text: str) -> str:
+    """An argparse type: something a person says to the robot (a sentence or a few, not a book)."""
+    from .trajectory import MAX_UTTERANCE
+
+    if len(text) > MAX_UTTERANCE:
+        raise argparse.ArgumentTypeError(f"an utterance of {len(text)} characters: at most {MAX_UTTERANCE}")
+    return text
+
+
 def _png(text: str) -> Path:
     """An argparse type: where a picture goes (PNG is what it writes)."""
     if not text.lower().endswith(".png"):
@@ -333,7 +342,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("understand", help="spoken or typed command(s) to CDs")
-    p.add_argument("hypotheses", nargs="+", metavar="HYPOTHESIS",
+    p.add_argument("hypotheses", nargs="+", type=_utterance, metavar="HYPOTHESIS",
                    help="the N-best list of one utterance, best first")
     p.add_argument("--speaker", type=_person, default="user", help="who speaks (me = this person)")
     p.add_argument("--json", action="store_true", help="one JSON object per CD")
@@ -370,7 +379,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_snapshot)
 
     p = sub.add_parser("say", help="one utterance from the initial state: understood, planned, carried out")
-    p.add_argument("hypotheses", nargs="+", metavar="HYPOTHESIS", help="the N-best list, best first")
+    p.add_argument("hypotheses", nargs="+", type=_utterance, metavar="HYPOTHESIS", help="the N-best list, best first")
     p.add_argument("--speaker", type=_person, default="mother", help="who speaks (default: mother)")
     p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context")
     p.add_argument("--audio", type=Path, metavar="DIR", help="speak the robot's replies into WAV files here (espeak-ng)")
@@ -379,7 +388,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("ask", help="replay a trajectory silently, then answer questions about it")
     p.add_argument("--trajectory", required=True, metavar="T", help="a .jsonl file or a bundled name")
     p.add_argument("--speaker", type=_person, help="who asks (default: the trajectory's user)")
-    p.add_argument("questions", nargs="+", metavar="QUESTION")
+    p.add_argument("questions", nargs="+", type=_utterance, metavar="QUESTION")
     p.set_defaults(func=_ask)
 
     p = sub.add_parser("listen", help="decode a WAV file (pocketsphinx) into an N-best list and CDs")

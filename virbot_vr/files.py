@@ -40,7 +40,7 @@ def display(path: Path) -> str:
     """A path as error messages show it: relative to the project when inside it."""
     try:
         return str(path.resolve().relative_to(project_root().resolve()))
-    except ValueError:
+    except (ValueError, OSError, RuntimeError):  # outside the project; a symlink loop
         return str(path)
 
 
@@ -63,7 +63,9 @@ def load_toml(path: Path) -> tuple[dict[str, Any], list[str]]:
     text = read_text(path)
     try:
         return tomllib.loads(text), text.splitlines()
-    except tomllib.TOMLDecodeError as e:
+    except ValueError as e:  # TOMLDecodeError, or an integer of over 4,300 digits
+        if not isinstance(e, tomllib.TOMLDecodeError):
+            raise VirbotError("a number of more than 4300 digits", display(path)) from None
         m = _TOML_AT.search(str(e))
         msg = _TOML_AT.sub("", str(e)).strip()
         line, col = (int(m.group(1)), int(m.group(2))) if m else (None, None)

@@ -159,8 +159,11 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
     for name, spec in data.get("verbs", {}).items():
         head = f"[verbs.{name}]"
         head_line = line_containing(head) or 0
-        if not isinstance(spec, dict) or not isinstance(spec.get("words"), list) or not spec["words"]:
-            raise fail(f"verb {name}: needs a non-empty list of words", head)
+        if (not isinstance(spec, dict) or not isinstance(spec.get("words"), list) or not spec["words"]
+                or not all(isinstance(w, str) for w in spec["words"])):
+            raise fail(f"verb {name}: needs a non-empty list of words (strings)", head)
+        if not isinstance(spec.get("frames", []), list):
+            raise fail(f"verb {name}: frames must be a list of {{cd = \"(...)\"}} tables", head)
         frames = []
         for f in spec.get("frames", []):
             text = f.get("cd") if isinstance(f, dict) else None
@@ -174,7 +177,8 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
             if not cds:
                 raise VirbotError(f"verb {name}: a frame's cd holds no CD", where, line)
             needs = f.get("needs", [])
-            bad = [n for n in needs if n not in ROLES] if isinstance(needs, list) else [str(needs)]
+            bad = [n for n in needs if not isinstance(n, str) or n not in ROLES] if isinstance(needs, list) \
+                else [str(needs)]
             if bad:
                 raise VirbotError(f"verb {name}: unknown role {bad[0]!r} (roles: {', '.join(sorted(ROLES))})",
                                   where, line)

@@ -336,9 +336,14 @@ class SimBody:
         return None
 
     def _surface_point(self, furniture: str) -> tuple[float, float, float]:
-        """A free spot on top of (or inside) a furniture item, towards the robot."""
-        box = self.scene.boxes[furniture]
+        """A free spot on top of (or inside) a furniture item, towards the robot; for a room
+        ("bring the milk to the kitchen"), the floor just in front of the robot."""
+        box = self.scene.boxes.get(furniture)
         robot = np.array(self.sim.robot_pose.p[:2])
+        if box is None:
+            ahead = self.sim.robot_pose.axis(0)[:2]
+            spot = robot + (BODY_RADIUS + 0.2) * ahead / max(float(np.linalg.norm(ahead)), 1e-9)
+            return (float(spot[0]), float(spot[1]), 0.08)
         centre = (np.array(box.lo[:2]) + np.array(box.hi[:2])) / 2
         toward = robot - centre
         half = (np.array(box.hi[:2]) - np.array(box.lo[:2])) / 2

@@ -1,8 +1,10 @@
 """The CLIPS engine (through clipspy): the only module that imports clips.
 
 Rule files are code: CLIPS can run shell commands (``system``) and touch files (``open``,
-``remove``, ``load``...). The loader refuses every such function, naming the file and line,
-so a shared rule file cannot reach outside the simulation. Engine errors, including a Python
+``remove``, ``load``...). The loader lets a rule file call only the engine functions of
+:data:`ALLOWED` (computation, facts, control, printout), refusing any other with its file and
+line, so a shared rule file cannot reach outside the simulation; and a run that never stops
+(a rule firing itself again and again) ends with an error. Engine errors, including a Python
 exception inside a function a rule calls (which CLIPS swallows), become one VirbotError.
 """
 
@@ -10,6 +12,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable, Iterable, Mapping
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -18,15 +21,35 @@ import clips
 from .errors import VirbotError
 from .files import display, read_text
 
-# Functions that reach outside the rule base: shell, files, loading code, the debugger.
-FORBIDDEN = frozenset({
-    "system", "open", "close", "remove", "rename", "load", "load*", "load-facts", "save",
-    "save-facts", "bload", "bsave", "bload-instances", "bsave-instances", "load-instances",
-    "restore-instances", "save-instances", "batch", "batch*", "dribble-on", "dribble-off",
-    "read", "readline", "read-number", "get-char", "put-char", "format", "exit", "apropos",
-    "constructs-to-c", "build", "eval", "funcall", "set-break", "remove-break",
-})
-"""(``funcall`` calls a function named at run time: ``(funcall (sym-cat sys tem) ...)``.)"""
+ALLOWED = frozenset("""
+    != * ** + - / < <= <> = > >= abs acos acosh acot acoth acsc acsch asec asech asin asinh atan atan2 atanh
+    cos cosh cot coth csc csch deg-grad deg-rad div exp float grad-deg integer log log10 max min mod pi
+    rad-deg random round sec sech sin sinh sqrt tan tanh
+    and or not eq neq evenp oddp floatp integerp lexemep multifieldp numberp stringp symbolp pointerp type
+    fact-addressp fact-existp any-factp
+    str-cat sym-cat str-compare str-index str-length str-byte-length str-replace sub-string upcase lowcase
+    string-to-field
+    create$ delete$ delete-member$ explode$ implode$ first$ rest$ nth$ length$ member$ insert$ replace$
+    replace-member$ subseq$ subsetp union$ intersection$ difference$ expand$ sort
+    assert retract modify duplicate fact-slot-value fact-slot-names fact-index fact-relation find-fact
+    find-all-facts do-for-fact do-for-all-facts delayed-do-for-all-facts
+    bind if while loop-for-count foreach progn progn$ switch return break halt
+    printout print println gensym gensym* time timetag focus pop-focus get-focus options
+""".split())
+"""The engine's own functions a rule file may call: computation, facts, control and printout
+(to the engine's router, which the rule base captures). Every other one is refused: the shell
+(``system``), files (``open``, ``with-open-file``, ``bsave-facts``, ``chdir``...), loading code
+(``load``, ``build``, ``eval``), calling functions by name (``funcall``,
+``call-specific-method``) and the debugger. An allow-list, because a deny-list keeps missing
+one. The functions a program gives the rule base (``functions=``) are its own and allowed."""
+
+
+@lru_cache(maxsize=1)
+def _engine_functions() -> frozenset[str]:
+    """Every function CLIPS itself defines."""
+    return frozenset(str(f) for f in clips.Environment().eval("(get-function-list)"))
+
+
 _CALL = re.compile(r"\(\s*([^\s()\";]+)")
 
 
@@ -34,11 +57,13 @@ def check_rules(text: str, source: str) -> None:
     """Refuse rule text that calls a forbidden function (outside strings and comments; CLIPS
     allows a newline between the parenthesis and the name, and strings over several lines)."""
     code = _strip(text)
+    engine = _engine_functions()
     for m in _CALL.finditer(code):
-        name = m.group(1).lower()
-        if name in FORBIDDEN:
+        name = m.group(1)
+        if name in engine and name not in ALLOWED:
             start = code.rfind("\n", 0, m.start(1)) + 1
-            raise VirbotError(f"rule files may not call {name!r}: it reaches outside the simulation",
+            raise VirbotError(f"rule files may not call {name!r}: only computation, facts and printout "
+                              "(it could reach outside the simulation)",
                               source, code.count("\n", 0, m.start(1)) + 1, m.start(1) - start + 1)
 
 
@@ -85,6 +110,10 @@ class _Captured(clips.Router):
     def write(self, name: str, message: str) -> None:
         self.text.append(message)
         del self.text[:-200]
+
+
+MAX_FIRINGS = 100_000
+"""Far more than any plan takes (a command fires a handful of rules a run: 6 for "give the newspaper to the father")."""
 
 
 class RuleBase:
@@ -149,8 +178,14 @@ class RuleBase:
                                   ", ".join(self.sources) or "no rule files") from None
         return tpl
 
-    def run(self, limit: int | None = None) -> int:
-        fired = self.env.run(limit) if limit is not None else self.env.run()
+    def run(self, limit: int = MAX_FIRINGS) -> int:
+        """Fire rules until none is left; more than ``limit`` firings means a rule that keeps
+        firing itself (a mistake in a rule file, not a plan)."""
+        fired = self.env.run(limit)
+        if fired >= limit and next(iter(self.env.activations()), None) is not None:
+            self._errors.clear()
+            raise VirbotError(f"the rules fired {limit} times and would go on: does a rule keep firing itself?",
+                              ", ".join(self.sources) or None)
         if self._errors:
             errors, self._errors = self._errors, []
             raise VirbotError("; ".join(errors))

@@ -34,6 +34,9 @@ QUAT_TOLERANCE = 0.01
 MAX_COORDINATE_M = 10_000.0
 """Farther from the origin than this a pose is a mistake (a house is metres across)."""
 MAX_RATE_HZ = 10_000.0
+MAX_UTTERANCE = 1000
+"""The most characters one hypothesis may have: a command or a few, not a pasted text (each
+clause becomes a command the robot carries out)."""
 _POSE_KEYS = {"t", "head", "left", "right", "grip"}
 
 
@@ -206,6 +209,8 @@ def _json(text: str, where: str, line: int) -> dict[str, Any]:
         raise VirbotError(f"not JSON: {e.msg}", where, line, e.colno) from None
     except RecursionError:
         raise VirbotError("JSON nested too deep", where, line) from None
+    except ValueError as e:  # an integer of over 4,300 digits
+        raise VirbotError("a number of more than 4300 digits", where, line) from None
     if not isinstance(obj, dict):
         raise VirbotError("a record must be a JSON object", where, line)
     return obj
@@ -291,6 +296,8 @@ class _Checker:
             if (not isinstance(item, list) or len(item) != 2 or not isinstance(item[0], str)
                     or not item[0].strip() or not _finite(item[1])):
                 raise self.fail("each N-best entry is [text, score]", line)
+            if len(item[0]) > MAX_UTTERANCE:
+                raise self.fail(f"an N-best entry of {len(item[0])} characters: at most {MAX_UTTERANCE}", line)
             nbest.append((item[0], float(item[1])))
         audio = sp.get("audio", "")
         if not isinstance(audio, str):
