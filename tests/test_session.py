@@ -53,6 +53,11 @@ def test_ask_answers_from_world_and_script(capsys: pytest.CaptureFixture[str]) -
     assert out[3].startswith("Yes (I saw it)") and out[3].endswith("[observed]")
 
 
+def test_a_question_about_it_with_nothing_said_before_asks_which(capsys: pytest.CaptureFixture[str]) -> None:
+    main(["ask", "--trajectory", "put-that-there", "Where is it?", "Who has it?"])
+    assert capsys.readouterr().out.splitlines() == ["Which one do you mean? Please name it  [unknown]"] * 2
+
+
 def test_same_trajectory_same_stream_byte_for_byte(breakfast) -> None:
     again = run_session("breakfast-mother")
     assert [e.to_json() for e in again.events] == [e.to_json() for e in breakfast.events]

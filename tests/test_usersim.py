@@ -106,3 +106,10 @@ def test_bad_story_values_name_their_line(tmp_path, capsys, change, message) -> 
     bad.write_text(text.replace(change[0], change[1]))
     assert main(["simulate", str(bad), "--out", str(tmp_path / "x.jsonl")]) == 2
     assert capsys.readouterr().err.strip() == f"virbot: {bad}:{message}"
+
+
+def test_a_step_written_as_a_single_table_names_its_line(tmp_path, capsys) -> None:
+    bad = tmp_path / "one.toml"
+    bad.write_text('user = "mother"\nstart = "kitchen"\n\n[step]\ndo = "walk"\nto = "living-room"\n')
+    assert main(["simulate", str(bad), "--out", str(tmp_path / "x.jsonl")]) == 2
+    assert capsys.readouterr().err.strip() == f"virbot: {bad}:4: each step is a [[step]] table (two brackets)"

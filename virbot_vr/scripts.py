@@ -522,6 +522,8 @@ def answer(question: CD, tracker: ScriptTracker, world: WorldState | None) -> An
     """Answer a question CD from the scripts (what people do, what must have happened) and
     the world state (where things are, who holds them)."""
     q = question
+    if q.get("MODE") != "?" and any(v == NIL for _, v in q.slots):  # "where is it?" with nothing said before
+        return Answer(None, "Which one do you mean? Please name it", "unknown")
     if q.primitive == "DOING":
         who = q.get("ACTOR")
         inst = tracker.active.get(who) if isinstance(who, str) else None

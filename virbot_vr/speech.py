@@ -802,6 +802,7 @@ class ReplyRecorder:
 
     def __init__(self, folder: Path, voice: Voice = Voice("en-us+m3", 165)) -> None:
         self.folder = Path(folder)
+        self.folder.mkdir(parents=True, exist_ok=True)  # now: a folder that cannot be made fails before the work
         self.voice = voice
         self.written: list[Path] = []
 

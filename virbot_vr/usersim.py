@@ -108,6 +108,8 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
     if not _one_of(start, scene.places):
         raise fail(f"start must be a place of the scene, not {start!r}", line_of(lines, "start"))
     heads = [i for i, text in enumerate(lines, 1) if re.match(r"\s*\[\[\s*step\s*\]\]", text)]
+    if not isinstance(data.get("step", []), list):
+        raise fail("each step is a [[step]] table (two brackets)", line_of(lines, "step"))
     steps = []
     for i, spec in enumerate(data.get("step", [])):
         line = heads[i] if i < len(heads) else None
