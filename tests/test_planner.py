@@ -166,6 +166,16 @@ def test_say_deictic_without_gesture_asks(capsys: pytest.CaptureFixture[str]) ->
     assert asks and asks[0].cd.primitive == "SPEAK" and not session.robot.results
 
 
+def test_the_robot_backs_off_to_open_the_cupboard_and_brings_the_cereal() -> None:
+    """The cupboard's door swings out over the robot's stop: pulled from there, it hit the
+    robot at 30 degrees, and the robot opened it again and again for minutes."""
+    session = say_session(["get me the cereal"], "mother")
+    robot = [e.text for e in session.events if e.source == "robot"]
+    assert robot.count("(open cupboard robot-hand cupboard)") == 1
+    assert session.robot.results and all(r.ok for r in session.robot.results)
+    assert "(hand-over cereal robot mother)" in robot
+
+
 def test_a_thing_brought_to_a_room_is_put_down_on_its_floor() -> None:
     session = say_session(["robot bring the milk to the kitchen"], "father")
     assert session.robot.results and all(r.ok for r in session.robot.results)
@@ -199,3 +209,11 @@ def test_say_speaks_the_robots_replies_with_espeak(tmp_path, capsys: pytest.Capt
     (wav,) = sorted(tmp_path.glob("*.wav"))
     with wave.open(str(wav)) as w:
         assert w.getnframes() / w.getframerate() > 0.5  # "Here is the newspaper." takes a while to say
+
+
+def test_say_exits_0_for_a_question_answered_and_1_for_words_not_understood(capsys) -> None:
+    from virbot_vr.cli import main
+
+    assert main(["say", "where is the newspaper"]) == 0
+    assert "answer (LOC (OBJECT newspaper) (AT shelf))" in capsys.readouterr().out
+    assert main(["say", "blah blah"]) == 1

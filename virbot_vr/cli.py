@@ -314,7 +314,9 @@ def _say(args: argparse.Namespace) -> int:
     if replies:
         print(f"# {len(replies.written)} robot replies spoken into {args.audio}", file=sys.stderr)
     results = session.robot.results
-    return 0 if results and all(r.ok for r in results) else 1
+    if not results:  # a question answered is done; nothing understood is not
+        return 0 if any(e.source == "answer" for e in session.events) else 1
+    return 0 if all(r.ok for r in results) else 1
 
 
 def _view(args: argparse.Namespace) -> int:

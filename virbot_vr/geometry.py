@@ -194,3 +194,10 @@ def angles_from(eye: Sequence[float], points: np.ndarray, direction: Sequence[fl
     d = np.asarray(direction, dtype=float)
     cos = (v @ d) / (np.linalg.norm(v, axis=1) * np.linalg.norm(d))
     return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
+def min_jerk(s: float) -> float:
+    """The smooth 0..1 profile of a human reach or a robot's short move (zero speed and
+    acceleration at both ends)."""
+    s = min(max(s, 0.0), 1.0)
+    return s * s * s * (10 - 15 * s + 6 * s * s)

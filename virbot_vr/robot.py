@@ -16,6 +16,7 @@ import numpy as np
 
 from .cd import CD
 from .events import Event
+from .geometry import min_jerk
 from .planner import Execution, Outcome, Planner
 from .scene import Scene
 from .sim import Sim
@@ -30,7 +31,13 @@ REACH = 1.1
 """How far from the base the hand can take something, metres."""
 DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "open": 2.5, "look": 1.0}
 """Seconds each manipulation takes."""
-OPEN_ANGLE = math.radians(85.0)
+OPEN_SHARE = 0.95
+"""The robot opens a door to this share of its widest angle."""
+DOOR_OPEN = math.radians(30.0)
+"""A door turned further than this is open (to the robot's eyes, and for reaching in)."""
+DOOR_BACK_OFF = 0.9
+"""How far the base backs off while it pulls a door open (metres): the cupboard's door of
+0.8 m hit its arm at 30 degrees from its stop, and at 52 degrees after backing off 0.5 m."""
 BODY_RADIUS = 0.35
 """Half the robot base's width plus a margin, metres."""
 RAY_HEIGHTS = (0.06, 0.22)
@@ -127,6 +134,8 @@ class _Doing:
     elapsed: float = 0.0
     waypoints: list[tuple[float, float]] = field(default_factory=list)
     note: str = ""
+    start: tuple[float, float] = (0.0, 0.0)
+    """Where the base stood when the instruction began."""
 
 
 class SimBody:
@@ -159,7 +168,7 @@ class SimBody:
                 at[name] = held_by_user[name]
             else:
                 at[name] = scene.support_at(sim.object_pose(name).p)
-        opened = frozenset(n for n, a in sim.door_angles().items() if a > math.radians(30))
+        opened = frozenset(n for n, a in sim.door_angles().items() if a > DOOR_OPEN)
         return at, opened
 
     def world(self) -> WorldState:
@@ -202,7 +211,7 @@ class SimBody:
     # -- doing things
     def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
         """Start a micro-instruction; an Outcome at once when it cannot even start."""
-        self.doing = _Doing(op, obj, from_, to)
+        self.doing = _Doing(op, obj, from_, to, start=tuple(self.sim.robot_pose.p[:2]))  # type: ignore[arg-type]
         if op == "move":
             if to not in self.scene.places:
                 return self._end(False, "unknown-place")
@@ -231,7 +240,9 @@ class SimBody:
                 self._turn_towards(target, dt)
         if d.elapsed < DURATION.get(d.op, 1.0):
             if d.op == "open":
-                self.sim.set_door(d.obj, OPEN_ANGLE * min(1.0, d.elapsed / DURATION["open"]))
+                share = d.elapsed / DURATION["open"]
+                self.sim.set_door(d.obj, self._open_angle(d.obj) * min(1.0, share / 0.55))
+                self._step_back_from(d, share)
             return None
         return self._finish(d)
 
@@ -242,7 +253,10 @@ class SimBody:
                 return self._end(False, "not-there")
             return self._end(*(True, "") if sim.robot_take(d.obj, REACH) else (False, "not-there"))
         if d.op == "open":
-            sim.set_door(d.obj, OPEN_ANGLE)
+            sim.set_door(d.obj, self._open_angle(d.obj))
+            self._step_back_from(d, 1.0)
+            if sim.door_angles()[d.obj] < DOOR_OPEN:
+                return self._end(False, "stuck")
             return self._end(True, "")
         if d.op == "place":
             if not sim.robot_holds:
@@ -293,6 +307,23 @@ class SimBody:
         step = min(dist, SPEED * dt)
         self._set(here + delta / dist * step, heading)
         return None
+
+    def _open_angle(self, cabinet: str) -> float:
+        """Nearly as far as the door goes: a door opened less stands in front of the shelves."""
+        door = self.scene.furniture[cabinet].kind.door
+        assert door is not None
+        return OPEN_SHARE * door.max_angle
+
+    def _step_back_from(self, d: _Doing, share: float) -> None:
+        """A door swings out over where the robot stands: it backs off while it pulls (over
+        the first 40% of the time; the door is fully open at 55%) and steps in again over the
+        last 30%."""
+        cabinet = np.array(self.scene.furniture[d.obj].pose.p[:2])
+        start = np.array(d.start)
+        away = start - cabinet
+        away /= max(float(np.linalg.norm(away)), 1e-9)
+        out = min(1.0, share / 0.4) if share < 0.7 else max(0.0, (1.0 - share) / 0.3)
+        self._set(start + away * DOOR_BACK_OFF * min_jerk(out), self._yaw())
 
     def _yaw(self) -> float:
         q = self.sim.robot_pose.q

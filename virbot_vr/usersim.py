@@ -25,7 +25,7 @@ import numpy as np
 
 from .errors import VirbotError
 from .files import display, line_of, load_toml, scene_dir
-from .geometry import Pose, quat_about, quat_look, quat_mul, slerp, yaw_quat
+from .geometry import Pose, min_jerk, quat_about, quat_look, quat_mul, slerp, yaw_quat
 from .scene import Scene, load_scene, top_under
 from .trajectory import HANDS, Header, PoseRecord, Record, SpeechRecord, Trajectory
 
@@ -188,12 +188,6 @@ def off_target(d: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndar
     for axis in (a, b):
         d = Pose.of((0, 0, 0), quat_about(axis, rng.normal(0.0, sigma))).rotate(d)
     return d
-
-
-def min_jerk(s: float) -> float:
-    """The smooth 0..1 profile of a human reach (zero speed and acceleration at both ends)."""
-    s = min(max(s, 0.0), 1.0)
-    return s * s * s * (10 - 15 * s + 6 * s * s)
 
 
 class UserSim:
