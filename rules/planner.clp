@@ -331,9 +331,20 @@
   (modify ?g (phase carrying))
   (assert (going (goal ?id) (to (place-of ?to)))))
 
+(defrule open-before-putting "put it in the fridge or the cupboard: open its door first"
+  (declare (salience 5))
+  ?g <- (goal (id ?id) (primitive PTRANS) (object ?o) (to ?to) (phase carrying))
+  (arrived ?id ?p)
+  (door (of ?to) (state closed))
+  (not (action (status pending)))
+  =>
+  (subtask PROPEL robot ?to robot-hand NIL)
+  (act open ?to robot-hand ?to))
+
 (defrule put-down "PTRANS (ACTOR robot) (OBJECT o) (FROM robot-hand) (TO place)"
   ?g <- (goal (id ?id) (primitive PTRANS) (object ?o) (to ?to) (phase carrying))
   ?a <- (arrived ?id ?p)
+  (not (door (of ?to) (state closed)))
   (not (action (status pending)))
   =>
   (retract ?a)

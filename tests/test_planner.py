@@ -217,3 +217,13 @@ def test_say_exits_0_for_a_question_answered_and_1_for_words_not_understood(caps
     assert main(["say", "where is the newspaper"]) == 0
     assert "answer (LOC (OBJECT newspaper) (AT shelf))" in capsys.readouterr().out
     assert main(["say", "blah blah"]) == 1
+
+
+def test_putting_a_thing_in_the_fridge_opens_it_and_sets_it_on_a_shelf() -> None:
+    session = say_session(["put the bread in the fridge"], "mother")
+    robot = [e.text for e in session.events if e.source == "robot"]
+    assert robot[-2:] == ["(open fridge robot-hand fridge)", "(place bread robot fridge)"]
+    assert session.robot.results and all(r.ok for r in session.robot.results)
+    sim = shared_sim()
+    bread = sim.object_pose("bread").p
+    assert sim.scene.support_at(bread) == "fridge" and bread[2] < 1.5  # on a shelf, not on top of the fridge

@@ -218,7 +218,8 @@ class SimBody:
             a = np.array(self.sim.robot_pose.p[:2])
             b = np.array(self.scene.places[to].xy)
             self.doing.waypoints = [tuple(b)]
-            if self._blocked(a, b, self.scene.places[to].stop):
+            here = self.scene.places.get(self.place)
+            if self._blocked(a, b, {self.scene.places[to].stop, here.stop if here else ""} - {""}):
                 detour = self.floor.path(a, b, self._floor_obstacles())
                 if detour is None:
                     return self._end(False, "blocked")
@@ -339,10 +340,10 @@ class SimBody:
         turn = (heading - yaw + math.pi) % (2 * math.pi) - math.pi
         self._set(here, yaw + math.copysign(min(abs(turn), TURN * dt), turn))
 
-    def _blocked(self, a: np.ndarray, b: np.ndarray, serves: str) -> bool:
+    def _blocked(self, a: np.ndarray, b: np.ndarray, serves: set[str]) -> bool:
         """Something stands in the base's way along the straight leg from a to b: rays from
         the rim of the base, at its middle and both sides, low and at knee height. The
-        furniture the destination is the stop of does not count (the robot goes up to it)."""
+        furniture the robot goes up to, or stands at (the stops of both ends), does not count."""
         length = float(np.linalg.norm(b - a))
         if length <= BODY_RADIUS:
             return False
@@ -352,7 +353,7 @@ class SimBody:
             start = a + unit * BODY_RADIUS + side * offset
             for height in RAY_HEIGHTS:
                 hit = self.sim.raycast((start[0], start[1], height), (unit[0], unit[1], 0.0), length - BODY_RADIUS)
-                if hit is not None and hit.thing not in ("robot", serves) and not hit.thing.startswith("user"):
+                if hit is not None and hit.thing != "robot" and hit.thing not in serves and not hit.thing.startswith("user"):
                     return True
         return False
 
@@ -380,8 +381,13 @@ class SimBody:
         half = (np.array(box.hi[:2]) - np.array(box.lo[:2])) / 2
         n = np.linalg.norm(toward)
         spot = centre + (toward / n * min(0.25, float(np.min(half)) * 0.6) if n > 1e-6 else 0.0)
-        top = max(part.hi[2] for part in self.scene.part_boxes[furniture] if part.holds_xy(spot))  \
-            if any(part.holds_xy(spot) for part in self.scene.part_boxes[furniture]) else box.hi[2]
+        kind = self.scene.furniture[furniture].kind
+        if kind.door is not None and kind.shelves:  # in the fridge or the cupboard: on the shelf nearest the hand
+            top = min(kind.shelves, key=lambda z: abs(z - self.scene.robot.hand[2]))
+        elif any(part.holds_xy(spot) for part in self.scene.part_boxes[furniture]):
+            top = max(part.hi[2] for part in self.scene.part_boxes[furniture] if part.holds_xy(spot))
+        else:
+            top = box.hi[2]
         return (float(spot[0]), float(spot[1]), float(top) + 0.08)
 
     def _hands_of(self, person: str) -> tuple[float, float, float]:
