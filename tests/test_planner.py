@@ -227,3 +227,11 @@ def test_putting_a_thing_in_the_fridge_opens_it_and_sets_it_on_a_shelf() -> None
     sim = shared_sim()
     bread = sim.object_pose("bread").p
     assert sim.scene.support_at(bread) == "fridge" and bread[2] < 1.5  # on a shelf, not on top of the fridge
+
+
+def test_a_thing_beyond_reach_from_the_stop_is_fetched_from_its_side() -> None:
+    """The knife lies on the far side of the kitchen table, 1.39 m from its stop (reach 1.1 m)."""
+    session = say_session(["grasp the knife"], "mother")
+    assert session.robot.results and all(r.ok for r in session.robot.results)
+    sim = shared_sim()
+    assert sim.robot_holds == "knife"

@@ -97,6 +97,21 @@ class FloorMap:
         points[0], points[-1] = (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
         return self._shortcut(points, occupied)
 
+    def near(self, target: Sequence[float], within: float, start: Sequence[float],
+             obstacles: Sequence[tuple[float, float, float, float]]) -> tuple[float, float] | None:
+        """The free spot for the base within ``within`` of ``target`` nearest ``start`` (the
+        other side of a table, when the thing lies beyond the arm's reach from its stop)."""
+        occupied = self.static.copy()
+        for box in obstacles:
+            self._fill(occupied, *box)
+        ii, jj = np.nonzero(~occupied)
+        xy = np.stack([ii, jj], axis=1) * self.CELL
+        ok = np.linalg.norm(xy - np.asarray(target[:2]), axis=1) <= within
+        if not ok.any():
+            return None
+        best = xy[ok][int(np.argmin(np.linalg.norm(xy[ok] - np.asarray(start[:2]), axis=1)))]
+        return float(best[0]), float(best[1])
+
     def _shortcut(self, points: list[tuple[float, float]], occupied: np.ndarray) -> list[tuple[float, float]]:
         """Drop the waypoints a straight free line can skip."""
         out = [points[0]]
@@ -225,7 +240,22 @@ class SimBody:
                     return self._end(False, "blocked")
                 self.doing.waypoints = detour
                 self.doing.note = f"around an obstacle ({len(detour) - 1} waypoints)"
+        if op == "grasp" and obj in self.scene.objects:
+            self._approach(self.doing)
         return None
+
+    def _approach(self, d: _Doing) -> None:
+        """A thing beyond the arm's reach from the stop (the far side of the kitchen table):
+        the base goes round to the nearest spot within reach first, if the floor has one."""
+        here = np.array(self.sim.robot_pose.p[:2])
+        thing = np.array(self.sim.object_pose(d.obj).p[:2])
+        if float(np.linalg.norm(thing - here)) <= REACH:
+            return
+        obstacles = self._floor_obstacles()
+        spot = self.floor.near(thing, REACH - 0.15, here, obstacles)
+        path = None if spot is None else self.floor.path(here, spot, obstacles)
+        if path:
+            d.waypoints, d.note = path, f"round to the {d.obj}'s side"
 
     def update(self, dt: float) -> Outcome | None:
         """Advance the current micro-instruction by ``dt`` seconds; its Outcome when it ends."""
@@ -235,6 +265,10 @@ class SimBody:
         d.elapsed += dt
         if d.op == "move":
             return self._drive(d, dt)
+        if d.waypoints:  # going round to the thing first; the grasp's own time starts there
+            self._drive(d, dt)
+            d.elapsed = 0.0
+            return None
         if d.op == "look":
             target = self._point_of(d.to)
             if target is not None:
@@ -295,7 +329,7 @@ class SimBody:
         dist = float(np.linalg.norm(delta))
         if dist < 1e-3:
             d.waypoints.pop(0)
-            if d.waypoints:
+            if d.waypoints or d.op != "move":
                 return None
             self.place = d.to
             return self._end(True, "", d.note)
