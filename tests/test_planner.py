@@ -235,3 +235,11 @@ def test_a_thing_beyond_reach_from_the_stop_is_fetched_from_its_side() -> None:
     assert session.robot.results and all(r.ok for r in session.robot.results)
     sim = shared_sim()
     assert sim.robot_holds == "knife"
+
+
+def test_a_thing_put_down_keeps_clear_of_what_is_there() -> None:
+    """The glass went where the plate stood and knocked it off the counter."""
+    session = say_session(["put the plate on the counter and then put the glass on the counter"], "mother")
+    assert len(session.robot.results) == 2 and all(r.ok for r in session.robot.results)
+    world = [str(e.cd) for e in session.events if e.source == "world"]
+    assert "(LOC (OBJECT plate) (AT counter))" in world and "(LOC (OBJECT glass) (AT counter))" in world

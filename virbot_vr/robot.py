@@ -38,6 +38,8 @@ DOOR_OPEN = math.radians(30.0)
 DOOR_BACK_OFF = 0.9
 """How far the base backs off while it pulls a door open (metres): the cupboard's door of
 0.8 m hit its arm at 30 degrees from its stop, and at 52 degrees after backing off 0.5 m."""
+FREE_SPACE = 0.15
+"""How far (metres, between centres) a thing put down keeps from the things already there."""
 BODY_RADIUS = 0.35
 """Half the robot base's width plus a margin, metres."""
 RAY_HEIGHTS = (0.06, 0.22)
@@ -401,6 +403,25 @@ class SimBody:
             return np.array(self.scene.places[self.people[name]].xy)
         return None
 
+    def _free_spot(self, box: object, preferred: np.ndarray) -> np.ndarray:
+        """``preferred`` if no other thing stands within ``FREE_SPACE`` of it, else the free
+        spot over ``box`` within the arm's reach nearest it (a glass put down where the plate
+        stands knocks the plate off); ``preferred`` when the box is full."""
+        lo, hi = np.array(box.lo), np.array(box.hi)  # type: ignore[attr-defined]
+        others = np.array([p[:2] for p in (self.sim.object_pose(n).p for n in self.scene.objects
+                                           if n != self.sim.robot_holds)
+                           if np.all(p[:2] > lo[:2] - 0.1) and np.all(p[:2] < hi[:2] + 0.1)
+                           and lo[2] - 0.1 < p[2] < hi[2] + 0.5]).reshape(-1, 2)
+        if not len(others) or np.min(np.linalg.norm(others - preferred, axis=1)) >= FREE_SPACE:
+            return preferred
+        grid = np.array([(x, y) for x in np.arange(lo[0] + 0.08, hi[0] - 0.08 + 1e-9, 0.05)
+                         for y in np.arange(lo[1] + 0.08, hi[1] - 0.08 + 1e-9, 0.05)]).reshape(-1, 2)
+        free = np.all(np.linalg.norm(grid[:, None, :] - others[None, :, :], axis=2) >= FREE_SPACE, axis=1)
+        free &= np.linalg.norm(grid - np.array(self.sim.robot_pose.p[:2]), axis=1) <= REACH
+        if not free.any():
+            return preferred
+        return grid[free][int(np.argmin(np.linalg.norm(grid[free] - preferred, axis=1)))]
+
     def _surface_point(self, furniture: str) -> tuple[float, float, float]:
         """A free spot on top of (or inside) a furniture item, towards the robot; for a room
         ("bring the milk to the kitchen"), the floor just in front of the robot."""
@@ -414,7 +435,7 @@ class SimBody:
         toward = robot - centre
         half = (np.array(box.hi[:2]) - np.array(box.lo[:2])) / 2
         n = np.linalg.norm(toward)
-        spot = centre + (toward / n * min(0.25, float(np.min(half)) * 0.6) if n > 1e-6 else 0.0)
+        spot = self._free_spot(box, centre + (toward / n * min(0.25, float(np.min(half)) * 0.6) if n > 1e-6 else 0.0))
         kind = self.scene.furniture[furniture].kind
         if kind.door is not None and kind.shelves:  # in the fridge or the cupboard: on the shelf nearest the hand
             top = min(kind.shelves, key=lambda z: abs(z - self.scene.robot.hand[2]))
