@@ -83,6 +83,12 @@
 (deffunction speak (?text)
   (assert (say (seq (next-seq)) (text ?text))))
 
+(deffunction be (?thing) "is or are: the eggs are, the glass is"
+  (bind ?s (str-cat ?thing))
+  (bind ?n (str-length ?s))
+  (if (and (> ?n 1) (eq (sub-string ?n ?n ?s) "s") (neq (sub-string (- ?n 1) ?n ?s) "ss"))
+    then "are" else "is"))
+
 ;; ------------------------------------------------------------- going somewhere, leg by leg
 (deftemplate going (slot goal) (slot to) (multislot legs))
 
@@ -251,7 +257,7 @@
   (not (action (status pending)))
   =>
   (retract ?a)
-  (speak (str-cat "The " ?o " is not at the " ?p "; I saw it at the " ?where "."))
+  (speak (str-cat "The " ?o " " (be ?o) " not at the " ?p "; I saw it at the " ?where "."))
   (modify ?g (phase start) (tries (+ ?n 1))))
 
 (defrule grasp-it "GRASP (ACTOR robot) (OBJECT o) (FROM o's place) (TO robot-hand)"
@@ -273,7 +279,7 @@
   ?a <- (action (seq ?s) (op grasp) (from ?where))
   =>
   (retract ?out ?a)
-  (speak (str-cat "The " ?o " is not at the " ?where "."))
+  (speak (str-cat "The " ?o " " (be ?o) " not at the " ?where "."))
   (if (< ?n 1)
    then (modify ?g (phase start) (tries (+ ?n 1)))
    else (speak (str-cat "I cannot find the " ?o ". Where is it?"))
@@ -319,7 +325,7 @@
   (at (thing ?o) (place ?who))
   (not (action (status pending)))
   =>
-  (speak (str-cat "Here is the " ?o "."))
+  (speak (str-cat "Here " (be ?o) " the " ?o "."))
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why delivered))))
 

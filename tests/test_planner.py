@@ -230,7 +230,10 @@ def test_putting_a_thing_in_the_fridge_opens_it_and_sets_it_on_a_shelf() -> None
 
 
 def test_a_thing_beyond_reach_from_the_stop_is_fetched_from_its_side() -> None:
-    """The knife lies on the far side of the kitchen table, 1.39 m from its stop (reach 1.1 m)."""
+    """The knife lies on the far side of the kitchen table, 1.39 m from its stop (reach 1.1 m);
+    the eggs 1.12 m back in the fridge, and they are plural."""
+    eggs = say_session(["bring me the eggs"], "mother")
+    assert [e.text for e in eggs.events if e.source == "say"][-1] == "Here are the eggs."
     session = say_session(["grasp the knife"], "mother")
     assert session.robot.results and all(r.ok for r in session.robot.results)
     sim = shared_sim()
