@@ -398,10 +398,19 @@
 
 (defrule tell "SPEAK: say the message to the person"
   ?g <- (goal (id ?id) (primitive SPEAK) (actor robot) (object ?text) (to ?who) (phase start))
+  (test (neq ?text (sym-cat "?")))
   =>
   (speak ?text)
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why said))))
+
+(defrule tell-what "SPEAK (OBJECT ?): an answer the command asks for (how many, which) that no rule works out"
+  ?g <- (goal (id ?id) (primitive SPEAK) (actor robot) (object ?text) (phase start))
+  (test (eq ?text (sym-cat "?")))
+  =>
+  (speak "I do not know the answer to that.")
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why no-answer))))
 
 ;; ------------------------------------------------------------------------------ questions
 (defrule where-is "LOC (OBJECT x) (AT ?): answered from the world model"

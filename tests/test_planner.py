@@ -246,3 +246,9 @@ def test_a_thing_put_down_keeps_clear_of_what_is_there() -> None:
     assert len(session.robot.results) == 2 and all(r.ok for r in session.robot.results)
     world = [str(e.cd) for e in session.events if e.source == "world"]
     assert "(LOC (OBJECT plate) (AT counter))" in world and "(LOC (OBJECT glass) (AT counter))" in world
+
+
+def test_an_answer_no_rule_works_out_is_not_said_as_a_question_mark() -> None:
+    session = say_session(["how many cups are on the counter"], "mother")
+    said = [e.text for e in session.events if e.source == "say"]
+    assert said[-1] == "I do not know the answer to that." and "?" not in said
