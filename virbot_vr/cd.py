@@ -17,6 +17,7 @@ any order: the paper writes the same ATRANS with FROM before TO and after it.
 from __future__ import annotations
 
 import re
+from functools import lru_cache
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import TypeAlias
@@ -295,8 +296,10 @@ def _unify(p: object, v: object, b: dict, symmetric: bool) -> dict | None:
 _WORD = re.compile(r"\??[\w'’-]+")
 
 
-def _words(text: str) -> list[str]:
-    return [w.lower() for w in _WORD.findall(text)]
+@lru_cache(maxsize=4096)
+def _words(text: str) -> tuple[str, ...]:
+    """A quote's words (scripts match the same few quotes again and again: cached)."""
+    return tuple(w.lower() for w in _WORD.findall(text))
 
 
 def _unify_quote(p: Quote, v: Quote, b: dict) -> dict | None:
