@@ -113,3 +113,11 @@ def test_a_step_written_as_a_single_table_names_its_line(tmp_path, capsys) -> No
     bad.write_text('user = "mother"\nstart = "kitchen"\n\n[step]\ndo = "walk"\nto = "living-room"\n')
     assert main(["simulate", str(bad), "--out", str(tmp_path / "x.jsonl")]) == 2
     assert capsys.readouterr().err.strip() == f"virbot: {bad}:4: each step is a [[step]] table (two brackets)"
+
+
+def test_an_integer_too_large_for_a_float_is_one_line(tmp_path, capsys) -> None:
+    text = (scene_dir("kitchen") / "stories" / "put-that-there.toml").read_text()
+    bad = tmp_path / "big.toml"
+    bad.write_text(text.replace("seed = 13", "seed = 1" + "0" * 400))
+    assert main(["simulate", str(bad), "--out", str(tmp_path / "x.jsonl")]) == 2
+    assert capsys.readouterr().err.strip() == f"virbot: {bad}:7: seed must be a number of at least 0"

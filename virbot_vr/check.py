@@ -37,10 +37,15 @@ def _rules(path: Path) -> object:
 
 
 def _planner_rules(path: Path) -> object:
+    return _planner_rule_base([path])
+
+
+def _planner_rule_base(files: list[Path]) -> object:
+    """The planner's rule files with stand-ins for the functions the planner gives them."""
     from .planner import RULE_FUNCTIONS
     from .rulebase import RuleBase
 
-    return RuleBase([path], {name: (lambda *args: "no-path") for name in RULE_FUNCTIONS})
+    return RuleBase(files, {name: (lambda *args: "no-path") for name in RULE_FUNCTIONS})
 
 
 def _scene(path: Path) -> object:
@@ -80,13 +85,13 @@ def _together(root: Path) -> None:
     the rule files define every template the code asserts and reads."""
     from .fusion import TEMPLATES as FUSION
     from .language import load_language
-    from .planner import RULE_FUNCTIONS, TEMPLATES as PLANNER
+    from .planner import TEMPLATES as PLANNER
     from .rulebase import RuleBase
     from .scripts import load_scripts
 
     load_scripts(load_language())
     RuleBase(sorted(root.glob("fusion/*.clp"))).require(FUSION)
-    RuleBase(sorted(root.glob("rules/*.clp")), {name: (lambda *args: "no-path") for name in RULE_FUNCTIONS}).require(PLANNER)
+    _planner_rule_base(sorted(root.glob("rules/*.clp"))).require(PLANNER)  # type: ignore[attr-defined]
 
 
 def check_all() -> tuple[list[str], int]:

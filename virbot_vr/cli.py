@@ -91,15 +91,20 @@ def _size(text: str) -> tuple[int, int]:
 def _seconds(positive: bool) -> Callable[[str], float]:
     """An argparse type: a finite number of seconds, above zero or at least zero."""
     def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            v = math.nan
+        v = _float(text)
         if not math.isfinite(v) or v < 0 or (positive and v == 0):
             raise argparse.ArgumentTypeError(f"expected a {'positive' if positive else 'non-negative'} number of "
                                              f"seconds, not {text!r}")
         return v
     return parse
+
+
+def _float(text: str) -> float:
+    """The number an argument spells, NaN when it spells none (the types then refuse it)."""
+    try:
+        return float(text)
+    except ValueError:
+        return math.nan
 
 
 def _utterance(text: str) -> str:
@@ -129,10 +134,7 @@ def _rate(text: str) -> float:
     """An argparse type: frames per second, as a trajectory header allows them."""
     from .trajectory import MAX_RATE_HZ
 
-    try:
-        v = float(text)
-    except ValueError:
-        v = math.nan
+    v = _float(text)
     if not (math.isfinite(v) and 0 < v <= MAX_RATE_HZ):
         raise argparse.ArgumentTypeError(f"expected frames per second above 0 and up to {MAX_RATE_HZ:g}, not {text!r}")
     return v

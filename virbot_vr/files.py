@@ -6,6 +6,7 @@ one place that knows where they are (``VIRBOT_HOME`` overrides the checkout they
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import tomllib
@@ -15,6 +16,15 @@ from typing import Any
 from .errors import VirbotError
 
 _PROJECT = Path(__file__).resolve().parent.parent
+
+
+def finite_number(v: object) -> bool:
+    """A number a data file may hold: an int or a float, finite, not a bool (a TOML or JSON
+    integer of hundreds of digits is too large for a float, so not finite either)."""
+    try:
+        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    except OverflowError:
+        return False
 
 
 def project_root() -> Path:

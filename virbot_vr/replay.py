@@ -56,9 +56,9 @@ def replay(trajectory: str | Path | Trajectory, *, on_event: Callable[[Event], N
         base = Path(trajectory.source).parent if trajectory.source else Path.cwd()
         if not base.is_absolute() and not base.is_dir():
             base = project_root() / base  # sources are written relative to the project
-        return _run(trajectory.header, trajectory.source or "<trajectory>",
-                    _heard(iter(trajectory.records), base, trajectory.header.scene, trajectory.source or "<trajectory>"), sim,
-                    on_event, snapshots, every, camera, size, until, on_frame)
+        where = trajectory.source or "<trajectory>"
+        return _run(trajectory.header, where, _heard(iter(trajectory.records), base, trajectory.header.scene, where),
+                    sim, on_event, snapshots, every, camera, size, until, on_frame)
     with open_trajectory(trajectory) as reader:
         return _run(reader.header, reader.where, _heard(iter(reader), reader.path.parent, reader.header.scene, reader.where),
                     sim, on_event, snapshots, every, camera, size, until, on_frame)

@@ -18,7 +18,7 @@ from .cd import CD
 from .events import Event
 from .geometry import min_jerk
 from .planner import Execution, Outcome, Planner
-from .scene import Scene
+from .scene import Box3, Scene
 from .sim import Sim
 from .vocabulary import Vocabulary
 from .world import WorldState
@@ -74,6 +74,13 @@ class FloorMap:
         i1, j1 = self.cell((x1 + m, y1 + m))
         grid[max(i0, 0):i1 + 1, max(j0, 0):j1 + 1] = True
 
+    def _occupied(self, obstacles: Sequence[tuple[float, float, float, float]]) -> np.ndarray:
+        """The grid with the obstacles (x0, y0, x1, y1) grown into it too."""
+        occupied = self.static.copy()
+        for box in obstacles:
+            self._fill(occupied, *box)
+        return occupied
+
     def cell(self, xy: Sequence[float]) -> tuple[int, int]:
         return (min(max(int(round(xy[0] / self.CELL)), 0), self.shape[0] - 1),
                 min(max(int(round(xy[1] / self.CELL)), 0), self.shape[1] - 1))
@@ -81,9 +88,7 @@ class FloorMap:
     def path(self, a: Sequence[float], b: Sequence[float],
              obstacles: Sequence[tuple[float, float, float, float]]) -> list[tuple[float, float]] | None:
         """Waypoints from a to b around the obstacles (x0, y0, x1, y1), or None."""
-        occupied = self.static.copy()
-        for box in obstacles:
-            self._fill(occupied, *box)
+        occupied = self._occupied(obstacles)
         start, goal = self.cell(a), self.cell(b)
         for c in (start, goal):  # the base stands there already, or will: near furniture
             occupied[max(c[0] - 2, 0):c[0] + 3, max(c[1] - 2, 0):c[1] + 3] = False
@@ -103,10 +108,7 @@ class FloorMap:
              obstacles: Sequence[tuple[float, float, float, float]]) -> tuple[float, float] | None:
         """The free spot for the base within ``within`` of ``target`` nearest ``start`` (the
         other side of a table, when the thing lies beyond the arm's reach from its stop)."""
-        occupied = self.static.copy()
-        for box in obstacles:
-            self._fill(occupied, *box)
-        ii, jj = np.nonzero(~occupied)
+        ii, jj = np.nonzero(~self._occupied(obstacles))
         xy = np.stack([ii, jj], axis=1) * self.CELL
         ok = np.linalg.norm(xy - np.asarray(target[:2]), axis=1) <= within
         if not ok.any():
@@ -235,8 +237,8 @@ class SimBody:
             a = np.array(self.sim.robot_pose.p[:2])
             b = np.array(self.scene.places[to].xy)
             self.doing.waypoints = [tuple(b)]
-            here = self.scene.places.get(self.place)
-            if self._blocked(a, b, {self.scene.places[to].stop, here.stop if here else ""} - {""}):
+            ends = (self.scene.places[to], self.scene.places.get(self.place))
+            if self._blocked(a, b, {p.stop for p in ends if p is not None and p.stop}):
                 detour = self.floor.path(a, b, self._floor_obstacles())
                 if detour is None:
                     return self._end(False, "blocked")
@@ -385,11 +387,12 @@ class SimBody:
             return False
         unit = (b - a) / length
         side = np.array([-unit[1], unit[0]])
+        ignore = serves | {"robot"}
         for offset in (0.0, -0.8 * BODY_RADIUS, 0.8 * BODY_RADIUS):
             start = a + unit * BODY_RADIUS + side * offset
             for height in RAY_HEIGHTS:
                 hit = self.sim.raycast((start[0], start[1], height), (unit[0], unit[1], 0.0), length - BODY_RADIUS)
-                if hit is not None and hit.thing != "robot" and hit.thing not in serves and not hit.thing.startswith("user"):
+                if hit is not None and hit.thing not in ignore and not hit.thing.startswith("user"):
                     return True
         return False
 
@@ -403,11 +406,11 @@ class SimBody:
             return np.array(self.scene.places[self.people[name]].xy)
         return None
 
-    def _free_spot(self, box: object, preferred: np.ndarray) -> np.ndarray:
+    def _free_spot(self, box: Box3, preferred: np.ndarray) -> np.ndarray:
         """``preferred`` if no other thing stands within ``FREE_SPACE`` of it, else the free
         spot over ``box`` within the arm's reach nearest it (a glass put down where the plate
         stands knocks the plate off); ``preferred`` when the box is full."""
-        lo, hi = np.array(box.lo), np.array(box.hi)  # type: ignore[attr-defined]
+        lo, hi = np.array(box.lo), np.array(box.hi)
         others = np.array([p[:2] for p in (self.sim.object_pose(n).p for n in self.scene.objects
                                            if n != self.sim.robot_holds)
                            if np.all(p[:2] > lo[:2] - 0.1) and np.all(p[:2] < hi[:2] + 0.1)

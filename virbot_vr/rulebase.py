@@ -154,6 +154,11 @@ class RuleBase:
         except clips.CLIPSError as e:
             raise VirbotError(_clips_message(e), where, _error_line(text, str(e))) from None
 
+    @property
+    def where(self) -> str:
+        """The rule files, as errors about the whole rule base name them."""
+        return ", ".join(self.sources) or "no rule files"
+
     def reset(self) -> None:
         """Back to the files' deffacts alone. (Retracting facts one by one from Python leaves
         CLIPS memory behind at exit; reset does not.)"""
@@ -174,8 +179,7 @@ class RuleBase:
             try:
                 tpl = self._templates[name] = self.env.find_template(name)
             except LookupError:
-                raise VirbotError(f"the rule files define no template {name!r}",
-                                  ", ".join(self.sources) or "no rule files") from None
+                raise VirbotError(f"the rule files define no template {name!r}", self.where) from None
         return tpl
 
     def run(self, limit: int = MAX_FIRINGS) -> int:
@@ -185,7 +189,7 @@ class RuleBase:
         if fired >= limit and next(iter(self.env.activations()), None) is not None:
             self._errors.clear()
             raise VirbotError(f"the rules fired {limit} times and would go on: does a rule keep firing itself?",
-                              ", ".join(self.sources) or None)
+                              self.where)
         if self._errors:
             errors, self._errors = self._errors, []
             raise VirbotError("; ".join(errors))

@@ -19,7 +19,7 @@ import networkx as nx
 import numpy as np
 
 from .errors import VirbotError
-from .files import display, line_of, load_toml, scene_dir
+from .files import display, finite_number, line_of, load_toml, scene_dir
 from .geometry import Pose, angles_from, facing_samples, quat_about, segments_blocked, unit, yaw_quat
 from .vocabulary import Vocabulary, load_vocabulary
 from .world import WorldState
@@ -541,14 +541,14 @@ def _shape_parts(shape: str, size: Vec3, colour: Colour, spec: dict[str, Any],
 
 def _num(spec: dict[str, Any], key: str, default: float | None, fail: Any, positive: bool = False) -> float:
     v = spec.get(key, default)
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or (positive and v <= 0):
+    if not finite_number(v) or (positive and v <= 0):
         raise fail(f"{key} must be a {'positive ' if positive else ''}number")
     return float(v)
 
 
 def _vec(v: Any, n: int, what: str, fail: Any, lo: float | None = None) -> tuple[float, ...]:
     if (not isinstance(v, list) or len(v) != n
-            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v)):
+            or not all(finite_number(x) for x in v)):
         raise fail(f"{what} must be a list of {n} numbers")
     if lo is not None and any(x < lo for x in v):
         raise fail(f"{what} must not be below {lo}")

@@ -22,7 +22,7 @@ from types import MappingProxyType
 from typing import IO, Any
 
 from .errors import VirbotError
-from .files import data_path, display, scene_dir
+from .files import data_path, display, finite_number, scene_dir
 from .geometry import Pose
 from .vocabulary import load_vocabulary
 
@@ -196,7 +196,7 @@ def parse_header(text: str, where: str) -> Header:
     if not isinstance(user, str) or vocab.kind(user) != "person":
         people = ", ".join(e.name for e in vocab.of_kind("person"))
         raise VirbotError(f"unknown user {user!r} (people of {scene}: {people})", where, 1)
-    if not _finite(rate) or not 0 < rate <= MAX_RATE_HZ:
+    if not finite_number(rate) or not 0 < rate <= MAX_RATE_HZ:
         raise VirbotError(f"rate_hz must be a positive number up to {MAX_RATE_HZ:g}", where, 1)
     extra = {k: v for k, v in obj.items() if k not in ("format", "version", "scene", "user", "rate_hz")}
     return Header(scene, user, float(rate), MappingProxyType(extra))
@@ -220,13 +220,6 @@ _REAL = frozenset((int, float))
 """The types of a JSON number (not bool, whose type is its own)."""
 
 
-def _finite(x: object) -> bool:
-    try:
-        return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
-    except OverflowError:  # a JSON integer of hundreds of digits
-        return False
-
-
 class _Checker:
     """Checks records in order (time must not run backwards)."""
 
@@ -241,7 +234,7 @@ class _Checker:
     def record(self, text: str, line: int) -> Record:
         obj = _json(text, self.where, line)
         t = obj.get("t")
-        if not _finite(t):
+        if not finite_number(t):
             raise self.fail("t must be a finite number of seconds", line)
         if t < self.last_t:
             raise self.fail(f"time runs backwards: t = {t} after t = {self.last_t}", line)
@@ -259,7 +252,7 @@ class _Checker:
         grips = {}
         for h in HANDS:
             g = grip.get(h, 0.0)
-            if not _finite(g) or not 0.0 <= g <= 1.0:
+            if not finite_number(g) or not 0.0 <= g <= 1.0:
                 raise self.fail(f"grip {h} must be a number from 0 (open) to 1 (closed)", line)
             grips[h] = float(g)
         self.last_t = self.last_pose_t = float(t)
@@ -294,7 +287,7 @@ class _Checker:
             raise self.fail("each N-best entry is [text, score]", line)
         for item in sp.get("nbest", []):
             if (not isinstance(item, list) or len(item) != 2 or not isinstance(item[0], str)
-                    or not item[0].strip() or not _finite(item[1])):
+                    or not item[0].strip() or not finite_number(item[1])):
                 raise self.fail("each N-best entry is [text, score]", line)
             if len(item[0]) > MAX_UTTERANCE:
                 raise self.fail(f"an N-best entry of {len(item[0])} characters: at most {MAX_UTTERANCE}", line)

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from .errors import VirbotError
-from .files import display, line_of, load_toml, scene_dir
+from .files import display, finite_number, line_of, load_toml, scene_dir
 from .geometry import Pose, min_jerk, quat_about, quat_look, quat_mul, slerp, yaw_quat
 from .scene import Scene, load_scene, top_under
 from .trajectory import HANDS, Header, PoseRecord, Record, SpeechRecord, Trajectory
@@ -135,10 +135,10 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
         if key in args and not _numbers(args[key], size):
             raise fail(f"{do}: {key} must be a list of {size} numbers", line)
         for key, most in (("for", MAX_STEP_S), ("angle", 360.0)):
-            if key in args and not (_number(args[key]) and 0 < args[key] <= most):
+            if key in args and not (finite_number(args[key]) and 0 < args[key] <= most):
                 raise fail(f"{do}: {key} must be a positive number up to {most:g}", line)
         if "nbest" in args and not (isinstance(args["nbest"], list) and args["nbest"] and all(
-                isinstance(h, list) and len(h) == 2 and isinstance(h[0], str) and h[0].strip() and _number(h[1])
+                isinstance(h, list) and len(h) == 2 and isinstance(h[0], str) and h[0].strip() and finite_number(h[1])
                 for h in args["nbest"])):
             raise fail(f"{do}: nbest must be a list of [\"words\", score] pairs", line)
         steps.append(Step(do, MappingProxyType(args), line))
@@ -146,7 +146,7 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
         raise fail("a story needs [[step]] entries")
     for key, least, most in (("rate_hz", 1.0, 1000.0), ("seed", 0.0, math.inf), ("jitter", 0.0, 1.0),
                              ("pointing_noise", 0.0, 90.0), ("gaze_noise", 0.0, 90.0), ("yaw", -math.inf, math.inf)):
-        if key in data and not (_number(data[key]) and least <= data[key] <= most):
+        if key in data and not (finite_number(data[key]) and least <= data[key] <= most):
             line = line_of(lines, key)
             raise fail(f"{key} must be a number" + (f" of at least {least:g}" if least > -math.inf else "")
                        + (f" and at most {most:g}" if most < math.inf else ""), line)
@@ -164,12 +164,8 @@ def _one_of(v: object, known: object) -> bool:
     return isinstance(v, str) and v in known  # type: ignore[operator]
 
 
-def _number(v: object) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-
 def _numbers(v: object, n: int) -> bool:
-    return isinstance(v, list) and len(v) == n and all(_number(x) for x in v)
+    return isinstance(v, list) and len(v) == n and all(finite_number(x) for x in v)
 
 
 def _known_target(scene: Scene, name: object) -> bool:
