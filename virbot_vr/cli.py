@@ -116,6 +116,16 @@ def _utterance(text: str) -> str:
     return text
 
 
+def _folder(text: str) -> Path:
+    """An argparse type: a folder that is there (--audio-dir)."""
+    if not Path(text).is_dir():
+        raise argparse.ArgumentTypeError(f"no such folder: {text!r}")
+    return Path(text)
+
+
+AUDIO_DIR_HELP = "speech records may also name audio files in this folder (else only in the trajectory's own)"
+
+
 def _png(text: str) -> Path:
     """An argparse type: where a picture goes (PNG is what it writes)."""
     if not text.lower().endswith(".png"):
@@ -239,27 +249,34 @@ def _ask(args: argparse.Namespace) -> int:
 def _listen(args: argparse.Namespace) -> int:
     """Decode a WAV file with pocketsphinx, then read its N-best list as `understand` does."""
     from .language import load_language
-    from .speech import recognise
+    from .speech import recognise_utterances
 
     language = load_language(args.scene)
-    heard = recognise(args.audio, args.scene, open_vocabulary=args.open_vocabulary, adapted=not args.no_adaptation)
-    print(f"# heard {heard.audio_s:.2f} s of audio in {heard.decode_s * 1000:.0f} ms "
-          f"({heard.audio_s / heard.decode_s if heard.decode_s else 0:.0f}x faster than real time)"
-          + ("; open vocabulary" if args.open_vocabulary else "")
-          + ("; bundled acoustic model, not adapted" if args.no_adaptation else ""))
-    for i, (h, p) in enumerate(heard.nbest, 1):
-        print(f"# {i}. {h!r} {p:.2f}")
-    if not heard.nbest:
-        print("# nothing the grammar accepts")
     context = None
     if args.context:
         from .scripts import context_for
 
         context = context_for(args.context, language)
-    choice = language.choose(heard.hypotheses, args.speaker, context)
-    for cd in choice.cds:
-        print(json.dumps(cd.to_json()) if args.json else cd)
-    return 0 if choice.chosen else 1
+    parts = recognise_utterances(args.audio, args.scene, open_vocabulary=args.open_vocabulary,
+                                 adapted=not args.no_adaptation)
+    understood = 0
+    for part in parts:  # a long recording: one result per utterance the voice detector finds
+        heard = part.recognition
+        if len(parts) > 1:
+            print(f"# utterance at {part.start_s:.2f}-{part.end_s:.2f} s")
+        print(f"# heard {heard.audio_s:.2f} s of audio in {heard.decode_s * 1000:.0f} ms "
+              f"({heard.audio_s / heard.decode_s if heard.decode_s else 0:.0f}x faster than real time)"
+              + ("; open vocabulary" if args.open_vocabulary else "")
+              + ("; bundled acoustic model, not adapted" if args.no_adaptation else ""))
+        for i, (h, p) in enumerate(heard.nbest, 1):
+            print(f"# {i}. {h!r} {p:.2f}")
+        if not heard.nbest:
+            print("# nothing the grammar accepts")
+        choice = language.choose(heard.hypotheses, args.speaker, context)
+        for cd in choice.cds:
+            print(json.dumps(cd.to_json()) if args.json else cd)
+        understood += bool(choice.chosen)
+    return 0 if understood == len(parts) else 1
 
 
 EVALS = {"speech": "speech_eval.py", "context": "context.py", "pointing": "pointing.py",
@@ -372,6 +389,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size, default=(640, 480), help="snapshot size, WIDTHxHEIGHT")
     p.add_argument("--quiet", action="store_true", help="print nothing (use with --events)")
     p.add_argument("--audio", type=Path, metavar="DIR", help="speak the robot's replies into WAV files here (espeak-ng)")
+    p.add_argument("--audio-dir", type=_folder, action="append", metavar="DIR", help=AUDIO_DIR_HELP)
     p.set_defaults(func=_replay)
 
     p = sub.add_parser("snapshot", help="render the house off-screen from a named camera")
@@ -380,6 +398,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--camera", default="kitchen", help="kitchen, house, robot or user")
     p.add_argument("--size", type=_size, default=(640, 480), help="WIDTHxHEIGHT")
     p.add_argument("--out", type=_png, required=True, metavar="FILE.png")
+    p.add_argument("--audio-dir", type=_folder, action="append", metavar="DIR", help=AUDIO_DIR_HELP)
     p.set_defaults(func=_snapshot)
 
     p = sub.add_parser("say", help="one utterance from the initial state: understood, planned, carried out")
@@ -393,6 +412,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trajectory", required=True, metavar="T", help="a .jsonl file or a bundled name")
     p.add_argument("--speaker", type=_person, help="who asks (default: the trajectory's user)")
     p.add_argument("questions", nargs="+", type=_utterance, metavar="QUESTION")
+    p.add_argument("--audio-dir", type=_folder, action="append", metavar="DIR", help=AUDIO_DIR_HELP)
     p.set_defaults(func=_ask)
 
     p = sub.add_parser("listen", help="decode a WAV file (pocketsphinx) into an N-best list and CDs")
@@ -441,6 +461,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)  # --speaker reads the vocabulary, which may be broken
+        if getattr(args, "audio_dir", None):
+            from .trajectory import audio_folders
+
+            with audio_folders(args.audio_dir):
+                return args.func(args)
         return args.func(args)
     except VirbotError as e:
         print(f"virbot: {e}", file=sys.stderr)

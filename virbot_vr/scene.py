@@ -24,6 +24,10 @@ from .geometry import Pose, angles_from, facing_samples, quat_about, segments_bl
 from .vocabulary import Vocabulary, load_vocabulary
 from .world import WorldState
 
+MAX_HOUSE_M = 100.0
+"""The longest side a house may have (metres): a flat is 10-20 m, a RoboCup@Home arena about
+10 m, a large office floor 100 m. The robot's floor map is a 0.1 m grid over the house, so
+100 m is a million cells (a few MB); 5,000 m would be 2.5 billion, and 1e300 m no grid at all."""
 SHAPES = ("box", "cylinder", "table", "chair", "sofa", "cabinet", "parts")
 Vec3 = tuple[float, float, float]
 Colour = tuple[float, float, float]
@@ -539,6 +543,30 @@ def _shape_parts(shape: str, size: Vec3, colour: Colour, spec: dict[str, Any],
     raise AssertionError(shape)
 
 
+def house_size(house: dict[str, Any], fail: Any) -> tuple[float, float]:
+    """The [house] table's size (width along x, depth along y, metres from the origin),
+    checked: at least half a metre, at most :data:`MAX_HOUSE_M`."""
+    size = _vec(house.get("size"), 2, "house size", fail, 0.5)
+    if max(size) > MAX_HOUSE_M:
+        raise fail(f"house size {list(size)}: at most {MAX_HOUSE_M:g} m a side")
+    return size  # type: ignore[return-value]
+
+
+def house_extent(scene: str) -> tuple[float, float, float]:
+    """(width, depth, wall height) of a scene's house, from its [house] table alone: the
+    importers check every pose against it and need not build the whole scene."""
+    path = scene_dir(scene) / "scene.toml"
+    data, lines = load_toml(path)
+    house = data.get("house")
+    if not isinstance(house, dict):
+        raise VirbotError("missing table [house]", display(path))
+    fail = lambda m: VirbotError(m, display(path), line_of(lines, "size", "house"))  # noqa: E731
+    w, d = house_size(house, fail)
+    wall = _num(house, "wall_height", 2.3, lambda m: VirbotError(m, display(path), line_of(lines, "wall_height", "house")),
+                True)
+    return w, d, wall
+
+
 def _num(spec: dict[str, Any], key: str, default: float | None, fail: Any, positive: bool = False) -> float:
     v = spec.get(key, default)
     if not finite_number(v) or (positive and v <= 0):
@@ -608,8 +636,13 @@ class _Loader:
             raise self.fail(None, "scene", "scene must name the scene")
         house = self.table("house")
         hf = lambda m: self.fail("house", None, m)  # noqa: E731
-        size = _vec(house.get("size"), 2, "house size", hf, 0.5)
+        size = house_size(house, lambda m: self.fail("house", "size", m))
         rooms = self.rooms()
+        for room in rooms.values():
+            x0, y0, x1, y1 = room.rect
+            if x0 < 0 or y0 < 0 or x1 > size[0] or y1 > size[1]:
+                raise self.fail("rooms", room.name, f"{room.name}: rect {list(room.rect)} reaches outside the "
+                                f"house (size {list(size)}, from [0, 0])")
         walls = self.walls(size)
         kinds = self.kinds()
         furniture = self.placed("furniture", kinds, rooms, {})

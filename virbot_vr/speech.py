@@ -85,6 +85,26 @@ ADAPTED_FILES = ("means", "variances", "transition_matrices")
 ACOUSTIC_SCALE = 10.0
 """Log-likelihood differences are divided by this before they become the posterior-like
 scores of the N-best list (the usual acoustic weight; the order does not depend on it)."""
+MAX_WAV_S = 3600.0
+"""The longest audio file read (seconds): an hour, a whole session's recording. Longer is
+refused from the WAV header before a sample is read (a 2 GB file would need 4 GB as samples);
+an hour at 16 kHz is 115 MB of samples, cut into utterances (:func:`utterances`) before decoding."""
+MAX_WAV_BYTES = int(MAX_WAV_S * 48_000 * 2 * 4) + 1_000_000
+"""The largest audio file opened at all: an hour of 48 kHz stereo 32-bit samples (and room
+for the header's chunks), so a file whose header lies about its length is still refused."""
+VAD_FRAME_S = 0.02
+"""The voice-activity detector's frame (seconds): 20 ms, the usual speech frame."""
+VAD_ABOVE_DB = 15.0
+"""A frame is speech when its energy is this far (dB) above the recording's noise floor (its
+quietest tenth of frames): well above breathing and hum, well below a word's vowels."""
+VAD_GAP_S = 0.6
+"""Silence at least this long ends an utterance: the pauses inside a command ("robot, ...
+bring the milk") are shorter, those between commands longer."""
+VAD_MIN_S = 0.2
+"""Speech shorter than this is a click or a cough, not an utterance."""
+MAX_UTTERANCE_S = 30.0
+"""An utterance longer than this is cut (at its quietest frame): nobody speaks one command
+for half a minute, and the decoder's cost and memory grow with the utterance."""
 _FIELD = re.compile(r"\{([a-z]+)(?:\s+([a-z][a-z0-9-]*))?(?:\s*:\s*([^{}]*))?\}")
 
 
@@ -217,14 +237,20 @@ def _pick(allowed: Sequence[str], chosen: str | None, what: str, where: str, lin
 # ----------------------------------------------------------------------------- audio files
 
 def read_wav(path: Path | str) -> np.ndarray:
-    """The samples of a WAV file as 16 kHz mono int16 (resampled with sox when it is not)."""
+    """The samples of a WAV file as 16 kHz mono int16 (resampled with sox when it is not);
+    longer than :data:`MAX_WAV_S` is refused by its header, before the samples are read."""
     path = Path(path)
     where = display(path)
     if not path.is_file():
         raise VirbotError("no such audio file" if not path.exists() else "not a file", where)
+    size = path.stat().st_size
+    if size > MAX_WAV_BYTES:
+        raise VirbotError(f"{size / 1e6:.0f} MB of audio: at most {MAX_WAV_S:g} s ({MAX_WAV_BYTES / 1e6:.0f} MB) "
+                          "is read", where)
     try:
         with wave.open(str(path), "rb") as w:
             rate, channels, width, n = w.getframerate(), w.getnchannels(), w.getsampwidth(), w.getnframes()
+            _check_length(n / rate if rate else 0.0, where)
             data = w.readframes(n)
     except (wave.Error, EOFError) as e:
         if not _sox_reads(path):
@@ -238,12 +264,25 @@ def read_wav(path: Path | str) -> np.ndarray:
     return samples
 
 
+def _check_length(seconds: float, where: str) -> None:
+    if seconds > MAX_WAV_S:
+        raise VirbotError(f"{seconds:.0f} s of audio: at most {MAX_WAV_S:g} s is read", where)
+
+
 def _sox_reads(path: Path) -> bool:
-    """sox can read some WAVs the wave module cannot (float samples, extensible headers)."""
+    """sox can read some WAVs the wave module cannot (float samples, extensible headers);
+    their length is checked from the header too."""
     if shutil.which("sox") is None or path.suffix.lower() != ".wav":
         return False
-    r = subprocess.run(["soxi", str(path)], capture_output=True)
-    return r.returncode == 0
+    r = subprocess.run(["soxi", "-D", str(path)], capture_output=True, text=True)
+    if r.returncode != 0:
+        return False
+    try:
+        seconds = float(r.stdout.strip())
+    except ValueError:
+        return False
+    _check_length(seconds, display(path))
+    return True
 
 
 def _resampled(path: Path) -> np.ndarray:
@@ -259,6 +298,49 @@ def _resampled(path: Path) -> np.ndarray:
         msg = r.stderr.decode(errors="replace").strip().splitlines()
         raise VirbotError(f"sox cannot convert it: {msg[-1] if msg else 'unknown error'}", display(path))
     return np.frombuffer(r.stdout, dtype="<i2").copy()
+
+
+def utterances(samples: np.ndarray) -> list[tuple[int, int]]:
+    """Where the utterances of a recording are, as (start, end) sample indices: an energy
+    voice-activity detector (20 ms frames against the noise floor, pauses of
+    :data:`VAD_GAP_S` between utterances), each padded with :data:`PAD_S` of what is around
+    it (the decoder needs a little silence either side). A recording without pauses is one
+    utterance: ``[(0, len(samples))]``."""
+    frame = int(VAD_FRAME_S * RATE_HZ)
+    n = len(samples) // frame
+    if n < 2:
+        return [(0, len(samples))]
+    power = np.empty(n)
+    for a in range(0, n, 100_000):  # in chunks: an hour as float64 at once would be 460 MB
+        b = min(n, a + 100_000)
+        x = samples[a * frame: b * frame].astype(np.float64).reshape(b - a, frame)
+        power[a:b] = (x * x).mean(axis=1)
+    db = 10 * np.log10(power + 1.0)
+    floor = float(np.sort(db)[: max(1, n // 10)].mean())
+    loud = db > floor + VAD_ABOVE_DB
+    spans: list[list[int]] = []  # [first, end) frames
+    gap, least = int(round(VAD_GAP_S / VAD_FRAME_S)), int(round(VAD_MIN_S / VAD_FRAME_S))
+    for i in np.flatnonzero(loud):
+        if spans and i - spans[-1][1] < gap:
+            spans[-1][1] = int(i) + 1
+        else:
+            spans.append([int(i), int(i) + 1])
+    spans = [s for s in spans if s[1] - s[0] >= least]
+    longest = int(MAX_UTTERANCE_S / VAD_FRAME_S)
+    cut: list[list[int]] = []
+    while spans:
+        a, b = spans.pop(0)
+        if b - a <= longest:
+            cut.append([a, b])
+            continue
+        inner = db[a + longest // 2: a + longest]  # the quietest frame of its second quarter
+        at = a + longest // 2 + int(np.argmin(inner))
+        cut.append([a, at])
+        spans.insert(0, [at, b])
+    if len(cut) <= 1:
+        return [(0, len(samples))]
+    pad = int(PAD_S * RATE_HZ)
+    return [(max(0, a * frame - pad), min(len(samples), b * frame + pad)) for a, b in cut]
 
 
 def write_wav(samples: np.ndarray, path: Path | str) -> Path:
@@ -354,6 +436,16 @@ class Recognition:
 
 
 @dataclass(frozen=True)
+class Heard:
+    """One utterance of a longer recording and what was heard in it."""
+
+    start_s: float
+    end_s: float
+    """Where in the recording (seconds), padding included."""
+    recognition: Recognition
+
+
+@dataclass(frozen=True)
 class _Slot:
     """A thing, place or person in the best hypothesis: which words, and the audio it was
     heard in (sample indices)."""
@@ -445,6 +537,7 @@ class Recogniser:
         acoustic = {} if self.adaptation is None else {"hmm": str(_model_folder(self.adaptation.resolve()))}
         if self.grammar is None:
             self._decoder = Decoder(loglevel="FATAL", **acoustic)
+            self._cmn = self._decoder.get_cmn()  # each utterance starts from it (see _utterance)
             return
         with tempfile.TemporaryDirectory(prefix="virbot-jsgf-") as tmp:
             path = Path(tmp) / "virbot.jsgf"
@@ -487,6 +580,11 @@ class Recogniser:
 
     def decode_file(self, path: Path | str, context: str | None = None) -> Recognition:
         return self.decode(read_wav(path), context)
+
+    def decode_utterances(self, path: Path | str, context: str | None = None) -> list[Heard]:
+        """Each utterance of a recording (:func:`utterances`) decoded on its own, in order."""
+        samples = read_wav(path)
+        return [Heard(a / RATE_HZ, b / RATE_HZ, self.decode(samples[a:b], context)) for a, b in utterances(samples)]
 
     def decode(self, samples: np.ndarray, context: str | None = None) -> Recognition:
         """Decode 16 kHz mono int16 samples into a de-duplicated N-best list (in a context
@@ -659,9 +757,15 @@ def shared_recogniser(scene: str = "kitchen", open_vocabulary: bool = False, ada
 
 def recognise(path: Path | str, scene: str = "kitchen", open_vocabulary: bool = False,
               adapted: bool = True) -> Recognition:
-    """Decode one WAV file with the scene's grammar (or the open language model), the acoustic
-    model adapted by the scene's enrollment unless ``adapted`` is False."""
+    """Decode one WAV file as one utterance with the scene's grammar (or the open language
+    model), the acoustic model adapted by the scene's enrollment unless ``adapted`` is False."""
     return shared_recogniser(scene, open_vocabulary, adapted).decode_file(path)
+
+
+def recognise_utterances(path: Path | str, scene: str = "kitchen", open_vocabulary: bool = False,
+                         adapted: bool = True) -> list[Heard]:
+    """Decode a recording utterance by utterance (a long one holds many commands)."""
+    return shared_recogniser(scene, open_vocabulary, adapted).decode_utterances(path)
 
 
 # ----------------------------------------------------------------------------- synthesis
@@ -765,17 +869,14 @@ def speak_cd_text(cd: object) -> str | None:
 # ----------------------------------------------------------------------------- trajectories
 
 def with_decoded_audio(record: object, base: Path | None, scene: str = "kitchen") -> object:
-    """A speech record whose ``audio`` (a WAV path, relative to the trajectory's folder) is
-    decoded into its N-best list; records with an N-best list already, or without audio,
+    """A speech record whose ``audio`` (a WAV path, relative to the trajectory's folder and
+    confined to it, :func:`trajectory.audio_path`) is decoded into its N-best list; records with an N-best list already, or without audio,
     come back as they are."""
-    from .trajectory import SpeechRecord
+    from .trajectory import SpeechRecord, audio_path
 
     if not isinstance(record, SpeechRecord) or not record.audio or record.nbest:
         return record
-    path = Path(record.audio)
-    if not path.is_absolute() and base is not None:
-        path = base / path
-    heard = recognise(path, scene)
+    heard = recognise(audio_path(record.audio, base if base is not None else Path.cwd()), scene)
     return SpeechRecord(record.t, heard.nbest, record.audio)
 
 

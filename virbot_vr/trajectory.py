@@ -15,15 +15,17 @@ import csv
 import io
 import json
 import math
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import IO, Any
 
 from .errors import VirbotError
-from .files import data_path, display, finite_number, scene_dir
+from .files import confined, data_path, display, finite_number, is_plain_name, scene_dir
 from .geometry import Pose
+from .scene import house_extent
 from .vocabulary import load_vocabulary
 
 FORMAT = "virbot-trajectory"
@@ -34,6 +36,20 @@ QUAT_TOLERANCE = 0.01
 MAX_COORDINATE_M = 10_000.0
 """Farther from the origin than this a pose is a mistake (a house is metres across)."""
 MAX_RATE_HZ = 10_000.0
+HOUSE_MARGIN_M = 1.0
+"""How far outside the house (its floor from [0, 0] to its size, up to its walls' height) a
+head or hand may be: an arm's length, for a hand through a door gap or over a wall and for
+tracking drift; farther is a pose in the wrong frame or units (a user 50 m out)."""
+RATE_TOLERANCE = 0.25
+"""How far (relative) the poses' own rate may be from the header's ``rate_hz``: loggers jitter
+by a few per cent, and 72, 90 and 120 Hz headsets are 25% or more apart. The replay steps the
+physics at the header's rate, so a wrong one moves the hands too fast or too slow (objects
+thrown out of the house)."""
+RATE_SAMPLE = 20
+"""The rate is measured over the first this many pose intervals (their median), so a long
+file is judged early, before a replay has done much with it."""
+RATE_LEAST = 5
+"""Fewer pose intervals than this in the whole file say nothing about its rate: not checked."""
 MAX_UTTERANCE = 1000
 """The most characters one hypothesis may have: a command or a few, not a pasted text (each
 clause becomes a command the robot carries out)."""
@@ -107,6 +123,29 @@ class Trajectory:
 
 # ------------------------------------------------------------------------------- reading
 
+_audio_folders: tuple[Path, ...] = ()
+
+
+@contextmanager
+def audio_folders(folders: Sequence[Path]) -> Iterator[None]:
+    """While it lasts, speech records may also name audio inside ``folders`` (the user's
+    ``--audio-dir``), not only inside their trajectory's own folder."""
+    global _audio_folders
+    before = _audio_folders
+    _audio_folders = (*before, *(Path(f) for f in folders))
+    try:
+        yield
+    finally:
+        _audio_folders = before
+
+
+def audio_path(name: str, folder: Path) -> Path:
+    """The audio file a speech record of a trajectory in ``folder`` names: relative to that
+    folder (or to an :func:`audio_folders` folder), and refused unless it lies inside one."""
+    return confined(name, (folder, *_audio_folders),
+                    "audio must lie in the trajectory's folder, or in a folder given with --audio-dir")
+
+
 def resolve(name_or_path: str | Path, scene: str = "kitchen") -> Path:
     """A trajectory file: a path, or the name of a bundled one (``breakfast-mother``)."""
     path = Path(name_or_path)
@@ -159,7 +198,7 @@ class TrajectoryReader:
         self._file.close()
 
     def __iter__(self) -> Iterator[Record]:
-        check = _Checker(self.where)
+        check = _Checker(self.where, self.path.parent, house_extent(self.header.scene), self.header.rate_hz)
         while (text := self._read_line()) is not None:
             self.line += 1
             if not text.strip():
@@ -167,6 +206,7 @@ class TrajectoryReader:
                     raise VirbotError("empty line inside the trajectory", self.where, self.line)
                 break
             yield check.record(text, self.line)
+        check.finish()
 
 
 def open_trajectory(name_or_path: str | Path) -> TrajectoryReader:
@@ -186,7 +226,7 @@ def parse_header(text: str, where: str) -> Header:
     if obj.get("version") != VERSION:
         raise VirbotError(f"unsupported trajectory version {obj.get('version')!r} (this reads {VERSION})", where, 1)
     scene, user, rate = obj.get("scene"), obj.get("user"), obj.get("rate_hz")
-    if not isinstance(scene, str) or not scene.strip() or scene.startswith(".") or "/" in scene or "\\" in scene:
+    if not is_plain_name(scene):
         raise VirbotError("the header must name the scene (a folder of scenes/)", where, 1)
     try:
         folder = scene_dir(scene)
@@ -221,12 +261,38 @@ _REAL = frozenset((int, float))
 
 
 class _Checker:
-    """Checks records in order (time must not run backwards)."""
+    """Checks records in order (time must not run backwards, poses inside the house and at
+    the stated rate); ``rate_hz`` None: the rate is not known, so not checked."""
 
-    def __init__(self, where: str) -> None:
+    def __init__(self, where: str, folder: Path, house: tuple[float, float, float], rate_hz: float | None,
+                 rate_line: int | None = 1) -> None:
         self.where = where
+        self.folder = folder
         self.last_t = -math.inf
         self.last_pose_t = -math.inf
+        m = HOUSE_MARGIN_M
+        self.lo = (-m, -m, -m)
+        self.hi = (house[0] + m, house[1] + m, house[2] + m)
+        self.rate_hz = rate_hz
+        self.rate_line = rate_line
+        self.intervals: list[float] = []
+        self.first_pose_line: int | None = None
+        self.last_pose_line = 0
+
+    def finish(self) -> None:
+        """The checks only the whole file can do (the rate of a short one)."""
+        if len(self.intervals) < RATE_SAMPLE and len(self.intervals) >= RATE_LEAST:
+            self._check_rate()
+
+    def _check_rate(self) -> None:
+        if self.rate_hz is None:
+            return
+        gaps = sorted(self.intervals)
+        measured = 1.0 / gaps[len(gaps) // 2]
+        if abs(measured / self.rate_hz - 1.0) > RATE_TOLERANCE:
+            raise self.fail(f"rate_hz is {self.rate_hz:g}, but the poses of lines {self.first_pose_line}-"
+                            f"{self.last_pose_line} come {measured:.4g} times a second (median spacing "
+                            f"{gaps[len(gaps) // 2]:.4g} s)", self.rate_line or self.last_pose_line)
 
     def fail(self, msg: str, line: int) -> VirbotError:
         return VirbotError(msg, self.where, line)
@@ -255,6 +321,13 @@ class _Checker:
             if not finite_number(g) or not 0.0 <= g <= 1.0:
                 raise self.fail(f"grip {h} must be a number from 0 (open) to 1 (closed)", line)
             grips[h] = float(g)
+        if len(self.intervals) < RATE_SAMPLE and self.last_pose_t > -math.inf:
+            self.intervals.append(float(t) - self.last_pose_t)
+            self.last_pose_line = line
+            if len(self.intervals) == RATE_SAMPLE:
+                self._check_rate()
+        if self.first_pose_line is None:
+            self.first_pose_line = line
         self.last_t = self.last_pose_t = float(t)
         return PoseRecord(float(t), poses["head"], MappingProxyType({h: poses[h] for h in HANDS}),
                           MappingProxyType(grips))
@@ -271,6 +344,11 @@ class _Checker:
             raise self.fail(f"{what} holds a value that is not a finite number", line)
         if max(abs(x), abs(y), abs(z)) > MAX_COORDINATE_M:
             raise self.fail(f"{what} is more than {MAX_COORDINATE_M:g} m from the scene's origin", line)
+        lo, hi = self.lo, self.hi
+        if not (lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1] and lo[2] <= z <= hi[2]):
+            m = HOUSE_MARGIN_M
+            raise self.fail(f"{what} at [{x:g}, {y:g}, {z:g}] is outside the house (x {-m:g}..{hi[0]:g}, "
+                            f"y {-m:g}..{hi[1]:g}, z {-m:g}..{hi[2]:g} m: its size and walls, {m:g} m round)", line)
         n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
         if abs(n - 1.0) > QUAT_TOLERANCE:
             raise self.fail(f"{what} quaternion is not a unit quaternion (norm {n:.4f})", line)
@@ -295,6 +373,11 @@ class _Checker:
         audio = sp.get("audio", "")
         if not isinstance(audio, str):
             raise self.fail("audio must name a file", line)
+        if audio:  # checked with an N-best list too: whatever reads the record later must not be led out
+            try:
+                audio_path(audio, self.folder)
+            except VirbotError as e:
+                raise self.fail(f"audio {e.message}", line) from None
         if not nbest and not audio:
             raise self.fail("speech needs an N-best list or an audio file", line)
         self.last_t = t
@@ -332,7 +415,8 @@ CSV_COLUMNS = ("t", *(f"{part}_{c}" for part in ("head", *HANDS) for c in ("x", 
 
 def import_csv(path: Path, user: str, scene: str = "kitchen", rate_hz: float | None = None) -> Trajectory:
     """A pose stream from CSV (columns :data:`CSV_COLUMNS`, grips optional), checked like a
-    trajectory file; errors name the CSV's line."""
+    trajectory file (a ``rate_hz`` given must agree with the rows' times); errors name the
+    CSV's line."""
     where = display(path)
     header = parse_header(json.dumps({"format": FORMAT, "version": VERSION, "scene": scene, "user": user,
                                       "rate_hz": rate_hz or 1.0}), where)
@@ -355,7 +439,7 @@ def import_csv(path: Path, user: str, scene: str = "kitchen", rate_hz: float | N
         if missing:
             raise VirbotError(f"missing column {missing[0]!r} (columns: {', '.join(CSV_COLUMNS)})", where, 1)
         col = {n: i for i, n in enumerate(names)}
-        check = _Checker(where)
+        check = _Checker(where, path.parent, house_extent(header.scene), rate_hz, None)
         for line, row in enumerate(rows, 2):
             if not row:
                 continue
@@ -368,6 +452,7 @@ def import_csv(path: Path, user: str, scene: str = "kitchen", rate_hz: float | N
                 obj[part] = [vals[f"{part}_{c}"] for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]
             obj["grip"] = {h: vals.get(f"{h}_grip", 0.0) for h in HANDS}
             records.append(check.record(json.dumps(obj), line))
+        check.finish()
     except csv.Error as e:
         raise VirbotError(f"not CSV: {e}", where, rows.line_num) from None
     if not records:
