@@ -25,6 +25,10 @@ from .vocabulary import Vocabulary, load_vocabulary, words
 
 ROLES = frozenset({"object", "place", "person", "companion", "source", "target", "message",
                    "subject", "purpose"})
+FRAME_VARIABLES = frozenset({f"?{r}" for r in ROLES} | {"?actor", "?speaker", "?hands"})
+"""What a frame's CD may say with a variable: a role, who acts, who speaks, the actor's hands
+(:meth:`Language._clause_cds` fills exactly these). Any other ``?word`` would stay unfilled and
+become NIL: a robot saying "NIL" for a misspelt ``?mesage``."""
 _PREPOSITIONS = ("goal", "source", "with", "for", "transparent")
 _DEICTICS = ("place_deictic", "thing_deictic", "person_deictic")
 _WORD_LISTS = ("ignore", *_PREPOSITIONS, *_DEICTICS, "speaker", "robot", "clause", "anaphoric",
@@ -176,6 +180,10 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
                 raise VirbotError(e.message, where, line) from None
             if not cds:
                 raise VirbotError(f"verb {name}: a frame's cd holds no CD", where, line)
+            unknown = sorted(set().union(*(variables(cd) for cd in cds)) - FRAME_VARIABLES)
+            if unknown:
+                raise VirbotError(f"verb {name}: unknown role {unknown[0]!r} in the frame's cd (roles: "
+                                  f"{', '.join(sorted(FRAME_VARIABLES))})", where, line)
             needs = f.get("needs", [])
             bad = [n for n in needs if not isinstance(n, str) or n not in ROLES] if isinstance(needs, list) \
                 else [str(needs)]

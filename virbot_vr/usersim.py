@@ -33,6 +33,12 @@ TURN_RATE = math.radians(220.0)
 """How fast a head turns, rad/s."""
 MAX_STEP_S = 3600.0
 """The longest a story step may last (seconds): longer is a typo, and would take long to act out."""
+REACH_M = 1.3
+"""How far from the eyes a hand reaches (metres): an arm of about 0.75 m from a shoulder 0.25 m
+below and beside the eyes, and a lean forward; the bundled stories reach 1.14 m at most (the
+milk at the back of the fridge). Farther is a step the user could not do from where they stand."""
+DOOR_OPEN_FOR_REACH = math.radians(30.0)
+"""A door open less than this still shuts a hand out of the cabinet behind it."""
 _ARGS: dict[str, tuple[set[str], set[str]]] = {
     # action: (required, optional) arguments
     "walk": ({"to"}, set()),
@@ -97,8 +103,8 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
         return VirbotError(msg, where, line)
 
     if scene is None:
-        try:
-            scene = load_scene(str(data.get("scene", "kitchen")))
+        try:  # a scene's name, never a path (scene_dir refuses one): a story is input from anyone
+            scene = load_scene(scene_dir(str(data.get("scene", "kitchen"))) / "scene.toml")
         except VirbotError as e:
             raise fail(f"scene: {e}", line_of(lines, "scene")) from None
     user = data.get("user")
@@ -218,6 +224,9 @@ class UserSim:
         self.grips = {h: 0.0 for h in HANDS}
         self.held: dict[str, tuple[str, Pose]] = {}
         self.objects = {n: o.pose for n, o in scene.objects.items()}
+        self.inside = {n: o.support for n, o in scene.objects.items()
+                       if o.inside and scene.furniture[o.support].kind.door is not None}
+        """Objects in a cabinet with a door -> the cabinet (a hand must get past the door)."""
         self.doors = {n: 0.0 for n, f in scene.furniture.items() if f.kind.door}
         self.hands = {h: self._rest(h) for h in HANDS}
 
@@ -427,10 +436,30 @@ class UserSim:
         self._move_hand(hand, self._rest(hand), 0.5)
         self.gaze = None
 
+    def reachable(self, what: str, point: Sequence[float]) -> None:
+        """Refuse a step whose hand would go where the user cannot reach from where they
+        stand: another room, or farther than :data:`REACH_M`."""
+        here, there = self.scene.room_at(*self.xy), self.scene.room_at(point[0], point[1])
+        if here != there:
+            raise VirbotError(f"the {what} is in the {there or 'world outside the house'}, the user in the "
+                              f"{here or 'world outside the house'} (walk there first)")
+        far = float(np.linalg.norm(np.asarray(point, dtype=float) - self.head()))
+        if far > REACH_M:
+            raise VirbotError(f"the {what} is {far:.2f} m from the user's eyes, out of reach (at most {REACH_M:g} m: "
+                              f"walk nearer first)")
+
     def grab(self, obj: str, hand: str = "right") -> None:
         if hand in self.held:
             raise VirbotError(f"the {hand} hand already holds the {self.held[hand][0]}")
+        other = next((h for h, (name, _) in self.held.items() if name == obj), None)
+        if other is not None:
+            raise VirbotError(f"the {other} hand holds the {obj} already")
+        cabinet = self.inside.get(obj)
+        if cabinet is not None and self.doors[cabinet] < DOOR_OPEN_FOR_REACH:
+            raise VirbotError(f"the {obj} is in the {cabinet}, whose door is shut (open it first)")
         p = np.array(self.objects[obj].p)
+        self.reachable(obj, p)
+        self.inside.pop(obj, None)
         self.gaze = p
         d = p - self.head()
         goal = Pose.of(p, quat_look((d[0], d[1], 0.0)))
@@ -455,6 +484,7 @@ class UserSim:
         f = self.scene.furniture[door]
         a0 = self.doors[door]
         handle = f.handle_point(a0)
+        self.reachable(f"{door}'s handle", handle)
         self.gaze = handle
         q = quat_look(((handle - self.head())[0], (handle - self.head())[1], 0.0))
         self._move_hand(hand, Pose.of(handle, q), 0.9)
@@ -477,6 +507,9 @@ class UserSim:
         name, offset = self.held[hand]
         kind = self.scene.objects[name].kind
         other = self.objects[into]
+        if into in (name for name, _ in self.held.values()):
+            raise VirbotError(f"pour: the user holds the {into}")
+        self.reachable(into, other.p)
         rim = np.array(other.p) + (0, 0, self.scene.objects[into].kind.size[2] / 2 + 0.06)
         self.gaze = rim
         upright = self.hands[hand].q
@@ -503,6 +536,7 @@ class UserSim:
         if z is None:
             raise VirbotError(f"put: {list(at)} is not over the {on}")
         centre = np.array((at[0], at[1], z + self.scene.objects[name].kind.size[2] / 2 + 0.01))
+        self.reachable(f"spot on the {on}", centre)
         self.gaze = centre
         q = self.hands[hand].q
         goal = Pose.of(centre - Pose.of((0, 0, 0), q).rotate(offset.p), q)
