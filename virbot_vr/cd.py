@@ -66,6 +66,13 @@ class CD:
     primitive: str
     slots: tuple[tuple[str, Filler], ...] = ()
 
+    def __post_init__(self) -> None:
+        # An empty filler is NIL: a place no name fits (a thing outside every room) is not
+        # known, and "(AT )" is no CD the reader reads.
+        if any(type(v) is str and not v for _, v in self.slots):
+            object.__setattr__(self, "slots", tuple((n, NIL if type(v) is str and not v else v)
+                                                    for n, v in self.slots))
+
     @classmethod
     def of(cls, primitive: str, **slots: Filler) -> CD:
         """Build a CD from keyword slots; ``from_`` names FROM (Python reserves ``from``)."""
