@@ -107,6 +107,12 @@ prepare_root() {  # sets RUN to a fresh copy of the bare root of $1, mounted and
   remove_root "$RUN"; mkdir -p "$CACHE/run"
   cp -a "$BASE" "$RUN"
   rm -f "$RUN/etc/resolv.conf"; cp -L /etc/resolv.conf "$RUN/etc/resolv.conf"
+  # The machine's own certificate authorities (the package index may sit behind a proxy that
+  # signs with one): Debian's ca-certificates adds these to the bundle pip.conf names.
+  if compgen -G '/usr/local/share/ca-certificates/*.crt' >/dev/null; then
+    mkdir -p "$RUN/usr/local/share/ca-certificates"
+    cp /usr/local/share/ca-certificates/*.crt "$RUN/usr/local/share/ca-certificates/"
+  fi
   CURRENT_ROOT=$RUN
   mnt "$RUN/proc" -t proc proc
   mnt "$RUN/sys" -t sysfs -o ro sysfs 2>/dev/null || mnt "$RUN/sys" --bind -o ro /sys
@@ -148,28 +154,33 @@ run_job() {  # run_job DIST JOB: one README command in the root; sets RC, SECS, 
   return 0
 }
 
-REPORT=() FAILED=0 NETWORK=0
-for dist in "${dists[@]}"; do
-  if ! base_root "$dist"; then
-    if grep -qE "$NETWORK_ERRORS" "$LOGS/$dist-debootstrap.log"; then NETWORK=1; fi
-    REPORT+=("$(printf '%-9s %-8s %-5s %4s %6s  %s' "$dist" - root 1 - "debootstrap failed")")
-    FAILED=1; continue
-  fi
-  prepare_root "$dist"
-  ok=1
-  for job in demo test; do
-    say "$dist: bash tools/bootstrap.sh $job (log: $LOGS/$dist-$job.log)"
-    run_job "$dist" "$job"
-    REPORT+=("$(printf '%-9s %-8s %-5s %4s %5ss  %s' "$dist" "$COMMIT" "$job" "$RC" "$SECS" "$LAST")")
-    [ "$RC" = 0 ] || { ok=0; FAILED=1; }
+# All of the run is one function, read whole before it starts: bash reads a script as it goes,
+# so editing this file during a run would otherwise change what the run does.
+main() {
+  REPORT=() FAILED=0 NETWORK=0
+  for dist in "${dists[@]}"; do
+    if ! base_root "$dist"; then
+      if grep -qE "$NETWORK_ERRORS" "$LOGS/$dist-debootstrap.log"; then NETWORK=1; fi
+      REPORT+=("$(printf '%-9s %-8s %-5s %4s %6s  %s' "$dist" - root 1 - "debootstrap failed")")
+      FAILED=1; continue
+    fi
+    prepare_root "$dist"
+    ok=1
+    for job in demo test; do
+      say "$dist: bash tools/bootstrap.sh $job (log: $LOGS/$dist-$job.log)"
+      run_job "$dist" "$job"
+      REPORT+=("$(printf '%-9s %-8s %-5s %4s %5ss  %s' "$dist" "$COMMIT" "$job" "$RC" "$SECS" "$LAST")")
+      [ "$RC" = 0 ] || { ok=0; FAILED=1; }
+    done
+    kill_chroot_processes "$RUN"; unmount_all; CURRENT_ROOT=
+    if [ $ok = 1 ]; then remove_root "$RUN"; else say "$dist: failed; its root is kept in $RUN"; fi
   done
-  kill_chroot_processes "$RUN"; unmount_all; CURRENT_ROOT=
-  if [ $ok = 1 ]; then remove_root "$RUN"; else say "$dist: failed; its root is kept in $RUN"; fi
-done
 
-printf '%-9s %-8s %-5s %4s %6s  %s\n' distro commit job exit wall "last line"
-printf '%s\n' "${REPORT[@]}"
-if [ $FAILED = 1 ] && [ $NETWORK = 1 ]; then
-  say "inconclusive: the network failed (see the logs in $LOGS)"; exit 75
-fi
-exit $FAILED
+  printf '%-9s %-8s %-5s %4s %6s  %s\n' distro commit job exit wall "last line"
+  printf '%s\n' "${REPORT[@]}"
+  if [ $FAILED = 1 ] && [ $NETWORK = 1 ]; then
+    say "inconclusive: the network failed (see the logs in $LOGS)"; exit 75
+  fi
+  exit $FAILED
+}
+main
