@@ -12,7 +12,7 @@ from virbot_vr.cli import main
 from virbot_vr.errors import VirbotError
 from virbot_vr.fusion import Fusion, Timed
 from virbot_vr.language import Language
-from virbot_vr.rulebase import RuleBase, check_rules
+from virbot_vr.rulebase import RuleBase
 from virbot_vr.world import WorldState
 
 WORLD = WorldState(
@@ -121,8 +121,10 @@ def test_rule_files_may_not_reach_outside(tmp_path: Path, text: str, line: int, 
     assert f"evil.clp:{line}:" in str(e.value) and repr(name) in str(e.value)
 
 
-def test_forbidden_names_inside_strings_and_comments_are_fine() -> None:
-    check_rules('(defrule r "do not (system) me" (a) => (assert (b))) ; (remove)', "ok.clp")
+def test_forbidden_names_inside_strings_and_comments_are_fine(tmp_path: Path) -> None:
+    path = tmp_path / "ok.clp"
+    path.write_text('(defrule r "do not (system) me" (a) => (assert (b))) ; (remove)\n')
+    assert RuleBase([path]).sources == [str(path)]
 
 
 def test_rules_that_never_stop_end_with_an_error(tmp_path: Path) -> None:
@@ -152,14 +154,14 @@ def test_clips_syntax_errors_are_one_line_with_the_file(tmp_path: Path) -> None:
 
 def test_a_python_error_inside_a_rule_is_not_swallowed(tmp_path: Path) -> None:
     path = tmp_path / "calls.clp"
-    path.write_text("(defrule r (go) => (assert (got (plan-path kitchen nowhere))))\n")
+    path.write_text("(deftemplate go)\n(defrule r (go) => (assert (got (plan-path kitchen nowhere))))\n")
 
     def plan_path(a: str, b: str) -> str:
         raise VirbotError(f"no path from {a} to {b}")
 
     rb = RuleBase([path], {"plan-path": plan_path})
     rb.reset()
-    rb.env.assert_string("(go)")
+    rb.assert_fact("go")
     with pytest.raises(VirbotError, match="no path from kitchen to nowhere"):
         rb.run()
 

@@ -192,7 +192,7 @@ def test_check_reports_every_broken_file_and_exits_nonzero(tmp_path: Path, monke
         (scene / name).write_text(data_path("scenes", "kitchen", name).read_text())
     (scene / "vocabulary.toml").write_text((scene / "vocabulary.toml").read_text() + "\n[pets]\ncat = {}\n")
     monkeypatch.setenv("VIRBOT_HOME", str(tmp_path))
-    assert main(["check"]) == 1
+    assert main(["check"]) == 2
     captured = capsys.readouterr()
     assert "scenes/kitchen/vocabulary.toml:" in captured.err and "unknown section [pets]" in captured.err
     assert "Traceback" not in captured.err
@@ -211,8 +211,8 @@ def test_check_finds_what_only_the_files_together_show(tmp_path: Path, monkeypat
     script = tmp_path / "scripts_cd" / "having-breakfast.cd"
     script.write_text(script.read_text().replace("next: tidying-up", "next: nosuch"))
     monkeypatch.setenv("VIRBOT_HOME", str(tmp_path))
-    assert main(["check"]) == 1
+    assert main(["check"]) == 2
     assert "having-breakfast.cd:10: next script 'nosuch' does not exist" in capsys.readouterr().err
     monkeypatch.setenv("VIRBOT_HOME", str(tmp_path / "nowhere"))
-    assert main(["check"]) == 1
+    assert main(["check"]) == 2
     assert "no data files here" in capsys.readouterr().err

@@ -46,7 +46,7 @@ def _demo(args: argparse.Namespace) -> int:
     replay = argparse.Namespace(trajectory="breakfast-mother", events=args.out / "events.jsonl",
                                 snapshots=None if why else args.out / "snapshots", every=args.every,
                                 camera="kitchen", size=(640, 480), quiet=False, audio=None)
-    status = _replay(replay)
+    status, shots = _run_replay(replay)
     if not why:  # the robot works on after the user's trajectory ends: show how it left things
         from .images import save_png
         from .replay import shared_sim
@@ -54,6 +54,7 @@ def _demo(args: argparse.Namespace) -> int:
         sim = shared_sim(visual=True)
         for camera in ("house", "robot"):
             save_png(sim.render(camera, 640, 480), replay.snapshots / f"{camera}-final.png")
+        print(f"# {shots + 2} snapshots in {replay.snapshots}", file=sys.stderr)
     print(f"# events in {replay.events}", file=sys.stderr)
     questions = ["Where is the newspaper?", "Who has the bread?", "Where is the food?",
                  "What is the mother doing?", "Did the mother use a glass for the milk?"]
@@ -67,7 +68,7 @@ def _check(args: argparse.Namespace) -> int:
     for p in problems:
         print(p, file=sys.stderr)
     print(f"checked {checked} data files: {len(problems) or 'no'} problem{'s' * (len(problems) != 1)}")
-    return 1 if problems else 0
+    return 2 if problems else 0  # mistakes in the user's files, as everywhere
 
 
 def _person(name: str) -> str:
@@ -152,15 +153,24 @@ def _rate(text: str) -> float:
 
 def _replay(args: argparse.Namespace) -> int:
     """Replay a trajectory in the SAPIEN house; print (and save) the events as they come."""
+    status, shots = _run_replay(args)
+    if args.snapshots and not args.quiet:
+        print(f"# {shots} snapshots in {args.snapshots}", file=sys.stderr)
+    return status
+
+
+def _run_replay(args: argparse.Namespace) -> tuple[int, int]:
+    """The replay of `replay` and `demo`: its exit status (1 when goals were dropped) and how
+    many snapshots it took."""
     from contextlib import ExitStack
 
-    from .events import write_jsonl
+    from .events import EventsFile
     from .session import run_session
     from .trajectory import resolve
 
     path = resolve(args.trajectory)
     with ExitStack() as stack:
-        out = stack.enter_context(open(args.events, "w", encoding="utf-8")) if args.events else None
+        out = stack.enter_context(EventsFile(args.events)) if args.events else None
         bar = None
         if sys.stdout.isatty() and not args.quiet:
             from tqdm import tqdm
@@ -177,21 +187,25 @@ def _replay(args: argparse.Namespace) -> int:
 
         def on_event(e) -> None:
             if out:
-                write_jsonl([e], out)
-                out.flush()
+                out.write(e)
             if not args.quiet:
                 (bar.write if bar else print)(e.line())
             if replies:
                 replies(e)
 
-        result = run_session(path, on_event=on_event, snapshots=args.snapshots, every=args.every,
-                             camera=args.camera, size=args.size,
-                             on_frame=(lambda t: bar.update()) if bar else None).replay
-    if args.snapshots and not args.quiet:
-        print(f"# {len(result.snapshots)} snapshots in {args.snapshots}", file=sys.stderr)
+        session = run_session(path, on_event=on_event, snapshots=args.snapshots, every=args.every,
+                              camera=args.camera, size=args.size, keep_events=False,
+                              on_frame=(lambda t: bar.update()) if bar else None)
     if replies and not args.quiet:
         print(f"# {len(replies.written)} robot replies spoken into {args.audio}", file=sys.stderr)
-    return 0
+    if session.dropped:
+        print(f"virbot: {_dropped(len(session.dropped))}", file=sys.stderr)
+    assert session.replay is not None
+    return (1 if session.dropped else 0), len(session.replay.snapshots)
+
+
+def _dropped(n: int) -> str:
+    return f"the session ended with {n} goal{'s' * (n != 1)} not done (each a 'goal dropped' event)"
 
 
 def _snapshot(args: argparse.Namespace) -> int:
@@ -233,7 +247,8 @@ def _ask(args: argparse.Namespace) -> int:
     path = resolve(args.trajectory)
     with open_trajectory(path) as reader:
         speaker = args.speaker or reader.header.user
-    session = run_session(path)
+    session = run_session(path, keep_events=False)
+    assert session.replay is not None
     t = session.replay.duration
     answered = False
     for question in args.questions:
@@ -282,7 +297,7 @@ def _listen(args: argparse.Namespace) -> int:
 EVALS = {"speech": "speech_eval.py", "context": "context.py", "pointing": "pointing.py",
          "replay": "replay_speed.py", "language": "language_speed.py", "gpsr": "gpsr.py",
          "fusion": "fusion_cost.py", "render": "render_speed.py", "planning": "planning.py",
-         "viewer": "viewer.py"}
+         "viewer": "viewer.py", "long-session": "long_session.py", "rule-engine": "rule_engine.py"}
 """`virbot eval NAME` -> the benchmark script under benchmarks/ that gives its figures."""
 
 
@@ -333,6 +348,9 @@ def _say(args: argparse.Namespace) -> int:
     if replies:
         print(f"# {len(replies.written)} robot replies spoken into {args.audio}", file=sys.stderr)
     results = session.robot.results
+    if session.dropped:
+        print(f"virbot: {_dropped(len(session.dropped))}", file=sys.stderr)
+        return 1
     if not results:  # a question answered is done; nothing understood is not
         return 0 if any(e.source == "answer" for e in session.events) else 1
     return 0 if all(r.ok for r in results) else 1
@@ -348,11 +366,7 @@ def _view(args: argparse.Namespace) -> int:
         html = record_page(path, args.html)
         print(f"wrote {args.html} ({len(html.encode()) / 1e6:.1f} MB): open it in a browser, no server needed")
         return 0
-    try:
-        serve(path, args.port, on_ready=lambda url: print(f"open {url}", flush=True))
-    except KeyboardInterrupt:
-        print("stopped", file=sys.stderr)
-        return 130
+    serve(path, args.port, on_ready=lambda url: print(f"open {url}", flush=True))
     return 0
 
 
@@ -473,7 +487,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as e:  # a file the user named cannot be read or written (a folder, no such folder, ...)
         print(f"virbot: {e.filename}: {e.strerror}" if e.filename and e.strerror else f"virbot: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C: what was written so far stays (events files are whole lines)
+        print("virbot: interrupted", file=sys.stderr)
+        return 130
 
 
 def entry() -> None:
-    sys.exit(main())
+    import signal
+
+    # Python makes Ctrl-C a KeyboardInterrupt only when SIGINT was not ignored at start-up; a
+    # process started in the background of a script (or under nohup, or by a CI runner)
+    # inherits it ignored, and `virbot view` would then never stop on Ctrl-C.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        code = main()
+    except KeyboardInterrupt:  # a second Ctrl-C while the first was being handled
+        print("virbot: interrupted", file=sys.stderr)
+        code = 130
+    sys.exit(code)

@@ -81,9 +81,9 @@ class Fusion:
                     *(m.cd.get("OBJECT") for m in mentioned)}
         for thing in sorted(x for x in relevant if isinstance(x, str) and x in world.at):
             rb.assert_fact("at", thing=thing, place=world.at[thing])
-        rb.run()
-        filled = tuple(sorted((f["slot"], f["value"], f["how"]) for f in rb.facts("filled")))
-        asks = sorted(rb.facts("ask"), key=lambda a: a["slot"] != "object")
+        facts = rb.run_and_read(("filled", "ask"))
+        filled = tuple(sorted((f["slot"], f["value"], f["how"]) for f in facts["filled"]))
+        asks = sorted(facts["ask"], key=lambda a: a["slot"] != "object")
         if asks:
             a = asks[0]
             text = self.questions.get((a["slot"], a["why"]), "What do you mean?")

@@ -81,6 +81,9 @@ TEMPLATES = ("is", "at", "door", "observe", "observe-door", "goal", "outcome", "
              "say", "action", "done")
 """The deftemplates the code asserts and reads: the planner's rule files must define them."""
 
+_READ = ("subtask", "query", "answer", "say", "action", "done")
+"""What one step of a plan reads back from the rules."""
+
 
 class Planner:
     """The actions planner: rules loaded once, one goal at a time."""
@@ -130,31 +133,30 @@ class Planner:
         for box in sorted(after.open ^ before.open):
             self.rules.assert_fact("observe-door", of=box, state="open" if box in after.open else "closed")
 
-    def _news(self, seen: int, t: float) -> tuple[list[Event], int]:
+    def _news(self, facts: Mapping[str, list[dict]], seen: int, t: float) -> tuple[list[Event], int]:
         """The sub-tasks, queries, answers and replies issued since ``seen``, in order."""
-        rb = self.rules
         found: list[tuple[int, Event]] = []
-        for f in rb.facts("subtask"):
+        for f in facts["subtask"]:
             if f["seq"] > seen:
                 cd = CD.of(f["primitive"], actor=f["actor"], object=f["object"], from_=f["from"], to=f["to"])
                 found.append((f["seq"], Event(t, "planner", cd)))
-        for f in rb.facts("query"):
+        for f in facts["query"]:
             if f["seq"] > seen:
                 found.append((f["seq"], Event(t, "planner", None,
                                               f"(MOVEMENTS-PLANNER get-best-global-path {f['from']} to {f['to']})")))
-        for f in rb.facts("answer"):
+        for f in facts["answer"]:
             if f["seq"] > seen:
                 found.append((f["seq"], Event(t, "planner", None,
                                               f"(best-global-path {' '.join(map(str, f['places']))})",
                                               {"path": list(map(str, f["places"]))})))
-        for f in rb.facts("say"):
+        for f in facts["say"]:
             if f["seq"] > seen:
                 cd = CD.of("SPEAK", actor="robot", object=Quote(str(f["text"])))
                 found.append((f["seq"], Event(t, "say", cd, str(f["text"]))))
         found.sort(key=lambda x: x[0])
         new_seen = max([seen, *(s for s, _ in found)])
         if found:
-            rb.call("forget-reported", new_seen)  # read once: later reads stay short
+            self.rules.queue_call("forget-reported", new_seen)  # read once: later reads stay short
         return [e for _, e in found], new_seen
 
 
@@ -185,11 +187,11 @@ class Execution:
         """Let the rules fire, then begin the next micro-instruction or end the goal."""
         rb = self.planner.rules
         while not self.done:
-            rb.run()
-            news, self._seen = self.planner._news(self._seen, t)
+            facts = rb.run_and_read(_READ)
+            news, self._seen = self.planner._news(facts, self._seen, t)
             self._events += news
-            pending = [a for a in rb.facts("action") if a["status"] == "pending"]
-            finished = rb.facts("done")
+            pending = [a for a in facts["action"] if a["status"] == "pending"]
+            finished = facts["done"]
             if finished and not pending:
                 d = finished[0]
                 self._finish(t, d["ok"] == "TRUE", str(d["why"]))

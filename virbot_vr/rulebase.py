@@ -1,70 +1,334 @@
-"""The CLIPS engine (through clipspy): the only module that imports clips.
+"""Rule bases: CLIPS rule files behind a sandbox and a watchdog, with facts in and facts out.
 
-Rule files are code: CLIPS can run shell commands (``system``) and touch files (``open``,
-``remove``, ``load``...). The loader lets a rule file call only the engine functions of
-:data:`ALLOWED` (computation, facts, control, printout), refusing any other with its file and
-line, so a shared rule file cannot reach outside the simulation; and a run that never stops
-(a rule firing itself again and again) ends with an error. Engine errors, including a Python
-exception inside a function a rule calls (which CLIPS swallows), become one VirbotError.
+Rule files are code from wherever the user got them. The engine runs in a child process
+(:mod:`virbot_vr.clips_engine`, the only module that imports clips) whose function table
+holds only computation, facts, control and printout, so no rule file can reach the shell or
+the file system however it names a function. The child runs under limits: CPU seconds per
+request, an address-space cap, and a nesting depth checked before the text reaches the
+parser. Whatever a rule does (loop for ever, recurse without end, eat memory, crash the C
+engine), the program gets one VirbotError naming the rule files and goes on to exit cleanly:
+the events written so far stay. Python exceptions inside a function a rule calls (which
+CLIPS swallows) become one VirbotError too.
+
+Cost: one pipe round trip per run, facts or call; asserted facts and resets wait and travel
+with the next request.
 """
 
 from __future__ import annotations
 
+import os
 import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import weakref
 from collections.abc import Callable, Iterable, Mapping
-from functools import lru_cache
+from dataclasses import dataclass
+from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Any
-
-import clips
 
 from .errors import VirbotError
 from .files import display, read_text
 
-ALLOWED = frozenset("""
-    != * ** + - / < <= <> = > >= abs acos acosh acot acoth acsc acsch asec asech asin asinh atan atan2 atanh
-    cos cosh cot coth csc csch deg-grad deg-rad div exp float grad-deg integer log log10 max min mod pi
-    rad-deg random round sec sech sin sinh sqrt tan tanh
-    and or not eq neq evenp oddp floatp integerp lexemep multifieldp numberp stringp symbolp pointerp type
-    fact-addressp fact-existp any-factp
-    str-cat sym-cat str-compare str-index str-length str-byte-length str-replace sub-string upcase lowcase
-    string-to-field
-    create$ delete$ delete-member$ explode$ implode$ first$ rest$ nth$ length$ member$ insert$ replace$
-    replace-member$ subseq$ subsetp union$ intersection$ difference$ expand$ sort
-    assert retract modify duplicate fact-slot-value fact-slot-names fact-index fact-relation find-fact
-    find-all-facts do-for-fact do-for-all-facts delayed-do-for-all-facts
-    bind if while loop-for-count foreach progn progn$ switch return break halt
-    printout print println gensym gensym* time timetag focus pop-focus get-focus options
-""".split())
-"""The engine's own functions a rule file may call: computation, facts, control and printout
-(to the engine's router, which the rule base captures). Every other one is refused: the shell
-(``system``), files (``open``, ``with-open-file``, ``bsave-facts``, ``chdir``...), loading code
-(``load``, ``build``, ``eval``), calling functions by name (``funcall``,
-``call-specific-method``) and the debugger. An allow-list, because a deny-list keeps missing
-one. The functions a program gives the rule base (``functions=``) are its own and allowed."""
+
+@dataclass(frozen=True)
+class Limits:
+    """What one rule base may use; any more is a mistake in a rule file, not a plan."""
+
+    seconds: float = 1.0
+    """Engine CPU seconds for one request (a file loaded, one run, one call), and
+    :data:`WALL` times that in wall time. One run of a plan in a 10,000-place house takes
+    under 0.2 s; a loop that never ends is stopped here."""
+    memory: int = 1 << 30
+    """Address space of the engine process, in bytes: the 10,000-place house needs about 150 MB."""
+    nesting: int = 200
+    """Parentheses deep: the project's rules nest 9 deep; CLIPS's parser recurses per level
+    and overflows its C stack near 30,000, killing the process."""
 
 
-@lru_cache(maxsize=1)
-def _engine_functions() -> frozenset[str]:
-    """Every function CLIPS itself defines."""
-    return frozenset(str(f) for f in clips.Environment().eval("(get-function-list)"))
+WALL = 2.5
+"""Wall time per request, in :attr:`Limits.seconds`: on a loaded machine CPU time lags."""
+
+MAX_FIRINGS = 100_000
+"""Far more than any plan takes (a command fires a handful of rules a run: 6 for "give the newspaper to the father")."""
 
 
-_CALL = re.compile(r"\(\s*([^\s()\";]+)")
+class RuleBase:
+    """One sandboxed CLIPS environment holding rule files."""
+
+    def __init__(self, files: Iterable[Path], functions: Mapping[str, Callable[..., Any]] | None = None,
+                 limits: Limits = Limits()) -> None:
+        """``functions``: Python functions the rules may call by these names."""
+        self.limits = limits
+        self._functions = dict(functions or {})
+        self._errors: list[str] = []
+        self._pending: list[tuple[str, tuple[Any, ...]]] = []
+        self._templates: frozenset[str] | None = None
+        self.sources: list[str] = []
+        self._texts: dict[str, str] = {}
+        """Each file's text, to place the engine's refusals in it."""
+        self._engine = _Engine(list(self._functions), limits)
+        for path in files:
+            self.load(path)
+
+    @property
+    def where(self) -> str:
+        """The rule files, as errors about the whole rule base name them."""
+        return ", ".join(self.sources) or "no rule files"
+
+    def load(self, path: Path) -> None:
+        text = read_text(path)
+        where = display(path)
+        _check_nesting(text, where, self.limits.nesting)
+        self.sources.append(where)
+        self._templates = None
+        try:
+            self._request("load", str(Path(path).resolve()), where=where)
+        except _Refused as e:
+            raise self._refusal(str(e), {where: text}) from None
+        self._texts[where] = text
+
+    def reset(self) -> None:
+        """Back to the files' deffacts alone (sent with the next request)."""
+        self._pending.append(("reset", ()))
+
+    def assert_fact(self, template: str, **slots: Any) -> None:
+        """Queue a fact (sent with the next request); an unknown template fails now."""
+        self.require((template,))
+        self._pending.append(("assert", (template, slots)))
+
+    def require(self, templates: Iterable[str]) -> None:
+        """Fail now, naming the files, if a deftemplate the code asserts or reads is missing."""
+        if self._templates is None:
+            self._templates = frozenset(self._request("templates"))
+        for name in templates:
+            if name not in self._templates:
+                raise VirbotError(f"the rule files define no template {name!r}", self.where)
+
+    def run(self, limit: int = MAX_FIRINGS) -> int:
+        """Fire rules until none is left; more than ``limit`` firings means a rule that keeps
+        firing itself (a mistake in a rule file, not a plan)."""
+        return self._fired(*self._request("run", limit), limit)
+
+    def run_and_read(self, templates: Iterable[str], limit: int = MAX_FIRINGS) -> dict[str, list[dict[str, Any]]]:
+        """Fire rules, then read every fact of ``templates``: one request, what a step needs."""
+        templates = tuple(templates)
+        self.require(templates)
+        fired, waiting, facts = self._request("run-and-read", limit, templates)
+        self._fired(fired, waiting, limit)
+        return facts
+
+    def _fired(self, fired: int, waiting: bool, limit: int = MAX_FIRINGS) -> int:
+        if fired >= limit and waiting:
+            self._errors.clear()
+            raise VirbotError(f"the rules fired {limit} times and would go on: does a rule keep firing itself?",
+                              self.where)
+        if self._errors:
+            errors, self._errors = self._errors, []
+            raise VirbotError("; ".join(errors))
+        return fired
+
+    def call(self, function: str, *args: Any) -> Any:
+        """Call a function the rule files define (deffunction), with Python values."""
+        return self._request("call", function, args)
+
+    def queue_call(self, function: str, *args: Any) -> None:
+        """Call a deffunction for its effect, with the next request."""
+        self._pending.append(("call", (function, args)))
+
+    def facts(self, template: str) -> list[dict[str, Any]]:
+        """Every fact of a template, as {slot: value} (symbols as str, multislots as tuples)."""
+        self.require((template,))
+        return self._request("facts", template)
+
+    def _request(self, op: str, *args: Any, where: str | None = None) -> Any:
+        pending, self._pending = self._pending, []
+        try:
+            return self._engine.request(pending, op, args, self._call)
+        except _Refused as e:
+            if op == "load":
+                raise
+            raise self._refusal(str(e), self._texts) from None
+        except _Stopped as e:
+            raise VirbotError(str(e), where or self.where) from None
+
+    def _call(self, name: str, args: tuple[Any, ...]) -> Any:
+        """A rule calling one of the program's functions. CLIPS would swallow an exception:
+        keep it to raise after the run."""
+        fn = self._functions[name]
+        try:
+            return fn(*args)
+        except VirbotError as e:
+            self._errors.append(str(e))
+        except Exception as e:  # a bug in a registered function: re-raised after run()
+            self._errors.append(f"{getattr(fn, '__name__', name)}: {type(e).__name__}: {e}")
+        return "error"
+
+    def _refusal(self, message: str, sources: Mapping[str, str]) -> VirbotError:
+        """The engine's refusal, placed in the file it is about; a function the sandbox removed
+        named as such (called directly, or by name through sort or funcall)."""
+        missing = re.search(r"Missing function declaration for '([^']+)'", message)
+        by_name = re.search(r"Function '(sort|funcall)' expected argument #1 to be of type function name", message)
+        removed = self._engine.removed() if missing or by_name else frozenset()
+        for where, text in sources.items():
+            code = _strip(text)
+            name = missing.group(1) if missing else None
+            if by_name:
+                name = next((m.group(1) for m in re.finditer(rf"\(\s*{by_name.group(1)}\s+([^\s()\";]+)", code)
+                             if m.group(1) in removed), None)
+            if name in removed:
+                line, column = _locate(code, name)
+                return VirbotError(f"rule files may not call {name!r}: only computation, facts, control and "
+                                   "printout (it could reach outside the simulation)", where, line, column)
+        if len(sources) == 1:
+            where, text = next(iter(sources.items()))
+            return VirbotError(_clips_message(message), where, _error_line(text, message))
+        return VirbotError(_clips_message(message), self.where)
 
 
-def check_rules(text: str, source: str) -> None:
-    """Refuse rule text that calls a forbidden function (outside strings and comments; CLIPS
-    allows a newline between the parenthesis and the name, and strings over several lines)."""
-    code = _strip(text)
-    engine = _engine_functions()
-    for m in _CALL.finditer(code):
-        name = m.group(1)
-        if name in engine and name not in ALLOWED:
-            start = code.rfind("\n", 0, m.start(1)) + 1
-            raise VirbotError(f"rule files may not call {name!r}: only computation, facts and printout "
-                              "(it could reach outside the simulation)",
-                              source, code.count("\n", 0, m.start(1)) + 1, m.start(1) - start + 1)
+class _Refused(Exception):
+    """The engine refused a request (a CLIPS error); the message is CLIPS's."""
+
+
+class _Stopped(Exception):
+    """The engine process is gone: stopped by the watchdog, or crashed."""
+
+
+class _Engine:
+    """The child process and its watchdog."""
+
+    def __init__(self, functions: list[str], limits: Limits) -> None:
+        self.limits = limits
+        requests_r, requests_w = os.pipe()
+        answers_r, answers_w = os.pipe()
+        self._stderr = tempfile.TemporaryFile()
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "virbot_vr.clips_engine", str(requests_r), str(answers_w), str(limits.memory),
+             *functions],
+            pass_fds=(requests_r, answers_w), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+            stderr=self._stderr, start_new_session=True)  # a new session: the terminal's Ctrl-C is ours
+        os.close(requests_r)
+        os.close(answers_w)
+        self.requests = Connection(requests_w, readable=False)
+        self.answers = Connection(answers_r, writable=False)
+        self.dead: str | None = None
+        self.sent = 0
+        """Requests so far (for the benchmark of what the boundary costs)."""
+        self._removed: frozenset[str] | None = None
+        self._finalizer = weakref.finalize(self, _stop, self.proc, self.requests, self.answers, self._stderr)
+
+    def removed(self) -> frozenset[str]:
+        """The engine functions the sandbox took out (for messages about them)."""
+        if self._removed is None:
+            try:
+                self._removed = frozenset(self.request([], "removed", (), lambda *a: None))
+            except _Stopped:
+                return frozenset()
+        return self._removed
+
+    def request(self, pending: list[tuple[str, tuple[Any, ...]]], op: str, args: tuple[Any, ...],
+                call: Callable[[str, tuple[Any, ...]], Any]) -> Any:
+        if self.dead:
+            raise _Stopped(f"the rule engine stopped earlier ({self.dead})")
+        self.sent += 1
+        try:
+            self.requests.send((pending, op, args))
+            return self._answer(call)
+        except (_Refused, _Stopped):
+            raise
+        except (BrokenPipeError, EOFError, ConnectionResetError):
+            self._died()
+        except BaseException:  # Ctrl-C, or a bug of ours: the engine is mid-request, useless now
+            self.dead = "interrupted"
+            self._finalizer()
+            raise
+
+    def _answer(self, call: Callable[[str, tuple[Any, ...]], Any]) -> Any:
+        used: float | None = None  # read from /proc only once an answer is slow in coming
+        wall = time.monotonic() + WALL * self.limits.seconds
+        while True:
+            if self.answers.poll(0.05):
+                kind, *rest = self.answers.recv()
+                if kind == "ok":
+                    return rest[0]
+                if kind == "error":
+                    raise _Refused(rest[0])
+                if kind == "call":
+                    self.requests.send(("ret", call(*rest)))
+                    continue
+                if kind == "memory":
+                    self._died()
+            elif self.proc.poll() is not None:
+                self._died()
+            elif used is None:
+                used = _cpu_seconds(self.proc.pid)
+            elif _cpu_seconds(self.proc.pid) - used > self.limits.seconds or time.monotonic() > wall:
+                self.dead = f"the rules ran for more than {self.limits.seconds:g} s: a loop that never ends?"
+                self._finalizer()
+                raise _Stopped(self.dead)
+
+    def _died(self) -> None:
+        """Say why the process ended, as well as it can be known."""
+        code = self.proc.wait()
+        self._stderr.seek(0)
+        said = self._stderr.read().decode(errors="replace")
+        if "Out of memory" in said or "MemoryError" in said or code == 3:
+            why = f"the rules used more than {self.limits.memory >> 20} MB of memory"
+        elif code < 0:
+            name = signal.Signals(-code).name
+            why = f"the rules crashed the engine ({name}: a recursion without end?)" if name == "SIGSEGV" \
+                else f"the rule engine was killed ({name})"
+        else:
+            last = said.strip().splitlines()[-1:] or [f"exit status {code}"]
+            why = f"the rule engine stopped: {last[0]}"
+        self.dead = why
+        self._finalizer()
+        raise _Stopped(why)
+
+
+def _stop(proc: subprocess.Popen[bytes], *closing: Any) -> None:
+    for c in closing:
+        c.close()
+    if proc.poll() is None:
+        proc.kill()
+    proc.wait()
+
+
+_TICKS = os.sysconf("SC_CLK_TCK")
+
+
+def _cpu_seconds(pid: int) -> float:
+    """User and system CPU time of a process, from /proc (0 once it is gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except (OSError, IndexError):
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / _TICKS
+
+
+def _check_nesting(text: str, where: str, limit: int) -> None:
+    depth = 0
+    for i, ch in enumerate(_strip(text)):
+        if ch == "(":
+            depth += 1
+            if depth > limit:
+                line = text.count("\n", 0, i) + 1
+                raise VirbotError(f"parentheses nested more than {limit} deep", where, line,
+                                  i - text.rfind("\n", 0, i))
+        elif ch == ")":
+            depth = max(0, depth - 1)
+
+
+def _locate(code: str, name: str) -> tuple[int | None, int | None]:
+    """Line and column of the first place ``name`` is called or named as a function."""
+    m = re.search(rf"(?<![^\s()]){re.escape(name)}(?![^\s()\";])", code)
+    if not m:
+        return None, None
+    start = code.rfind("\n", 0, m.start()) + 1
+    return code.count("\n", 0, m.start()) + 1, m.start() - start + 1
 
 
 def _strip(text: str) -> str:
@@ -96,134 +360,9 @@ def _strip(text: str) -> str:
     return "".join(out)
 
 
-class _Captured(clips.Router):
-    """Keeps what CLIPS prints (errors, warnings, printout) instead of letting it reach the
-    terminal; errors reach the user once, as a VirbotError."""
-
-    def __init__(self) -> None:
-        super().__init__("virbot-capture", 35)
-        self.text: list[str] = []
-
-    def query(self, name: str) -> bool:
-        return name in ("stdout", "stderr", "stdwrn", "t")
-
-    def write(self, name: str, message: str) -> None:
-        self.text.append(message)
-        del self.text[:-200]
-
-
-MAX_FIRINGS = 100_000
-"""Far more than any plan takes (a command fires a handful of rules a run: 6 for "give the newspaper to the father")."""
-
-
-class RuleBase:
-    """One CLIPS environment holding rule files, with facts in and facts out."""
-
-    def __init__(self, files: Iterable[Path], functions: Mapping[str, Callable[..., Any]] | None = None) -> None:
-        self.env = clips.Environment()
-        self._errors: list[str] = []
-        self._templates: dict[str, Any] = {}
-        self.printed = _Captured()
-        self.env.add_router(self.printed)
-        for name, fn in (functions or {}).items():
-            self.env.define_function(self._guarded(fn), name=name)
-        self.sources: list[str] = []
-        for path in files:
-            self.load(path)
-
-    def _guarded(self, fn: Callable[..., Any]) -> Callable[..., Any]:
-        """Python exceptions inside a rule do not stop CLIPS's run(); keep them to raise after."""
-        def call(*args: Any) -> Any:
-            try:
-                return _value(fn(*args))  # Python strings come back to the rules as symbols
-            except VirbotError as e:
-                self._errors.append(str(e))
-            except Exception as e:  # a bug in a registered function: re-raised after run()
-                self._errors.append(f"{fn.__name__}: {type(e).__name__}: {e}")
-            return clips.Symbol("error")
-        call.__name__ = fn.__name__
-        return call
-
-    def load(self, path: Path) -> None:
-        text = read_text(path)
-        where = display(path)
-        check_rules(text, where)
-        self.sources.append(where)
-        try:
-            self.env.load(str(path))
-        except clips.CLIPSError as e:
-            raise VirbotError(_clips_message(e), where, _error_line(text, str(e))) from None
-
-    @property
-    def where(self) -> str:
-        """The rule files, as errors about the whole rule base name them."""
-        return ", ".join(self.sources) or "no rule files"
-
-    def reset(self) -> None:
-        """Back to the files' deffacts alone. (Retracting facts one by one from Python leaves
-        CLIPS memory behind at exit; reset does not.)"""
-        self.env.reset()
-
-    def assert_fact(self, template: str, **slots: Any) -> None:
-        self._template(template).assert_fact(**{k: _value(v) for k, v in slots.items()})
-
-    def require(self, templates: Iterable[str]) -> None:
-        """Fail now, naming the files, if a deftemplate the code asserts or reads is missing."""
-        for name in templates:
-            self._template(name)
-
-    def _template(self, name: str) -> Any:
-        """A deftemplate the code relies on; a rule file set without it is the user's mistake."""
-        tpl = self._templates.get(name)
-        if tpl is None:
-            try:
-                tpl = self._templates[name] = self.env.find_template(name)
-            except LookupError:
-                raise VirbotError(f"the rule files define no template {name!r}", self.where) from None
-        return tpl
-
-    def run(self, limit: int = MAX_FIRINGS) -> int:
-        """Fire rules until none is left; more than ``limit`` firings means a rule that keeps
-        firing itself (a mistake in a rule file, not a plan)."""
-        fired = self.env.run(limit)
-        if fired >= limit and next(iter(self.env.activations()), None) is not None:
-            self._errors.clear()
-            raise VirbotError(f"the rules fired {limit} times and would go on: does a rule keep firing itself?",
-                              self.where)
-        if self._errors:
-            errors, self._errors = self._errors, []
-            raise VirbotError("; ".join(errors))
-        return fired
-
-    def call(self, function: str, *args: Any) -> Any:
-        """Call a function the rule files define (deffunction), with Python values."""
-        return _python(self.env.find_function(function)(*(_value(a) for a in args)))
-
-    def facts(self, template: str) -> list[dict[str, Any]]:
-        """Every fact of a template, as {slot: value} (symbols as str, multislots as tuples).
-        Iterating the template, not ``env.facts()``: the latter leaks CLIPS memory."""
-        return [{k: _python(v) for k, v in dict(fact).items()} for fact in self._template(template).facts()]
-
-
-def _value(v: Any) -> Any:
-    if isinstance(v, str):
-        return clips.Symbol(v)
-    if isinstance(v, (list, tuple)):
-        return tuple(_value(x) for x in v)
-    return v
-
-
-def _python(v: Any) -> Any:
-    if isinstance(v, tuple):
-        return tuple(_python(x) for x in v)
-    if isinstance(v, str):
-        return str(v)
-    return v
-
-
-def _clips_message(e: clips.CLIPSError) -> str:
+def _clips_message(text: str) -> str:
     """The first sentence CLIPS says about the error, without its file and line."""
-    text = " ".join(str(e).split())
+    text = " ".join(text.split())
     text = re.sub(r"\S+, Line \d+: ", "", text).split(" ERROR:")[0]
     return f"CLIPS: {text}" if text else "CLIPS could not load the file"
 
@@ -233,9 +372,9 @@ def _error_line(text: str, message: str) -> int | None:
     at = re.search(r", Line (\d+):", message)
     if at:
         return int(at.group(1))
-    m = re.search(r"(defrule|deftemplate|deffacts|deffunction)\s*:?\s*([^\s()]+)", message)
+    m = re.search(r"(defrule|deftemplate|deffacts|deffunction|defglobal)\s*:?\s*(?:MAIN\s+)?([^\s()]+)", message)
     if m:
         for i, line in enumerate(text.splitlines(), 1):
-            if re.search(rf"\({m.group(1)}\s+{re.escape(m.group(2))}\b", line):
+            if re.search(rf"\({m.group(1)}\s+{re.escape(m.group(2))}(?![^\s()])", line):
                 return i
     return None

@@ -1,0 +1,2 @@
+; A rule whose action never ends.
+(defrule hang (goal) => (while TRUE))
