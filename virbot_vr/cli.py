@@ -458,6 +458,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="a .jsonl file or a bundled name (default: breakfast-mother)")
     p.add_argument("--port", type=_port, metavar="N", help="web port on 127.0.0.1 (default: the first free from 7000)")
     p.add_argument("--html", type=Path, metavar="FILE", help="write a self-contained page of the whole replay instead")
+    p.add_argument("--audio-dir", type=_folder, action="append", metavar="DIR", help=AUDIO_DIR_HELP)
     p.set_defaults(func=_view)
 
     p = sub.add_parser("import-csv", help="a CSV pose stream (t, head, left, right, grips) as a trajectory")

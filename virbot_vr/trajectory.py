@@ -129,7 +129,8 @@ _audio_folders: tuple[Path, ...] = ()
 @contextmanager
 def audio_folders(folders: Sequence[Path]) -> Iterator[None]:
     """While it lasts, speech records may also name audio inside ``folders`` (the user's
-    ``--audio-dir``), not only inside their trajectory's own folder."""
+    ``--audio-dir``), not only inside their trajectory's own folder. Process-wide, not per
+    thread: the viewer's server thread reads the trajectory too."""
     global _audio_folders
     before = _audio_folders
     _audio_folders = (*before, *(Path(f) for f in folders))
