@@ -252,13 +252,15 @@ def read_wav(path: Path | str) -> np.ndarray:
             rate, channels, width, n = w.getframerate(), w.getnchannels(), w.getsampwidth(), w.getnframes()
             _check_length(n / rate if rate else 0.0, where)
             data = w.readframes(n)
-    except (wave.Error, EOFError) as e:
+    except (wave.Error, EOFError, RuntimeError, ValueError, OverflowError) as e:  # a header the module cannot take
         if not _sox_reads(path):
             raise VirbotError(f"not a WAV file ({str(e) or 'too short for a header'})", where) from None
         rate, channels, width, data = 0, 0, 0, b""
     except OSError as e:
         raise VirbotError(e.strerror or str(e), where) from None
-    samples = np.frombuffer(data, dtype="<i2").copy() if (rate, channels, width) == (RATE_HZ, 1, 2) else _resampled(path)
+    whole = len(data) // 2 * 2  # a file cut inside its last sample
+    samples = np.frombuffer(data[:whole], dtype="<i2").copy() if (rate, channels, width) == (RATE_HZ, 1, 2) \
+        else _resampled(path)
     if not len(samples):
         raise VirbotError("no audio in it (0 samples)", where)
     return samples
