@@ -7,13 +7,18 @@ trajectory and seed give the same stream, byte for byte.
 
 from __future__ import annotations
 
+import fcntl
 import json
+import os
+import stat
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import TracebackType
 from typing import IO, Any
 
 from .cd import CD
+from .errors import VirbotError
 
 
 @dataclass(frozen=True)
@@ -46,10 +51,76 @@ class Event:
         return out
 
 
+def json_line(e: Event) -> str:
+    """The event as one line of an events file: keys sorted, so equal streams are equal bytes."""
+    return json.dumps(e.to_json(), sort_keys=True, separators=(",", ":")) + "\n"
+
+
 def write_jsonl(events: Iterable[Event], out: IO[str]) -> None:
     """One JSON object a line, keys sorted, so equal streams are equal bytes."""
     for e in events:
-        out.write(json.dumps(e.to_json(), sort_keys=True, separators=(",", ":")) + "\n")
+        out.write(json_line(e))
+
+
+class EventsFile:
+    """An events file written as the events come, by one run at a time.
+
+    The file is locked (``flock``) before it is emptied: a second run naming the same file
+    stops at once with a one-line error instead of interleaving its lines with the first's.
+    Each event goes out as one whole line straight to the file (no buffer to lose), and a line
+    a signal cut short is completed on close: what a run wrote before it was interrupted or
+    failed is valid JSON Lines.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        fd = os.open(str(path), os.O_WRONLY | os.O_CREAT | os.O_CLOEXEC, 0o644)  # not O_TRUNC: not before the lock
+        try:
+            regular = stat.S_ISREG(os.fstat(fd).st_mode)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                raise VirbotError("another run is writing this events file", str(path)) from None
+            except OSError:
+                if regular:
+                    raise
+            if regular:
+                os.ftruncate(fd, 0)
+        except BaseException:
+            os.close(fd)
+            raise
+        self.fd: int | None = fd
+        self._rest = b""
+        """The part of a line not written yet (a signal arrived while it went out)."""
+
+    def write(self, e: Event) -> None:
+        if self.fd is None:
+            raise ValueError("the events file is closed")
+        self._rest += json_line(e).encode("utf-8")
+        self._drain()
+
+    def _drain(self) -> None:
+        assert self.fd is not None
+        while self._rest:
+            n = os.write(self.fd, self._rest)
+            self._rest = self._rest[n:]
+
+    def close(self) -> None:
+        """Finish the line under way, then let the next run have the file."""
+        if self.fd is None:
+            return
+        try:
+            self._drain()
+        finally:
+            os.close(self.fd)  # closing releases the lock
+            self.fd = None
+
+    def __enter__(self) -> EventsFile:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()
 
 
 def save_jsonl(events: Iterable[Event], path: Path) -> None:

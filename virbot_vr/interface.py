@@ -21,6 +21,10 @@ from .world import WorldState
 
 QUESTIONS = frozenset({"LOC", "POSSESS", "DOING"})
 _KEEP_GESTURES_S = 10.0
+MENTIONS = 8
+"""How many fused commands fusion reads "it" from, most recent last. The rules take the
+latest thing said before the command, so a few are plenty (commands fuse out of order only
+within one fusion window), and what each fusion asserts stays the same over a long session."""
 
 
 @dataclass
@@ -41,7 +45,11 @@ class Interface:
     """Seconds to wait after an utterance before fusing it (the rule file's `after`)."""
     gestures: list[Timed] = field(default_factory=list)
     mentioned: list[Timed] = field(default_factory=list)
+    """The last :data:`MENTIONS` fused commands, oldest first."""
     pending: list[_Pending] = field(default_factory=list)
+    now: float = 0.0
+    """The latest moment the interface was given: nothing it says is dated before it (the
+    stream's clock never goes back)."""
 
     @classmethod
     def create(cls, language: Language, world: WorldState) -> Interface:
@@ -54,6 +62,7 @@ class Interface:
     def percept(self, t: float, cd: CD) -> list[Event]:
         """A CD the simulation showed: pointing is kept for fusion, every act feeds the
         scripts, and completed acts move things in the world state."""
+        self.now = max(self.now, t)  # the percept itself is in the stream at t already
         events = self.tick(t)
         if cd.primitive == "ATTEND":
             self.gestures.append(Timed(t, cd))
@@ -65,6 +74,7 @@ class Interface:
                script: Script | None = None) -> list[Event]:
         """An utterance (its N-best list, best first): read in the speaker's script context,
         or in ``script``'s when given."""
+        self.now = max(self.now, t)
         events = self.tick(t)
         end = t if end is None else end
         context = self.tracker.accept(script or self.tracker.context(speaker), self.world, speaker)
@@ -110,7 +120,14 @@ class Interface:
             self.pending.remove(p)
             events += self._fuse(p, t)
         self.gestures = [g for g in self.gestures if g.t >= t - _KEEP_GESTURES_S]
+        if t != float("inf"):
+            self.now = max(self.now, t)
         return events
+
+    def waiting(self) -> float | None:
+        """When the last command waiting for its fusion window will be fused; None when none waits."""
+        due = [p.end + self.window_after if _needs_gesture(p.cds) else self.now for p in self.pending]
+        return max(due) if due else None
 
     def finish(self, t: float) -> list[Event]:
         """The end of the stream: fuse whatever still waits."""
@@ -118,7 +135,7 @@ class Interface:
 
     def _fuse(self, p: _Pending, t: float) -> list[Event]:
         events = []
-        at = min(t, p.end + self.window_after) if _needs_gesture(p.cds) else t
+        at = max(self.now, min(t, p.end + self.window_after) if _needs_gesture(p.cds) else t)
         for cd in p.cds:
             fused = self.fusion.fuse(cd, p.t, p.end, p.speaker, self.gestures, self.world, self.mentioned)
             how = ", ".join(f"{slot.upper()} from {how}" for slot, _, how in fused.filled)
@@ -128,6 +145,7 @@ class Interface:
             events.append(Event(at, "fusion", fused.cd, f"({how})" if how else "",
                                 {"goal": True, "speaker": p.speaker}))
             self.mentioned.append(Timed(p.t, fused.cd))
+            del self.mentioned[:-MENTIONS]
             events += self.tracker.observe(fused.cd, at)
         return events + self.tracker.goals(at)
 

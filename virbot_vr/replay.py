@@ -45,9 +45,10 @@ class ReplayResult:
 def replay(trajectory: str | Path | Trajectory, *, on_event: Callable[[Event], None] | None = None,
            sim: Sim | None = None, snapshots: Path | None = None, every: float = 1.0,
            camera: str = "kitchen", size: tuple[int, int] = (640, 480), until: float | None = None,
-           on_frame: Callable[[float], None] | None = None) -> ReplayResult:
+           on_frame: Callable[[float], None] | None = None, keep_events: bool = True) -> ReplayResult:
     """Replay a trajectory (a file, a bundled name, or one in memory) and perceive; stop
-    after ``until`` seconds.
+    after ``until`` seconds. Without ``keep_events`` the result holds no events (they went
+    to ``on_event``): a long trajectory then costs no memory per event.
 
     With ``snapshots`` a picture from ``camera`` is saved every ``every`` seconds (that needs
     a renderer); without, the replay runs physics-only unless ``sim`` says otherwise.
@@ -58,10 +59,10 @@ def replay(trajectory: str | Path | Trajectory, *, on_event: Callable[[Event], N
             base = project_root() / base  # sources are written relative to the project
         where = trajectory.source or "<trajectory>"
         return _run(trajectory.header, where, _heard(iter(trajectory.records), base, trajectory.header.scene, where),
-                    sim, on_event, snapshots, every, camera, size, until, on_frame)
+                    sim, on_event, snapshots, every, camera, size, until, on_frame, keep_events)
     with open_trajectory(trajectory) as reader:
         return _run(reader.header, reader.where, _heard(iter(reader), reader.path.parent, reader.header.scene, reader.where),
-                    sim, on_event, snapshots, every, camera, size, until, on_frame)
+                    sim, on_event, snapshots, every, camera, size, until, on_frame, keep_events)
 
 
 def _heard(records: Iterator[Record], base: Path, scene: str, where: str) -> Iterator[Record]:
@@ -80,12 +81,14 @@ def _heard(records: Iterator[Record], base: Path, scene: str, where: str) -> Ite
 
 def _run(h: Header, where: str, records: Iterator[Record], sim: Sim | None,
          on_event: Callable[[Event], None] | None, snapshots: Path | None, every: float, camera: str,
-         size: tuple[int, int], until: float | None, on_frame: Callable[[float], None] | None) -> ReplayResult:
+         size: tuple[int, int], until: float | None, on_frame: Callable[[float], None] | None,
+         keep_events: bool) -> ReplayResult:
     events: list[Event] = []
     shots: list[Path] = []
 
     def emit(e: Event) -> None:
-        events.append(e)
+        if keep_events:
+            events.append(e)
         if on_event:
             on_event(e)
 

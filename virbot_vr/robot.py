@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import networkx as nx
 import numpy as np
 
-from .cd import CD
+from .cd import CD, Quote
 from .events import Event
 from .geometry import min_jerk
 from .planner import Execution, Outcome, Planner
@@ -464,27 +464,51 @@ def planner_for(scene: Scene, vocabulary: Vocabulary) -> Planner:
     return Planner(vocabulary, scene.graph, locate, cabinets)
 
 
+QUEUE_LIMIT = 8
+"""Goals that may wait for the robot at once. A user giving commands faster than the robot
+works would otherwise build a queue it never ends; past the limit the robot says so."""
+REFUSAL = "I cannot take more right now. Please ask me again when I have done some of it."
+"""What the robot says to a goal over :data:`QUEUE_LIMIT`."""
+
+
 class Robot:
-    """The robot: goals queue up and are carried out one after the other, as time passes."""
+    """The robot: goals queue up and are carried out one after the other, as time passes.
+
+    The queue is bounded (:data:`QUEUE_LIMIT`) and a goal equal to one already waiting is
+    merged with it; each refusal and merge is an event, so no goal vanishes without a word.
+    """
 
     def __init__(self, planner: Planner, body: SimBody) -> None:
         self.planner = planner
         self.body = body
         self.queue: list[tuple[float, CD]] = []
         self.current: Execution | None = None
+        self.started = 0.0
+        """When the goal under way began, seconds."""
         self.results: list[Execution] = []
+        self.dropped: list[CD] = []
+        """Goals given up unfinished by :meth:`drop` (the session ran out of time for them)."""
 
     @property
     def busy(self) -> bool:
         return self.current is not None or bool(self.queue)
 
-    def submit(self, goal: CD, t: float) -> None:
+    def submit(self, goal: CD, t: float, speaker: str = "user") -> list[Event]:
+        """Queue a goal; the events that say what became of it when it is not simply queued."""
+        if any(waiting == goal for _, waiting in self.queue):
+            return [Event(t, "planner", goal, "goal merged: the same goal is waiting already",
+                          {"goal": str(goal), "merged": True})]
+        if len(self.queue) >= QUEUE_LIMIT:
+            return [Event(t, "say", CD.of("SPEAK", actor="robot", object=Quote(REFUSAL), to=speaker), REFUSAL,
+                          {"refused": str(goal), "to": speaker})]
         self.queue.append((t, goal))
+        return []
 
     def advance(self, t: float, dt: float) -> list[Event]:
         events: list[Event] = []
         if self.current is None and self.queue:
             _, goal = self.queue.pop(0)
+            self.started = t
             self.current = self.planner.start(goal, self.body, t)
         if self.current is not None:
             events += self.current.advance(t, dt)
@@ -492,3 +516,17 @@ class Robot:
                 self.results.append(self.current)
                 self.current = None
         return events
+
+    def drop(self, t: float, why: str, waiting: bool = False) -> list[Event]:
+        """Give up the goal under way (and with ``waiting`` every queued one too), one
+        ``goal dropped`` event each; what the hand holds stays in it."""
+        goals = ([self.current.goal] if self.current is not None else []) + \
+            ([goal for _, goal in self.queue] if waiting else [])
+        if self.current is not None:
+            self.body.doing = None
+            self.current = None
+        if waiting:
+            self.queue.clear()
+        self.dropped += goals
+        return [Event(t, "planner", goal, f"goal dropped: {why}", {"goal": str(goal), "ok": False, "dropped": True})
+                for goal in goals]
