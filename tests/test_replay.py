@@ -179,3 +179,83 @@ def test_an_output_that_cannot_be_written_is_one_line(tmp_path: Path, capsys: py
     assert capsys.readouterr().err == f"virbot: {tmp_path}: Is a directory\n"
     assert main(["replay", "put-that-there", "--quiet", "--events", str(tmp_path / "no" / "e.jsonl")]) == 2
     assert capsys.readouterr().err == f"virbot: {tmp_path / 'no' / 'e.jsonl'}: No such file or directory\n"
+
+
+# ------------------------------------------------------------------------------ writers and Ctrl-C
+
+def test_a_second_run_on_the_same_events_file_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """Two runs writing one events file interleaved their lines; the second now stops at once."""
+    from virbot_vr.events import EventsFile, Event
+
+    path = tmp_path / "events.jsonl"
+    with EventsFile(path) as first:  # the events file of a run under way
+        first.write(Event(0.0, "speech", None, "first"))
+        assert main(["replay", "put-that-there", "--quiet", "--events", str(path)]) == 2
+        err = capsys.readouterr().err.splitlines()
+        assert err == [f"virbot: {path}: another run is writing this events file"]
+        first.write(Event(1.0, "speech", None, "first again"))
+    assert path.read_text() == ('{"source":"speech","t":0.0,"text":"first"}\n'
+                                '{"source":"speech","t":1.0,"text":"first again"}\n')
+    assert main(["replay", "put-that-there", "--quiet", "--events", str(path)]) == 0  # free again
+    assert "first" not in path.read_text()
+
+
+def _interrupted(argv: list[str], ignore_sigint: bool) -> tuple[int, str]:
+    """Run ``virbot ARGV`` and press Ctrl-C halfway: once its output fills a one-page pipe
+    it cannot finish before SIGINT arrives. The exit status and stderr.
+
+    ``ignore_sigint``: start it the way a script's background job starts (SIGINT ignored)."""
+    import fcntl
+    import signal
+    import subprocess
+    import sys
+    import termios
+    import time
+
+    def child() -> None:
+        if ignore_sigint:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    proc = subprocess.Popen([sys.executable, "-u", "-c", "from virbot_vr.cli import entry; entry()", *argv],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=child)
+    try:
+        size = fcntl.fcntl(proc.stdout.fileno(), 1031, 4096)  # F_SETPIPE_SZ: one page
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            queued = fcntl.ioctl(proc.stdout.fileno(), termios.FIONREAD, b"\0\0\0\0")
+            if int.from_bytes(queued, "little") > size - 400:  # more than a long line from full
+                break
+            assert proc.poll() is None, proc.stderr.read().decode()
+            time.sleep(0.02)
+        proc.send_signal(signal.SIGINT)
+        proc.stdout.read()
+        return proc.wait(30), proc.stderr.read().decode()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        proc.stdout.close()
+        proc.stderr.close()
+
+
+def test_ctrl_c_in_replay_is_one_line_and_keeps_the_events(tmp_path: Path) -> None:
+    import json
+
+    events = tmp_path / "events.jsonl"
+    code, err = _interrupted(["replay", "breakfast-mother", "--events", str(events)], ignore_sigint=True)
+    assert (code, err) == (130, "virbot: interrupted\n")
+    kept = [json.loads(line) for line in events.read_text().splitlines()]  # every line whole
+    assert 10 < len(kept) < 117 and events.read_text().endswith("\n")
+
+
+def test_ctrl_c_in_say_is_one_line() -> None:
+    four = "robot bring the milk and then bring the bread and then bring the newspaper and then bring the cup"
+    assert _interrupted(["say", four], ignore_sigint=False) == (130, "virbot: interrupted\n")
+
+
+def test_demo_says_as_many_snapshots_as_it_writes(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """It said 3 and wrote 5: the two pictures of how the robot left the house were not counted."""
+    assert main(["demo", "--out", str(tmp_path), "--every", "20"]) == 0
+    written = sorted(p.name for p in (tmp_path / "snapshots").iterdir())
+    assert written == ["house-final.png", "kitchen-0000.00.png", "kitchen-0020.00.png", "robot-final.png"]
+    assert f"# 4 snapshots in {tmp_path / 'snapshots'}" in capsys.readouterr().err.splitlines()

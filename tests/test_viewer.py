@@ -160,10 +160,18 @@ def _die_with_pytest() -> None:
     ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
 
 
-def _start_view(port: int) -> tuple[subprocess.Popen, str]:
+def _as_a_background_job() -> None:
+    """In the child: SIGINT ignored, as a non-interactive shell starts `cmd &` (and what it
+    runs inherits): how the test suite ran when this test hung."""
+    _die_with_pytest()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _start_view(port: int, background: bool = False) -> tuple[subprocess.Popen, str]:
     proc = subprocess.Popen([sys.executable, "-c", "from virbot_vr.cli import entry; entry()",
                              "view", "--trajectory", SHORT, "--port", str(port)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_die_with_pytest)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_as_a_background_job if background else _die_with_pytest)
     sel = selectors.DefaultSelector()
     sel.register(proc.stdout, selectors.EVENT_READ)
     deadline = time.monotonic() + 20
@@ -235,11 +243,16 @@ def test_live_page_then_sigterm_leaves_no_server(browser) -> None:
     assert _listening(port) == []
 
 
-def test_ctrl_c_leaves_no_server() -> None:
-    proc, _ = _start_view(_free_port())
+@pytest.mark.parametrize("background", [False, True], ids=["foreground", "sigint-inherited-ignored"])
+def test_ctrl_c_leaves_no_server(background: bool) -> None:
+    """Ctrl-C stops the viewer in one line, also when it was started with SIGINT ignored: Python
+    then leaves it ignored, and the viewer waited for a browser for ever (the suite run as a
+    script's background job hung here)."""
+    proc, _ = _start_view(_free_port(), background)
     servers = _children(proc.pid)
     proc.send_signal(signal.SIGINT)
     assert proc.wait(10) == 130
+    assert proc.stderr.read() == "virbot: interrupted\n"
     assert _gone(servers[0])
 
 
