@@ -248,8 +248,8 @@ def test_fuzz_wav_headers(tmp_path: Path) -> None:
                 cut = rng.randrange(len(data))
                 del data[cut:]
                 how.append(f"cut at {cut}")
-            else:
-                at = rng.randrange(44)
+            elif data:
+                at = rng.randrange(min(44, len(data)))
                 data[at] = rng.randrange(256)
                 how.append(f"byte {at}")
         path.write_bytes(bytes(data))

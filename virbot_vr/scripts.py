@@ -550,7 +550,8 @@ def answer(question: CD, tracker: ScriptTracker, world: WorldState | None) -> An
         place = q.get("AT")
         who = world.who_at(place) if isinstance(place, str) else ()
         text = f"In the {place}: " + (", ".join(f"the {w}" for w in who) if who else "nobody")
-        return Answer(CD.of("LOC", object=" ".join(who) or NIL, at=place) if who else None, text, "world")
+        # A CD holds one filler per slot: with several people there, it names the first (the text all).
+        return Answer(CD.of("LOC", object=who[0], at=place) if who else None, text, "world")
     if world is not None and q.primitive == "POSSESS" and q.get("OBJECT") == "?":
         thing = q.get("VALUE")
         held = world.holder(thing) if isinstance(thing, str) else None
