@@ -138,8 +138,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     slower = last[3] / first[3] if first[3] else 1.0
     failed = []
     if growth > args.max_growth_mb:
+        own_growth = last[2] - first[2]
         failed.append(f"memory grew {growth:.1f} MB from {first[0]:,} to {last[0]:,} commands "
-                      f"(goal: at most {args.max_growth_mb:g})")
+                      f"(goal: at most {args.max_growth_mb:g}): {own_growth:+.1f} MB in this process, "
+                      f"{growth - own_growth:+.1f} MB in its children (the rule engine)")
     if last[3] > args.max_slowdown * first[3] + 0.5:
         failed.append(f"a command costs {slower:.2f}x as much at {last[0]:,} as at {first[0]:,} "
                       f"(goal: at most {args.max_slowdown:g}x + 0.5 ms)")

@@ -469,6 +469,9 @@ QUEUE_LIMIT = 8
 works would otherwise build a queue it never ends; past the limit the robot says so."""
 REFUSAL = "I cannot take more right now. Please ask me again when I have done some of it."
 """What the robot says to a goal over :data:`QUEUE_LIMIT`."""
+RESULTS_KEPT = 64
+"""Finished goals the robot keeps (the latest): each holds its plan's world model, and a long
+session must not grow by one per goal."""
 
 
 class Robot:
@@ -486,6 +489,7 @@ class Robot:
         self.started = 0.0
         """When the goal under way began, seconds."""
         self.results: list[Execution] = []
+        """The last :data:`RESULTS_KEPT` goals carried out or given up, oldest first."""
         self.dropped: list[CD] = []
         """Goals given up unfinished by :meth:`drop` (the session ran out of time for them)."""
 
@@ -514,6 +518,7 @@ class Robot:
             events += self.current.advance(t, dt)
             if self.current.done:
                 self.results.append(self.current)
+                del self.results[:-RESULTS_KEPT]
                 self.current = None
         return events
 
