@@ -27,7 +27,7 @@ from multiprocessing.connection import Connection
 from typing import Any
 
 import clips
-from clips._clips import ffi
+from clips._clips import ffi, lib
 
 ALLOWED = frozenset("""
     != * ** + - / < <= <> = > >= abs acos acosh acot acoth acsc acsch asec asech asin asinh atan atan2 atanh
@@ -51,6 +51,19 @@ An allow-list, because a deny-list keeps missing one. Besides these, the engine 
 internal functions (named in parentheses, such as ``(query-fact)``: the parts of
 ``do-for-fact`` or ``modify``) and ``python-function``, through which a rule calls the
 functions the program gives the rule base (and no other)."""
+
+
+def _release(fact: clips.facts.Fact) -> None:
+    """What clipspy's Fact.__del__ should do. clipspy 1.0.6 calls ``ReleaseFact(env, fact)``,
+    which takes one argument: the TypeError is swallowed, so every fact Python asserted or read
+    stayed retained, and each reset-assert-run cycle got slower (0.7 to 6.6 ms over 5,000)."""
+    try:
+        lib.ReleaseFact(fact._fact)
+    except (AttributeError, TypeError):  # interpreter shutdown
+        pass
+
+
+clips.facts.Fact.__del__ = _release
 
 
 def _removable(name: str) -> bool:
