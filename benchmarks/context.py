@@ -31,10 +31,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from virbot_vr.cd import CD, parse, parse_all
-from virbot_vr.errors import VirbotError
-from virbot_vr.language import Language, load_language
-from virbot_vr.scripts import context_for
+from virbot_vr.core.cd import CD, parse, parse_all
+from virbot_vr.core.errors import VirbotError
+from virbot_vr.language.understanding import Language, load_language
+from virbot_vr.mind.scripts import context_for
 
 DATA = Path(__file__).resolve().parent / "data" / "context_nbest.txt"
 NO_SCRIPT = "none"

@@ -30,14 +30,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from virbot_vr.cd import CD, Quote, parse
-from virbot_vr.files import data_path
-from virbot_vr.fusion import Fusion, Timed
-from virbot_vr.interface import QUESTIONS
-from virbot_vr.language import Language, load_language
-from virbot_vr.scene import load_scene
-from virbot_vr.scripts import ScriptTracker, load_scripts
-from virbot_vr.world import WorldState
+from virbot_vr.core.cd import CD, Quote, parse
+from virbot_vr.core.files import data_path
+from virbot_vr.mind.fusion import Fusion, Timed
+from virbot_vr.mind.interface import QUESTIONS
+from virbot_vr.language.understanding import Language, load_language
+from virbot_vr.house.scene import load_scene
+from virbot_vr.mind.scripts import ScriptTracker, load_scripts
+from virbot_vr.core.world import WorldState
 
 TARGET_MS = 1.0
 

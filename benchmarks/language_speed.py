@@ -10,7 +10,7 @@ import argparse
 import time
 from pathlib import Path
 
-from virbot_vr.language import load_language
+from virbot_vr.language.understanding import load_language
 
 PHRASINGS = Path(__file__).resolve().parent.parent / "tests" / "data" / "phrasings.txt"
 

@@ -17,12 +17,12 @@ from dataclasses import dataclass, field, replace
 
 import networkx as nx
 
-from virbot_vr.cd import CD, parse
-from virbot_vr.language import load_language
-from virbot_vr.planner import Outcome, Planner
-from virbot_vr.scene import load_scene
-from virbot_vr.vocabulary import Vocabulary, make_entry
-from virbot_vr.world import WorldState
+from virbot_vr.core.cd import CD, parse
+from virbot_vr.language.understanding import load_language
+from virbot_vr.mind.planner import Outcome, Planner
+from virbot_vr.house.scene import load_scene
+from virbot_vr.core.vocabulary import Vocabulary, make_entry
+from virbot_vr.core.world import WorldState
 
 PAPER = ["(PTRANS (ACTOR robot) (OBJECT robot) (FROM bedroom) (TO kitchen))",
          "(ATRANS (ACTOR robot) (OBJECT newspaper) (TO father) (FROM shelf))"]

@@ -35,11 +35,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from virbot_vr.geometry import unit  # noqa: E402
-from virbot_vr.perception import in_sight, pointing_ray  # noqa: E402
-from virbot_vr.replay import replay, shared_sim  # noqa: E402
-from virbot_vr.scene import Scene  # noqa: E402
-from virbot_vr.usersim import UserSim, off_target  # noqa: E402
+from virbot_vr.core.geometry import unit  # noqa: E402
+from virbot_vr.house.perception import in_sight, pointing_ray  # noqa: E402
+from virbot_vr.app.replay import replay, shared_sim  # noqa: E402
+from virbot_vr.house.scene import Scene  # noqa: E402
+from virbot_vr.house.usersim import UserSim, off_target  # noqa: E402
 
 NOISE_DEGREES = (0.0, 3.0, 7.0, 12.0)
 GOALS = {3.0: 0.98, 7.0: 0.90}

@@ -17,9 +17,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from virbot_vr.images import save_png  # noqa: E402
-from virbot_vr.replay import replay, shared_sim  # noqa: E402
-from virbot_vr.sim import render_unavailable  # noqa: E402
+from virbot_vr.core.images import save_png  # noqa: E402
+from virbot_vr.app.replay import replay, shared_sim  # noqa: E402
+from virbot_vr.house.sim import render_unavailable  # noqa: E402
 
 GOAL_MS = 100.0
 

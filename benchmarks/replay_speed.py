@@ -16,7 +16,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from virbot_vr.replay import replay, shared_sim  # noqa: E402
+from virbot_vr.app.replay import replay, shared_sim  # noqa: E402
 
 TRAJECTORIES = ("breakfast-mother", "newspaper-father", "put-that-there")
 GOAL = 100.0

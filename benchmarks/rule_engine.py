@@ -24,9 +24,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from virbot_vr.cd import parse
-from virbot_vr.files import data_path
-from virbot_vr.rulebase import RuleBase
+from virbot_vr.core.cd import parse
+from virbot_vr.core.files import data_path
+from virbot_vr.mind.rulebase import RuleBase
 
 HOSTILE = Path(__file__).parent / "data" / "hostile-rules"
 GOAL_SECONDS = 5.0

@@ -6,7 +6,7 @@ its intended CD sequence, is spoken by espeak-ng in several voices and speeds, m
 sox's noise (white by default; --noise pink or brown) at several signal-to-noise ratios
 (measured over the speech, not the padding; each utterance takes its own seeded stretch of
 two minutes of sox -R noise) and decoded by pocketsphinx with the house grammar
-(virbot_vr.speech), its acoustic model adapted to espeak-ng speech by the scene's enrollment
+(virbot_vr.speech.recogniser), its acoustic model adapted to espeak-ng speech by the scene's enrollment
 (MAP estimates made with other voices and sentences; --no-adaptation: the bundled model).
 
 For each SNR it prints, as the paper's table does, the share of actors, objects, recipients,
@@ -93,12 +93,12 @@ from pathlib import Path
 
 import numpy as np
 
-from virbot_vr.cd import CD, parse_all
-from virbot_vr.files import display, project_root
-from virbot_vr.scene import load_scene
-from virbot_vr.language import Language, load_language, normalise
-from virbot_vr.scripts import context_for, load_scripts
-from virbot_vr.speech import COLOURS, Recogniser, Recognition, Voice, adapted_parameters, synthesize, with_noise
+from virbot_vr.core.cd import CD, parse_all
+from virbot_vr.core.files import display, project_root
+from virbot_vr.house.scene import load_scene
+from virbot_vr.language.understanding import Language, load_language, normalise
+from virbot_vr.mind.scripts import context_for, load_scripts
+from virbot_vr.speech.recogniser import COLOURS, Recogniser, Recognition, Voice, adapted_parameters, synthesize, with_noise
 
 DATA = Path(__file__).resolve().parent / "data" / "speech_commands.toml"
 PLOT = project_root() / "docs" / "speech-eval.png"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from virbot_vr.language import Language, load_language
+from virbot_vr.language.understanding import Language, load_language
 
 
 @pytest.fixture(scope="session")

@@ -27,9 +27,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from virbot_vr.errors import VirbotError  # noqa: E402
-from virbot_vr.files import display, line_of, load_toml, read_text, scene_dir  # noqa: E402
-from virbot_vr.speech import (ADAPTED, Voice, adapted_parameters, as_heard, bundled_model, synthesize,  # noqa: E402
+from virbot_vr.core.errors import VirbotError  # noqa: E402
+from virbot_vr.core.files import display, line_of, load_toml, read_text, scene_dir  # noqa: E402
+from virbot_vr.speech.recogniser import (ADAPTED, Voice, adapted_parameters, as_heard, bundled_model, synthesize,  # noqa: E402
                               with_noise, write_wav)
 
 BW = Path("/usr/lib/sphinxtrain/bw")

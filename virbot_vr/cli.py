@@ -10,18 +10,18 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from .errors import VirbotError
+from .core.errors import VirbotError
 
 Command = Callable[[argparse.Namespace], int]
 
 
 def _understand(args: argparse.Namespace) -> int:
-    from .language import load_language
+    from .language.understanding import load_language
 
     language = load_language(args.scene)
     context = None
     if args.context and args.context != "none":
-        from .scripts import context_for
+        from .mind.scripts import context_for
 
         context = context_for(args.context, language)
     choice = language.choose(args.hypotheses, args.speaker, context)
@@ -37,7 +37,7 @@ def _understand(args: argparse.Namespace) -> int:
 def _demo(args: argparse.Namespace) -> int:
     """The main job: the bundled breakfast replayed in the SAPIEN house, understood, planned
     and carried out by the robot; the event stream and snapshots go to --out."""
-    from .sim import render_unavailable
+    from .house.sim import render_unavailable
 
     args.out.mkdir(parents=True, exist_ok=True)
     why = render_unavailable()
@@ -48,8 +48,8 @@ def _demo(args: argparse.Namespace) -> int:
                                 camera="kitchen", size=(640, 480), quiet=False, audio=None)
     status, shots = _run_replay(replay)
     if not why:  # the robot works on after the user's trajectory ends: show how it left things
-        from .images import save_png
-        from .replay import shared_sim
+        from .core.images import save_png
+        from .app.replay import shared_sim
 
         sim = shared_sim(visual=True)
         for camera in ("house", "robot"):
@@ -62,7 +62,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace) -> int:
-    from .check import check_all
+    from .app.check import check_all
 
     problems, checked = check_all()
     for p in problems:
@@ -73,7 +73,7 @@ def _check(args: argparse.Namespace) -> int:
 
 def _person(name: str) -> str:
     """A --speaker: a person of the house's vocabulary, or "user" for someone unknown."""
-    from .vocabulary import load_vocabulary
+    from .core.vocabulary import load_vocabulary
 
     vocabulary = load_vocabulary()
     if name == "user" or vocabulary.kind(name) == "person":
@@ -110,7 +110,7 @@ def _float(text: str) -> float:
 
 def _utterance(text: str) -> str:
     """An argparse type: something a person says to the robot (a sentence or a few, not a book)."""
-    from .trajectory import MAX_UTTERANCE
+    from .house.trajectory import MAX_UTTERANCE
 
     if len(text) > MAX_UTTERANCE:
         raise argparse.ArgumentTypeError(f"an utterance of {len(text)} characters: at most {MAX_UTTERANCE}")
@@ -143,7 +143,7 @@ def _port(text: str) -> int:
 
 def _rate(text: str) -> float:
     """An argparse type: frames per second, as a trajectory header allows them."""
-    from .trajectory import MAX_RATE_HZ
+    from .house.trajectory import MAX_RATE_HZ
 
     v = _float(text)
     if not (math.isfinite(v) and 0 < v <= MAX_RATE_HZ):
@@ -164,9 +164,9 @@ def _run_replay(args: argparse.Namespace) -> tuple[int, int]:
     many snapshots it took."""
     from contextlib import ExitStack
 
-    from .events import EventsFile
-    from .session import run_session
-    from .trajectory import resolve
+    from .core.events import EventsFile
+    from .app.session import run_session
+    from .house.trajectory import resolve
 
     path = resolve(args.trajectory)
     with ExitStack() as stack:
@@ -181,7 +181,7 @@ def _run_replay(args: argparse.Namespace) -> tuple[int, int]:
 
         replies = None
         if args.audio:
-            from .speech import ReplyRecorder
+            from .speech.recogniser import ReplyRecorder
 
             replies = ReplyRecorder(args.audio)
 
@@ -210,8 +210,8 @@ def _dropped(n: int) -> str:
 
 def _snapshot(args: argparse.Namespace) -> int:
     """One off-screen picture from a named camera, at the start or into a trajectory."""
-    from .replay import snapshot
-    from .trajectory import resolve
+    from .app.replay import snapshot
+    from .house.trajectory import resolve
 
     if args.at is not None and args.trajectory is None:
         raise VirbotError("--at needs --trajectory")
@@ -222,8 +222,8 @@ def _snapshot(args: argparse.Namespace) -> int:
 
 def _simulate(args: argparse.Namespace) -> int:
     """Act a storyboard out into a trajectory file."""
-    from .trajectory import save_trajectory
-    from .usersim import load_story, simulate
+    from .house.trajectory import save_trajectory
+    from .house.usersim import load_story, simulate
 
     save_trajectory(simulate(load_story(args.story)), args.out)
     return 0
@@ -231,7 +231,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
 def _import_csv(args: argparse.Namespace) -> int:
     """A VR logger's CSV pose stream as a trajectory file."""
-    from .trajectory import import_csv, save_trajectory
+    from .house.trajectory import import_csv, save_trajectory
 
     save_trajectory(import_csv(args.csv, args.user, args.scene, args.rate), args.out)
     return 0
@@ -239,10 +239,10 @@ def _import_csv(args: argparse.Namespace) -> int:
 
 def _ask(args: argparse.Namespace) -> int:
     """Replay a trajectory silently, then answer questions about it."""
-    from .session import run_session
-    from .trajectory import resolve
+    from .app.session import run_session
+    from .house.trajectory import resolve
 
-    from .trajectory import open_trajectory
+    from .house.trajectory import open_trajectory
 
     path = resolve(args.trajectory)
     with open_trajectory(path) as reader:
@@ -263,13 +263,13 @@ def _ask(args: argparse.Namespace) -> int:
 
 def _listen(args: argparse.Namespace) -> int:
     """Decode a WAV file with pocketsphinx, then read its N-best list as `understand` does."""
-    from .language import load_language
-    from .speech import recognise_utterances
+    from .language.understanding import load_language
+    from .speech.recogniser import recognise_utterances
 
     language = load_language(args.scene)
     context = None
     if args.context:
-        from .scripts import context_for
+        from .mind.scripts import context_for
 
         context = context_for(args.context, language)
     parts = recognise_utterances(args.audio, args.scene, open_vocabulary=args.open_vocabulary,
@@ -305,7 +305,7 @@ def _eval(args: argparse.Namespace) -> int:
     """Run the benchmark scripts under benchmarks/ (not a package: loaded by path)."""
     import importlib.util
 
-    from .files import project_root
+    from .core.files import project_root
 
     folder = project_root() / "benchmarks"
     names = list(EVALS) if args.benchmark == "all" else [args.benchmark]
@@ -331,11 +331,11 @@ def _eval(args: argparse.Namespace) -> int:
 
 def _say(args: argparse.Namespace) -> int:
     """One utterance from the scene's initial state: understood, planned, carried out."""
-    from .session import say_session
+    from .app.session import say_session
 
     replies = None
     if args.audio:
-        from .speech import ReplyRecorder
+        from .speech.recogniser import ReplyRecorder
 
         replies = ReplyRecorder(args.audio)
 
@@ -358,8 +358,8 @@ def _say(args: argparse.Namespace) -> int:
 
 def _view(args: argparse.Namespace) -> int:
     """The session in meshcat: a live server on 127.0.0.1, or a static page with --html."""
-    from .trajectory import resolve
-    from .viewer import record_page, serve
+    from .house.trajectory import resolve
+    from .viewer.stage import record_page, serve
 
     path = resolve(args.trajectory)
     if args.html:
@@ -477,7 +477,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)  # --speaker reads the vocabulary, which may be broken
         if getattr(args, "audio_dir", None):
-            from .trajectory import audio_folders
+            from .house.trajectory import audio_folders
 
             with audio_folders(args.audio_dir):
                 return args.func(args)
@@ -496,13 +496,25 @@ def main(argv: Sequence[str] | None = None) -> int:
 def entry() -> None:
     import signal
 
-    # Python makes Ctrl-C a KeyboardInterrupt only when SIGINT was not ignored at start-up; a
-    # process started in the background of a script (or under nohup, or by a CI runner)
-    # inherits it ignored, and `virbot view` would then never stop on Ctrl-C.
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    interrupted = False
+
+    def on_sigint(signum: int, frame: object) -> None:
+        nonlocal interrupted
+        interrupted = True
+        raise KeyboardInterrupt
+
+    # Installed whatever the start-up disposition: Python makes Ctrl-C a KeyboardInterrupt only
+    # when SIGINT was not ignored at start-up, and a process started in the background of a
+    # script (or under nohup, or by a CI runner) inherits it ignored: `virbot view` would then
+    # never stop. The flag, because an interrupt raised while a C extension converts its
+    # arguments (SAPIEN's pybind11) comes out as that call's TypeError instead.
+    signal.signal(signal.SIGINT, on_sigint)
     try:
         code = main()
-    except KeyboardInterrupt:  # a second Ctrl-C while the first was being handled
+    except BaseException:
+        if not interrupted:
+            raise
         print("virbot: interrupted", file=sys.stderr)
         code = 130
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # done: a late Ctrl-C must not break the exit
     sys.exit(code)

@@ -1,0 +1,178 @@
+"""Fusion through the real CLIPS engine: the paper's "put the newspaper over there", the time
+window, competing targets, pronouns, FROM from the world; and the guarded rule loader."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from virbot_vr.core.cd import parse
+from virbot_vr.cli import main
+from virbot_vr.core.errors import VirbotError
+from virbot_vr.mind.fusion import Fusion, Timed
+from virbot_vr.language.understanding import Language
+from virbot_vr.mind.rulebase import RuleBase
+from virbot_vr.core.world import WorldState
+
+WORLD = WorldState(
+    at={"newspaper": "sofa", "mail": "coffee-table", "cup": "counter", "glass": "counter",
+        "robot": "bed", "father": "sofa", "mother": "counter"},
+    room_of={"sofa": "living-room", "coffee-table": "living-room", "counter": "kitchen", "bed": "bedroom"},
+    agents=frozenset({"robot", "father", "mother"}))
+
+
+@pytest.fixture(scope="module")
+def fusion(language: Language) -> Fusion:
+    return Fusion(language.vocabulary)
+
+
+def point(t: float, target: str, who: str = "mother") -> Timed:
+    return Timed(t, parse(f"(ATTEND (ACTOR {who}) (OBJECT hand) (FROM NIL) (TO {target}))"))
+
+
+def fuse(fusion: Fusion, language: Language, said: str, gestures=(), mentioned=(), t=10.0, end=11.5):
+    command = language.read(said, "mother").cds[0]
+    return fusion.fuse(command, t, end, "mother", list(gestures), WORLD, list(mentioned))
+
+
+def test_the_papers_put_that_there(fusion: Fusion, language: Language) -> None:
+    fused = fuse(fusion, language, "Put the newspaper over there", [point(11.0, "coffee-table")])
+    assert str(fused.cd) == "(PTRANS (ACTOR robot) (OBJECT newspaper) (FROM sofa) (TO coffee-table))"
+    assert fused.filled == (("from", "sofa", "world"), ("to", "coffee-table", "pointing"))
+
+
+@pytest.mark.parametrize("when", [7.5, 10.5, 13.0])  # before, during and just after the words
+def test_pointing_before_during_after_counts(fusion: Fusion, language: Language, when: float) -> None:
+    assert fuse(fusion, language, "bring me that", [point(when, "cup")]).cd == parse(
+        "(ATRANS (ACTOR robot) (OBJECT cup) (FROM counter) (TO mother))")
+
+
+@pytest.mark.parametrize("when", [6.0, 14.0])  # outside the rule file's window (3 s before, 2 s after)
+def test_pointing_too_far_in_time_does_not(fusion: Fusion, language: Language, when: float) -> None:
+    fused = fuse(fusion, language, "bring me that", [point(when, "cup")])
+    assert fused.asked and fused.cd.primitive == "SPEAK"
+
+
+def test_go_there_and_put_that_there_fill_to_and_object(fusion: Fusion, language: Language) -> None:
+    assert str(fuse(fusion, language, "go there", [point(10.2, "kitchen")]).cd) == \
+        "(PTRANS (ACTOR robot) (OBJECT robot) (FROM bed) (TO kitchen))"
+    both = fuse(fusion, language, "put that there", [point(10.1, "mail"), point(11.2, "dining-table")])
+    assert str(both.cd) == "(PTRANS (ACTOR robot) (OBJECT mail) (FROM coffee-table) (TO dining-table))"
+
+
+def test_someone_elses_pointing_does_not_count(fusion: Fusion, language: Language) -> None:
+    assert fuse(fusion, language, "bring me that", [point(10.5, "cup", who="father")]).asked
+
+
+def test_two_targets_make_the_robot_ask(fusion: Fusion, language: Language) -> None:
+    fused = fuse(fusion, language, "bring me that", [point(10.2, "cup"), point(11.0, "glass")])
+    assert fused.asked
+    text = str(fused.cd.get("OBJECT"))
+    assert "Which one" in text and "cup" in text and "glass" in text and fused.cd.get("TO") == "mother"
+    # the same target pointed at twice is no competition
+    assert not fuse(fusion, language, "bring me that", [point(10.2, "cup"), point(11.0, "cup")]).asked
+
+
+def test_pronoun_refers_to_what_was_said_last(fusion: Fusion, language: Language) -> None:
+    said = [Timed(2.0, parse("(GRASP (ACTOR robot) (OBJECT glass))")),
+            Timed(5.0, parse("(ATRANS (ACTOR robot) (OBJECT cup) (TO mother))"))]
+    fused = fuse(fusion, language, "bring it", mentioned=said)
+    assert fused.cd.get("OBJECT") == "cup" and ("object", "cup", "mentioned") in fused.filled
+    # pointing outranks what was said
+    assert fuse(fusion, language, "bring it", [point(10.5, "glass")], said).cd.get("OBJECT") == "glass"
+
+
+def test_nothing_fits_asks_where(fusion: Fusion, language: Language) -> None:
+    fused = fuse(fusion, language, "go there")
+    assert fused.asked and "Where" in str(fused.cd.get("OBJECT"))
+
+
+def test_complete_commands_only_get_from(fusion: Fusion, language: Language) -> None:
+    fused = fuse(fusion, language, "Robot, go to the kitchen")
+    assert str(fused.cd) == "(PTRANS (ACTOR robot) (OBJECT robot) (FROM bed) (TO kitchen))"
+
+
+# -------------------------------------------------------------------- rule files are code
+
+@pytest.mark.parametrize("text, line, name", [
+    ('(defrule r (a) => (system "rm -rf /"))', 1, "system"),
+    ('; a comment (system)\n(defrule r (a)\n  =>\n  (open "/etc/passwd" f "r"))', 4, "open"),
+    ('(defrule r (a) => (remove "x"))', 1, "remove"),
+    ('(defrule r (a) => (rename "x" "y"))', 1, "rename"),
+    ('(defrule r (a) => (load "/tmp/evil.clp"))', 1, "load"),
+    ('(defrule r (a) => (batch* "x.bat"))', 1, "batch*"),
+    ('(defrule r (a) => (eval "(system ls)"))', 1, "eval"),
+    ('(defrule r (a) => (funcall (sym-cat sys tem) "touch x"))', 1, "funcall"),
+    ('(defrule r (a) => (\n  system "touch x"))', 2, "system"),
+    ('(defrule r (a) => (printout t "a\n" (system "touch x")))', 2, "system"),
+    ('(defrule r (a) => (printout t "\\"" (system "x")))', 1, "system"),  # an escaped quote
+    ('(defmethod system ((?c STRING)) (call-next-method))', 1, "call-next-method"),
+    ('(defrule r (a) => (call-specific-method system 1 "touch x"))', 1, "call-specific-method"),
+    ('(defrule r (a) => (with-open-file ("x" f "w") (printout f "hi")))', 1, "with-open-file"),
+    ('(defrule r (a) => (bsave-facts "x" local))', 1, "bsave-facts"),
+    ('(defrule r (a) => (chdir "/tmp"))', 1, "chdir"),
+])
+def test_rule_files_may_not_reach_outside(tmp_path: Path, text: str, line: int, name: str) -> None:
+    path = tmp_path / "evil.clp"
+    path.write_text(text)
+    with pytest.raises(VirbotError) as e:
+        RuleBase([path])
+    assert f"evil.clp:{line}:" in str(e.value) and repr(name) in str(e.value)
+
+
+def test_forbidden_names_inside_strings_and_comments_are_fine(tmp_path: Path) -> None:
+    path = tmp_path / "ok.clp"
+    path.write_text('(defrule r "do not (system) me" (a) => (assert (b))) ; (remove)\n')
+    assert RuleBase([path]).sources == [str(path)]
+
+
+def test_rules_that_never_stop_end_with_an_error(tmp_path: Path) -> None:
+    path = tmp_path / "loop.clp"
+    path.write_text("(deftemplate cnt (slot n))\n(deffacts zero (cnt (n 0)))\n"
+                    "(defrule more (cnt (n ?n)) => (assert (cnt (n (+ ?n 1)))))\n")
+    rules = RuleBase([path])
+    rules.reset()
+    with pytest.raises(VirbotError, match=r"loop\.clp: the rules fired 1000 times and would go on"):
+        rules.run(1000)
+
+
+def test_rule_files_without_a_template_the_code_needs(tmp_path: Path) -> None:
+    path = tmp_path / "empty.clp"
+    path.write_text("; nothing here\n")
+    with pytest.raises(VirbotError, match=r"empty\.clp: the rule files define no template 'question'"):
+        RuleBase([path]).facts("question")
+
+
+def test_clips_syntax_errors_are_one_line_with_the_file(tmp_path: Path) -> None:
+    path = tmp_path / "bad.clp"
+    path.write_text("(deftemplate t (slot a))\n\n(defrule broken (t (a ?x) => (assert (b))\n")
+    with pytest.raises(VirbotError) as e:
+        RuleBase([path])
+    assert str(e.value).startswith(f"{path}") and "CLIPS" in str(e.value)
+
+
+def test_a_python_error_inside_a_rule_is_not_swallowed(tmp_path: Path) -> None:
+    path = tmp_path / "calls.clp"
+    path.write_text("(deftemplate go)\n(defrule r (go) => (assert (got (plan-path kitchen nowhere))))\n")
+
+    def plan_path(a: str, b: str) -> str:
+        raise VirbotError(f"no path from {a} to {b}")
+
+    rb = RuleBase([path], {"plan-path": plan_path})
+    rb.reset()
+    rb.assert_fact("go")
+    with pytest.raises(VirbotError, match="no path from kitchen to nowhere"):
+        rb.run()
+
+
+def test_check_covers_rules_and_scripts(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check"]) == 0
+    out = capsys.readouterr().out
+    assert "no problems" in out
+
+
+def test_virbot_eval_fusion_prints_its_figures(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["eval", "fusion", "--seconds", "0.2", "--passes", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "CDs fused/s" in out and "(FROM shelf) (TO coffee-table)" in out

@@ -1,0 +1,1 @@
+"""Sessions joining the layers: replay, say, check."""

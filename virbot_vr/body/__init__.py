@@ -1,0 +1,1 @@
+"""The robot's body in the simulation, and its face."""

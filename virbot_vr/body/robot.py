@@ -1,0 +1,537 @@
+"""The robot's body in the simulation: micro-instructions carried out over simulated time.
+
+A micro-instruction (move to the next place, grasp, open, put down, hand over, look) is
+begun, then advanced frame by frame at a realistic pace, so the robot works while the user
+goes on. When one ends, the world model is read back from the simulation, not from the plan.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import networkx as nx
+import numpy as np
+
+from ..core.cd import CD, Quote
+from ..core.events import Event
+from ..core.geometry import min_jerk
+from ..mind.planner import Execution, Outcome, Planner
+from ..house.scene import Box3, Scene
+from ..house.sim import Sim
+from ..core.vocabulary import Vocabulary
+from ..core.world import WorldState
+
+SPEED = 0.6
+"""Base speed, metres per second (a service robot indoors)."""
+TURN = math.radians(120.0)
+"""Turning speed, radians per second."""
+REACH = 1.1
+"""How far from the base the hand can take something, metres."""
+DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "open": 2.5, "look": 1.0}
+"""Seconds each manipulation takes."""
+OPEN_SHARE = 0.95
+"""The robot opens a door to this share of its widest angle."""
+DOOR_OPEN = math.radians(30.0)
+"""A door turned further than this is open (to the robot's eyes, and for reaching in)."""
+DOOR_BACK_OFF = 0.9
+"""How far the base backs off while it pulls a door open (metres): the cupboard's door of
+0.8 m hit its arm at 30 degrees from its stop, and at 52 degrees after backing off 0.5 m."""
+FREE_SPACE = 0.15
+"""How far (metres, between centres) a thing put down keeps from the things already there."""
+BODY_RADIUS = 0.35
+"""Half the robot base's width plus a margin, metres."""
+RAY_HEIGHTS = (0.06, 0.22)
+"""Heights of the rays that check a leg is free (below table tops, above the floor), metres."""
+
+
+class FloorMap:
+    """Where the base can go: an occupancy grid of the house (walls and furniture grown by
+    the robot's size), searched when the straight leg between two places is blocked: the
+    finer path inside the rooms that the place graph leaves out."""
+
+    CELL = 0.1
+    """Grid cell, metres."""
+    MARGIN = 0.8 * 0.35
+    """How far the base's centre keeps from an obstacle, metres."""
+
+    def __init__(self, scene: Scene) -> None:
+        w, d = scene.size
+        self.shape = (int(math.ceil(w / self.CELL)) + 1, int(math.ceil(d / self.CELL)) + 1)
+        self.static = np.zeros(self.shape, dtype=bool)
+        t = scene.wall_thickness / 2
+        for wall in scene.walls:
+            for x0, y0, x1, y1 in wall.pieces():
+                self._fill(self.static, min(x0, x1) - t, min(y0, y1) - t, max(x0, x1) + t, max(y0, y1) + t)
+        for box in scene.boxes.values():
+            self._fill(self.static, box.lo[0], box.lo[1], box.hi[0], box.hi[1])
+        self.graph = nx.grid_2d_graph(*self.shape)
+
+    def _fill(self, grid: np.ndarray, x0: float, y0: float, x1: float, y1: float) -> None:
+        m = self.MARGIN
+        i0, j0 = self.cell((x0 - m, y0 - m))
+        i1, j1 = self.cell((x1 + m, y1 + m))
+        grid[max(i0, 0):i1 + 1, max(j0, 0):j1 + 1] = True
+
+    def _occupied(self, obstacles: Sequence[tuple[float, float, float, float]]) -> np.ndarray:
+        """The grid with the obstacles (x0, y0, x1, y1) grown into it too."""
+        occupied = self.static.copy()
+        for box in obstacles:
+            self._fill(occupied, *box)
+        return occupied
+
+    def cell(self, xy: Sequence[float]) -> tuple[int, int]:
+        return (min(max(int(round(xy[0] / self.CELL)), 0), self.shape[0] - 1),
+                min(max(int(round(xy[1] / self.CELL)), 0), self.shape[1] - 1))
+
+    def path(self, a: Sequence[float], b: Sequence[float],
+             obstacles: Sequence[tuple[float, float, float, float]]) -> list[tuple[float, float]] | None:
+        """Waypoints from a to b around the obstacles (x0, y0, x1, y1), or None."""
+        occupied = self._occupied(obstacles)
+        start, goal = self.cell(a), self.cell(b)
+        for c in (start, goal):  # the base stands there already, or will: near furniture
+            occupied[max(c[0] - 2, 0):c[0] + 3, max(c[1] - 2, 0):c[1] + 3] = False
+
+        def cost(u: tuple[int, int], v: tuple[int, int], _: dict) -> float | None:
+            return None if occupied[v] else 1.0
+
+        try:
+            cells = nx.astar_path(self.graph, start, goal, heuristic=lambda u, v: math.dist(u, v), weight=cost)
+        except nx.NetworkXNoPath:
+            return None
+        points = [(i * self.CELL, j * self.CELL) for i, j in cells]
+        points[0], points[-1] = (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
+        return self._shortcut(points, occupied)
+
+    def near(self, target: Sequence[float], within: float, start: Sequence[float],
+             obstacles: Sequence[tuple[float, float, float, float]]) -> tuple[float, float] | None:
+        """The free spot for the base within ``within`` of ``target`` nearest ``start`` (the
+        other side of a table, when the thing lies beyond the arm's reach from its stop)."""
+        ii, jj = np.nonzero(~self._occupied(obstacles))
+        xy = np.stack([ii, jj], axis=1) * self.CELL
+        ok = np.linalg.norm(xy - np.asarray(target[:2]), axis=1) <= within
+        if not ok.any():
+            return None
+        best = xy[ok][int(np.argmin(np.linalg.norm(xy[ok] - np.asarray(start[:2]), axis=1)))]
+        return float(best[0]), float(best[1])
+
+    def _shortcut(self, points: list[tuple[float, float]], occupied: np.ndarray) -> list[tuple[float, float]]:
+        """Drop the waypoints a straight free line can skip."""
+        out = [points[0]]
+        i = 0
+        while i < len(points) - 1:
+            j = len(points) - 1
+            while j > i + 1 and not self._clear(points[i], points[j], occupied):
+                j -= 1
+            out.append(points[j])
+            i = j
+        return out[1:]
+
+    def _clear(self, p: Sequence[float], q: Sequence[float], occupied: np.ndarray) -> bool:
+        n = max(2, int(math.dist(p, q) / (self.CELL / 2)))
+        return not any(occupied[self.cell((p[0] + (q[0] - p[0]) * k / n, p[1] + (q[1] - p[1]) * k / n))]
+                       for k in range(1, n))
+
+
+_FLOORS: dict[str, FloorMap] = {}
+
+
+def _floor_map(scene: Scene) -> FloorMap:
+    """One grid per scene file: the walls and furniture do not move."""
+    if scene.source not in _FLOORS:
+        _FLOORS[scene.source] = FloorMap(scene)
+    return _FLOORS[scene.source]
+
+
+@dataclass
+class _Doing:
+    op: str
+    obj: str
+    from_: str
+    to: str
+    elapsed: float = 0.0
+    waypoints: list[tuple[float, float]] = field(default_factory=list)
+    note: str = ""
+    start: tuple[float, float] = (0.0, 0.0)
+    """Where the base stood when the instruction began."""
+
+
+class SimBody:
+    """The robot as the planner drives it, inside one :class:`Sim`."""
+
+    def __init__(self, sim: Sim, people: dict[str, str] | None = None) -> None:
+        self.sim = sim
+        self.scene: Scene = sim.scene
+        self.place = sim.scene.start["robot"].at
+        """The place node the robot last reached."""
+        self.people = dict(people or {n: s.at for n, s in sim.scene.start.items() if n != "robot"})
+        """Person -> the place node where they are (the user's is kept up to date by the replay)."""
+        self.doing: _Doing | None = None
+        self.floor = _floor_map(sim.scene)
+        self._known: dict[str, str] | None = None
+        self._open: set[str] = set()
+
+    # -- what the simulation shows
+    def _truth(self) -> tuple[dict[str, str], frozenset[str]]:
+        """Where everything really is in the simulation, and which doors are open."""
+        sim, scene = self.sim, self.scene
+        held_by_user = {g.obj: sim.user for g in sim.grips.values() if g.obj}
+        at: dict[str, str] = {}
+        for name in scene.objects:
+            if name == sim.robot_holds:
+                at[name] = "robot"
+            elif name in sim.given:
+                at[name] = sim.given[name]
+            elif name in held_by_user:
+                at[name] = held_by_user[name]
+            else:
+                at[name] = scene.support_at(sim.object_pose(name).p)
+        opened = frozenset(n for n, a in sim.door_angles().items() if a > DOOR_OPEN)
+        return at, opened
+
+    def world(self) -> WorldState:
+        """The robot's world model: what it knew, corrected by what it can see now (the room
+        it stands in, not inside closed cabinets) and by what it did itself."""
+        scene = self.scene
+        truth, opened = self._truth()
+        if self._known is None:  # the robot starts knowing the house as it was left
+            self._known, self._open = dict(truth), set(opened)
+        here = scene.room_at(*self.sim.robot_pose.p[:2])
+        for name, place in truth.items():
+            room = self._room(place)
+            hidden = place in scene.furniture and scene.furniture[place].kind.door is not None \
+                and place not in opened
+            if place in ("robot", *self.sim.given.values()) or (room == here and not hidden):
+                self._known[name] = place
+        for cabinet in scene.furniture:
+            if scene.furniture[cabinet].room == here and scene.furniture[cabinet].kind.door is not None:
+                (self._open.add if cabinet in opened else self._open.discard)(cabinet)
+        at = dict(self._known)
+        at["robot"] = self.place
+        at.update(self.people)
+        return WorldState(at=at, room_of=scene.room_of, agents=frozenset({"robot", *self.people}),
+                          open=frozenset(self._open))
+
+    def notice(self, thing: str) -> None:
+        """The VR system saw the user act on ``thing``: the model learns where it is now."""
+        truth, _ = self._truth()
+        if self._known is not None and thing in truth:
+            self._known[thing] = truth[thing]
+
+    def _room(self, place: str) -> str:
+        if place in self.scene.furniture:
+            return self.scene.furniture[place].room
+        if place in self.people:
+            node = self.scene.places.get(self.people[place])
+            return node.room if node else ""
+        return place if any(r.name == place for r in self.scene.rooms) else ""
+
+    # -- doing things
+    def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
+        """Start a micro-instruction; an Outcome at once when it cannot even start."""
+        self.doing = _Doing(op, obj, from_, to, start=tuple(self.sim.robot_pose.p[:2]))  # type: ignore[arg-type]
+        if op == "move":
+            if to not in self.scene.places:
+                return self._end(False, "unknown-place")
+            a = np.array(self.sim.robot_pose.p[:2])
+            b = np.array(self.scene.places[to].xy)
+            self.doing.waypoints = [tuple(b)]
+            ends = (self.scene.places[to], self.scene.places.get(self.place))
+            if self._blocked(a, b, {p.stop for p in ends if p is not None and p.stop}):
+                detour = self.floor.path(a, b, self._floor_obstacles())
+                if detour is None:
+                    return self._end(False, "blocked")
+                self.doing.waypoints = detour
+                self.doing.note = f"around an obstacle ({len(detour) - 1} waypoints)"
+        if op == "grasp" and obj in self.scene.objects:
+            self._approach(self.doing)
+        return None
+
+    def _approach(self, d: _Doing) -> None:
+        """A thing beyond the arm's reach from the stop (the far side of the kitchen table):
+        the base goes round to the nearest spot within reach first, if the floor has one."""
+        here = np.array(self.sim.robot_pose.p[:2])
+        thing = np.array(self.sim.object_pose(d.obj).p[:2])
+        if float(np.linalg.norm(thing - here)) <= REACH:
+            return
+        obstacles = self._floor_obstacles()
+        spot = self.floor.near(thing, REACH - 0.15, here, obstacles)
+        path = None if spot is None else self.floor.path(here, spot, obstacles)
+        if path:
+            d.waypoints, d.note = path, f"round to the {d.obj}'s side"
+
+    def update(self, dt: float) -> Outcome | None:
+        """Advance the current micro-instruction by ``dt`` seconds; its Outcome when it ends."""
+        d = self.doing
+        if d is None:
+            return None
+        d.elapsed += dt
+        if d.op == "move":
+            return self._drive(d, dt)
+        if d.waypoints:  # going round to the thing first; the grasp's own time starts there
+            self._drive(d, dt)
+            d.elapsed = 0.0
+            return None
+        if d.op == "look":
+            target = self._point_of(d.to)
+            if target is not None:
+                self._turn_towards(target, dt)
+        if d.elapsed < DURATION.get(d.op, 1.0):
+            if d.op == "open":
+                share = d.elapsed / DURATION["open"]
+                self.sim.set_door(d.obj, self._open_angle(d.obj) * min(1.0, share / 0.55))
+                self._step_back_from(d, share)
+            return None
+        return self._finish(d)
+
+    def _finish(self, d: _Doing) -> Outcome:
+        sim = self.sim
+        if d.op == "grasp":
+            if self.scene.support_at(sim.object_pose(d.obj).p) != d.from_ and d.obj not in sim.given:
+                return self._end(False, "not-there")
+            return self._end(*(True, "") if sim.robot_take(d.obj, REACH) else (False, "not-there"))
+        if d.op == "open":
+            sim.set_door(d.obj, self._open_angle(d.obj))
+            self._step_back_from(d, 1.0)
+            if sim.door_angles()[d.obj] < DOOR_OPEN:
+                return self._end(False, "stuck")
+            return self._end(True, "")
+        if d.op == "place":
+            if not sim.robot_holds:
+                return self._end(False, "empty-hand")
+            sim.robot_release(self._surface_point(d.to))
+            return self._end(True, "")
+        if d.op == "hand-over":
+            if d.to not in self.people or not sim.robot_holds:
+                return self._end(False, "nobody")
+            sim.robot_give(d.to, self._hands_of(d.to))
+            return self._end(True, "")
+        return self._end(True, "")
+
+    def _end(self, ok: bool, why: str, note: str = "") -> Outcome:
+        self.doing = None
+        return Outcome(ok, why, self.sim.t, note)
+
+    def _floor_obstacles(self) -> list[tuple[float, float, float, float]]:
+        """Footprints of the free objects lying on the floor (fallen or left there)."""
+        out = []
+        rooms = {r.name for r in self.scene.rooms}
+        for name, placed in self.scene.objects.items():
+            p = self.sim.object_pose(name).p
+            if name != self.sim.robot_holds and self.scene.support_at(p) in rooms:
+                r = max(placed.kind.size[:2]) / 2
+                out.append((p[0] - r, p[1] - r, p[0] + r, p[1] + r))
+        return out
+
+    # -- motion
+    def _drive(self, d: _Doing, dt: float) -> Outcome | None:
+        goal = np.array(d.waypoints[0])
+        pose = self.sim.robot_pose
+        here = np.array(pose.p[:2])
+        delta = goal - here
+        dist = float(np.linalg.norm(delta))
+        if dist < 1e-3:
+            d.waypoints.pop(0)
+            if d.waypoints or d.op != "move":
+                return None
+            self.place = d.to
+            return self._end(True, "", d.note)
+        heading = math.atan2(delta[1], delta[0])
+        yaw = self._yaw()
+        turn = (heading - yaw + math.pi) % (2 * math.pi) - math.pi
+        if abs(turn) > math.radians(5):
+            self._set(here, yaw + math.copysign(min(abs(turn), TURN * dt), turn))
+            return None
+        step = min(dist, SPEED * dt)
+        self._set(here + delta / dist * step, heading)
+        return None
+
+    def _open_angle(self, cabinet: str) -> float:
+        """Nearly as far as the door goes: a door opened less stands in front of the shelves."""
+        door = self.scene.furniture[cabinet].kind.door
+        assert door is not None
+        return OPEN_SHARE * door.max_angle
+
+    def _step_back_from(self, d: _Doing, share: float) -> None:
+        """A door swings out over where the robot stands: it backs off while it pulls (over
+        the first 40% of the time; the door is fully open at 55%) and steps in again over the
+        last 30%."""
+        cabinet = np.array(self.scene.furniture[d.obj].pose.p[:2])
+        start = np.array(d.start)
+        away = start - cabinet
+        away /= max(float(np.linalg.norm(away)), 1e-9)
+        out = min(1.0, share / 0.4) if share < 0.7 else max(0.0, (1.0 - share) / 0.3)
+        self._set(start + away * DOOR_BACK_OFF * min_jerk(out), self._yaw())
+
+    def _yaw(self) -> float:
+        q = self.sim.robot_pose.q
+        return math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
+
+    def _set(self, xy: np.ndarray, yaw: float) -> None:
+        self.sim.set_robot(float(xy[0]), float(xy[1]), yaw)
+
+    def _turn_towards(self, target: np.ndarray, dt: float) -> None:
+        here = np.array(self.sim.robot_pose.p[:2])
+        heading = math.atan2(target[1] - here[1], target[0] - here[0])
+        yaw = self._yaw()
+        turn = (heading - yaw + math.pi) % (2 * math.pi) - math.pi
+        self._set(here, yaw + math.copysign(min(abs(turn), TURN * dt), turn))
+
+    def _blocked(self, a: np.ndarray, b: np.ndarray, serves: set[str]) -> bool:
+        """Something stands in the base's way along the straight leg from a to b: rays from
+        the rim of the base, at its middle and both sides, low and at knee height. The
+        furniture the robot goes up to, or stands at (the stops of both ends), does not count."""
+        length = float(np.linalg.norm(b - a))
+        if length <= BODY_RADIUS:
+            return False
+        unit = (b - a) / length
+        side = np.array([-unit[1], unit[0]])
+        ignore = serves | {"robot"}
+        for offset in (0.0, -0.8 * BODY_RADIUS, 0.8 * BODY_RADIUS):
+            start = a + unit * BODY_RADIUS + side * offset
+            for height in RAY_HEIGHTS:
+                hit = self.sim.raycast((start[0], start[1], height), (unit[0], unit[1], 0.0), length - BODY_RADIUS)
+                if hit is not None and hit.thing not in ignore and not hit.thing.startswith("user"):
+                    return True
+        return False
+
+    # -- where things are
+    def _point_of(self, name: str) -> np.ndarray | None:
+        if name in self.scene.places:
+            return np.array(self.scene.places[name].xy)
+        if name in self.scene.furniture:
+            return np.array(self.scene.furniture[name].pose.p[:2])
+        if name in self.people and self.people[name] in self.scene.places:
+            return np.array(self.scene.places[self.people[name]].xy)
+        return None
+
+    def _free_spot(self, box: Box3, preferred: np.ndarray) -> np.ndarray:
+        """``preferred`` if no other thing stands within ``FREE_SPACE`` of it, else the free
+        spot over ``box`` within the arm's reach nearest it (a glass put down where the plate
+        stands knocks the plate off); ``preferred`` when the box is full."""
+        lo, hi = np.array(box.lo), np.array(box.hi)
+        others = np.array([p[:2] for p in (self.sim.object_pose(n).p for n in self.scene.objects
+                                           if n != self.sim.robot_holds)
+                           if np.all(p[:2] > lo[:2] - 0.1) and np.all(p[:2] < hi[:2] + 0.1)
+                           and lo[2] - 0.1 < p[2] < hi[2] + 0.5]).reshape(-1, 2)
+        if not len(others) or np.min(np.linalg.norm(others - preferred, axis=1)) >= FREE_SPACE:
+            return preferred
+        grid = np.array([(x, y) for x in np.arange(lo[0] + 0.08, hi[0] - 0.08 + 1e-9, 0.05)
+                         for y in np.arange(lo[1] + 0.08, hi[1] - 0.08 + 1e-9, 0.05)]).reshape(-1, 2)
+        free = np.all(np.linalg.norm(grid[:, None, :] - others[None, :, :], axis=2) >= FREE_SPACE, axis=1)
+        free &= np.linalg.norm(grid - np.array(self.sim.robot_pose.p[:2]), axis=1) <= REACH
+        if not free.any():
+            return preferred
+        return grid[free][int(np.argmin(np.linalg.norm(grid[free] - preferred, axis=1)))]
+
+    def _surface_point(self, furniture: str) -> tuple[float, float, float]:
+        """A free spot on top of (or inside) a furniture item, towards the robot; for a room
+        ("bring the milk to the kitchen"), the floor just in front of the robot."""
+        box = self.scene.boxes.get(furniture)
+        robot = np.array(self.sim.robot_pose.p[:2])
+        if box is None:
+            ahead = self.sim.robot_pose.axis(0)[:2]
+            spot = robot + (BODY_RADIUS + 0.2) * ahead / max(float(np.linalg.norm(ahead)), 1e-9)
+            return (float(spot[0]), float(spot[1]), 0.08)
+        centre = (np.array(box.lo[:2]) + np.array(box.hi[:2])) / 2
+        toward = robot - centre
+        half = (np.array(box.hi[:2]) - np.array(box.lo[:2])) / 2
+        n = np.linalg.norm(toward)
+        spot = self._free_spot(box, centre + (toward / n * min(0.25, float(np.min(half)) * 0.6) if n > 1e-6 else 0.0))
+        kind = self.scene.furniture[furniture].kind
+        if kind.door is not None and kind.shelves:  # in the fridge or the cupboard: on the shelf nearest the hand
+            top = min(kind.shelves, key=lambda z: abs(z - self.scene.robot.hand[2]))
+        elif any(part.holds_xy(spot) for part in self.scene.part_boxes[furniture]):
+            top = max(part.hi[2] for part in self.scene.part_boxes[furniture] if part.holds_xy(spot))
+        else:
+            top = box.hi[2]
+        return (float(spot[0]), float(spot[1]), float(top) + 0.08)
+
+    def _hands_of(self, person: str) -> tuple[float, float, float]:
+        node = self.scene.places[self.people[person]]
+        return (node.xy[0], node.xy[1], 0.9)
+
+
+def planner_for(scene: Scene, vocabulary: Vocabulary) -> Planner:
+    """The actions planner over this scene's place graph and furniture."""
+    locate = {p.name: p.name for p in scene.places.values()}
+    for name in scene.furniture:
+        stops = [p.name for p in scene.places.values() if p.stop == name]
+        if stops:
+            locate[name] = stops[0]
+    cabinets = [n for n, f in scene.furniture.items() if f.kind.door is not None]
+    return Planner(vocabulary, scene.graph, locate, cabinets)
+
+
+QUEUE_LIMIT = 8
+"""Goals that may wait for the robot at once. A user giving commands faster than the robot
+works would otherwise build a queue it never ends; past the limit the robot says so."""
+REFUSAL = "I cannot take more right now. Please ask me again when I have done some of it."
+"""What the robot says to a goal over :data:`QUEUE_LIMIT`."""
+RESULTS_KEPT = 64
+"""Finished goals the robot keeps (the latest): each holds its plan's world model, and a long
+session must not grow by one per goal."""
+
+
+class Robot:
+    """The robot: goals queue up and are carried out one after the other, as time passes.
+
+    The queue is bounded (:data:`QUEUE_LIMIT`) and a goal equal to one already waiting is
+    merged with it; each refusal and merge is an event, so no goal vanishes without a word.
+    """
+
+    def __init__(self, planner: Planner, body: SimBody) -> None:
+        self.planner = planner
+        self.body = body
+        self.queue: list[tuple[float, CD]] = []
+        self.current: Execution | None = None
+        self.started = 0.0
+        """When the goal under way began, seconds."""
+        self.results: list[Execution] = []
+        """The last :data:`RESULTS_KEPT` goals carried out or given up, oldest first."""
+        self.dropped: list[CD] = []
+        """Goals given up unfinished by :meth:`drop` (the session ran out of time for them)."""
+
+    @property
+    def busy(self) -> bool:
+        return self.current is not None or bool(self.queue)
+
+    def submit(self, goal: CD, t: float, speaker: str = "user") -> list[Event]:
+        """Queue a goal; the events that say what became of it when it is not simply queued."""
+        if any(waiting == goal for _, waiting in self.queue):
+            return [Event(t, "planner", goal, "goal merged: the same goal is waiting already",
+                          {"goal": str(goal), "merged": True})]
+        if len(self.queue) >= QUEUE_LIMIT:
+            return [Event(t, "say", CD.of("SPEAK", actor="robot", object=Quote(REFUSAL), to=speaker), REFUSAL,
+                          {"refused": str(goal), "to": speaker})]
+        self.queue.append((t, goal))
+        return []
+
+    def advance(self, t: float, dt: float) -> list[Event]:
+        events: list[Event] = []
+        if self.current is None and self.queue:
+            _, goal = self.queue.pop(0)
+            self.started = t
+            self.current = self.planner.start(goal, self.body, t)
+        if self.current is not None:
+            events += self.current.advance(t, dt)
+            if self.current.done:
+                self.results.append(self.current)
+                del self.results[:-RESULTS_KEPT]
+                self.current = None
+        return events
+
+    def drop(self, t: float, why: str, waiting: bool = False) -> list[Event]:
+        """Give up the goal under way (and with ``waiting`` every queued one too), one
+        ``goal dropped`` event each; what the hand holds stays in it."""
+        goals = ([self.current.goal] if self.current is not None else []) + \
+            ([goal for _, goal in self.queue] if waiting else [])
+        if self.current is not None:
+            self.body.doing = None
+            self.current = None
+        if waiting:
+            self.queue.clear()
+        self.dropped += goals
+        return [Event(t, "planner", goal, f"goal dropped: {why}", {"goal": str(goal), "ok": False, "dropped": True})
+                for goal in goals]

@@ -1,0 +1,323 @@
+"""Percepts from the simulation's state, as CDs (the paper's section 5 virtual kitchen).
+
+Each frame perception reads the SAPIEN state after the step and reports, once each:
+
+- PTRANS of the user between rooms and to a furniture stop, from the head position;
+- ATTEND when a hand points (arm out, finger on the eye-hand line, held still) and the ray
+  rests on the same thing for a dwell. The ray is the eye-hand line and the finger, with the
+  face's direction when it looks where the hand points (people look at what they point at:
+  two rough cues are better than one). SAPIEN's raycast on the live geometry finds what the
+  ray meets; since pointing is rough (several degrees), the thing meant is the visible one
+  whose aim point lies nearest the ray within a cone (an object's middle; for furniture the
+  free part of it a person would point at from there, ``Scene.aim_from``), else what the ray
+  hit (a point on a surface names its furniture, on the floor or a wall its room);
+- GRASP when a hand closes on an object, PTRANS from the hands to where it comes to rest;
+- MOVE of a hand to a handle, PROPEL when a held door turns;
+- PTRANS of what a tipped container holds into the container under its top (milk to glass).
+
+Speech records become ``speech`` events carrying their N-best list. Nothing here is random:
+the same trajectory gives the same events.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core.cd import CD, NIL
+from ..core.events import Event
+from ..core.geometry import angles_from, unit
+from .scene import PerceptionParams, Scene
+from .sim import Hit, Sim, SimState
+from .trajectory import HANDS, SpeechRecord
+from ..core.vocabulary import Vocabulary
+
+POINTING_OBJECT = "hand"
+"""The OBJECT of a pointing ATTEND, as the lexicon's pointing verbs write it."""
+
+
+def speech_event(record: SpeechRecord) -> Event:
+    """A speech record as an event: ``3.20 speech "robot bring the mail" 0.61 | ...``."""
+    text = " | ".join(f'"{s}" {p:.2f}' for s, p in record.nbest) or f"audio {record.audio}"
+    data = {"nbest": [[s, p] for s, p in record.nbest]}
+    if record.audio:
+        data["audio"] = record.audio
+    return Event(record.t, "speech", None, text, data)
+
+
+@dataclass
+class _Dwell:
+    """A value that must hold for a while before it counts."""
+
+    value: str = ""
+    since: float = 0.0
+
+    def update(self, value: str, t: float) -> float:
+        """How long ``value`` has held by ``t``."""
+        if value != self.value:
+            self.value, self.since = value, t
+        return t - self.since
+
+
+@dataclass
+class _Hand:
+    trail: deque = field(default_factory=deque)
+    aim: _Dwell = field(default_factory=_Dwell)
+    attended: str = ""
+    idle_since: float | None = None
+    holding: str = ""
+    handle_near: str = ""
+    door: str = ""
+    door_start: float = 0.0
+    propelled: bool = False
+    pour: _Dwell = field(default_factory=_Dwell)
+    poured: str = ""
+
+
+def pointing_ray(eye_finger: np.ndarray, face: np.ndarray, p: PerceptionParams) -> np.ndarray:
+    """The direction a gesture points: the eye-hand line and the finger (``eye_finger``),
+    with the face's direction mixed in when it looks where the hand points."""
+    if float(np.dot(face, eye_finger)) < math.cos(p.gaze_cone):
+        return eye_finger
+    return unit((1.0 - p.gaze_weight) * eye_finger + p.gaze_weight * face)
+
+
+def in_sight(sim: Sim, eye: np.ndarray, name: str, point: np.ndarray, furniture: bool) -> bool:
+    """Whether the user at ``eye`` sees ``name`` at ``point``: a ray there meets it (for
+    furniture, any part of it near the point)."""
+    seen = sim.raycast(eye, point - eye, float(np.linalg.norm(point - eye)) + 0.5)
+    return seen is not None and (seen.thing == name or (furniture and
+                                                        float(np.linalg.norm(np.subtract(seen.point, point))) < 0.15))
+
+
+class Perceiver:
+    """Turns each simulated frame into percept events for one user."""
+
+    def __init__(self, scene: Scene, vocabulary: Vocabulary, sim: Sim, user: str, rate_hz: float) -> None:
+        self.scene = scene
+        self.vocab = vocabulary
+        self.sim = sim
+        self.user = user
+        self.hands_atom = vocabulary[user].hands if user in vocabulary else f"{user}-hands"
+        self.p = scene.perception
+        self.window = max(1, round(self.p.point_window * rate_hz))
+        stops = [pl for pl in scene.places.values() if pl.stop]
+        self.stop_names = [pl.stop for pl in stops]
+        self.stop_xy = np.array([pl.xy for pl in stops])
+        self.stop_r2 = np.array([pl.radius ** 2 for pl in stops])
+        self.furniture_names = list(scene.furniture)
+        boxes = [scene.boxes[n] for n in self.furniture_names]
+        self.furniture_centres = np.array([(np.array(b.lo) + b.hi) / 2 for b in boxes])
+        self.furniture_radii = np.array([np.linalg.norm(np.subtract(b.hi, b.lo)) / 2 for b in boxes])
+        self.cabinets = [(n, f.pose.p[:2]) for n, f in scene.furniture.items() if f.kind.door]
+        self.containers = [n for n in scene.objects if vocabulary.in_category(n, "container")]
+        self.room = ""
+        self.place = ""
+        self.at_stop = ""
+        self.room_dwell = _Dwell()
+        self.stop_dwell = _Dwell()
+        self.hands = {h: _Hand() for h in HANDS}
+        self.settling: list[tuple[str, float]] = []
+        self._aims_for: tuple[bytes, bytes] = (b"", b"")
+        self._aims: dict[int, np.ndarray] = {}
+        """Furniture aim points worked out from where the user stood (``_furniture_aims``)."""
+        self.started = False
+
+    def _cd(self, t: float, cd: CD, **data: object) -> Event:
+        return Event(t, "perception", cd, "", dict(data))
+
+    def step(self, s: SimState) -> list[Event]:
+        out: list[Event] = []
+        self._whereabouts(s, out)
+        for h in HANDS:
+            self._hand(h, s, out)
+        self._settle(s, out)
+        return out
+
+    # ------------------------------------------------------------------ the user's place
+
+    def _whereabouts(self, s: SimState, out: list[Event]) -> None:
+        x, y = s.head.p[0], s.head.p[1]
+        room = self.scene.room_at(x, y)
+        d2 = ((self.stop_xy - (x, y)) ** 2).sum(axis=1)
+        i = int(np.argmin(d2))
+        stop = self.stop_names[i] if d2[i] <= self.stop_r2[i] else ""
+        if not self.started:
+            self.started = True
+            self.room, self.at_stop = room, stop
+            self.place = stop or room
+            self.room_dwell.update(room, s.t)
+            self.stop_dwell.update(stop, s.t)
+            return
+        if room and room != self.room and self.room_dwell.update(room, s.t) >= self.p.room_dwell:
+            out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=self.user, from_=self.room or NIL, to=room)))
+            self.room = self.place = room
+        elif room == self.room:
+            self.room_dwell.update(room, s.t)
+        held = self.stop_dwell.update(stop, s.t)
+        if stop != self.at_stop and (not stop or held >= self.p.stop_dwell):
+            if stop:
+                origin = self.place if self.place != stop else self.room
+                out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=self.user, from_=origin, to=stop)))
+                self.place = stop
+            self.at_stop = stop
+
+    # ------------------------------------------------------------------ hands
+
+    def _hand(self, h: str, s: SimState, out: list[Event]) -> None:
+        st = self.hands[h]
+        hand = s.hands[h]
+        st.trail.append(hand.p)
+        if len(st.trail) > self.window + 1:
+            st.trail.popleft()
+        held = s.held.get(h, "")
+        if held != st.holding:
+            if held:
+                where = self.scene.support_at(self.sim.object_pose(held).p)
+                out.append(self._cd(s.t, CD.of("GRASP", actor=self.user, object=held, from_=where, to=self.hands_atom)))
+            if st.holding:
+                self.settling.append((st.holding, s.t))
+            st.holding, st.poured = held, ""
+        self._handles(h, st, s, out)
+        if held and self.scene.objects[held].kind.pours:
+            self._pour(held, st, s, out)
+        if not held and h not in s.handles:
+            self._point(h, st, s, out)
+        else:
+            st.aim.update("", s.t)
+
+    def _handles(self, h: str, st: _Hand, s: SimState, out: list[Event]) -> None:
+        hand = s.hands[h].p
+        near = ""
+        for cab, xy in self.cabinets:
+            if (hand[0] - xy[0]) ** 2 + (hand[1] - xy[1]) ** 2 < 2.0 and \
+                    math.dist(self.sim.handle_position(cab), hand) < self.p.handle_near:
+                near = cab
+        if near and near != st.handle_near:
+            out.append(self._cd(s.t, CD.of("MOVE", actor=self.user, object=self.hands_atom, to=f"{near}-handle")))
+            st.handle_near = near
+        elif not near and st.handle_near and \
+                math.dist(self.sim.handle_position(st.handle_near), hand) > 2.5 * self.p.handle_near:
+            st.handle_near = ""
+        door = s.handles.get(h, "")
+        if door != st.door:
+            st.door, st.door_start, st.propelled = door, s.doors.get(door, 0.0), False
+        if door and not st.propelled and abs(s.doors[door] - st.door_start) >= self.p.door_moved:
+            st.propelled = True
+            opening = s.doors[door] > st.door_start
+            out.append(self._cd(s.t, CD.of("PROPEL", actor=self.user, object=door, from_=self.hands_atom),
+                                door="opens" if opening else "closes"))
+
+    def _pour(self, held: str, st: _Hand, s: SimState, out: list[Event]) -> None:
+        pose = self.sim.object_pose(held)
+        up = pose.axis(2)
+        into = ""
+        if math.acos(max(-1.0, min(1.0, float(up[2])))) >= self.p.pour_tilt:
+            top = pose.transform((0, 0, self.scene.objects[held].kind.size[2] / 2))
+            for c in self.containers:
+                if c == held:
+                    continue
+                cp = self.sim.object_pose(c)
+                kind = self.scene.objects[c].kind
+                rim = cp.p[2] + kind.size[2] / 2
+                if (math.hypot(top[0] - cp.p[0], top[1] - cp.p[1]) <= kind.size[0] / 2 + self.p.pour_reach
+                        and 0.0 <= top[2] - rim <= 0.3):
+                    into = c
+                    break
+        if st.pour.update(into, s.t) >= self.p.pour_dwell and into and into != st.poured:
+            st.poured = into
+            out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=held, from_=held, to=into)))
+
+    def _point(self, h: str, st: _Hand, s: SimState, out: list[Event]) -> None:
+        target, hit = self._aim(h, st, s)
+        if not target:
+            if st.idle_since is None:
+                st.idle_since = s.t
+            if s.t - st.idle_since > self.p.point_dwell:
+                st.attended = ""
+            st.aim.update("", s.t)
+            return
+        st.idle_since = None
+        if st.aim.update(target, s.t) >= self.p.point_dwell and target != st.attended:
+            st.attended = target
+            assert hit is not None
+            out.append(self._cd(s.t, CD.of("ATTEND", actor=self.user, object=POINTING_OBJECT, to=target),
+                                hit=[round(v, 2) for v in hit.point], hand=h))
+
+    def _aim(self, h: str, st: _Hand, s: SimState) -> tuple[str, Hit | None]:
+        """What the hand points at now, or ""."""
+        hand, head = s.hands[h], s.head
+        # The cheap tests first (on tuples): most frames point at nothing.
+        if len(st.trail) <= self.window:
+            return "", None
+        reach = math.dist(hand.p, head.p)
+        if reach < self.p.point_min_arm or (hand.p[2] - head.p[2]) / reach < -math.sin(self.p.point_max_down):
+            return "", None
+        if math.dist(st.trail[-1], st.trail[0]) / self.p.point_window > self.p.point_steady:
+            return "", None
+        eye_hand = np.subtract(hand.p, head.p) / reach
+        finger = hand.axis(0)
+        if float(np.dot(finger, eye_hand)) < math.cos(self.p.point_finger):
+            return "", None
+        ray = pointing_ray(unit(eye_hand + finger), head.axis(0), self.p)
+        hit = self.sim.raycast(hand.p, ray)
+        if hit is None or hit.distance < self.p.point_reach:
+            return "", None
+        return self._meant(head.position, ray, hit, s), hit
+
+    def _meant(self, eye: np.ndarray, ray: np.ndarray, hit: Hit, s: SimState) -> str:
+        """The thing in the user's sight whose aim point is nearest the ray (within the
+        cone), else the thing the ray hit."""
+        held = set(s.held.values())
+        objects = [n for n in self.scene.objects if n not in held]
+        people = self.sim.people_present()
+        names = self.furniture_names + objects + list(people)
+        things = np.array([self.sim.object_pose(n).position for n in objects] + list(people.values()))
+        points = np.vstack([self._furniture_aims(eye, ray, things), things])
+        cos = np.cos(angles_from(eye, points, ray))
+        inside = np.flatnonzero(cos >= math.cos(self.p.point_cone))
+        for i in inside[np.argsort(-cos[inside])][:6]:
+            if in_sight(self.sim, eye, names[i], points[i], names[i] in self.scene.furniture):
+                return names[i]
+        return self._name(hit, ray)
+
+    def _furniture_aims(self, eye: np.ndarray, ray: np.ndarray, things: np.ndarray) -> np.ndarray:
+        """Where the user would point to show each furniture item from ``eye`` (as the user
+        simulator does: ``Scene.aim_from``); worked out only for items near the ray, the
+        others keep their fixed aim point."""
+        dist = np.linalg.norm(self.furniture_centres - eye, axis=1)
+        size = np.arcsin(np.clip(self.furniture_radii / dist, 0.0, 1.0))
+        near = angles_from(eye, self.furniture_centres, ray) - size < math.radians(self.p.point_cone)
+        aims = self.scene.furniture_aims.copy()
+        where = (np.round(eye, 2).tobytes(), np.round(things, 2).tobytes())
+        if where != self._aims_for:
+            self._aims_for, self._aims = where, {}
+        for i in np.flatnonzero(near):
+            if i not in self._aims:
+                self._aims[i] = self.scene.aim_from(self.furniture_names[i], eye, things)
+            aims[i] = self._aims[i]
+        return aims
+
+    def _name(self, hit: Hit, direction: np.ndarray) -> str:
+        """The thing a ray hit: an object, a furniture item (any part of it), the robot, or
+        the room whose floor or wall it met."""
+        thing = hit.thing
+        if thing in self.scene.objects or thing in self.scene.furniture or thing in self.scene.people or thing == "robot":
+            return thing
+        back = np.array(hit.point) - 0.15 * direction / np.linalg.norm(direction)
+        return self.scene.room_at(back[0], back[1])
+
+    # ------------------------------------------------------------------ released things
+
+    def _settle(self, s: SimState, out: list[Event]) -> None:
+        still = []
+        for name, since in self.settling:
+            if self.sim.object_resting(name) or s.t - since >= self.p.settle_timeout:
+                where = self.scene.support_at(self.sim.object_pose(name).p)
+                out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=name, from_=self.hands_atom, to=where)))
+            else:
+                still.append((name, since))
+        self.settling = still

@@ -1,0 +1,1 @@
+"""Sentences into CDs: the verb lexicon and the reader."""

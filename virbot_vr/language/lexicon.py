@@ -1,0 +1,167 @@
+"""The verb lexicon: each verb's frames (CD templates with roles), the word lists
+that name nothing, the phrase table of the vocabulary; read from ``lexicon.toml`` with
+every mistake placed at its file and line."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..core.cd import CD, parse_all, variables
+from ..core.errors import VirbotError
+from ..core.files import display, load_toml, scene_dir
+from ..core.vocabulary import Vocabulary, words
+
+ROLES = frozenset({"object", "place", "person", "companion", "source", "target", "message",
+                   "subject", "purpose"})
+FRAME_VARIABLES = frozenset({f"?{r}" for r in ROLES} | {"?actor", "?speaker", "?hands"})
+"""What a frame's CD may say with a variable: a role, who acts, who speaks, the actor's hands
+(:meth:`Language._clause_cds` fills exactly these). Any other ``?word`` would stay unfilled and
+become NIL: a robot saying "NIL" for a misspelt ``?mesage``."""
+PREPOSITIONS = ("goal", "source", "with", "for", "transparent")
+DEICTICS = ("place_deictic", "thing_deictic", "person_deictic")
+_WORD_LISTS = ("ignore", *PREPOSITIONS, *DEICTICS, "speaker", "robot", "clause", "anaphoric",
+               "yes_no", "determiners")
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One reading of a verb: the roles it needs and the CD templates they fill."""
+
+    needs: frozenset[str]
+    cds: tuple[CD, ...]
+    """Usually one CD; a few readings are a short sequence ("look for X in R": go to R, then
+    look), written one after the other in the frame's ``cd``."""
+
+
+@dataclass(frozen=True)
+class Verb:
+    name: str
+    frames: tuple[Frame, ...]
+    message: bool = False
+    """True for tell/say: the words after the verb are the quoted message."""
+
+
+@dataclass(frozen=True)
+class Lexicon:
+    """Phrase table, verbs and replies, read from the lexicon file and the vocabulary."""
+
+    phrases: dict[tuple[str, ...], tuple[str, str]] = field(hash=False)
+    longest: int
+    verbs: dict[str, Verb] = field(hash=False)
+    repeat: str
+    anaphoric: frozenset[str]
+    determiners: frozenset[str] = frozenset()
+    """Words after which a name must follow ("the ..."): an unknown word there is a thing
+    nobody here knows, so the hypothesis makes no sense (misheard "the farther")."""
+
+
+def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
+    """Read the verb lexicon; every mistake names the file and line."""
+    path = path or scene_dir() / "lexicon.toml"
+    data, lines = load_toml(path)
+    where = display(path)
+
+    def line_containing(text: str, start: int = 0) -> int | None:
+        for i, line in enumerate(lines[start:], start + 1):
+            if text in line:
+                return i
+        return None
+
+    def fail(msg: str, near: str) -> VirbotError:
+        return VirbotError(msg, where, line_containing(near))
+
+    phrases: dict[tuple[str, ...], tuple[str, str]] = {}
+
+    def add(phrase: str, kind: str, value: str, near: str) -> None:
+        key = tuple(words(phrase).split())
+        if not key:
+            raise fail(f"empty phrase in {kind}", near)
+        old = phrases.get(key)
+        if old is not None and old != (kind, value):
+            raise fail(f"{phrase!r} is both {old[0]} {old[1]!r} and {kind} {value!r}", f'"{phrase}"')
+        phrases[key] = (kind, value)
+
+    known = set(data) - {"words", "verbs", "replies"}
+    if known:
+        raise fail(f"unknown section [{sorted(known)[0]}]", f"[{sorted(known)[0]}")
+    word_lists = data.get("words", {})
+    for kind, items in word_lists.items():
+        if kind not in _WORD_LISTS:
+            raise fail(f"unknown word list {kind!r} (lists: {', '.join(_WORD_LISTS)})", f"{kind} =")
+        if not isinstance(items, list) or not all(isinstance(x, str) for x in items):
+            raise fail(f"{kind} must be a list of strings", f"{kind} =")
+    # Entities first: an alias such as "the father" outranks the ignored word "the".
+    for entry in vocabulary:
+        for alias in entry.aliases:
+            phrases.setdefault(tuple(alias.split()), ("entity", entry.name))
+    for entry in vocabulary:
+        if entry.kind in ("object", "furniture"):
+            for alias in entry.aliases:
+                phrases.setdefault(tuple(plural(alias).split()), ("entity", entry.name))
+    for kind in _WORD_LISTS:
+        if kind in ("anaphoric", "determiners"):  # properties of words, not words of their own
+            continue
+        for phrase in word_lists.get(kind, []):
+            key = tuple(words(phrase).split())
+            if phrases.get(key, ("", ""))[0] == "entity":
+                continue  # a name is a name: "hall" stays the hallway
+            add(phrase, kind, words(phrase), f'"{phrase}"')
+
+    verbs: dict[str, Verb] = {}
+    for name, spec in data.get("verbs", {}).items():
+        head = f"[verbs.{name}]"
+        head_line = line_containing(head) or 0
+        if (not isinstance(spec, dict) or not isinstance(spec.get("words"), list) or not spec["words"]
+                or not all(isinstance(w, str) for w in spec["words"])):
+            raise fail(f"verb {name}: needs a non-empty list of words (strings)", head)
+        if not isinstance(spec.get("frames", []), list):
+            raise fail(f"verb {name}: frames must be a list of {{cd = \"(...)\"}} tables", head)
+        frames = []
+        for f in spec.get("frames", []):
+            text = f.get("cd") if isinstance(f, dict) else None
+            line = line_containing(str(text), head_line) if text else head_line or None
+            if not isinstance(text, str):
+                raise VirbotError(f"verb {name}: each frame needs a cd = \"(...)\"", where, line)
+            try:
+                cds = tuple(parse_all(text, where))
+            except VirbotError as e:
+                raise VirbotError(e.message, where, line) from None
+            if not cds:
+                raise VirbotError(f"verb {name}: a frame's cd holds no CD", where, line)
+            unknown = sorted(set().union(*(variables(cd) for cd in cds)) - FRAME_VARIABLES)
+            if unknown:
+                raise VirbotError(f"verb {name}: unknown role {unknown[0]!r} in the frame's cd (roles: "
+                                  f"{', '.join(sorted(FRAME_VARIABLES))})", where, line)
+            needs = f.get("needs", [])
+            bad = [n for n in needs if not isinstance(n, str) or n not in ROLES] if isinstance(needs, list) \
+                else [str(needs)]
+            if bad:
+                raise VirbotError(f"verb {name}: unknown role {bad[0]!r} (roles: {', '.join(sorted(ROLES))})",
+                                  where, line)
+            frames.append(Frame(frozenset(needs), cds))
+        if not frames:
+            raise fail(f"verb {name}: needs at least one frame", head)
+        verbs[name] = Verb(name, tuple(frames), bool(spec.get("message", False)))
+        for w in spec["words"]:
+            add(w, "verb", name, f'"{w}"')
+    repeat = data.get("replies", {}).get("repeat")
+    if not isinstance(repeat, str):
+        raise VirbotError("[replies] needs repeat = \"...\" (what the robot says when lost)", where, None)
+    return Lexicon(phrases, max(len(k) for k in phrases), verbs, repeat,
+                   frozenset(words(w) for w in word_lists.get("anaphoric", [])),
+                   frozenset(words(w) for w in word_lists.get("determiners", [])))
+
+
+def plural(phrase: str) -> str:
+    """The regular English plural of a phrase's last word (knife -> knives, glass -> glasses)."""
+    head, _, last = phrase.rpartition(" ")
+    if last.endswith(("s", "sh", "ch", "x")):
+        last += "es"
+    elif last.endswith("fe"):
+        last = last[:-2] + "ves"
+    elif last.endswith("y") and last[-2:-1] not in "aeiou":
+        last = last[:-1] + "ies"
+    else:
+        last += "s"
+    return f"{head} {last}" if head else last

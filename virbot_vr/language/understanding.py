@@ -1,0 +1,399 @@
+"""Natural language understanding: a sentence becomes CDs, the paper's two-step process.
+
+1. Find the main verb and take its primitive from the verb lexicon (``lexicon.toml``).
+2. Fill the slots from the rest of the sentence: the things named, the prepositions before
+   them, deictic words (left NIL for fusion), the speaker.
+
+Everything a recogniser or a polite person adds and that names nothing (please, now, as fast
+as you can, uh, repeated words) is dropped, so many sentences give the same CD. An N-best list
+is read best first; the first hypothesis that makes sense wins, and when none does the robot
+asks the user to repeat.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+from ..core.cd import CD, NIL, Quote, substitute, variables
+from ..core.files import scene_dir
+from ..core.vocabulary import Vocabulary, load_vocabulary
+from .lexicon import DEICTICS, PREPOSITIONS, Lexicon, Verb, load_lexicon
+
+@dataclass(frozen=True)
+class Token:
+    """A word or phrase of the sentence, recognised as one thing."""
+
+    kind: str
+    """entity, verb, unknown, or one of the lexicon's word lists (goal, thing_deictic...)."""
+    value: str
+    """The entity's or verb's canonical name; the words themselves otherwise."""
+    start: int
+    end: int
+    """Word positions [start, end) in the normalised sentence."""
+
+
+@dataclass(frozen=True)
+class Reading:
+    """What one hypothesis means, or why it means nothing."""
+
+    hypothesis: str
+    cds: tuple[CD, ...]
+    problem: str = ""
+    """Empty when the hypothesis makes sense in the house; otherwise why not."""
+    ignored: tuple[str, ...] = ()
+    """Words that named nothing known (insertions, unknown words)."""
+
+    @property
+    def ok(self) -> bool:
+        return not self.problem
+
+
+@dataclass(frozen=True)
+class Choice:
+    """The outcome of an N-best list: the chosen reading (None: ask to repeat) and every
+    reading with the reason it was kept or rejected."""
+
+    chosen: Reading | None
+    readings: tuple[Reading, ...]
+    verdicts: tuple[str, ...]
+    cds: tuple[CD, ...]
+
+
+# ----------------------------------------------------------------------------- the reader
+
+_VARIABLE = re.compile(r"(\?[a-z][\w'-]*)")
+_PUNCT = str.maketrans({c: " " for c in ",.;:!?¿¡()[]{}\"“”/\\*&+=<>|~`_"} | {"’": "'"})
+
+
+def normalise(text: str) -> list[str]:
+    """Lower-case words, punctuation dropped, consecutive repeats merged ("the the")."""
+    out: list[str] = []
+    for w in text.translate(_PUNCT).lower().replace("-", " ").split():
+        w = w.strip("'")
+        if w and (not out or out[-1] != w):
+            out.append(w)
+    return out
+
+
+@dataclass
+class _Roles:
+    """The roles one clause provides; None means absent, NIL means deictic."""
+
+    objects: list[str] = field(default_factory=list)
+    goal_place: str | None = None
+    bare_place: str | None = None
+    goal_person: str | None = None
+    bare_person: str | None = None
+    companion: str | None = None
+    source: str | None = None
+    target: str | None = None
+    subject: str | None = None
+    message: str | None = None
+    purpose: str | None = None
+
+    def values(self) -> dict[str, str | None]:
+        return {
+            "place": self.goal_place if self.goal_place is not None else self.bare_place,
+            "person": self.goal_person if self.goal_person is not None else self.bare_person,
+            "companion": self.companion, "source": self.source, "target": self.target,
+            "subject": self.subject, "message": self.message, "purpose": self.purpose,
+        }
+
+
+class Language:
+    """Reads sentences against one vocabulary and lexicon (built once, then cheap to call)."""
+
+    def __init__(self, vocabulary: Vocabulary, lexicon: Lexicon) -> None:
+        self.vocabulary = vocabulary
+        self.lexicon = lexicon
+
+    # -- step 0: words to tokens
+    def tokens(self, ws: Sequence[str]) -> list[Token]:
+        phrases, out, i = self.lexicon.phrases, [], 0
+        while i < len(ws):
+            for n in range(min(self.lexicon.longest, len(ws) - i), 0, -1):
+                hit = phrases.get(tuple(ws[i:i + n]))
+                if hit:
+                    out.append(Token(hit[0], hit[1], i, i + n))
+                    i += n
+                    break
+            else:
+                out.append(Token("unknown", ws[i], i, i + 1))
+                i += 1
+        return out
+
+    def content(self, text: str) -> str:
+        """The words that carry meaning, canonical: names and verbs as the lexicon names them,
+        prepositions and pronouns by their kind, fillers dropped ("Robot, please come into the
+        kitchen" -> "robot go goal kitchen"). ?variables stay. Scripts compare quotes this way."""
+        out: list[str] = []
+        for piece in _VARIABLE.split(text):
+            if _VARIABLE.fullmatch(piece):
+                out.append(piece)
+                continue
+            for t in self.tokens(normalise(piece)):
+                if t.kind not in ("ignore", "clause"):
+                    out.append(t.value if t.kind in ("entity", "verb", "unknown") else t.kind)
+        return " ".join(out)
+
+    def read(self, hypothesis: str, speaker: str = "user") -> Reading:
+        """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
+        ws = normalise(hypothesis)
+        toks = self.tokens(ws)
+        ignored = tuple(t.value for t in toks if t.kind == "unknown")
+        clauses = self._clauses(toks)
+        if not any(t.kind == "verb" for t in toks):
+            return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
+        unnamed = self._unknown_name(toks)
+        if unnamed:
+            return Reading(hypothesis, (), f"{unnamed!r} names nothing in the house", ignored)
+        cds: list[CD] = []
+        last_object: str | None = None
+        asks = bool(toks) and toks[0].kind == "yes_no"
+        for clause in clauses:
+            got, problem = self._clause_cds(clause, ws, speaker, last_object)
+            if problem:
+                return Reading(hypothesis, tuple(cds), problem, ignored)
+            cds.extend(cd.with_slot("MODE", "?") if asks else cd for cd in got)
+            for cd in got:
+                # What "it" means next: the thing moved or grasped, or the thing looked for
+                # ("look for the cloth and deliver it to me": ATTEND's TO).
+                for obj in (cd.get("OBJECT"), cd.get("TO") if cd.primitive == "ATTEND" else None):
+                    if isinstance(obj, str) and self.vocabulary.kind(obj) == "object":
+                        last_object = obj
+                        break
+        return Reading(hypothesis, tuple(cds), "", ignored)
+
+    def _unknown_name(self, toks: list[Token]) -> str:
+        """An unknown word right where a name belongs: after "the" or a preposition (outside
+        the words of a message, which may say anything)."""
+        verb: Verb | None = None
+        for i, (a, b) in enumerate(zip(toks, toks[1:])):
+            if a.kind == "verb":
+                verb = self.lexicon.verbs[a.value]
+            if verb is not None and verb.message:
+                continue
+            after = toks[i + 2] if i + 2 < len(toks) else None
+            modifies = after is not None and after.kind in ("entity", "unknown", *DEICTICS)
+            if a.kind == "ignore" and a.value in self.lexicon.determiners and b.kind == "unknown" \
+                    and not modifies:  # "the red cup": an adjective, not a name
+                return b.value
+        return ""
+
+    def _clauses(self, toks: list[Token]) -> list[list[Token]]:
+        """Split at "and then"...; a part with no verb of its own shares the previous verb
+        ("bring the milk and the eggs"). A second verb starts a clause of its own too, since
+        recognisers give no commas ("go to the table look for the cloth and deliver it"),
+        except after tell/say, whose words up to the next "and" are the message."""
+        parts: list[list[Token]] = [[]]
+        for t in toks:
+            if t.kind == "clause":
+                parts.append([])
+            elif t.kind != "ignore":
+                first = next((x for x in parts[-1] if x.kind == "verb"), None)
+                if t.kind == "verb" and first is not None and not self.lexicon.verbs[first.value].message:
+                    parts.append([])
+                parts[-1].append(t)
+        merged: list[list[Token]] = []
+        for part in parts:
+            if not part:
+                continue
+            if merged and not any(t.kind == "verb" for t in part):
+                merged[-1].extend(part)
+            else:
+                merged.append(part)
+        return merged
+
+    # -- steps 1 and 2 for one clause
+    def _clause_cds(self, clause: list[Token], ws: list[str], speaker: str,
+                    last_object: str | None) -> tuple[list[CD], str]:
+        verb_at = next((i for i, t in enumerate(clause) if t.kind == "verb"), None)
+        if verb_at is None:
+            return [], "a clause without a verb"
+        verb = self.lexicon.verbs[clause[verb_at].value]
+        roles = _Roles()
+        for t in clause[:verb_at]:
+            who = self._person(t, speaker)
+            if who and who != "robot" and roles.subject is None:
+                roles.subject = who
+        after = clause[verb_at + 1:]
+        if verb.message:
+            after = self._take_message(verb, after, ws, roles, speaker)
+        self._fill(after, roles, speaker, last_object)
+        values = roles.values()
+        objects = roles.objects or [None]
+        present = {k for k, v in values.items() if v is not None}
+        if roles.objects:
+            present.add("object")
+        # A frame that takes the target takes a bare place as that target, not also as where:
+        # "push the chair" pushes the chair; "look at the tv" is no "look for X in R".
+        bare_target = roles.goal_place is None and values["place"] == roles.target
+        for frame in verb.frames:
+            uses = set().union(*(variables(cd) for cd in frame.cds))
+            have = present - {"place"} if "?target" in uses and bare_target else present
+            if frame.needs <= have:
+                break
+        else:
+            return [], f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}"
+        if "?target" in uses and bare_target:
+            values["place"] = None
+        actor = roles.subject or "robot"
+        entry = self.vocabulary.entries.get(actor)
+        base = {"?actor": actor, "?speaker": speaker,
+                "?hands": entry.hands if entry and entry.hands else f"{actor}-hands",
+                **{f"?{k}": (NIL if v is None else v) for k, v in values.items()}}
+        if roles.message is not None:
+            base["?message"] = Quote(roles.message)
+        cds = []
+        for obj in (objects if "?object" in uses else objects[:1]):
+            for template in frame.cds:
+                bound = substitute(template, {**base, "?object": NIL if obj is None else obj})
+                cds.append(substitute(bound, {v: NIL for v in variables(bound)}))
+        return cds, ""
+
+    def _person(self, t: Token, speaker: str) -> str | None:
+        if t.kind == "speaker":
+            return speaker
+        if t.kind == "robot":
+            return "robot"
+        if t.kind == "entity" and self.vocabulary.kind(t.value) in ("person", "robot"):
+            return t.value
+        return None
+
+    def _names_person(self, t: Token, speaker: str) -> bool:
+        """A word for a person, named or not ("Mary", "me", "the person", "waving")."""
+        return (self._person(t, speaker) is not None or t.kind == "person_deictic"
+                or (t.kind == "entity" and self.vocabulary.kind(t.value) == "gesture"))
+
+    def _take_message(self, verb: Verb, after: list[Token], ws: list[str], roles: _Roles,
+                      speaker: str) -> list[Token]:
+        """Split "tell the father that the food is ready" into the recipient and the quoted
+        message; the message keeps the words as said."""
+        rest = list(after)
+        recipient: list[Token] = []
+        if rest and self._person(rest[0], speaker):          # tell PERSON ...
+            recipient, rest = rest[:1], rest[1:]
+        else:                                                 # say ... to PERSON
+            # The message ends at the last "to" followed only by words for one person
+            # ("to the person waving"), perhaps with where they are ("at the sink": that
+            # needs no slot, reaching the recipient is the planner's part).
+            end = len(rest)
+            if end >= 2 and rest[-2].kind in ("goal", "transparent") and self._is_place(rest[-1]):
+                end -= 2
+            at = end
+            while at > 0 and self._names_person(rest[at - 1], speaker):
+                at -= 1
+            if 0 < at < end and rest[at - 1].kind == "goal":
+                recipient, rest = rest[at - 1:at + 1], rest[:at - 1]
+        if rest:
+            # The message is the words as said, those the clause ignores too ("tell dad to go
+            # to the kitchen": "to go" is a filler elsewhere).
+            start = recipient[0].end if recipient and recipient[0] is after[0] else rest[0].start
+            said = list(ws[start:rest[-1].end])
+            while said and said[0] in ("that", "to", "about"):
+                said.pop(0)
+            if said:
+                roles.message = " ".join(said)
+        return recipient
+
+    def _is_place(self, t: Token) -> bool:
+        return t.kind == "place_deictic" or (t.kind == "entity" and self.vocabulary.kind(t.value) in ("room", "furniture"))
+
+    def _fill(self, toks: list[Token], roles: _Roles, speaker: str, last_object: str | None) -> None:
+        prep: str | None = None
+        for t in toks:
+            if t.kind in PREPOSITIONS:
+                prep = None if t.kind == "transparent" else t.kind
+                continue
+            if t.kind in ("unknown", "verb"):
+                continue
+            value, kind = self._mention(t, speaker, last_object)
+            if kind is None:
+                continue
+            if prep is None and roles.target is None:
+                roles.target = value
+            if prep == "source":
+                roles.source = roles.source if roles.source is not None else value
+            elif kind == "person":
+                if prep == "with":
+                    roles.companion = roles.companion if roles.companion is not None else value
+                elif prep in ("goal", "for"):
+                    roles.goal_person = roles.goal_person if roles.goal_person is not None else value
+                elif roles.bare_person is None:
+                    roles.bare_person = value
+            elif kind == "place" or (kind == "object" and prep == "goal"):
+                if prep == "goal":
+                    roles.goal_place = roles.goal_place if roles.goal_place is not None else value
+                elif roles.bare_place is None:
+                    roles.bare_place = value
+            elif kind == "object" and prep == "for":
+                roles.purpose = roles.purpose if roles.purpose is not None else value
+            elif kind == "object":
+                if value not in roles.objects:
+                    roles.objects.append(value)
+            prep = None
+
+    def _mention(self, t: Token, speaker: str, last_object: str | None) -> tuple[str, str | None]:
+        """(value, role kind) of something named: kind is object, place or person."""
+        if t.kind == "entity":
+            kind = self.vocabulary.kind(t.value)
+            if self.vocabulary.in_category(t.value, "movable"):
+                kind = "object"
+            # person, robot and gesture (a GPSR "person waving": the gesture picks out a person)
+            return t.value, {"object": "object", "room": "place", "furniture": "place"}.get(kind, "person")
+        if t.kind in ("speaker", "robot"):
+            return self._person(t, speaker) or NIL, "person"
+        if t.kind == "place_deictic":
+            return NIL, "place"
+        if t.kind == "person_deictic":
+            return NIL, "person"
+        if t.kind == "thing_deictic":
+            if t.value in self.lexicon.anaphoric and last_object:
+                return last_object, "object"
+            return NIL, "object"
+        return "", None
+
+    @staticmethod
+    def _wanted(verb: Verb) -> str:
+        return " or ".join("+".join(sorted(f.needs)) or "nothing" for f in verb.frames)
+
+    @staticmethod
+    def _said(present: set[str]) -> str:
+        return "the sentence gives " + ("+".join(sorted(present)) if present else "nothing")
+
+    # -- N-best
+    def choose(self, hypotheses: Iterable[str], speaker: str = "user",
+               accept: Callable[[Reading], str] | None = None) -> Choice:
+        """The first hypothesis that makes sense (and that ``accept`` finds no fault with:
+        it returns "" or the reason it rejects, e.g. a script's context)."""
+        readings, verdicts, chosen = [], [], None
+        for h in hypotheses:
+            r = self.read(h, speaker)
+            readings.append(r)
+            if chosen is not None:
+                verdicts.append("not needed: an earlier hypothesis was kept")
+                continue
+            reason = r.problem or (accept(r) if accept else "")
+            if reason:
+                verdicts.append(f"rejected: {reason}")
+            else:
+                verdicts.append("kept: " + ("it makes sense" if accept is None else "it fits the context"))
+                chosen = r
+        cds = chosen.cds if chosen else (self.repeat_request(speaker),)
+        return Choice(chosen, tuple(readings), tuple(verdicts), cds)
+
+    def repeat_request(self, speaker: str) -> CD:
+        return CD.of("SPEAK", actor="robot", object=Quote(self.lexicon.repeat), to=speaker)
+
+
+@lru_cache(maxsize=4)
+def load_language(scene: str = "kitchen", extra_vocabulary: Path | None = None) -> Language:
+    """The language of a scene (its vocabulary and lexicon), read once per process."""
+    vocabulary = load_vocabulary(scene_dir(scene) / "vocabulary.toml")
+    if extra_vocabulary is not None:
+        vocabulary = vocabulary.merged(load_vocabulary(extra_vocabulary))
+    return Language(vocabulary, load_lexicon(vocabulary, scene_dir(scene) / "lexicon.toml"))

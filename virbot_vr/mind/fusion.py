@@ -1,0 +1,100 @@
+"""Multimodal fusion: a spoken command's NIL slots filled by gestures close in time.
+
+The decisions live in CLIPS rules (``fusion/*.clp``: the time window, which gesture fills
+which slot, when to ask); this module turns CDs and the world state into facts and the
+rules' answers back into one CD: the completed command, or the SPEAK that asks the user.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..core.cd import CD, NIL, Quote
+from ..core.files import data_path
+from .rulebase import RuleBase
+from ..core.vocabulary import Vocabulary
+from ..core.world import WorldState
+
+_SLOTS = ("ACTOR", "OBJECT", "FROM", "TO")
+
+
+@dataclass(frozen=True)
+class Fused:
+    cd: CD
+    """The completed command, or the robot's SPEAK asking what was meant."""
+    filled: tuple[tuple[str, str, str], ...]
+    """(slot, value, how): how is pointing, mentioned or world."""
+    asked: bool
+
+
+@dataclass(frozen=True)
+class Timed:
+    """A CD with the moment it happened (seconds)."""
+
+    t: float
+    cd: CD
+
+
+TEMPLATES = ("command", "gesture", "mentioned", "at", "filled", "ask", "question", "fusion-window")
+"""The deftemplates the code asserts and reads: the fusion rule files must define them."""
+
+
+class Fusion:
+    """The fusion rule base, loaded once; :meth:`fuse` is cheap to call again and again."""
+
+    def __init__(self, vocabulary: Vocabulary, folder: Path | None = None) -> None:
+        self.vocabulary = vocabulary
+        self.rules = RuleBase(sorted((folder or data_path("fusion")).glob("*.clp")))
+        self.rules.require(TEMPLATES)
+        self.rules.reset()
+        self.questions = {(q["slot"], q["why"]): q["text"] for q in self.rules.facts("question")}
+
+    def kind(self, name: str) -> str:
+        kind = self.vocabulary.kind(name)
+        if kind == "object" or self.vocabulary.in_category(name, "movable"):
+            return "object"
+        return "person" if kind in ("person", "robot") else "place"
+
+    def fuse(self, command: CD, t: float, end: float, speaker: str, gestures: Sequence[Timed],
+             world: WorldState, mentioned: Sequence[Timed] = ()) -> Fused:
+        """Complete ``command`` (said from ``t`` to ``end``) from the ATTEND gestures and
+        what was mentioned before, and FROM from the world state."""
+        rb = self.rules
+        rb.reset()  # back to the rule file's facts (window, questions) alone
+        slots = {s.lower(): _atom(command.get(s)) for s in _SLOTS}
+        rb.assert_fact("command", id="c", time=t, end=end, speaker=speaker,
+                       primitive=command.primitive, **{"from" if k == "from" else k: v for k, v in slots.items()})
+        for i, g in enumerate(gestures):
+            target = g.cd.get("TO")
+            if g.cd.primitive == "ATTEND" and isinstance(target, str) and target in self.vocabulary:
+                rb.assert_fact("gesture", id=f"g{i}", time=g.t, actor=_atom(g.cd.get("ACTOR")),
+                               target=target, kind=self.kind(target))
+        for m in mentioned:
+            obj = m.cd.get("OBJECT")
+            if isinstance(obj, str) and obj in self.vocabulary:
+                rb.assert_fact("mentioned", name=obj, kind=self.kind(obj), time=m.t)
+        # Only where the things in play are: the robot, the command's object, what was
+        # pointed at or mentioned (the whole house would cost more than the rules).
+        relevant = {"robot", slots["object"], *(g.cd.get("TO") for g in gestures),
+                    *(m.cd.get("OBJECT") for m in mentioned)}
+        for thing in sorted(x for x in relevant if isinstance(x, str) and x in world.at):
+            rb.assert_fact("at", thing=thing, place=world.at[thing])
+        facts = rb.run_and_read(("filled", "ask"))
+        filled = tuple(sorted((f["slot"], f["value"], f["how"]) for f in facts["filled"]))
+        asks = sorted(facts["ask"], key=lambda a: a["slot"] != "object")
+        if asks:
+            a = asks[0]
+            text = self.questions.get((a["slot"], a["why"]), "What do you mean?")
+            for i, option in enumerate(a["options"], 1):
+                text = text.replace(f"~{i}", str(option))
+            return Fused(CD.of("SPEAK", actor="robot", object=Quote(text), to=speaker), filled, True)
+        cd = command
+        for slot, value, _ in filled:
+            cd = cd.with_slot(slot.upper(), value)
+        return Fused(cd, filled, False)
+
+
+def _atom(v: object) -> str:
+    return v if isinstance(v, str) else NIL

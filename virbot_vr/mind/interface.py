@@ -1,0 +1,154 @@
+"""The human/robot interface (the paper's section 2): percepts and utterances in; chosen
+readings, fused commands, script events, answers and goals for the planner out.
+
+It sits on the event stream: the replay feeds it each perception and speech event as the
+simulation produces them, and it appends what it understood. A spoken command with NIL
+slots waits until the fusion window after the words has passed, so that pointing just after
+"put it there" still counts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from ..core.cd import CD, NIL, Quote
+from ..core.events import Event
+from .fusion import Fusion, Timed
+from ..language.understanding import Language
+from .scripts import Script, ScriptTracker, load_scripts
+from ..core.world import WorldState
+
+QUESTIONS = frozenset({"LOC", "POSSESS", "DOING"})
+_KEEP_GESTURES_S = 10.0
+MENTIONS = 8
+"""How many fused commands fusion reads "it" from, most recent last. The rules take the
+latest thing said before the command, so a few are plenty (commands fuse out of order only
+within one fusion window), and what each fusion asserts stays the same over a long session."""
+
+
+@dataclass
+class _Pending:
+    t: float
+    end: float
+    speaker: str
+    cds: tuple[CD, ...]
+
+
+@dataclass
+class Interface:
+    language: Language
+    fusion: Fusion
+    tracker: ScriptTracker
+    world: WorldState
+    window_after: float = 2.0
+    """Seconds to wait after an utterance before fusing it (the rule file's `after`)."""
+    gestures: list[Timed] = field(default_factory=list)
+    mentioned: list[Timed] = field(default_factory=list)
+    """The last :data:`MENTIONS` fused commands, oldest first."""
+    pending: list[_Pending] = field(default_factory=list)
+    now: float = 0.0
+    """The latest moment the interface was given: nothing it says is dated before it (the
+    stream's clock never goes back)."""
+
+    @classmethod
+    def create(cls, language: Language, world: WorldState) -> Interface:
+        fusion = Fusion(language.vocabulary)
+        window = next(iter(fusion.rules.facts("fusion-window")), {"after": 2.0})
+        return cls(language, fusion, ScriptTracker(load_scripts(language), language), world,
+                   float(window["after"]))
+
+    # -- inputs
+    def percept(self, t: float, cd: CD) -> list[Event]:
+        """A CD the simulation showed: pointing is kept for fusion, every act feeds the
+        scripts, and completed acts move things in the world state."""
+        self.now = max(self.now, t)  # the percept itself is in the stream at t already
+        events = self.tick(t)
+        if cd.primitive == "ATTEND":
+            self.gestures.append(Timed(t, cd))
+        self.world = self.world.apply(cd)
+        events += self.tracker.observe(cd, t)
+        return events + self.tracker.goals(t)
+
+    def speech(self, t: float, speaker: str, nbest: Sequence[str], end: float | None = None,
+               script: Script | None = None) -> list[Event]:
+        """An utterance (its N-best list, best first): read in the speaker's script context,
+        or in ``script``'s when given."""
+        self.now = max(self.now, t)
+        events = self.tick(t)
+        end = t if end is None else end
+        context = self.tracker.accept(script or self.tracker.context(speaker), self.world, speaker)
+        choice = self.language.choose(nbest, speaker, context)
+        verdicts = [{"hypothesis": r.hypothesis, "verdict": v} for r, v in zip(choice.readings, choice.verdicts)]
+        if choice.chosen is None:
+            # Not a command, but perhaps what a script expects someone to say ("the food is ready").
+            for h in nbest:
+                said_events = self.tracker.observe(CD.of("SPEAK", actor=speaker, object=Quote(h), to="robot"), t)
+                if said_events:
+                    return events + [Event(t, "language", None, f"chose {h!r}: a step of a script",
+                                           {"verdicts": verdicts, "speaker": speaker})] + said_events \
+                        + self.tracker.goals(t)
+            return events + [Event(t, "language", choice.cds[0], "none of the hypotheses makes sense",
+                                   {"verdicts": verdicts})]
+        said = choice.chosen.hypothesis
+        events.append(Event(t, "language", None, f"chose {said!r}"
+                            + (f" in the context of {context.script.name}" if context.script else ""),
+                            {"verdicts": verdicts, "speaker": speaker}))
+        events += self.tracker.observe(CD.of("SPEAK", actor=speaker, object=Quote(said), to="robot"), t)
+        questions = [cd for cd in choice.chosen.cds if cd.primitive in QUESTIONS or cd.get("MODE") == "?"]
+        commands = tuple(cd for cd in choice.chosen.cds if cd not in questions)
+        for q in questions:
+            events.append(Event(t, "language", q))
+            events.append(self.answer(t, q, speaker))
+        for cd in commands:
+            events.append(Event(t, "language", cd))
+            events += self.tracker.observe(CD.of("SPEAK", actor=speaker, object=cd, to="robot"), t)
+        if commands:
+            self.pending.append(_Pending(t, end, speaker, commands))
+        return events + self.tick(t)
+
+    def answer(self, t: float, question: CD, speaker: str = "user") -> Event:
+        a = self.tracker.answer(question, self.world)
+        return Event(t, "answer", a.cd, a.text, {"basis": a.basis, "question": str(question), "to": speaker})
+
+    # -- time
+    def tick(self, t: float) -> list[Event]:
+        """Fuse the commands whose window has closed by ``t``."""
+        events: list[Event] = []
+        due = [p for p in self.pending if not _needs_gesture(p.cds) or t >= p.end + self.window_after]
+        for p in due:
+            self.pending.remove(p)
+            events += self._fuse(p, t)
+        self.gestures = [g for g in self.gestures if g.t >= t - _KEEP_GESTURES_S]
+        if t != float("inf"):
+            self.now = max(self.now, t)
+        return events
+
+    def waiting(self) -> float | None:
+        """When the last command waiting for its fusion window will be fused; None when none waits."""
+        due = [p.end + self.window_after if _needs_gesture(p.cds) else self.now for p in self.pending]
+        return max(due) if due else None
+
+    def finish(self, t: float) -> list[Event]:
+        """The end of the stream: fuse whatever still waits."""
+        return self.tick(float("inf")) if self.pending else []
+
+    def _fuse(self, p: _Pending, t: float) -> list[Event]:
+        events = []
+        at = max(self.now, min(t, p.end + self.window_after) if _needs_gesture(p.cds) else t)
+        for cd in p.cds:
+            fused = self.fusion.fuse(cd, p.t, p.end, p.speaker, self.gestures, self.world, self.mentioned)
+            how = ", ".join(f"{slot.upper()} from {how}" for slot, _, how in fused.filled)
+            if fused.asked:
+                events.append(Event(at, "fusion", fused.cd, "asks: the gestures do not settle it"))
+                continue
+            events.append(Event(at, "fusion", fused.cd, f"({how})" if how else "",
+                                {"goal": True, "speaker": p.speaker}))
+            self.mentioned.append(Timed(p.t, fused.cd))
+            del self.mentioned[:-MENTIONS]
+            events += self.tracker.observe(fused.cd, at)
+        return events + self.tracker.goals(at)
+
+
+def _needs_gesture(cds: Sequence[CD]) -> bool:
+    return any(cd.get(s) == NIL for cd in cds for s in ("OBJECT", "TO") if s in cd.slot_names())

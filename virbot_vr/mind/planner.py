@@ -1,0 +1,240 @@
+"""The planner subsystem (the paper's section 3): the actions planner is the CLIPS rule base
+in ``rules/*.clp``; the movements planner is Dijkstra over the house's place graph.
+
+A goal CD goes in. The rules issue sub-task CDs and one micro-instruction at a time; the
+robot's body carries each out (in the simulation) and reports what the simulation now shows,
+which goes back into the rules as facts, until the goal is done or the rules give it up.
+Every CD, query, answer, reply and action is an event.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol
+
+import networkx as nx
+
+from ..core.cd import CD, NIL, Quote
+from ..core.errors import VirbotError
+from ..core.events import Event
+from ..core.files import data_path
+from .rulebase import RuleBase
+from ..core.vocabulary import Vocabulary
+from ..core.world import WorldState
+
+RULE_FUNCTIONS = ("movements-planner", "place-node")
+"""The Python functions the planner's rules may call."""
+
+MAX_ACTIONS = 200
+"""A plan longer than this is a rule loop, not a plan."""
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What the body reports for one micro-instruction (a result value, not an exception)."""
+
+    ok: bool
+    why: str = ""
+    """For a failure: blocked, not-there, nobody... (the rules react to these words)."""
+    t: float = 0.0
+    """Simulation time when the action ended."""
+    note: str = ""
+    """How it went, for the event stream (a detour around an obstacle)."""
+
+
+class Body(Protocol):
+    """The robot as the planner sees it: micro-instructions begun, then advanced over time."""
+
+    def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
+        """Start one; an Outcome at once if it cannot start (a blocked way)."""
+        ...
+
+    def update(self, dt: float) -> Outcome | None:
+        """Advance the current one by ``dt`` seconds; its Outcome when it ends."""
+        ...
+
+    def world(self) -> WorldState:
+        """What the simulation shows now."""
+        ...
+
+
+@dataclass
+class MovementsPlanner:
+    """Dijkstra on the place graph, edge weight = length in metres."""
+
+    graph: nx.Graph
+    blocked: set[frozenset[str]] = field(default_factory=set)
+
+    def best_global_path(self, a: str, b: str) -> tuple[str, ...] | None:
+        g = self.graph
+        if self.blocked:
+            g = nx.restricted_view(g, [], [tuple(e) for e in self.blocked])
+        try:
+            return tuple(nx.dijkstra_path(g, a, b, weight="length"))
+        except (nx.NetworkXNoPath, nx.NodeNotFound):
+            return None
+
+
+TEMPLATES = ("is", "at", "door", "observe", "observe-door", "goal", "outcome", "subtask", "query", "answer",
+             "say", "action", "done")
+"""The deftemplates the code asserts and reads: the planner's rule files must define them."""
+
+_READ = ("subtask", "query", "answer", "say", "action", "done")
+"""What one step of a plan reads back from the rules."""
+
+
+class Planner:
+    """The actions planner: rules loaded once, one goal at a time."""
+
+    def __init__(self, vocabulary: Vocabulary, graph: nx.Graph, locate: Mapping[str, str],
+                 cabinets: Iterable[str] = (), folder: Path | None = None) -> None:
+        """``locate``: furniture, rooms and place nodes -> the place node the robot stops at;
+        ``cabinets``: the furniture with a door."""
+        self.vocabulary = vocabulary
+        self.cabinets = frozenset(cabinets)
+        self.movements = MovementsPlanner(graph)
+        self.locate = dict(locate)
+        files = sorted((folder or data_path("rules")).glob("*.clp"))
+        if not files:
+            raise VirbotError("no rule files", str(folder or data_path("rules")))
+        self.rules = RuleBase(files, {"movements-planner": self._path, "place-node": self._node})
+        self.rules.require(TEMPLATES)
+        self._count = 0
+
+    def _path(self, a: str, b: str) -> object:
+        path = self.movements.best_global_path(str(a), str(b))
+        return "no-path" if path is None else list(path)
+
+    def _node(self, name: str) -> str:
+        """The place node a furniture item, room or node stands for; nil when none."""
+        return self.locate.get(str(name), "nil")
+
+    def _assert_world(self, world: WorldState) -> None:
+        rb = self.rules
+        for entry in self.vocabulary:
+            if entry.kind in ("object", "person", "robot"):  # what the rules ask about
+                rb.assert_fact("is", name=entry.name, kind=entry.kind)
+        for thing, place in sorted(world.at.items()):
+            rb.assert_fact("at", thing=thing, place=place)
+        for box in sorted(self.cabinets):
+            rb.assert_fact("door", of=box, state="open" if box in world.open else "closed")
+
+    def start(self, goal: CD, body: Body, t: float = 0.0) -> Execution:
+        """Begin carrying out one goal CD (one at a time: the rules hold one plan)."""
+        self._count += 1
+        return Execution(self, goal, body, f"g{self._count}", t)
+
+    def _observe(self, before: WorldState, after: WorldState) -> None:
+        for thing, place in sorted(after.at.items()):
+            if before.at.get(thing) != place:
+                self.rules.assert_fact("observe", thing=thing, place=place)
+        for box in sorted(after.open ^ before.open):
+            self.rules.assert_fact("observe-door", of=box, state="open" if box in after.open else "closed")
+
+    def _news(self, facts: Mapping[str, list[dict]], seen: int, t: float) -> tuple[list[Event], int]:
+        """The sub-tasks, queries, answers and replies issued since ``seen``, in order."""
+        found: list[tuple[int, Event]] = []
+        for f in facts["subtask"]:
+            if f["seq"] > seen:
+                cd = CD.of(f["primitive"], actor=f["actor"], object=f["object"], from_=f["from"], to=f["to"])
+                found.append((f["seq"], Event(t, "planner", cd)))
+        for f in facts["query"]:
+            if f["seq"] > seen:
+                found.append((f["seq"], Event(t, "planner", None,
+                                              f"(MOVEMENTS-PLANNER get-best-global-path {f['from']} to {f['to']})")))
+        for f in facts["answer"]:
+            if f["seq"] > seen:
+                found.append((f["seq"], Event(t, "planner", None,
+                                              f"(best-global-path {' '.join(map(str, f['places']))})",
+                                              {"path": list(map(str, f["places"]))})))
+        for f in facts["say"]:
+            if f["seq"] > seen:
+                cd = CD.of("SPEAK", actor="robot", object=Quote(str(f["text"])))
+                found.append((f["seq"], Event(t, "say", cd, str(f["text"]))))
+        found.sort(key=lambda x: x[0])
+        new_seen = max([seen, *(s for s, _ in found)])
+        if found:
+            self.rules.queue_call("forget-reported", new_seen)  # read once: later reads stay short
+        return [e for _, e in found], new_seen
+
+
+class Execution:
+    """One goal being carried out: the rules decide, the body acts, frame by frame."""
+
+    def __init__(self, planner: Planner, goal: CD, body: Body, gid: str, t: float) -> None:
+        self.planner, self.goal, self.body, self.gid = planner, goal, body, gid
+        self.done = False
+        self.ok = False
+        self.why = ""
+        self._events: list[Event] = [Event(t, "planner", goal, "goal")]
+        self._seen = 0
+        self._action: dict | None = None
+        self._actions = 0
+        rb = planner.rules
+        rb.reset()
+        self.world = body.world()
+        planner._assert_world(self.world)
+        values = {}
+        for k in ("actor", "object", "from", "to"):
+            v = goal.get(k.upper())
+            values[k] = v.text if isinstance(v, Quote) else v if isinstance(v, str) else NIL
+        rb.assert_fact("goal", id=gid, primitive=goal.primitive, **values)
+        self._decide(t)
+
+    def _decide(self, t: float) -> None:
+        """Let the rules fire, then begin the next micro-instruction or end the goal."""
+        rb = self.planner.rules
+        while not self.done:
+            facts = rb.run_and_read(_READ)
+            news, self._seen = self.planner._news(facts, self._seen, t)
+            self._events += news
+            pending = [a for a in facts["action"] if a["status"] == "pending"]
+            finished = facts["done"]
+            if finished and not pending:
+                d = finished[0]
+                self._finish(t, d["ok"] == "TRUE", str(d["why"]))
+                return
+            if not pending:
+                self._finish(t, False, "no rule applies")
+                return
+            self._actions += 1
+            if self._actions > MAX_ACTIONS:
+                raise VirbotError(f"the plan for {self.goal} ran past {MAX_ACTIONS} actions: a rule loops")
+            self._action = pending[0]
+            a = self._action
+            outcome = self.body.begin(a["op"], a["object"], a["from"], a["to"])
+            if outcome is None:
+                return
+            self._after(outcome, t)
+
+    def _after(self, outcome: Outcome, t: float) -> None:
+        a = self._action
+        assert a is not None
+        text = f"({a['op']} {a['object']} {a['from']} {a['to']})" + ("" if outcome.ok else f" failed: {outcome.why}") \
+            + (f" {outcome.note}" if outcome.note else "")
+        self._events.append(Event(t, "robot", None, text, {"ok": outcome.ok}))
+        if not outcome.ok and a["op"] == "move" and outcome.why == "blocked":
+            self.planner.movements.blocked.add(frozenset((a["from"], a["to"])))
+        after = self.body.world()
+        self.planner._observe(self.world, after)
+        self.world = after
+        self.planner.rules.assert_fact("outcome", seq=a["seq"], ok="TRUE" if outcome.ok else "FALSE",
+                                       why=outcome.why or "ok")
+        self._action = None
+
+    def _finish(self, t: float, ok: bool, why: str) -> None:
+        self.done, self.ok, self.why = True, ok, why
+        self._events.append(Event(t, "planner", None, f"goal {'done' if ok else 'given up'}: {why}",
+                                  {"goal": str(self.goal), "ok": ok}))
+
+    def advance(self, t: float, dt: float) -> list[Event]:
+        """Let ``dt`` seconds pass for the robot; the events that happened."""
+        if not self.done and self._action is not None:
+            outcome = self.body.update(dt)
+            if outcome is not None:
+                self._after(outcome, t)
+                self._decide(t)
+        out, self._events = self._events, []
+        return out

@@ -1,0 +1,581 @@
+"""Schank scripts in CD notation: context for speech, inference of unseen events, answers.
+
+A script (``scripts_cd/*.cd``) is a sequence of steps, each a CD pattern with ?variables (or
+alternatives). Observed and spoken CDs that match a script's trigger steps activate it for
+their actor; its variables bind as CDs arrive (?actor becomes mother everywhere); each step
+is observed, inferred (a later step happened, so this one must have) or pending. The active
+script makes some objects likely, which picks among a recogniser's N-best list (milk, not
+mail, while making breakfast); its robot steps become goals for the planner; and the step it
+ends with hands over to the script that follows.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from types import MappingProxyType
+
+from ..core.cd import CD, NIL, Quote, is_var, match, parse_all, substitute, variables
+from ..core.errors import VirbotError
+from ..core.events import Event
+from ..core.files import data_path, display, read_text
+from ..language.understanding import Language, Reading, normalise
+from ..core.world import WorldState
+
+FLAGS = frozenset({"trigger", "optional", "repeat", "robot", "ends"})
+HEADER_KEYS = ("script", "title", "actor", "where", "likely", "types", "next")
+_STEP = re.compile(r"^\*\s*(?P<name>[a-z][a-z0-9-]*)\s*(\[(?P<flags>[^\]]*)\])?\s*:\s*(?P<text>.*)$")
+_HEADER = re.compile(r"^(?P<key>[a-z]+)\s*:\s*(?P<value>.*)$")
+
+
+@dataclass(frozen=True)
+class Step:
+    name: str
+    text: str
+    """What happens, in words (answers quote it)."""
+    cds: tuple[CD, ...]
+    """Alternative CD patterns: any one of them is this step."""
+    flags: frozenset[str]
+    line: int
+
+
+@dataclass(frozen=True)
+class Script:
+    name: str
+    title: str
+    actor: str
+    """The variable naming who performs the script (?actor)."""
+    where: str
+    likely: frozenset[str]
+    """Categories of the objects this script makes likely (food, kitchen-tool)."""
+    types: Mapping[str, frozenset[str]]
+    """Variable -> the categories its value must belong to."""
+    next: str | None
+    steps: tuple[Step, ...]
+    source: str
+
+    def step(self, name: str) -> Step:
+        return next(s for s in self.steps if s.name == name)
+
+
+# ------------------------------------------------------------------------------ loading
+
+def canonical_quotes(cd: CD, language: Language) -> CD:
+    """Quotes rewritten as the language's content words, so "Robot, please come into the
+    kitchen" and the script's "Robot come to the kitchen" are the same words."""
+    slots = []
+    for name, value in cd.slots:
+        if isinstance(value, Quote):
+            value = Quote(language.content(value.text))
+        elif isinstance(value, CD):
+            value = canonical_quotes(value, language)
+        slots.append((name, value))
+    return CD(cd.primitive, tuple(slots))
+
+
+def load_script(path: Path, language: Language) -> Script:
+    """Read one script file; every mistake names the file and line."""
+    where = display(path)
+    lines = read_text(path).splitlines()
+    header: dict[str, tuple[str, int]] = {}
+    steps: list[Step] = []
+    i = 0
+
+    def fail(msg: str, line: int) -> VirbotError:
+        return VirbotError(msg, where, line)
+
+    while i < len(lines):
+        raw = lines[i].split(";", 1)[0].rstrip()
+        i += 1
+        if not raw.strip():
+            continue
+        m = _STEP.match(raw.strip())
+        if m:
+            first = i
+            flags = frozenset((m.group("flags") or "").split())
+            if flags - FLAGS:
+                raise fail(f"unknown step flag {sorted(flags - FLAGS)[0]!r} (flags: {', '.join(sorted(FLAGS))})", first)
+            body: list[tuple[str, int]] = []
+            while i < len(lines) and not lines[i].lstrip().startswith("*"):
+                body.append((lines[i], i + 1))
+                i += 1
+            alternatives = _alternatives(body, where)
+            if not alternatives:
+                raise fail(f"step {m.group('name')} has no CD", first)
+            if any(s.name == m.group("name") for s in steps):
+                raise fail(f"step {m.group('name')} is defined twice", first)
+            cds = tuple(canonical_quotes(cd, language) for cd in alternatives)
+            steps.append(Step(m.group("name"), m.group("text").strip(), cds, flags, first))
+            continue
+        h = _HEADER.match(raw.strip())
+        if not h or steps:
+            raise fail("expected `key: value` (before the steps) or a step `* name [flags]: text`", i)
+        if h.group("key") not in HEADER_KEYS:
+            raise fail(f"unknown header {h.group('key')!r} (headers: {', '.join(HEADER_KEYS)})", i)
+        header[h.group("key")] = (h.group("value").strip(), i)
+    for key in ("script", "actor"):
+        if key not in header:
+            raise fail(f"missing header `{key}:`", 1)
+    name = header["script"][0]
+    if name != path.stem:
+        raise fail(f"script {name!r} must live in {name}.cd", header["script"][1])
+    if not steps:
+        raise fail("a script needs steps", len(lines) or 1)
+    if not any("trigger" in s.flags for s in steps):
+        raise fail("no step is marked [trigger]: the script could never activate", steps[0].line)
+    vocabulary = language.vocabulary
+    categories = {c for e in vocabulary for c in e.categories}
+
+    def category_list(text: str, line: int) -> frozenset[str]:
+        cats = frozenset(c.strip() for c in text.replace(",", " ").split() if c.strip())
+        unknown = sorted(cats - categories)
+        if unknown:
+            raise fail(f"unknown category {unknown[0]!r}", line)
+        return cats
+
+    if "where" in header and vocabulary.kind(header["where"][0]) not in ("room", "furniture"):
+        raise fail(f"where: {header['where'][0]!r} is not a room or furniture of the house", header["where"][1])
+    types: dict[str, frozenset[str]] = {}
+    if "types" in header:
+        text, line = header["types"]
+        for part in filter(None, (p.strip() for p in text.split(","))):
+            var, *cats = part.split()
+            if not is_var(var) or not cats:
+                raise fail(f"types: expected `?variable category...`, found {part!r}", line)
+            types[var] = category_list(" ".join(cats), line)
+    for step in steps:
+        for cd in step.cds:
+            for atom in _atoms(cd):
+                if atom not in vocabulary and not is_var(atom) and atom not in _PARTS:
+                    raise fail(f"unknown word {atom!r} in step {step.name} (not in the vocabulary)", step.line)
+    nxt = header.get("next", ("none", 0))[0]
+    return Script(name, header.get("title", (name, 0))[0], header["actor"][0],
+                  header.get("where", ("", 0))[0],
+                  category_list(header["likely"][0], header["likely"][1]) if "likely" in header else frozenset(),
+                  MappingProxyType(types), None if nxt == "none" else nxt, tuple(steps), where)
+
+
+# Atoms a step may use besides the vocabulary: body parts and the robot's stand-ins.
+_PARTS = frozenset({"eyes", "hand", "robot-place", "robot-hand"})
+
+
+def _atoms(cd: CD) -> Iterable[str]:
+    for _, v in cd.slots:
+        if isinstance(v, CD):
+            yield from _atoms(v)
+        elif isinstance(v, str) and v not in (NIL, "?"):
+            yield v
+
+
+def _alternatives(body: list[tuple[str, int]], where: str) -> list[CD]:
+    """The step's CDs: blocks of text separated by lines holding only `or`."""
+    out: list[CD] = []
+    chunk: list[tuple[str, int]] = []
+    for text, line in [*body, ("or", 0)]:
+        if text.split(";", 1)[0].strip().lower() == "or":
+            if chunk:
+                source = "\n".join(t for t, _ in chunk)
+                try:
+                    cds = parse_all(source, where)
+                except VirbotError as e:
+                    raise e.located(where, chunk[0][1] - 1) from None
+                out.extend(cds)
+            chunk = []
+        else:
+            chunk.append((text, line))
+    return out
+
+
+def load_scripts(language: Language, folder: Path | None = None) -> dict[str, Script]:
+    """Every script of a folder, by name, in file-name order; `next` must name one of them."""
+    folder = folder or data_path("scripts_cd")
+    scripts = {s.name: s for s in (load_script(p, language) for p in sorted(folder.glob("*.cd")))}
+    for s in scripts.values():
+        if s.next and s.next not in scripts:
+            line = next((i for i, t in enumerate(read_text(folder / f"{s.name}.cd").splitlines(), 1)
+                         if t.startswith("next:")), None)
+            raise VirbotError(f"next script {s.next!r} does not exist", s.source, line)
+    return scripts
+
+
+# ------------------------------------------------------------------------------ tracking
+
+@dataclass(frozen=True)
+class StepState:
+    status: str = "pending"
+    """pending, observed or inferred."""
+    t: float | None = None
+    cd: CD | None = None
+    """The step as it happened (observed) or as the script says it must have (inferred)."""
+
+
+@dataclass(frozen=True)
+class Instance:
+    """A script being lived through by one actor."""
+
+    script: Script
+    actor: str
+    bindings: Mapping[str, object]
+    steps: Mapping[str, StepState]
+    started: float
+    last: str | None = None
+    """The step that happened most recently."""
+    ended: bool = False
+    origin: Mapping[str, str] = field(default_factory=dict)
+    """Variable -> the step that bound it: a repeated step may bind its own anew (the milk
+    first, then the bread)."""
+
+    def state(self, step: str) -> StepState:
+        return self.steps.get(step, StepState())
+
+
+@dataclass(frozen=True)
+class Answer:
+    cd: CD | None
+    text: str
+    basis: str
+    """observed, inferred, world, script or unknown: what the answer rests on."""
+
+
+@dataclass
+class ScriptTracker:
+    """Follows every actor's script through a stream of CDs."""
+
+    scripts: Mapping[str, Script]
+    language: Language
+    active: dict[str, Instance] = field(default_factory=dict)
+    finished: list[Instance] = field(default_factory=list)
+    """Scripts that ended, oldest first: questions about them are still answered."""
+    due: dict[tuple[str, str], CD] = field(default_factory=dict)
+    """(actor, robot step) -> its goal, waiting for :meth:`goals` unless a command covers it."""
+
+    def __post_init__(self) -> None:
+        # Trigger steps by primitive: an observation only tries the steps it could match.
+        self._triggers: dict[str, list[tuple[int, int, Script, Step]]] = {}
+        for n, script in enumerate(self.scripts.values()):
+            for i, step in enumerate(script.steps):
+                if "trigger" in step.flags:
+                    for prim in dict.fromkeys(cd.primitive for cd in step.cds):
+                        self._triggers.setdefault(prim, []).append((n, i, script, step))
+
+    # -- matching
+    def _fits(self, script: Script, step: Step, cd: CD, bindings: Mapping[str, object]) -> dict | None:
+        """Bindings under which ``cd`` (its quotes canonical already) is ``step``, or None."""
+        for pattern in step.cds:
+            if pattern.primitive != cd.primitive:
+                continue
+            b = match(pattern, cd, bindings)
+            if b is not None and all(self._typed(script, var, val) for var, val in b.items()
+                                     if bindings.get(var) != val):
+                return b
+        return None
+
+    def _typed(self, script: Script, var: str, value: object) -> bool:
+        cats = script.types.get(var)
+        if not cats:
+            return True
+        return isinstance(value, str) and any(self.language.vocabulary.in_category(value, c) for c in cats)
+
+    def _actor_of(self, cd: CD) -> str:
+        actor = cd.get("ACTOR")
+        return actor if isinstance(actor, str) else NIL
+
+    # -- the stream
+    def observe(self, cd: CD, t: float) -> list[Event]:
+        """Feed one observed or spoken CD; returns the script events it causes."""
+        actor = self._actor_of(cd)
+        canon = canonical_quotes(cd, self.language)
+        if actor == "robot":
+            events = []
+            for who in sorted(self.active):
+                events += self._advance(who, cd, canon, t, robot_only=True)
+            return events
+        inst = self.active.get(actor)
+        if inst is not None and not inst.ended:
+            events = self._advance(actor, cd, canon, t)
+            if events:
+                return events
+        fits = []
+        for n, i, script, step in self._triggers.get(cd.primitive, ()):
+            if inst is not None and script.name == inst.script.name and not inst.ended:
+                continue
+            b = self._fits(script, step, canon, {})
+            if b is not None:
+                fits.append((len(b), n, i, script, step, b))
+        if not fits:
+            return []
+        _, _, _, script, step, b = min(fits, key=lambda f: f[:3])
+        return self._activate(script, actor, b, t, cd, step)
+
+    def _activate(self, script: Script, actor: str, bindings: dict, t: float, cd: CD | None,
+                  step: Step | None) -> list[Event]:
+        bindings = {**bindings, script.actor: actor}
+        inst = Instance(script, actor, MappingProxyType(bindings), MappingProxyType({}), t)
+        self.active[actor] = inst
+        shown = ", ".join(f"{k} = {v}" for k, v in sorted(bindings.items()))
+        events = [Event(t, "script", None, f"{script.name} activated for {actor} ({shown})",
+                        {"script": script.name, "actor": actor, "bindings": _json(bindings)})]
+        if step is not None and cd is not None:
+            events += self._mark(actor, step, cd, bindings, t)
+        return events
+
+    def _advance(self, actor: str, cd: CD, canon: CD, t: float, robot_only: bool = False) -> list[Event]:
+        inst = self.active[actor]
+        if inst.ended:
+            return []
+        fits = []
+        for i, step in enumerate(inst.script.steps):
+            if robot_only != ("robot" in step.flags):
+                continue
+            seen = inst.state(step.name).status == "observed"
+            if seen and "repeat" not in step.flags:
+                continue
+            own = {k: v for k, v in inst.bindings.items()
+                   if not (seen and inst.origin.get(k) in (step.name, *_followers(inst.script, step)))}
+            b = self._fits(inst.script, step, canon, own)
+            if b is not None:
+                fits.append((_news(b, own), seen, i, step, {**inst.bindings, **b}))
+        if not fits:
+            return []
+        # The most specific step wins: the one that needs the fewest new bindings to fit
+        # ("the food goes to the dining table" is food-ready, not one more take-food).
+        _, _, _, step, b = min(fits, key=lambda f: f[:3])
+        return self._mark(actor, step, cd, b, t)
+
+    def _mark(self, actor: str, step: Step, cd: CD, bindings: Mapping[str, object], t: float) -> list[Event]:
+        inst = self.active[actor]
+        script = inst.script
+        new = {k: v for k, v in bindings.items() if inst.bindings.get(k) != v}
+        steps = dict(inst.steps)
+        steps[step.name] = StepState("observed", t, cd)
+        events = [Event(t, "script", cd, f"{script.name}/{step.name} observed"
+                        + (f" ({', '.join(f'{k} = {v}' for k, v in sorted(new.items()))})" if new else ""),
+                        {"script": script.name, "step": step.name, "status": "observed",
+                         "bindings": _json(new)})]
+        index = script.steps.index(step)
+        # Steps come in any order, so only a step the script requires implies the required
+        # steps before it (taking the milk means the fridge was opened); the end implies all.
+        required_before = [] if "optional" in step.flags else script.steps[:index]
+        later = script.steps if "ends" in step.flags else required_before
+        for s in later:
+            if "optional" in s.flags or "robot" in s.flags or steps.get(s.name, StepState()).status != "pending":
+                continue
+            inferred = _instantiate(s.cds[0], bindings)
+            steps[s.name] = StepState("inferred", t, inferred)
+            events.append(Event(t, "script", inferred, f"{script.name}/{s.name} inferred",
+                                {"script": script.name, "step": s.name, "status": "inferred"}))
+        origin = {**inst.origin, **{k: step.name for k in new}}
+        inst = replace(inst, bindings=MappingProxyType(dict(bindings)), steps=MappingProxyType(steps),
+                       last=step.name, ended="ends" in step.flags, origin=MappingProxyType(origin))
+        self.active[actor] = inst
+        self.due.pop((actor, step.name), None)
+        if "robot" not in step.flags and index + 1 < len(script.steps):
+            following = script.steps[index + 1]
+            if "robot" in following.flags:
+                self.due[(actor, following.name)] = _instantiate(following.cds[0], bindings)
+        if inst.ended:
+            events.append(Event(t, "script", None, f"{script.name} ended",
+                                {"script": script.name, "actor": actor}))
+            self.finished.append(inst)
+            if script.next:
+                carried = {k: v for k, v in bindings.items() if k == script.actor}
+                events += self._activate(self.scripts[script.next], actor, carried, t, None, None)
+        return events
+
+    def goals(self, t: float) -> list[Event]:
+        """The robot steps that came due and that no command has asked for: goal CDs for the
+        planner. Call it once everything of a moment (an utterance, a frame) is observed."""
+        events = []
+        for (actor, name), goal in sorted(self.due.items(), key=lambda kv: kv[0]):
+            script = next((i.script for i in [self.active.get(actor), *self.finished]
+                           if i is not None and any(s.name == name for s in i.script.steps)), None)
+            label = f"{script.name}/{name}" if script else name
+            events.append(Event(t, "script", goal, f"{label} due: goal for the planner",
+                                {"step": name, "actor": actor, "goal": True}))
+        self.due.clear()
+        return events
+
+    # -- context for speech
+    def context(self, speaker: str) -> Script | None:
+        inst = self.active.get(speaker)
+        if inst is None and len(self.active) == 1:
+            inst = next(iter(self.active.values()))
+        return inst.script if inst else None
+
+    def accept(self, script: Script | None, world: WorldState | None = None, speaker: str | None = None) -> _Context:
+        """What makes sense now: in ``script``, in the ``world`` as it is, said by ``speaker``."""
+        return _Context(script, self.language, world, speaker)
+
+    # -- questions
+    def answer(self, question: CD, world: WorldState | None = None) -> Answer:
+        return answer(question, self, world)
+
+
+@dataclass(frozen=True)
+class _Context:
+    """Says whether a reading makes sense in a script: the objects it names must be of the
+    kinds the script makes likely (food and kitchen tools while making breakfast).
+
+    Every slot counts, not only OBJECT and VALUE: a portable object can also be where
+    something goes or comes from ("put the eggs in the pen" names the pen, not breakfast,
+    and must lose to "put the eggs in the pan"), and acts nested in a CD are looked into.
+    Rooms, furniture and people are never objects here, so they are never rejected."""
+
+    script: Script | None
+    language: Language
+    world: WorldState | None = None
+    """When known, what a reading names must be there: whoever it hands something to or goes
+    with is in the house, the things it names are somewhere in it."""
+    speaker: str | None = None
+    """When known, a command to bring something to the speaker, or to go to them, that names
+    them is something else misheard: people say "me", not their own name ("give the mom the
+    coffee", said by the mother)."""
+
+    def __call__(self, reading: Reading) -> str:
+        return self._out_of_script(reading) or self._not_there(reading) or self._self_named(reading)
+
+    def _out_of_script(self, reading: Reading) -> str:
+        if self.script is None or not self.script.likely:
+            return ""
+        for cd in reading.cds:
+            thing = self._unlikely(cd)
+            if thing:
+                likely = " or ".join(sorted(self.script.likely))
+                return f"{thing} is not {likely}: unlikely while {self.script.title}"
+        return ""
+
+    def _not_there(self, reading: Reading) -> str:
+        if self.world is None:
+            return ""
+        vocabulary = self.language.vocabulary
+        for cd in reading.cds:
+            for _, v in cd.slots:
+                if not isinstance(v, str) or v in (NIL, "?"):
+                    continue
+                kind = vocabulary.kind(v)
+                if kind == "person" and v not in self.world.agents:
+                    return f"the {v} is not in the house"
+                if kind == "object" and self.world.where(v) is None:
+                    return f"there is no {v} in the house"
+        return ""
+
+    def _self_named(self, reading: Reading) -> str:
+        if self.speaker is None or all(cd.get("TO") != self.speaker for cd in reading.cds):
+            return ""
+        if not any(t.kind == "entity" and t.value == self.speaker
+                   for t in self.language.tokens(normalise(reading.hypothesis))):
+            return ""
+        return f"the {self.speaker} is speaking, and would say me"
+
+    def _unlikely(self, cd: CD) -> str | None:
+        """The first object of ``cd`` (in slot order, nested CDs included) of no likely kind."""
+        vocabulary = self.language.vocabulary
+        for _, thing in cd.slots:
+            if isinstance(thing, CD):
+                found = self._unlikely(thing)
+                if found:
+                    return found
+            elif isinstance(thing, str) and vocabulary.kind(thing) == "object":
+                if not any(vocabulary.in_category(thing, c) for c in self.script.likely):
+                    return thing
+        return None
+
+
+def context_for(script_name: str, language: Language, folder: Path | None = None) -> _Context:
+    """The context of a named script (``virbot understand --context making-breakfast``)."""
+    scripts = load_scripts(language, folder)
+    if script_name not in scripts:
+        raise VirbotError(f"unknown script {script_name!r} (scripts: {', '.join(scripts)})")
+    return _Context(scripts[script_name], language)
+
+
+def _instantiate(cd: CD, bindings: Mapping[str, object]) -> CD:
+    """The step with its bound variables filled, and NIL for what nobody saw."""
+    done = substitute(cd, bindings)  # type: ignore[arg-type]
+    assert isinstance(done, CD)
+    return substitute(done, {v: NIL for v in variables(done)})  # type: ignore[return-value]
+
+
+def _followers(script: Script, step: Step) -> tuple[str, ...]:
+    """The robot steps that answer ``step`` (they share its variables)."""
+    i = script.steps.index(step) + 1
+    out = []
+    while i < len(script.steps) and "robot" in script.steps[i].flags:
+        out.append(script.steps[i].name)
+        i += 1
+    return tuple(out)
+
+
+def _news(b: Mapping[str, object], old: Mapping[str, object]) -> int:
+    return sum(1 for k, v in b.items() if old.get(k) != v)
+
+
+def _json(bindings: Mapping[str, object]) -> dict[str, str]:
+    return {k: str(v) for k, v in sorted(bindings.items())}
+
+
+# ------------------------------------------------------------------------------ answers
+
+def answer(question: CD, tracker: ScriptTracker, world: WorldState | None) -> Answer:
+    """Answer a question CD from the scripts (what people do, what must have happened) and
+    the world state (where things are, who holds them)."""
+    q = question
+    if q.get("MODE") != "?" and any(v == NIL for _, v in q.slots):  # "where is it?" with nothing said before
+        return Answer(None, "Which one do you mean? Please name it", "unknown")
+    if q.primitive == "DOING":
+        who = q.get("ACTOR")
+        inst = tracker.active.get(who) if isinstance(who, str) else None
+        if inst is None:
+            return Answer(None, f"I do not know what the {who} is doing", "unknown")
+        step = inst.last or NIL
+        text = f"The {who} is {inst.script.title}: " + (
+            inst.script.step(step).text if inst.last else "it has just begun")
+        if inst.ended:
+            text = f"The {who} has finished {inst.script.title}"
+        return Answer(CD.of("DOING", actor=who, script=inst.script.name, step=step), text, "script")
+    if world is not None and q.primitive == "LOC" and q.get("AT") == "?":
+        thing = q.get("OBJECT")
+        place = world.where(thing) if isinstance(thing, str) else None
+        if place is None:
+            return Answer(None, f"I do not know where the {thing} is", "unknown")
+        room = world.room(thing)
+        held = world.holder(thing)
+        be = "are" if thing.endswith("s") and not thing.endswith("ss") else "is"  # the keys are
+        text = (f"The {held} has the {thing}" if held else f"The {thing} {be} at the {place}") + (
+            f", in the {room}" if room and room != place else "")
+        return Answer(CD.of("LOC", object=thing, at=place), text, "world")
+    if world is not None and q.primitive == "LOC" and q.get("OBJECT") == "?":
+        place = q.get("AT")
+        who = world.who_at(place) if isinstance(place, str) else ()
+        text = f"In the {place}: " + (", ".join(f"the {w}" for w in who) if who else "nobody")
+        # A CD holds one filler per slot: with several people there, it names the first (the text all).
+        return Answer(CD.of("LOC", object=who[0], at=place) if who else None, text, "world")
+    if world is not None and q.primitive == "POSSESS" and q.get("OBJECT") == "?":
+        thing = q.get("VALUE")
+        held = world.holder(thing) if isinstance(thing, str) else None
+        if held:
+            return Answer(CD.of("POSSESS", object=held, value=thing), f"The {held} has the {thing}", "world")
+        place = world.where(thing) if isinstance(thing, str) else None
+        text = f"Nobody has the {thing}" + (f"; it is at the {place}" if place else "")
+        return Answer(None, text, "world")
+    if q.get("MODE") == "?":
+        return _yes_no(q, tracker)
+    return Answer(None, "I cannot answer that", "unknown")
+
+
+def _yes_no(q: CD, tracker: ScriptTracker) -> Answer:
+    """Did it happen? Look through the steps of every actor's script, observed or inferred."""
+    pattern = CD(q.primitive, tuple((n, v) for n, v in q.slots if n != "MODE"))
+    actor = pattern.get("ACTOR")
+    for inst in [*(i for _, i in sorted(tracker.active.items())), *reversed(tracker.finished)]:
+        if isinstance(actor, str) and actor not in (NIL, inst.actor):
+            continue
+        for step in inst.script.steps:
+            state = inst.state(step.name)
+            if state.cd is not None and state.status != "pending" and match(pattern, state.cd) is not None:
+                how = ("I saw it" if state.status == "observed"
+                       else f"inferred: {inst.script.title} says so ({step.text})")
+                return Answer(state.cd, f"Yes ({how})", state.status)
+    return Answer(None, "I have no reason to think so", "unknown")

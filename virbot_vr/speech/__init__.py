@@ -1,0 +1,1 @@
+"""Speech in and out: pocketsphinx recognition, audio files, espeak-ng."""
