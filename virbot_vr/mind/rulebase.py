@@ -206,8 +206,10 @@ class _Engine:
         answers_r, answers_w = os.pipe()
         self._stderr = tempfile.TemporaryFile()
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "virbot_vr.mind.clips_engine", str(requests_r), str(answers_w), str(limits.memory),
-             *functions],
+            # The engine's file alone, isolated (-I): the child imports clips and nothing of the
+            # program (no SAPIEN, no package __init__), and starts in ~80 ms.
+            [sys.executable, "-I", str(Path(__file__).with_name("clips_engine.py")), str(requests_r), str(answers_w),
+             str(limits.memory), *functions],
             pass_fds=(requests_r, answers_w), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
             stderr=self._stderr, start_new_session=True)  # a new session: the terminal's Ctrl-C is ours
         os.close(requests_r)
