@@ -98,7 +98,9 @@ from virbot_vr.core.files import display, project_root
 from virbot_vr.house.scene import load_scene
 from virbot_vr.language.understanding import Language, load_language, normalise
 from virbot_vr.mind.scripts import context_for, load_scripts
-from virbot_vr.speech.recogniser import COLOURS, Recogniser, Recognition, Voice, adapted_parameters, synthesize, with_noise
+from virbot_vr.speech.audio import COLOURS, with_noise
+from virbot_vr.speech.recogniser import Recogniser, Recognition, adapted_parameters
+from virbot_vr.speech.voices import Voice, synthesize
 
 DATA = Path(__file__).resolve().parent / "data" / "speech_commands.toml"
 PLOT = project_root() / "docs" / "speech-eval.png"

@@ -29,8 +29,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from virbot_vr.core.errors import VirbotError  # noqa: E402
 from virbot_vr.core.files import display, line_of, load_toml, read_text, scene_dir  # noqa: E402
-from virbot_vr.speech.recogniser import (ADAPTED, Voice, adapted_parameters, as_heard, bundled_model, synthesize,  # noqa: E402
-                              with_noise, write_wav)
+from virbot_vr.speech.audio import as_heard, with_noise, write_wav  # noqa: E402
+from virbot_vr.speech.recogniser import ADAPTED, adapted_parameters, bundled_model  # noqa: E402
+from virbot_vr.speech.voices import Voice, synthesize  # noqa: E402
 
 BW = Path("/usr/lib/sphinxtrain/bw")
 MAP_ADAPT = Path("/usr/lib/sphinxtrain/map_adapt")

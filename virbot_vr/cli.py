@@ -181,7 +181,7 @@ def _run_replay(args: argparse.Namespace) -> tuple[int, int]:
 
         replies = None
         if args.audio:
-            from .speech.recogniser import ReplyRecorder
+            from .speech.voices import ReplyRecorder
 
             replies = ReplyRecorder(args.audio)
 
@@ -335,7 +335,7 @@ def _say(args: argparse.Namespace) -> int:
 
     replies = None
     if args.audio:
-        from .speech.recogniser import ReplyRecorder
+        from .speech.voices import ReplyRecorder
 
         replies = ReplyRecorder(args.audio)
 

@@ -14,7 +14,8 @@ import pytest
 from virbot_vr.cli import main
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.files import data_path, scene_dir
-from virbot_vr.speech.recogniser import MAX_WAV_S, RATE_HZ, synthesize, utterances, write_wav
+from virbot_vr.speech.audio import MAX_WAV_S, RATE_HZ, utterances, write_wav
+from virbot_vr.speech.voices import synthesize
 from virbot_vr.house.trajectory import audio_folders, load_trajectory
 
 HEADER = {"format": "virbot-trajectory", "version": 1, "scene": "kitchen", "user": "mother", "rate_hz": 90}

@@ -30,7 +30,7 @@ from virbot_vr.mind.planner import RULE_FUNCTIONS
 from virbot_vr.mind.rulebase import RuleBase
 from virbot_vr.house.scene import load_scene
 from virbot_vr.mind.scripts import load_script
-from virbot_vr.speech.recogniser import read_wav
+from virbot_vr.speech.audio import read_wav
 from virbot_vr.house.trajectory import CSV_COLUMNS, import_csv, load_trajectory
 from virbot_vr.house.usersim import load_story
 from virbot_vr.core.vocabulary import load_vocabulary

@@ -13,8 +13,10 @@ from virbot_vr.core.cd import parse
 from virbot_vr.cli import main
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.language.understanding import Language
-from virbot_vr.speech.recogniser import (Recogniser, Voice, build_grammar, check_parameters, noise_pool, reply_text,
-                              shared_recogniser, speak_to_file, speech_power, synthesize, with_noise, write_wav)
+from virbot_vr.speech.audio import noise_pool, speech_power, with_noise, write_wav
+from virbot_vr.speech.grammar import build_grammar
+from virbot_vr.speech.recogniser import Recogniser, check_parameters, shared_recogniser
+from virbot_vr.speech.voices import Voice, reply_text, speak_to_file, synthesize
 
 @pytest.fixture(scope="module")
 def recogniser() -> Recogniser:
@@ -149,7 +151,7 @@ def test_a_wav_without_samples_is_one_line(tmp_path: Path, capsys: pytest.Captur
 
 def test_robot_replies_are_spoken(tmp_path: Path, language: Language) -> None:
     from virbot_vr.core.events import Event
-    from virbot_vr.speech.recogniser import ReplyRecorder
+    from virbot_vr.speech.voices import ReplyRecorder
 
     repeat = language.repeat_request("mother")
     assert reply_text(Event(1.0, "language", repeat)) == language.lexicon.repeat
@@ -182,7 +184,7 @@ def test_a_trajectory_speech_record_may_carry_audio(tmp_path: Path) -> None:
 
 
 def test_write_wav_round_trips(tmp_path: Path) -> None:
-    from virbot_vr.speech.recogniser import read_wav
+    from virbot_vr.speech.audio import read_wav
 
     x = (np.sin(np.arange(1600) / 5) * 1000).astype("<i2")
     assert np.array_equal(read_wav(write_wav(x, tmp_path / "s.wav")), x)
