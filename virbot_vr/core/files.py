@@ -1,7 +1,14 @@
 """Where the project's data lives, and reading it with errors that name file and line.
 
 Scenes, lexicons, CLIPS rules and CD scripts are files a researcher edits; this module is the
-one place that knows where they are (``VIRBOT_HOME`` overrides the checkout they ship in).
+one place that knows where they are. The data root, the folder holding scenes/, fusion/,
+rules/ and scripts_cd/, is the first of:
+
+1. ``$VIRBOT_HOME``, when set (a researcher's own copy of the data);
+2. ``virbot_vr/data/``, the copy a built wheel carries (setup.py puts it there), so an
+   installed ``virbot`` finds its scenes wherever it runs;
+3. the folder above the package: the checkout, where the folders live at the top level (an
+   editable install, or a run from the source tree).
 """
 
 from __future__ import annotations
@@ -16,7 +23,9 @@ from typing import Any
 
 from .errors import VirbotError
 
-_PROJECT = Path(__file__).resolve().parents[2]
+_PACKAGE = Path(__file__).resolve().parents[1]
+_BUNDLED = _PACKAGE / "data"
+_CHECKOUT = _PACKAGE.parent
 
 
 def finite_number(v: object) -> bool:
@@ -29,8 +38,12 @@ def finite_number(v: object) -> bool:
 
 
 def project_root() -> Path:
-    """The folder holding scenes/, fusion/, rules/ and scripts_cd/."""
-    return Path(os.environ.get("VIRBOT_HOME", _PROJECT))
+    """The data root: the folder holding scenes/, fusion/, rules/ and scripts_cd/ (the rule
+    in the module's docstring)."""
+    home = os.environ.get("VIRBOT_HOME")
+    if home is not None:
+        return Path(home)
+    return _BUNDLED if (_BUNDLED / "scenes").is_dir() else _CHECKOUT
 
 
 def data_path(*parts: str) -> Path:
@@ -45,6 +58,8 @@ def scene_dir(scene: str = "kitchen") -> Path:
         raise VirbotError(f"a scene is named by its folder under scenes/, not a path: {scene!r}")
     path = data_path("scenes", scene)
     if not path.is_dir():
+        if not data_path("scenes").is_dir():
+            raise VirbotError(f"no scenes/ folder in {project_root()} (VIRBOT_HOME names the folder that holds it)")
         known = sorted(p.name for p in data_path("scenes").iterdir() if p.is_dir())
         raise VirbotError(f"unknown scene {scene!r} (known: {', '.join(known)})")
     return path
