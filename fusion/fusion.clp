@@ -14,11 +14,11 @@
 (deftemplate command
   (slot id) (slot time) (slot end) (slot speaker)
   (slot primitive) (slot actor) (slot object) (slot from) (slot to))
-;; A gesture: an ATTEND percept of the speaker, its target and the target's kind
-;; (object, place or person).
-(deftemplate gesture (slot id) (slot time) (slot actor) (slot target) (slot kind))
+;; A gesture: an ATTEND percept of the speaker, its target and the target's role (object,
+;; place or person: what a command does with it, the vocabulary's Role).
+(deftemplate gesture (slot id) (slot time) (slot actor) (slot target) (slot role))
 ;; Something said before, most recent last: what "it" can mean without a gesture.
-(deftemplate mentioned (slot name) (slot kind) (slot time))
+(deftemplate mentioned (slot name) (slot role) (slot time))
 ;; The world state: where each thing or agent is.
 (deftemplate at (slot thing) (slot place))
 ;; The answers.
@@ -43,16 +43,16 @@
 ;; ------------------------------------------------------------------- OBJECT from pointing
 (defrule object-from-pointing
   (command (object NIL))
-  (near ?g) (gesture (id ?g) (target ?x) (kind object))
-  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (kind object))))
+  (near ?g) (gesture (id ?g) (target ?x) (role object))
+  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (role object))))
   (not (filled (slot object)))
   =>
   (assert (filled (slot object) (value ?x) (how pointing))))
 
 (defrule object-two-candidates
   (command (object NIL))
-  (near ?g) (gesture (id ?g) (target ?x) (kind object))
-  (near ?h&~?g) (gesture (id ?h) (target ?y&~?x) (kind object))
+  (near ?g) (gesture (id ?g) (target ?x) (role object))
+  (near ?h&~?g) (gesture (id ?h) (target ?y&~?x) (role object))
   (not (ask (slot object)))
   =>
   (assert (ask (slot object) (why two-targets) (options ?x ?y))))
@@ -61,9 +61,9 @@
   "No gesture names an object: 'it' is what was said last."
   (declare (salience -10))
   (command (object NIL) (time ?t))
-  (not (and (near ?g) (gesture (id ?g) (kind object))))
-  (mentioned (name ?x) (kind object) (time ?m&:(< ?m ?t)))
-  (not (mentioned (kind object) (time ?n&:(and (> ?n ?m) (< ?n ?t)))))
+  (not (and (near ?g) (gesture (id ?g) (role object))))
+  (mentioned (name ?x) (role object) (time ?m&:(< ?m ?t)))
+  (not (mentioned (role object) (time ?n&:(and (> ?n ?m) (< ?n ?t)))))
   (not (filled (slot object)))
   (not (ask (slot object)))
   =>
@@ -72,24 +72,24 @@
 ;; ----------------------------------------------------------------------- TO from pointing
 (defrule place-from-pointing
   (command (primitive PTRANS) (to NIL))
-  (near ?g) (gesture (id ?g) (target ?x) (kind place))
-  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (kind place))))
+  (near ?g) (gesture (id ?g) (target ?x) (role place))
+  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (role place))))
   (not (filled (slot to)))
   =>
   (assert (filled (slot to) (value ?x) (how pointing))))
 
 (defrule place-two-candidates
   (command (primitive PTRANS) (to NIL))
-  (near ?g) (gesture (id ?g) (target ?x) (kind place))
-  (near ?h&~?g) (gesture (id ?h) (target ?y&~?x) (kind place))
+  (near ?g) (gesture (id ?g) (target ?x) (role place))
+  (near ?h&~?g) (gesture (id ?h) (target ?y&~?x) (role place))
   (not (ask (slot to)))
   =>
   (assert (ask (slot to) (why two-targets) (options ?x ?y))))
 
 (defrule person-from-pointing
   (command (primitive ATRANS|SPEAK) (to NIL))
-  (near ?g) (gesture (id ?g) (target ?x) (kind person))
-  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (kind person))))
+  (near ?g) (gesture (id ?g) (target ?x) (role person))
+  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (role person))))
   (not (filled (slot to)))
   =>
   (assert (filled (slot to) (value ?x) (how pointing))))

@@ -11,8 +11,10 @@
 ;; ------------------------------------------------------------------------ the world model
 (deftemplate at "where a thing or agent is: a place, a furniture item, or an agent holding it"
   (slot thing) (slot place))
-(deftemplate is "what kind of thing a name is: object, furniture, room, person or robot"
-  (slot name) (slot kind))
+(deftemplate is "a name of the vocabulary: its kind (room, furniture, object, person, robot,
+  gesture), its role (what a command does with it: object, place or person) and its number
+  (singular or plural), all as Python's vocabulary and English say"
+  (slot name) (slot kind) (slot role) (slot number))
 (deftemplate door "a cabinet's door: open or closed" (slot of) (slot state))
 (deftemplate observe "what the simulation shows after an action: replaces the old fact"
   (slot thing) (slot place))
@@ -83,10 +85,9 @@
 (deffunction speak (?text)
   (assert (say (seq (next-seq)) (text ?text))))
 
-(deffunction be (?thing) "is or are: the eggs are, the glass is"
-  (bind ?s (str-cat ?thing))
-  (bind ?n (str-length ?s))
-  (if (and (> ?n 1) (eq (sub-string ?n ?n ?s) "s") (neq (sub-string (- ?n 1) ?n ?s) "ss"))
+(deffunction be (?thing) "is or are, by the thing's number: the eggs are, the glass is"
+  (bind ?known (find-fact ((?i is)) (eq ?i:name ?thing)))
+  (if (and (> (length$ ?known) 0) (eq (fact-slot-value (nth$ 1 ?known) number) plural))
     then "are" else "is"))
 
 ;; ------------------------------------------------------------- going somewhere, leg by leg
@@ -198,9 +199,9 @@
 ;; ------------------------------------------------------ fetching: go to a thing, grasp it
 (defrule fetch "ATRANS, PTRANS of an object and GRASP all start by going to the object"
   ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o&~robot) (phase start))
-  (is (name ?o) (kind object))
+  (is (name ?o) (role object))
   (at (thing ?o) (place ?where&~robot))
-  (not (is (name ?where) (kind person)))
+  (not (is (name ?where) (role person)))
   =>
   (modify ?g (phase fetching))
   (assert (going (goal ?id) (to (place-of ?where)))))
@@ -224,7 +225,7 @@
   (declare (salience 5))
   ?g <- (goal (id ?id) (object ?o) (to ?who) (phase start))
   (at (thing ?o) (place ?holder&~?who&~robot))
-  (is (name ?holder) (kind person))
+  (is (name ?holder) (role person))
   =>
   (speak (str-cat "The " ?holder " has the " ?o "."))
   (modify ?g (phase failed))
@@ -296,7 +297,7 @@
 ;; ----------------------------------------------------------- delivering: ATRANS to a person
 (defrule deliver-to-person
   ?g <- (goal (id ?id) (primitive ATRANS) (to ?who) (phase holding))
-  (is (name ?who) (kind person))
+  (is (name ?who) (role person))
   (at (thing ?who) (place ?p))
   =>
   (modify ?g (phase delivering))
@@ -376,7 +377,7 @@
 (defrule follow-person "go with the father: PTRANS robot robot TO the father's place"
   (declare (salience 5))
   ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?who) (phase start))
-  (is (name ?who) (kind person))
+  (is (name ?who) (role person))
   (at (thing ?who) (place ?p))
   =>
   (modify ?g (phase going))

@@ -10,15 +10,55 @@ import re
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
 from types import MappingProxyType
 
+from .english import singular
 from .errors import VirbotError
 from .files import display, load_toml, line_of, read_text, scene_dir
 
-KINDS = {"rooms": "room", "furniture": "furniture", "objects": "object", "people": "person",
-         "robot": "robot"}
-PLACE_KINDS = frozenset({"room", "furniture"})
+
+class Kind(StrEnum):
+    """What a vocabulary entry is: the section of the vocabulary file that defines it."""
+
+    ROOM = "room"
+    FURNITURE = "furniture"
+    OBJECT = "object"
+    """A thing a hand can carry."""
+    PERSON = "person"
+    ROBOT = "robot"
+    GESTURE = "gesture"
+    """A GPSR gesture ("the person waving"): it names whoever makes it."""
+
+
+class Role(StrEnum):
+    """What a command does with a thing it names, whatever the thing's :class:`Kind`.
+
+    Language fills a CD's slots by it, fusion matches a gesture to a NIL slot by it, and the
+    planner's rules receive it (``(is (name chair) (role object))``): one taxonomy, so a
+    word the reader takes for something moved is something moved for fusion and the plan."""
+
+    OBJECT = "object"
+    """Something moved, fetched or handed over: objects, and furniture in the category
+    :data:`MOVABLE` (a chair is pushed)."""
+    PLACE = "place"
+    """Where to go or to put things: rooms and the other furniture."""
+    PERSON = "person"
+    """Someone to give to, go with or speak to: people, the robot, a gesture."""
+
+
+MOVABLE = "movable"
+"""The category of furniture that a command can move, as it moves an object."""
+
+ROLE_OF_KIND = MappingProxyType({Kind.ROOM: Role.PLACE, Kind.FURNITURE: Role.PLACE, Kind.OBJECT: Role.OBJECT,
+                                 Kind.PERSON: Role.PERSON, Kind.ROBOT: Role.PERSON, Kind.GESTURE: Role.PERSON})
+"""Each kind's role, unless the entry's categories say otherwise (:data:`MOVABLE`)."""
+
+KINDS = {"rooms": Kind.ROOM, "furniture": Kind.FURNITURE, "objects": Kind.OBJECT, "people": Kind.PERSON,
+         "robot": Kind.ROBOT}
+"""Vocabulary file section -> the kind of its entries."""
+PLACE_KINDS = frozenset({Kind.ROOM, Kind.FURNITURE})
 _NAME = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
 _ENTRY_KEYS = {"aliases", "categories", "hands"}
 
@@ -28,8 +68,7 @@ class Entry:
     """One thing of the house."""
 
     name: str
-    kind: str
-    """room, furniture, object, person or robot."""
+    kind: Kind
     aliases: tuple[str, ...]
     """Every way to say it, lower-case words separated by single spaces."""
     categories: frozenset[str]
@@ -39,6 +78,11 @@ class Entry:
     @property
     def is_place(self) -> bool:
         return self.kind in PLACE_KINDS
+
+    @property
+    def role(self) -> Role:
+        """What a command does with it: its kind's role, or OBJECT for movable furniture."""
+        return Role.OBJECT if MOVABLE in self.categories else ROLE_OF_KIND[self.kind]
 
 
 @dataclass(frozen=True)
@@ -54,9 +98,15 @@ class Vocabulary:
     def __iter__(self):
         return iter(self.entries.values())
 
-    def kind(self, name: str) -> str | None:
+    def kind(self, name: str) -> Kind | None:
+        """What the entry is (its vocabulary section); None for a name the house lacks."""
         entry = self.entries.get(name)
         return entry.kind if entry else None
+
+    def role(self, name: str) -> Role | None:
+        """What a command does with the thing (:class:`Role`); None for a name the house lacks."""
+        entry = self.entries.get(name)
+        return entry.role if entry else None
 
     def of_kind(self, kind: str) -> tuple[Entry, ...]:
         return tuple(e for e in self.entries.values() if e.kind == kind)
@@ -89,8 +139,8 @@ def make_entry(name: str, kind: str, aliases: Iterable[str] = (),
                categories: Iterable[str] = (), hands: str | None = None) -> Entry:
     said = dict.fromkeys([words(name), *(words(a) for a in aliases)])
     if hands is None:
-        hands = f"{name}-hands" if kind in ("person", "robot") else ""
-    return Entry(name, kind, tuple(said), frozenset(categories) | {kind}, hands)
+        hands = f"{name}-hands" if kind in (Kind.PERSON, Kind.ROBOT) else ""
+    return Entry(name, Kind(kind), tuple(said), frozenset(categories) | {str(kind)}, hands)
 
 
 def load_vocabulary(path: Path | None = None) -> Vocabulary:
@@ -210,8 +260,8 @@ def load_gpsr_vocabulary(folder: Path) -> Vocabulary:
             expect("categories")
             for category in root.iter("category"):
                 text = category.get("name") or ""
-                singular = [text[:-1]] if text.endswith("s") and not text.endswith("ss") else []
-                name = add(category, text, "object", [OBJECT_CLASS], singular)
+                one = singular(text)
+                name = add(category, text, "object", [OBJECT_CLASS], [one] if one != text else [])
                 for obj in category.iter("object"):
                     add(obj, obj.get("name"), "object", [name])
         elif file == "Names.xml":

@@ -8,9 +8,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..core.cd import CD, parse_all, variables
+from ..core.english import plural
 from ..core.errors import VirbotError
 from ..core.files import display, load_toml, scene_dir
-from ..core.vocabulary import Vocabulary, words
+from ..core.vocabulary import Kind, Vocabulary, words
 
 ROLES = frozenset({"object", "place", "person", "companion", "source", "target", "message",
                    "subject", "purpose"})
@@ -96,7 +97,7 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
         for alias in entry.aliases:
             phrases.setdefault(tuple(alias.split()), ("entity", entry.name))
     for entry in vocabulary:
-        if entry.kind in ("object", "furniture"):
+        if entry.kind in (Kind.OBJECT, Kind.FURNITURE):  # "the plates", "the chairs"
             for alias in entry.aliases:
                 phrases.setdefault(tuple(plural(alias).split()), ("entity", entry.name))
     for kind in _WORD_LISTS:
@@ -152,16 +153,3 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
                    frozenset(words(w) for w in word_lists.get("anaphoric", [])),
                    frozenset(words(w) for w in word_lists.get("determiners", [])))
 
-
-def plural(phrase: str) -> str:
-    """The regular English plural of a phrase's last word (knife -> knives, glass -> glasses)."""
-    head, _, last = phrase.rpartition(" ")
-    if last.endswith(("s", "sh", "ch", "x")):
-        last += "es"
-    elif last.endswith("fe"):
-        last = last[:-2] + "ves"
-    elif last.endswith("y") and last[-2:-1] not in "aeiou":
-        last = last[:-1] + "ies"
-    else:
-        last += "s"
-    return f"{head} {last}" if head else last

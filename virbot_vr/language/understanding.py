@@ -15,12 +15,11 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 
 from ..core.cd import CD, NIL, Quote, substitute, variables
 from ..core.files import scene_dir
-from ..core.vocabulary import Vocabulary, load_vocabulary
+from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary, load_vocabulary
 from .lexicon import DEICTICS, PREPOSITIONS, Lexicon, Verb, load_lexicon
 
 @dataclass(frozen=True)
@@ -163,7 +162,7 @@ class Language:
                 # What "it" means next: the thing moved or grasped, or the thing looked for
                 # ("look for the cloth and deliver it to me": ATTEND's TO).
                 for obj in (cd.get("OBJECT"), cd.get("TO") if cd.primitive == "ATTEND" else None):
-                    if isinstance(obj, str) and self.vocabulary.kind(obj) == "object":
+                    if isinstance(obj, str) and self.vocabulary.kind(obj) == Kind.OBJECT:
                         last_object = obj
                         break
         return Reading(hypothesis, tuple(cds), "", ignored)
@@ -260,14 +259,14 @@ class Language:
             return speaker
         if t.kind == "robot":
             return "robot"
-        if t.kind == "entity" and self.vocabulary.kind(t.value) in ("person", "robot"):
+        if t.kind == "entity" and self.vocabulary.kind(t.value) in (Kind.PERSON, Kind.ROBOT):
             return t.value
         return None
 
     def _names_person(self, t: Token, speaker: str) -> bool:
         """A word for a person, named or not ("Mary", "me", "the person", "waving")."""
         return (self._person(t, speaker) is not None or t.kind == "person_deictic"
-                or (t.kind == "entity" and self.vocabulary.kind(t.value) == "gesture"))
+                or (t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.GESTURE))
 
     def _take_message(self, verb: Verb, after: list[Token], ws: list[str], roles: _Roles,
                       speaker: str) -> list[Token]:
@@ -301,7 +300,7 @@ class Language:
         return recipient
 
     def _is_place(self, t: Token) -> bool:
-        return t.kind == "place_deictic" or (t.kind == "entity" and self.vocabulary.kind(t.value) in ("room", "furniture"))
+        return t.kind == "place_deictic" or (t.kind == "entity" and self.vocabulary.kind(t.value) in PLACE_KINDS)
 
     def _fill(self, toks: list[Token], roles: _Roles, speaker: str, last_object: str | None) -> None:
         prep: str | None = None
@@ -311,50 +310,46 @@ class Language:
                 continue
             if t.kind in ("unknown", "verb"):
                 continue
-            value, kind = self._mention(t, speaker, last_object)
-            if kind is None:
+            value, role = self._mention(t, speaker, last_object)
+            if role is None:
                 continue
             if prep is None and roles.target is None:
                 roles.target = value
             if prep == "source":
                 roles.source = roles.source if roles.source is not None else value
-            elif kind == "person":
+            elif role == Role.PERSON:
                 if prep == "with":
                     roles.companion = roles.companion if roles.companion is not None else value
                 elif prep in ("goal", "for"):
                     roles.goal_person = roles.goal_person if roles.goal_person is not None else value
                 elif roles.bare_person is None:
                     roles.bare_person = value
-            elif kind == "place" or (kind == "object" and prep == "goal"):
+            elif role == Role.PLACE or (role == Role.OBJECT and prep == "goal"):
                 if prep == "goal":
                     roles.goal_place = roles.goal_place if roles.goal_place is not None else value
                 elif roles.bare_place is None:
                     roles.bare_place = value
-            elif kind == "object" and prep == "for":
+            elif role == Role.OBJECT and prep == "for":
                 roles.purpose = roles.purpose if roles.purpose is not None else value
-            elif kind == "object":
+            elif role == Role.OBJECT:
                 if value not in roles.objects:
                     roles.objects.append(value)
             prep = None
 
-    def _mention(self, t: Token, speaker: str, last_object: str | None) -> tuple[str, str | None]:
-        """(value, role kind) of something named: kind is object, place or person."""
+    def _mention(self, t: Token, speaker: str, last_object: str | None) -> tuple[str, Role | None]:
+        """(value, role) of something named or pointed at; None for a word that names nothing."""
         if t.kind == "entity":
-            kind = self.vocabulary.kind(t.value)
-            if self.vocabulary.in_category(t.value, "movable"):
-                kind = "object"
-            # person, robot and gesture (a GPSR "person waving": the gesture picks out a person)
-            return t.value, {"object": "object", "room": "place", "furniture": "place"}.get(kind, "person")
+            return t.value, self.vocabulary.role(t.value)
         if t.kind in ("speaker", "robot"):
-            return self._person(t, speaker) or NIL, "person"
+            return self._person(t, speaker) or NIL, Role.PERSON
         if t.kind == "place_deictic":
-            return NIL, "place"
+            return NIL, Role.PLACE
         if t.kind == "person_deictic":
-            return NIL, "person"
+            return NIL, Role.PERSON
         if t.kind == "thing_deictic":
             if t.value in self.lexicon.anaphoric and last_object:
-                return last_object, "object"
-            return NIL, "object"
+                return last_object, Role.OBJECT
+            return NIL, Role.OBJECT
         return "", None
 
     @staticmethod
@@ -390,9 +385,9 @@ class Language:
         return CD.of("SPEAK", actor="robot", object=Quote(self.lexicon.repeat), to=speaker)
 
 
-@lru_cache(maxsize=4)
 def load_language(scene: str = "kitchen", extra_vocabulary: Path | None = None) -> Language:
-    """The language of a scene (its vocabulary and lexicon), read once per process."""
+    """The language of a scene (its vocabulary and lexicon), read from its files on every
+    call: whoever reads many sentences keeps the Language (a House does)."""
     vocabulary = load_vocabulary(scene_dir(scene) / "vocabulary.toml")
     if extra_vocabulary is not None:
         vocabulary = vocabulary.merged(load_vocabulary(extra_vocabulary))

@@ -51,11 +51,9 @@ class Fusion:
         self.rules.reset()
         self.questions = {(q["slot"], q["why"]): q["text"] for q in self.rules.facts("question")}
 
-    def kind(self, name: str) -> str:
-        kind = self.vocabulary.kind(name)
-        if kind == "object" or self.vocabulary.in_category(name, "movable"):
-            return "object"
-        return "person" if kind in ("person", "robot") else "place"
+    def role(self, name: str) -> str:
+        """The role the rules match a gesture or mention by: the vocabulary's, as a symbol."""
+        return self.vocabulary[name].role.value
 
     def fuse(self, command: CD, t: float, end: float, speaker: str, gestures: Sequence[Timed],
              world: WorldState, mentioned: Sequence[Timed] = ()) -> Fused:
@@ -70,11 +68,11 @@ class Fusion:
             target = g.cd.get("TO")
             if g.cd.primitive == "ATTEND" and isinstance(target, str) and target in self.vocabulary:
                 rb.assert_fact("gesture", id=f"g{i}", time=g.t, actor=_atom(g.cd.get("ACTOR")),
-                               target=target, kind=self.kind(target))
+                               target=target, role=self.role(target))
         for m in mentioned:
             obj = m.cd.get("OBJECT")
             if isinstance(obj, str) and obj in self.vocabulary:
-                rb.assert_fact("mentioned", name=obj, kind=self.kind(obj), time=m.t)
+                rb.assert_fact("mentioned", name=obj, role=self.role(obj), time=m.t)
         # Only where the things in play are: the robot, the command's object, what was
         # pointed at or mentioned (the whole house would cost more than the rules).
         relevant = {"robot", slots["object"], *(g.cd.get("TO") for g in gestures),

@@ -21,6 +21,7 @@ from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import data_path
 from .rulebase import RuleBase
+from ..core.english import number
 from ..core.vocabulary import Vocabulary
 from ..core.world import WorldState
 
@@ -103,6 +104,12 @@ class Planner:
         self.rules.require(TEMPLATES)
         self._count = 0
 
+    def reset(self) -> None:
+        """As built: goals counted from g1 again, no leg known blocked (a House reuses its
+        planner, and its CLIPS engine, session after session)."""
+        self._count = 0
+        self.movements.blocked.clear()
+
     def _path(self, a: str, b: str) -> object:
         path = self.movements.best_global_path(str(a), str(b))
         return "no-path" if path is None else list(path)
@@ -114,8 +121,8 @@ class Planner:
     def _assert_world(self, world: WorldState) -> None:
         rb = self.rules
         for entry in self.vocabulary:
-            if entry.kind in ("object", "person", "robot"):  # what the rules ask about
-                rb.assert_fact("is", name=entry.name, kind=entry.kind)
+            rb.assert_fact("is", name=entry.name, kind=entry.kind.value, role=entry.role.value,
+                           number=number(entry.name).value)
         for thing, place in sorted(world.at.items()):
             rb.assert_fact("at", thing=thing, place=place)
         for box in sorted(self.cabinets):

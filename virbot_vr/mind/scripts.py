@@ -22,6 +22,8 @@ from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import data_path, display, read_text
 from ..language.understanding import Language, Reading, normalise
+from ..core.english import be
+from ..core.vocabulary import PLACE_KINDS, Kind
 from ..core.world import WorldState
 
 FLAGS = frozenset({"trigger", "optional", "repeat", "robot", "ends"})
@@ -135,7 +137,7 @@ def load_script(path: Path, language: Language) -> Script:
             raise fail(f"unknown category {unknown[0]!r}", line)
         return cats
 
-    if "where" in header and vocabulary.kind(header["where"][0]) not in ("room", "furniture"):
+    if "where" in header and vocabulary.kind(header["where"][0]) not in PLACE_KINDS:
         raise fail(f"where: {header['where'][0]!r} is not a room or furniture of the house", header["where"][1])
     types: dict[str, frozenset[str]] = {}
     if "types" in header:
@@ -416,12 +418,13 @@ class ScriptTracker:
 @dataclass(frozen=True)
 class _Context:
     """Says whether a reading makes sense in a script: the objects it names must be of the
-    kinds the script makes likely (food and kitchen tools while making breakfast).
+    categories the script makes likely (food and kitchen tools while making breakfast).
 
     Every slot counts, not only OBJECT and VALUE: a portable object can also be where
     something goes or comes from ("put the eggs in the pen" names the pen, not breakfast,
     and must lose to "put the eggs in the pan"), and acts nested in a CD are looked into.
-    Rooms, furniture and people are never objects here, so they are never rejected."""
+    Only things a hand carries (:attr:`Kind.OBJECT`) are judged: rooms, furniture (a movable
+    chair too: it is where things go, not what a script's work uses) and people never are."""
 
     script: Script | None
     language: Language
@@ -455,9 +458,9 @@ class _Context:
                 if not isinstance(v, str) or v in (NIL, "?"):
                     continue
                 kind = vocabulary.kind(v)
-                if kind == "person" and v not in self.world.agents:
+                if kind == Kind.PERSON and v not in self.world.agents:
                     return f"the {v} is not in the house"
-                if kind == "object" and self.world.where(v) is None:
+                if kind == Kind.OBJECT and self.world.where(v) is None:
                     return f"there is no {v} in the house"
         return ""
 
@@ -477,7 +480,7 @@ class _Context:
                 found = self._unlikely(thing)
                 if found:
                     return found
-            elif isinstance(thing, str) and vocabulary.kind(thing) == "object":
+            elif isinstance(thing, str) and vocabulary.kind(thing) == Kind.OBJECT:
                 if not any(vocabulary.in_category(thing, c) for c in self.script.likely):
                     return thing
         return None
@@ -542,8 +545,7 @@ def answer(question: CD, tracker: ScriptTracker, world: WorldState | None) -> An
             return Answer(None, f"I do not know where the {thing} is", "unknown")
         room = world.room(thing)
         held = world.holder(thing)
-        be = "are" if thing.endswith("s") and not thing.endswith("ss") else "is"  # the keys are
-        text = (f"The {held} has the {thing}" if held else f"The {thing} {be} at the {place}") + (
+        text = (f"The {held} has the {thing}" if held else f"The {thing} {be(thing)} at the {place}") + (
             f", in the {room}" if room and room != place else "")
         return Answer(CD.of("LOC", object=thing, at=place), text, "world")
     if world is not None and q.primitive == "LOC" and q.get("OBJECT") == "?":

@@ -1,0 +1,62 @@
+"""Each fact about a thing told once: its role (what a command does with it), its number
+(is or are), where it is said to be, and the place node it stands for; language, fusion,
+the scripts and the planner's rules all receive them from that one source."""
+
+from __future__ import annotations
+
+import pytest
+
+from virbot_vr.body.robot import planner_for
+from virbot_vr.core.cd import parse
+from virbot_vr.core.english import be
+from virbot_vr.core.vocabulary import Kind, Role
+from virbot_vr.house.loader import load_scene
+from virbot_vr.house.scene import Scene
+from virbot_vr.language.understanding import Language
+from virbot_vr.mind.fusion import Fusion
+from virbot_vr.mind.planner import Planner
+
+
+@pytest.fixture(scope="module")
+def scene() -> Scene:
+    return load_scene()
+
+
+@pytest.fixture(scope="module")
+def planner(scene: Scene, language: Language) -> Planner:
+    return planner_for(scene, language.vocabulary)
+
+
+def test_kind_is_the_entry_and_role_what_a_command_does_with_it(language: Language) -> None:
+    vocab = language.vocabulary
+    assert vocab.kind("chair") == Kind.FURNITURE and vocab.role("chair") == Role.OBJECT  # movable
+    assert vocab.kind("sofa") == Kind.FURNITURE and vocab.role("sofa") == Role.PLACE
+    assert vocab.kind("robot") == Kind.ROBOT and vocab.role("robot") == Role.PERSON
+    assert vocab.role("kitchen") == Role.PLACE and vocab.role("milk") == Role.OBJECT
+    assert vocab.kind("nothing-here") is None and vocab.role("nothing-here") is None
+
+
+def test_language_fills_slots_by_the_vocabulary_role(language: Language) -> None:
+    """A movable chair is what "push" moves; the sofa is where the robot goes."""
+    push = language.read("robot push the chair").cds
+    assert push and all(cd.get("OBJECT") == "chair" or cd.get("TO") == "chair" for cd in push)
+    for entry in language.vocabulary:
+        _, role = language._mention(language.tokens(entry.name.replace("-", " ").split())[0], "user", None)
+        assert role == entry.role, entry.name
+
+
+def test_fusion_and_the_planner_receive_the_same_roles(language: Language, planner: Planner, scene: Scene) -> None:
+    fusion = Fusion(language.vocabulary)
+    planner._assert_world(scene.initial_world())
+    facts = {f["name"]: f for f in planner.rules.facts("is")}
+    for entry in language.vocabulary:
+        assert fusion.role(entry.name) == entry.role.value == facts[entry.name]["role"], entry.name
+        assert facts[entry.name]["kind"] == entry.kind.value
+
+
+def test_the_rules_say_is_or_are_as_english_does(planner: Planner, scene: Scene) -> None:
+    planner.rules.reset()
+    planner._assert_world(scene.initial_world())
+    for name in ("eggs", "keys", "glass", "milk", "onions", "newspaper"):
+        assert planner.rules.call("be", name) == be(name), name
+    assert planner.rules.call("be", "something-unnamed") == "is"

@@ -1,0 +1,53 @@
+"""English number: plurals, singulars and "is" or "are", decided here and nowhere else.
+
+The lexicon reads "the plates" as the plate by :func:`plural`; the GPSR loader lets "a
+drink" name the drinks by :func:`singular`; every sentence the robot says about a thing
+agrees with it by :func:`be`, in Python and in the planner's rules alike (the rules receive
+each thing's number as a fact, made by :func:`is_plural`).
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+
+
+class Number(StrEnum):
+    """A noun's grammatical number, as the planner's rules receive it."""
+
+    SINGULAR = "singular"
+    PLURAL = "plural"
+
+
+def plural(phrase: str) -> str:
+    """The regular English plural of a phrase's last word (knife -> knives, glass -> glasses)."""
+    head, _, last = phrase.rpartition(" ")
+    if last.endswith(("s", "sh", "ch", "x")):
+        last += "es"
+    elif last.endswith("fe"):
+        last = last[:-2] + "ves"
+    elif last.endswith("y") and last[-2:-1] not in "aeiou":
+        last = last[:-1] + "ies"
+    else:
+        last += "s"
+    return f"{head} {last}" if head else last
+
+
+def is_plural(name: str) -> bool:
+    """Whether a canonical name is a plural noun: the house's names are plural where the
+    thing is (eggs, keys, drinks), and a word in -ss is singular (glass)."""
+    last = name.replace("-", " ").rpartition(" ")[2]
+    return len(last) > 1 and last.endswith("s") and not last.endswith("ss")
+
+
+def number(name: str) -> Number:
+    return Number.PLURAL if is_plural(name) else Number.SINGULAR
+
+
+def singular(phrase: str) -> str:
+    """The singular of a plural phrase ("drinks" -> "drink"); a singular phrase unchanged."""
+    return phrase[:-1] if is_plural(phrase) else phrase
+
+
+def be(name: str) -> str:
+    """"is" or "are", agreeing with the thing: the eggs are, the glass is."""
+    return "are" if is_plural(name) else "is"
