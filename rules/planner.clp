@@ -5,8 +5,9 @@
 ;;;
 ;;; Python gives these rules two functions: (movements-planner FROM TO), the best global path
 ;;; (Dijkstra over the place graph) as a multifield of places, or the symbol no-path; and
-;;; (place-node X), the place node where the robot stands to reach furniture, a room or a
-;;; node X, or nil.
+;;; (place-node X), the place node where the robot stands to reach X, or nil: furniture's
+;;; stop, a room's or node's own, and for a thing or person that of where the world model
+;;; has it (its furniture, its holder). Python works it out, the rules keep no copy.
 
 ;; ------------------------------------------------------------------------ the world model
 (deftemplate at "where a thing or agent is: a place, a furniture item, or an agent holding it"
@@ -55,19 +56,6 @@
   =>
   (modify ?d (state ?s))
   (retract ?o))
-
-(deffunction place-of (?x)
-  "The place node where ?x is found: its own node, its furniture's, its holder's.
-   (place-node X) is Python's answer for furniture, rooms and nodes."
-  (bind ?hops 0)
-  (while (< ?hops 5)
-    (bind ?node (place-node ?x))
-    (if (neq ?node nil) then (return ?node))
-    (bind ?where (find-fact ((?a at)) (eq ?a:thing ?x)))
-    (if (= (length$ ?where) 0) then (return nil))
-    (bind ?x (fact-slot-value (nth$ 1 ?where) place))
-    (bind ?hops (+ ?hops 1)))
-  nil)
 
 (deffunction forget-reported (?n)
   "Python has read every output up to ?n: drop those facts."
@@ -175,14 +163,14 @@
 ;; -------------------------------------------------------------------------- PTRANS robot
 (defrule go-to-place "Robot, go to the kitchen"
   ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?to) (phase start))
-  (test (neq (place-of ?to) nil))
+  (test (neq (place-node ?to) nil))
   =>
   (modify ?g (phase going))
-  (assert (going (goal ?id) (to (place-of ?to)))))
+  (assert (going (goal ?id) (to (place-node ?to)))))
 
 (defrule go-nowhere-known
   ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?to) (phase start))
-  (test (eq (place-of ?to) nil))
+  (test (eq (place-node ?to) nil))
   =>
   (speak (str-cat "I do not know where the " ?to " is."))
   (modify ?g (phase failed))
@@ -204,7 +192,7 @@
   (not (is (name ?where) (role person)))
   =>
   (modify ?g (phase fetching))
-  (assert (going (goal ?id) (to (place-of ?where)))))
+  (assert (going (goal ?id) (to (place-node ?where)))))
 
 (defrule already-holding
   ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o) (phase start))
@@ -243,7 +231,7 @@
   (declare (salience 5))
   ?g <- (goal (id ?id) (object ?o) (phase fetching))
   (arrived ?id ?p)
-  (at (thing ?o) (place ?box&:(eq (place-of ?box) ?p)))
+  (at (thing ?o) (place ?box&:(eq (place-node ?box) ?p)))
   (door (of ?box) (state closed))
   (not (action (status pending)))
   =>
@@ -254,7 +242,7 @@
   ?g <- (goal (id ?id) (object ?o) (phase fetching) (tries ?n))
   ?a <- (arrived ?id ?p)
   (at (thing ?o) (place ?where&~robot))
-  (test (neq (place-of ?where) ?p))
+  (test (neq (place-node ?where) ?p))
   (not (action (status pending)))
   =>
   (retract ?a)
@@ -265,7 +253,7 @@
   ?g <- (goal (id ?id) (object ?o) (phase fetching))
   ?a <- (arrived ?id ?p)
   (at (thing ?o) (place ?where&~robot))
-  (test (eq (place-of ?where) ?p))
+  (test (eq (place-node ?where) ?p))
   (not (door (of ?where) (state closed)))
   (not (action (status pending)))
   =>
@@ -301,7 +289,7 @@
   (at (thing ?who) (place ?p))
   =>
   (modify ?g (phase delivering))
-  (assert (going (goal ?id) (to (place-of ?who)))))
+  (assert (going (goal ?id) (to (place-node ?who)))))
 
 (defrule nobody-to-give-to
   ?g <- (goal (id ?id) (primitive ATRANS) (object ?o) (to ?who) (phase holding))
@@ -333,10 +321,10 @@
 ;; ---------------------------------------------------------- carrying: PTRANS to a place
 (defrule carry-to-place
   ?g <- (goal (id ?id) (primitive PTRANS) (object ?o&~robot) (to ?to) (phase holding))
-  (test (neq (place-of ?to) nil))
+  (test (neq (place-node ?to) nil))
   =>
   (modify ?g (phase carrying))
-  (assert (going (goal ?id) (to (place-of ?to)))))
+  (assert (going (goal ?id) (to (place-node ?to)))))
 
 (defrule open-before-putting "put it in the fridge or the cupboard: open its door first"
   (declare (salience 5))
@@ -381,7 +369,7 @@
   (at (thing ?who) (place ?p))
   =>
   (modify ?g (phase going))
-  (assert (going (goal ?id) (to (place-of ?who)))))
+  (assert (going (goal ?id) (to (place-node ?who)))))
 
 (defrule look "ATTEND: turn the robot's eyes to the target"
   ?g <- (goal (id ?id) (primitive ATTEND) (actor robot) (to ?x) (phase start))

@@ -17,10 +17,10 @@ any order: the paper writes the same ATRANS with FROM before TO and after it.
 from __future__ import annotations
 
 import re
-from functools import lru_cache
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from typing import TypeAlias
+from functools import lru_cache
+from typing import TypeAlias, TypeGuard
 
 from .errors import VirbotError
 
@@ -54,7 +54,7 @@ class Quote:
         return f'"{self.text}"'
 
 
-def is_var(x: object) -> bool:
+def is_var(x: object) -> TypeGuard[str]:
     """True for a pattern variable such as ``?actor`` (``?`` alone is a question's unknown)."""
     return isinstance(x, str) and len(x) > 1 and x[0] == "?"
 
@@ -99,7 +99,7 @@ class CD:
     def slot_names(self) -> tuple[str, ...]:
         return PRIMITIVES.get(self.primitive, tuple(n for n, _ in self.slots))
 
-    def _key(self) -> tuple:
+    def _key(self) -> tuple[object, ...]:
         return (self.primitive, tuple(sorted((n, _filler_key(v)) for n, v in self.slots if v != NIL)))
 
     def __eq__(self, other: object) -> bool:
@@ -114,7 +114,7 @@ class CD:
     def __repr__(self) -> str:
         return f"CD<{self}>"
 
-    def to_json(self) -> dict:
+    def to_json(self) -> dict[str, object]:
         """A JSON-ready form: {"primitive": ..., "ACTOR": ..., ...}; quotes as {"quote": text}."""
         return {"primitive": self.primitive, **{n: _filler_json(v) for n, v in self.slots}}
 
@@ -254,7 +254,7 @@ def parse(text: str, source: str = "<text>") -> CD:
 Bindings = Mapping[str, Filler]
 
 
-def match(pattern: CD, cd: CD, bindings: Bindings | None = None) -> dict | None:
+def match(pattern: CD, cd: CD, bindings: Bindings | None = None) -> dict[str, Filler] | None:
     """Bindings that make ``pattern`` describe ``cd``, or None.
 
     Variables live in the pattern only. NIL in the pattern means "anything"; a variable
@@ -264,13 +264,13 @@ def match(pattern: CD, cd: CD, bindings: Bindings | None = None) -> dict | None:
     return _unify(pattern, cd, dict(bindings or {}), symmetric=False)
 
 
-def unify(a: CD, b: CD, bindings: Bindings | None = None) -> dict | None:
+def unify(a: CD, b: CD, bindings: Bindings | None = None) -> dict[str, Filler] | None:
     """Like :func:`match` but symmetric: variables and NIL on either side (fusion's test of
     whether two CDs can describe the same event)."""
     return _unify(a, b, dict(bindings or {}), symmetric=True)
 
 
-def _unify(p: object, v: object, b: dict, symmetric: bool) -> dict | None:
+def _unify(p: Filler, v: Filler, b: dict[str, Filler], symmetric: bool) -> dict[str, Filler] | None:
     if is_var(p) and p in b:
         p = b[p]
     if symmetric and is_var(v) and v in b:
@@ -309,7 +309,7 @@ def _words(text: str) -> tuple[str, ...]:
     return tuple(w.lower() for w in _WORD.findall(text))
 
 
-def _unify_quote(p: Quote, v: Quote, b: dict) -> dict | None:
+def _unify_quote(p: Quote, v: Quote, b: dict[str, Filler]) -> dict[str, Filler] | None:
     pw, vw = _words(p.text), _words(v.text)
     if len(pw) != len(vw):
         return None

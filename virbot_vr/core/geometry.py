@@ -7,8 +7,9 @@ module holds the few formulas they share so that none of them needs the simulato
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -23,7 +24,7 @@ class Pose:
     q: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
 
     @classmethod
-    def of(cls, p: Sequence[float], q: Sequence[float] = (1.0, 0.0, 0.0, 0.0)) -> Pose:
+    def of(cls, p: Iterable[float], q: Iterable[float] = (1.0, 0.0, 0.0, 0.0)) -> Pose:
         return cls(tuple(map(float, p)), tuple(map(float, q)))  # type: ignore[arg-type]
 
     @classmethod
@@ -43,7 +44,8 @@ class Pose:
 
     def transform(self, v: Sequence[float]) -> Vec:
         """A point given in this frame, in the parent frame."""
-        return self.rotate(v) + self.position
+        moved: Vec = self.rotate(v) + self.position
+        return moved
 
     def __mul__(self, other: Pose) -> Pose:
         return Pose.of(self.transform(other.p), quat_mul(self.q, other.q))
@@ -123,9 +125,8 @@ def matrix_to_quat(m: np.ndarray) -> tuple[float, float, float, float]:
 
 
 def angle_between(a: Sequence[float], b: Sequence[float]) -> float:
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    c = float(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b)))
+    va, vb = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    c = float(np.dot(va, vb) / (np.linalg.norm(va) * np.linalg.norm(vb)))
     return math.acos(max(-1.0, min(1.0, c)))
 
 
@@ -144,7 +145,17 @@ def slerp(a: Sequence[float], b: Sequence[float], s: float) -> tuple[float, floa
     return tuple(float(c) for c in q)  # type: ignore[return-value]
 
 
-def facing_samples(box: Box3, eye: Sequence[float], n: int = 4, inset: float = 0.15,
+class Corners(Protocol):
+    """An axis-aligned box as its two opposite corners (the scene's ``Box3`` is one)."""
+
+    @property
+    def lo(self) -> Sequence[float]: ...
+
+    @property
+    def hi(self) -> Sequence[float]: ...
+
+
+def facing_samples(box: Corners, eye: Sequence[float], n: int = 4, inset: float = 0.15,
                    grazing: float = 0.2) -> np.ndarray:
     """Points on the faces of ``box`` that face ``eye`` (not seen edge-on), an n x n grid
     on each, kept ``inset`` of the face's size from its rim and 1 cm out from it."""
@@ -179,13 +190,15 @@ def segments_blocked(eye: Sequence[float], points: np.ndarray, lo: np.ndarray, h
     t1, t2 = (lo[None] - e) / d, (hi[None] - e) / d
     enter = np.minimum(t1, t2).max(axis=2)
     leave = np.maximum(t1, t2).min(axis=2)
-    return ((enter < leave) & (enter > 0.0) & (enter < 0.999)).any(axis=1)
+    blocked: np.ndarray = ((enter < leave) & (enter > 0.0) & (enter < 0.999)).any(axis=1)
+    return blocked
 
 
 def unit(v: np.ndarray) -> np.ndarray:
     """``v`` (a vector, or rows of them) scaled to length 1."""
     v = np.asarray(v, dtype=float)
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+    scaled: np.ndarray = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    return scaled
 
 
 def angles_from(eye: Sequence[float], points: np.ndarray, direction: Sequence[float]) -> np.ndarray:
@@ -193,7 +206,8 @@ def angles_from(eye: Sequence[float], points: np.ndarray, direction: Sequence[fl
     v = np.asarray(points, dtype=float) - np.asarray(eye, dtype=float)
     d = np.asarray(direction, dtype=float)
     cos = (v @ d) / (np.linalg.norm(v, axis=1) * np.linalg.norm(d))
-    return np.arccos(np.clip(cos, -1.0, 1.0))
+    angles: np.ndarray = np.arccos(np.clip(cos, -1.0, 1.0))
+    return angles
 
 
 def min_jerk(s: float) -> float:

@@ -18,6 +18,21 @@ def _frozen(d: Mapping[str, str]) -> Mapping[str, str]:
     return MappingProxyType(dict(d))
 
 
+def resolve(name: str, table: Mapping[str, str], at: Mapping[str, str]) -> str | None:
+    """``table``'s entry for ``name``, or else for where it is, following what holds or
+    contains it (the milk in the fridge, the keys in the father's hand); None when the trail
+    ends outside the table. The one way a thing's place is worked out: its room
+    (:meth:`WorldState.room`), and the place node the robot goes to for it (the planner's
+    rules ask Python, whose table is each furniture item's stop)."""
+    seen: set[str] = set()
+    while name not in table:
+        if name in seen or name not in at:
+            return None
+        seen.add(name)
+        name = at[name]
+    return table[name]
+
+
 @dataclass(frozen=True)
 class WorldState:
     at: Mapping[str, str] = field(default_factory=dict)
@@ -40,13 +55,13 @@ class WorldState:
         return tuple(sorted(t for t, p in self.at.items() if p == agent))
 
     def room(self, thing: str) -> str | None:
-        """The room a thing is in, following holders and containers."""
-        seen: set[str] = set()
-        place = self.at.get(thing, thing)
-        while place not in self.room_of and place in self.at and place not in seen:
-            seen.add(place)
-            place = self.at[place]
-        return self.room_of.get(place)
+        """The room a thing is in (a room is in itself), following holders and containers."""
+        return resolve(thing, self.room_of, self.at)
+
+    def place_node(self, thing: str, nodes: Mapping[str, str]) -> str | None:
+        """The place node where ``thing`` is reached, by ``nodes`` (furniture, rooms and
+        nodes -> the node the robot stops at), following holders and containers."""
+        return resolve(thing, nodes, self.at)
 
     def who_at(self, place: str) -> tuple[str, ...]:
         """Agents standing at a place or in a room."""

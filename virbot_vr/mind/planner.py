@@ -26,7 +26,8 @@ from ..core.vocabulary import Vocabulary
 from ..core.world import WorldState
 
 RULE_FUNCTIONS = ("movements-planner", "place-node")
-"""The Python functions the planner's rules may call."""
+"""The Python functions the planner's rules may call: the best path, and the place node a
+name stands for (:func:`~virbot_vr.core.world.resolve`, the rules keep no copy of it)."""
 
 MAX_ACTIONS = 200
 """A plan longer than this is a rule loop, not a plan."""
@@ -97,6 +98,8 @@ class Planner:
         self.cabinets = frozenset(cabinets)
         self.movements = MovementsPlanner(graph)
         self.locate = dict(locate)
+        self.model = WorldState()
+        """The world model the rules hold now: the goal under way's, as the body last showed it."""
         files = sorted((folder or data_path("rules")).glob("*.clp"))
         if not files:
             raise VirbotError("no rule files", str(folder or data_path("rules")))
@@ -115,8 +118,9 @@ class Planner:
         return "no-path" if path is None else list(path)
 
     def _node(self, name: str) -> str:
-        """The place node a furniture item, room or node stands for; nil when none."""
-        return self.locate.get(str(name), "nil")
+        """The place node where the robot reaches ``name``: a furniture item's stop, a room's or
+        node's own, or that of what holds or contains it (the model's); nil when none."""
+        return self.model.place_node(str(name), self.locate) or "nil"
 
     def _assert_world(self, world: WorldState) -> None:
         rb = self.rules
@@ -181,7 +185,7 @@ class Execution:
         self._actions = 0
         rb = planner.rules
         rb.reset()
-        self.world = body.world()
+        self.world = planner.model = body.world()
         planner._assert_world(self.world)
         values = {}
         for k in ("actor", "object", "from", "to"):
@@ -226,7 +230,7 @@ class Execution:
             self.planner.movements.blocked.add(frozenset((a["from"], a["to"])))
         after = self.body.world()
         self.planner._observe(self.world, after)
-        self.world = after
+        self.world = self.planner.model = after
         self.planner.rules.assert_fact("outcome", seq=a["seq"], ok="TRUE" if outcome.ok else "FALSE",
                                        why=outcome.why or "ok")
         self._action = None
