@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-from virbot_vr.body.robot import planner_for
+from virbot_vr.body.robot import place_nodes, planner_for
 from virbot_vr.core.cd import parse
 from virbot_vr.core.english import be
 from virbot_vr.core.vocabulary import Kind, Role
@@ -60,3 +60,21 @@ def test_the_rules_say_is_or_are_as_english_does(planner: Planner, scene: Scene)
     for name in ("eggs", "keys", "glass", "milk", "onions", "newspaper"):
         assert planner.rules.call("be", name) == be(name), name
     assert planner.rules.call("be", "something-unnamed") == "is"
+
+
+def test_place_resolution_has_one_source(scene: Scene, planner: Planner) -> None:
+    """The rules' (place-node X) is core.world.resolve over the body's table: a furniture
+    item's stop, a room's own node, and for a thing that of its furniture or its holder."""
+    world = scene.initial_world().moved("keys", "father")
+    planner.model = world
+    nodes = place_nodes(scene)
+    assert planner.locate == nodes
+    sofa_stop = next(p.name for p in scene.places.values() if p.stop == "sofa")
+    assert world.place_node("sofa", nodes) == sofa_stop
+    assert world.place_node("kitchen", nodes) == "kitchen"
+    assert world.place_node("keys", nodes) == world.place_node("father", nodes) == world.at["father"]
+    assert world.place_node("nothing-here", nodes) is None
+    planner.rules.reset()
+    for name in ("sofa", "kitchen", "keys", "father", "milk", "nothing-here"):
+        assert planner.rules.call("place-node", name) == (world.place_node(name, nodes) or "nil"), name
+    assert world.room("keys") == world.room("father") == scene.room_of[world.at["father"]]
