@@ -35,7 +35,7 @@ from virbot_vr.core.files import data_path
 from virbot_vr.mind.fusion import Fusion, Timed
 from virbot_vr.mind.interface import QUESTIONS
 from virbot_vr.language.understanding import Language, load_language
-from virbot_vr.house.scene import load_scene
+from virbot_vr.house.loader import load_scene
 from virbot_vr.mind.scripts import ScriptTracker, load_scripts
 from virbot_vr.core.world import WorldState
 

@@ -17,11 +17,10 @@ from dataclasses import dataclass, field, replace
 
 import networkx as nx
 
-from virbot_vr.body.robot import place_nodes
 from virbot_vr.core.cd import CD, parse
 from virbot_vr.language.understanding import load_language
 from virbot_vr.mind.planner import Outcome, Planner
-from virbot_vr.house.scene import load_scene
+from virbot_vr.house.loader import load_scene
 from virbot_vr.core.vocabulary import Vocabulary, make_entry
 from virbot_vr.core.world import WorldState
 
@@ -71,8 +70,9 @@ def time_goal(planner: Planner, body: InstantBody, goal: CD) -> tuple[float, boo
 def kitchen() -> tuple[Planner, InstantBody]:
     scene = load_scene()
     language = load_language()
+    locate = {p.name: p.name for p in scene.places.values()}
     cabinets = [n for n, f in scene.furniture.items() if f.kind.door is not None]
-    return Planner(language.vocabulary, scene.graph, place_nodes(scene), cabinets), InstantBody(scene.initial_world())
+    return Planner(language.vocabulary, scene.graph, locate, cabinets), InstantBody(scene.initial_world())
 
 
 def synthetic(places: int, objects: int, seed: int = 7) -> tuple[Planner, InstantBody, list[CD]]:

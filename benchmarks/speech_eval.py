@@ -95,7 +95,7 @@ import numpy as np
 
 from virbot_vr.core.cd import CD, parse_all
 from virbot_vr.core.files import display, project_root
-from virbot_vr.house.scene import load_scene
+from virbot_vr.house.loader import load_scene
 from virbot_vr.language.understanding import Language, load_language, normalise
 from virbot_vr.mind.scripts import context_for, load_scripts
 from virbot_vr.speech.audio import COLOURS, with_noise

@@ -23,7 +23,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from virbot_vr.house.scene import load_scene  # noqa: E402
+from virbot_vr.house.loader import load_scene  # noqa: E402
 from virbot_vr.viewer.stage import record_page  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"

@@ -28,7 +28,7 @@ from virbot_vr.language.lexicon import load_lexicon
 from virbot_vr.language.understanding import load_language
 from virbot_vr.mind.planner import RULE_FUNCTIONS
 from virbot_vr.mind.rulebase import RuleBase
-from virbot_vr.house.scene import load_scene
+from virbot_vr.house.loader import load_scene
 from virbot_vr.mind.scripts import load_script
 from virbot_vr.speech.audio import read_wav
 from virbot_vr.house.trajectory import CSV_COLUMNS, import_csv, load_trajectory

@@ -11,7 +11,7 @@ import pytest
 from virbot_vr.cli import main
 from virbot_vr.core.events import write_jsonl
 from virbot_vr.app.replay import replay, shared_sim
-from virbot_vr.house.scene import load_scene
+from virbot_vr.house.loader import load_scene
 from virbot_vr.house.sim import Sim
 from virbot_vr.house.trajectory import dumps, resolve
 from virbot_vr.house.usersim import load_story, simulate

@@ -9,7 +9,7 @@ import pytest
 from virbot_vr.cli import main
 from virbot_vr.house.perception import speech_event
 from virbot_vr.app.replay import replay, shared_sim
-from virbot_vr.house.scene import load_scene
+from virbot_vr.house.loader import load_scene
 from virbot_vr.house.sim import Sim, render_unavailable
 from virbot_vr.house.trajectory import SpeechRecord
 from virbot_vr.house.usersim import UserSim

@@ -14,7 +14,7 @@ from virbot_vr.core.cd import CD, parse
 from virbot_vr.cli import main
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.files import MAX_TOML_DEPTH, load_toml, scene_dir
-from virbot_vr.house.scene import MAX_HOUSE_M, load_scene
+from virbot_vr.house.loader import MAX_HOUSE_M, load_scene
 from virbot_vr.house.trajectory import CSV_COLUMNS, load_trajectory, resolve
 
 STORY = '''user = "mother"

@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 
 from virbot_vr.core.errors import VirbotError
-from virbot_vr.house.scene import Scene, load_scene
+from virbot_vr.house.loader import load_scene
+from virbot_vr.house.scene import Scene
 from virbot_vr.core.vocabulary import load_vocabulary
 
 KITCHEN = Path(__file__).resolve().parents[2] / "scenes" / "kitchen"

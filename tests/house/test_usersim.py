@@ -13,7 +13,7 @@ import pytest
 from virbot_vr.cli import main
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.files import scene_dir
-from virbot_vr.house.scene import load_scene
+from virbot_vr.house.loader import load_scene
 from virbot_vr.house.trajectory import PoseRecord, dumps
 from virbot_vr.house.usersim import UserSim, load_story, simulate
 

@@ -13,7 +13,7 @@ from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.events import Event
 from virbot_vr.core.files import data_path
 from virbot_vr.language.understanding import Language
-from virbot_vr.house.scene import load_scene
+from virbot_vr.house.loader import load_scene
 from virbot_vr.mind.scripts import ScriptTracker, context_for, load_script, load_scripts
 from virbot_vr.core.world import WorldState
 

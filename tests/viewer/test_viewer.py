@@ -26,7 +26,7 @@ from PIL import Image
 from virbot_vr.cli import main
 from virbot_vr.core.cd import CD, Quote
 from virbot_vr.core.events import Event
-from virbot_vr.house.scene import load_scene
+from virbot_vr.house.loader import load_scene
 from virbot_vr.viewer.stage import Stage, _PageWindow, expression_after, play
 
 CHROMIUM = "/usr/bin/chromium"

@@ -49,13 +49,13 @@ def _planner_rule_base(files: list[Path]) -> object:
 
 
 def _scene(path: Path) -> object:
-    from ..house.scene import load_scene
+    from ..house.loader import load_scene
 
     return load_scene(path)
 
 
 def _story(path: Path) -> object:
-    from ..house.scene import load_scene
+    from ..house.loader import load_scene
     from ..house.usersim import load_story
 
     return load_story(path, load_scene(path.parent.parent / "scene.toml"))

@@ -16,7 +16,7 @@ from ..core.events import Event
 from ..core.images import save_png
 from ..house.perception import Perceiver, speech_event
 from ..core.files import display, project_root, scene_dir
-from ..house.scene import load_scene
+from ..house.loader import load_scene
 from ..house.sim import Sim
 from ..house.trajectory import Header, Record, SpeechRecord, Trajectory, open_trajectory
 from ..house.usersim import initial_pose

@@ -18,10 +18,11 @@ from ..core.cd import CD, Quote
 from ..core.events import Event
 from ..core.geometry import min_jerk
 from ..mind.planner import Execution, Outcome, Planner
-from ..house.scene import Box3, Scene
+from ..house.model import Box3
+from ..house.scene import Scene
 from ..house.sim import Sim
 from ..core.vocabulary import Vocabulary
-from ..core.world import WorldState, resolve
+from ..core.world import WorldState
 
 SPEED = 0.6
 """Base speed, metres per second (a service robot indoors)."""
@@ -220,8 +221,12 @@ class SimBody:
             self._known[thing] = truth[thing]
 
     def _room(self, place: str) -> str:
-        """The room of a furniture item, room or person ("" for the robot's hand)."""
-        return resolve(place, self.scene.room_of, self.people) or ""
+        if place in self.scene.furniture:
+            return self.scene.furniture[place].room
+        if place in self.people:
+            node = self.scene.places.get(self.people[place])
+            return node.room if node else ""
+        return place if any(r.name == place for r in self.scene.rooms) else ""
 
     # -- doing things
     def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
@@ -449,22 +454,15 @@ class SimBody:
         return (node.xy[0], node.xy[1], 0.9)
 
 
-def place_nodes(scene: Scene) -> dict[str, str]:
-    """Furniture, rooms and place nodes -> the place node the robot stops at to reach them:
-    each node (a room is one) itself, each furniture item its first stop. The table that
-    :func:`~virbot_vr.core.world.resolve` reads for the planner's rules."""
-    nodes = {p.name: p.name for p in scene.places.values()}
+def planner_for(scene: Scene, vocabulary: Vocabulary) -> Planner:
+    """The actions planner over this scene's place graph and furniture."""
+    locate = {p.name: p.name for p in scene.places.values()}
     for name in scene.furniture:
         stops = [p.name for p in scene.places.values() if p.stop == name]
         if stops:
-            nodes[name] = stops[0]
-    return nodes
-
-
-def planner_for(scene: Scene, vocabulary: Vocabulary) -> Planner:
-    """The actions planner over this scene's place graph and furniture."""
+            locate[name] = stops[0]
     cabinets = [n for n, f in scene.furniture.items() if f.kind.door is not None]
-    return Planner(vocabulary, scene.graph, place_nodes(scene), cabinets)
+    return Planner(vocabulary, scene.graph, locate, cabinets)
 
 
 QUEUE_LIMIT = 8

@@ -30,7 +30,8 @@ import numpy as np
 from ..core.cd import CD, NIL
 from ..core.events import Event
 from ..core.geometry import angles_from, unit
-from .scene import PerceptionParams, Scene
+from .model import PerceptionParams
+from .scene import Scene
 from .sim import Hit, Sim, SimState
 from .trajectory import HANDS, SpeechRecord
 from ..core.vocabulary import Vocabulary

@@ -18,7 +18,8 @@ import sapien
 
 from ..core.errors import VirbotError
 from ..core.geometry import Pose, quat_look, yaw_quat
-from .scene import Part, Placed, Scene
+from .model import Part, Placed
+from .scene import Scene
 from .trajectory import HANDS, PoseRecord
 
 _X_TO_Z = (math.sqrt(0.5), 0.0, -math.sqrt(0.5), 0.0)

@@ -25,7 +25,7 @@ from typing import IO, Any
 from ..core.errors import VirbotError
 from ..core.files import confined, data_path, display, finite_number, is_plain_name, scene_dir
 from ..core.geometry import Pose
-from .scene import house_extent
+from .loader import house_extent
 from ..core.vocabulary import load_vocabulary
 
 FORMAT = "virbot-trajectory"

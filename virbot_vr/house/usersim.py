@@ -26,7 +26,9 @@ import numpy as np
 from ..core.errors import VirbotError
 from ..core.files import display, finite_number, line_of, load_toml, scene_dir
 from ..core.geometry import Pose, min_jerk, quat_about, quat_look, quat_mul, slerp, yaw_quat
-from .scene import Scene, load_scene, top_under
+from .loader import load_scene
+from .model import top_under
+from .scene import Scene
 from .trajectory import HANDS, Header, PoseRecord, Record, SpeechRecord, Trajectory
 
 TURN_RATE = math.radians(220.0)

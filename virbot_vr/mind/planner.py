@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Protocol
 
@@ -33,17 +34,68 @@ MAX_ACTIONS = 200
 """A plan longer than this is a rule loop, not a plan."""
 
 
+class Status(StrEnum):
+    """How a micro-instruction or a goal ended: the body reports the first kind, the rules'
+    ``done`` facts give the second. The rules receive and give each as its value, a symbol
+    (``(outcome (ok FALSE) (why blocked))``), so the rule files read as before; what the
+    robot says to people is the rules' sentences, never these words."""
+
+    # a micro-instruction, as the body carried it out
+    OK = "ok"
+    BLOCKED = "blocked"
+    """The way to the next place is blocked, even round the obstacle."""
+    NOT_THERE = "not-there"
+    """The thing to grasp is not where the plan believed, or out of reach."""
+    STUCK = "stuck"
+    """A door did not open."""
+    EMPTY_HAND = "empty-hand"
+    """Nothing to put down."""
+    NOBODY = "nobody"
+    """Nobody there to hand the thing to (also a goal's end: the recipient is not in the house)."""
+    UNKNOWN_PLACE = "unknown-place"
+    """Not a place of the house's graph (also a goal's end)."""
+    # a goal, as the rules ended it
+    ARRIVED = "arrived"
+    DELIVERED = "delivered"
+    PLACED = "placed"
+    HOLDING = "holding"
+    LOOKED = "looked"
+    SAID = "said"
+    ANSWERED = "answered"
+    ALREADY_THERE = "already-there"
+    NO_PATH = "no-path"
+    UNKNOWN_OBJECT = "unknown-object"
+    SOMEONE_ELSE_HAS_IT = "someone-else-has-it"
+    NOT_FOUND = "not-found"
+    NO_ANSWER = "no-answer"
+    UNKNOWN = "unknown"
+    """A where-is question about a thing the model has nowhere."""
+    NO_RULE = "no rule applies"
+    """Python's own: the rules neither acted nor ended the goal (never a rule's symbol)."""
+
+    @classmethod
+    def of(cls, symbol: object, where: str) -> Status:
+        """The status a rule gave; a word the enum lacks is a mistake in the rule files."""
+        try:
+            return cls(str(symbol))
+        except ValueError:
+            raise VirbotError(f"the rules ended a goal with {symbol!r}, not a planner status "
+                              f"({', '.join(s.value for s in cls if s is not cls.NO_RULE)})", where) from None
+
+
 @dataclass(frozen=True)
 class Outcome:
     """What the body reports for one micro-instruction (a result value, not an exception)."""
 
-    ok: bool
-    why: str = ""
-    """For a failure: blocked, not-there, nobody... (the rules react to these words)."""
+    status: Status
     t: float = 0.0
     """Simulation time when the action ended."""
-    note: str = ""
+    detail: str = ""
     """How it went, for the event stream (a detour around an obstacle)."""
+
+    @property
+    def ok(self) -> bool:
+        return self.status is Status.OK
 
 
 class Body(Protocol):
@@ -178,7 +230,8 @@ class Execution:
         self.planner, self.goal, self.body, self.gid = planner, goal, body, gid
         self.done = False
         self.ok = False
-        self.why = ""
+        self.status: Status | None = None
+        """How the goal ended, once :attr:`done`."""
         self._events: list[Event] = [Event(t, "planner", goal, "goal")]
         self._seen = 0
         self._action: dict | None = None
@@ -205,10 +258,10 @@ class Execution:
             finished = facts["done"]
             if finished and not pending:
                 d = finished[0]
-                self._finish(t, d["ok"] == "TRUE", str(d["why"]))
+                self._finish(t, d["ok"] == "TRUE", Status.of(d["why"], rb.where))
                 return
             if not pending:
-                self._finish(t, False, "no rule applies")
+                self._finish(t, False, Status.NO_RULE)
                 return
             self._actions += 1
             if self._actions > MAX_ACTIONS:
@@ -223,21 +276,21 @@ class Execution:
     def _after(self, outcome: Outcome, t: float) -> None:
         a = self._action
         assert a is not None
-        text = f"({a['op']} {a['object']} {a['from']} {a['to']})" + ("" if outcome.ok else f" failed: {outcome.why}") \
-            + (f" {outcome.note}" if outcome.note else "")
+        text = f"({a['op']} {a['object']} {a['from']} {a['to']})" + ("" if outcome.ok else f" failed: {outcome.status}") \
+            + (f" {outcome.detail}" if outcome.detail else "")
         self._events.append(Event(t, "robot", None, text, {"ok": outcome.ok}))
-        if not outcome.ok and a["op"] == "move" and outcome.why == "blocked":
+        if a["op"] == "move" and outcome.status is Status.BLOCKED:
             self.planner.movements.blocked.add(frozenset((a["from"], a["to"])))
         after = self.body.world()
         self.planner._observe(self.world, after)
         self.world = self.planner.model = after
         self.planner.rules.assert_fact("outcome", seq=a["seq"], ok="TRUE" if outcome.ok else "FALSE",
-                                       why=outcome.why or "ok")
+                                       why=outcome.status.value)
         self._action = None
 
-    def _finish(self, t: float, ok: bool, why: str) -> None:
-        self.done, self.ok, self.why = True, ok, why
-        self._events.append(Event(t, "planner", None, f"goal {'done' if ok else 'given up'}: {why}",
+    def _finish(self, t: float, ok: bool, status: Status) -> None:
+        self.done, self.ok, self.status = True, ok, status
+        self._events.append(Event(t, "planner", None, f"goal {'done' if ok else 'given up'}: {status}",
                                   {"goal": str(self.goal), "ok": ok}))
 
     def advance(self, t: float, dt: float) -> list[Event]:

@@ -56,7 +56,8 @@ from ..core.errors import VirbotError
 from ..core.events import Event
 from ..body.face import EXPRESSIONS, FACE_HOLD_S, expression_after
 from ..core.geometry import Pose, quat_look, yaw_quat
-from ..house.scene import Part, Scene
+from ..house.model import Part
+from ..house.scene import Scene
 from ..house.trajectory import HANDS, PoseRecord, open_trajectory
 
 FPS = 12.0
@@ -764,7 +765,7 @@ class _Watched:
 def play(stage: Stage, trajectory: str | Path, on_event: Callable[[Event], None] | None = None) -> Recorder:
     """Draw the house on ``stage`` and replay a session on it, frame by frame."""
     from ..app.replay import shared_sim
-    from ..house.scene import load_scene
+    from ..house.loader import load_scene
     from ..app.session import run_session
 
     with open_trajectory(trajectory) as reader:
