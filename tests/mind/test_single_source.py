@@ -4,17 +4,21 @@ the scripts and the planner's rules all receive them from that one source."""
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from virbot_vr.body.robot import place_nodes, planner_for
 from virbot_vr.core.cd import parse
 from virbot_vr.core.english import be
+from virbot_vr.core.errors import VirbotError
+from virbot_vr.core.files import data_path
 from virbot_vr.core.vocabulary import Kind, Role
 from virbot_vr.house.loader import load_scene
 from virbot_vr.house.scene import Scene
 from virbot_vr.language.understanding import Language
 from virbot_vr.mind.fusion import Fusion
-from virbot_vr.mind.planner import Planner
+from virbot_vr.mind.planner import Outcome, Planner, Status
 
 
 @pytest.fixture(scope="module")
@@ -78,3 +82,14 @@ def test_place_resolution_has_one_source(scene: Scene, planner: Planner) -> None
     for name in ("sofa", "kitchen", "keys", "father", "milk", "nothing-here"):
         assert planner.rules.call("place-node", name) == (world.place_node(name, nodes) or "nil"), name
     assert world.room("keys") == world.room("father") == scene.room_of[world.at["father"]]
+
+
+def test_every_status_the_rules_give_or_match_is_a_planner_status() -> None:
+    """The rules end goals and react to outcomes by the enum's values, and nothing else."""
+    text = (data_path("rules") / "planner.clp").read_text()
+    words = set(re.findall(r"\(why ([a-z][a-z-]*)\)", text))
+    assert words and words <= {s.value for s in Status}
+    assert Status.of("blocked", "rules") is Status.BLOCKED and Outcome(Status.OK).ok
+    assert not Outcome(Status.NOT_THERE).ok
+    with pytest.raises(VirbotError, match="'got-there', not a planner status"):
+        Status.of("got-there", "rules/planner.clp")
