@@ -17,6 +17,7 @@ from dataclasses import dataclass, field, replace
 
 import networkx as nx
 
+from virbot_vr.body.robot import place_nodes
 from virbot_vr.core.cd import CD, parse
 from virbot_vr.language.understanding import load_language
 from virbot_vr.mind.planner import Outcome, Planner
@@ -70,9 +71,8 @@ def time_goal(planner: Planner, body: InstantBody, goal: CD) -> tuple[float, boo
 def kitchen() -> tuple[Planner, InstantBody]:
     scene = load_scene()
     language = load_language()
-    locate = {p.name: p.name for p in scene.places.values()}
     cabinets = [n for n, f in scene.furniture.items() if f.kind.door is not None]
-    return Planner(language.vocabulary, scene.graph, locate, cabinets), InstantBody(scene.initial_world())
+    return Planner(language.vocabulary, scene.graph, place_nodes(scene), cabinets), InstantBody(scene.initial_world())
 
 
 def synthetic(places: int, objects: int, seed: int = 7) -> tuple[Planner, InstantBody, list[CD]]:

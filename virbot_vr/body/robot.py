@@ -22,7 +22,7 @@ from ..house.model import Box3
 from ..house.scene import Scene
 from ..house.sim import Sim
 from ..core.vocabulary import Vocabulary
-from ..core.world import WorldState
+from ..core.world import WorldState, resolve
 
 SPEED = 0.6
 """Base speed, metres per second (a service robot indoors)."""
@@ -221,12 +221,8 @@ class SimBody:
             self._known[thing] = truth[thing]
 
     def _room(self, place: str) -> str:
-        if place in self.scene.furniture:
-            return self.scene.furniture[place].room
-        if place in self.people:
-            node = self.scene.places.get(self.people[place])
-            return node.room if node else ""
-        return place if any(r.name == place for r in self.scene.rooms) else ""
+        """The room of a furniture item, room or person ("" for the robot's hand)."""
+        return resolve(place, self.scene.room_of, self.people) or ""
 
     # -- doing things
     def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
@@ -454,15 +450,22 @@ class SimBody:
         return (node.xy[0], node.xy[1], 0.9)
 
 
-def planner_for(scene: Scene, vocabulary: Vocabulary) -> Planner:
-    """The actions planner over this scene's place graph and furniture."""
-    locate = {p.name: p.name for p in scene.places.values()}
+def place_nodes(scene: Scene) -> dict[str, str]:
+    """Furniture, rooms and place nodes -> the place node the robot stops at to reach them:
+    each node (a room is one) itself, each furniture item its first stop. The table that
+    :func:`~virbot_vr.core.world.resolve` reads for the planner's rules."""
+    nodes = {p.name: p.name for p in scene.places.values()}
     for name in scene.furniture:
         stops = [p.name for p in scene.places.values() if p.stop == name]
         if stops:
-            locate[name] = stops[0]
+            nodes[name] = stops[0]
+    return nodes
+
+
+def planner_for(scene: Scene, vocabulary: Vocabulary) -> Planner:
+    """The actions planner over this scene's place graph and furniture."""
     cabinets = [n for n, f in scene.furniture.items() if f.kind.door is not None]
-    return Planner(vocabulary, scene.graph, locate, cabinets)
+    return Planner(vocabulary, scene.graph, place_nodes(scene), cabinets)
 
 
 QUEUE_LIMIT = 8
