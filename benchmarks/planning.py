@@ -20,7 +20,7 @@ import networkx as nx
 from virbot_vr.body.robot import place_nodes
 from virbot_vr.core.cd import CD, parse
 from virbot_vr.language.understanding import load_language
-from virbot_vr.mind.planner import Outcome, Planner
+from virbot_vr.mind.planner import Outcome, Planner, Status
 from virbot_vr.house.loader import load_scene
 from virbot_vr.core.vocabulary import Vocabulary, make_entry
 from virbot_vr.core.world import WorldState
@@ -50,7 +50,7 @@ class InstantBody:
         elif op == "open":
             s = replace(s, open=s.open | {obj})
         self.state = s
-        return Outcome(True)
+        return Outcome(Status.OK)
 
     def update(self, dt: float) -> Outcome | None:
         return None

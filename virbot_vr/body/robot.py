@@ -17,7 +17,7 @@ import numpy as np
 from ..core.cd import CD, Quote
 from ..core.events import Event
 from ..core.geometry import min_jerk
-from ..mind.planner import Execution, Outcome, Planner
+from ..mind.planner import Execution, Outcome, Planner, Status
 from ..house.model import Box3
 from ..house.scene import Scene
 from ..house.sim import Sim
@@ -230,7 +230,7 @@ class SimBody:
         self.doing = _Doing(op, obj, from_, to, start=tuple(self.sim.robot_pose.p[:2]))  # type: ignore[arg-type]
         if op == "move":
             if to not in self.scene.places:
-                return self._end(False, "unknown-place")
+                return self._end(Status.UNKNOWN_PLACE)
             a = np.array(self.sim.robot_pose.p[:2])
             b = np.array(self.scene.places[to].xy)
             self.doing.waypoints = [tuple(b)]
@@ -238,7 +238,7 @@ class SimBody:
             if self._blocked(a, b, {p.stop for p in ends if p is not None and p.stop}):
                 detour = self.floor.path(a, b, self._floor_obstacles())
                 if detour is None:
-                    return self._end(False, "blocked")
+                    return self._end(Status.BLOCKED)
                 self.doing.waypoints = detour
                 self.doing.note = f"around an obstacle ({len(detour) - 1} waypoints)"
         if op == "grasp" and obj in self.scene.objects:
@@ -286,29 +286,29 @@ class SimBody:
         sim = self.sim
         if d.op == "grasp":
             if self.scene.support_at(sim.object_pose(d.obj).p) != d.from_ and d.obj not in sim.given:
-                return self._end(False, "not-there")
-            return self._end(*(True, "") if sim.robot_take(d.obj, REACH) else (False, "not-there"))
+                return self._end(Status.NOT_THERE)
+            return self._end(Status.OK if sim.robot_take(d.obj, REACH) else Status.NOT_THERE)
         if d.op == "open":
             sim.set_door(d.obj, self._open_angle(d.obj))
             self._step_back_from(d, 1.0)
             if sim.door_angles()[d.obj] < DOOR_OPEN:
-                return self._end(False, "stuck")
-            return self._end(True, "")
+                return self._end(Status.STUCK)
+            return self._end(Status.OK)
         if d.op == "place":
             if not sim.robot_holds:
-                return self._end(False, "empty-hand")
+                return self._end(Status.EMPTY_HAND)
             sim.robot_release(self._surface_point(d.to))
-            return self._end(True, "")
+            return self._end(Status.OK)
         if d.op == "hand-over":
             if d.to not in self.people or not sim.robot_holds:
-                return self._end(False, "nobody")
+                return self._end(Status.NOBODY)
             sim.robot_give(d.to, self._hands_of(d.to))
-            return self._end(True, "")
-        return self._end(True, "")
+            return self._end(Status.OK)
+        return self._end(Status.OK)
 
-    def _end(self, ok: bool, why: str, note: str = "") -> Outcome:
+    def _end(self, status: Status, detail: str = "") -> Outcome:
         self.doing = None
-        return Outcome(ok, why, self.sim.t, note)
+        return Outcome(status, self.sim.t, detail)
 
     def _floor_obstacles(self) -> list[tuple[float, float, float, float]]:
         """Footprints of the free objects lying on the floor (fallen or left there)."""
@@ -333,7 +333,7 @@ class SimBody:
             if d.waypoints or d.op != "move":
                 return None
             self.place = d.to
-            return self._end(True, "", d.note)
+            return self._end(Status.OK, d.note)
         heading = math.atan2(delta[1], delta[0])
         yaw = self._yaw()
         turn = (heading - yaw + math.pi) % (2 * math.pi) - math.pi
