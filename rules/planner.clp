@@ -7,7 +7,8 @@
 ;;; (Dijkstra over the place graph) as a multifield of places, or the symbol no-path; and
 ;;; (place-node X), the place node where the robot stands to reach X, or nil: furniture's
 ;;; stop, a room's or node's own, and for a thing or person that of where the world model
-;;; has it (its furniture, its holder). Python works it out, the rules keep no copy.
+;;; has it (its furniture, its holder). Python works it out, the rules keep no copy. And
+;;; (where-is X): where the model has X, as the sentence a question's answer says too.
 
 ;; ------------------------------------------------------------------------ the world model
 (deftemplate at "where a thing or agent is: a place, a furniture item, or an agent holding it"
@@ -172,7 +173,7 @@
   ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?to) (phase start))
   (test (eq (place-node ?to) nil))
   =>
-  (speak (str-cat "I do not know where the " ?to " is."))
+  (speak (str-cat "I do not know where the " ?to " " (be ?to) "."))
   (modify ?g (phase failed))
   (assert (done (goal ?id) (ok FALSE) (why unknown-place))))
 
@@ -211,7 +212,7 @@
 
 (defrule someone-else-has-it "another person holds it: the robot does not take things from people"
   (declare (salience 5))
-  ?g <- (goal (id ?id) (object ?o) (to ?who) (phase start))
+  ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o) (to ?who) (phase start))
   (at (thing ?o) (place ?holder&~?who&~robot))
   (is (name ?holder) (role person))
   =>
@@ -223,7 +224,7 @@
   (declare (salience -10))
   ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o&~robot) (phase start))
   =>
-  (speak (str-cat "I do not know where the " ?o " is."))
+  (speak (str-cat "I do not know where the " ?o " " (be ?o) "."))
   (modify ?g (phase failed))
   (assert (done (goal ?id) (ok FALSE) (why unknown-object))))
 
@@ -406,7 +407,7 @@
   ?g <- (goal (id ?id) (primitive LOC) (object ?x) (phase start))
   (at (thing ?x) (place ?p))
   =>
-  (speak (str-cat "The " ?x " is at the " ?p "."))
+  (speak (str-cat (where-is ?x) "."))
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why answered))))
 
@@ -414,6 +415,6 @@
   ?g <- (goal (id ?id) (primitive LOC) (object ?x) (phase start))
   (not (at (thing ?x)))
   =>
-  (speak (str-cat "I do not know where the " ?x " is."))
+  (speak (str-cat (where-is ?x) "."))
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok FALSE) (why unknown))))

@@ -142,7 +142,7 @@ def test_nobody_to_give_to_is_said(robot: Robot) -> None:
 
 def test_where_is_answered_from_the_world_model(robot: Robot) -> None:
     events = run(robot, "(LOC (OBJECT newspaper) (AT ?))")
-    assert [e.text for e in events if e.source == "say"] == ["The newspaper is at the shelf."]
+    assert [e.text for e in events if e.source == "say"] == ["The newspaper is at the shelf, in the living-room."]
 
 
 def test_follow_the_father(robot: Robot) -> None:

@@ -5,12 +5,13 @@ the scripts and the planner's rules all receive them from that one source."""
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 
 import pytest
 
 from virbot_vr.body.robot import place_nodes, planner_for
 from virbot_vr.core.cd import parse
-from virbot_vr.core.english import be
+from virbot_vr.core.english import be, where_is
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.files import data_path
 from virbot_vr.core.vocabulary import Kind, Role
@@ -19,6 +20,8 @@ from virbot_vr.house.scene import Scene
 from virbot_vr.language.understanding import Language
 from virbot_vr.mind.fusion import Fusion
 from virbot_vr.mind.planner import Outcome, Planner, Status
+from virbot_vr.mind.scripts import ScriptTracker
+from virbot_vr.core.world import WorldState
 
 
 @pytest.fixture(scope="module")
@@ -93,3 +96,35 @@ def test_every_status_the_rules_give_or_match_is_a_planner_status() -> None:
     assert not Outcome(Status.NOT_THERE).ok
     with pytest.raises(VirbotError, match="'got-there', not a planner status"):
         Status.of("got-there", "rules/planner.clp")
+
+
+class _StillBody:
+    """A body that stands still in a fixed world: a where-is goal needs no action."""
+
+    def __init__(self, world: WorldState) -> None:
+        self.state = world
+
+    def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
+        return Outcome(Status.UNKNOWN_PLACE)
+
+    def update(self, dt: float) -> Outcome | None:
+        return None
+
+    def world(self) -> WorldState:
+        return self.state
+
+
+@pytest.mark.parametrize("thing", ["keys", "eggs", "newspaper", "milk", "pizza"])
+def test_where_is_is_one_sentence_through_the_planner_and_the_question(
+        thing: str, scene: Scene, planner: Planner, language: Language) -> None:
+    """The planner's rules and a question's answer say the same words, plural or not (the
+    rules used to say "The keys is at the shelf."), held or not, known or not."""
+    world = scene.initial_world().moved("milk", "mother")
+    world = replace(world, at={k: v for k, v in world.at.items() if k != "pizza"})
+    run = planner.start(parse(f"(LOC (OBJECT {thing}) (AT ?))"), _StillBody(world))
+    said = [e.text for e in run.advance(0.0, 0.0) if e.source == "say"]
+    question = ScriptTracker({}, language).answer(parse(f"(LOC (OBJECT {thing}) (AT ?))"), world)
+    assert said == [where_is(thing, world) + "."] == [question.text + "."]
+    assert run.status is (Status.ANSWERED if thing != "pizza" else Status.UNKNOWN)
+    if thing in ("keys", "eggs"):
+        assert f"The {thing} are at the" in said[0]

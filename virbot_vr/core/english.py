@@ -9,6 +9,10 @@ each thing's number as a fact, made by :func:`is_plural`).
 from __future__ import annotations
 
 from enum import StrEnum
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .world import WorldState
 
 
 class Number(StrEnum):
@@ -51,3 +55,14 @@ def singular(phrase: str) -> str:
 def be(name: str) -> str:
     """"is" or "are", agreeing with the thing: the eggs are, the glass is."""
     return "are" if is_plural(name) else "is"
+
+
+def where_is(thing: str, world: WorldState) -> str:
+    """The answer to "where is X" from a world model, without a full stop: a question's
+    answer and the planner's rules (which add one, as to all they say) both say this."""
+    place = world.where(thing)
+    if place is None:
+        return f"I do not know where the {thing} {be(thing)}"
+    room, held = world.room(thing), world.holder(thing)
+    text = f"The {held} has the {thing}" if held else f"The {thing} {be(thing)} at the {place}"
+    return text + (f", in the {room}" if room and room != place else "")

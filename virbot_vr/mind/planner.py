@@ -22,13 +22,15 @@ from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import data_path
 from .rulebase import RuleBase
-from ..core.english import number
+from ..core.english import number, where_is
 from ..core.vocabulary import Vocabulary
 from ..core.world import WorldState
 
-RULE_FUNCTIONS = ("movements-planner", "place-node")
+RULE_FUNCTIONS = ("movements-planner", "place-node", "where-is")
 """The Python functions the planner's rules may call: the best path, and the place node a
-name stands for (:func:`~virbot_vr.core.world.resolve`, the rules keep no copy of it)."""
+name stands for (:func:`~virbot_vr.core.world.resolve`, the rules keep no copy of it), and
+the sentence that says where a thing is (:func:`~virbot_vr.core.english.where_is`, the one a
+question's answer says too)."""
 
 MAX_ACTIONS = 200
 """A plan longer than this is a rule loop, not a plan."""
@@ -155,7 +157,8 @@ class Planner:
         files = sorted((folder or data_path("rules")).glob("*.clp"))
         if not files:
             raise VirbotError("no rule files", str(folder or data_path("rules")))
-        self.rules = RuleBase(files, {"movements-planner": self._path, "place-node": self._node})
+        self.rules = RuleBase(files, {"movements-planner": self._path, "place-node": self._node,
+                                      "where-is": self._where})
         self.rules.require(TEMPLATES)
         self._count = 0
 
@@ -173,6 +176,10 @@ class Planner:
         """The place node where the robot reaches ``name``: a furniture item's stop, a room's or
         node's own, or that of what holds or contains it (the model's); nil when none."""
         return self.model.place_node(str(name), self.locate) or "nil"
+
+    def _where(self, name: str) -> str:
+        """Where the model has ``name``, as a sentence for people (without its full stop)."""
+        return where_is(str(name), self.model)
 
     def _assert_world(self, world: WorldState) -> None:
         rb = self.rules

@@ -22,7 +22,7 @@ from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import data_path, display, read_text
 from ..language.understanding import Language, Reading, normalise
-from ..core.english import be
+from ..core.english import where_is
 from ..core.vocabulary import PLACE_KINDS, Kind
 from ..core.world import WorldState
 
@@ -541,13 +541,9 @@ def answer(question: CD, tracker: ScriptTracker, world: WorldState | None) -> An
     if world is not None and q.primitive == "LOC" and q.get("AT") == "?":
         thing = q.get("OBJECT")
         place = world.where(thing) if isinstance(thing, str) else None
-        if place is None:
-            return Answer(None, f"I do not know where the {thing} is", "unknown")
-        room = world.room(thing)
-        held = world.holder(thing)
-        text = (f"The {held} has the {thing}" if held else f"The {thing} {be(thing)} at the {place}") + (
-            f", in the {room}" if room and room != place else "")
-        return Answer(CD.of("LOC", object=thing, at=place), text, "world")
+        if not isinstance(thing, str) or place is None:
+            return Answer(None, where_is(str(thing), world), "unknown")
+        return Answer(CD.of("LOC", object=thing, at=place), where_is(thing, world), "world")
     if world is not None and q.primitive == "LOC" and q.get("OBJECT") == "?":
         place = q.get("AT")
         who = world.who_at(place) if isinstance(place, str) else ()
