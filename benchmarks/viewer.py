@@ -24,7 +24,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from virbot_vr.house.loader import load_scene  # noqa: E402
-from virbot_vr.viewer.stage import record_page  # noqa: E402
+from virbot_vr.viewer.recorder import record_page  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"
 FLAGS = ["--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
@@ -91,7 +91,8 @@ def _faces(path: Path) -> None:
     """The robot's four expressions side by side, named (docs/viewer-faces.png)."""
     from PIL import Image, ImageDraw
 
-    from virbot_vr.viewer.stage import EXPRESSIONS, _font, face_png
+    from virbot_vr.body.face import EXPRESSIONS
+    from virbot_vr.viewer.pictures import _font, face_png
 
     sheet = Image.new("RGB", (4 * 180 + 20, 170), (236, 238, 242))
     draw = ImageDraw.Draw(sheet)

@@ -359,7 +359,8 @@ def _say(args: argparse.Namespace) -> int:
 def _view(args: argparse.Namespace) -> int:
     """The session in meshcat: a live server on 127.0.0.1, or a static page with --html."""
     from .house.trajectory import resolve
-    from .viewer.stage import record_page, serve
+    from .viewer.recorder import record_page
+    from .viewer.server import serve
 
     path = resolve(args.trajectory)
     if args.html:

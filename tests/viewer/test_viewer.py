@@ -27,7 +27,9 @@ from virbot_vr.cli import main
 from virbot_vr.core.cd import CD, Quote
 from virbot_vr.core.events import Event
 from virbot_vr.house.loader import load_scene
-from virbot_vr.viewer.stage import Stage, _PageWindow, expression_after, play
+from virbot_vr.body.face import expression_after
+from virbot_vr.viewer.recorder import play
+from virbot_vr.viewer.stage import Stage, _PageWindow
 
 CHROMIUM = "/usr/bin/chromium"
 FLAGS = ["--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
