@@ -19,7 +19,7 @@ from ..core.files import display, project_root, scene_dir
 from ..house.loader import load_scene
 from ..house.sim import Sim
 from ..house.trajectory import Header, Record, SpeechRecord, Trajectory, open_trajectory
-from ..house.usersim import initial_pose
+from ..house.posture import initial_pose
 from ..core.vocabulary import Vocabulary, load_vocabulary
 
 _SIMS: dict[tuple[str, bool, str], Sim] = {}
@@ -111,7 +111,7 @@ def _run(h: Header, where: str, records: Iterator[Record], sim: Sim | None,
         if isinstance(rec, SpeechRecord):
             emit(speech_event(rec))
             continue
-        state = sim.step(rec)
+        state = sim.step(rec.t, rec.head, rec.hands, rec.grips)
         frames += 1
         for e in perceiver.step(state):
             emit(e)
@@ -148,7 +148,8 @@ def snapshot(out: Path, trajectory: str | Path | None = None, at: float | None =
         assert sim is not None
         sim.reset()
         user = next((n for n in sim.scene.start if n in sim.scene.people), next(iter(sim.scene.people)))
-        sim.step(initial_pose(sim.scene, user))
+        start = initial_pose(sim.scene, user)
+        sim.step(start.t, start.head, start.hands, start.grips)
     save_png(sim.render(camera, *size), out)
     return out
 

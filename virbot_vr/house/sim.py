@@ -2,7 +2,7 @@
 
 It builds the scene once (walls, furniture, articulated cabinets, dynamic objects, the
 kinematic robot and the user's avatar) and resets it cheaply between runs. Each frame the
-avatar takes the trajectory's poses; a closing hand grabs the object or handle under it, a
+avatar takes the user's head and hand poses; a closing hand grabs the object or handle under it, a
 held object follows the hand, and a pulled handle drives the door's joint, so the door angle
 comes from PhysX. Without a Vulkan device the same house runs physics-only.
 """
@@ -20,7 +20,7 @@ from ..core.errors import VirbotError
 from ..core.geometry import Pose, quat_look, yaw_quat
 from .model import Part, Placed
 from .scene import Scene
-from .trajectory import HANDS, PoseRecord
+from .trajectory import HANDS
 
 _X_TO_Z = (math.sqrt(0.5), 0.0, -math.sqrt(0.5), 0.0)
 """Turns SAPIEN's x-axis cylinders upright."""
@@ -298,23 +298,24 @@ class Sim:
         for expression, entity in self.faces.items():
             entity.set_pose(_sp(self.robot_pose) if expression == self.face else away)
 
-    def step(self, frame: PoseRecord) -> SimState:
-        """Drive the avatar to ``frame``, let the hands act, and advance the physics."""
-        self.t = frame.t
+    def step(self, t: float, head: Pose, hands: Mapping[str, Pose], grips: Mapping[str, float]) -> SimState:
+        """Drive the avatar to the head and hand poses of time ``t``, let the hands act (a grip
+        at or above the avatar's ``grip_closed`` closes it), and advance the physics."""
+        self.t = t
         closed_at = self.scene.avatar.grip_closed
         if self.visual:
-            self.avatar["head"].set_pose(_sp(frame.head))
-            gaze = frame.head.axis(0)
+            self.avatar["head"].set_pose(_sp(head))
+            gaze = head.axis(0)
             yaw = math.atan2(gaze[1], gaze[0])
             drop = self.scene.avatar.head_radius + self.scene.avatar.body_size[1] / 2 + 0.1
-            back = (frame.head.p[0] - 0.08 * math.cos(yaw), frame.head.p[1] - 0.08 * math.sin(yaw), frame.head.p[2] - drop)
+            back = (head.p[0] - 0.08 * math.cos(yaw), head.p[1] - 0.08 * math.sin(yaw), head.p[2] - drop)
             self.avatar["body"].set_pose(_sp(Pose.of(back, yaw_quat(yaw))))
             for h in HANDS:
-                self.avatar[h].set_pose(_sp(frame.hands[h]))
+                self.avatar[h].set_pose(_sp(hands[h]))
         for h in HANDS:
             g = self.grips[h]
-            hand = frame.hands[h]
-            closed = frame.grips[h] >= closed_at
+            hand = hands[h]
+            closed = grips[h] >= closed_at
             if closed and not g.closed:
                 self._close(g, hand)
             elif not closed and g.closed:
@@ -329,7 +330,7 @@ class Sim:
                 self.joints[g.door].set_drive_target(target)
         self._carry()
         self.sc.step()
-        return SimState(self.t, frame.head, frame.hands, frame.grips,
+        return SimState(self.t, head, hands, grips,
                         {h: g.obj for h, g in self.grips.items() if g.obj},
                         {h: g.door for h, g in self.grips.items() if g.door},
                         {n: float(a.qpos[0]) for n, a in self.arts.items()})

@@ -25,9 +25,10 @@ import numpy as np
 
 from ..core.errors import VirbotError
 from ..core.files import display, finite_number, line_of, load_toml, scene_dir
-from ..core.geometry import Pose, min_jerk, quat_about, quat_look, quat_mul, slerp, yaw_quat
+from ..core.geometry import Pose, min_jerk, quat_about, quat_look, quat_mul, slerp
 from .loader import load_scene
 from .model import top_under
+from .posture import rest_hand, rest_head_q
 from .scene import Scene
 from .trajectory import HANDS, Header, PoseRecord, Record, SpeechRecord, Trajectory
 
@@ -121,35 +122,7 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
     steps = []
     for i, spec in enumerate(data.get("step", [])):
         line = heads[i] if i < len(heads) else None
-        if not isinstance(spec, dict) or not _one_of(spec.get("do"), _ARGS):
-            raise fail(f"each step needs do = one of {', '.join(_ARGS)}", line)
-        do = spec["do"]
-        required, optional = _ARGS[do]
-        args = {k: v for k, v in spec.items() if k != "do"}
-        if set(args) - required - optional:
-            raise fail(f"{do}: unknown argument {sorted(set(args) - required - optional)[0]!r}", line)
-        if required - set(args):
-            raise fail(f"{do}: missing argument {sorted(required - set(args))[0]!r}", line)
-        if args.get("hand", "right") not in HANDS:
-            raise fail(f"{do}: hand is left or right", line)
-        for key, known in (("to", scene.places), ("object", scene.objects), ("into", scene.objects),
-                           ("on", scene.furniture), ("door", {n for n, f in scene.furniture.items() if f.kind.door})):
-            if key in args and not _one_of(args[key], known):
-                raise fail(f"{do}: unknown {key} {args[key]!r}", line)
-        if "at" in args and do in ("look", "point") and not (isinstance(args["at"], str)
-                                                             and _known_target(scene, args["at"])):
-            raise fail(f"{do}: unknown target {args['at']!r}", line)
-        key, size = {"put": ("at", 2), "point": ("offset", 3)}.get(do, ("", 0))
-        if key in args and not _numbers(args[key], size):
-            raise fail(f"{do}: {key} must be a list of {size} numbers", line)
-        for key, most in (("for", MAX_STEP_S), ("angle", 360.0)):
-            if key in args and not (finite_number(args[key]) and 0 < args[key] <= most):
-                raise fail(f"{do}: {key} must be a positive number up to {most:g}", line)
-        if "nbest" in args and not (isinstance(args["nbest"], list) and args["nbest"] and all(
-                isinstance(h, list) and len(h) == 2 and isinstance(h[0], str) and h[0].strip() and finite_number(h[1])
-                for h in args["nbest"])):
-            raise fail(f"{do}: nbest must be a list of [\"words\", score] pairs", line)
-        steps.append(Step(do, MappingProxyType(args), line))
+        steps.append(_step(spec, line, scene, fail))
     if not steps:
         raise fail("a story needs [[step]] entries")
     for key, least, most in (("rate_hz", 1.0, 1000.0), ("seed", 0.0, math.inf), ("jitter", 0.0, 1.0),
@@ -165,6 +138,39 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
                  None if yaw is None else math.radians(float(yaw)), float(data.get("rate_hz", 90)),
                  int(data.get("seed", 0)), float(data.get("jitter", 0.0)),
                  float(data.get("pointing_noise", 0.0)), float(data.get("gaze_noise", 0.0)), tuple(steps))
+
+
+def _step(spec: Any, line: int | None, scene: Scene, fail: Callable[[str, int | None], VirbotError]) -> Step:
+    """One [[step]] table, its action and arguments checked against the scene."""
+    if not isinstance(spec, dict) or not _one_of(spec.get("do"), _ARGS):
+        raise fail(f"each step needs do = one of {', '.join(_ARGS)}", line)
+    do = spec["do"]
+    required, optional = _ARGS[do]
+    args = {k: v for k, v in spec.items() if k != "do"}
+    if set(args) - required - optional:
+        raise fail(f"{do}: unknown argument {sorted(set(args) - required - optional)[0]!r}", line)
+    if required - set(args):
+        raise fail(f"{do}: missing argument {sorted(required - set(args))[0]!r}", line)
+    if args.get("hand", "right") not in HANDS:
+        raise fail(f"{do}: hand is left or right", line)
+    for key, known in (("to", scene.places), ("object", scene.objects), ("into", scene.objects),
+                       ("on", scene.furniture), ("door", {n for n, f in scene.furniture.items() if f.kind.door})):
+        if key in args and not _one_of(args[key], known):
+            raise fail(f"{do}: unknown {key} {args[key]!r}", line)
+    if "at" in args and do in ("look", "point") and not (isinstance(args["at"], str)
+                                                         and _known_target(scene, args["at"])):
+        raise fail(f"{do}: unknown target {args['at']!r}", line)
+    key, size = {"put": ("at", 2), "point": ("offset", 3)}.get(do, ("", 0))
+    if key in args and not _numbers(args[key], size):
+        raise fail(f"{do}: {key} must be a list of {size} numbers", line)
+    for key, most in (("for", MAX_STEP_S), ("angle", 360.0)):
+        if key in args and not (finite_number(args[key]) and 0 < args[key] <= most):
+            raise fail(f"{do}: {key} must be a positive number up to {most:g}", line)
+    if "nbest" in args and not (isinstance(args["nbest"], list) and args["nbest"] and all(
+            isinstance(h, list) and len(h) == 2 and isinstance(h[0], str) and h[0].strip() and finite_number(h[1])
+            for h in args["nbest"])):
+        raise fail(f"{do}: nbest must be a list of [\"words\", score] pairs", line)
+    return Step(do, MappingProxyType(args), line)
 
 
 def _one_of(v: object, known: object) -> bool:
@@ -245,20 +251,11 @@ class UserSim:
         return np.array((math.cos(self.yaw), math.sin(self.yaw), 0.0))
 
     def _forward_q(self) -> tuple[float, float, float, float]:
-        return quat_mul(yaw_quat(self.yaw), quat_about((0, 1, 0), math.radians(10.0)))
+        return rest_head_q(self.yaw)
 
     def _rest(self, hand: str) -> Pose:
         """Where a hand hangs: at the side (swinging when walking), on the lap, or carrying."""
-        f, side = self._forward(), (1.0 if hand == "left" else -1.0)
-        left = np.array((-f[1], f[0], 0.0))
-        if hand in self.held:
-            p = self.head() + 0.38 * f + side * 0.16 * left + (0, 0, -0.55)
-            return Pose.of(p, yaw_quat(self.yaw))
-        if self.seated:
-            p = self.head() + 0.30 * f + side * 0.18 * left + (0, 0, -0.55)
-            return Pose.of(p, quat_look(f + (0, 0, -0.3)))
-        p = self.head() + side * 0.23 * left + (self.swing * side) * f + (0, 0, -0.80)
-        return Pose.of(p, quat_look(0.25 * f + (0, 0, -1.0)))
+        return rest_hand(self.head(), self.yaw, hand, carrying=hand in self.held, seated=self.seated, swing=self.swing)
 
     def _tick(self, hands: Mapping[str, Pose] | None = None) -> None:
         """Turn the head a little towards its goal, place the hands, and record a frame."""
@@ -584,12 +581,3 @@ _ACTIONS: dict[str, Callable[[UserSim, Mapping[str, Any]], None]] = {
     "stand": lambda u, a: u.stand(),
 }
 """What each storyboard action does (its arguments are checked by :func:`load_story`)."""
-
-
-def initial_pose(scene: Scene, user: str) -> PoseRecord:
-    """The user standing (or sitting) where the scene's start puts them, hands at rest."""
-    st = scene.start.get(user)
-    place = st.at if st else next(iter(scene.places))
-    u = UserSim(scene, user, place, seated=bool(st and st.seated), yaw=st.yaw if st else 0.0)
-    u._tick()
-    return u.records[-1]  # type: ignore[return-value]
