@@ -248,32 +248,37 @@ def load_gpsr_vocabulary(folder: Path) -> Vocabulary:
                 raise VirbotError(f"expected <{tag}> as the root element, not <{root.tag}>",
                                   where, line(root))
 
-        if file == "Locations.xml":
-            expect("rooms")
-            for room in root.iter("room"):
-                name = add(room, room.get("name"), "room", ["room"])
-                for loc in room.iter("location"):
-                    marks = [m for m, attr in (("beacon", "isBeacon"), ("placement", "isPlacement"))
-                             if loc.get(attr, "").lower() == "true"]
-                    add(loc, loc.get("name"), "furniture", ["furniture", f"in-{name}", *marks])
-        elif file == "Objects.xml":
-            expect("categories")
-            for category in root.iter("category"):
-                text = category.get("name") or ""
-                one = singular(text)
-                name = add(category, text, "object", [OBJECT_CLASS], [one] if one != text else [])
-                for obj in category.iter("object"):
-                    add(obj, obj.get("name"), "object", [name])
-        elif file == "Names.xml":
-            expect("names")
-            for person in root.iter("name"):
-                gender = (person.get("gender") or "").strip().lower()
-                add(person, person.text, "person", ["person", *([gender] if gender else [])])
-        else:
-            expect("gestures")
-            for gesture in root.iter("gesture"):
-                add(gesture, gesture.get("name"), "gesture", ["gesture"])
+        _add_gpsr_file(file, root, add, expect)
     return Vocabulary(MappingProxyType(entries))
+
+
+def _add_gpsr_file(file: str, root: ET.Element, add: Callable[..., str], expect: Callable[[str], None]) -> None:
+    """The entries of one GPSR file (``add`` each; ``expect`` its root element)."""
+    if file == "Locations.xml":
+        expect("rooms")
+        for room in root.iter("room"):
+            name = add(room, room.get("name"), "room", ["room"])
+            for loc in room.iter("location"):
+                marks = [m for m, attr in (("beacon", "isBeacon"), ("placement", "isPlacement"))
+                         if loc.get(attr, "").lower() == "true"]
+                add(loc, loc.get("name"), "furniture", ["furniture", f"in-{name}", *marks])
+    elif file == "Objects.xml":
+        expect("categories")
+        for category in root.iter("category"):
+            text = category.get("name") or ""
+            one = singular(text)
+            name = add(category, text, "object", [OBJECT_CLASS], [one] if one != text else [])
+            for obj in category.iter("object"):
+                add(obj, obj.get("name"), "object", [name])
+    elif file == "Names.xml":
+        expect("names")
+        for person in root.iter("name"):
+            gender = (person.get("gender") or "").strip().lower()
+            add(person, person.text, "person", ["person", *([gender] if gender else [])])
+    else:
+        expect("gestures")
+        for gesture in root.iter("gesture"):
+            add(gesture, gesture.get("name"), "gesture", ["gesture"])
 
 
 _START_TAG = re.compile(r"<([A-Za-z_][\w.-]*)")
