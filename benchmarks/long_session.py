@@ -1,6 +1,6 @@
 """A long session: 10,000 commands in one session, memory and cost per command flat.
 
-One :class:`~virbot_vr.app.session.LiveSession` in the kitchen (real language, CLIPS fusion,
+One :class:`~virbot_vr.app.session.Session` in the kitchen (real language, CLIPS fusion,
 Schank scripts, planner and SAPIEN robot), the mother speaking. A cycle of 12 commands goes
 round and round, one each ``--gap`` seconds of simulated time: fetch and go commands, "put the
 newspaper over there" and "bring me that" with a pointing gesture just before the words, "robot
@@ -29,10 +29,10 @@ from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 
+from virbot_vr.app.house import House
 from virbot_vr.core.cd import CD
 from virbot_vr.core.events import Event
 from virbot_vr.house.perception import POINTING_OBJECT
-from virbot_vr.app.session import live_session
 
 SPEAKER = "mother"
 CYCLE: tuple[tuple[tuple[str, ...], str | None], ...] = (
@@ -90,7 +90,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif e.source == "planner" and (e.text == "goal" or e.text.startswith("goal ")):
             counts[e.text.split(":")[0]] += 1
 
-    live = live_session(SPEAKER, on_event=on_event, keep_events=False)
+    live = House().session(SPEAKER, on_event=on_event, keep_events=False)
     dt = args.gap / max(args.frames, 1)
     own: list[float] = []
     total: list[float] = []

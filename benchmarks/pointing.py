@@ -35,9 +35,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from virbot_vr.app.house import House  # noqa: E402
+from virbot_vr.app.replay import replay  # noqa: E402
 from virbot_vr.core.geometry import unit  # noqa: E402
 from virbot_vr.house.perception import in_sight, pointing_ray  # noqa: E402
-from virbot_vr.app.replay import replay, shared_sim  # noqa: E402
 from virbot_vr.house.scene import Scene  # noqa: E402
 from virbot_vr.house.usersim import UserSim, off_target  # noqa: E402
 
@@ -77,8 +78,8 @@ def view(scene: Scene, start: str, xy: tuple[float, float]) -> View:
     return View(probe.head(), names, np.array([probe.aim(n) for n in names]))
 
 
-def trials(scene: Scene, n: int, rng: np.random.Generator, min_separation: float = 0.0) -> list[Trial]:
-    sim = shared_sim(scene.name)
+def trials(house: House, n: int, rng: np.random.Generator, min_separation: float = 0.0) -> list[Trial]:
+    scene, sim = house.scene, house.sim
     sim.reset()
     names = sorted(scene.furniture) + sorted(scene.objects)
     eye = scene.people["mother"].eye_height
@@ -119,10 +120,10 @@ def _angle(a: np.ndarray, b: np.ndarray) -> float:
     return math.degrees(math.acos(max(-1.0, min(1.0, c))))
 
 
-def ideal(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int, draws: int = 50) -> float:
+def ideal(trial_list: Sequence[Trial], house: House, noise: float, seed: int, draws: int = 50) -> float:
     """The share an observer knowing every aim point and the noise would get right with the
     finger and the face (fused as perception fuses them): nearest visible aim point wins."""
-    sim = shared_sim(scene.name)
+    scene, sim = house.scene, house.sim
     rng = np.random.default_rng(seed)
     sigma = math.radians(noise) / math.sqrt(2.0)
     right = 0
@@ -139,9 +140,9 @@ def ideal(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int, dr
     return right / (draws * len(trial_list))
 
 
-def run(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int) -> dict[str, tuple[int, int]]:
+def run(trial_list: Sequence[Trial], house: House, noise: float, seed: int) -> dict[str, tuple[int, int]]:
     """(right, total) per target kind and overall."""
-    sim = shared_sim(scene.name)
+    scene, sim = house.scene, house.sim
     score: dict[str, list[int]] = {"all": [0, 0], "furniture": [0, 0], "object": [0, 0]}
     for i, tr in enumerate(trial_list):
         aim = UserSim(scene, "mother", tr.start, xy=tr.xy).aim(tr.target)
@@ -150,7 +151,7 @@ def run(trial_list: Sequence[Trial], scene: Scene, noise: float, seed: int) -> d
                     gaze_noise=noise, xy=tr.xy, yaw=yaw)
         u.wait(0.2)
         u.point(tr.target, seconds=1.2)
-        attends = [e.cd.get("TO") for e in replay(u.trajectory(), sim=sim).events
+        attends = [e.cd.get("TO") for e in replay(house, u.trajectory(), sim=sim).events
                    if e.cd is not None and e.cd.primitive == "ATTEND"]
         right = int(bool(attends) and attends[0] == tr.target)
         for key in ("all", tr.kind):
@@ -166,10 +167,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--separation", type=float, default=20.0,
                     help="degrees between a target and its neighbours in the separated set")
     args = ap.parse_args(argv)
-    scene = shared_sim().scene
+    house = House()
     rng = np.random.default_rng(args.seed)
-    sets = {"random": trials(scene, args.trials, rng),
-            f"separated >= {args.separation:.0f}°": trials(scene, args.trials, rng, args.separation)}
+    sets = {"random": trials(house, args.trials, rng),
+            f"separated >= {args.separation:.0f}°": trials(house, args.trials, rng, args.separation)}
     ok = True
     for label, trial_list in sets.items():
         mean = sum(t.distance for t in trial_list) / len(trial_list)
@@ -178,9 +179,9 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"finger and face each off by the noise")
         print(f"{'noise':>7} {'all':>7} {'furniture':>10} {'objects':>8} {'ideal':>7}  goal")
         for noise in NOISE_DEGREES:
-            s = run(trial_list, scene, noise, args.seed)
+            s = run(trial_list, house, noise, args.seed)
             share = {k: r / n if n else float("nan") for k, (r, n) in s.items()}
-            best = ideal(trial_list, scene, noise, args.seed)
+            best = ideal(trial_list, house, noise, args.seed)
             goal = GOALS.get(noise)
             met = "" if goal is None else (f">= {goal:.0%} " + ("met" if share["all"] >= goal else "missed"))
             if label != "random":

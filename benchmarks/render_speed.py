@@ -17,8 +17,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from virbot_vr.app.house import House  # noqa: E402
 from virbot_vr.core.images import save_png  # noqa: E402
-from virbot_vr.app.replay import replay, shared_sim  # noqa: E402
 from virbot_vr.house.sim import render_unavailable  # noqa: E402
 
 GOAL_MS = 100.0
@@ -39,8 +39,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"render speed: cannot render here: {reason}")
         return 1
     w, h = (int(v) for v in args.size.split("x"))
-    sim = shared_sim(visual=True, shader=args.shader)
-    replay(args.trajectory, sim=sim, until=args.at)
+    house = House(visual=True, shader=args.shader)
+    sim = house.sim
+    house.perceive(args.trajectory, until=args.at)
     print(f"render speed, {args.shader} shader, {w}x{h}, {args.trajectory} at {args.at:.1f} s")
     print(f"{'camera':<9} {'first frame':>12} {'steady ms/frame':>16}  file")
     worst = 0.0

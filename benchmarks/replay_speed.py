@@ -16,19 +16,19 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from virbot_vr.app.replay import replay, shared_sim  # noqa: E402
+from virbot_vr.app.house import House  # noqa: E402
 
 TRAJECTORIES = ("breakfast-mother", "newspaper-father", "put-that-there")
 GOAL = 100.0
 
 
-def measure(name: str, repeat: int) -> tuple[int, float, float]:
+def measure(house: House, name: str, repeat: int) -> tuple[int, float, float]:
     """(frames, trajectory seconds, best wall seconds) of replaying one trajectory."""
     best = float("inf")
     frames, duration = 0, 0.0
     for _ in range(repeat):
         t0 = time.perf_counter()
-        result = replay(name)
+        result = house.perceive(name)
         best = min(best, time.perf_counter() - t0)
         frames, duration = result.frames, result.duration
     return frames, duration, best
@@ -50,12 +50,13 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _run(repeat: int) -> int:
     t0 = time.perf_counter()
-    shared_sim()
+    house = House()
+    house.sim  # noqa: B018  built here, outside the timed replays
     print(f"replay speed, physics only, one core (scene built once in {time.perf_counter() - t0:.2f} s)")
     print(f"{'trajectory':<18} {'frames':>7} {'seconds':>8} {'frames/s':>9} {'x real time':>12}")
     total_frames, total_time, total_wall = 0, 0.0, 0.0
     for name in TRAJECTORIES:
-        frames, duration, wall = measure(name, repeat)
+        frames, duration, wall = measure(house, name, repeat)
         total_frames, total_time, total_wall = total_frames + frames, total_time + duration, total_wall + wall
         print(f"{name:<18} {frames:>7} {duration:>8.1f} {frames / wall:>9.0f} {duration / wall:>11.0f}x")
     ratio = total_time / total_wall

@@ -9,22 +9,21 @@ import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
+from typing import TYPE_CHECKING
 
 from .core.errors import VirbotError
+
+if TYPE_CHECKING:
+    from .app.house import House
 
 Command = Callable[[argparse.Namespace], int]
 
 
 def _understand(args: argparse.Namespace) -> int:
-    from .language.understanding import load_language
+    from .app.house import House
 
-    language = load_language(args.scene)
-    context = None
-    if args.context and args.context != "none":
-        from .mind.scripts import context_for
-
-        context = context_for(args.context, language)
-    choice = language.choose(args.hypotheses, args.speaker, context)
+    choice = House(args.scene).understand(args.hypotheses, args.speaker, args.context)
     if args.explain:
         for reading, verdict in zip(choice.readings, choice.verdicts):
             ignored = f" (ignored: {' '.join(reading.ignored)})" if reading.ignored else ""
@@ -37,6 +36,7 @@ def _understand(args: argparse.Namespace) -> int:
 def _demo(args: argparse.Namespace) -> int:
     """The main job: the bundled breakfast replayed in the SAPIEN house, understood, planned
     and carried out by the robot; the event stream and snapshots go to --out."""
+    from .app.house import House
     from .house.sim import render_unavailable
 
     args.out.mkdir(parents=True, exist_ok=True)
@@ -46,19 +46,18 @@ def _demo(args: argparse.Namespace) -> int:
     replay = argparse.Namespace(trajectory="breakfast-mother", events=args.out / "events.jsonl",
                                 snapshots=None if why else args.out / "snapshots", every=args.every,
                                 camera="kitchen", size=(640, 480), quiet=False, audio=None)
-    status, shots = _run_replay(replay)
+    house = House(visual=not why)
+    status, shots = _run_replay(replay, house)
     if not why:  # the robot works on after the user's trajectory ends: show how it left things
         from .core.images import save_png
-        from .app.replay import shared_sim
 
-        sim = shared_sim(visual=True)
         for camera in ("house", "robot"):
-            save_png(sim.render(camera, 640, 480), replay.snapshots / f"{camera}-final.png")
+            save_png(house.sim.render(camera, 640, 480), replay.snapshots / f"{camera}-final.png")
         print(f"# {shots + 2} snapshots in {replay.snapshots}", file=sys.stderr)
     print(f"# events in {replay.events}", file=sys.stderr)
     questions = ["Where is the newspaper?", "Who has the bread?", "Where is the food?",
                  "What is the mother doing?", "Did the mother use a glass for the milk?"]
-    return status or _ask(argparse.Namespace(trajectory="breakfast-mother", speaker=None, questions=questions))
+    return status or _ask(argparse.Namespace(trajectory="breakfast-mother", speaker=None, questions=questions), house)
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -159,16 +158,17 @@ def _replay(args: argparse.Namespace) -> int:
     return status
 
 
-def _run_replay(args: argparse.Namespace) -> tuple[int, int]:
-    """The replay of `replay` and `demo`: its exit status (1 when goals were dropped) and how
-    many snapshots it took."""
+def _run_replay(args: argparse.Namespace, house: House | None = None) -> tuple[int, int]:
+    """The replay of `replay` and `demo` (in ``house``, else one built for the trajectory):
+    its exit status (1 when goals were dropped) and how many snapshots it took."""
     from contextlib import ExitStack
 
+    from .app.house import House
     from .core.events import EventsFile
-    from .app.session import run_session
     from .house.trajectory import resolve
 
     path = resolve(args.trajectory)
+    house = house or House.for_trajectory(path, visual=args.snapshots is not None)
     with ExitStack() as stack:
         out = stack.enter_context(EventsFile(args.events)) if args.events else None
         bar = None
@@ -193,9 +193,9 @@ def _run_replay(args: argparse.Namespace) -> tuple[int, int]:
             if replies:
                 replies(e)
 
-        session = run_session(path, on_event=on_event, snapshots=args.snapshots, every=args.every,
-                              camera=args.camera, size=args.size, keep_events=False,
-                              on_frame=(lambda t: bar.update()) if bar else None)
+        session = house.replay(path, on_event=on_event, snapshots=args.snapshots, every=args.every,
+                               camera=args.camera, size=args.size, keep_events=False,
+                               on_frame=(lambda t: bar.update()) if bar else None)
     if replies and not args.quiet:
         print(f"# {len(replies.written)} robot replies spoken into {args.audio}", file=sys.stderr)
     if session.dropped:
@@ -210,13 +210,14 @@ def _dropped(n: int) -> str:
 
 def _snapshot(args: argparse.Namespace) -> int:
     """One off-screen picture from a named camera, at the start or into a trajectory."""
-    from .app.replay import snapshot
+    from .app.house import House
     from .house.trajectory import resolve
 
     if args.at is not None and args.trajectory is None:
         raise VirbotError("--at needs --trajectory")
     trajectory = resolve(args.trajectory) if args.trajectory else None
-    snapshot(args.out, trajectory, args.at, args.camera, args.size)
+    house = House.for_trajectory(trajectory, visual=True) if trajectory else House(visual=True)
+    house.snapshot(args.out, trajectory, args.at, args.camera, args.size)
     return 0
 
 
@@ -237,43 +238,29 @@ def _import_csv(args: argparse.Namespace) -> int:
     return 0
 
 
-def _ask(args: argparse.Namespace) -> int:
-    """Replay a trajectory silently, then answer questions about it."""
-    from .app.session import run_session
+def _ask(args: argparse.Namespace, house: House | None = None) -> int:
+    """Replay a trajectory silently (in ``house``, else one built for it), then answer
+    questions about it."""
+    from .app.house import House
     from .house.trajectory import resolve
 
-    from .house.trajectory import open_trajectory
-
     path = resolve(args.trajectory)
-    with open_trajectory(path) as reader:
-        speaker = args.speaker or reader.header.user
-    session = run_session(path, keep_events=False)
-    assert session.replay is not None
-    t = session.replay.duration
-    answered = False
-    for question in args.questions:
-        for e in session.interface.speech(t, speaker, [question]):
-            if e.source == "answer":
-                answered = True
-                print(f"{e.text}" + (f"  {e.cd}" if e.cd else "") + f"  [{e.data['basis']}]")
-            elif e.source == "language" and e.cd is not None and e.cd.primitive == "SPEAK":
-                print(f"(not a question I understand) {e.cd}")
-    return 0 if answered else 1
+    house = house or House.for_trajectory(path)
+    replies = house.ask(args.questions, args.speaker, trajectory=path)
+    for reply in replies:
+        for line in reply.lines():
+            print(line)
+    return 0 if any(r.answered for r in replies) else 1
 
 
 def _listen(args: argparse.Namespace) -> int:
     """Decode a WAV file with pocketsphinx, then read its N-best list as `understand` does."""
-    from .language.understanding import load_language
-    from .speech.recogniser import recognise_utterances
+    from .app.house import House
 
-    language = load_language(args.scene)
-    context = None
+    house = House(args.scene)
     if args.context:
-        from .mind.scripts import context_for
-
-        context = context_for(args.context, language)
-    parts = recognise_utterances(args.audio, args.scene, open_vocabulary=args.open_vocabulary,
-                                 adapted=not args.no_adaptation)
+        house.script(args.context)  # an unknown script is refused before the audio is decoded
+    parts = house.recogniser(args.open_vocabulary, not args.no_adaptation).decode_utterances(args.audio)
     understood = 0
     for part in parts:  # a long recording: one result per utterance the voice detector finds
         heard = part.recognition
@@ -287,7 +274,7 @@ def _listen(args: argparse.Namespace) -> int:
             print(f"# {i}. {h!r} {p:.2f}")
         if not heard.nbest:
             print("# nothing the grammar accepts")
-        choice = language.choose(heard.hypotheses, args.speaker, context)
+        choice = house.understand(heard.hypotheses, args.speaker, args.context)
         for cd in choice.cds:
             print(json.dumps(cd.to_json()) if args.json else cd)
         understood += bool(choice.chosen)
@@ -331,7 +318,7 @@ def _eval(args: argparse.Namespace) -> int:
 
 def _say(args: argparse.Namespace) -> int:
     """One utterance from the scene's initial state: understood, planned, carried out."""
-    from .app.session import say_session
+    from .app.house import House
 
     replies = None
     if args.audio:
@@ -344,16 +331,12 @@ def _say(args: argparse.Namespace) -> int:
         if replies:
             replies(e)
 
-    session = say_session(args.hypotheses, args.speaker, args.context, on_event=on_event)
+    session = House().say(args.hypotheses, args.speaker, args.context, on_event=on_event)
     if replies:
         print(f"# {len(replies.written)} robot replies spoken into {args.audio}", file=sys.stderr)
-    results = session.robot.results
     if session.dropped:
         print(f"virbot: {_dropped(len(session.dropped))}", file=sys.stderr)
-        return 1
-    if not results:  # a question answered is done; nothing understood is not
-        return 0 if any(e.source == "answer" for e in session.events) else 1
-    return 0 if all(r.ok for r in results) else 1
+    return 0 if session.ok else 1
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -377,6 +360,14 @@ def build_parser() -> argparse.ArgumentParser:
                                    "planning and a robot acting in a SAPIEN house (after Savage et al.)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
+    _add_session_commands(sub)
+    _add_tool_commands(sub)
+
+    return parser
+
+
+def _add_session_commands(sub: Any) -> None:
+    """What the robot understands and does: understand, demo, check, replay, snapshot, say, ask."""
     p = sub.add_parser("understand", help="spoken or typed command(s) to CDs")
     p.add_argument("hypotheses", nargs="+", type=_utterance, metavar="HYPOTHESIS",
                    help="the N-best list of one utterance, best first")
@@ -430,6 +421,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--audio-dir", type=_folder, action="append", metavar="DIR", help=AUDIO_DIR_HELP)
     p.set_defaults(func=_ask)
 
+
+def _add_tool_commands(sub: Any) -> None:
+    """Speech, benchmarks, test input and the viewer: listen, eval, simulate, view, import-csv."""
     p = sub.add_parser("listen", help="decode a WAV file (pocketsphinx) into an N-best list and CDs")
     p.add_argument("audio", type=Path, metavar="AUDIO.wav", help="16 kHz mono is best; others go through sox")
     p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context")
@@ -469,8 +463,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rate", type=_rate, metavar="HZ", help="frames per second (default: from the times)")
     p.add_argument("--out", type=Path, required=True, metavar="FILE.jsonl")
     p.set_defaults(func=_import_csv)
-
-    return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:

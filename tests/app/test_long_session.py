@@ -13,8 +13,9 @@ from pathlib import Path
 from virbot_vr.core.events import Event
 from virbot_vr.mind.interface import MENTIONS
 from virbot_vr.body.robot import QUEUE_LIMIT, REFUSAL
-from virbot_vr.app.session import LiveSession, live_session, run_session, say_session
+from virbot_vr.app.session import Session
 from virbot_vr.house.trajectory import resolve
+from virbot_vr.app.house import House
 
 THINGS = ["milk", "bread", "newspaper", "cup", "bowl", "eggs", "coffee", "cereal", "book", "spoon", "glass",
           "keys"]
@@ -23,7 +24,7 @@ PLACES = ["kitchen", "living room", "dining room", "fridge", "sofa", "shelf", "c
 """Places away from the robot's start (the bedroom): most take more than seconds to reach."""
 
 
-def say(live: LiveSession, t: float, text: str, speaker: str = "mother") -> None:
+def say(live: Session, t: float, text: str, speaker: str = "mother") -> None:
     live.heard(Event(t, "speech", None, f'"{text}" 1.00', {"nbest": [[text, 1.0]], "speaker": speaker}))
 
 
@@ -31,8 +32,8 @@ def nondecreasing(events: tuple[Event, ...]) -> bool:
     return all(a.t <= b.t for a, b in zip(events, events[1:]))
 
 
-def test_fusion_reads_only_the_last_mentions_and_it_is_still_the_latest() -> None:
-    live = live_session("mother")
+def test_fusion_reads_only_the_last_mentions_and_it_is_still_the_latest(house: House) -> None:
+    live = house.session("mother")
     for i in range(3 * MENTIONS):
         say(live, 0.5 * i, f"robot bring the {THINGS[i % 3]}")
     assert len(live.interface.mentioned) == MENTIONS
@@ -44,8 +45,8 @@ def test_fusion_reads_only_the_last_mentions_and_it_is_still_the_latest() -> Non
     assert len(live.interface.mentioned) == MENTIONS
 
 
-def test_the_queue_is_bounded_repeats_merge_and_every_goal_ends_with_a_word() -> None:
-    live = live_session("mother")
+def test_the_queue_is_bounded_repeats_merge_and_every_goal_ends_with_a_word(house: House) -> None:
+    live = house.session("mother")
     for i, place in enumerate(PLACES):  # faster than any robot works: the queue fills
         say(live, 0.1 * i, f"robot go to the {place}")
     say(live, 2.0, "robot go to the kitchen")  # the same goal again, still waiting: merged
@@ -73,13 +74,13 @@ def test_the_queue_is_bounded_repeats_merge_and_every_goal_ends_with_a_word() ->
     assert not session.robot.busy and nondecreasing(session.events)
 
 
-def test_a_short_replay_keeps_one_clock(tmp_path: Path) -> None:
+def test_a_short_replay_keeps_one_clock(house: House, tmp_path: Path) -> None:
     """The user stops 0.9 s after pointing, before the fusion window closes: time goes on for
     the fusion and then the robot (the planner's clock started at the trajectory's end)."""
     short = tmp_path / "short.jsonl"
     lines = resolve("put-that-there").read_text().splitlines()
     short.write_text("\n".join(lines[:1] + [line for line in lines[1:] if json.loads(line)["t"] <= 9.6]) + "\n")
-    session = run_session(short)
+    session = house.replay(short)
     assert nondecreasing(session.events)
     fused = next(e for e in session.events if e.source == "fusion")
     planned = next(e for e in session.events if e.source == "planner")
@@ -89,8 +90,8 @@ def test_a_short_replay_keeps_one_clock(tmp_path: Path) -> None:
     assert not session.dropped and session.robot.results[-1].ok
 
 
-def test_say_waits_for_the_fusion_window_on_the_same_clock() -> None:
-    session = say_session(["robot go there"], "mother")
+def test_say_waits_for_the_fusion_window_on_the_same_clock(house: House) -> None:
+    session = house.say("robot go there", "mother")
     assert nondecreasing(session.events)
     asks = next(e for e in session.events if e.source == "fusion")
     assert asks.line().startswith("2.00 fusion (SPEAK") and session.events[-1].t >= asks.t

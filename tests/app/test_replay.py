@@ -10,11 +10,12 @@ import pytest
 
 from virbot_vr.cli import main
 from virbot_vr.core.events import write_jsonl
-from virbot_vr.app.replay import replay, shared_sim
+from virbot_vr.app.replay import replay
 from virbot_vr.house.loader import load_scene
 from virbot_vr.house.sim import Sim
 from virbot_vr.house.trajectory import dumps, resolve
 from virbot_vr.house.usersim import load_story, simulate
+from virbot_vr.app.house import House
 
 EXPECTED = {
     "breakfast-mother": [
@@ -49,12 +50,12 @@ def _untimed(events) -> list[str]:
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_bundled_trajectory_gives_the_story_cds(name: str) -> None:
-    assert _untimed(replay(name).events) == EXPECTED[name]
+def test_bundled_trajectory_gives_the_story_cds(house: House, name: str) -> None:
+    assert _untimed(replay(house, name).events) == EXPECTED[name]
 
 
-def test_the_pointing_comes_with_the_words() -> None:
-    events = replay("put-that-there").events
+def test_the_pointing_comes_with_the_words(house: House) -> None:
+    events = replay(house, "put-that-there").events
     said = next(e for e in events if e.source == "speech")
     pointed = next(e for e in events if e.cd is not None and e.cd.primitive == "ATTEND")
     assert 0.0 <= pointed.t - said.t <= 2.0
@@ -62,9 +63,9 @@ def test_the_pointing_comes_with_the_words() -> None:
     assert load_scene().support_at((x, y, z + 0.05)) == "coffee-table"
 
 
-def test_the_door_really_swings_and_the_milk_moves() -> None:
-    sim = shared_sim()
-    result = replay("breakfast-mother", sim=sim)
+def test_the_door_really_swings_and_the_milk_moves(house: House) -> None:
+    sim = house.sim
+    result = replay(house, "breakfast-mother", sim=sim)
     assert result.frames > 2000
     assert sim.joints["fridge"].drive_target > 1.3
     assert float(sim.arts["fridge"].qpos[0]) > 1.3  # the joint angle, read from PhysX
@@ -80,10 +81,10 @@ def _stream(events) -> bytes:
     return out.getvalue().encode()
 
 
-def test_replay_is_deterministic() -> None:
-    first = _stream(replay("breakfast-mother").events)
-    again = _stream(replay("breakfast-mother").events)
-    fresh = _stream(replay("breakfast-mother", sim=Sim(load_scene(), visual=False)).events)
+def test_replay_is_deterministic(house: House) -> None:
+    first = _stream(replay(house, "breakfast-mother").events)
+    again = _stream(replay(house, "breakfast-mother").events)
+    fresh = _stream(House().perceive("breakfast-mother").events)
     assert first == again == fresh
 
 
@@ -94,10 +95,10 @@ def test_bundled_trajectories_are_what_their_stories_make(name: str) -> None:
     assert resolve(name).read_text().splitlines() == lines
 
 
-def test_physics_only_replay_without_renderer() -> None:
+def test_physics_only_replay_without_renderer(house: House) -> None:
     sim = Sim(load_scene(), visual=False)
     assert not sim.visual and sim.why_not_visual
-    assert _untimed(replay("put-that-there", sim=sim).events) == EXPECTED["put-that-there"]
+    assert _untimed(replay(house, "put-that-there", sim=sim).events) == EXPECTED["put-that-there"]
 
 
 def test_cli_replay_keeps_events_before_a_bad_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

@@ -5,12 +5,12 @@ from __future__ import annotations
 import pytest
 
 from virbot_vr.cli import main
-from virbot_vr.app.session import run_session
+from virbot_vr.app.house import House
 
 
 @pytest.fixture(scope="module")
-def breakfast():
-    return run_session("breakfast-mother")
+def breakfast(house: House):
+    return house.replay("breakfast-mother")
 
 
 def lines(session, *sources: str) -> list[str]:
@@ -36,8 +36,8 @@ def test_breakfast_picks_milk_activates_the_script_and_hands_over(breakfast) -> 
     assert str(goal[-1].cd) == "(PTRANS (ACTOR robot) (OBJECT food) (FROM kitchen) (TO dining-table))"
 
 
-def test_put_that_there_fills_to_from_pointing() -> None:
-    session = run_session("put-that-there")
+def test_put_that_there_fills_to_from_pointing(house: House) -> None:
+    session = house.replay("put-that-there")
     assert lines(session, "fusion")[-1].endswith(
         "fusion (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM shelf) (TO coffee-table)) "
         "(FROM from world, TO from pointing)")
@@ -58,8 +58,8 @@ def test_a_question_about_it_with_nothing_said_before_asks_which(capsys: pytest.
     assert capsys.readouterr().out.splitlines() == ["Which one do you mean? Please name it  [unknown]"] * 2
 
 
-def test_same_trajectory_same_stream_byte_for_byte(breakfast) -> None:
-    again = run_session("breakfast-mother")
+def test_same_trajectory_same_stream_byte_for_byte(house: House, breakfast) -> None:
+    again = house.replay("breakfast-mother")
     assert [e.to_json() for e in again.events] == [e.to_json() for e in breakfast.events]
 
 
@@ -77,8 +77,8 @@ def test_breakfast_ends_with_the_robot_having_served(breakfast) -> None:
     assert "(LOC (OBJECT food) (AT dining-table))" in world and "(POSSESS (OBJECT mother) (VALUE bread))" in world
 
 
-def test_newspaper_father_gets_his_newspaper() -> None:
-    session = run_session("newspaper-father")
+def test_newspaper_father_gets_his_newspaper(house: House) -> None:
+    session = house.replay("newspaper-father")
     sim = session.robot.body.sim
     assert sim.given == {"newspaper": "father"}
     paper = sim.object_pose("newspaper").p
@@ -87,8 +87,8 @@ def test_newspaper_father_gets_his_newspaper() -> None:
     assert [e.text for e in session.events if e.source == "say"] == ["Here is the newspaper."]
 
 
-def test_questions_in_speech_records_are_answered_in_the_stream() -> None:
-    session = run_session("questions-father")
+def test_questions_in_speech_records_are_answered_in_the_stream(house: House) -> None:
+    session = house.replay("questions-father")
     answers = [(str(e.cd) if e.cd else "", e.text, e.data["basis"]) for e in session.events if e.source == "answer"]
     assert answers == [
         ("(LOC (OBJECT keys) (AT shelf))", "The keys are at the shelf, in the living-room", "world"),

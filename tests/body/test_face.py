@@ -8,7 +8,7 @@ import numpy as np
 from virbot_vr.core.cd import parse
 from virbot_vr.core.events import Event
 from virbot_vr.body.face import FACE_HOLD_S, Face
-from virbot_vr.app.replay import shared_sim
+from virbot_vr.app.house import House
 
 
 def test_face_follows_the_stream_and_relaxes() -> None:
@@ -26,7 +26,7 @@ def test_face_follows_the_stream_and_relaxes() -> None:
 
 
 def test_the_sapien_robot_wears_the_expression() -> None:
-    sim = shared_sim(visual=True)
+    sim = House(visual=True).sim
     sim.reset(60.0, "mother")
     assert set(sim.faces) == {"neutral", "attentive", "content", "puzzled"}
     sim.set_robot(2.9, 4.9, 0.3)

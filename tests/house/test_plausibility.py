@@ -16,6 +16,7 @@ from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.files import MAX_TOML_DEPTH, load_toml, scene_dir
 from virbot_vr.house.loader import MAX_HOUSE_M, load_scene
 from virbot_vr.house.trajectory import CSV_COLUMNS, load_trajectory, resolve
+from virbot_vr.app.house import House
 
 STORY = '''user = "mother"
 start = "kitchen"
@@ -167,9 +168,7 @@ def test_an_empty_filler_is_nil_so_every_cd_reads_back() -> None:
     assert str(cd) == "(LOC (OBJECT milk) (AT NIL))" and parse(str(cd)) == cd
 
 
-def test_every_cd_of_a_session_reads_back() -> None:
-    from virbot_vr.app.session import run_session
-
-    session = run_session(resolve("put-that-there"))
+def test_every_cd_of_a_session_reads_back(house: House) -> None:
+    session = house.replay(resolve("put-that-there"))
     cds = [e.cd for e in session.events if e.cd is not None]
     assert cds and all(parse(str(cd)) == cd for cd in cds)

@@ -11,14 +11,13 @@ from virbot_vr.core.cd import parse
 from virbot_vr.cli import main
 from virbot_vr.core.events import Event
 from virbot_vr.language.understanding import Language
-from virbot_vr.app.replay import shared_sim
 from virbot_vr.body.robot import Robot, SimBody, planner_for
-from virbot_vr.app.session import say_session
+from virbot_vr.app.house import House
 
 
 @pytest.fixture()
-def robot(language: Language) -> Robot:
-    sim = shared_sim()
+def robot(house: House, language: Language) -> Robot:
+    sim = house.sim
     sim.reset(60.0, "mother")
     return Robot(planner_for(sim.scene, language.vocabulary), SimBody(sim))
 
@@ -160,24 +159,24 @@ def test_say_prints_the_whole_loop(capsys: pytest.CaptureFixture[str]) -> None:
     assert any(line.endswith("world (POSSESS (OBJECT father) (VALUE newspaper))") for line in out)
 
 
-def test_say_deictic_without_gesture_asks(capsys: pytest.CaptureFixture[str]) -> None:
-    session = say_session(["put that there"], "mother")
+def test_say_deictic_without_gesture_asks(house: House, capsys: pytest.CaptureFixture[str]) -> None:
+    session = house.say(["put that there"], "mother")
     asks = [e for e in session.events if e.source == "fusion"]
     assert asks and asks[0].cd.primitive == "SPEAK" and not session.robot.results
 
 
-def test_the_robot_backs_off_to_open_the_cupboard_and_brings_the_cereal() -> None:
+def test_the_robot_backs_off_to_open_the_cupboard_and_brings_the_cereal(house: House) -> None:
     """The cupboard's door swings out over the robot's stop: pulled from there, it hit the
     robot at 30 degrees, and the robot opened it again and again for minutes."""
-    session = say_session(["get me the cereal"], "mother")
+    session = house.say(["get me the cereal"], "mother")
     robot = [e.text for e in session.events if e.source == "robot"]
     assert robot.count("(open cupboard robot-hand cupboard)") == 1
     assert session.robot.results and all(r.ok for r in session.robot.results)
     assert "(hand-over cereal robot mother)" in robot
 
 
-def test_a_thing_brought_to_a_room_is_put_down_on_its_floor() -> None:
-    session = say_session(["robot bring the milk to the kitchen"], "father")
+def test_a_thing_brought_to_a_room_is_put_down_on_its_floor(house: House) -> None:
+    session = house.say(["robot bring the milk to the kitchen"], "father")
     assert session.robot.results and all(r.ok for r in session.robot.results)
     assert "(LOC (OBJECT milk) (AT kitchen))" in [str(e.cd) for e in session.events if e.source == "world"]
 
@@ -219,36 +218,36 @@ def test_say_exits_0_for_a_question_answered_and_1_for_words_not_understood(caps
     assert main(["say", "blah blah"]) == 1
 
 
-def test_putting_a_thing_in_the_fridge_opens_it_and_sets_it_on_a_shelf() -> None:
-    session = say_session(["put the bread in the fridge"], "mother")
+def test_putting_a_thing_in_the_fridge_opens_it_and_sets_it_on_a_shelf(house: House) -> None:
+    session = house.say(["put the bread in the fridge"], "mother")
     robot = [e.text for e in session.events if e.source == "robot"]
     assert robot[-2:] == ["(open fridge robot-hand fridge)", "(place bread robot fridge)"]
     assert session.robot.results and all(r.ok for r in session.robot.results)
-    sim = shared_sim()
+    sim = house.sim
     bread = sim.object_pose("bread").p
     assert sim.scene.support_at(bread) == "fridge" and bread[2] < 1.5  # on a shelf, not on top of the fridge
 
 
-def test_a_thing_beyond_reach_from_the_stop_is_fetched_from_its_side() -> None:
+def test_a_thing_beyond_reach_from_the_stop_is_fetched_from_its_side(house: House) -> None:
     """The knife lies on the far side of the kitchen table, 1.39 m from its stop (reach 1.1 m);
     the eggs 1.12 m back in the fridge, and they are plural."""
-    eggs = say_session(["bring me the eggs"], "mother")
+    eggs = house.say(["bring me the eggs"], "mother")
     assert [e.text for e in eggs.events if e.source == "say"][-1] == "Here are the eggs."
-    session = say_session(["grasp the knife"], "mother")
+    session = house.say(["grasp the knife"], "mother")
     assert session.robot.results and all(r.ok for r in session.robot.results)
-    sim = shared_sim()
+    sim = house.sim
     assert sim.robot_holds == "knife"
 
 
-def test_a_thing_put_down_keeps_clear_of_what_is_there() -> None:
+def test_a_thing_put_down_keeps_clear_of_what_is_there(house: House) -> None:
     """The glass went where the plate stood and knocked it off the counter."""
-    session = say_session(["put the plate on the counter and then put the glass on the counter"], "mother")
+    session = house.say(["put the plate on the counter and then put the glass on the counter"], "mother")
     assert len(session.robot.results) == 2 and all(r.ok for r in session.robot.results)
     world = [str(e.cd) for e in session.events if e.source == "world"]
     assert "(LOC (OBJECT plate) (AT counter))" in world and "(LOC (OBJECT glass) (AT counter))" in world
 
 
-def test_an_answer_no_rule_works_out_is_not_said_as_a_question_mark() -> None:
-    session = say_session(["how many cups are on the counter"], "mother")
+def test_an_answer_no_rule_works_out_is_not_said_as_a_question_mark(house: House) -> None:
+    session = house.say(["how many cups are on the counter"], "mother")
     said = [e.text for e in session.events if e.source == "say"]
     assert said[-1] == "I do not know the answer to that." and "?" not in said

@@ -15,12 +15,13 @@ from virbot_vr.core.errors import VirbotError
 from virbot_vr.language.understanding import Language
 from virbot_vr.speech.audio import noise_pool, speech_power, with_noise, write_wav
 from virbot_vr.speech.grammar import build_grammar
-from virbot_vr.speech.recogniser import Recogniser, check_parameters, shared_recogniser
+from virbot_vr.speech.recogniser import Recogniser, check_parameters
 from virbot_vr.speech.voices import Voice, reply_text, speak_to_file, synthesize
+from virbot_vr.app.house import House
 
 @pytest.fixture(scope="module")
 def recogniser() -> Recogniser:
-    return shared_recogniser()
+    return Recogniser()
 
 
 @pytest.mark.parametrize("said, voice, meant", [
@@ -162,11 +163,10 @@ def test_robot_replies_are_spoken(tmp_path: Path, language: Language) -> None:
     assert path is not None and path.stat().st_size > 10_000
 
 
-def test_a_trajectory_speech_record_may_carry_audio(tmp_path: Path) -> None:
+def test_a_trajectory_speech_record_may_carry_audio(house: House, tmp_path: Path) -> None:
     """The replay decodes `"audio": "file.wav"` (relative to the trajectory) before the
     interface reads it."""
     from virbot_vr.core.files import data_path
-    from virbot_vr.app.session import run_session
 
     bundled = data_path("scenes", "kitchen", "trajectories", "breakfast-mother.jsonl")
     lines = bundled.read_text().splitlines()
@@ -176,7 +176,7 @@ def test_a_trajectory_speech_record_may_carry_audio(tmp_path: Path) -> None:
     path = tmp_path / "spoken.jsonl"
     speech = json.dumps({"t": t, "speech": {"audio": "sounds/go.wav"}})
     path.write_text("\n".join([header, *poses, speech]) + "\n")
-    session = run_session(path)
+    session = house.replay(path)
     heard = next(e for e in session.events if e.source == "speech")
     assert heard.data["audio"] == "sounds/go.wav" and heard.data["nbest"]
     assert any(e.source == "language" and e.cd == parse("(PTRANS (ACTOR robot) (OBJECT robot) (FROM NIL) (TO kitchen))")

@@ -8,29 +8,20 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..core.errors import VirbotError
 from ..core.events import Event
+from ..core.files import display, project_root
 from ..core.images import save_png
 from ..house.perception import Perceiver, speech_event
-from ..core.files import display, project_root, scene_dir
-from ..house.loader import load_scene
+from ..house.posture import initial_pose
 from ..house.sim import Sim
 from ..house.trajectory import Header, Record, SpeechRecord, Trajectory, open_trajectory
-from ..house.posture import initial_pose
-from ..core.vocabulary import Vocabulary, load_vocabulary
 
-_SIMS: dict[tuple[str, bool, str], Sim] = {}
-
-
-def shared_sim(scene: str = "kitchen", visual: bool = False, shader: str = "default") -> Sim:
-    """One simulation per scene and mode for the process: built once, reset for each replay."""
-    key = (scene, visual, shader)
-    if key not in _SIMS:
-        _SIMS[key] = Sim(load_scene(scene), visual=visual, shader=shader)
-    return _SIMS[key]
+if TYPE_CHECKING:
+    from .house import House
 
 
 @dataclass(frozen=True)
@@ -42,7 +33,7 @@ class ReplayResult:
     snapshots: tuple[Path, ...]
 
 
-def replay(trajectory: str | Path | Trajectory, *, on_event: Callable[[Event], None] | None = None,
+def replay(house: House, trajectory: str | Path | Trajectory, *, on_event: Callable[[Event], None] | None = None,
            sim: Sim | None = None, snapshots: Path | None = None, every: float = 1.0,
            camera: str = "kitchen", size: tuple[int, int] = (640, 480), until: float | None = None,
            on_frame: Callable[[float], None] | None = None, keep_events: bool = True) -> ReplayResult:
@@ -50,36 +41,37 @@ def replay(trajectory: str | Path | Trajectory, *, on_event: Callable[[Event], N
     after ``until`` seconds. Without ``keep_events`` the result holds no events (they went
     to ``on_event``): a long trajectory then costs no memory per event.
 
-    With ``snapshots`` a picture from ``camera`` is saved every ``every`` seconds (that needs
-    a renderer); without, the replay runs physics-only unless ``sim`` says otherwise.
+    It runs in ``house``'s simulation (or ``sim``, that simulation seen through a wrapper).
+    With ``snapshots`` a picture from ``camera`` is saved every ``every`` seconds: that needs
+    a house built with ``visual=True``.
     """
     if isinstance(trajectory, Trajectory):
         base = Path(trajectory.source).parent if trajectory.source else Path.cwd()
         if not base.is_absolute() and not base.is_dir():
             base = project_root() / base  # sources are written relative to the project
         where = trajectory.source or "<trajectory>"
-        return _run(trajectory.header, where, _heard(iter(trajectory.records), base, trajectory.header.scene, where),
+        return _run(house, trajectory.header, where, _heard(house, iter(trajectory.records), base, where),
                     sim, on_event, snapshots, every, camera, size, until, on_frame, keep_events)
     with open_trajectory(trajectory) as reader:
-        return _run(reader.header, reader.where, _heard(iter(reader), reader.path.parent, reader.header.scene, reader.where),
+        return _run(house, reader.header, reader.where, _heard(house, iter(reader), reader.path.parent, reader.where),
                     sim, on_event, snapshots, every, camera, size, until, on_frame, keep_events)
 
 
-def _heard(records: Iterator[Record], base: Path, scene: str, where: str) -> Iterator[Record]:
+def _heard(house: House, records: Iterator[Record], base: Path, where: str) -> Iterator[Record]:
     """Speech records that carry only audio (``"audio": "file.wav"``, relative to the
-    trajectory's folder) get the recogniser's N-best list before anything reads them."""
+    trajectory's folder) get the house recogniser's N-best list before anything reads them."""
     for line, rec in enumerate(records, 2):  # the header is line 1; blank lines come only at the end
         if isinstance(rec, SpeechRecord) and rec.audio and not rec.nbest:
             from ..speech.recogniser import with_decoded_audio
 
             try:
-                rec = with_decoded_audio(rec, base, scene)
+                rec = with_decoded_audio(rec, base, house.recogniser())
             except VirbotError as e:
                 raise VirbotError(f"audio {e}", where, line) from None
         yield rec
 
 
-def _run(h: Header, where: str, records: Iterator[Record], sim: Sim | None,
+def _run(house: House, h: Header, where: str, records: Iterator[Record], sim: Sim | None,
          on_event: Callable[[Event], None] | None, snapshots: Path | None, every: float, camera: str,
          size: tuple[int, int], until: float | None, on_frame: Callable[[float], None] | None,
          keep_events: bool) -> ReplayResult:
@@ -93,7 +85,7 @@ def _run(h: Header, where: str, records: Iterator[Record], sim: Sim | None,
             on_event(e)
 
     if sim is None:
-        sim = shared_sim(h.scene, visual=snapshots is not None)
+        sim = house.sim
     if snapshots is not None and not sim.visual:
         raise VirbotError(f"cannot take snapshots: {sim.why_not_visual}")
     if sim.scene.name != h.scene:
@@ -102,7 +94,7 @@ def _run(h: Header, where: str, records: Iterator[Record], sim: Sim | None,
     if h.user not in sim.scene.people:
         raise VirbotError(f"the scene has no avatar settings for {h.user!r}", where, 1)
     sim.reset(h.rate_hz, h.user)
-    perceiver = Perceiver(sim.scene, _vocabulary(h.scene), sim, h.user, h.rate_hz)
+    perceiver = Perceiver(sim.scene, house.language.vocabulary, sim, h.user, h.rate_hz)
     frames, t, next_shot = 0, 0.0, 0.0
     for rec in records:
         if until is not None and rec.t > until + 1e-9:
@@ -125,27 +117,17 @@ def _run(h: Header, where: str, records: Iterator[Record], sim: Sim | None,
     return ReplayResult(tuple(events), frames, t, tuple(shots))
 
 
-@lru_cache(maxsize=None)
-def _vocabulary(scene: str) -> Vocabulary:
-    return load_vocabulary(scene_dir(scene) / "vocabulary.toml")
-
-
-def snapshot(out: Path, trajectory: str | Path | None = None, at: float | None = None,
-             camera: str = "kitchen", size: tuple[int, int] = (640, 480), scene: str = "kitchen",
-             shader: str = "default") -> Path:
-    """A picture of the house from a named camera: at the start, or ``at`` seconds into a
-    trajectory (replayed up to then)."""
-    sim = shared_sim(scene, visual=True, shader=shader) if trajectory is None else None
+def snapshot(house: House, out: Path, trajectory: str | Path | None = None, at: float | None = None,
+             camera: str = "kitchen", size: tuple[int, int] = (640, 480)) -> Path:
+    """A picture of the house (built ``visual=True``) from a named camera: at the start, or
+    ``at`` seconds into a trajectory (replayed up to then)."""
+    sim = house.sim
     if trajectory is not None:
-        with open_trajectory(trajectory) as reader:
-            scene = reader.header.scene
-        sim = shared_sim(scene, visual=True, shader=shader)
-        done = replay(trajectory, sim=sim, until=at)
+        done = replay(house, trajectory, until=at)
         if at is not None and at > done.duration + 1e-6:
             raise VirbotError(f"--at {at:g} s is after the trajectory's end ({done.duration:.2f} s)",
                               display(Path(trajectory)))
     else:
-        assert sim is not None
         sim.reset()
         user = next((n for n in sim.scene.start if n in sim.scene.people), next(iter(sim.scene.people)))
         start = initial_pose(sim.scene, user)

@@ -1,6 +1,8 @@
 """A whole session: the human/robot interface listening, the planner deciding, the robot
 acting, all in one simulation and on one event stream, in time order.
 
+A :class:`Session` runs in a :class:`~virbot_vr.app.house.House` and takes its parts from
+it (simulation, floor map, rule engines, scripts, language): nothing is built per command.
 `run_session` replays a recorded user: perception and speech events go into the interface;
 the goals it issues (fused commands, robot steps of scripts) go to the robot, which carries
 them out frame by frame while the user goes on. `say_session` does the same for one
@@ -12,17 +14,20 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ..core.cd import CD
-from ..core.events import Event
 from ..body.face import Face
-from ..mind.interface import Interface
-from ..language.understanding import load_language
-from .replay import ReplayResult, replay, shared_sim
-from ..body.robot import Robot, SimBody, planner_for
-from ..mind.scripts import context_for
+from ..body.robot import Robot, SimBody
+from ..core.cd import CD
+from ..core.events import Event, Source
+from ..core.world import WorldState
 from ..house.sim import Sim
 from ..house.trajectory import open_trajectory
+from ..mind.interface import Interface
+from .replay import ReplayResult, replay
+
+if TYPE_CHECKING:
+    from .house import House
 
 AFTER_S = 240.0
 """How long the robot may work on one goal after the user's trajectory has ended, seconds.
@@ -33,8 +38,12 @@ RATE_HZ = 60.0
 
 
 @dataclass(frozen=True)
-class Session:
+class SessionResult:
+    """What a session left: its events, the interface and robot as they ended, the goals
+    dropped. ``interface`` and ``robot`` are the live objects, for questions asked after."""
+
     replay: ReplayResult | None
+    """The perception side of a replayed trajectory (None for a session of words alone)."""
     events: tuple[Event, ...]
     """Every event, in time order (empty when the session was told not to keep them)."""
     interface: Interface
@@ -44,22 +53,80 @@ class Session:
     dropped: tuple[CD, ...] = ()
     """Goals given up unfinished when the session ended (each has its event)."""
 
+    @property
+    def world(self) -> WorldState:
+        """The world model as the session ended: what the robot knows and the VR system saw."""
+        return self.interface.world
 
-class LiveSession:
+    @property
+    def answers(self) -> tuple[Event, ...]:
+        """The questions answered (``answer`` events), in order."""
+        return tuple(e for e in self.events if e.source == Source.ANSWER)
+
+    @property
+    def ok(self) -> bool:
+        """Every goal carried out and none dropped; with no goal, a question answered (words
+        not understood, or a command only asked back about, are not ok)."""
+        if self.dropped:
+            return False
+        results = self.robot.results
+        if not results:
+            return any(e.source == Source.ANSWER for e in self.events)
+        return all(r.ok for r in results)
+
+    def lines(self) -> list[str]:
+        """The events as the CLI prints them."""
+        return [e.line() for e in self.events]
+
+
+@dataclass(frozen=True)
+class Reply:
+    """One question put to the interface, and what it said back."""
+
+    question: str
+    events: tuple[Event, ...]
+    """Everything the interface emitted for it (the reading chosen, the answer)."""
+
+    @property
+    def answered(self) -> bool:
+        return any(e.source == Source.ANSWER for e in self.events)
+
+    @property
+    def text(self) -> str:
+        """The first answer's words ("" when the question was not understood)."""
+        return next((e.text for e in self.events if e.source == Source.ANSWER), "")
+
+    def lines(self) -> list[str]:
+        """The answers as ``virbot ask`` prints them: words, the CD, and the basis in brackets;
+        words that are no question come back as the robot's request to repeat."""
+        out = []
+        for e in self.events:
+            if e.source == Source.ANSWER:
+                out.append(f"{e.text}" + (f"  {e.cd}" if e.cd else "") + f"  [{e.data['basis']}]")
+            elif e.source == Source.LANGUAGE and e.cd is not None and e.cd.primitive == "SPEAK":
+                out.append(f"(not a question I understand) {e.cd}")
+        return out
+
+
+class Session:
     """A session as it runs: the interface's goals wired to the robot, one clock, one stream.
 
-    Events go to ``on_event`` as they happen; ``keep_events`` keeps them for the result too
-    (a long session that streams them to a file needs not hold them all in memory).
+    Built on the house's simulation as it stands (:meth:`House.session` resets it first);
+    one session at a time per house, since they share its simulation and planner. Events go
+    to ``on_event`` as they happen; ``keep_events`` keeps them for the result too (a long
+    session that streams them to a file needs not hold them all in memory).
     """
 
-    def __init__(self, sim: Sim, user: str, on_event: Callable[[Event], None] | None = None,
-                 keep_events: bool = True) -> None:
-        language = load_language()
-        self.sim = sim
+    def __init__(self, house: House, user: str = "user", on_event: Callable[[Event], None] | None = None,
+                 keep_events: bool = True, sim: Sim | None = None) -> None:
+        """``sim``: the house's simulation seen through a wrapper (the viewer's), if any."""
+        self.house = house
+        self.sim = sim if sim is not None else house.sim
         self.user = user
-        self.body = SimBody(sim)
-        self.robot = Robot(planner_for(sim.scene, language.vocabulary), self.body)
-        self.interface = Interface.create(language, self.body.world())
+        self.body = SimBody(self.sim, floor=house.floor)
+        house.planner.reset()
+        self.robot = Robot(house.planner, self.body)
+        self.interface = Interface.create(house.language, self.body.world(), house.fusion, house.scripts)
         self.events: list[Event] = []
         self.keep_events = keep_events
         self.on_event = on_event
@@ -69,6 +136,32 @@ class LiveSession:
         """The time of the latest event heard (a speech record may come after the last frame)."""
         self.face = Face()
 
+    # -- the public steps
+    def say(self, text_or_nbest: str | Sequence[str], speaker: str | None = None,
+            context: str | None = None) -> tuple[Event, ...]:
+        """Words said now (a sentence, or an N-best list best first), read in ``context``'s
+        script when named, then carried out: time goes on until the fusion window has closed
+        and the robot has done what they asked. The events that followed, in order."""
+        start = len(self.events)
+        speaker = speaker or self.user
+        script = self.house.script(context) if context and context != "none" else None
+        self.emit(self.interface.speech(self.last_t, speaker, _nbest(text_or_nbest), script=script))
+        self.settle()
+        return tuple(self.events[start:])
+
+    def ask(self, question: str, speaker: str | None = None) -> Reply:
+        """A question about the world as the session knows it now, answered at once; the
+        events go to the stream (a command among the words waits for the next step)."""
+        events = self.interface.speech(max(self.last_t, self.heard_t), speaker or self.user, [question])
+        self.emit(events)
+        return Reply(question, tuple(events))
+
+    @property
+    def world(self) -> WorldState:
+        """The world model now."""
+        return self.interface.world
+
+    # -- the stream
     def emit(self, events: Sequence[Event]) -> None:
         for e in events:
             if self.keep_events:
@@ -77,16 +170,16 @@ class LiveSession:
                 self.on_event(e)
             if self.face.see(e):
                 self.sim.set_face(self.face.expression)
-            if e.cd is not None and e.data.get("goal") and e.source in ("fusion", "script"):
+            if e.cd is not None and e.data.get("goal") and e.source in (Source.FUSION, Source.SCRIPT):
                 speaker = e.data.get("speaker") or e.data.get("actor") or self.user
                 self.emit(self.robot.submit(e.cd, e.t, speaker))
-            if e.source == "perception" and e.cd is not None:
+            if e.source == Source.PERCEPTION and e.cd is not None:
                 if _moves(e.cd, self.user):
                     self.body.people[self.user] = str(e.cd.get("TO"))
                 thing = e.cd.get("OBJECT")
                 if isinstance(thing, str) and thing in self.sim.scene.objects:
                     self.body.notice(thing)
-            if e.source in ("robot", "perception"):
+            if e.source in (Source.ROBOT, Source.PERCEPTION):
                 # One world model: what the robot knows, and what the VR system saw the user do.
                 self.interface.world = self.body.world()
 
@@ -95,11 +188,12 @@ class LiveSession:
         self.heard_t = max(self.heard_t, e.t)
         self.emit([e])
         # audio the recogniser heard nothing in comes as an empty list: the robot asks again
-        if e.source == "speech" and (e.data.get("nbest") or e.data.get("audio")):
+        if e.source == Source.SPEECH and (e.data.get("nbest") or e.data.get("audio")):
             self.emit(self.interface.speech(e.t, e.data.get("speaker", self.user), [h for h, _ in e.data["nbest"]]))
-        elif e.source == "perception" and e.cd is not None:
+        elif e.source == Source.PERCEPTION and e.cd is not None:
             self.emit(self.interface.percept(e.t, e.cd))
 
+    # -- time
     def relax_face(self, t: float) -> None:
         if self.face.at(t):
             self.sim.set_face(self.face.expression)
@@ -120,10 +214,10 @@ class LiveSession:
         self.emit(self.robot.advance(t, dt))
         self.last_t = t
 
-    def finish(self, after_s: float = AFTER_S) -> float:
-        """The user has stopped: time goes on until the last words' fusion window has closed
-        and the robot has done every goal left, each given ``after_s`` seconds of work (a goal
-        still unfinished then is dropped, with its event); the end time."""
+    def settle(self, after_s: float = AFTER_S) -> float:
+        """Time goes on until the last words' fusion window has closed and the robot has done
+        every goal left, each given ``after_s`` seconds of work (a goal still unfinished then
+        is dropped, with its event); the time then."""
         dt = 1.0 / RATE_HZ
         # Words heard after the last frame (a trajectory that ends with a speech record): the
         # clock goes on from them, so nothing that follows is dated before them.
@@ -140,40 +234,48 @@ class LiveSession:
                 self.emit(self.robot.drop(t, f"the session ended: not done after {after_s:g} s of work"))
                 continue
             t = self.idle(dt)
-        self.emit([Event(t, "world", cd) for cd in self.body.world().facts()])
         return t
 
-    def result(self, replay: ReplayResult | None = None) -> Session:
+    def finish(self, after_s: float = AFTER_S) -> float:
+        """The user has stopped: :meth:`settle`, then the world model's facts as events; the
+        end time."""
+        t = self.settle(after_s)
+        self.emit([Event(t, Source.WORLD, cd) for cd in self.body.world().facts()])
+        return t
+
+    def result(self, replay: ReplayResult | None = None) -> SessionResult:
         """The session so far, as a value."""
-        return Session(replay, tuple(self.events), self.interface, self.robot, self.last_t,
-                       tuple(self.robot.dropped))
+        return SessionResult(replay, tuple(self.events), self.interface, self.robot, self.last_t,
+                             tuple(self.robot.dropped))
 
 
-def live_session(user: str = "user", scene: str = "kitchen", on_event: Callable[[Event], None] | None = None,
-                 keep_events: bool = True) -> LiveSession:
+def live_session(house: House, user: str = "user", on_event: Callable[[Event], None] | None = None,
+                 keep_events: bool = True) -> Session:
     """A session from the scene's initial state, with ``user`` speaking (and, when the scene
     has an avatar for them, standing where they start)."""
-    sim = shared_sim(scene)
-    sim.reset(RATE_HZ, user if user in sim.scene.people else "")
-    return LiveSession(sim, user, on_event, keep_events)
+    house.reset(user)
+    return Session(house, user, on_event, keep_events)
 
 
 def _moves(cd: CD, who: str) -> bool:
     return cd.primitive == "PTRANS" and cd.get("ACTOR") == who and cd.get("OBJECT") == who
 
 
-def run_session(trajectory: str | Path, on_event: Callable[[Event], None] | None = None,
-                on_frame: Callable[[float], None] | None = None, keep_events: bool = True,
-                **replay_options: object) -> Session:
-    """Replay ``trajectory``: understand it, plan, and let the robot act, as it goes."""
-    with open_trajectory(trajectory) as reader:
-        user, scene = reader.header.user, reader.header.scene
-    sim = replay_options.pop("sim", None) or shared_sim(scene, visual=replay_options.get("snapshots") is not None)
-    holder: list[LiveSession] = []
+def _nbest(text_or_nbest: str | Sequence[str]) -> list[str]:
+    return [text_or_nbest] if isinstance(text_or_nbest, str) else list(text_or_nbest)
 
-    def live() -> LiveSession:
+
+def run_session(house: House, trajectory: str | Path, on_event: Callable[[Event], None] | None = None,
+                on_frame: Callable[[float], None] | None = None, keep_events: bool = True,
+                sim: Sim | None = None, **replay_options: object) -> SessionResult:
+    """Replay ``trajectory`` in ``house``: understand it, plan, and let the robot act, as it goes."""
+    with open_trajectory(trajectory) as reader:
+        user = reader.header.user
+    holder: list[Session] = []
+
+    def live() -> Session:
         if not holder:  # once the replay has reset the simulation
-            holder.append(LiveSession(sim, user, on_event, keep_events))  # type: ignore[arg-type]
+            holder.append(Session(house, user, on_event, keep_events, sim))
         return holder[0]
 
     def frame(t: float) -> None:
@@ -181,17 +283,28 @@ def run_session(trajectory: str | Path, on_event: Callable[[Event], None] | None
         if on_frame:
             on_frame(t)
 
-    result = replay(trajectory, on_event=lambda e: live().heard(e), on_frame=frame, sim=sim,  # type: ignore[arg-type]
+    result = replay(house, trajectory, on_event=lambda e: live().heard(e), on_frame=frame, sim=sim,
                     keep_events=keep_events, **replay_options)  # type: ignore[arg-type]
     live().finish()
     return live().result(result)
 
 
-def say_session(hypotheses: Sequence[str], speaker: str = "user", context: str | None = None,
-                on_event: Callable[[Event], None] | None = None, scene: str = "kitchen") -> Session:
-    """One utterance (an N-best list) from the scene's initial state, carried out."""
-    lp = live_session(speaker, scene, on_event)
-    script = context_for(context, lp.interface.language) if context and context != "none" else None
-    lp.emit(lp.interface.speech(0.0, speaker, list(hypotheses), script=script.script if script else None))
-    lp.finish()
-    return lp.result()
+def say_session(house: House, hypotheses: str | Sequence[str], speaker: str = "user", context: str | None = None,
+                on_event: Callable[[Event], None] | None = None) -> SessionResult:
+    """One utterance (a sentence or an N-best list) from the scene's initial state, carried out."""
+    live = live_session(house, speaker, on_event)
+    live.say(hypotheses, speaker, context)
+    live.finish()
+    return live.result()
+
+
+def ask_after(house: House, trajectory: str | Path, questions: Sequence[str],
+              speaker: str | None = None) -> tuple[Reply, ...]:
+    """Replay ``trajectory`` silently, then put each question to the interface as it ended
+    (asked by ``speaker``, by default the trajectory's user); no robot acts on them."""
+    with open_trajectory(trajectory) as reader:
+        speaker = speaker or reader.header.user
+    session = run_session(house, trajectory, keep_events=False)
+    assert session.replay is not None
+    t = session.replay.duration
+    return tuple(Reply(q, tuple(session.interface.speech(t, speaker, [q]))) for q in questions)

@@ -135,16 +135,6 @@ class FloorMap:
                        for k in range(1, n))
 
 
-_FLOORS: dict[str, FloorMap] = {}
-
-
-def _floor_map(scene: Scene) -> FloorMap:
-    """One grid per scene file: the walls and furniture do not move."""
-    if scene.source not in _FLOORS:
-        _FLOORS[scene.source] = FloorMap(scene)
-    return _FLOORS[scene.source]
-
-
 @dataclass
 class _Doing:
     op: str
@@ -161,7 +151,9 @@ class _Doing:
 class SimBody:
     """The robot as the planner drives it, inside one :class:`Sim`."""
 
-    def __init__(self, sim: Sim, people: dict[str, str] | None = None) -> None:
+    def __init__(self, sim: Sim, people: dict[str, str] | None = None, floor: FloorMap | None = None) -> None:
+        """``floor``: the scene's grid, built once by its owner (a House) since the walls and
+        furniture do not move; built here when not given."""
         self.sim = sim
         self.scene: Scene = sim.scene
         self.place = sim.scene.start["robot"].at
@@ -169,7 +161,7 @@ class SimBody:
         self.people = dict(people or {n: s.at for n, s in sim.scene.start.items() if n != "robot"})
         """Person -> the place node where they are (the user's is kept up to date by the replay)."""
         self.doing: _Doing | None = None
-        self.floor = _floor_map(sim.scene)
+        self.floor = floor if floor is not None else FloorMap(sim.scene)
         self._known: dict[str, str] | None = None
         self._open: set[str] = set()
 

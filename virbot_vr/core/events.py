@@ -13,6 +13,7 @@ import os
 import stat
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any
@@ -21,19 +22,50 @@ from .cd import CD
 from .errors import VirbotError
 
 
+class Source(StrEnum):
+    """Which subsystem an event comes from. A StrEnum: it equals, hashes, prints and goes
+    into JSON as its word, so ``e.source == "planner"`` and the text forms stay as they are."""
+
+    PERCEPTION = "perception"
+    """What the simulation showed the user doing (a CD)."""
+    SPEECH = "speech"
+    """An utterance heard: its N-best list."""
+    LANGUAGE = "language"
+    """The reading chosen from an N-best list, and its CDs."""
+    FUSION = "fusion"
+    """A command completed from gestures and context, or a question back to the user."""
+    SCRIPT = "script"
+    """A script begun, a step seen, or a robot step issued as a goal."""
+    PLANNER = "planner"
+    """A goal, its sub-tasks, path queries and how it ended."""
+    ROBOT = "robot"
+    """A micro-instruction the body carried out."""
+    SAY = "say"
+    """Words the robot says."""
+    ANSWER = "answer"
+    """A question answered."""
+    WORLD = "world"
+    """A fact of the world model as a session ends."""
+
+
 @dataclass(frozen=True)
 class Event:
     """Something a subsystem perceived, understood, decided or did."""
 
     t: float
     """Simulation time, seconds since the start of the trajectory."""
-    source: str
-    """Who speaks: perception, speech, language, fusion, script, planner, robot, say, world."""
+    source: Source | str
+    """Which subsystem speaks: always a Source once built; a plain word is taken and checked
+    (an unknown one is a ValueError), so call sites may name it either way."""
     cd: CD | None = None
     text: str = ""
     """What the event says when it is not a CD (an N-best list, a planner query, a reply)."""
     data: dict[str, Any] = field(default_factory=dict, compare=False, hash=False)
     """Extra JSON-ready facts (scores, bindings, positions) for the events file and viewer."""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.source, Source):
+            object.__setattr__(self, "source", Source(self.source))
 
     def line(self) -> str:
         """The event as the CLI prints it: ``12.40 perception (GRASP ...)``."""

@@ -9,7 +9,7 @@ slots waits until the fusion window after the words has passed, so that pointing
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from ..core.cd import CD, NIL, Quote
@@ -52,11 +52,14 @@ class Interface:
     stream's clock never goes back)."""
 
     @classmethod
-    def create(cls, language: Language, world: WorldState) -> Interface:
-        fusion = Fusion(language.vocabulary)
+    def create(cls, language: Language, world: WorldState, fusion: Fusion | None = None,
+               scripts: Mapping[str, Script] | None = None) -> Interface:
+        """``fusion`` and ``scripts``, built once, may serve interface after interface (fusion
+        resets its rule engine for every command): a House passes its own."""
+        fusion = fusion or Fusion(language.vocabulary)
         window = next(iter(fusion.rules.facts("fusion-window")), {"after": 2.0})
-        return cls(language, fusion, ScriptTracker(load_scripts(language), language), world,
-                   float(window["after"]))
+        return cls(language, fusion, ScriptTracker(scripts if scripts is not None else load_scripts(language), language),
+                   world, float(window["after"]))
 
     # -- inputs
     def percept(self, t: float, cd: CD) -> list[Event]:

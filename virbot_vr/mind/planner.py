@@ -167,6 +167,7 @@ class Planner:
         planner, and its CLIPS engine, session after session)."""
         self._count = 0
         self.movements.blocked.clear()
+        self.model = WorldState()
 
     def _path(self, a: str, b: str) -> object:
         path = self.movements.best_global_path(str(a), str(b))

@@ -414,28 +414,24 @@ def _ranked(scored: dict[str, float]) -> list[tuple[str, float]]:
     return [(h, round(w / total, 4)) for (h, _), w in zip(items, weights)]
 
 
-@lru_cache(maxsize=4)
-def shared_recogniser(scene: str = "kitchen", open_vocabulary: bool = False, adapted: bool = True) -> Recogniser:
-    """One recogniser per scene and mode for the process (the decoder takes a while to start)."""
-    return Recogniser(scene=scene, open_vocabulary=open_vocabulary, adapted=adapted)
-
-
 def recognise(path: Path | str, scene: str = "kitchen", open_vocabulary: bool = False,
               adapted: bool = True) -> Recognition:
     """Decode one WAV file as one utterance with the scene's grammar (or the open language
-    model), the acoustic model adapted by the scene's enrollment unless ``adapted`` is False."""
-    return shared_recogniser(scene, open_vocabulary, adapted).decode_file(path)
+    model), the acoustic model adapted by the scene's enrollment unless ``adapted`` is False.
+    A recogniser is built for the call: to decode many, keep one (a House's)."""
+    return Recogniser(scene=scene, open_vocabulary=open_vocabulary, adapted=adapted).decode_file(path)
 
 
 def recognise_utterances(path: Path | str, scene: str = "kitchen", open_vocabulary: bool = False,
                          adapted: bool = True) -> list[Heard]:
-    """Decode a recording utterance by utterance (a long one holds many commands)."""
-    return shared_recogniser(scene, open_vocabulary, adapted).decode_utterances(path)
+    """Decode a recording utterance by utterance (a long one holds many commands), with a
+    recogniser built for the call."""
+    return Recogniser(scene=scene, open_vocabulary=open_vocabulary, adapted=adapted).decode_utterances(path)
 
 
 # ----------------------------------------------------------------------------- trajectories
 
-def with_decoded_audio(record: object, base: Path | None, scene: str = "kitchen") -> object:
+def with_decoded_audio(record: object, base: Path | None, recogniser: Recogniser) -> object:
     """A speech record whose ``audio`` (a WAV path, relative to the trajectory's folder and
     confined to it, :func:`trajectory.audio_path`) is decoded into its N-best list; records with an N-best list already, or without audio,
     come back as they are."""
@@ -443,5 +439,5 @@ def with_decoded_audio(record: object, base: Path | None, scene: str = "kitchen"
 
     if not isinstance(record, SpeechRecord) or not record.audio or record.nbest:
         return record
-    heard = recognise(audio_path(record.audio, base if base is not None else Path.cwd()), scene)
+    heard = recogniser.decode_file(audio_path(record.audio, base if base is not None else Path.cwd()))
     return SpeechRecord(record.t, heard.nbest, record.audio)

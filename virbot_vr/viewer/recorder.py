@@ -251,7 +251,7 @@ class _Watched:
 
 def play(stage: Stage, trajectory: str | Path, on_event: Callable[[Event], None] | None = None) -> Recorder:
     """Draw the house on ``stage`` and replay a session on it, frame by frame."""
-    from ..app.replay import shared_sim
+    from ..app.house import House
     from ..house.loader import load_scene
     from ..app.session import run_session
 
@@ -264,14 +264,14 @@ def play(stage: Stage, trajectory: str | Path, on_event: Callable[[Event], None]
     draw_house(stage, scene)
     aim_camera(stage, (scene.size[0] / 2, -1.5, 9.5), scene)
     rec = Recorder(stage, scene, poses, header.user)
-    rec.sim = shared_sim(header.scene)
+    rec.sim = (house := House(header.scene)).sim
 
     def heard(e: Event) -> None:
         rec.on_event(e)
         if on_event:
             on_event(e)
 
-    session = run_session(trajectory, on_event=heard, on_frame=rec.on_frame, sim=_Watched(rec.sim, rec.on_frame))
+    session = run_session(house, trajectory, on_event=heard, on_frame=rec.on_frame, sim=_Watched(rec.sim, rec.on_frame))
     rec.on_frame(session.end, last=True)  # the robot's last act (it put something down, say)
     return rec
 
