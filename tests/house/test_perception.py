@@ -118,12 +118,12 @@ def test_furniture_is_pointed_at_where_it_stands_apart(house: House) -> None:
     assert house.sim.raycast(eye, chair - eye).thing == "chair"
 
 
-def test_the_face_steadies_a_rough_gesture() -> None:
+def test_the_face_steadies_a_rough_gesture(house: House) -> None:
     """With the finger 10 degrees off, the face turned to the target names it more often
     than the finger alone (the face turned away, outside the gaze cone)."""
     scene = load_scene()
 
-    def right(house: House, gaze_noise: float) -> int:
+    def right(gaze_noise: float) -> int:
         n = 0
         for seed in range(20):
             u = UserSim(scene, "mother", "kitchen-table", rate_hz=60, seed=seed, pointing_noise=10.0,

@@ -134,11 +134,11 @@ def test_a_byte_that_is_not_utf8_is_named_by_line(tmp_path: Path) -> None:
 
 
 def test_audio_that_cannot_be_heard_names_the_trajectory_line(tmp_path: Path) -> None:
-    from virbot_vr.app.replay import replay
+    from virbot_vr.app.house import House
 
     path = _write(tmp_path, [HEADER, _pose(0.0), {"t": 0.005, "speech": {"audio": "nowhere.wav"}}, _pose(0.01)])
     with pytest.raises(VirbotError) as err:
-        replay(path)
+        House().perceive(path)
     assert err.value.line == 3 and "nowhere.wav: no such audio file" in err.value.message
 
 
