@@ -23,6 +23,7 @@ import os
 import resource
 import signal
 import sys
+from collections.abc import Callable
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -197,8 +198,18 @@ class _Failure(Exception):
     """A rule-file problem, sent to the parent as one message."""
 
 
-OPS = {"removed": lambda engine: engine.removed, "load": _Engine.load, "reset": _Engine.reset, "templates": _Engine.templates_,
-       "assert": _Engine.assert_fact, "run": _Engine.run, "run-and-read": _Engine.run_and_read, "call": _Engine.call, "facts": _Engine.facts}
+OPS: dict[str, Callable[..., Any]] = {
+    "removed": lambda engine: engine.removed,
+    "load": _Engine.load,
+    "reset": _Engine.reset,
+    "templates": _Engine.templates_,
+    "assert": _Engine.assert_fact,
+    "run": _Engine.run,
+    "run-and-read": _Engine.run_and_read,
+    "call": _Engine.call,
+    "facts": _Engine.facts,
+}
+"""What the parent may ask, by name."""
 
 
 def _value(v: Any) -> Any:
@@ -218,8 +229,7 @@ def _python(v: Any) -> Any:
 
 
 def serve(requests: Connection, answers: Connection, memory: int, functions: list[str]) -> None:
-    """Answer the parent until it hangs up; then leave at once (tearing the environment down
-    would only print CLIPS's "not fully deallocated" warning)."""
+    """Answer the parent until it hangs up, then leave at once: nothing is left to save."""
     resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
     engine = _Engine(_Duplex(requests, answers), functions)  # type: ignore[arg-type]
     while True:

@@ -111,7 +111,8 @@ class RuleBase:
     def run(self, limit: int = MAX_FIRINGS) -> int:
         """Fire rules until none is left; more than ``limit`` firings means a rule that keeps
         firing itself (a mistake in a rule file, not a plan)."""
-        return self._fired(*self._request("run", limit), limit)
+        fired, waiting = self._request("run", limit)
+        return self._fired(fired, waiting, limit)
 
     def run_and_read(self, templates: Iterable[str], limit: int = MAX_FIRINGS) -> dict[str, list[dict[str, Any]]]:
         """Fire rules, then read every fact of ``templates``: one request, what a step needs."""
