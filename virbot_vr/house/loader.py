@@ -20,8 +20,27 @@ from ..core.errors import VirbotError
 from ..core.files import display, finite_number, line_of, load_toml, scene_dir
 from ..core.geometry import Pose, yaw_quat
 from ..core.vocabulary import Vocabulary, load_vocabulary
-from .model import (Avatar, Camera, Colour, DoorSpec, Kind, Lights, Part, PerceptionParams, Person, PhysicsParams,
-                    Place, Placed, RobotSpec, Room, Start, Vec3, Wall, top_under, world_box)
+from .model import (
+    Avatar,
+    Camera,
+    Colour,
+    DoorSpec,
+    Kind,
+    Lights,
+    Part,
+    PerceptionParams,
+    Person,
+    PhysicsParams,
+    Place,
+    Placed,
+    RobotSpec,
+    Room,
+    Start,
+    Vec3,
+    Wall,
+    top_under,
+    world_box,
+)
 from .scene import Scene
 
 MAX_HOUSE_M = 100.0

@@ -18,8 +18,23 @@ import networkx as nx
 from ..core.geometry import Pose, yaw_quat
 from ..core.world import WorldState
 from .aiming import Aiming
-from .model import (Avatar, Camera, Colour, Kind, Lights, Part, PerceptionParams, Person, PhysicsParams, Place, Placed,
-                    RobotSpec, Room, Start, Wall)
+from .model import (
+    Avatar,
+    Camera,
+    Colour,
+    Kind,
+    Lights,
+    Part,
+    PerceptionParams,
+    Person,
+    PhysicsParams,
+    Place,
+    Placed,
+    RobotSpec,
+    Room,
+    Start,
+    Wall,
+)
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,6 @@ from typing import Any
 
 from PIL import Image, ImageDraw, ImageFont
 
-
 # ---------------------------------------------------------------------------- the face
 
 @lru_cache(maxsize=None)

@@ -26,16 +26,31 @@ from typing import Any
 
 import numpy as np
 
+from ..body.face import EXPRESSIONS, FACE_HOLD_S, expression_after
 from ..core.errors import VirbotError
 from ..core.events import Event
-from ..body.face import EXPRESSIONS, FACE_HOLD_S, expression_after
 from ..core.geometry import Pose, quat_look, yaw_quat
 from ..house.model import Part
 from ..house.scene import Scene
 from ..house.trajectory import HANDS, PoseRecord, open_trajectory
 from .pictures import PANEL_PX, Caption, caption_png
-from .stage import (CAMERA, FPS, Piece, Plane, Stage, aim_camera, draw_house, flat_material, merged_mesh,
-                    picture_material, pose_matrix, segment, sphere, translation, visualizer)
+from .stage import (
+    CAMERA,
+    FPS,
+    Piece,
+    Plane,
+    Stage,
+    aim_camera,
+    draw_house,
+    flat_material,
+    merged_mesh,
+    picture_material,
+    pose_matrix,
+    segment,
+    sphere,
+    translation,
+    visualizer,
+)
 
 RAY_S = 3.0
 """How long a pointing ray stays drawn after its ATTEND, seconds."""
@@ -252,8 +267,8 @@ class _Watched:
 def play(stage: Stage, trajectory: str | Path, on_event: Callable[[Event], None] | None = None) -> Recorder:
     """Draw the house on ``stage`` and replay a session on it, frame by frame."""
     from ..app.house import House
-    from ..house.loader import load_scene
     from ..app.session import run_session
+    from ..house.loader import load_scene
 
     with open_trajectory(trajectory) as reader:
         header = reader.header

@@ -26,7 +26,6 @@ from ..core.errors import VirbotError
 from .recorder import play
 from .stage import FPS, Stage, local_bridge, visualizer
 
-
 # ---------------------------------------------------------------------------- the live server
 
 class PortTaken(VirbotError):
