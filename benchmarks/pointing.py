@@ -109,8 +109,8 @@ def trials(house: House, n: int, rng: np.random.Generator, min_separation: float
                 sep = min(_angle(aim - head, o - head) for j, o in enumerate(v.aims) if j != i)
                 if sep < min_separation:
                     break
-                out.append(Trial(target, xy, start, "furniture" if target in scene.furniture else "object", hit.distance,
-                                 sep))
+                kind = "furniture" if target in scene.furniture else "object"
+                out.append(Trial(target, xy, start, kind, hit.distance, sep))
                 break
     return out
 

@@ -20,6 +20,10 @@ import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from playwright.sync_api import ConsoleMessage, Error
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
@@ -139,8 +143,16 @@ def main(argv: Sequence[str] | None = None) -> int:
                                                            args=FLAGS, viewport={"width": w, "height": h})
                 page = ctx.new_page()
                 errors: list[str] = []
-                page.on("pageerror", lambda e: errors.append(str(e)))
-                page.on("console", lambda m: m.type == "error" and errors.append(m.text))
+
+                def page_error(e: Error, errors: list[str] = errors) -> None:
+                    errors.append(str(e))
+
+                def console(m: ConsoleMessage, errors: list[str] = errors) -> None:
+                    if m.type == "error":
+                        errors.append(m.text)
+
+                page.on("pageerror", page_error)
+                page.on("console", console)
                 t0 = time.perf_counter()
                 page.goto(out.as_uri())
                 page.wait_for_function("window.virbotDrawn !== undefined", timeout=30000, polling=10)

@@ -6,14 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from virbot_vr.cli import main
-from virbot_vr.house.perception import speech_event
+from virbot_vr.app.house import House
 from virbot_vr.app.replay import replay
+from virbot_vr.cli import main
 from virbot_vr.house.loader import load_scene
+from virbot_vr.house.perception import speech_event
 from virbot_vr.house.sim import Sim, render_unavailable
 from virbot_vr.house.trajectory import SpeechRecord
 from virbot_vr.house.usersim import UserSim
-from virbot_vr.app.house import House
 
 
 def _cds(events) -> list[str]:
@@ -91,7 +91,8 @@ def test_render_with_the_real_renderer(house: House, tmp_path) -> None:
         img = sim.render(camera, 160, 120)
         assert img.shape == (120, 160, 3) and img.dtype == np.uint8
         assert img.std() > 20  # a picture, not a blank
-    shots = replay(house, "put-that-there", sim=sim, snapshots=tmp_path / "shots", every=5.0, camera="user", size=(64, 48))
+    shots = replay(house, "put-that-there", sim=sim, snapshots=tmp_path / "shots", every=5.0, camera="user",
+                   size=(64, 48))
     assert [p.name for p in shots.snapshots] == ["user-0000.00.png", "user-0005.00.png", "user-0010.00.png"]
     assert _cds(shots.events)[-1] == "(ATTEND (ACTOR mother) (OBJECT hand) (TO coffee-table))"
     out = House(visual=True, shader="trivial").snapshot(tmp_path / "k.png", "put-that-there", 9.0, "user", (96, 72))

@@ -10,13 +10,13 @@ from pathlib import Path
 
 import pytest
 
-from virbot_vr.core.cd import CD, parse
+from virbot_vr.app.house import House
 from virbot_vr.cli import main
+from virbot_vr.core.cd import CD, parse
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.files import MAX_TOML_DEPTH, load_toml, scene_dir
 from virbot_vr.house.loader import MAX_HOUSE_M, load_scene
 from virbot_vr.house.trajectory import CSV_COLUMNS, load_trajectory, resolve
-from virbot_vr.app.house import House
 
 STORY = '''user = "mother"
 start = "kitchen"
@@ -97,7 +97,8 @@ def test_a_header_rate_the_records_belie(tmp_path: Path, capsys: pytest.CaptureF
     path.write_text("\n".join([header.replace('"rate_hz":90', '"rate_hz":1000'), *map(json.dumps, poses)]) + "\n")
     assert main(["replay", str(path), "--quiet"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"virbot: {path}:1: rate_hz is 1000, but the poses of lines 2-22 come 90") and err.count("\n") == 1
+    assert err.startswith(f"virbot: {path}:1: rate_hz is 1000, but the poses of lines 2-22 come 90")
+    assert err.count("\n") == 1
     short = tmp_path / "short.jsonl"  # too few poses to say: not checked
     short.write_text("\n".join([header.replace('"rate_hz":90', '"rate_hz":1000'), *map(json.dumps, poses[:4])]) + "\n")
     assert len(load_trajectory(short).records) == 4
@@ -149,8 +150,8 @@ def test_toml_headers_and_strings_are_no_nesting(tmp_path: Path) -> None:
 
 
 def test_a_lexicon_role_nobody_fills(tmp_path: Path) -> None:
-    from virbot_vr.language.lexicon import load_lexicon
     from virbot_vr.core.vocabulary import load_vocabulary
+    from virbot_vr.language.lexicon import load_lexicon
 
     text = (scene_dir() / "lexicon.toml").read_text()
     old = "(SPEAK (ACTOR ?actor) (OBJECT ?message) (TO ?person))"

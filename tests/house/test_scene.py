@@ -10,9 +10,9 @@ from pathlib import Path
 import pytest
 
 from virbot_vr.core.errors import VirbotError
+from virbot_vr.core.vocabulary import load_vocabulary
 from virbot_vr.house.loader import load_scene
 from virbot_vr.house.scene import Scene
-from virbot_vr.core.vocabulary import load_vocabulary
 
 KITCHEN = Path(__file__).resolve().parents[2] / "scenes" / "kitchen"
 
@@ -95,7 +95,8 @@ def _broken_copy(tmp_path: Path, old: str, new: str) -> Path:
     ('fridge        = { kind = "fridge",        room = "kitchen",     at = [0.42, 7.60]',
      'fridge        = { kind = "fridge",        room = "kitchen",     at = [5.42, 7.60]', "not inside the kitchen",
      "5.42"),
-    ('["bedroom", "bed"], ["bedroom", "nightstand"],', '["bedroom", "bed"], ["bedroom", "nightstand"], ["bed", "attic"],',
+    ('["bedroom", "bed"], ["bedroom", "nightstand"],',
+     '["bedroom", "bed"], ["bedroom", "nightstand"], ["bed", "attic"],',
      "unknown place 'attic'", "edges"),
     ('shape = "table"', 'shape = "trestle"', "unknown shape 'trestle'", "[kinds.kitchen-table]"),
     ('mother = { eye_height = 1.60', 'mother = { eye_height = -1.60', "eye_height must be a positive number",

@@ -9,8 +9,16 @@ from pathlib import Path
 import pytest
 
 from virbot_vr.core.errors import VirbotError
-from virbot_vr.house.trajectory import (CSV_COLUMNS, PoseRecord, SpeechRecord, dumps, import_csv, load_trajectory,
-                                  resolve, save_trajectory)
+from virbot_vr.house.trajectory import (
+    CSV_COLUMNS,
+    PoseRecord,
+    SpeechRecord,
+    dumps,
+    import_csv,
+    load_trajectory,
+    resolve,
+    save_trajectory,
+)
 
 HEADER = {"format": "virbot-trajectory", "version": 1, "scene": "kitchen", "user": "mother", "rate_hz": 90}
 POSE = {"t": 0.0, "head": [1, 5, 1.6, 1, 0, 0, 0], "left": [1, 5.2, 0.8, 1, 0, 0, 0],

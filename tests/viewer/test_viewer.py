@@ -23,11 +23,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from virbot_vr.body.face import expression_after
 from virbot_vr.cli import main
 from virbot_vr.core.cd import CD, Quote
 from virbot_vr.core.events import Event
 from virbot_vr.house.loader import load_scene
-from virbot_vr.body.face import expression_after
 from virbot_vr.viewer.recorder import play
 from virbot_vr.viewer.stage import Stage, _PageWindow
 

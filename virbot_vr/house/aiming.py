@@ -9,14 +9,14 @@ neighbouring things apart.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from functools import cached_property
 from types import MappingProxyType
 
 import numpy as np
 
 from ..core.geometry import angles_from, facing_samples, segments_blocked, unit
-from .model import Box3, Placed, Room, top_under, world_box
+from .model import Box3, Placed, Point, Room, top_under, world_box
 
 
 class Aiming:
@@ -44,7 +44,7 @@ class Aiming:
         return MappingProxyType({n: tuple(world_box(f.pose, (p,)) for p in f.kind.parts)
                                  for n, f in self.furniture.items()})
 
-    def support_at(self, point: Sequence[float]) -> str:
+    def support_at(self, point: Point) -> str:
         """What a thing whose centre is at ``point`` rests in or on: a cabinet holding it, the
         furniture whose surface is just under it, else the room (the floor)."""
         best, best_top = "", -1.0
@@ -73,7 +73,7 @@ class Aiming:
         parts = [b for boxes in self.part_boxes.values() for b in boxes]
         return np.array([b.lo for b in parts], dtype=float), np.array([b.hi for b in parts], dtype=float)
 
-    def aim_from(self, furniture: str, eye: Sequence[float], others: np.ndarray) -> np.ndarray:
+    def aim_from(self, furniture: str, eye: Point, others: np.ndarray) -> np.ndarray:
         """Where someone at ``eye`` points to show a furniture item: the point of it in
         sight that stands furthest (up to 12 degrees) from every other thing one could
         mean (``others``: objects, people; and the other furniture's aim points), nearest

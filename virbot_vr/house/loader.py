@@ -73,10 +73,12 @@ def _shape_parts(shape: str, size: Vec3, colour: Colour, spec: dict[str, Any],
         return tuple(parts), ()
     if shape == "chair":
         seat = _num(spec, "seat_height", 0.45, fail)
-        parts = [box((0, 0, seat - 0.025), (w, d, 0.05)), box((0, d / 2 - 0.025, (seat + h) / 2), (w, 0.05, h - seat))]
+        parts = [box((0, 0, seat - 0.025), (w, d, 0.05)),
+                 box((0, d / 2 - 0.025, (seat + h) / 2), (w, 0.05, h - seat))]
         for sx in (-1, 1):
             for sy in (-1, 1):
-                parts.append(box((sx * (w / 2 - 0.03), sy * (d / 2 - 0.03), (seat - 0.05) / 2), (0.04, 0.04, seat - 0.05)))
+                parts.append(box((sx * (w / 2 - 0.03), sy * (d / 2 - 0.03), (seat - 0.05) / 2),
+                                 (0.04, 0.04, seat - 0.05)))
         return tuple(parts), ()
     if shape == "sofa":
         seat, back, arm = (_num(spec, k, v, fail) for k, v in (("seat_height", 0.45), ("back", 0.2), ("arm", 0.15)))
@@ -117,14 +119,14 @@ def house_extent(scene: str) -> tuple[float, float, float]:
         raise VirbotError("missing table [house]", display(path))
     fail = lambda m: VirbotError(m, display(path), line_of(lines, "size", "house"))  # noqa: E731
     w, d = house_size(house, fail)
-    wall = _num(house, "wall_height", 2.3, lambda m: VirbotError(m, display(path), line_of(lines, "wall_height", "house")),
-                True)
+    wall = _num(house, "wall_height", 2.3,
+                lambda m: VirbotError(m, display(path), line_of(lines, "wall_height", "house")), True)
     return w, d, wall
 
 
 def _num(spec: dict[str, Any], key: str, default: float | None, fail: Any, positive: bool = False) -> float:
     v = spec.get(key, default)
-    if not finite_number(v) or (positive and v <= 0):
+    if v is None or not finite_number(v) or (positive and v <= 0):
         raise fail(f"{key} must be a {'positive ' if positive else ''}number")
     return float(v)
 
@@ -136,6 +138,11 @@ def _vec(v: Any, n: int, what: str, fail: Any, lo: float | None = None) -> tuple
     if lo is not None and any(x < lo for x in v):
         raise fail(f"{what} must not be below {lo}")
     return tuple(float(x) for x in v)
+
+
+def _vec3(v: Any, what: str, fail: Any, lo: float | None = None) -> Vec3:
+    x, y, z = _vec(v, 3, what, fail, lo)
+    return x, y, z
 
 
 # -------------------------------------------------------------------------------- loading
@@ -205,7 +212,7 @@ class _Loader:
         places, edges = self.places(rooms, furniture)
         people = self.people()
         scene = Scene(
-            name=name, source=self.where, size=size,  # type: ignore[arg-type]
+            name=name, source=self.where, size=size,
             wall_height=_num(house, "wall_height", 2.3, hf, True),
             wall_thickness=_num(house, "wall_thickness", 0.1, hf, True),
             floor_colour=self.colour(house.get("floor_colour", [0.6, 0.5, 0.4]), hf),
@@ -242,7 +249,7 @@ class _Loader:
         out = []
         for i, spec in enumerate(walls):
             line = heads[i] if i < len(heads) else None
-            f = lambda m, n=i + 1: VirbotError(f"wall {n}: {m}", self.where, line)  # noqa: E731
+            f = lambda m, n=i + 1, line=line: VirbotError(f"wall {n}: {m}", self.where, line)  # noqa: E731
             if not isinstance(spec, dict) or set(spec) - {"from", "to", "gaps"}:
                 raise f("a wall has from, to and optional gaps")
             a, b = _vec(spec.get("from"), 2, "from", f), _vec(spec.get("to"), 2, "to", f)
@@ -300,7 +307,8 @@ class _Loader:
         return out
 
     def part(self, p: Any, colour: Colour, f: Any) -> Part:
-        if not isinstance(p, dict) or len({"box", "cylinder"} & set(p)) != 1 or set(p) - {"box", "cylinder", "size", "colour"}:
+        if (not isinstance(p, dict) or len({"box", "cylinder"} & set(p)) != 1
+                or set(p) - {"box", "cylinder", "size", "colour"}):
             raise f("a part is { box = [x, y, z], size = [sx, sy, sz], colour = [r, g, b] } (or cylinder = ...)")
         shape = "box" if "box" in p else "cylinder"
         return Part(shape, _vec(p[shape], 3, shape, f), _vec(p.get("size"), 3, "size", f, 0.001),  # type: ignore[arg-type]
@@ -348,7 +356,7 @@ class _Loader:
                 continue
             if ("on" in spec) == ("in" in spec):
                 raise f("say what the object is on or in (one of on = ..., in = ...)")
-            support = spec.get("on", spec.get("in"))
+            support = spec["on"] if "on" in spec else spec["in"]
             inside = "in" in spec
             holder = furniture.get(support)
             if holder is None:
@@ -367,9 +375,10 @@ class _Loader:
                                 f"{len(shelves)})")
                     z = shelves[shelf]
                 else:
-                    z = top_under(holder, (x, y))
-                    if z is None:
+                    top = top_under(holder, (x, y))
+                    if top is None:
                         raise f(f"at {[x, y]} is not over the {support}")
+                    z = top
             pose = Pose.of((x, y, z + kind.size[2] / 2), yaw_quat(yaw))
             box = world_box(holder.pose, holder.kind.parts)
             if not box.holds_xy(pose.p):
@@ -411,7 +420,7 @@ class _Loader:
             raise self.fail("places", "edges", "edges must be a list of [a, b] or [a, b, length]")
         edges = []
         for e in raw:
-            f = lambda m: self.fail("places", "edges", f"edge {e}: {m}")  # noqa: E731
+            f = lambda m, e=e: self.fail("places", "edges", f"edge {e}: {m}")  # noqa: E731
             if not isinstance(e, list) or len(e) not in (2, 3) or not all(isinstance(n, str) for n in e[:2]):
                 raise f("expected [a, b] or [a, b, length]")
             for n in e[:2]:
@@ -431,7 +440,8 @@ class _Loader:
     def cameras(self) -> dict[str, Camera]:
         out = {}
         for name, spec in self.table("cameras").items():
-            spec = self.fields("cameras", name, spec, {"position", "look_at", "up", "fov", "mount"}, {"position", "look_at"})
+            spec = self.fields("cameras", name, spec, {"position", "look_at", "up", "fov", "mount"},
+                               {"position", "look_at"})
             f = lambda m, n=name: self.fail("cameras", n, f"camera {n}: {m}")  # noqa: E731
             mount = spec.get("mount", "")
             if mount not in ("", "robot", "head"):
@@ -474,7 +484,8 @@ class _Loader:
         if not isinstance(sun, dict) or set(sun) - {"direction", "colour", "shadow", "shadow_map"}:
             raise f("sun = { direction = [x, y, z], colour = [r, g, b], shadow = true, shadow_map = 1024 }")
         lamps = spec.get("lamps", [])
-        if not isinstance(lamps, list) or not all(isinstance(x, dict) and set(x) == {"position", "colour"} for x in lamps):
+        if not isinstance(lamps, list) or not all(isinstance(x, dict) and set(x) == {"position", "colour"}
+                                                  for x in lamps):
             raise f("lamps = [{ position = [x, y, z], colour = [r, g, b] }, ...]")
         shadow_map = sun.get("shadow_map", 1024)
         if not isinstance(shadow_map, int) or not 64 <= shadow_map <= 8192:
@@ -483,8 +494,8 @@ class _Loader:
                       _vec(sun.get("direction", [0.3, 0.5, -1.0]), 3, "sun direction", f),  # type: ignore[arg-type]
                       _vec(sun.get("colour", [0.9, 0.9, 0.9]), 3, "sun colour", f, 0.0),  # type: ignore[arg-type]
                       bool(sun.get("shadow", True)), shadow_map,
-                      tuple((_vec(x["position"], 3, "lamp position", f), _vec(x["colour"], 3, "lamp colour", f, 0.0))
-                            for x in lamps))  # type: ignore[misc]
+                      tuple((_vec3(x["position"], "lamp position", f), _vec3(x["colour"], "lamp colour", f, 0.0))
+                            for x in lamps))
 
     def physics(self) -> PhysicsParams:
         spec = self.table("physics")
@@ -542,7 +553,8 @@ class _Loader:
                 raise f("the start names the robot or a person of [people]")
             if spec["at"] not in places:
                 raise f(f"unknown place {spec['at']!r}")
-            out[name] = Start(name, spec["at"], bool(spec.get("seated", False)), math.radians(_num(spec, "yaw", 0.0, f)))
+            out[name] = Start(name, spec["at"], bool(spec.get("seated", False)),
+                              math.radians(_num(spec, "yaw", 0.0, f)))
         if "robot" not in out:
             raise self.fail("start", None, "the start must place the robot")
         return out

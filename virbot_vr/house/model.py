@@ -17,6 +17,9 @@ import numpy as np
 from ..core.geometry import Pose, quat_about
 
 Vec3 = tuple[float, float, float]
+Point = Sequence[float] | np.ndarray
+"""A point or direction as the house's functions take one: a tuple or list of floats, or a
+numpy vector."""
 Colour = tuple[float, float, float]
 
 
@@ -134,10 +137,10 @@ class Box3:
     lo: Vec3
     hi: Vec3
 
-    def contains(self, p: Sequence[float], margin: float = 0.0) -> bool:
+    def contains(self, p: Point, margin: float = 0.0) -> bool:
         return all(self.lo[i] - margin <= p[i] <= self.hi[i] + margin for i in range(3))
 
-    def holds_xy(self, p: Sequence[float], margin: float = 0.0) -> bool:
+    def holds_xy(self, p: Point, margin: float = 0.0) -> bool:
         return all(self.lo[i] - margin <= p[i] <= self.hi[i] + margin for i in range(2))
 
 

@@ -30,11 +30,11 @@ import numpy as np
 from ..core.cd import CD, NIL
 from ..core.events import Event
 from ..core.geometry import angles_from, unit
+from ..core.vocabulary import Vocabulary
 from .model import PerceptionParams
 from .scene import Scene
 from .sim import Hit, Sim, SimState
 from .trajectory import HANDS, SpeechRecord
-from ..core.vocabulary import Vocabulary
 
 POINTING_OBJECT = "hand"
 """The OBJECT of a pointing ATTEND, as the lexicon's pointing verbs write it."""
@@ -43,7 +43,7 @@ POINTING_OBJECT = "hand"
 def speech_event(record: SpeechRecord) -> Event:
     """A speech record as an event: ``3.20 speech "robot bring the mail" 0.61 | ...``."""
     text = " | ".join(f'"{s}" {p:.2f}' for s, p in record.nbest) or f"audio {record.audio}"
-    data = {"nbest": [[s, p] for s, p in record.nbest]}
+    data: dict[str, object] = {"nbest": [[s, p] for s, p in record.nbest]}
     if record.audio:
         data["audio"] = record.audio
     return Event(record.t, "speech", None, text, data)
@@ -154,7 +154,8 @@ class Perceiver:
             self.stop_dwell.update(stop, s.t)
             return
         if room and room != self.room and self.room_dwell.update(room, s.t) >= self.p.room_dwell:
-            out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=self.user, from_=self.room or NIL, to=room)))
+            out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=self.user, from_=self.room or NIL,
+                                           to=room)))
             self.room = self.place = room
         elif room == self.room:
             self.room_dwell.update(room, s.t)
@@ -296,7 +297,7 @@ class Perceiver:
         where = (np.round(eye, 2).tobytes(), np.round(things, 2).tobytes())
         if where != self._aims_for:
             self._aims_for, self._aims = where, {}
-        for i in np.flatnonzero(near):
+        for i in np.flatnonzero(near).tolist():
             if i not in self._aims:
                 self._aims[i] = self.scene.aim_from(self.furniture_names[i], eye, things)
             aims[i] = self._aims[i]
@@ -306,7 +307,8 @@ class Perceiver:
         """The thing a ray hit: an object, a furniture item (any part of it), the robot, or
         the room whose floor or wall it met."""
         thing = hit.thing
-        if thing in self.scene.objects or thing in self.scene.furniture or thing in self.scene.people or thing == "robot":
+        if (thing in self.scene.objects or thing in self.scene.furniture or thing in self.scene.people
+                or thing == "robot"):
             return thing
         back = np.array(hit.point) - 0.15 * direction / np.linalg.norm(direction)
         return self.scene.room_at(back[0], back[1])
@@ -318,7 +320,8 @@ class Perceiver:
         for name, since in self.settling:
             if self.sim.object_resting(name) or s.t - since >= self.p.settle_timeout:
                 where = self.scene.support_at(self.sim.object_pose(name).p)
-                out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=name, from_=self.hands_atom, to=where)))
+                out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=name, from_=self.hands_atom,
+                                               to=where)))
             else:
                 still.append((name, since))
         self.settling = still

@@ -87,8 +87,9 @@ class Scene(Aiming):
         a, st = self.avatar, self.start[person]
         eye = self.people[person].eye_height - (a.seated_drop if st.seated else 0.0)
         d, h = a.body_size
-        return (Part("sphere", (0.0, 0.0, eye), (2 * a.head_radius,) * 3, a.skin_colour),  # type: ignore[arg-type]
-                Part("cylinder", (-0.08, 0.0, eye - a.head_radius - 0.1 - h / 2), (d, d, h), self.people[person].colour))
+        return (Part("sphere", (0.0, 0.0, eye), (2 * a.head_radius,) * 3, a.skin_colour),
+                Part("cylinder", (-0.08, 0.0, eye - a.head_radius - 0.1 - h / 2), (d, d, h),
+                     self.people[person].colour))
 
     def chest(self, person: str) -> tuple[float, float, float]:
         """Where one points at a person, in their figure's frame."""

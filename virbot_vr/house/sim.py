@@ -18,7 +18,7 @@ import sapien
 
 from ..core.errors import VirbotError
 from ..core.geometry import Pose, quat_look, yaw_quat
-from .model import Part, Placed
+from .model import Part, Placed, Point
 from .scene import Scene
 from .trajectory import HANDS
 
@@ -45,7 +45,7 @@ def _sp(p: Pose) -> sapien.Pose:
 
 
 def _pose(p: sapien.Pose) -> Pose:
-    return Pose(tuple(p.p.tolist()), tuple(p.q.tolist()))  # type: ignore[arg-type]
+    return Pose(tuple(p.p.tolist()), tuple(p.q.tolist()))
 
 
 @dataclass(frozen=True)
@@ -102,25 +102,25 @@ class Sim:
             self.sc = sapien.Scene()
         else:
             self.sc = sapien.Scene([sapien.physx.PhysxCpuSystem()])
-        self._materials: dict[tuple[float, ...], object] = {}
+        self._materials: dict[tuple[float, ...], sapien.render.RenderMaterial] = {}
         self.bodies: dict[str, sapien.physx.PhysxRigidDynamicComponent] = {}
         self.joints: dict[str, sapien.physx.PhysxArticulationJoint] = {}
         self.arts: dict[str, sapien.physx.PhysxArticulation] = {}
         self.handle_links: dict[str, sapien.Entity] = {}
         self.avatar: dict[str, sapien.Entity] = {}
-        self.cameras: dict[tuple[str, int, int], object] = {}
+        self.cameras: dict[tuple[str, int, int], sapien.render.RenderCameraComponent] = {}
         self._build()
         self.reset()
 
     # ------------------------------------------------------------------------ building
 
-    def _colour(self, rgb: Sequence[float]) -> object:
+    def _colour(self, rgb: Sequence[float]) -> sapien.render.RenderMaterial:
         key = tuple(rgb)
         if key not in self._materials:
             self._materials[key] = sapien.render.RenderMaterial(base_color=[*rgb, 1.0], roughness=0.7)
         return self._materials[key]
 
-    def _add(self, b: object, part: Part, collide: bool = True, at: Pose | None = None) -> None:
+    def _add(self, b: sapien.ActorBuilder, part: Part, collide: bool = True, at: Pose | None = None) -> None:
         local = (at or Pose()) * Pose.of(part.centre)
         half = [s / 2 for s in part.size]
         if part.shape == "sphere":
@@ -134,7 +134,8 @@ class Sim:
             if collide:
                 b.add_cylinder_collision(pose=pose, radius=half[0], half_length=half[2])
             if self.visual:
-                b.add_cylinder_visual(pose=pose, radius=half[0], half_length=half[2], material=self._colour(part.colour))
+                b.add_cylinder_visual(pose=pose, radius=half[0], half_length=half[2],
+                                      material=self._colour(part.colour))
         else:
             pose = _sp(local)
             if collide:
@@ -442,8 +443,8 @@ class Sim:
     def object_resting(self, name: str) -> bool:
         """True once a released object has stopped moving."""
         body = self.bodies[name]
-        return body.is_sleeping or (np.linalg.norm(body.linear_velocity) < 0.02
-                                    and np.linalg.norm(body.angular_velocity) < 0.1)
+        return bool(body.is_sleeping or (np.linalg.norm(body.linear_velocity) < 0.02
+                                         and np.linalg.norm(body.angular_velocity) < 0.1))
 
     def handle_position(self, cabinet: str) -> np.ndarray:
         """The handle's middle in the world, from its link's pose in the simulation."""
@@ -451,7 +452,7 @@ class Sim:
         centre = self.scene.furniture[cabinet].kind.door_parts()[1].centre
         return _pose(ent.pose).transform(centre)
 
-    def raycast(self, origin: Sequence[float], direction: Sequence[float], max_dist: float = 20.0) -> Hit | None:
+    def raycast(self, origin: Point, direction: Point, max_dist: float = 20.0) -> Hit | None:
         """The first collision shape along a ray (PhysX scene query on the live geometry)."""
         d = np.asarray(direction, dtype=float)
         d = d / np.linalg.norm(d)
@@ -459,7 +460,8 @@ class Sim:
         if hit is None:
             return None
         name = hit.component.entity.name
-        return Hit(name, self.scene.entity_owner(name), tuple(float(v) for v in hit.position), float(hit.distance))  # type: ignore[arg-type]
+        x, y, z = (float(v) for v in hit.position)
+        return Hit(name, self.scene.entity_owner(name), (x, y, z), float(hit.distance))
 
     # ------------------------------------------------------------------------ pictures
 
@@ -473,7 +475,7 @@ class Sim:
         rgba = cam.get_picture("Color")
         return (np.clip(rgba[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8)
 
-    def _camera(self, name: str, width: int, height: int) -> object:
+    def _camera(self, name: str, width: int, height: int) -> sapien.render.RenderCameraComponent:
         spec = self.scene.cameras.get(name)
         if spec is None:
             raise VirbotError(f"unknown camera {name!r} (cameras: {', '.join(self.scene.cameras)})")

@@ -25,8 +25,8 @@ from typing import IO, Any
 from ..core.errors import VirbotError
 from ..core.files import confined, data_path, display, finite_number, is_plain_name, scene_dir
 from ..core.geometry import Pose
-from .loader import house_extent
 from ..core.vocabulary import load_vocabulary
+from .loader import house_extent
 
 FORMAT = "virbot-trajectory"
 VERSION = 1
@@ -227,7 +227,7 @@ def parse_header(text: str, where: str) -> Header:
     if obj.get("version") != VERSION:
         raise VirbotError(f"unsupported trajectory version {obj.get('version')!r} (this reads {VERSION})", where, 1)
     scene, user, rate = obj.get("scene"), obj.get("user"), obj.get("rate_hz")
-    if not is_plain_name(scene):
+    if not isinstance(scene, str) or not is_plain_name(scene):
         raise VirbotError("the header must name the scene (a folder of scenes/)", where, 1)
     try:
         folder = scene_dir(scene)
@@ -237,7 +237,7 @@ def parse_header(text: str, where: str) -> Header:
     if not isinstance(user, str) or vocab.kind(user) != "person":
         people = ", ".join(e.name for e in vocab.of_kind("person"))
         raise VirbotError(f"unknown user {user!r} (people of {scene}: {people})", where, 1)
-    if not finite_number(rate) or not 0 < rate <= MAX_RATE_HZ:
+    if rate is None or not finite_number(rate) or not 0 < rate <= MAX_RATE_HZ:
         raise VirbotError(f"rate_hz must be a positive number up to {MAX_RATE_HZ:g}", where, 1)
     extra = {k: v for k, v in obj.items() if k not in ("format", "version", "scene", "user", "rate_hz")}
     return Header(scene, user, float(rate), MappingProxyType(extra))
@@ -250,7 +250,7 @@ def _json(text: str, where: str, line: int) -> dict[str, Any]:
         raise VirbotError(f"not JSON: {e.msg}", where, line, e.colno) from None
     except RecursionError:
         raise VirbotError("JSON nested too deep", where, line) from None
-    except ValueError as e:  # an integer of over 4,300 digits
+    except ValueError:  # an integer of over 4,300 digits
         raise VirbotError("a number of more than 4300 digits", where, line) from None
     if not isinstance(obj, dict):
         raise VirbotError("a record must be a JSON object", where, line)
@@ -301,7 +301,7 @@ class _Checker:
     def record(self, text: str, line: int) -> Record:
         obj = _json(text, self.where, line)
         t = obj.get("t")
-        if not finite_number(t):
+        if t is None or not finite_number(t):
             raise self.fail("t must be a finite number of seconds", line)
         if t < self.last_t:
             raise self.fail(f"time runs backwards: t = {t} after t = {self.last_t}", line)

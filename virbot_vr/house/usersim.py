@@ -15,11 +15,11 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Container, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from ..core.errors import VirbotError
 from ..core.files import display, finite_number, line_of, load_toml, scene_dir
 from ..core.geometry import Pose, min_jerk, quat_about, quat_look, quat_mul, slerp
 from .loader import load_scene
-from .model import top_under
+from .model import Point, top_under
 from .posture import rest_hand, rest_head_q
 from .scene import Scene
 from .trajectory import HANDS, Header, PoseRecord, Record, SpeechRecord, Trajectory
@@ -173,9 +173,9 @@ def _step(spec: Any, line: int | None, scene: Scene, fail: Callable[[str, int | 
     return Step(do, MappingProxyType(args), line)
 
 
-def _one_of(v: object, known: object) -> bool:
+def _one_of(v: object, known: Container[str]) -> TypeGuard[str]:
     """``v`` is a name (a string) among ``known`` (a list in a TOML file is not a name)."""
-    return isinstance(v, str) and v in known  # type: ignore[operator]
+    return isinstance(v, str) and v in known
 
 
 def _numbers(v: object, n: int) -> bool:
@@ -322,7 +322,7 @@ class UserSim:
         if name not in self.scene.furniture:
             return self.target(name)
         held = {obj for obj, _ in self.held.values()}
-        others = [p.p for n, p in self.objects.items() if n not in held]
+        others: list[Point] = [p.p for n, p in self.objects.items() if n not in held]
         others += [self.target(p) for p in self.scene.people if p != self.user and p in self.scene.start]
         return self.scene.aim_from(name, self.head(), np.array(others, dtype=float))
 
@@ -435,7 +435,7 @@ class UserSim:
         self._move_hand(hand, self._rest(hand), 0.5)
         self.gaze = None
 
-    def reachable(self, what: str, point: Sequence[float]) -> None:
+    def reachable(self, what: str, point: Point) -> None:
         """Refuse a step whose hand would go where the user cannot reach from where they
         stand: another room, or farther than :data:`REACH_M`."""
         here, there = self.scene.room_at(*self.xy), self.scene.room_at(point[0], point[1])

@@ -8,14 +8,14 @@ from __future__ import annotations
 import contextlib
 import io
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 from typing import Any
 
 from PIL import Image, ImageDraw, ImageFont
 
 # ---------------------------------------------------------------------------- the face
 
-@lru_cache(maxsize=None)
+@cache
 def face_png(expression: str, width: int = 160, height: int = 120) -> bytes:
     """The robot's face as a PNG: a dark screen with light eyes and mouth."""
     s = 4  # draw large, shrink: smooth edges
@@ -51,10 +51,10 @@ def face_png(expression: str, width: int = 160, height: int = 120) -> bytes:
         for x in ex:
             d.ellipse((x - er, ey - er, x + er, ey + er), fill=ink)
         d.line((0.38 * w, 0.72 * h, 0.62 * w, 0.72 * h), fill=ink, width=lw // 2)
-    return _png(img.resize((width, height), Image.LANCZOS))
+    return _png(img.resize((width, height), Image.Resampling.LANCZOS))
 
 
-@lru_cache(maxsize=None)
+@cache
 def _font(size: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
     for name in ("DejaVuSansMono.ttf", "/usr/share/fonts/truetype/dejavu/DejaVuSansMono.ttf"):
         with contextlib.suppress(OSError):
@@ -104,9 +104,9 @@ def caption_png(caption: Caption) -> bytes:
     for i, (label, text) in enumerate(caption.lines()):
         y = 12 + i * 31
         d.text((x0, y), label, fill=(140, 170, 210), font=small)
-        d.text((x0 + label_w, y - 2), _fit(d, text or "-", font, room), fill=(240, 240, 235) if text else (110, 115, 125),
-               font=font)
-    return _png(img.quantize(colors=64, method=Image.FASTOCTREE))
+        d.text((x0 + label_w, y - 2), _fit(d, text or "-", font, room),
+               fill=(240, 240, 235) if text else (110, 115, 125), font=font)
+    return _png(img.quantize(colors=64, method=Image.Quantize.FASTOCTREE))
 
 
 def _fit(d: ImageDraw.ImageDraw, text: str, font: Any, room: float) -> str:
@@ -117,7 +117,7 @@ def _fit(d: ImageDraw.ImageDraw, text: str, font: Any, room: float) -> str:
     return text + "…"
 
 
-@lru_cache(maxsize=None)
+@cache
 def label_png(text: str) -> bytes:
     """A room name to lie on its floor."""
     font = _font(44)

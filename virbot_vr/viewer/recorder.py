@@ -22,7 +22,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -51,6 +51,9 @@ from .stage import (
     translation,
     visualizer,
 )
+
+if TYPE_CHECKING:
+    from ..house.sim import Sim
 
 RAY_S = 3.0
 """How long a pointing ray stays drawn after its ATTEND, seconds."""
@@ -159,7 +162,7 @@ class Recorder:
             pa, pb = np.array((*a, 0.02)), np.array((*b, 0.02))
             m = pose_matrix(Pose.of((pa + pb) / 2, quat_look(pb - pa)))
             pieces.append((Part("box", (0.0, 0.0, 0.0), (float(np.linalg.norm(pb - pa)), 0.11, 0.012), colour), m))
-        pieces.append((Part("cylinder", (*pts[-1], 0.02), (0.32, 0.32, 0.012), colour), np.eye(4)))  # type: ignore[arg-type]
+        pieces.append((Part("cylinder", (*pts[-1], 0.02), (0.32, 0.32, 0.012), colour), np.eye(4)))
         self.stage.add(base, *merged_mesh(pieces, lit=False), visible=False)
         self.stage.start_track(base, "visible", False)
         self.state.overlays.append(_Overlay(base, math.inf))
@@ -215,7 +218,8 @@ class Recorder:
         angles = sim.door_angles()
         for name, f in scene.furniture.items():
             if f.kind.door is not None:
-                changes[(f"house/{f.room}/{name}/door", "pose")] = pose_matrix(f.pose.inverse() * f.door_pose(angles[name]))
+                changes[(f"house/{f.room}/{name}/door", "pose")] = pose_matrix(
+                    f.pose.inverse() * f.door_pose(angles[name]))
         changes[("robot", "pose")] = pose_matrix(sim.robot_pose)
         held = sim.robot_holds
         changes[("overlays/held", "visible")] = bool(held)
@@ -286,7 +290,9 @@ def play(stage: Stage, trajectory: str | Path, on_event: Callable[[Event], None]
         if on_event:
             on_event(e)
 
-    session = run_session(house, trajectory, on_event=heard, on_frame=rec.on_frame, sim=_Watched(rec.sim, rec.on_frame))
+    # the proxy stands in for the Sim it wraps (every attribute but idle is the Sim's own)
+    watched = cast("Sim", _Watched(rec.sim, rec.on_frame))
+    session = run_session(house, trajectory, on_event=heard, on_frame=rec.on_frame, sim=watched)
     rec.on_frame(session.end, last=True)  # the robot's last act (it put something down, say)
     return rec
 

@@ -92,7 +92,7 @@ def serve(trajectory: str | Path, port: int | None = None, speed: float = 1.0,
         stage = Stage(vis, FPS, live=True, speed=speed)
         play(stage, trajectory, on_event=lambda e: print(e.line(), flush=True))
         stage.finish(play=False)
-        print(f"replay done: the whole session is under Animations on the page; Ctrl-C to stop", flush=True)
+        print("replay done: the whole session is under Animations on the page; Ctrl-C to stop", flush=True)
         while server.proc.poll() is None:
             time.sleep(0.5)
     finally:

@@ -36,7 +36,7 @@ with warnings.catch_warnings():  # meshcat's server module imports zmq.eventloop
 
 from ..body.face import EXPRESSIONS
 from ..core.geometry import Pose, quat_look, yaw_quat
-from ..house.model import Part
+from ..house.model import Part, Point
 from ..house.scene import Scene
 from ..house.trajectory import HANDS
 from .pictures import face_png, label_png
@@ -62,12 +62,12 @@ class Plane(g.Geometry):
         return {"uuid": self.uuid, "type": "PlaneGeometry", "width": self.width, "height": self.height}
 
 
-def _hex(rgb: Sequence[float]) -> int:
+def _hex(rgb: Point) -> int:
     r, gr, b = (max(0, min(255, int(round(c * 255)))) for c in rgb)
     return (r << 16) | (gr << 8) | b
 
 
-def _material(rgb: Sequence[float], opacity: float = 1.0) -> g.Material:
+def _material(rgb: Point, opacity: float = 1.0) -> g.Material:
     return g.MeshLambertMaterial(color=_hex(rgb), opacity=opacity)
 
 
@@ -92,12 +92,12 @@ def _part_geometry(part: Part) -> tuple[g.Geometry, np.ndarray]:
     return g.Box(list(part.size)), m
 
 
-def segment(a: Sequence[float], b: Sequence[float], width: float, height: float) -> tuple[g.Geometry, np.ndarray]:
+def segment(a: Point, b: Point, width: float, height: float) -> tuple[g.Geometry, np.ndarray]:
     """A flat bar from ``a`` to ``b`` (a ribbon on the floor, a ray in the air)."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    v = b - a
+    pa, pb = np.asarray(a, float), np.asarray(b, float)
+    v = pb - pa
     length = float(np.linalg.norm(v))
-    m = pose_matrix(Pose.of((a + b) / 2, quat_look(v if length > 1e-9 else (1, 0, 0))))
+    m = pose_matrix(Pose.of((pa + pb) / 2, quat_look(v if length > 1e-9 else (1, 0, 0))))
     return g.Box([max(length, 1e-3), width, height]), m
 
 
@@ -331,7 +331,7 @@ def draw_house(stage: Stage, scene: Scene) -> None:
     for wall in scene.walls:
         for x0, y0, x1, y1 in wall.pieces():
             size = (x1 - x0 + t, t, scene.wall_height) if y0 == y1 else (t, y1 - y0 + t, scene.wall_height)
-            walls.append((Part("box", ((x0 + x1) / 2, (y0 + y1) / 2, scene.wall_height / 2), size,  # type: ignore[arg-type]
+            walls.append((Part("box", ((x0 + x1) / 2, (y0 + y1) / 2, scene.wall_height / 2), size,
                                scene.wall_colour), np.eye(4)))
     stage.add("house/walls", *merged_mesh(walls))
     for f in scene.furniture.values():
@@ -365,7 +365,7 @@ def _draw_places(stage: Stage, scene: Scene) -> None:
         pieces.append((Part("box", (0.0, 0.0, 0.0), (length, 0.025, 0.004), colour), m))
     for p in scene.places.values():
         r = 0.07 if p.stop else 0.1
-        pieces.append((Part("cylinder", (*p.xy, 0.008), (2 * r, 2 * r, 0.006),  # type: ignore[arg-type]
+        pieces.append((Part("cylinder", (*p.xy, 0.008), (2 * r, 2 * r, 0.006),
                             (0.95, 0.6, 0.2) if p.door else colour), np.eye(4)))
     stage.add("house/places", *merged_mesh(pieces))
 
