@@ -24,16 +24,16 @@ import pytest
 
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.files import data_path
+from virbot_vr.core.vocabulary import load_vocabulary
+from virbot_vr.house.loader import load_scene
+from virbot_vr.house.trajectory import CSV_COLUMNS, import_csv, load_trajectory
+from virbot_vr.house.usersim import load_story
 from virbot_vr.language.lexicon import load_lexicon
 from virbot_vr.language.understanding import load_language
 from virbot_vr.mind.planner import RULE_FUNCTIONS
 from virbot_vr.mind.rulebase import RuleBase
-from virbot_vr.house.loader import load_scene
 from virbot_vr.mind.scripts import load_script
 from virbot_vr.speech.audio import read_wav
-from virbot_vr.house.trajectory import CSV_COLUMNS, import_csv, load_trajectory
-from virbot_vr.house.usersim import load_story
-from virbot_vr.core.vocabulary import load_vocabulary
 
 SEED = int(os.environ.get("VIRBOT_FUZZ_SEED", "20261217"))
 HANG_SECONDS = 20

@@ -10,12 +10,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from virbot_vr.core.events import Event
-from virbot_vr.mind.interface import MENTIONS
-from virbot_vr.body.robot import QUEUE_LIMIT, REFUSAL
-from virbot_vr.app.session import Session
-from virbot_vr.house.trajectory import resolve
 from virbot_vr.app.house import House
+from virbot_vr.app.session import Session
+from virbot_vr.body.robot import QUEUE_LIMIT, REFUSAL
+from virbot_vr.core.events import Event
+from virbot_vr.house.trajectory import resolve
+from virbot_vr.mind.interface import MENTIONS
 
 THINGS = ["milk", "bread", "newspaper", "cup", "bowl", "eggs", "coffee", "cereal", "book", "spoon", "glass",
           "keys"]

@@ -8,14 +8,14 @@ from pathlib import Path
 
 import pytest
 
+from virbot_vr.app.house import House
+from virbot_vr.app.replay import replay
 from virbot_vr.cli import main
 from virbot_vr.core.events import write_jsonl
-from virbot_vr.app.replay import replay
 from virbot_vr.house.loader import load_scene
 from virbot_vr.house.sim import Sim
 from virbot_vr.house.trajectory import dumps, resolve
 from virbot_vr.house.usersim import load_story, simulate
-from virbot_vr.app.house import House
 
 EXPECTED = {
     "breakfast-mother": [
@@ -186,7 +186,7 @@ def test_an_output_that_cannot_be_written_is_one_line(tmp_path: Path, capsys: py
 
 def test_a_second_run_on_the_same_events_file_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """Two runs writing one events file interleaved their lines; the second now stops at once."""
-    from virbot_vr.core.events import EventsFile, Event
+    from virbot_vr.core.events import Event, EventsFile
 
     path = tmp_path / "events.jsonl"
     with EventsFile(path) as first:  # the events file of a run under way

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from virbot_vr.cli import main
 from virbot_vr.app.house import House
+from virbot_vr.cli import main
 
 
 @pytest.fixture(scope="module")

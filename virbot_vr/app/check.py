@@ -11,8 +11,8 @@ from ..core.files import data_path
 
 
 def _language(path: Path) -> object:
-    from ..language.lexicon import load_lexicon
     from ..core.vocabulary import load_vocabulary
+    from ..language.lexicon import load_lexicon
 
     return load_lexicon(load_vocabulary(path.parent / "vocabulary.toml"), path)
 
@@ -83,8 +83,8 @@ CHECKS: list[tuple[str, Callable[[Path], object]]] = [
 def _together(root: Path) -> None:
     """What only the files together can show: a script's ``next`` names another script, and
     the rule files define every template the code asserts and reads."""
-    from ..mind.fusion import TEMPLATES as FUSION
     from ..language.understanding import load_language
+    from ..mind.fusion import TEMPLATES as FUSION
     from ..mind.planner import TEMPLATES as PLANNER
     from ..mind.rulebase import RuleBase
     from ..mind.scripts import load_scripts
