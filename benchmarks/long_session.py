@@ -52,6 +52,8 @@ CYCLE: tuple[tuple[tuple[str, ...], str | None], ...] = (
 """(N-best list, what she points at just before saying it)."""
 WINDOW = 100
 """Commands each median is taken over, ending at each reported point."""
+SOURCES = ("speech", "perception", "language", "fusion", "script", "answer", "planner", "robot", "say", "world")
+"""The event sources counted in the total."""
 
 
 def rss_mb(pid: int | None = None, children: bool = True) -> float:
@@ -131,7 +133,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"goals: {counts['goal']:,} started, {counts['goal done']:,} done, {counts['goal given up']:,} given up, "
           f"{counts['goal merged']:,} merged, {counts['refused']:,} refused aloud, "
           f"{counts['goal dropped']:,} dropped at the end (an event each; Session.dropped: {len(session.dropped)}); "
-          f"{sum(counts[s] for s in ('speech', 'perception', 'language', 'fusion', 'script', 'answer', 'planner', 'robot', 'say', 'world')):,} events in all")
+          f"{sum(counts[s] for s in SOURCES):,} events in all")
 
     first, last = rows[0], rows[-1]
     growth = last[1] - first[1]

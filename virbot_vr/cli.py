@@ -9,8 +9,7 @@ import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from .core.errors import VirbotError
 
@@ -374,7 +373,8 @@ def _add_session_commands(sub: Any) -> None:
     p.add_argument("--speaker", type=_person, default="user", help="who speaks (me = this person)")
     p.add_argument("--json", action="store_true", help="one JSON object per CD")
     p.add_argument("--explain", action="store_true", help="say why each hypothesis was kept or rejected")
-    p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context (none: the house alone)")
+    p.add_argument("--context", metavar="SCRIPT",
+                   help="read the N-best list in this script's context (none: the house alone)")
     p.add_argument("--scene", default="kitchen", help=argparse.SUPPRESS)
     p.set_defaults(func=_understand)
 
@@ -394,7 +394,8 @@ def _add_session_commands(sub: Any) -> None:
     p.add_argument("--camera", default="kitchen", help="camera for --snapshots")
     p.add_argument("--size", type=_size, default=(640, 480), help="snapshot size, WIDTHxHEIGHT")
     p.add_argument("--quiet", action="store_true", help="print nothing (use with --events)")
-    p.add_argument("--audio", type=Path, metavar="DIR", help="speak the robot's replies into WAV files here (espeak-ng)")
+    p.add_argument("--audio", type=Path, metavar="DIR",
+                   help="speak the robot's replies into WAV files here (espeak-ng)")
     p.add_argument("--audio-dir", type=_folder, action="append", metavar="DIR", help=AUDIO_DIR_HELP)
     p.set_defaults(func=_replay)
 
@@ -411,7 +412,8 @@ def _add_session_commands(sub: Any) -> None:
     p.add_argument("hypotheses", nargs="+", type=_utterance, metavar="HYPOTHESIS", help="the N-best list, best first")
     p.add_argument("--speaker", type=_person, default="mother", help="who speaks (default: mother)")
     p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context")
-    p.add_argument("--audio", type=Path, metavar="DIR", help="speak the robot's replies into WAV files here (espeak-ng)")
+    p.add_argument("--audio", type=Path, metavar="DIR",
+                   help="speak the robot's replies into WAV files here (espeak-ng)")
     p.set_defaults(func=_say)
 
     p = sub.add_parser("ask", help="replay a trajectory silently, then answer questions about it")

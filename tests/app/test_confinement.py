@@ -14,9 +14,9 @@ import pytest
 from virbot_vr.cli import main
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.files import data_path, scene_dir
+from virbot_vr.house.trajectory import audio_folders, load_trajectory
 from virbot_vr.speech.audio import MAX_WAV_S, RATE_HZ, utterances, write_wav
 from virbot_vr.speech.voices import synthesize
-from virbot_vr.house.trajectory import audio_folders, load_trajectory
 
 HEADER = {"format": "virbot-trajectory", "version": 1, "scene": "kitchen", "user": "mother", "rate_hz": 90}
 POSE = {"t": 0.0, "head": [1, 5, 1.6, 1, 0, 0, 0], "left": [1, 5.2, 0.8, 1, 0, 0, 0],
@@ -122,7 +122,8 @@ def test_listen_with_the_open_vocabulary(tmp_path: Path, capsys: pytest.CaptureF
     path = write_wav(synthesize("robot go to the kitchen"), tmp_path / "go.wav")
     assert main(["listen", str(path), "--open-vocabulary"]) == 0
     out = capsys.readouterr().out
-    assert "open vocabulary" in out and out.splitlines()[-1] == "(PTRANS (ACTOR robot) (OBJECT robot) (FROM NIL) (TO kitchen))"
+    assert "open vocabulary" in out
+    assert out.splitlines()[-1] == "(PTRANS (ACTOR robot) (OBJECT robot) (FROM NIL) (TO kitchen))"
 
 
 def test_the_bundled_data_names_no_path_outside(tmp_path: Path) -> None:

@@ -65,9 +65,11 @@ def _heard(house: House, records: Iterator[Record], base: Path, where: str) -> I
             from ..speech.recogniser import with_decoded_audio
 
             try:
-                rec = with_decoded_audio(rec, base, house.recogniser())
+                decoded = with_decoded_audio(rec, base, house.recogniser())
             except VirbotError as e:
                 raise VirbotError(f"audio {e}", where, line) from None
+            if isinstance(decoded, SpeechRecord):  # a speech record comes back as one
+                rec = decoded
         yield rec
 
 
