@@ -20,7 +20,7 @@ import re
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import TypeAlias, TypeGuard
+from typing import TypeAlias, TypeGuard, overload
 
 from .errors import VirbotError
 
@@ -322,6 +322,10 @@ def _unify_quote(p: Quote, v: Quote, b: dict[str, Filler]) -> dict[str, Filler] 
     return b
 
 
+@overload
+def substitute(x: CD, bindings: Bindings) -> CD: ...
+@overload
+def substitute(x: Filler, bindings: Bindings) -> Filler: ...
 def substitute(x: Filler, bindings: Bindings) -> Filler:
     """``x`` with its bound variables replaced (inside quotes too); unbound ones stay."""
     if isinstance(x, CD):

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import re
 import xml.etree.ElementTree as ET
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
@@ -16,7 +16,7 @@ from types import MappingProxyType
 
 from .english import singular
 from .errors import VirbotError
-from .files import display, load_toml, line_of, read_text, scene_dir
+from .files import display, line_of, load_toml, read_text, scene_dir
 
 
 class Kind(StrEnum):
@@ -95,7 +95,7 @@ class Vocabulary:
     def __getitem__(self, name: str) -> Entry:
         return self.entries[name]
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Entry]:
         return iter(self.entries.values())
 
     def kind(self, name: str) -> Kind | None:
@@ -151,8 +151,7 @@ def load_vocabulary(path: Path | None = None) -> Vocabulary:
     entries: dict[str, Entry] = {}
     said_by: dict[str, str] = {}
     for section, table in data.items():
-        def fail(msg: str, key: str | None = None) -> VirbotError:
-            return VirbotError(msg, where, line_of(lines, key or section, None if key is None else section))
+        fail = _section_errors(where, lines, section)
         if section not in KINDS:
             raise fail(f"unknown section [{section}] (sections: {', '.join(KINDS)})")
         if not isinstance(table, dict):
@@ -184,6 +183,14 @@ def load_vocabulary(path: Path | None = None) -> Vocabulary:
         if required not in entries:
             raise VirbotError(f"the vocabulary must define {required!r}", where, 1)
     return Vocabulary(MappingProxyType(entries))
+
+
+def _section_errors(where: str, lines: list[str], section: str) -> Callable[..., VirbotError]:
+    """The ``fail`` of one vocabulary section: an error at the section's line, or at the line
+    of ``key`` inside it."""
+    def fail(msg: str, key: str | None = None) -> VirbotError:
+        return VirbotError(msg, where, line_of(lines, key or section, None if key is None else section))
+    return fail
 
 
 # ------------------------------------------------------------------ a second lexicon: GPSR
@@ -222,34 +229,48 @@ def load_gpsr_vocabulary(folder: Path) -> Vocabulary:
         path = folder / file
         root, line = _read_xml(path)
         where = display(path)
-
-        def add(element: ET.Element, text: str | None, kind: str, categories: Iterable[str] = (),
-                aliases: Iterable[str] = ()) -> str:
-            if not text or not text.strip():
-                raise VirbotError(f"<{element.tag}> without a name", where, line(element))
-            name = "-".join(words(text).split())
-            if not _NAME.match(name):
-                raise VirbotError(f"name {text!r} does not make a lower-case, hyphen-joined atom",
-                                  where, line(element))
-            old = entries.get(name)
-            if old is not None and old.kind != kind:
-                raise VirbotError(f"{name!r} is a {kind} here and a {old.kind} in {where_defined[name]}",
-                                  where, line(element))
-            new = make_entry(name, kind, aliases, categories)
-            if old is not None:
-                new = Entry(name, kind, tuple(dict.fromkeys(old.aliases + new.aliases)),
-                            old.categories | new.categories, old.hands)
-            entries[name] = new
-            where_defined.setdefault(name, f"{where}:{line(element)}")
-            return name
-
-        def expect(tag: str) -> None:
-            if root.tag != tag:
-                raise VirbotError(f"expected <{tag}> as the root element, not <{root.tag}>",
-                                  where, line(root))
-
-        _add_gpsr_file(file, root, add, expect)
+        add = _gpsr_adder(entries, where_defined, where, line)
+        _add_gpsr_file(file, root, add, _root_check(root, where, line))
     return Vocabulary(MappingProxyType(entries))
+
+
+_Lines = Callable[[ET.Element], int | None]
+"""An element's line in its file (:func:`_read_xml`)."""
+
+
+def _gpsr_adder(entries: dict[str, Entry], where_defined: dict[str, str], where: str,
+                line: _Lines) -> Callable[..., str]:
+    """The ``add`` of one GPSR file (``where``): an entry into ``entries``, merged with one of
+    the same name and kind from an earlier file; returns the entry's name."""
+    def add(element: ET.Element, text: str | None, kind: str, categories: Iterable[str] = (),
+            aliases: Iterable[str] = ()) -> str:
+        if not text or not text.strip():
+            raise VirbotError(f"<{element.tag}> without a name", where, line(element))
+        name = "-".join(words(text).split())
+        if not _NAME.match(name):
+            raise VirbotError(f"name {text!r} does not make a lower-case, hyphen-joined atom",
+                              where, line(element))
+        old = entries.get(name)
+        if old is not None and old.kind != kind:
+            raise VirbotError(f"{name!r} is a {kind} here and a {old.kind} in {where_defined[name]}",
+                              where, line(element))
+        new = make_entry(name, kind, aliases, categories)
+        if old is not None:
+            new = Entry(name, old.kind, tuple(dict.fromkeys(old.aliases + new.aliases)),
+                        old.categories | new.categories, old.hands)
+        entries[name] = new
+        where_defined.setdefault(name, f"{where}:{line(element)}")
+        return name
+    return add
+
+
+def _root_check(root: ET.Element, where: str, line: _Lines) -> Callable[[str], None]:
+    """The ``expect`` of one GPSR file: its root element must be the tag given."""
+    def expect(tag: str) -> None:
+        if root.tag != tag:
+            raise VirbotError(f"expected <{tag}> as the root element, not <{root.tag}>",
+                              where, line(root))
+    return expect
 
 
 def _add_gpsr_file(file: str, root: ET.Element, add: Callable[..., str], expect: Callable[[str], None]) -> None:

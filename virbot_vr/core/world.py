@@ -73,7 +73,7 @@ class WorldState:
     def apply(self, cd: CD) -> WorldState:
         """The state after a completed act (slots still NIL change nothing)."""
         actor, obj, to = cd.get("ACTOR"), cd.get("OBJECT"), cd.get("TO")
-        if not all(isinstance(x, str) for x in (actor, obj, to)):
+        if not (isinstance(actor, str) and isinstance(obj, str) and isinstance(to, str)):
             return self
         if cd.primitive == "GRASP" and obj != NIL and actor != NIL:
             return self.moved(obj, actor)
