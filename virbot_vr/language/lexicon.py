@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..core.cd import CD, parse_all, variables
 from ..core.english import plural
@@ -61,37 +62,69 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
     """Read the verb lexicon; every mistake names the file and line."""
     path = path or scene_dir() / "lexicon.toml"
     data, lines = load_toml(path)
-    where = display(path)
+    source = _Source(display(path), lines)
 
-    def line_containing(text: str, start: int = 0) -> int | None:
-        for i, line in enumerate(lines[start:], start + 1):
+    known = set(data) - {"words", "verbs", "replies"}
+    if known:
+        raise source.fail(f"unknown section [{sorted(known)[0]}]", f"[{sorted(known)[0]}")
+    word_lists = _word_lists(data, source)
+    _add_names_and_words(vocabulary, word_lists, source)
+
+    verbs: dict[str, Verb] = {}
+    for name, spec in data.get("verbs", {}).items():
+        verbs[name] = _read_verb(name, spec, source)
+    repeat = data.get("replies", {}).get("repeat")
+    if not isinstance(repeat, str):
+        raise VirbotError("[replies] needs repeat = \"...\" (what the robot says when lost)", source.where, None)
+    phrases = source.phrases
+    return Lexicon(phrases, max(len(k) for k in phrases), verbs, repeat,
+                   frozenset(words(w) for w in word_lists.get("anaphoric", [])),
+                   frozenset(words(w) for w in word_lists.get("determiners", [])))
+
+
+@dataclass
+class _Source:
+    """The lexicon file being read (its name and lines, to place mistakes) and the phrase
+    table it fills."""
+
+    where: str
+    lines: list[str]
+    phrases: dict[tuple[str, ...], tuple[str, str]] = field(default_factory=dict)
+
+    def line_containing(self, text: str, start: int = 0) -> int | None:
+        for i, line in enumerate(self.lines[start:], start + 1):
             if text in line:
                 return i
         return None
 
-    def fail(msg: str, near: str) -> VirbotError:
-        return VirbotError(msg, where, line_containing(near))
+    def fail(self, msg: str, near: str) -> VirbotError:
+        return VirbotError(msg, self.where, self.line_containing(near))
 
-    phrases: dict[tuple[str, ...], tuple[str, str]] = {}
-
-    def add(phrase: str, kind: str, value: str, near: str) -> None:
+    def add(self, phrase: str, kind: str, value: str, near: str) -> None:
         key = tuple(words(phrase).split())
         if not key:
-            raise fail(f"empty phrase in {kind}", near)
-        old = phrases.get(key)
+            raise self.fail(f"empty phrase in {kind}", near)
+        old = self.phrases.get(key)
         if old is not None and old != (kind, value):
-            raise fail(f"{phrase!r} is both {old[0]} {old[1]!r} and {kind} {value!r}", f'"{phrase}"')
-        phrases[key] = (kind, value)
+            raise self.fail(f"{phrase!r} is both {old[0]} {old[1]!r} and {kind} {value!r}", f'"{phrase}"')
+        self.phrases[key] = (kind, value)
 
-    known = set(data) - {"words", "verbs", "replies"}
-    if known:
-        raise fail(f"unknown section [{sorted(known)[0]}]", f"[{sorted(known)[0]}")
-    word_lists = data.get("words", {})
+
+def _word_lists(data: dict[str, Any], source: _Source) -> dict[str, Any]:
+    """The [words] section, checked: known lists, each a list of strings."""
+    word_lists: dict[str, Any] = data.get("words", {})
     for kind, items in word_lists.items():
         if kind not in _WORD_LISTS:
-            raise fail(f"unknown word list {kind!r} (lists: {', '.join(_WORD_LISTS)})", f"{kind} =")
+            raise source.fail(f"unknown word list {kind!r} (lists: {', '.join(_WORD_LISTS)})", f"{kind} =")
         if not isinstance(items, list) or not all(isinstance(x, str) for x in items):
-            raise fail(f"{kind} must be a list of strings", f"{kind} =")
+            raise source.fail(f"{kind} must be a list of strings", f"{kind} =")
+    return word_lists
+
+
+def _add_names_and_words(vocabulary: Vocabulary, word_lists: dict[str, Any], source: _Source) -> None:
+    """The vocabulary's names (and plurals of furniture and objects), then the word lists,
+    into the phrase table."""
+    phrases = source.phrases
     # Entities first: an alias such as "the father" outranks the ignored word "the".
     for entry in vocabulary:
         for alias in entry.aliases:
@@ -107,49 +140,49 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
             key = tuple(words(phrase).split())
             if phrases.get(key, ("", ""))[0] == "entity":
                 continue  # a name is a name: "hall" stays the hallway
-            add(phrase, kind, words(phrase), f'"{phrase}"')
+            source.add(phrase, kind, words(phrase), f'"{phrase}"')
 
-    verbs: dict[str, Verb] = {}
-    for name, spec in data.get("verbs", {}).items():
-        head = f"[verbs.{name}]"
-        head_line = line_containing(head) or 0
-        if (not isinstance(spec, dict) or not isinstance(spec.get("words"), list) or not spec["words"]
-                or not all(isinstance(w, str) for w in spec["words"])):
-            raise fail(f"verb {name}: needs a non-empty list of words (strings)", head)
-        if not isinstance(spec.get("frames", []), list):
-            raise fail(f"verb {name}: frames must be a list of {{cd = \"(...)\"}} tables", head)
-        frames = []
-        for f in spec.get("frames", []):
-            text = f.get("cd") if isinstance(f, dict) else None
-            line = line_containing(str(text), head_line) if text else head_line or None
-            if not isinstance(text, str):
-                raise VirbotError(f"verb {name}: each frame needs a cd = \"(...)\"", where, line)
-            try:
-                cds = tuple(parse_all(text, where))
-            except VirbotError as e:
-                raise VirbotError(e.message, where, line) from None
-            if not cds:
-                raise VirbotError(f"verb {name}: a frame's cd holds no CD", where, line)
-            unknown = sorted(set().union(*(variables(cd) for cd in cds)) - FRAME_VARIABLES)
-            if unknown:
-                raise VirbotError(f"verb {name}: unknown role {unknown[0]!r} in the frame's cd (roles: "
-                                  f"{', '.join(sorted(FRAME_VARIABLES))})", where, line)
-            needs = f.get("needs", [])
-            bad = [n for n in needs if not isinstance(n, str) or n not in ROLES] if isinstance(needs, list) \
-                else [str(needs)]
-            if bad:
-                raise VirbotError(f"verb {name}: unknown role {bad[0]!r} (roles: {', '.join(sorted(ROLES))})",
-                                  where, line)
-            frames.append(Frame(frozenset(needs), cds))
-        if not frames:
-            raise fail(f"verb {name}: needs at least one frame", head)
-        verbs[name] = Verb(name, tuple(frames), bool(spec.get("message", False)))
-        for w in spec["words"]:
-            add(w, "verb", name, f'"{w}"')
-    repeat = data.get("replies", {}).get("repeat")
-    if not isinstance(repeat, str):
-        raise VirbotError("[replies] needs repeat = \"...\" (what the robot says when lost)", where, None)
-    return Lexicon(phrases, max(len(k) for k in phrases), verbs, repeat,
-                   frozenset(words(w) for w in word_lists.get("anaphoric", [])),
-                   frozenset(words(w) for w in word_lists.get("determiners", [])))
 
+def _read_verb(name: str, spec: object, source: _Source) -> Verb:
+    """One [verbs.NAME] table: its frames, and its words added to the phrase table."""
+    head = f"[verbs.{name}]"
+    head_line = source.line_containing(head) or 0
+    if (not isinstance(spec, dict) or not isinstance(spec.get("words"), list) or not spec["words"]
+            or not all(isinstance(w, str) for w in spec["words"])):
+        raise source.fail(f"verb {name}: needs a non-empty list of words (strings)", head)
+    if not isinstance(spec.get("frames", []), list):
+        raise source.fail(f"verb {name}: frames must be a list of {{cd = \"(...)\"}} tables", head)
+    frames = [_read_frame(name, f, head_line, source) for f in spec.get("frames", [])]
+    if not frames:
+        raise source.fail(f"verb {name}: needs at least one frame", head)
+    verb = Verb(name, tuple(frames), bool(spec.get("message", False)))
+    for w in spec["words"]:
+        source.add(w, "verb", name, f'"{w}"')
+    return verb
+
+
+def _read_frame(name: str, f: object, head_line: int, source: _Source) -> Frame:
+    """One frame of verb ``name``: its CDs and the roles it needs, checked."""
+    where = source.where
+    text = f.get("cd") if isinstance(f, dict) else None
+    line = source.line_containing(str(text), head_line) if text else head_line or None
+    if not isinstance(text, str):
+        raise VirbotError(f"verb {name}: each frame needs a cd = \"(...)\"", where, line)
+    assert isinstance(f, dict)
+    try:
+        cds = tuple(parse_all(text, where))
+    except VirbotError as e:
+        raise VirbotError(e.message, where, line) from None
+    if not cds:
+        raise VirbotError(f"verb {name}: a frame's cd holds no CD", where, line)
+    unknown = sorted(set().union(*(variables(cd) for cd in cds)) - FRAME_VARIABLES)
+    if unknown:
+        raise VirbotError(f"verb {name}: unknown role {unknown[0]!r} in the frame's cd (roles: "
+                          f"{', '.join(sorted(FRAME_VARIABLES))})", where, line)
+    needs = f.get("needs", [])
+    bad = [n for n in needs if not isinstance(n, str) or n not in ROLES] if isinstance(needs, list) \
+        else [str(needs)]
+    if bad:
+        raise VirbotError(f"verb {name}: unknown role {bad[0]!r} (roles: {', '.join(sorted(ROLES))})",
+                          where, line)
+    return Frame(frozenset(needs), cds)

@@ -17,10 +17,11 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..core.cd import CD, NIL, Quote, substitute, variables
+from ..core.cd import CD, NIL, Filler, Quote, substitute, variables
 from ..core.files import scene_dir
 from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary, load_vocabulary
 from .lexicon import DEICTICS, PREPOSITIONS, Lexicon, Verb, load_lexicon
+
 
 @dataclass(frozen=True)
 class Token:
@@ -224,7 +225,7 @@ class Language:
             after = self._take_message(verb, after, ws, roles, speaker)
         self._fill(after, roles, speaker, last_object)
         values = roles.values()
-        objects = roles.objects or [None]
+        objects: list[str | None] = [*roles.objects] or [None]
         present = {k for k, v in values.items() if v is not None}
         if roles.objects:
             present.add("object")
@@ -242,7 +243,7 @@ class Language:
             values["place"] = None
         actor = roles.subject or "robot"
         entry = self.vocabulary.entries.get(actor)
-        base = {"?actor": actor, "?speaker": speaker,
+        base: dict[str, Filler] = {"?actor": actor, "?speaker": speaker,
                 "?hands": entry.hands if entry and entry.hands else f"{actor}-hands",
                 **{f"?{k}": (NIL if v is None else v) for k, v in values.items()}}
         if roles.message is not None:
