@@ -13,9 +13,9 @@ from pathlib import Path
 
 from ..core.cd import CD, NIL, Quote
 from ..core.files import data_path
-from .rulebase import RuleBase
 from ..core.vocabulary import Vocabulary
 from ..core.world import WorldState
+from .rulebase import RuleBase
 
 _SLOTS = ("ACTOR", "OBJECT", "FROM", "TO")
 

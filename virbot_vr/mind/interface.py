@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 
 from ..core.cd import CD, NIL, Quote
 from ..core.events import Event
-from .fusion import Fusion, Timed
-from ..language.understanding import Language
-from .scripts import Script, ScriptTracker, load_scripts
 from ..core.world import WorldState
+from ..language.understanding import Language
+from .fusion import Fusion, Timed
+from .scripts import Script, ScriptTracker, load_scripts
 
 QUESTIONS = frozenset({"LOC", "POSSESS", "DOING"})
 _KEEP_GESTURES_S = 10.0
@@ -58,8 +58,8 @@ class Interface:
         resets its rule engine for every command): a House passes its own."""
         fusion = fusion or Fusion(language.vocabulary)
         window = next(iter(fusion.rules.facts("fusion-window")), {"after": 2.0})
-        return cls(language, fusion, ScriptTracker(scripts if scripts is not None else load_scripts(language), language),
-                   world, float(window["after"]))
+        tracker = ScriptTracker(scripts if scripts is not None else load_scripts(language), language)
+        return cls(language, fusion, tracker, world, float(window["after"]))
 
     # -- inputs
     def percept(self, t: float, cd: CD) -> list[Event]:

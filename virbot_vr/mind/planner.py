@@ -18,13 +18,13 @@ from typing import Protocol
 import networkx as nx
 
 from ..core.cd import CD, NIL, Quote
+from ..core.english import number, where_is
 from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import data_path
-from .rulebase import RuleBase
-from ..core.english import number, where_is
 from ..core.vocabulary import Vocabulary
 from ..core.world import WorldState
+from .rulebase import RuleBase
 
 RULE_FUNCTIONS = ("movements-planner", "place-node", "where-is")
 """The Python functions the planner's rules may call: the best path, and the place node a
@@ -284,8 +284,8 @@ class Execution:
     def _after(self, outcome: Outcome, t: float) -> None:
         a = self._action
         assert a is not None
-        text = f"({a['op']} {a['object']} {a['from']} {a['to']})" + ("" if outcome.ok else f" failed: {outcome.status}") \
-            + (f" {outcome.detail}" if outcome.detail else "")
+        text = f"({a['op']} {a['object']} {a['from']} {a['to']})" \
+            + ("" if outcome.ok else f" failed: {outcome.status}") + (f" {outcome.detail}" if outcome.detail else "")
         self._events.append(Event(t, "robot", None, text, {"ok": outcome.ok}))
         if a["op"] == "move" and outcome.status is Status.BLOCKED:
             self.planner.movements.blocked.add(frozenset((a["from"], a["to"])))

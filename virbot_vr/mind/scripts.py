@@ -17,14 +17,14 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
 
-from ..core.cd import CD, NIL, Quote, is_var, match, parse_all, substitute, variables
+from ..core.cd import CD, NIL, Bindings, Filler, Quote, is_var, match, parse_all, substitute, variables
+from ..core.english import where_is
 from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import data_path, display, read_text
-from ..language.understanding import Language, Reading, normalise
-from ..core.english import where_is
 from ..core.vocabulary import PLACE_KINDS, Kind
 from ..core.world import WorldState
+from ..language.understanding import Language, Reading, normalise
 
 FLAGS = frozenset({"trigger", "optional", "repeat", "robot", "ends"})
 HEADER_KEYS = ("script", "title", "actor", "where", "likely", "types", "next")
@@ -81,13 +81,32 @@ def load_script(path: Path, language: Language) -> Script:
     """Read one script file; every mistake names the file and line."""
     where = display(path)
     lines = read_text(path).splitlines()
-    header: dict[str, tuple[str, int]] = {}
+    header, steps = _read_lines(lines, where, language)
+    name = _check_outline(header, steps, path, len(lines), where)
+    vocabulary = language.vocabulary
+    categories = {c for e in vocabulary for c in e.categories}
+    if "where" in header and vocabulary.kind(header["where"][0]) not in PLACE_KINDS:
+        raise VirbotError(f"where: {header['where'][0]!r} is not a room or furniture of the house", where,
+                          header["where"][1])
+    types = _types(header, categories, where)
+    _check_atoms(steps, language, where)
+    nxt = header.get("next", ("none", 0))[0]
+    return Script(name, header.get("title", (name, 0))[0], header["actor"][0],
+                  header.get("where", ("", 0))[0],
+                  _category_list(header["likely"][0], header["likely"][1], categories, where)
+                  if "likely" in header else frozenset(),
+                  MappingProxyType(types), None if nxt == "none" else nxt, tuple(steps), where)
+
+
+_Header = dict[str, tuple[str, int]]
+"""A script's header: key -> its value and line."""
+
+
+def _read_lines(lines: list[str], where: str, language: Language) -> tuple[_Header, list[Step]]:
+    """The header and the steps of a script file's lines, each line checked."""
+    header: _Header = {}
     steps: list[Step] = []
     i = 0
-
-    def fail(msg: str, line: int) -> VirbotError:
-        return VirbotError(msg, where, line)
-
     while i < len(lines):
         raw = lines[i].split(";", 1)[0].rstrip()
         i += 1
@@ -95,68 +114,86 @@ def load_script(path: Path, language: Language) -> Script:
             continue
         m = _STEP.match(raw.strip())
         if m:
-            first = i
-            flags = frozenset((m.group("flags") or "").split())
-            if flags - FLAGS:
-                raise fail(f"unknown step flag {sorted(flags - FLAGS)[0]!r} (flags: {', '.join(sorted(FLAGS))})", first)
-            body: list[tuple[str, int]] = []
-            while i < len(lines) and not lines[i].lstrip().startswith("*"):
-                body.append((lines[i], i + 1))
-                i += 1
-            alternatives = _alternatives(body, where)
-            if not alternatives:
-                raise fail(f"step {m.group('name')} has no CD", first)
-            if any(s.name == m.group("name") for s in steps):
-                raise fail(f"step {m.group('name')} is defined twice", first)
-            cds = tuple(canonical_quotes(cd, language) for cd in alternatives)
-            steps.append(Step(m.group("name"), m.group("text").strip(), cds, flags, first))
+            i = _read_step(m, lines, i, steps, where, language)
             continue
         h = _HEADER.match(raw.strip())
         if not h or steps:
-            raise fail("expected `key: value` (before the steps) or a step `* name [flags]: text`", i)
+            raise VirbotError("expected `key: value` (before the steps) or a step `* name [flags]: text`", where, i)
         if h.group("key") not in HEADER_KEYS:
-            raise fail(f"unknown header {h.group('key')!r} (headers: {', '.join(HEADER_KEYS)})", i)
+            raise VirbotError(f"unknown header {h.group('key')!r} (headers: {', '.join(HEADER_KEYS)})", where, i)
         header[h.group("key")] = (h.group("value").strip(), i)
+    return header, steps
+
+
+def _read_step(m: re.Match[str], lines: list[str], i: int, steps: list[Step], where: str,
+               language: Language) -> int:
+    """The step whose `* name [flags]: text` line ``m`` matched (line ``i``, counting from 1),
+    its CDs on the lines after it, appended to ``steps``; returns the index of the line after."""
+    first = i
+    flags = frozenset((m.group("flags") or "").split())
+    if flags - FLAGS:
+        raise VirbotError(f"unknown step flag {sorted(flags - FLAGS)[0]!r} (flags: {', '.join(sorted(FLAGS))})",
+                          where, first)
+    body: list[tuple[str, int]] = []
+    while i < len(lines) and not lines[i].lstrip().startswith("*"):
+        body.append((lines[i], i + 1))
+        i += 1
+    alternatives = _alternatives(body, where)
+    if not alternatives:
+        raise VirbotError(f"step {m.group('name')} has no CD", where, first)
+    if any(s.name == m.group("name") for s in steps):
+        raise VirbotError(f"step {m.group('name')} is defined twice", where, first)
+    cds = tuple(canonical_quotes(cd, language) for cd in alternatives)
+    steps.append(Step(m.group("name"), m.group("text").strip(), cds, flags, first))
+    return i
+
+
+def _check_outline(header: _Header, steps: list[Step], path: Path, length: int, where: str) -> str:
+    """The headers every script needs, its name (which the file's must be) and a trigger
+    step; returns the name."""
     for key in ("script", "actor"):
         if key not in header:
-            raise fail(f"missing header `{key}:`", 1)
+            raise VirbotError(f"missing header `{key}:`", where, 1)
     name = header["script"][0]
     if name != path.stem:
-        raise fail(f"script {name!r} must live in {name}.cd", header["script"][1])
+        raise VirbotError(f"script {name!r} must live in {name}.cd", where, header["script"][1])
     if not steps:
-        raise fail("a script needs steps", len(lines) or 1)
+        raise VirbotError("a script needs steps", where, length or 1)
     if not any("trigger" in s.flags for s in steps):
-        raise fail("no step is marked [trigger]: the script could never activate", steps[0].line)
-    vocabulary = language.vocabulary
-    categories = {c for e in vocabulary for c in e.categories}
+        raise VirbotError("no step is marked [trigger]: the script could never activate", where, steps[0].line)
+    return name
 
-    def category_list(text: str, line: int) -> frozenset[str]:
-        cats = frozenset(c.strip() for c in text.replace(",", " ").split() if c.strip())
-        unknown = sorted(cats - categories)
-        if unknown:
-            raise fail(f"unknown category {unknown[0]!r}", line)
-        return cats
 
-    if "where" in header and vocabulary.kind(header["where"][0]) not in PLACE_KINDS:
-        raise fail(f"where: {header['where'][0]!r} is not a room or furniture of the house", header["where"][1])
+def _category_list(text: str, line: int, categories: set[str], where: str) -> frozenset[str]:
+    cats = frozenset(c.strip() for c in text.replace(",", " ").split() if c.strip())
+    unknown = sorted(cats - categories)
+    if unknown:
+        raise VirbotError(f"unknown category {unknown[0]!r}", where, line)
+    return cats
+
+
+def _types(header: _Header, categories: set[str], where: str) -> dict[str, frozenset[str]]:
+    """The `types:` header: variable -> the categories its value must belong to."""
     types: dict[str, frozenset[str]] = {}
     if "types" in header:
         text, line = header["types"]
         for part in filter(None, (p.strip() for p in text.split(","))):
             var, *cats = part.split()
             if not is_var(var) or not cats:
-                raise fail(f"types: expected `?variable category...`, found {part!r}", line)
-            types[var] = category_list(" ".join(cats), line)
+                raise VirbotError(f"types: expected `?variable category...`, found {part!r}", where, line)
+            types[var] = _category_list(" ".join(cats), line, categories, where)
+    return types
+
+
+def _check_atoms(steps: list[Step], language: Language, where: str) -> None:
+    """Every atom of the steps' CDs is the vocabulary's, a variable, or one of :data:`_PARTS`."""
+    vocabulary = language.vocabulary
     for step in steps:
         for cd in step.cds:
             for atom in _atoms(cd):
                 if atom not in vocabulary and not is_var(atom) and atom not in _PARTS:
-                    raise fail(f"unknown word {atom!r} in step {step.name} (not in the vocabulary)", step.line)
-    nxt = header.get("next", ("none", 0))[0]
-    return Script(name, header.get("title", (name, 0))[0], header["actor"][0],
-                  header.get("where", ("", 0))[0],
-                  category_list(header["likely"][0], header["likely"][1]) if "likely" in header else frozenset(),
-                  MappingProxyType(types), None if nxt == "none" else nxt, tuple(steps), where)
+                    raise VirbotError(f"unknown word {atom!r} in step {step.name} (not in the vocabulary)", where,
+                                      step.line)
 
 
 # Atoms a step may use besides the vocabulary: body parts and the robot's stand-ins.
@@ -219,7 +256,7 @@ class Instance:
 
     script: Script
     actor: str
-    bindings: Mapping[str, object]
+    bindings: Bindings
     steps: Mapping[str, StepState]
     started: float
     last: str | None = None
@@ -263,7 +300,7 @@ class ScriptTracker:
                         self._triggers.setdefault(prim, []).append((n, i, script, step))
 
     # -- matching
-    def _fits(self, script: Script, step: Step, cd: CD, bindings: Mapping[str, object]) -> dict | None:
+    def _fits(self, script: Script, step: Step, cd: CD, bindings: Bindings) -> dict[str, Filler] | None:
         """Bindings under which ``cd`` (its quotes canonical already) is ``step``, or None."""
         for pattern in step.cds:
             if pattern.primitive != cd.primitive:
@@ -346,7 +383,7 @@ class ScriptTracker:
         _, _, _, step, b = min(fits, key=lambda f: f[:3])
         return self._mark(actor, step, cd, b, t)
 
-    def _mark(self, actor: str, step: Step, cd: CD, bindings: Mapping[str, object], t: float) -> list[Event]:
+    def _mark(self, actor: str, step: Step, cd: CD, bindings: Bindings, t: float) -> list[Event]:
         inst = self.active[actor]
         script = inst.script
         new = {k: v for k, v in bindings.items() if inst.bindings.get(k) != v}
@@ -443,7 +480,7 @@ class _Context:
         if self.script is None or not self.script.likely:
             return ""
         for cd in reading.cds:
-            thing = self._unlikely(cd)
+            thing = self._unlikely(cd, self.script.likely)
             if thing:
                 likely = " or ".join(sorted(self.script.likely))
                 return f"{thing} is not {likely}: unlikely while {self.script.title}"
@@ -472,16 +509,17 @@ class _Context:
             return ""
         return f"the {self.speaker} is speaking, and would say me"
 
-    def _unlikely(self, cd: CD) -> str | None:
-        """The first object of ``cd`` (in slot order, nested CDs included) of no likely kind."""
+    def _unlikely(self, cd: CD, likely: frozenset[str]) -> str | None:
+        """The first object of ``cd`` (in slot order, nested CDs included) of none of the
+        ``likely`` categories."""
         vocabulary = self.language.vocabulary
         for _, thing in cd.slots:
             if isinstance(thing, CD):
-                found = self._unlikely(thing)
+                found = self._unlikely(thing, likely)
                 if found:
                     return found
             elif isinstance(thing, str) and vocabulary.kind(thing) == Kind.OBJECT:
-                if not any(vocabulary.in_category(thing, c) for c in self.script.likely):
+                if not any(vocabulary.in_category(thing, c) for c in likely):
                     return thing
         return None
 
@@ -494,11 +532,10 @@ def context_for(script_name: str, language: Language, folder: Path | None = None
     return _Context(scripts[script_name], language)
 
 
-def _instantiate(cd: CD, bindings: Mapping[str, object]) -> CD:
+def _instantiate(cd: CD, bindings: Bindings) -> CD:
     """The step with its bound variables filled, and NIL for what nobody saw."""
-    done = substitute(cd, bindings)  # type: ignore[arg-type]
-    assert isinstance(done, CD)
-    return substitute(done, {v: NIL for v in variables(done)})  # type: ignore[return-value]
+    done = substitute(cd, bindings)
+    return substitute(done, {v: NIL for v in variables(done)})
 
 
 def _followers(script: Script, step: Step) -> tuple[str, ...]:
@@ -545,11 +582,11 @@ def answer(question: CD, tracker: ScriptTracker, world: WorldState | None) -> An
             return Answer(None, where_is(str(thing), world), "unknown")
         return Answer(CD.of("LOC", object=thing, at=place), where_is(thing, world), "world")
     if world is not None and q.primitive == "LOC" and q.get("OBJECT") == "?":
-        place = q.get("AT")
-        who = world.who_at(place) if isinstance(place, str) else ()
-        text = f"In the {place}: " + (", ".join(f"the {w}" for w in who) if who else "nobody")
+        at = q.get("AT")
+        people = world.who_at(at) if isinstance(at, str) else ()
+        text = f"In the {at}: " + (", ".join(f"the {w}" for w in people) if people else "nobody")
         # A CD holds one filler per slot: with several people there, it names the first (the text all).
-        return Answer(CD.of("LOC", object=who[0], at=place) if who else None, text, "world")
+        return Answer(CD.of("LOC", object=people[0], at=at) if people else None, text, "world")
     if world is not None and q.primitive == "POSSESS" and q.get("OBJECT") == "?":
         thing = q.get("VALUE")
         held = world.holder(thing) if isinstance(thing, str) else None
