@@ -17,12 +17,12 @@ import numpy as np
 from ..core.cd import CD, Quote
 from ..core.events import Event
 from ..core.geometry import min_jerk
-from ..mind.planner import Execution, Outcome, Planner, Status
-from ..house.model import Box3
-from ..house.scene import Scene
-from ..house.sim import Sim
 from ..core.vocabulary import Vocabulary
 from ..core.world import WorldState, resolve
+from ..house.model import Box3, Point
+from ..house.scene import Scene
+from ..house.sim import Sim
+from ..mind.planner import Execution, Outcome, Planner, Status
 
 SPEED = 0.6
 """Base speed, metres per second (a service robot indoors)."""
@@ -82,11 +82,11 @@ class FloorMap:
             self._fill(occupied, *box)
         return occupied
 
-    def cell(self, xy: Sequence[float]) -> tuple[int, int]:
+    def cell(self, xy: Point) -> tuple[int, int]:
         return (min(max(int(round(xy[0] / self.CELL)), 0), self.shape[0] - 1),
                 min(max(int(round(xy[1] / self.CELL)), 0), self.shape[1] - 1))
 
-    def path(self, a: Sequence[float], b: Sequence[float],
+    def path(self, a: Point, b: Point,
              obstacles: Sequence[tuple[float, float, float, float]]) -> list[tuple[float, float]] | None:
         """Waypoints from a to b around the obstacles (x0, y0, x1, y1), or None."""
         occupied = self._occupied(obstacles)
@@ -105,7 +105,7 @@ class FloorMap:
         points[0], points[-1] = (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
         return self._shortcut(points, occupied)
 
-    def near(self, target: Sequence[float], within: float, start: Sequence[float],
+    def near(self, target: Point, within: float, start: Point,
              obstacles: Sequence[tuple[float, float, float, float]]) -> tuple[float, float] | None:
         """The free spot for the base within ``within`` of ``target`` nearest ``start`` (the
         other side of a table, when the thing lies beyond the arm's reach from its stop)."""

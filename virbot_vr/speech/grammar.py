@@ -12,7 +12,7 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 
 from ..core.errors import VirbotError
@@ -90,7 +90,7 @@ def build_grammar(language: Language, template: Path | None = None, scene: str =
     for i, raw in enumerate(read_text(template).splitlines(), 1):
         if raw.lstrip().startswith("//"):
             continue
-        out.append(_FIELD.sub(lambda m: fill(m, i), raw))
+        out.append(_FIELD.sub(partial(fill, line=i), raw))
     text = "\n".join(out) + "\n"
     if not text.startswith("#JSGF"):
         raise VirbotError("a JSGF grammar must start with #JSGF V1.0;", where, 1)
@@ -127,11 +127,11 @@ def _slot_phrases(text: str, vocabulary: Vocabulary, kinds: dict[str, tuple[str,
                   keep: Callable[[Entry], bool] | None) -> dict[str, tuple[str, ...]]:
     """Field -> every name or alias of that kind the filled grammar ``text`` says."""
     body = " " + " ".join(re.findall(r"[a-z][a-z']*", _jsgf_body(text))) + " "
-    slots = {}
+    slots: dict[str, tuple[str, ...]] = {}
     for field, ks in kinds.items():
         if field == "robot":
             continue
-        said = {}
+        said: dict[str, None] = {}
         for entry in vocabulary:
             if entry.kind in ks and (keep is None or keep(entry)):
                 for phrase in (entry.name.replace("-", " "), *entry.aliases):

@@ -40,6 +40,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -49,6 +50,9 @@ from ..core.vocabulary import Entry
 from ..language.understanding import Language, load_language
 from .audio import RATE_HZ, as_heard, read_wav, utterances
 from .grammar import Grammar, build_grammar
+
+if TYPE_CHECKING:
+    from pocketsphinx import Decoder, Hypothesis
 
 NBEST_SCAN = 60
 """How many raw N-best entries of a one-slot lattice (or of the open-vocabulary one) to look
@@ -187,8 +191,8 @@ class Recogniser:
         """How many distinct hypotheses to return (1: the best only, no N-best search)."""
         self.grammar = None if open_vocabulary else grammar or build_grammar(self.language, scene=scene)
         self.contexts: dict[str, Grammar] = {}
-        self._decoder = None
-        self._slot_decoder = None
+        self._decoder: Decoder | None = None
+        self._slot_decoder: Decoder | None = None
         self._slot_searches: dict[tuple[str, ...], str] = {}
         self._fsgs: dict[str, object] = {}
         self._active = "house"
@@ -290,16 +294,16 @@ class Recogniser:
         ranked = _ranked(scored)
         return Recognition(tuple(ranked[: self.size]), len(samples) / RATE_HZ, t1 - t0, t2 - t1, noisy)
 
-    def _utterance(self, decoder: object, samples: np.ndarray) -> object:
+    def _utterance(self, decoder: Decoder, samples: np.ndarray) -> Hypothesis | None:
         """One utterance decoded on its own: the feature extractor's noise estimate and the
         cepstral mean start afresh, so what came before cannot change what is heard."""
         d = decoder
-        d.reinit_feat()  # type: ignore[attr-defined]
-        d.set_cmn(self._cmn)  # type: ignore[attr-defined]
-        d.start_utt()  # type: ignore[attr-defined]
-        d.process_raw(np.asarray(samples, dtype="<i2").tobytes(), full_utt=True)  # type: ignore[attr-defined]
-        d.end_utt()  # type: ignore[attr-defined]
-        return d.hyp()  # type: ignore[attr-defined]
+        d.reinit_feat()
+        d.set_cmn(self._cmn)
+        d.start_utt()
+        d.process_raw(np.asarray(samples, dtype="<i2").tobytes(), full_utt=True)
+        d.end_utt()
+        return d.hyp()
 
     def _slots(self, words: Sequence[str], grammar: Grammar, samples: np.ndarray) -> list[_Slot]:
         """The things, places and people of the best hypothesis (longest phrase first) and
@@ -433,8 +437,8 @@ def recognise_utterances(path: Path | str, scene: str = "kitchen", open_vocabula
 
 def with_decoded_audio(record: object, base: Path | None, recogniser: Recogniser) -> object:
     """A speech record whose ``audio`` (a WAV path, relative to the trajectory's folder and
-    confined to it, :func:`trajectory.audio_path`) is decoded into its N-best list; records with an N-best list already, or without audio,
-    come back as they are."""
+    confined to it, :func:`trajectory.audio_path`) is decoded into its N-best list; records
+    with an N-best list already, or without audio, come back as they are."""
     from ..house.trajectory import SpeechRecord, audio_path
 
     if not isinstance(record, SpeechRecord) or not record.audio or record.nbest:
