@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from virbot_vr.app.house import House
+from virbot_vr.body.face import FACE_HOLD_S, Face
 from virbot_vr.core.cd import parse
 from virbot_vr.core.events import Event
-from virbot_vr.body.face import FACE_HOLD_S, Face
-from virbot_vr.app.house import House
 
 
 def test_face_follows_the_stream_and_relaxes() -> None:

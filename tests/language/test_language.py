@@ -7,13 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from virbot_vr.core.cd import parse, parse_all
 from virbot_vr.cli import main
+from virbot_vr.core.cd import parse, parse_all
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.files import data_path
+from virbot_vr.core.vocabulary import load_vocabulary
 from virbot_vr.language.lexicon import load_lexicon
 from virbot_vr.language.understanding import Language, normalise
-from virbot_vr.core.vocabulary import load_vocabulary
 
 PHRASINGS = Path(__file__).parents[1] / "data" / "phrasings.txt"
 
@@ -172,7 +172,7 @@ def test_bad_lexicon_frame_names_file_and_line(tmp_path: Path) -> None:
     good = (data_path("scenes", "kitchen", "lexicon.toml")).read_text()
     broken = good.replace('(GRASP (ACTOR ?actor) (OBJECT ?object) (FROM ?source) (TO ?hands))',
                           '(GRASP (ACTOR ?actor) (OBJECT ?object) (FROM ?source) (TO ?hands)')
-    line = next(i for i, l in enumerate(broken.splitlines(), 1) if "(TO ?hands)\"" in l and "GRASP" in l)
+    line = next(i for i, row in enumerate(broken.splitlines(), 1) if "(TO ?hands)\"" in row and "GRASP" in row)
     vocab = load_vocabulary()
     with pytest.raises(VirbotError) as e:
         load_lexicon(vocab, write(tmp_path, "lexicon.toml", broken))

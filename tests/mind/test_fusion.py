@@ -7,13 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from virbot_vr.core.cd import parse
 from virbot_vr.cli import main
+from virbot_vr.core.cd import parse
 from virbot_vr.core.errors import VirbotError
-from virbot_vr.mind.fusion import Fusion, Timed
-from virbot_vr.language.understanding import Language
-from virbot_vr.mind.rulebase import RuleBase
 from virbot_vr.core.world import WorldState
+from virbot_vr.language.understanding import Language
+from virbot_vr.mind.fusion import Fusion, Timed
+from virbot_vr.mind.rulebase import RuleBase
 
 WORLD = WorldState(
     at={"newspaper": "sofa", "mail": "coffee-table", "cup": "counter", "glass": "counter",

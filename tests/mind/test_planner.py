@@ -7,12 +7,12 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from virbot_vr.core.cd import parse
+from virbot_vr.app.house import House
+from virbot_vr.body.robot import Robot, SimBody, planner_for
 from virbot_vr.cli import main
+from virbot_vr.core.cd import parse
 from virbot_vr.core.events import Event
 from virbot_vr.language.understanding import Language
-from virbot_vr.body.robot import Robot, SimBody, planner_for
-from virbot_vr.app.house import House
 
 
 @pytest.fixture()

@@ -132,7 +132,8 @@ def test_a_rule_that_hangs_mid_replay_keeps_the_events_before_it(tmp_path: Path)
     """The real command, in its own process: one line on stderr, exit 2, valid events so far."""
     home = _home_with(tmp_path, "\n(defrule hang (goal (primitive ATRANS)) => (while TRUE))\n")
     events = tmp_path / "events.jsonl"
-    run = subprocess.run([str(Path(sys.executable).parent / "virbot"), "replay", "breakfast-mother", "--events", str(events)],
+    virbot = str(Path(sys.executable).parent / "virbot")
+    run = subprocess.run([virbot, "replay", "breakfast-mother", "--events", str(events)],
                          capture_output=True, text=True, timeout=120, env={**os.environ, "VIRBOT_HOME": str(home)})
     assert run.returncode == 2, run.stderr
     last = run.stderr.strip().splitlines()[-1]

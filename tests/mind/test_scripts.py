@@ -7,15 +7,15 @@ from pathlib import Path
 
 import pytest
 
-from virbot_vr.core.cd import CD, Quote, parse
 from virbot_vr.cli import main
+from virbot_vr.core.cd import CD, Quote, parse
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.events import Event
 from virbot_vr.core.files import data_path
-from virbot_vr.language.understanding import Language
-from virbot_vr.house.loader import load_scene
-from virbot_vr.mind.scripts import ScriptTracker, context_for, load_script, load_scripts
 from virbot_vr.core.world import WorldState
+from virbot_vr.house.loader import load_scene
+from virbot_vr.language.understanding import Language
+from virbot_vr.mind.scripts import ScriptTracker, context_for, load_script, load_scripts
 
 
 @pytest.fixture()
@@ -151,9 +151,9 @@ def test_bad_script_names_file_and_line(tmp_path: Path, language: Language, old:
     path = tmp_path / "making-breakfast.cd"
     path.write_text(broken)
     first = new.split("\n")[0]
-    line = next(i for i, l in enumerate(broken.splitlines(), 1) if first in l)
+    line = next(i for i, row in enumerate(broken.splitlines(), 1) if first in row)
     if "unknown word" in what:  # reported at the step's header line
-        line = max(i for i, l in enumerate(broken.splitlines()[:line], 1) if l.startswith("*"))
+        line = max(i for i, row in enumerate(broken.splitlines()[:line], 1) if row.startswith("*"))
     if "closing" in what:  # reported where the CD ran out: the end of its text
         line += 1
     with pytest.raises(VirbotError) as e:

@@ -15,13 +15,13 @@ from virbot_vr.core.english import be, where_is
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.files import data_path
 from virbot_vr.core.vocabulary import Kind, Role
+from virbot_vr.core.world import WorldState
 from virbot_vr.house.loader import load_scene
 from virbot_vr.house.scene import Scene
 from virbot_vr.language.understanding import Language
 from virbot_vr.mind.fusion import Fusion
 from virbot_vr.mind.planner import Outcome, Planner, Status
 from virbot_vr.mind.scripts import ScriptTracker
-from virbot_vr.core.world import WorldState
 
 
 @pytest.fixture(scope="module")

@@ -9,15 +9,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from virbot_vr.core.cd import parse
+from virbot_vr.app.house import House
 from virbot_vr.cli import main
+from virbot_vr.core.cd import parse
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.language.understanding import Language
 from virbot_vr.speech.audio import noise_pool, speech_power, with_noise, write_wav
 from virbot_vr.speech.grammar import build_grammar
 from virbot_vr.speech.recogniser import Recogniser, check_parameters
 from virbot_vr.speech.voices import Voice, reply_text, speak_to_file, synthesize
-from virbot_vr.app.house import House
+
 
 @pytest.fixture(scope="module")
 def recogniser() -> Recogniser:
