@@ -230,7 +230,8 @@ def main(argv: list[str] | None = None) -> int:
     # -- fusion
     fusion = Fusion(language.vocabulary)
     world = fusion_world()
-    cases = [(language.read("put the newspaper over there", "father").cds[0], "father", [point(10.8, "father", "coffee-table")]),
+    cases = [(language.read("put the newspaper over there", "father").cds[0], "father",
+              [point(10.8, "father", "coffee-table")]),
              (language.read("bring me that", "mother").cds[0], "mother", [point(10.4, "mother", "cup")])]
     mentioned = [Timed(4.0, parse("(ATRANS (ACTOR robot) (OBJECT milk) (TO mother))"))]
     for command, speaker, gestures in cases:
@@ -254,7 +255,8 @@ def main(argv: list[str] | None = None) -> int:
         many = load_scripts(language, folder)
         load_ms = (time.perf_counter() - t0) * 1000
     assert len(many) == written
-    for label, scripts in ((f"{len(many)} scripts", many), (f"{len(load_scripts(language))} shipped", load_scripts(language))):
+    for label, scripts in ((f"{len(many)} scripts", many),
+                           (f"{len(load_scripts(language))} shipped", load_scripts(language))):
         time_morning(scripts, language, 2)  # warm up
         results[label] = time_morning(scripts, language, args.passes)
     said_n = sum(isinstance(x, Said) for x in MORNING)

@@ -87,16 +87,17 @@ import sys
 import time
 import tomllib
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
 from virbot_vr.core.cd import CD, parse_all
 from virbot_vr.core.files import display, project_root
 from virbot_vr.house.loader import load_scene
-from virbot_vr.language.understanding import Language, load_language, normalise
+from virbot_vr.language.understanding import Language, Reading, load_language, normalise
 from virbot_vr.mind.scripts import context_for, load_scripts
 from virbot_vr.speech.audio import COLOURS, with_noise
 from virbot_vr.speech.recogniser import Recogniser, Recognition, adapted_parameters
@@ -173,7 +174,8 @@ def check_corpus(language: Language, corpus: Sequence[Command]) -> list[str]:
     for c in corpus:
         got = language.read(c.said, c.speaker).cds
         if got != c.cds:
-            bad.append(f"{c.said!r}: reads as {' '.join(map(str, got)) or 'nothing'}, meant {' '.join(map(str, c.cds))}")
+            bad.append(f"{c.said!r}: reads as {' '.join(map(str, got)) or 'nothing'}, "
+                       f"meant {' '.join(map(str, c.cds))}")
     return bad
 
 
@@ -263,7 +265,22 @@ def score(language: Language, command: Command, voice: str, snr: float | None, n
 
 # ----------------------------------------------------------------------------- the run
 
-_STATE: dict[str, object] = {}
+@dataclass(frozen=True)
+class _Worker:
+    """What one worker process decodes with (:func:`_setup` makes it)."""
+
+    language: Language
+    recogniser: Recogniser
+    accept: dict[str, Callable[[Reading], str]]
+    """Script -> its context (:func:`context_for`, with the house's world)."""
+    seed: int
+    snrs: tuple[float | None, ...]
+    voices: tuple[Voice, ...]
+    colour: str
+
+
+_STATE: dict[str, _Worker] = {}
+"""The worker's state, under "worker" (set in each process of the pool)."""
 
 
 def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbest: int, colour: str = "white",
@@ -273,7 +290,7 @@ def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbe
     world = load_scene("kitchen").initial_world()
     recogniser = Recogniser(language, nbest=nbest, adapted=adapted)
     scripts = load_scripts(language)
-    accept = {}
+    accept: dict[str, Callable[[Reading], str]] = {}
     for name, script in scripts.items():
         def keep(entry, likely=script.likely):
             if entry.kind == "object":
@@ -284,8 +301,8 @@ def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbe
         recogniser.add_context(name, keep)
         accept[name] = replace(context_for(name, language), world=world)
     recogniser.setup()
-    _STATE.update(language=language, recogniser=recogniser, accept=accept, seed=seed, snrs=tuple(snrs),
-                  voices=tuple(voices), colour=colour)
+    _STATE["worker"] = _Worker(language=language, recogniser=recogniser, accept=accept, seed=seed,
+                               snrs=tuple(snrs), voices=tuple(voices), colour=colour)
 
 
 def _noise_seed(seed: int, command: Command, voice: int, level: int) -> int:
@@ -295,17 +312,18 @@ def _noise_seed(seed: int, command: Command, voice: int, level: int) -> int:
 def _utterances(item: tuple[int, Command]) -> list[Outcome]:
     """Every noise level of one command in one voice."""
     vi, c = item
-    language: Language = _STATE["language"]  # type: ignore[assignment]
-    recogniser: Recogniser = _STATE["recogniser"]  # type: ignore[assignment]
-    voice = _STATE["voices"][vi]  # type: ignore[index]
+    worker = _STATE["worker"]
+    language = worker.language
+    recogniser = worker.recogniser
+    voice = worker.voices[vi]
     clean = synthesize(c.said, voice)
     out = []
-    for si, snr in enumerate(_STATE["snrs"]):  # type: ignore[arg-type]
-        audio = with_noise(clean, snr, _noise_seed(int(_STATE["seed"]), c, vi, si), str(_STATE["colour"]))
+    for si, snr in enumerate(worker.snrs):
+        audio = with_noise(clean, snr, _noise_seed(int(worker.seed), c, vi, si), str(worker.colour))
         heard = recogniser.decode(audio)
         in_context = recogniser.decode(audio, c.script)
         out.append(score(language, c, voice.label(), snr, tuple(heard.hypotheses), tuple(in_context.hypotheses),
-                         _STATE["accept"][c.script], heard))  # type: ignore[index]
+                         worker.accept[c.script], heard))
     return out
 
 
@@ -317,8 +335,8 @@ def run(corpus: Sequence[Command], voices: Sequence[Voice], snrs: Sequence[float
 
     def progress() -> None:
         if sys.stderr.isatty():
-            print(f"\r{len(outcomes)}/{len(items) * len(snrs)} utterances decoded ({time.perf_counter() - t0:.0f} s)",
-                  end="", file=sys.stderr, flush=True)
+            print(f"\r{len(outcomes)}/{len(items) * len(snrs)} utterances decoded "
+                  f"({time.perf_counter() - t0:.0f} s)", end="", file=sys.stderr, flush=True)
 
     if jobs <= 1:
         _setup(seed, snrs, voices, nbest, colour, adapted)
@@ -328,7 +346,8 @@ def run(corpus: Sequence[Command], voices: Sequence[Voice], snrs: Sequence[float
     else:
         import multiprocessing
 
-        with multiprocessing.get_context("fork").Pool(jobs, _setup, (seed, snrs, voices, nbest, colour, adapted)) as pool:
+        setup_args = (seed, snrs, voices, nbest, colour, adapted)
+        with multiprocessing.get_context("fork").Pool(jobs, _setup, setup_args) as pool:
             for got in pool.imap(_utterances, items):
                 outcomes += got
                 progress()
@@ -387,8 +406,11 @@ class Row:
         return self.right[way] / self.n if self.n else float("nan")
 
 
-def tally(outcomes: Sequence[Outcome], key) -> dict[object, Row]:
-    rows: dict[object, Row] = {}
+_Key = TypeVar("_Key", bound=Hashable)
+
+
+def tally(outcomes: Sequence[Outcome], key: Callable[[Outcome], _Key]) -> dict[_Key, Row]:
+    rows: dict[_Key, Row] = {}
     for o in outcomes:
         k = key(o)
         rows.setdefault(k, Row(str(k))).add(o)
@@ -399,7 +421,7 @@ def _pct(a: int, b: int) -> str:
     return f"{100 * a / b:5.0f}%" if b else "    - "
 
 
-def print_table(rows: dict[object, Row], first: str = "SNR") -> None:
+def print_table(rows: Mapping[str, Row], first: str = "SNR") -> None:
     heads = ["actors", "objects", "recip.", "places", "verbs", "quest.", "insert", "(a)lit", "(b)CDs",
              "(c)ctx", "(d)gram", "nbest", "asks b", "asks c", "asks d"]
     print(f"{first:>18} {'n':>4} " + " ".join(f"{h:>6}" for h in heads))
@@ -462,8 +484,8 @@ def plot(rows: dict[float | None, Row], path: Path, title: str) -> Path:
         y = top + 20 + 26 * i
         cv2.line(img, (w - right + 15, y), (w - right + 45, y), colours[way], 2, cv2.LINE_AA)
         cv2.putText(img, names[way], (w - right + 52, y + 5), font, 0.45, (30, 30, 30), 1, cv2.LINE_AA)
-    for key, y_share, colour in (("literal", PAPER["literal"], colours["literal"]),
-                                 ("CDs+context", PAPER["CDs+context"], colours["CDs+context"])):
+    for y_share, colour in ((PAPER["literal"], colours["literal"]),
+                            (PAPER["CDs+context"], colours["CDs+context"])):
         y = y_of(y_share)
         for x in range(left, w - right, 12):
             cv2.line(img, (x, y), (min(x + 5, w - right), y), colour, 1)
@@ -512,7 +534,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     kinds = sorted({c.kind for c in corpus})
     print(f"speech benchmark: {len(corpus)} commands (seed {args.seed}; {', '.join(kinds)}) x "
           f"{len(voices)} espeak-ng voices ({', '.join(v.label() for v in voices)}) x {len(snrs)} levels of "
-          f"{args.noise} noise = {len(outcomes)} utterances, decoded by pocketsphinx in {wall:.0f} s ({args.jobs} processes)")
+          f"{args.noise} noise = {len(outcomes)} utterances, decoded by pocketsphinx in {wall:.0f} s "
+          f"({args.jobs} processes)")
     enrolled = adapted_parameters() if adapted else None
     print("acoustic model: pocketsphinx's en-us, " + (
         f"adapted to espeak-ng speech by {display(enrolled)}/ (enrolled with other voices and sentences: "
@@ -524,7 +547,7 @@ def main(argv: Sequence[str] | None = None) -> int:
           "only people in the house); nbest: the N-best list holds the intended CDs at all (the most any "
           "context can choose); asks: the robot asks to repeat")
     rows = tally(outcomes, lambda o: o.snr)
-    print_table({snr_label(k): r for k, r in rows.items()})  # type: ignore[arg-type]
+    print_table({snr_label(k): r for k, r in rows.items()})
     if args.by_voice:
         print()
         print_table({f"{o_key[0]} {snr_label(o_key[1])}": r
@@ -555,10 +578,11 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"({1 / best:.0f}x faster than real time); with the {args.nbest}-best list (slots heard again) RTF "
           f"{with_nbest:.3f} ({1 / with_nbest:.1f}x); goal >= 20x: best hypothesis "
           f"{'met' if 1 / best >= 20 else 'MISSED'}, with N-best {'met' if 1 / with_nbest >= 20 else 'MISSED'}. "
-          f"In the run ({args.jobs} process{'es side by side' if args.jobs > 1 else ''}): RTF {shared:.3f} ({1 / shared:.1f}x), worst utterance "
-          f"{worst:.2f}")
+          f"In the run ({args.jobs} process{'es side by side' if args.jobs > 1 else ''}): RTF {shared:.3f} "
+          f"({1 / shared:.1f}x), worst utterance {worst:.2f}")
     if not args.no_plot:
-        path = plot(rows, args.plot or (PLOT if args.full else PLOT_OTHER), f"{len(corpus)} commands x {len(voices)} voices, seed {args.seed}, {args.noise} noise, "
+        path = plot(rows, args.plot or (PLOT if args.full else PLOT_OTHER),
+                    f"{len(corpus)} commands x {len(voices)} voices, seed {args.seed}, {args.noise} noise, "
                     f"{'adapted' if enrolled else 'bundled'} model: commands carried out correctly")
         print(f"plot: {path}")
     if args.misses:
