@@ -16,10 +16,10 @@ import numpy as np
 
 from ..core.cd import CD, Quote
 from ..core.events import Event
-from ..core.geometry import min_jerk
+from ..core.geometry import Point, min_jerk
 from ..core.vocabulary import Vocabulary
 from ..core.world import WorldState, resolve
-from ..house.model import Box3, Point
+from ..house.model import Box3
 from ..house.scene import Scene
 from ..house.sim import Sim
 from ..mind.planner import Execution, Outcome, Planner, Status

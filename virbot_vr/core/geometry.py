@@ -14,6 +14,8 @@ from typing import Protocol
 import numpy as np
 
 Vec = np.ndarray
+Point = Sequence[float] | np.ndarray
+"""A position or direction as callers hold it: a tuple from a data file or an array from numpy."""
 
 
 @dataclass(frozen=True)
@@ -28,7 +30,7 @@ class Pose:
         return cls(tuple(map(float, p)), tuple(map(float, q)))  # type: ignore[arg-type]
 
     @classmethod
-    def from_list(cls, values: Sequence[float]) -> Pose:
+    def from_list(cls, values: Point) -> Pose:
         """From a trajectory's ``[x, y, z, qw, qx, qy, qz]``."""
         return cls.of(values[:3], values[3:7])
 
@@ -39,10 +41,10 @@ class Pose:
     def position(self) -> Vec:
         return np.array(self.p)
 
-    def rotate(self, v: Sequence[float]) -> Vec:
+    def rotate(self, v: Point) -> Vec:
         return quat_rotate(self.q, v)
 
-    def transform(self, v: Sequence[float]) -> Vec:
+    def transform(self, v: Point) -> Vec:
         """A point given in this frame, in the parent frame."""
         moved: Vec = self.rotate(v) + self.position
         return moved
@@ -61,7 +63,7 @@ class Pose:
         return self.rotate(e)
 
 
-def quat_mul(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
+def quat_mul(a: Point, b: Point) -> tuple[float, float, float, float]:
     aw, ax, ay, az = a
     bw, bx, by, bz = b
     return (aw * bw - ax * bx - ay * by - az * bz,
@@ -70,11 +72,11 @@ def quat_mul(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, floa
             aw * bz + ax * by - ay * bx + az * bw)
 
 
-def quat_conj(q: Sequence[float]) -> tuple[float, float, float, float]:
+def quat_conj(q: Point) -> tuple[float, float, float, float]:
     return (q[0], -q[1], -q[2], -q[3])
 
 
-def quat_rotate(q: Sequence[float], v: Sequence[float]) -> Vec:
+def quat_rotate(q: Point, v: Point) -> Vec:
     """``v`` turned by ``q`` (plain floats: numpy's cross costs more than the whole formula)."""
     w, x, y, z = q
     vx, vy, vz = float(v[0]), float(v[1]), float(v[2])
@@ -82,7 +84,7 @@ def quat_rotate(q: Sequence[float], v: Sequence[float]) -> Vec:
     return np.array((vx + w * tx + y * tz - z * ty, vy + w * ty + z * tx - x * tz, vz + w * tz + x * ty - y * tx))
 
 
-def quat_about(axis: Sequence[float], angle: float) -> tuple[float, float, float, float]:
+def quat_about(axis: Point, angle: float) -> tuple[float, float, float, float]:
     """Rotation by ``angle`` radians about a unit ``axis``."""
     s = math.sin(angle / 2.0)
     return (math.cos(angle / 2.0), axis[0] * s, axis[1] * s, axis[2] * s)
@@ -92,7 +94,7 @@ def yaw_quat(yaw: float) -> tuple[float, float, float, float]:
     return quat_about((0.0, 0.0, 1.0), yaw)
 
 
-def quat_look(forward: Sequence[float], up: Sequence[float] = (0.0, 0.0, 1.0)) -> tuple[float, float, float, float]:
+def quat_look(forward: Point, up: Point = (0.0, 0.0, 1.0)) -> tuple[float, float, float, float]:
     """The turn whose +x points along ``forward`` and whose +z is as near ``up`` as it can be."""
     f = np.asarray(forward, dtype=float)
     f = f / np.linalg.norm(f)
@@ -124,13 +126,13 @@ def matrix_to_quat(m: np.ndarray) -> tuple[float, float, float, float]:
     return tuple(sign * c / n for c in q)  # type: ignore[return-value]
 
 
-def angle_between(a: Sequence[float], b: Sequence[float]) -> float:
+def angle_between(a: Point, b: Point) -> float:
     va, vb = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     c = float(np.dot(va, vb) / (np.linalg.norm(va) * np.linalg.norm(vb)))
     return math.acos(max(-1.0, min(1.0, c)))
 
 
-def slerp(a: Sequence[float], b: Sequence[float], s: float) -> tuple[float, float, float, float]:
+def slerp(a: Point, b: Point, s: float) -> tuple[float, float, float, float]:
     qa = np.asarray(a, dtype=float)
     qb = np.asarray(b, dtype=float)
     d = float(np.dot(qa, qb))
@@ -155,7 +157,7 @@ class Corners(Protocol):
     def hi(self) -> Sequence[float]: ...
 
 
-def facing_samples(box: Corners, eye: Sequence[float], n: int = 4, inset: float = 0.15,
+def facing_samples(box: Corners, eye: Point, n: int = 4, inset: float = 0.15,
                    grazing: float = 0.2) -> np.ndarray:
     """Points on the faces of ``box`` that face ``eye`` (not seen edge-on), an n x n grid
     on each, kept ``inset`` of the face's size from its rim and 1 cm out from it."""
@@ -179,7 +181,7 @@ def facing_samples(box: Corners, eye: Sequence[float], n: int = 4, inset: float 
     return np.vstack(out) if out else np.empty((0, 3))
 
 
-def segments_blocked(eye: Sequence[float], points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+def segments_blocked(eye: Point, points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """For each point, whether the segment from ``eye`` to it enters one of the boxes
     (rows of ``lo``/``hi``) on the way: a slab test, all pairs at once."""
     if not len(points) or not len(lo):
@@ -201,7 +203,7 @@ def unit(v: np.ndarray) -> np.ndarray:
     return scaled
 
 
-def angles_from(eye: Sequence[float], points: np.ndarray, direction: Sequence[float]) -> np.ndarray:
+def angles_from(eye: Point, points: np.ndarray, direction: Point) -> np.ndarray:
     """Angle (radians) between ``direction`` and the line from ``eye`` to each point."""
     v = np.asarray(points, dtype=float) - np.asarray(eye, dtype=float)
     d = np.asarray(direction, dtype=float)

@@ -15,8 +15,8 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..core.geometry import angles_from, facing_samples, segments_blocked, unit
-from .model import Box3, Placed, Point, Room, top_under, world_box
+from ..core.geometry import Point, angles_from, facing_samples, segments_blocked, unit
+from .model import Box3, Placed, Room, top_under, world_box
 
 
 class Aiming:

@@ -14,12 +14,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.geometry import Pose, quat_about
+from ..core.geometry import Point, Pose, quat_about
 
 Vec3 = tuple[float, float, float]
-Point = Sequence[float] | np.ndarray
-"""A point or direction as the house's functions take one: a tuple or list of floats, or a
-numpy vector."""
 Colour = tuple[float, float, float]
 
 

@@ -17,8 +17,8 @@ import numpy as np
 import sapien
 
 from ..core.errors import VirbotError
-from ..core.geometry import Pose, quat_look, yaw_quat
-from .model import Part, Placed, Point
+from ..core.geometry import Point, Pose, quat_look, yaw_quat
+from .model import Part, Placed
 from .scene import Scene
 from .trajectory import HANDS
 

@@ -25,9 +25,9 @@ import numpy as np
 
 from ..core.errors import VirbotError
 from ..core.files import display, finite_number, line_of, load_toml, scene_dir
-from ..core.geometry import Pose, min_jerk, quat_about, quat_look, quat_mul, slerp
+from ..core.geometry import Point, Pose, min_jerk, quat_about, quat_look, quat_mul, slerp
 from .loader import load_scene
-from .model import Point, top_under
+from .model import top_under
 from .posture import rest_hand, rest_head_q
 from .scene import Scene
 from .trajectory import HANDS, Header, PoseRecord, Record, SpeechRecord, Trajectory

@@ -35,8 +35,8 @@ with warnings.catch_warnings():  # meshcat's server module imports zmq.eventloop
     from meshcat.servers.tree import SceneTree, find_node, walk
 
 from ..body.face import EXPRESSIONS
-from ..core.geometry import Pose, quat_look, yaw_quat
-from ..house.model import Part, Point
+from ..core.geometry import Point, Pose, quat_look, yaw_quat
+from ..house.model import Part
 from ..house.scene import Scene
 from ..house.trajectory import HANDS
 from .pictures import face_png, label_png
