@@ -5,42 +5,83 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..core.errors import VirbotError
 from ..core.files import data_path
 
+if TYPE_CHECKING:
+    from ..house.scene import Scene
+    from ..language.understanding import Language
+    from ..mind.rulebase import RuleBase
 
-def _language(path: Path) -> object:
+
+class _Shared:
+    """What several data files are read against, built once per check: the house's language
+    (every script) and each scene (its stories). Each is built when a file first needs it;
+    one that cannot be built is that mistake for every file that needs it."""
+
+    def __init__(self) -> None:
+        self._language: Language | VirbotError | None = None
+        self._scenes: dict[Path, Scene | VirbotError] = {}
+
+    def language(self) -> Language:
+        if self._language is None:
+            from ..language.understanding import load_language
+
+            try:
+                self._language = load_language()
+            except VirbotError as e:
+                self._language = e
+        if isinstance(self._language, VirbotError):
+            raise self._language
+        return self._language
+
+    def scene(self, path: Path) -> Scene:
+        scene = self._scenes.get(path)
+        if scene is None:
+            from ..house.loader import load_scene
+
+            try:
+                scene = load_scene(path)
+            except VirbotError as e:
+                scene = e
+            self._scenes[path] = scene
+        if isinstance(scene, VirbotError):
+            raise scene
+        return scene
+
+
+def _language(path: Path, shared: _Shared) -> object:
     from ..core.vocabulary import load_vocabulary
     from ..language.lexicon import load_lexicon
 
     return load_lexicon(load_vocabulary(path.parent / "vocabulary.toml"), path)
 
 
-def _vocabulary(path: Path) -> object:
+def _vocabulary(path: Path, shared: _Shared) -> object:
     from ..core.vocabulary import load_vocabulary
 
     return load_vocabulary(path)
 
 
-def _script(path: Path) -> object:
-    from ..language.understanding import load_language
+def _script(path: Path, shared: _Shared) -> object:
     from ..mind.scripts import load_script
 
-    return load_script(path, load_language())
+    return load_script(path, shared.language())
 
 
-def _rules(path: Path) -> object:
+def _rules(path: Path, shared: _Shared) -> object:
     from ..mind.rulebase import RuleBase
 
     return RuleBase([path])
 
 
-def _planner_rules(path: Path) -> object:
+def _planner_rules(path: Path, shared: _Shared) -> object:
     return _planner_rule_base([path])
 
 
-def _planner_rule_base(files: list[Path]) -> object:
+def _planner_rule_base(files: list[Path]) -> RuleBase:
     """The planner's rule files with stand-ins for the functions the planner gives them."""
     from ..mind.planner import RULE_FUNCTIONS
     from ..mind.rulebase import RuleBase
@@ -48,27 +89,24 @@ def _planner_rule_base(files: list[Path]) -> object:
     return RuleBase(files, {name: (lambda *args: "no-path") for name in RULE_FUNCTIONS})
 
 
-def _scene(path: Path) -> object:
-    from ..house.loader import load_scene
-
-    return load_scene(path)
+def _scene(path: Path, shared: _Shared) -> object:
+    return shared.scene(path)
 
 
-def _story(path: Path) -> object:
-    from ..house.loader import load_scene
+def _story(path: Path, shared: _Shared) -> object:
     from ..house.usersim import load_story
 
-    return load_story(path, load_scene(path.parent.parent / "scene.toml"))
+    return load_story(path, shared.scene(path.parent.parent / "scene.toml"))
 
 
-def _trajectory(path: Path) -> object:
+def _trajectory(path: Path, shared: _Shared) -> object:
     from ..house.trajectory import load_trajectory
 
     return load_trajectory(path)
 
 
 # (glob under the project, loader): every loader raises VirbotError for a mistake.
-CHECKS: list[tuple[str, Callable[[Path], object]]] = [
+CHECKS: list[tuple[str, Callable[[Path, _Shared], object]]] = [
     ("scenes/*/vocabulary.toml", _vocabulary),
     ("scenes/*/lexicon.toml", _language),
     ("scenes/*/scene.toml", _scene),
@@ -80,18 +118,17 @@ CHECKS: list[tuple[str, Callable[[Path], object]]] = [
 ]
 
 
-def _together(root: Path) -> None:
+def _together(root: Path, shared: _Shared) -> None:
     """What only the files together can show: a script's ``next`` names another script, and
     the rule files define every template the code asserts and reads."""
-    from ..language.understanding import load_language
     from ..mind.fusion import TEMPLATES as FUSION
     from ..mind.planner import TEMPLATES as PLANNER
     from ..mind.rulebase import RuleBase
     from ..mind.scripts import load_scripts
 
-    load_scripts(load_language())
+    load_scripts(shared.language())
     RuleBase(sorted(root.glob("fusion/*.clp"))).require(FUSION)
-    _planner_rule_base(sorted(root.glob("rules/*.clp"))).require(PLANNER)  # type: ignore[attr-defined]
+    _planner_rule_base(sorted(root.glob("rules/*.clp"))).require(PLANNER)
 
 
 def check_all() -> tuple[list[str], int]:
@@ -99,18 +136,19 @@ def check_all() -> tuple[list[str], int]:
     problems: list[str] = []
     checked = 0
     root = data_path()
+    shared = _Shared()
     for pattern, load in CHECKS:
         for path in sorted(root.glob(pattern)):
             checked += 1
             try:
-                load(path)
+                load(path, shared)
             except VirbotError as e:
                 problems.append(str(e))
     if not checked:
         problems.append(f"{root}: no data files here (scenes/, fusion/, rules/, scripts_cd/)")
     elif not problems:
         try:
-            _together(root)
+            _together(root, shared)
         except VirbotError as e:
             problems.append(str(e))
     return list(dict.fromkeys(problems)), checked  # a broken lexicon breaks every file read with it: once
