@@ -236,7 +236,7 @@ def speech_power(samples: np.ndarray) -> float:
     frame = RATE_HZ // 50
     frames = x[: len(x) // frame * frame].reshape(-1, frame)
     power = (frames ** 2).mean(axis=1)
-    loud = power[power > power.max() * 10 ** (-30 / 10)]
+    loud = power[power > np.max(power) * 10 ** (-30 / 10)]
     return float(loud.mean()) if len(loud) else 0.0
 
 
