@@ -39,18 +39,23 @@ class Limits:
     """What one rule base may use; any more is a mistake in a rule file, not a plan."""
 
     seconds: float = 1.0
-    """Engine CPU seconds for one request (a file loaded, one run, one call), and
-    :data:`WALL` times that in wall time. One run of a plan in a 10,000-place house takes
-    under 0.2 s; a loop that never ends is stopped here."""
+    """Engine CPU seconds for one request (a file loaded, one run, one call), plus
+    :data:`PER_QUEUED` for each fact or reset it carries, and :data:`WALL` times that in wall
+    time. A plan step's run takes under 0.06 s even in a 10,000-place house; a loop that
+    never ends is stopped here."""
     memory: int = 1 << 30
-    """Address space of the engine process, in bytes: the 10,000-place house needs about 150 MB."""
+    """Address space of the engine process, in bytes: the 10,000-place house needs 35 MB."""
     nesting: int = 200
     """Parentheses deep: the project's rules nest 9 deep; CLIPS's parser recurses per level
     and overflows its C stack near 30,000, killing the process."""
 
 
 WALL = 2.5
-"""Wall time per request, in :attr:`Limits.seconds`: on a loaded machine CPU time lags."""
+"""Wall time per request, in CPU budgets: on a loaded machine CPU time lags."""
+
+PER_QUEUED = 0.25e-3
+"""Budget for each queued fact or reset a request carries: asserting costs about 80 us a fact
+(a plan's first step in the 10,000-place house carries 12,006 and takes 0.95 s)."""
 
 MAX_FIRINGS = 100_000
 """Far more than any plan takes (a command fires a handful of rules a run: 6 for "give the newspaper to the father")."""
@@ -239,7 +244,7 @@ class _Engine:
         self.sent += 1
         try:
             self.requests.send((pending, op, args))
-            return self._answer(call)
+            return self._answer(call, self.limits.seconds + PER_QUEUED * len(pending))
         except (_Refused, _Stopped):
             raise
         except (BrokenPipeError, EOFError, ConnectionResetError):
@@ -249,9 +254,9 @@ class _Engine:
             self._finalizer()
             raise
 
-    def _answer(self, call: Callable[[str, tuple[Any, ...]], Any]) -> Any:
+    def _answer(self, call: Callable[[str, tuple[Any, ...]], Any], budget: float) -> Any:
         used: float | None = None  # read from /proc only once an answer is slow in coming
-        wall = time.monotonic() + WALL * self.limits.seconds
+        wall = time.monotonic() + WALL * budget
         while True:
             if self.answers.poll(0.05):
                 kind, *rest = self.answers.recv()
@@ -268,8 +273,8 @@ class _Engine:
                 self._died()
             elif used is None:
                 used = _cpu_seconds(self.proc.pid)
-            elif _cpu_seconds(self.proc.pid) - used > self.limits.seconds or time.monotonic() > wall:
-                self.dead = f"the rules ran for more than {self.limits.seconds:g} s: a loop that never ends?"
+            elif _cpu_seconds(self.proc.pid) - used > budget or time.monotonic() > wall:
+                self.dead = f"the rules ran for more than {budget:.2g} s: a loop that never ends?"
                 self._finalizer()
                 raise _Stopped(self.dead)
 
