@@ -361,24 +361,7 @@ class _Loader:
             holder = furniture.get(support)
             if holder is None:
                 raise f(f"unknown furniture {support!r}")
-            if len(at) == 3:
-                x, y, z = _vec(at, 3, "at", f)
-            else:
-                x, y = _vec(at, 2, "at", f)
-                if inside:
-                    shelves = holder.kind.shelves
-                    shelf = spec.get("shelf", 0)
-                    if not shelves:
-                        raise f(f"{support} has no shelves to put things in (use on = {support!r})")
-                    if isinstance(shelf, bool) or not isinstance(shelf, int) or not 0 <= shelf < len(shelves):
-                        raise f(f"shelf must be a whole number from 0 to {len(shelves) - 1} ({support} has "
-                                f"{len(shelves)})")
-                    z = shelves[shelf]
-                else:
-                    top = top_under(holder, (x, y))
-                    if top is None:
-                        raise f(f"at {[x, y]} is not over the {support}")
-                    z = top
+            x, y, z = _resting_point(at, spec, holder, support, inside, f)
             pose = Pose.of((x, y, z + kind.size[2] / 2), yaw_quat(yaw))
             box = world_box(holder.pose, holder.kind.parts)
             if not box.holds_xy(pose.p):
@@ -558,3 +541,25 @@ class _Loader:
         if "robot" not in out:
             raise self.fail("start", None, "the start must place the robot")
         return out
+
+
+def _resting_point(at: Any, spec: dict[str, Any], holder: Placed, support: str, inside: bool,
+                   f: Any) -> tuple[float, float, float]:
+    """Where an object's base is: ``at`` in full, or its x, y on the holder's shelf or top."""
+    if len(at) == 3:
+        x, y, z = _vec(at, 3, "at", f)
+        return x, y, z
+    x, y = _vec(at, 2, "at", f)
+    if inside:
+        shelves = holder.kind.shelves
+        shelf = spec.get("shelf", 0)
+        if not shelves:
+            raise f(f"{support} has no shelves to put things in (use on = {support!r})")
+        if isinstance(shelf, bool) or not isinstance(shelf, int) or not 0 <= shelf < len(shelves):
+            raise f(f"shelf must be a whole number from 0 to {len(shelves) - 1} ({support} has "
+                    f"{len(shelves)})")
+        return x, y, shelves[shelf]
+    top = top_under(holder, (x, y))
+    if top is None:
+        raise f(f"at {[x, y]} is not over the {support}")
+    return x, y, top
