@@ -39,8 +39,14 @@ PRIMITIVES: dict[str, tuple[str, ...]] = {
     "POSSESS": ("OBJECT", "VALUE"),
     "LOC": ("OBJECT", "AT"),
     "DOING": ("ACTOR", "SCRIPT", "STEP"),
+    # Descriptions, fillers only (docs/gpsr.md): a person picked out by what they look like
+    # and where they are ("the person raising their left arm in the office"), and the answer
+    # to a question the robot must find out before it speaks ("how many drinks...").
+    "PERSON": ("NAME", "GESTURE", "POSE", "COLOUR", "GARMENT", "AT"),
+    "ANSWER": ("QUESTION", "OF"),
 }
 STATES = frozenset({"POSSESS", "LOC", "DOING"})
+DESCRIPTIONS = frozenset({"PERSON", "ANSWER"})
 _EXTRAS = frozenset({"INSTRUMENT", "MODE"})
 
 
