@@ -58,7 +58,7 @@ class Outcome:
 def gpsr_language(folder: Path = GPSR, scene: str = "kitchen") -> Language:
     """The scene's language with the GPSR arena vocabulary merged in as a second lexicon."""
     vocabulary = load_vocabulary(scene_dir(scene) / "vocabulary.toml").merged(load_gpsr_vocabulary(folder))
-    return Language(vocabulary, load_lexicon(vocabulary, scene_dir(scene) / "lexicon.toml"))
+    return Language(vocabulary, load_lexicon(vocabulary))
 
 
 def read_reference(path: Path = REFERENCE) -> list[tuple[str, tuple[str, ...]]]:

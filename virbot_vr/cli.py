@@ -237,6 +237,19 @@ def _import_csv(args: argparse.Namespace) -> int:
     return 0
 
 
+def _import_arena(args: argparse.Namespace) -> int:
+    """A competition's published word lists as a scene's vocabulary (docs/gpsr.md)."""
+    from .core.arena import import_arena
+    from .language.understanding import load_language
+
+    arena = import_arena(args.folder, args.out)
+    load_language(args.out)  # the vocabulary written must read back with the lexicon
+    print(f"{args.out}/vocabulary.toml: {len(arena.rooms)} rooms, {len(arena.locations)} locations "
+          f"({sum('placement' in w.categories for w in arena.locations)} placements), {len(arena.names)} names, "
+          f"{len(arena.classes)} object classes, {len(arena.objects)} objects")
+    return 0
+
+
 def _ask(args: argparse.Namespace, house: House | None = None) -> int:
     """Replay a trajectory silently (in ``house``, else one built for it), then answer
     questions about it."""
@@ -375,7 +388,9 @@ def _add_session_commands(sub: Any) -> None:
     p.add_argument("--explain", action="store_true", help="say why each hypothesis was kept or rejected")
     p.add_argument("--context", metavar="SCRIPT",
                    help="read the N-best list in this script's context (none: the house alone)")
-    p.add_argument("--scene", default="kitchen", help=argparse.SUPPRESS)
+    p.add_argument("--scene", default="kitchen", metavar="NAME|PATH",
+                   help="the scene whose words to read with: a name under scenes/ or a folder "
+                        "(e.g. one from import-arena)")
     p.set_defaults(func=_understand)
 
     p = sub.add_parser("demo", help="the main job: the bundled breakfast, end to end")
@@ -465,6 +480,12 @@ def _add_tool_commands(sub: Any) -> None:
     p.add_argument("--rate", type=_rate, metavar="HZ", help="frames per second (default: from the times)")
     p.add_argument("--out", type=Path, required=True, metavar="FILE.jsonl")
     p.set_defaults(func=_import_csv)
+
+    p = sub.add_parser("import-arena", help="a RoboCup@Home arena's published word lists as a scene's vocabulary")
+    p.add_argument("folder", type=Path, metavar="FOLDER",
+                   help="a competition repository's folder (maps/, names/, objects/ as published)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="the scene folder to write (e.g. scenes/eindhoven)")
+    p.set_defaults(func=_import_arena)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

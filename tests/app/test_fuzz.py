@@ -151,8 +151,9 @@ def home(tmp_path_factory: pytest.TempPathFactory) -> Path:
     scene = root / "scenes" / "kitchen"
     (scene / "stories").mkdir(parents=True)
     (scene / "trajectories").mkdir()
-    for f in ("vocabulary.toml", "lexicon.toml", "scene.toml"):
+    for f in ("vocabulary.toml", "scene.toml"):
         (scene / f).write_bytes((KITCHEN / f).read_bytes())
+    (root / "scenes" / "lexicon.toml").write_bytes((KITCHEN.parent / "lexicon.toml").read_bytes())
     return root
 
 
@@ -164,7 +165,7 @@ def test_fuzz_vocabulary(home: Path) -> None:
 def test_fuzz_lexicon(home: Path) -> None:
     vocabulary = load_vocabulary(KITCHEN / "vocabulary.toml")
     path = home / "scenes" / "kitchen" / "mutant-lexicon.toml"
-    fuzz("lexicon", (KITCHEN / "lexicon.toml").read_text(), _writer(path),
+    fuzz("lexicon", (KITCHEN.parent / "lexicon.toml").read_text(), _writer(path),
          lambda p: load_lexicon(vocabulary, p), 300)
 
 

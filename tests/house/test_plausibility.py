@@ -153,7 +153,7 @@ def test_a_lexicon_role_nobody_fills(tmp_path: Path) -> None:
     from virbot_vr.core.vocabulary import load_vocabulary
     from virbot_vr.language.lexicon import load_lexicon
 
-    text = (scene_dir() / "lexicon.toml").read_text()
+    text = (scene_dir().parent / "lexicon.toml").read_text()
     old = "(SPEAK (ACTOR ?actor) (OBJECT ?message) (TO ?person))"
     assert old in text
     bad = tmp_path / "lexicon.toml"

@@ -169,7 +169,7 @@ def test_bad_vocabulary_names_file_and_line(tmp_path: Path, text: str, where: st
 
 
 def test_bad_lexicon_frame_names_file_and_line(tmp_path: Path) -> None:
-    good = (data_path("scenes", "kitchen", "lexicon.toml")).read_text()
+    good = (data_path("scenes", "lexicon.toml")).read_text()
     broken = good.replace('(GRASP (ACTOR ?actor) (OBJECT ?object) (FROM ?source) (TO ?hands))',
                           '(GRASP (ACTOR ?actor) (OBJECT ?object) (FROM ?source) (TO ?hands)')
     line = next(i for i, row in enumerate(broken.splitlines(), 1) if "(TO ?hands)\"" in row and "GRASP" in row)
@@ -189,8 +189,8 @@ def test_check_reports_every_broken_file_and_exits_nonzero(tmp_path: Path, monke
                                                            capsys: pytest.CaptureFixture[str]) -> None:
     scene = tmp_path / "scenes" / "kitchen"
     scene.mkdir(parents=True)
-    for name in ("vocabulary.toml", "lexicon.toml"):
-        (scene / name).write_text(data_path("scenes", "kitchen", name).read_text())
+    (scene / "vocabulary.toml").write_text(data_path("scenes", "kitchen", "vocabulary.toml").read_text())
+    (scene.parent / "lexicon.toml").write_text(data_path("scenes", "lexicon.toml").read_text())
     (scene / "vocabulary.toml").write_text((scene / "vocabulary.toml").read_text() + "\n[pets]\ncat = {}\n")
     monkeypatch.setenv("VIRBOT_HOME", str(tmp_path))
     assert main(["check"]) == 2

@@ -56,7 +56,13 @@ def _language(path: Path, shared: _Shared) -> object:
     from ..core.vocabulary import load_vocabulary
     from ..language.lexicon import load_lexicon
 
-    return load_lexicon(load_vocabulary(path.parent / "vocabulary.toml"), path)
+    if path.parent.name != "scenes":  # a scene's own lexicon, read with its vocabulary
+        return load_lexicon(load_vocabulary(path.parent / "vocabulary.toml"), path)
+    # the lexicon every scene shares, read with each vocabulary that has no lexicon of its own
+    for vocabulary in sorted(path.parent.glob("*/vocabulary.toml")):
+        if not (vocabulary.parent / "lexicon.toml").is_file():
+            load_lexicon(load_vocabulary(vocabulary), path)
+    return None
 
 
 def _vocabulary(path: Path, shared: _Shared) -> object:
@@ -108,6 +114,7 @@ def _trajectory(path: Path, shared: _Shared) -> object:
 # (glob under the project, loader): every loader raises VirbotError for a mistake.
 CHECKS: list[tuple[str, Callable[[Path, _Shared], object]]] = [
     ("scenes/*/vocabulary.toml", _vocabulary),
+    ("scenes/lexicon.toml", _language),
     ("scenes/*/lexicon.toml", _language),
     ("scenes/*/scene.toml", _scene),
     ("scenes/*/stories/*.toml", _story),

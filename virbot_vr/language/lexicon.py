@@ -11,7 +11,7 @@ from typing import Any
 from ..core.cd import CD, parse_all, variables
 from ..core.english import plural
 from ..core.errors import VirbotError
-from ..core.files import display, load_toml, scene_dir
+from ..core.files import data_path, display, load_toml
 from ..core.vocabulary import Kind, Vocabulary, words
 
 ROLES = frozenset({"object", "place", "person", "companion", "source", "target", "message",
@@ -60,7 +60,7 @@ class Lexicon:
 
 def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
     """Read the verb lexicon; every mistake names the file and line."""
-    path = path or scene_dir() / "lexicon.toml"
+    path = path or data_path("scenes", "lexicon.toml")
     data, lines = load_toml(path)
     source = _Source(display(path), lines)
 

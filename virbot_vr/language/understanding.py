@@ -18,7 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..core.cd import CD, NIL, Filler, Quote, substitute, variables
-from ..core.files import scene_dir
+from ..core.errors import VirbotError
+from ..core.files import data_path, display, scene_dir
 from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary, load_vocabulary
 from .lexicon import DEICTICS, PREPOSITIONS, Lexicon, Verb, load_lexicon
 
@@ -386,10 +387,30 @@ class Language:
         return CD.of("SPEAK", actor="robot", object=Quote(self.lexicon.repeat), to=speaker)
 
 
-def load_language(scene: str = "kitchen", extra_vocabulary: Path | None = None) -> Language:
+def scene_folder(scene: str | Path) -> Path:
+    """The folder of a scene given by name (under scenes/) or, from a user, by path (an
+    imported arena anywhere); a path must be a folder holding a vocabulary.toml."""
+    if isinstance(scene, Path) or "/" in scene or scene in (".", ".."):
+        folder = Path(scene)
+        if not (folder / "vocabulary.toml").is_file():
+            raise VirbotError(f"no vocabulary.toml in {display(folder)} (a scene folder, e.g. "
+                              "one written by `virbot import-arena`)")
+        return folder
+    return scene_dir(scene)
+
+
+def lexicon_file(folder: Path) -> Path:
+    """The scene's own lexicon.toml if it has one, else the lexicon every scene shares:
+    the lexicon is English, the vocabulary is the house."""
+    own = folder / "lexicon.toml"
+    return own if own.is_file() else data_path("scenes", "lexicon.toml")
+
+
+def load_language(scene: str | Path = "kitchen", extra_vocabulary: Path | None = None) -> Language:
     """The language of a scene (its vocabulary and lexicon), read from its files on every
     call: whoever reads many sentences keeps the Language (a House does)."""
-    vocabulary = load_vocabulary(scene_dir(scene) / "vocabulary.toml")
+    folder = scene_folder(scene)
+    vocabulary = load_vocabulary(folder / "vocabulary.toml")
     if extra_vocabulary is not None:
         vocabulary = vocabulary.merged(load_vocabulary(extra_vocabulary))
-    return Language(vocabulary, load_lexicon(vocabulary, scene_dir(scene) / "lexicon.toml"))
+    return Language(vocabulary, load_lexicon(vocabulary, lexicon_file(folder)))
