@@ -484,7 +484,8 @@ def _add_tool_commands(sub: Any) -> None:
     p = sub.add_parser("import-arena", help="a RoboCup@Home arena's published word lists as a scene's vocabulary")
     p.add_argument("folder", type=Path, metavar="FOLDER",
                    help="a competition repository's folder (maps/, names/, objects/ as published)")
-    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="the scene folder to write (e.g. scenes/eindhoven)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR",
+                   help="the scene folder to write (e.g. scenes/eindhoven)")
     p.set_defaults(func=_import_arena)
 
 
