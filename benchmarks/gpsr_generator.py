@@ -15,7 +15,7 @@ import argparse
 import random
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 if __package__ in (None, ""):  # run as a script: the repository root holds virbot_vr
@@ -51,6 +51,8 @@ class _Thing:
     atom: str
     said: str
     pronoun: str
+    source: str | None = None
+    """The placement it was taken from: a later clause puts it somewhere else."""
 
 
 # ------------------------------------------------------------------ rulebook words (docs/gpsr.md)
@@ -128,9 +130,9 @@ VERBS = {
     "guide": ("guide", "escort", "lead", "take"),
     "greet": ("greet", "salute", "say hello to", "introduce yourself to"),
     "tell": ("tell", "say"),
-    "how-many": ("tell me how many", "let me know how many", "say how many", "report how many"),
+    "how-many": ("tell me how many", "let me know how many", "report to me how many"),
 }
-JOINERS = (" and ", " then ", " and then ", ", then ", ", and then ", " and after that ")
+JOINERS = ("and", "then", "and then", "and after that")
 
 
 def _a(phrase: str) -> str:
@@ -241,19 +243,16 @@ class _Generator:
         o = self.rng.choice(objects)
         return _Thing(o.name, f"the {self.said(o)}", "them" if _plural_looking(self.said(o)) else "it")
 
-    def gesture_or_pose(self, article: str = "the", plural: bool = False) -> tuple[str, dict[str, str]]:
-        """ "the waving person" / "sitting persons", and the PERSON slots it gives."""
-        table, slot = (GESTURES, "gesture") if self.rng.random() < 0.6 else (POSES, "pose")
+    def gesture_or_pose(self, article: str = "the", plural: bool = False,
+                        poses: float = 0.4) -> tuple[str, dict[str, str]]:
+        """ "the waving person" / "sitting persons" (a pose ``poses`` of the time), and the
+        PERSON slots it gives."""
+        table, slot = (POSES, "pose") if self.rng.random() < poses else (GESTURES, "gesture")
         atom = self.rng.choice(list(table))
         phrase = self.pick(table[atom][1 if plural else 0])
         if plural:
             return phrase, {slot: atom}
         return (f"{article} {phrase}" if article == "the" else _a(phrase)), {slot: atom}
-
-    def gesture(self, article: str = "the") -> tuple[str, dict[str, str]]:
-        atom = self.rng.choice(list(GESTURES))
-        phrase = self.pick(GESTURES[atom][0])
-        return (f"{article} {phrase}" if article == "the" else _a(phrase)), {"gesture": atom}
 
     def clothing(self, plural: bool = False) -> tuple[str, dict[str, str]]:
         """ "the person wearing a red shirt" / "people wearing red shirts"."""
@@ -269,13 +268,13 @@ class _Generator:
 
     # ---------------------------------------------------------------- object clauses
 
-    def go(self) -> _Clause:
-        to = self.destination()
+    def go(self, room: bool = False) -> _Clause:
+        to = self.word(self.rooms) if room else self.destination()
         return _Clause(f"{self.pick(VERBS['go'])} the {self.said(to)}", (_go(to.name),), "go")
 
     def take(self) -> tuple[_Clause, _Thing]:
         p = self.placement()
-        t = self.thing(p)
+        t = replace(self.thing(p), source=p.name)
         text = f"{self.pick(VERBS['take'])} {t.said} from the {self.said(p)}"
         return _Clause(text, (_act("GRASP", object=t.atom, from_=p.name, to="robot-hand"),), "take"), t
 
@@ -319,7 +318,7 @@ class _Generator:
             atom, noun = c.name, self.class_forms(c)[2]
         what, on = f"the {how} {noun}", f"on the {self.said(p)}"
         text = self.pick((f"tell me what is {what} {on}", f"tell me which is {what} {on}",
-                          f"tell me what {what} {on} is", f"say what is {what} {on}"))
+                          f"tell me what {what} {on} is", f"let me know which is {what} {on}"))
         cds = (_go(p.name), _look(atom), _speak(_answer(how, atom), "user"))
         return _Clause(text, cds, "tell-object-property")
 
@@ -331,7 +330,7 @@ class _Generator:
         return _Clause(text, (_act("GRASP", object=t.atom, to="robot-hand"),), "take")
 
     def place_it(self, t: _Thing) -> _Clause:
-        p = self.placement()
+        p = self.placement(avoid=t.source)
         text = f"{self.pick(VERBS['place']).format(it=t.pronoun)} the {self.said(p)}"
         return _Clause(text, (_act("PTRANS", object=t.atom, to=p.name),), "place")
 
@@ -345,7 +344,7 @@ class _Generator:
             text, slots = self.gesture_or_pose()
             whom, to = f"{text} in the {self.said(r)}", _person(**slots, at=r.name)
         else:
-            n, (r, prep) = self.word(self.names), self.place()
+            n, (r, prep) = self.word(self.names), self.place(avoid=t.source)
             whom, to = f"{self.said(n)} {prep} the {self.said(r)}", _person(name=n.name, at=r.name)
         return _Clause(f"{verb} {t.pronoun} to {whom}", (_act("ATRANS", object=t.atom, to=to),), "deliver")
 
@@ -395,7 +394,7 @@ class _Generator:
         who = _person(at=here.name)
         what = f"the {info} of the person {prep} the {self.said(here)}"
         if self.rng.random() < 0.5:
-            text, to = self.pick((f"tell me {what}", f"tell me what is {what}", f"say {what}")), "user"
+            text, to = self.pick((f"tell me {what}", f"tell me what is {what}", f"let me know {what}")), "user"
         else:
             there, prep2 = self.place(avoid=here.name)
             to = _person(at=there.name)
@@ -406,20 +405,21 @@ class _Generator:
         """Saying one of the talk items to ``whom``: the words and the SPEAK's OBJECT."""
         atom = self.rng.choice(list(TALK))
         as_object, as_clause = TALK[atom]
-        if as_object and self.rng.random() < 0.5:
-            return f"{self.pick(VERBS['tell'])} {self.pick(as_object)} to {whom}", _answer(atom)
+        if as_object and self.rng.random() < 0.5:  # "tell the time to them" is not said
+            verb = "say" if whom == "them" else self.pick(VERBS["tell"])
+            return f"{verb} {self.pick(as_object)} to {whom}", _answer(atom)
         return f"tell {whom} {self.pick(as_clause)}", _answer(atom)
 
     def talk(self) -> _Clause:
         r = self.word(self.rooms)
-        text, slots = self.gesture()
+        text, slots = self.gesture_or_pose(poses=0)
         who = _person(**slots, at=r.name)
         said, what = self.talk_words(f"{text} in the {self.said(r)}")
         return _Clause(said, (_speak(what, who),), "talk")
 
     def answer(self) -> _Clause:
         r = self.word(self.rooms)
-        text, slots = self.gesture()
+        text, slots = self.gesture_or_pose(poses=0)
         who = _person(**slots, at=r.name)
         quiz = self.pick(("the question of", "the quiz of", "a question of", "a quiz of", "a question from"))
         return _Clause(f"answer {quiz} {text} in the {self.said(r)}", (_speak(_answer("question"), who),), "answer")
@@ -493,16 +493,12 @@ class _Generator:
             first, t = self.find_object(room=True)
             return [first, *self.object_follow_ups(t, taken=False)]
         if roll < 0.85:
-            go = self.go_room()
+            go = self.go(room=True)
             first, t = self.find_object(room=False)
             return [go, first, *(self.object_follow_ups(t, taken=False) if self.rng.random() < 0.6 else [])]
         maker = self.pick(("find", "meet", "greet"))
         clause, who = {"find": self.find_person, "meet": self.meet, "greet": self.greet}[maker]()
         return [clause, *self.person_follow_ups(who)]
-
-    def go_room(self) -> _Clause:
-        r = self.word(self.rooms)
-        return _Clause(f"{self.pick(VERBS['go'])} the {self.said(r)}", (_go(r.name),), "go")
 
     def single(self) -> _Clause:
         makers: tuple[Callable[[], _Clause], ...] = (
@@ -513,14 +509,21 @@ class _Generator:
         return self.rng.choice(makers)()
 
     def join(self, clauses: list[_Clause]) -> str:
-        """The clauses as one command: "A and B", "A then B", "A, B and then C"."""
+        """The clauses as one command: "A and B", "A, then B", "A, B and then C", or now and
+        then two sentences ("Find the waving person in the office. Then follow them.")."""
         texts = [c.text for c in clauses]
+        if self.rng.random() < 0.05:
+            texts[0] = "please " + texts[0]
+        if len(texts) > 1 and self.rng.random() < 0.06:
+            rest = self.chain([self.pick(("then ", "after that, ", "")) + texts[1], *texts[2:]])
+            return f"{texts[0][0].upper()}{texts[0][1:]}. {rest[0].upper()}{rest[1:]}."
+        return self.chain(texts)
+
+    def chain(self, texts: list[str]) -> str:
         if len(texts) >= 3 and self.rng.random() < 0.4:
             return ", ".join(texts[:-1]) + self.pick((" and ", ", and ", " and then ", ", then ")) + texts[-1]
-        out = texts[0]
-        for t in texts[1:]:
-            out += self.pick(JOINERS) + t
-        return out
+        joiners = self.rng.sample(JOINERS, len(texts) - 1)  # never "and then ... and then"
+        return texts[0] + "".join(f"{self.pick((' ', ' ', ', '))}{j} {t}" for j, t in zip(joiners, texts[1:]))
 
 
 def generate(arena: Arena, seed: int, count: int) -> list[Item]:
@@ -530,8 +533,6 @@ def generate(arena: Arena, seed: int, count: int) -> list[Item]:
     for _ in range(count):
         clauses = gen.command()
         text = gen.join(clauses)
-        if gen.rng.random() < 0.05:
-            text = "please " + text
         cds = tuple(parse_all("\n".join(cd for c in clauses for cd in c.cds), "<generated>"))
         items.append(Item(text, cds, "+".join(c.kind for c in clauses)))
     return items
