@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import re
 import unicodedata
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -79,8 +80,7 @@ def read_arena(folder: Path) -> Arena:
                  _rows(folder / FILES["locations"], 2)]
     names = [Word(atom(n), _said(n), line, ("person",)) for line, n, _ in _rows(folder / FILES["names"], 1)]
     classes, objects = _objects(folder / FILES["objects"])
-    arena = Arena(folder, *(_unique(ws) for ws in (rooms, [w for w in locations if w], names)),
-                  tuple(classes), tuple(objects))
+    arena = Arena(folder, _unique(rooms), _unique(locations), _unique(names), tuple(classes), tuple(objects))
     _no_clashes(arena)
     return arena
 
@@ -151,7 +151,7 @@ def _objects(path: Path) -> tuple[list[Word], list[Word]]:
     return classes, objects
 
 
-def _unique(ws: list[Word | None]) -> tuple[Word, ...]:
+def _unique(ws: Sequence[Word | None]) -> tuple[Word, ...]:
     """The list without repeats (a published list may name someone twice)."""
     seen: dict[str, Word] = {}
     for w in ws:

@@ -15,13 +15,20 @@ from ..core.files import data_path, display, load_toml
 from ..core.vocabulary import Kind, Vocabulary, words
 
 ROLES = frozenset({"object", "place", "person", "companion", "source", "target", "message",
-                   "subject", "purpose"})
-FRAME_VARIABLES = frozenset({f"?{r}" for r in ROLES} | {"?actor", "?speaker", "?hands"})
+                   "subject", "purpose", "question"})
+FRAME_VARIABLES = frozenset({f"?{r}" for r in ROLES - {"question"}} | {"?actor", "?speaker", "?hands", "?answer",
+                                                                       "?listener"})
 """What a frame's CD may say with a variable: a role, who acts, who speaks, the actor's hands
-(:meth:`Language._clause_cds` fills exactly these). Any other ``?word`` would stay unfilled and
-become NIL: a robot saying "NIL" for a misspelt ``?mesage``."""
+(:meth:`Language._clause_cds` fills exactly these; ``?answer`` is the ANSWER to the clause's
+``question``, of its target; ``?listener`` the last person an earlier clause named, else
+the speaker: "find the waving person and answer a quiz" answers that person). Any other
+``?word`` would stay unfilled and become NIL: a robot saying "NIL" for a misspelt ``?mesage``."""
 PREPOSITIONS = ("goal", "source", "with", "for", "transparent")
 DEICTICS = ("place_deictic", "thing_deictic", "person_deictic")
+DESCRIBING = ("gesture", "pose", "colour", "garment", "info", "compare", "talk")
+"""[describe] tables of phrases (atom = what people say), each a token kind of its own."""
+_DESCRIBE_LISTS = ("heads", "at", "wearing", "any_object")
+"""[describe] lists of words that are properties of words, not tokens of their own."""
 _WORD_LISTS = ("ignore", *PREPOSITIONS, *DEICTICS, "speaker", "robot", "clause", "anaphoric",
                "yes_no", "determiners")
 
@@ -34,6 +41,8 @@ class Frame:
     cds: tuple[CD, ...]
     """Usually one CD; a few readings are a short sequence ("look for X in R": go to R, then
     look), written one after the other in the frame's ``cd``."""
+    uses: frozenset[str] = frozenset()
+    """The variables its CDs mention (worked out once: every sentence asks)."""
 
 
 @dataclass(frozen=True)
@@ -42,6 +51,9 @@ class Verb:
     frames: tuple[Frame, ...]
     message: bool = False
     """True for tell/say: the words after the verb are the quoted message."""
+    asks: str = ""
+    """The question the verb itself asks (``count`` for "how many"), when a frame speaks an
+    ``?answer``; otherwise a word of the clause says it ("the lightest", "the name")."""
 
 
 @dataclass(frozen=True)
@@ -49,13 +61,29 @@ class Lexicon:
     """Phrase table, verbs and replies, read from the lexicon file and the vocabulary."""
 
     phrases: dict[tuple[str, ...], tuple[str, str]] = field(hash=False)
-    longest: int
+    longest: dict[str, int] = field(hash=False)
+    """The most words of a phrase starting with each word (the reader tries no longer ones)."""
     verbs: dict[str, Verb] = field(hash=False)
     repeat: str
     anaphoric: frozenset[str]
     determiners: frozenset[str] = frozenset()
     """Words after which a name must follow ("the ..."): an unknown word there is a thing
     nobody here knows, so the hypothesis makes no sense (misheard "the farther")."""
+    describe: Describe = field(default_factory=lambda: Describe())
+    """How people are described and what questions ask ([describe])."""
+
+
+@dataclass(frozen=True)
+class Describe:
+    """The [describe] section's lists: which words head a person description, which put a
+    person somewhere, which introduce clothing, which mean any object; and the colours by
+    their words (an arena's "orange" fruit is still a colour in "an orange coat")."""
+
+    heads: frozenset[str] = frozenset()
+    at: frozenset[str] = frozenset()
+    wearing: frozenset[str] = frozenset()
+    any_object: frozenset[str] = frozenset()
+    colours: dict[str, str] = field(default_factory=dict, hash=False)
 
 
 def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
@@ -64,11 +92,12 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
     data, lines = load_toml(path)
     source = _Source(display(path), lines)
 
-    known = set(data) - {"words", "verbs", "replies"}
+    known = set(data) - {"words", "verbs", "replies", "describe"}
     if known:
         raise source.fail(f"unknown section [{sorted(known)[0]}]", f"[{sorted(known)[0]}")
     word_lists = _word_lists(data, source)
     _add_names_and_words(vocabulary, word_lists, source)
+    describe = _describe(data.get("describe", {}), source)
 
     verbs: dict[str, Verb] = {}
     for name, spec in data.get("verbs", {}).items():
@@ -77,9 +106,12 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
     if not isinstance(repeat, str):
         raise VirbotError("[replies] needs repeat = \"...\" (what the robot says when lost)", source.where, None)
     phrases = source.phrases
-    return Lexicon(phrases, max(len(k) for k in phrases), verbs, repeat,
+    longest: dict[str, int] = {}
+    for key in phrases:
+        longest[key[0]] = max(longest.get(key[0], 0), len(key))
+    return Lexicon(phrases, longest, verbs, repeat,
                    frozenset(words(w) for w in word_lists.get("anaphoric", [])),
-                   frozenset(words(w) for w in word_lists.get("determiners", [])))
+                   frozenset(words(w) for w in word_lists.get("determiners", [])), describe)
 
 
 @dataclass
@@ -143,6 +175,40 @@ def _add_names_and_words(vocabulary: Vocabulary, word_lists: dict[str, Any], sou
             source.add(phrase, kind, words(phrase), f'"{phrase}"')
 
 
+def _describe(table: object, source: _Source) -> Describe:
+    """The [describe] section: phrase tables into the phrase table (a name of the house keeps
+    its meaning), word lists as properties."""
+    if not isinstance(table, dict):
+        raise source.fail("[describe] must be a table", "[describe]")
+    lists: dict[str, frozenset[str]] = {}
+    colours: dict[str, str] = {}
+    for kind, spec in table.items():
+        if kind in _DESCRIBE_LISTS:
+            if not isinstance(spec, list) or not all(isinstance(x, str) for x in spec):
+                raise source.fail(f"{kind} must be a list of strings", f"{kind} =")
+            lists[kind] = frozenset(words(x) for x in spec)
+            if kind == "wearing":  # a word of its own unless it is a preposition too ("in a red coat")
+                for x in spec:
+                    if tuple(words(x).split()) not in source.phrases:
+                        source.add(x, "wearing", words(x), f'"{x}"')
+            continue
+        if kind not in DESCRIBING:
+            raise source.fail(f"unknown [describe] entry {kind!r} (known: {', '.join(DESCRIBING + _DESCRIBE_LISTS)})",
+                              f"{kind} =")
+        if not isinstance(spec, dict):
+            raise source.fail(f"{kind} must be a table of atom = [phrases]", f"{kind} =")
+        for atom_, phrases in spec.items():
+            if not isinstance(phrases, list) or not phrases or not all(isinstance(x, str) for x in phrases):
+                raise source.fail(f"{kind}.{atom_}: needs a non-empty list of phrases", f"{atom_} =")
+            for phrase in phrases:
+                if kind == "colour":
+                    colours[words(phrase)] = atom_
+                if source.phrases.get(tuple(words(phrase).split()), ("", ""))[0] != "entity":
+                    source.add(phrase, kind, atom_, f'"{phrase}"')
+    return Describe(lists.get("heads", frozenset()), lists.get("at", frozenset()),
+                    lists.get("wearing", frozenset()), lists.get("any_object", frozenset()), colours)
+
+
 def _read_verb(name: str, spec: object, source: _Source) -> Verb:
     """One [verbs.NAME] table: its frames, and its words added to the phrase table."""
     head = f"[verbs.{name}]"
@@ -155,7 +221,10 @@ def _read_verb(name: str, spec: object, source: _Source) -> Verb:
     frames = [_read_frame(name, f, head_line, source) for f in spec.get("frames", [])]
     if not frames:
         raise source.fail(f"verb {name}: needs at least one frame", head)
-    verb = Verb(name, tuple(frames), bool(spec.get("message", False)))
+    asks = spec.get("asks", "")
+    if not isinstance(asks, str):
+        raise source.fail(f"verb {name}: asks must be an atom (the question, e.g. \"count\")", head)
+    verb = Verb(name, tuple(frames), bool(spec.get("message", False)), asks)
     for w in spec["words"]:
         source.add(w, "verb", name, f'"{w}"')
     return verb
@@ -185,4 +254,4 @@ def _read_frame(name: str, f: object, head_line: int, source: _Source) -> Frame:
     if bad:
         raise VirbotError(f"verb {name}: unknown role {bad[0]!r} (roles: {', '.join(sorted(ROLES))})",
                           where, line)
-    return Frame(frozenset(needs), cds)
+    return Frame(frozenset(needs), cds, frozenset().union(*(variables(cd) for cd in cds)))

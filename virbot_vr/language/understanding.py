@@ -17,24 +17,13 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..core.cd import CD, NIL, Filler, Quote, substitute, variables
+from ..core.cd import CD, NIL, Filler, Quote, substitute
 from ..core.errors import VirbotError
 from ..core.files import data_path, display, scene_dir
 from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary, load_vocabulary
-from .lexicon import DEICTICS, PREPOSITIONS, Lexicon, Verb, load_lexicon
-
-
-@dataclass(frozen=True)
-class Token:
-    """A word or phrase of the sentence, recognised as one thing."""
-
-    kind: str
-    """entity, verb, unknown, or one of the lexicon's word lists (goal, thing_deictic...)."""
-    value: str
-    """The entity's or verb's canonical name; the words themselves otherwise."""
-    start: int
-    end: int
-    """Word positions [start, end) in the normalised sentence."""
+from .descriptions import describe
+from .lexicon import DEICTICS, FRAME_VARIABLES, PREPOSITIONS, Lexicon, Verb, load_lexicon
+from .tokens import Token
 
 
 @dataclass(frozen=True)
@@ -84,25 +73,32 @@ def normalise(text: str) -> list[str]:
 class _Roles:
     """The roles one clause provides; None means absent, NIL means deictic."""
 
-    objects: list[str] = field(default_factory=list)
-    goal_place: str | None = None
-    bare_place: str | None = None
-    goal_person: str | None = None
-    bare_person: str | None = None
-    companion: str | None = None
-    source: str | None = None
-    target: str | None = None
-    subject: str | None = None
+    objects: list[Filler] = field(default_factory=list)
+    goal_place: Filler | None = None
+    bare_place: Filler | None = None
+    goal_person: Filler | None = None
+    bare_person: Filler | None = None
+    companion: Filler | None = None
+    source: Filler | None = None
+    target: Filler | None = None
+    subject: Filler | None = None
     message: str | None = None
-    purpose: str | None = None
+    purpose: Filler | None = None
+    question: str | None = None
+    """What a question asks (count, name, lightest, time...): the ANSWER to find out."""
 
-    def values(self) -> dict[str, str | None]:
+    def values(self) -> dict[str, Filler | None]:
         return {
             "place": self.goal_place if self.goal_place is not None else self.bare_place,
             "person": self.goal_person if self.goal_person is not None else self.bare_person,
             "companion": self.companion, "source": self.source, "target": self.target,
             "subject": self.subject, "message": self.message, "purpose": self.purpose,
+            "question": self.question,
         }
+
+
+_UNSET: dict[str, Filler] = dict.fromkeys(FRAME_VARIABLES, NIL)
+"""Every variable a frame may use, NIL until the sentence fills it."""
 
 
 class Language:
@@ -116,7 +112,7 @@ class Language:
     def tokens(self, ws: Sequence[str]) -> list[Token]:
         phrases, out, i = self.lexicon.phrases, [], 0
         while i < len(ws):
-            for n in range(min(self.lexicon.longest, len(ws) - i), 0, -1):
+            for n in range(min(self.lexicon.longest.get(ws[i], 0), len(ws) - i), 0, -1):
                 hit = phrases.get(tuple(ws[i:i + n]))
                 if hit:
                     out.append(Token(hit[0], hit[1], i, i + n))
@@ -144,7 +140,7 @@ class Language:
     def read(self, hypothesis: str, speaker: str = "user") -> Reading:
         """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
         ws = normalise(hypothesis)
-        toks = self.tokens(ws)
+        toks = describe(self.tokens(ws), ws, self.lexicon, self.vocabulary)
         ignored = tuple(t.value for t in toks if t.kind == "unknown")
         clauses = self._clauses(toks)
         if not any(t.kind == "verb" for t in toks):
@@ -154,12 +150,17 @@ class Language:
             return Reading(hypothesis, (), f"{unnamed!r} names nothing in the house", ignored)
         cds: list[CD] = []
         last_object: str | None = None
+        listener: Filler = speaker
         asks = bool(toks) and toks[0].kind == "yes_no"
         for clause in clauses:
-            got, problem = self._clause_cds(clause, ws, speaker, last_object)
+            got, problem = self._clause_cds(clause, ws, speaker, last_object, listener)
             if problem:
                 return Reading(hypothesis, tuple(cds), problem, ignored)
             cds.extend(cd.with_slot("MODE", "?") if asks else cd for cd in got)
+            # Whom a later "answer a quiz" or "say the time" is for: the last person named
+            for t in clause:
+                if t.kind == "described" or (t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.PERSON):
+                    listener = self._person(t, speaker) or listener
             for cd in got:
                 # What "it" means next: the thing moved or grasped, or the thing looked for
                 # ("look for the cloth and deliver it to me": ATTEND's TO).
@@ -191,13 +192,18 @@ class Language:
         recognisers give no commas ("go to the table look for the cloth and deliver it"),
         except after tell/say, whose words up to the next "and" are the message."""
         parts: list[list[Token]] = [[]]
+        asked = False  # the tell/say clause so far holds a question ("tell them the time"): it is complete
         for t in toks:
             if t.kind == "clause":
                 parts.append([])
+                asked = False
             elif t.kind != "ignore":
                 first = next((x for x in parts[-1] if x.kind == "verb"), None)
-                if t.kind == "verb" and first is not None and not self.lexicon.verbs[first.value].message:
+                if t.kind == "verb" and first is not None and (not self.lexicon.verbs[first.value].message
+                                                               or (asked and t.value != "describe")):
                     parts.append([])
+                    asked = False
+                asked = asked or t.kind in ("talk", "info", "compare")
                 parts[-1].append(t)
         merged: list[list[Token]] = []
         for part in parts:
@@ -211,7 +217,7 @@ class Language:
 
     # -- steps 1 and 2 for one clause
     def _clause_cds(self, clause: list[Token], ws: list[str], speaker: str,
-                    last_object: str | None) -> tuple[list[CD], str]:
+                    last_object: str | None, listener: Filler) -> tuple[list[CD], str]:
         verb_at = next((i for i, t in enumerate(clause) if t.kind == "verb"), None)
         if verb_at is None:
             return [], "a clause without a verb"
@@ -225,8 +231,9 @@ class Language:
         if verb.message:
             after = self._take_message(verb, after, ws, roles, speaker)
         self._fill(after, roles, speaker, last_object)
+        roles.question = roles.question or verb.asks or None
         values = roles.values()
-        objects: list[str | None] = [*roles.objects] or [None]
+        objects: list[Filler | None] = [*roles.objects] or [None]
         present = {k for k, v in values.items() if v is not None}
         if roles.objects:
             present.add("object")
@@ -234,7 +241,7 @@ class Language:
         # "push the chair" pushes the chair; "look at the tv" is no "look for X in R".
         bare_target = roles.goal_place is None and values["place"] == roles.target
         for frame in verb.frames:
-            uses = set().union(*(variables(cd) for cd in frame.cds))
+            uses = frame.uses
             have = present - {"place"} if "?target" in uses and bare_target else present
             if frame.needs <= have:
                 break
@@ -243,20 +250,26 @@ class Language:
         if "?target" in uses and bare_target:
             values["place"] = None
         actor = roles.subject or "robot"
-        entry = self.vocabulary.entries.get(actor)
-        base: dict[str, Filler] = {"?actor": actor, "?speaker": speaker,
+        entry = self.vocabulary.entries.get(actor) if isinstance(actor, str) else None
+        base: dict[str, Filler] = {"?actor": actor, "?speaker": speaker, "?listener": listener,
                 "?hands": entry.hands if entry and entry.hands else f"{actor}-hands",
                 **{f"?{k}": (NIL if v is None else v) for k, v in values.items()}}
         if roles.message is not None:
             base["?message"] = Quote(roles.message)
+        base["?answer"] = NIL
+        if roles.question is not None:
+            asked = values["target"] if "?target" in uses or "?answer" in uses else None
+            base["?answer"] = CD("ANSWER", (("QUESTION", roles.question),
+                                            *((("OF", asked),) if asked not in (None, NIL) else ())))
         cds = []
         for obj in (objects if "?object" in uses else objects[:1]):
             for template in frame.cds:
-                bound = substitute(template, {**base, "?object": NIL if obj is None else obj})
-                cds.append(substitute(bound, {v: NIL for v in variables(bound)}))
+                cds.append(substitute(template, {**_UNSET, **base, "?object": NIL if obj is None else obj}))
         return cds, ""
 
-    def _person(self, t: Token, speaker: str) -> str | None:
+    def _person(self, t: Token, speaker: str) -> Filler | None:
+        if t.kind == "described":
+            return t.cd
         if t.kind == "speaker":
             return speaker
         if t.kind == "robot":
@@ -267,7 +280,7 @@ class Language:
 
     def _names_person(self, t: Token, speaker: str) -> bool:
         """A word for a person, named or not ("Mary", "me", "the person", "waving")."""
-        return (self._person(t, speaker) is not None or t.kind == "person_deictic"
+        return (self._person(t, speaker) is not None or t.kind in ("person_deictic", "described")
                 or (t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.GESTURE))
 
     def _take_message(self, verb: Verb, after: list[Token], ws: list[str], roles: _Roles,
@@ -276,6 +289,8 @@ class Language:
         message; the message keeps the words as said."""
         rest = list(after)
         recipient: list[Token] = []
+        if any(t.kind in ("info", "compare", "talk") or (t.kind, t.value) == ("verb", "describe") for t in after):
+            return rest  # "tell me the name of ...", "say the time to ...": a question, no message
         if rest and self._person(rest[0], speaker):          # tell PERSON ...
             recipient, rest = rest[:1], rest[1:]
         else:                                                 # say ... to PERSON
@@ -306,7 +321,13 @@ class Language:
 
     def _fill(self, toks: list[Token], roles: _Roles, speaker: str, last_object: str | None) -> None:
         prep: str | None = None
+        asking = False
         for t in toks:
+            if t.kind in ("info", "compare", "talk"):
+                # "the name of P", "the lightest drink": what follows is what is asked about
+                roles.question = roles.question or t.value
+                roles.target, asking = None, t.kind != "talk"
+                continue
             if t.kind in PREPOSITIONS:
                 prep = None if t.kind == "transparent" else t.kind
                 continue
@@ -314,6 +335,12 @@ class Language:
                 continue
             value, role = self._mention(t, speaker, last_object)
             if role is None:
+                continue
+            if asking:
+                roles.target, asking = value, False
+                if role == Role.OBJECT and value not in roles.objects:
+                    roles.objects.append(value)
+                prep = None
                 continue
             if prep is None and roles.target is None:
                 roles.target = value
@@ -338,8 +365,12 @@ class Language:
                     roles.objects.append(value)
             prep = None
 
-    def _mention(self, t: Token, speaker: str, last_object: str | None) -> tuple[str, Role | None]:
+    def _mention(self, t: Token, speaker: str, last_object: str | None) -> tuple[Filler, Role | None]:
         """(value, role) of something named or pointed at; None for a word that names nothing."""
+        if t.kind == "described" and t.cd is not None:
+            return t.cd, Role.PERSON
+        if t.kind == "any_object":
+            return t.value, Role.OBJECT
         if t.kind == "entity":
             return t.value, self.vocabulary.role(t.value)
         if t.kind in ("speaker", "robot"):

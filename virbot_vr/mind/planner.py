@@ -17,7 +17,7 @@ from typing import Protocol
 
 import networkx as nx
 
-from ..core.cd import CD, NIL, Quote
+from ..core.cd import ASK, CD, NIL, Filler, Quote
 from ..core.english import number, where_is
 from ..core.errors import VirbotError
 from ..core.events import Event
@@ -250,8 +250,7 @@ class Execution:
         planner._assert_world(self.world)
         values = {}
         for k in ("actor", "object", "from", "to"):
-            v = goal.get(k.upper())
-            values[k] = v.text if isinstance(v, Quote) else v if isinstance(v, str) else NIL
+            values[k] = _atom(goal.get(k.upper()))
         rb.assert_fact("goal", id=gid, primitive=goal.primitive, **values)
         self._decide(t)
 
@@ -310,3 +309,17 @@ class Execution:
                 self._decide(t)
         out, self._events = self._events, []
         return out
+
+
+def _atom(v: Filler) -> str:
+    """What the rules receive for a slot: a quote's words, an atom; of a description, the
+    person's name (the rules know people by name) or NIL; an answer still to find out is the
+    question's unknown, ``?``."""
+    if isinstance(v, Quote):
+        return v.text
+    if isinstance(v, CD):
+        if v.primitive == "ANSWER":
+            return ASK
+        name = v.get("NAME") if v.primitive == "PERSON" else NIL
+        return name if isinstance(name, str) else NIL
+    return v

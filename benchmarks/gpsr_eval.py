@@ -1,0 +1,192 @@
+"""RoboCup@Home GPSR commands (2024 rulebook onward) scored slot by slot, per arena and kind.
+
+Each arena's published word lists are imported as a scene of their own (``virbot
+import-arena``) and its commands read with that scene's language. Two sources of labelled
+commands, written apart from the language module (docs/gpsr.md fixes the labels):
+
+- **dev**: ``benchmarks/gpsr_generator.py`` (seed 1), the split tuned on; and a **fresh seed**
+  (seed 2, the same generator's commands never looked at);
+- **test**: ``benchmarks/data/gpsr/test/*.txt``, written by hand before any tuning and frozen
+  (items are added, never edited or removed), paraphrases included.
+
+A command is right when its CDs equal the label's, in order (primitive and every slot;
+slots may come in any order, NIL ones count as absent). The slot table says which slot goes
+wrong, and the confusion lines what was given for what. Goals (exit 1 when missed): >= 99% of
+generated commands on every arena, >= 95% of the test split, no crash.
+
+    .venv/bin/python benchmarks/gpsr_eval.py [--count N] [--show N] [--arenas DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from collections import Counter
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from gpsr_generator import generate  # noqa: E402
+
+from virbot_vr.core.arena import import_arena, read_arena  # noqa: E402
+from virbot_vr.core.cd import CD, NIL, Filler, parse_all  # noqa: E402
+from virbot_vr.core.errors import VirbotError  # noqa: E402
+from virbot_vr.language.understanding import Language, load_language  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+SHARED = HERE.parent.parent / "shared" / "benchmarks" / "gpsr" / "arenas"
+"""The competitions' arenas (read from ../shared, never copied into the project)."""
+OWN = HERE / "data" / "gpsr" / "arenas"
+"""Arenas of the project's own, in the published layout."""
+TEST = HERE / "data" / "gpsr" / "test"
+GOAL_GENERATED, GOAL_TEST = 0.99, 0.95
+
+
+@dataclass(frozen=True)
+class Labelled:
+    command: str
+    cds: tuple[CD, ...]
+    kind: str
+    arena: str
+    where: str
+
+
+def read_labelled(path: Path) -> list[Labelled]:
+    """The labelled-command format of docs/gpsr.md; a mistake is an error at file:line."""
+    items: list[Labelled] = []
+    arena = kind = ""
+    command: tuple[str, int] | None = None
+    cds: list[CD] = []
+
+    def close() -> None:
+        if command is not None:
+            items.append(Labelled(command[0], tuple(cds), kind, arena, f"{path}:{command[1]}"))
+
+    for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        if line[0] in " \t":
+            if command is None:
+                raise VirbotError("a CD line before any command", str(path), n)
+            cds.extend(parse_all(line.strip(), f"{path}:{n}"))
+        elif line.startswith("@arena "):
+            arena = line.split(None, 1)[1].strip()
+        elif line.startswith("@kind "):
+            kind = line.split(None, 1)[1].strip()
+        else:
+            close()
+            command, cds = (line.strip(), n), []
+    close()
+    return items
+
+
+@dataclass(frozen=True)
+class Scored:
+    item: Labelled
+    got: tuple[CD, ...]
+    problem: str
+
+    @property
+    def right(self) -> bool:
+        return tuple(self.got) == tuple(self.item.cds) and (bool(self.item.cds) or bool(self.problem))
+
+
+def score(language: Language, items: Iterable[Labelled]) -> list[Scored]:
+    out = []
+    for item in items:
+        r = language.read(item.command)
+        out.append(Scored(item, r.cds if r.ok else (), r.problem))
+    return out
+
+
+def _slots(cd: CD | None) -> dict[str, Filler]:
+    if cd is None:
+        return {}
+    return {"primitive": cd.primitive, **{n: v for n, v in cd.slots if v != NIL}}
+
+
+def slot_tally(scored: Sequence[Scored]) -> tuple[Counter[str], Counter[str], Counter[tuple[str, str, str]]]:
+    """Per slot: how often the label has it, how often it was given right, and (slot, want,
+    got) for each wrong one; CDs are compared position by position."""
+    have: Counter[str] = Counter()
+    right: Counter[str] = Counter()
+    wrong: Counter[tuple[str, str, str]] = Counter()
+    for s in scored:
+        for i, want in enumerate(s.item.cds):
+            got = s.got[i] if i < len(s.got) else None
+            w, g = _slots(want), _slots(got)
+            for slot in w.keys() | g.keys():
+                have[slot] += slot in w
+                if w.get(slot) == g.get(slot):
+                    right[slot] += 1
+                else:
+                    wrong[(slot, str(w.get(slot, NIL)), str(g.get(slot, NIL)))] += 1
+    return have, right, wrong
+
+
+def report(title: str, scored: Sequence[Scored], show: int) -> float:
+    n = len(scored)
+    ok = sum(s.right for s in scored)
+    share = ok / n if n else 1.0
+    print(f"\n{title}: {ok}/{n} right ({100 * share:.1f}%)")
+    kinds: Counter[str] = Counter(s.item.kind.split("+")[0] for s in scored)
+    good: Counter[str] = Counter(s.item.kind.split("+")[0] for s in scored if s.right)
+    print("  by first clause: " + ", ".join(f"{k} {good[k]}/{kinds[k]}" for k in sorted(kinds)))
+    have, right, wrong = slot_tally(scored)
+    missed = Counter(slot for (slot, _, _), c in wrong.items() for _ in range(c))
+    print("  slots right: " + ", ".join(f"{k} {right[k]}/{right[k] + missed[k]}" for k in sorted(have | right)))
+    for (slot, want, got), c in wrong.most_common(show):
+        print(f"    {c:4d}  {slot}: want {want[:70]}  got {got[:70]}")
+    for s in [s for s in scored if not s.right][:show]:
+        print(f"  BAD {s.item.where}  {s.item.command}")
+        print("      want " + " ".join(map(str, s.item.cds)))
+        print("      got  " + (" ".join(map(str, s.got)) or f"({s.problem})"))
+    return share
+
+
+def arenas(folder: Path | None) -> dict[str, Path]:
+    roots = [folder] if folder else [SHARED, OWN]
+    return {p.name: p for root in roots if root.is_dir() for p in sorted(root.iterdir()) if p.is_dir()}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="virbot eval gpsr", description=__doc__.split("\n")[0])
+    ap.add_argument("--count", type=int, default=1000, help="generated commands per arena and seed")
+    ap.add_argument("--show", type=int, default=0, help="print this many failures and confusions of dev")
+    ap.add_argument("--show-test", type=int, default=0, help="the same for the test split (not for tuning)")
+    ap.add_argument("--arenas", type=Path, help="a folder of arena folders (default: ../shared and the project's own)")
+    args = ap.parse_args(argv)
+    missed: list[str] = []
+    tests: dict[str, list[Labelled]] = {}
+    for path in sorted(TEST.glob("*.txt")):
+        for it in read_labelled(path):
+            tests.setdefault(it.arena, []).append(it)
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, folder in arenas(args.arenas).items():
+            import_arena(folder, Path(tmp) / name)
+            language = load_language(Path(tmp) / name)
+            arena = read_arena(folder)
+            for split, seed in (("dev", 1), ("fresh seed", 2)):
+                items = [Labelled(i.command, i.cds, i.kind, name, f"seed {seed} #{k}")
+                         for k, i in enumerate(generate(arena, seed, args.count))]
+                t0 = time.perf_counter()
+                scored = score(language, items)
+                rate = len(items) / (time.perf_counter() - t0)
+                share = report(f"{name} {split} (generated, seed {seed}; {rate:,.0f} commands/s)", scored,
+                               args.show if split == "dev" else 0)
+                if share < GOAL_GENERATED:
+                    missed.append(f"{name} {split} {100 * share:.1f}% < {100 * GOAL_GENERATED:.0f}%")
+            if name in tests:
+                share = report(f"{name} test (hand-written, frozen)", score(language, tests[name]), args.show_test)
+                if share < GOAL_TEST:
+                    missed.append(f"{name} test {100 * share:.1f}% < {100 * GOAL_TEST:.0f}%")
+    print("\ngoals: " + ("all met" if not missed else "MISSED: " + "; ".join(missed)))
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,195 @@
+"""People picked out by what they look like, and the words a question asks with.
+
+GPSR commands rarely name people: "the person raising their left arm in the office", "a
+sitting person", "Robin at the desk", "someone wearing a red shirt". Before a sentence is
+split into clauses, each such phrase becomes one token holding its description,
+``(PERSON (GESTURE raising-left-arm) (AT office))`` (docs/gpsr.md), so a verb's frame sees a
+person like any other, and a later her/him/them means the same description again. A person
+word with nothing said about them stays deictic (NIL, for pointing to fill), as before.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+from ..core.cd import CD, Filler
+from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary
+from .lexicon import Lexicon
+from .tokens import Token
+
+SLOTS = ("NAME", "GESTURE", "POSE", "COLOUR", "GARMENT", "AT")
+_CONNECT = frozenset({"is", "are", "who", "who is", "who are", "who's", "that", "that is", "which", "which is"})
+"""Words between a person and what is said of them ("the person who is waving")."""
+_NAMED_AT = frozenset({"in", "at"})
+"""After a name or a pronoun only these say where the person is: "follow Robin to the
+kitchen" says where to, "Robin in the kitchen" where Robin is."""
+PRONOUNS = frozenset({"her", "him", "them", "they"})
+_QUESTION_OPENERS = frozenset({"what", "which", "what's", "whats", "which one"})
+
+
+@dataclass
+class _Memory:
+    """What her/him/them can mean so far: the last person said and where, the last object."""
+
+    person: Token | None = None
+    person_at: int = -1
+    object_at: int = -1
+
+
+def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabulary: Vocabulary) -> list[Token]:
+    """``toks`` with each described person as one ``described`` token (its ``cd`` the
+    description), pronouns for a person said earlier replaced by that person, "the biggest
+    object" read as any object, and "what is the lightest ..." given the verb that asks."""
+    out: list[Token] = []
+    memory = _Memory()
+    i = 0
+    while i < len(toks):
+        got = _person(toks, ws, i, lexicon, vocabulary, memory)
+        if got is None:
+            t = toks[i]
+            if t.kind == "entity" and vocabulary.role(t.value) == Role.OBJECT:
+                memory.object_at = len(out)
+            out.append(_question_word(toks, ws, i, lexicon, out))
+            i += 1
+            continue
+        token, i = got
+        if token.kind == "described" or _is_named(token, vocabulary):
+            memory.person, memory.person_at = token, len(out)
+        out.append(token)
+    return out
+
+
+def _is_named(t: Token, vocabulary: Vocabulary) -> bool:
+    return t.kind == "entity" and vocabulary.kind(t.value) == Kind.PERSON
+
+
+def _said(t: Token, ws: Sequence[str]) -> str:
+    return " ".join(ws[t.start:t.end])
+
+
+def _question_word(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon,
+                   out: list[Token]) -> Token:
+    """Any object after a comparison ("the biggest object"); the asking verb for "what is
+    the lightest drink", "which is the heaviest" (what and which are no verbs otherwise)."""
+    t = toks[i]
+    said = _said(t, ws)
+    if out and out[-1].kind == "compare" and said in lexicon.describe.any_object:
+        return Token("any_object", "object", t.start, t.end)
+    if said in _QUESTION_OPENERS and "describe" in lexicon.verbs:
+        nxt = next((u for u in toks[i + 1:] if u.kind != "ignore"), None)
+        if nxt is not None and nxt.kind in ("compare", "info"):
+            return Token("verb", "describe", t.start, t.end)
+    return t
+
+
+def _person(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon, vocabulary: Vocabulary,
+            memory: _Memory) -> tuple[Token, int] | None:
+    """The person phrase starting at ``i`` as one token and the index after it, or None."""
+    slots: dict[str, Filler] = {}
+    k = i
+    while k < len(toks) and toks[k].kind in ("gesture", "pose"):  # "the waving person"
+        slots[toks[k].kind.upper()] = toks[k].value
+        k += 1
+    head = _head(toks, ws, k, lexicon, vocabulary, memory, bool(slots))
+    if head is None:
+        return None
+    kind, k = head
+    if kind == "name":
+        slots = {"NAME": toks[k - 1].value, **slots}
+    k = _modifiers(toks, ws, k, lexicon, vocabulary, slots, named=kind in ("name", "pronoun"))
+    t = toks[i]
+    if kind == "pronoun":
+        assert memory.person is not None
+        base = memory.person
+        if not slots:
+            return replace(base, start=t.start, end=toks[k - 1].end), k
+        cd = base.cd if base.cd is not None else CD.of("PERSON", name=base.value)
+        for slot, value in slots.items():
+            cd = cd.with_slot(slot, value)
+        return Token("described", "person", t.start, toks[k - 1].end, _ordered(cd)), k
+    if kind == "name" and len(slots) == 1:
+        return toks[i], k  # a name alone is the name
+    if not slots:
+        return None  # "the person", "someone": deictic, for pointing to fill
+    cd = CD("PERSON", tuple((s, slots[s]) for s in SLOTS if s in slots))
+    return Token("described", "person", t.start, toks[k - 1].end, cd), k
+
+
+def _ordered(cd: CD) -> CD:
+    return CD("PERSON", tuple((s, cd.get(s)) for s in SLOTS if cd.get(s) != "NIL"))
+
+
+def _head(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexicon, vocabulary: Vocabulary,
+          memory: _Memory, premodified: bool) -> tuple[str, int] | None:
+    """(what heads the phrase: noun, name or pronoun; the index after it)."""
+    if premodified and k > 0 and ws[toks[k - 1].end - 1] in lexicon.describe.heads:
+        return "noun", k  # the phrase "waving person" held its own head
+    if k >= len(toks):
+        return None
+    t = toks[k]
+    said = _said(t, ws)
+    if t.kind == "person_deictic" and said in lexicon.describe.heads:
+        return "noun", k + 1
+    if premodified:
+        return None
+    if _is_named(t, vocabulary):
+        return "name", k + 1
+    if said in PRONOUNS and memory.person is not None:
+        if said in ("them", "they") and memory.object_at > memory.person_at:
+            return None  # "take the drinks and bring them to me": the drinks
+        return "pronoun", k + 1
+    return None
+
+
+def _modifiers(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexicon, vocabulary: Vocabulary,
+               slots: dict[str, Filler], named: bool) -> int:
+    """Fill ``slots`` from what follows the head (gesture, pose, clothing, where); the index
+    after the last word used."""
+    d = lexicon.describe
+    while k < len(toks):
+        j = k
+        while j < len(toks) and (_said(toks[j], ws) in _CONNECT or toks[j].kind == "ignore"):
+            j += 1
+        if j >= len(toks):
+            break
+        u = toks[j]
+        said = _said(u, ws)
+        if u.kind in ("gesture", "pose") and u.kind.upper() not in slots:
+            slots[u.kind.upper()] = u.value
+            k = j + 1
+            continue
+        if (u.kind == "wearing" or said in d.wearing) and "GARMENT" not in slots:
+            end = _clothing(toks, ws, j + 1, lexicon, slots)
+            if end:
+                k = end
+                continue
+        if said in d.at and (not named or said in _NAMED_AT):
+            m = j + 1
+            while m < len(toks) and toks[m].kind == "ignore":
+                m += 1
+            if m < len(toks) and toks[m].kind == "entity" and vocabulary.kind(toks[m].value) in PLACE_KINDS:
+                slots["AT"] = toks[m].value
+                k = m + 1
+                continue
+        break
+    return k
+
+
+def _clothing(toks: Sequence[Token], ws: Sequence[str], m: int, lexicon: Lexicon,
+              slots: dict[str, Filler]) -> int:
+    """Colour and garment from ``m`` ("a red shirt", "blue jackets"); the index after, or 0."""
+    while m < len(toks) and toks[m].kind == "ignore":
+        m += 1
+    colour = lexicon.describe.colours.get(_said(toks[m], ws)) if m < len(toks) else None
+    if colour is not None:
+        m += 1
+    if m < len(toks) and toks[m].kind == "garment":
+        if colour:
+            slots["COLOUR"] = colour
+        slots["GARMENT"] = toks[m].value
+        return m + 1
+    if colour is not None:
+        slots["COLOUR"] = colour
+        return m
+    return 0
