@@ -4,8 +4,9 @@ Each arena's published word lists are imported as a scene of their own (``virbot
 import-arena``) and its commands read with that scene's language. Two sources of labelled
 commands, written apart from the language module (docs/gpsr.md fixes the labels):
 
-- **dev**: ``benchmarks/gpsr_generator.py`` (seed 1), the split tuned on; and a **fresh seed**
-  (seed 2, the same generator's commands never looked at);
+- **dev**: ``benchmarks/gpsr_generator.py`` (seed 1) and hand-written paraphrases
+  (``benchmarks/data/gpsr/dev/``), the splits tuned on; and a **fresh seed** (seed 2, the
+  same generator's commands never looked at);
 - **test**: ``benchmarks/data/gpsr/test/*.txt``, written by hand before any tuning and frozen
   (items are added, never edited or removed), paraphrases included.
 
@@ -43,6 +44,8 @@ SHARED = HERE.parent.parent / "shared" / "benchmarks" / "gpsr" / "arenas"
 OWN = HERE / "data" / "gpsr" / "arenas"
 """Arenas of the project's own, in the published layout."""
 TEST = HERE / "data" / "gpsr" / "test"
+DEV = HERE / "data" / "gpsr" / "dev"
+"""Hand-written paraphrases to tune on (another hand than the test split's)."""
 GOAL_GENERATED, GOAL_TEST = 0.99, 0.95
 
 
@@ -165,6 +168,10 @@ def main(argv: list[str] | None = None) -> int:
     for path in sorted(TEST.glob("*.txt")):
         for it in read_labelled(path):
             tests.setdefault(it.arena, []).append(it)
+    devs: dict[str, list[Labelled]] = {}
+    for path in sorted(DEV.glob("*.txt")):
+        for it in read_labelled(path):
+            devs.setdefault(it.arena, []).append(it)
     with tempfile.TemporaryDirectory() as tmp:
         for name, folder in arenas(args.arenas).items():
             import_arena(folder, Path(tmp) / name)
@@ -180,6 +187,10 @@ def main(argv: list[str] | None = None) -> int:
                                args.show if split == "dev" else 0)
                 if share < GOAL_GENERATED:
                     missed.append(f"{name} {split} {100 * share:.1f}% < {100 * GOAL_GENERATED:.0f}%")
+            if name in devs:
+                share = report(f"{name} dev paraphrases (hand-written)", score(language, devs[name]), args.show)
+                if share < GOAL_TEST:
+                    missed.append(f"{name} dev paraphrases {100 * share:.1f}% < {100 * GOAL_TEST:.0f}%")
             if name in tests:
                 share = report(f"{name} test (hand-written, frozen)", score(language, tests[name]), args.show_test)
                 if share < GOAL_TEST:

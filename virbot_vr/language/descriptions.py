@@ -24,7 +24,8 @@ _CONNECT = frozenset({"is", "are", "who", "who is", "who are", "who's", "that", 
 _NAMED_AT = frozenset({"in", "at"})
 """After a name or a pronoun only these say where the person is: "follow Robin to the
 kitchen" says where to, "Robin in the kitchen" where Robin is."""
-PRONOUNS = frozenset({"her", "him", "them", "they"})
+PRONOUNS = frozenset({"her", "him", "them", "they", "she", "he", "she's", "he's", "they're"})
+_POSSESSIVES = frozenset({"their", "his", "her"})
 _QUESTION_OPENERS = frozenset({"what", "which", "what's", "whats", "which one"})
 
 
@@ -35,6 +36,8 @@ class _Memory:
     person: Token | None = None
     person_at: int = -1
     object_at: int = -1
+    went: Token | None = None
+    """The last place the robot was told to go to: what a later "there" means."""
 
 
 def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabulary: Vocabulary) -> list[Token]:
@@ -43,8 +46,15 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
     object" read as any object, and "what is the lightest ..." given the verb that asks."""
     out: list[Token] = []
     memory = _Memory()
+    toks = _there(toks, ws, vocabulary, memory)
     i = 0
     while i < len(toks):
+        t = toks[i]
+        if (_said(t, ws) in _POSSESSIVES and memory.person is not None and i + 1 < len(toks)
+                and toks[i + 1].kind == "info"):  # "tell me their name": the name of that person
+            out += [toks[i + 1], replace(memory.person, start=t.start, end=t.end)]
+            i += 2
+            continue
         got = _person(toks, ws, i, lexicon, vocabulary, memory)
         if got is None:
             t = toks[i]
@@ -57,6 +67,25 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
         if token.kind == "described" or _is_named(token, vocabulary):
             memory.person, memory.person_at = token, len(out)
         out.append(token)
+    if out and not any(t.kind == "verb" for t in out) and any(t.kind == "talk" for t in out) \
+            and "tell" in lexicon.verbs:  # "What time is it?": tell me
+        out.insert(0, Token("verb", "tell", out[0].start, out[0].start))
+    return out
+
+
+def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, memory: _Memory) -> list[Token]:
+    """"Go to the kitchen and look for a drink there": there is the kitchen. Only a place the
+    robot was sent to: in "take the milk from the fridge and put it there" the user points."""
+    out: list[Token] = []
+    going = False
+    for t in toks:
+        if t.kind == "verb":
+            going = t.value == "go"
+        elif going and t.kind == "entity" and vocabulary.kind(t.value) in PLACE_KINDS:
+            memory.went = t
+        elif t.kind == "place_deictic" and _said(t, ws) == "there" and memory.went is not None:
+            t = replace(memory.went, start=t.start, end=t.end)
+        out.append(t)
     return out
 
 
@@ -77,9 +106,11 @@ def _question_word(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Le
     if out and out[-1].kind == "compare" and said in lexicon.describe.any_object:
         return Token("any_object", "object", t.start, t.end)
     if said in _QUESTION_OPENERS and "describe" in lexicon.verbs:
-        nxt = next((u for u in toks[i + 1:] if u.kind != "ignore"), None)
-        if nxt is not None and nxt.kind in ("compare", "info"):
-            return Token("verb", "describe", t.start, t.end)
+        for u in toks[i + 1:]:  # "which snack on the desk is the lightest"
+            if u.kind in ("compare", "info"):
+                return Token("verb", "describe", t.start, t.end)
+            if u.kind in ("verb", "clause", "sentence"):
+                break
     return t
 
 
@@ -164,6 +195,10 @@ def _modifiers(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexico
             if end:
                 k = end
                 continue
+        if said == "there" and u.kind == "entity" and "AT" not in slots:  # "waving there"
+            slots["AT"] = u.value
+            k = j + 1
+            continue
         if said in d.at and (not named or said in _NAMED_AT):
             m = j + 1
             while m < len(toks) and toks[m].kind == "ignore":

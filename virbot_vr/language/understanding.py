@@ -55,17 +55,23 @@ class Choice:
 
 # ----------------------------------------------------------------------------- the reader
 
+SENTENCE = "§"
+"""The word that ends a sentence in a normalised hypothesis (a full stop, ? ! or ;)."""
 _VARIABLE = re.compile(r"(\?[a-z][\w'-]*)")
-_PUNCT = str.maketrans({c: " " for c in ",.;:!?¿¡()[]{}\"“”/\\*&+=<>|~`_"} | {"’": "'"})
+_PUNCT = str.maketrans({c: " " for c in ",:¿¡()[]{}\"“”/\\*&+=<>|~`_"} | {c: f" {SENTENCE} " for c in ".;!?"}
+                       | {"’": "'"})
 
 
 def normalise(text: str) -> list[str]:
-    """Lower-case words, punctuation dropped, consecutive repeats merged ("the the")."""
+    """Lower-case words, punctuation dropped, consecutive repeats merged ("the the"); the end
+    of a sentence is the word :data:`SENTENCE`."""
     out: list[str] = []
     for w in text.translate(_PUNCT).lower().replace("-", " ").split():
         w = w.strip("'")
         if w and (not out or out[-1] != w):
             out.append(w)
+    while out and out[-1] == SENTENCE:
+        out.pop()
     return out
 
 
@@ -119,7 +125,7 @@ class Language:
                     i += n
                     break
             else:
-                out.append(Token("unknown", ws[i], i, i + 1))
+                out.append(Token("sentence" if ws[i] == SENTENCE else "unknown", ws[i], i, i + 1))
                 i += 1
         return out
 
@@ -133,7 +139,7 @@ class Language:
                 out.append(piece)
                 continue
             for t in self.tokens(normalise(piece)):
-                if t.kind not in ("ignore", "clause"):
+                if t.kind not in ("ignore", "clause", "sentence"):
                     out.append(t.value if t.kind in ("entity", "verb", "unknown") else t.kind)
         return " ".join(out)
 
@@ -142,21 +148,29 @@ class Language:
         ws = normalise(hypothesis)
         toks = describe(self.tokens(ws), ws, self.lexicon, self.vocabulary)
         ignored = tuple(t.value for t in toks if t.kind == "unknown")
-        clauses = self._clauses(toks)
+        clauses, introduced = self._clauses(toks)
+        listener: Filler = speaker
+        for t in introduced:  # "Marcia is in the office. Answer her quiz."
+            if t.kind == "described" or (t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.PERSON):
+                listener = self._person(t, speaker) or listener
         if not any(t.kind == "verb" for t in toks):
             return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
         unnamed = self._unknown_name(toks)
         if unnamed:
             return Reading(hypothesis, (), f"{unnamed!r} names nothing in the house", ignored)
         cds: list[CD] = []
-        last_object: str | None = None
-        listener: Filler = speaker
+        last_object = next((t.value for t in reversed(introduced)
+                            if t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.OBJECT), None)
         asks = bool(toks) and toks[0].kind == "yes_no"
         for clause in clauses:
+            if cds and self._reports(clause, cds, speaker):
+                continue
             got, problem = self._clause_cds(clause, ws, speaker, last_object, listener)
             if problem:
                 return Reading(hypothesis, tuple(cds), problem, ignored)
-            cds.extend(cd.with_slot("MODE", "?") if asks else cd for cd in got)
+            for cd in got:
+                if not (cds and cd.primitive == "PTRANS" and cd == cds[-1]):  # "go to R, look there"
+                    cds.append(cd.with_slot("MODE", "?") if asks else cd)
             # Whom a later "answer a quiz" or "say the time" is for: the last person named
             for t in clause:
                 if t.kind == "described" or (t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.PERSON):
@@ -186,34 +200,66 @@ class Language:
                 return b.value
         return ""
 
-    def _clauses(self, toks: list[Token]) -> list[list[Token]]:
-        """Split at "and then"...; a part with no verb of its own shares the previous verb
-        ("bring the milk and the eggs"). A second verb starts a clause of its own too, since
-        recognisers give no commas ("go to the table look for the cloth and deliver it"),
-        except after tell/say, whose words up to the next "and" are the message."""
-        parts: list[list[Token]] = [[]]
+    def _reports(self, clause: list[Token], cds: list[CD], speaker: str) -> bool:
+        """"How many ... ? Let me know.", "... Tell the answer to the person at the desk.": a
+        tell with nothing to say of its own after a question only says whom the answer is
+        for (``cds``' last SPEAK gets that recipient). True when the clause was that."""
+        last = cds[-1]
+        if not (clause[0].kind == "verb" and clause[0].value == "tell" and last.primitive == "SPEAK"
+                and isinstance(last.get("OBJECT"), CD)):
+            return False
+        rest = clause[1:]
+        if any(t.kind in ("info", "compare", "talk") or (t.kind == "verb" and t.value != "answer") for t in rest):
+            return False
+        people = [t for t in rest if self._names_person(t, speaker)]
+        if any(t.kind not in ("speaker", "goal", "thing_deictic", "described", "entity", "person_deictic")
+               and t.value != "answer" for t in rest) or len(people) > 1:
+            return False
+        if people and people[0].kind != "speaker":
+            who = self._person(people[0], speaker)
+            if who is not None:
+                cds[-1] = last.with_slot("TO", who)
+        return True
+
+    def _clauses(self, toks: list[Token]) -> tuple[list[list[Token]], list[Token]]:
+        """Split at "and then"... and at the end of a sentence; a part with no verb of its own
+        shares the previous verb ("bring the milk and the eggs"), unless it is a sentence of
+        its own, which only introduces what later ones refer to ("There is a lady in the
+        kitchen. Find her."; returned: its words, for "it" and "her"). A second verb
+        starts a clause of its own too, since recognisers give no commas ("go to the table
+        look for the cloth and deliver it"), except after tell/say, whose words up to the next
+        "and" are the message; "go meet Robin" is one act."""
+        parts: list[tuple[bool, list[Token]]] = [(True, [])]
         asked = False  # the tell/say clause so far holds a question ("tell them the time"): it is complete
         for t in toks:
-            if t.kind == "clause":
-                parts.append([])
+            if t.kind in ("clause", "sentence"):
+                parts.append((t.kind == "sentence", []))
                 asked = False
             elif t.kind != "ignore":
-                first = next((x for x in parts[-1] if x.kind == "verb"), None)
+                part = parts[-1][1]
+                first = next((x for x in part if x.kind == "verb"), None)
+                if t.kind == "verb" and first is not None and first is part[-1] and first.value == "go":
+                    part.pop()  # "go meet Robin", "come greet me": the second verb says what
+                    first = next((x for x in part if x.kind == "verb"), None)
                 if t.kind == "verb" and first is not None and (not self.lexicon.verbs[first.value].message
                                                                or (asked and t.value != "describe")):
-                    parts.append([])
+                    parts.append((False, []))
                     asked = False
                 asked = asked or t.kind in ("talk", "info", "compare")
-                parts[-1].append(t)
+                parts[-1][1].append(t)
         merged: list[list[Token]] = []
-        for part in parts:
+        introduced: list[Token] = []
+        for starts_sentence, part in parts:
             if not part:
                 continue
-            if merged and not any(t.kind == "verb" for t in part):
-                merged[-1].extend(part)
-            else:
-                merged.append(part)
-        return merged
+            if not any(t.kind == "verb" for t in part):
+                if merged and not starts_sentence:
+                    merged[-1].extend(part)
+                else:
+                    introduced.extend(part)
+                continue
+            merged.append(part)
+        return merged, introduced
 
     # -- steps 1 and 2 for one clause
     def _clause_cds(self, clause: list[Token], ws: list[str], speaker: str,
@@ -223,14 +269,17 @@ class Language:
             return [], "a clause without a verb"
         verb = self.lexicon.verbs[clause[verb_at].value]
         roles = _Roles()
+        before: list[Token] = []  # "From the desk, bring me an apple": the place counts too
         for t in clause[:verb_at]:
             who = self._person(t, speaker)
             if who and who != "robot" and roles.subject is None:
                 roles.subject = who
+            elif not who:
+                before.append(t)
         after = clause[verb_at + 1:]
         if verb.message:
             after = self._take_message(verb, after, ws, roles, speaker)
-        self._fill(after, roles, speaker, last_object)
+        self._fill(before + after, roles, speaker, last_object)
         roles.question = roles.question or verb.asks or None
         values = roles.values()
         objects: list[Filler | None] = [*roles.objects] or [None]
@@ -249,6 +298,18 @@ class Language:
             return [], f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}"
         if "?target" in uses and bare_target:
             values["place"] = None
+        target = values["target"]
+        if isinstance(target, CD) and target.primitive == "PERSON" and target.get("AT") == NIL \
+                and isinstance(values["place"], str) and "?place" in uses and "?target" in uses:
+            # "In the kitchen, how many people are waving?": where they are, not a go-there
+            values["target"] = target.with_slot("AT", values["place"])
+            values["place"] = None
+            for frame in verb.frames:
+                if frame.needs <= present - {"place"}:
+                    uses = frame.uses
+                    break
+        if "?place" not in uses and "?source" in uses and values["source"] is None and values["place"] is not None:
+            values["source"] = values["place"]  # "bring me the candle on the desk": from there
         actor = roles.subject or "robot"
         entry = self.vocabulary.entries.get(actor) if isinstance(actor, str) else None
         base: dict[str, Filler] = {"?actor": actor, "?speaker": speaker, "?listener": listener,
@@ -336,7 +397,7 @@ class Language:
             value, role = self._mention(t, speaker, last_object)
             if role is None:
                 continue
-            if asking:
+            if asking and role != Role.PLACE:
                 roles.target, asking = value, False
                 if role == Role.OBJECT and value not in roles.objects:
                     roles.objects.append(value)
@@ -364,6 +425,8 @@ class Language:
                 if value not in roles.objects:
                     roles.objects.append(value)
             prep = None
+        if asking and roles.objects:  # "which fruit on the desk is the thinnest": asked before
+            roles.target = roles.objects[-1]
 
     def _mention(self, t: Token, speaker: str, last_object: str | None) -> tuple[Filler, Role | None]:
         """(value, role) of something named or pointed at; None for a word that names nothing."""
