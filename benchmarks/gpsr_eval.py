@@ -13,7 +13,8 @@ commands, written apart from the language module (docs/gpsr.md fixes the labels)
 A command is right when its CDs equal the label's, in order (primitive and every slot;
 slots may come in any order, NIL ones count as absent). The slot table says which slot goes
 wrong, and the confusion lines what was given for what. Goals (exit 1 when missed): >= 99% of
-generated commands on every arena, >= 95% of the test split, no crash.
+generated commands on every arena, >= 95% of the hand-written paraphrases (dev and test), no
+crash in 10,000 generated commands per arena, >= 5,000 commands read per second.
 
     .venv/bin/python benchmarks/gpsr_eval.py [--count N] [--show N] [--arenas DIR]
 """
@@ -46,7 +47,9 @@ OWN = HERE / "data" / "gpsr" / "arenas"
 TEST = HERE / "data" / "gpsr" / "test"
 DEV = HERE / "data" / "gpsr" / "dev"
 """Hand-written paraphrases to tune on (another hand than the test split's)."""
-GOAL_GENERATED, GOAL_TEST = 0.99, 0.95
+GOAL_GENERATED, GOAL_TEST, GOAL_RATE = 0.99, 0.95, 5000.0
+SWEEP = 10_000
+"""Generated commands per arena read only to count crashes and time the reading (seed 3)."""
 
 
 @dataclass(frozen=True)
@@ -151,6 +154,18 @@ def report(title: str, scored: Sequence[Scored], show: int) -> float:
     return share
 
 
+def sweep(language: Language, commands: Sequence[str]) -> tuple[list[tuple[str, str]], float]:
+    """Read every command; (the ones that raised, with the error; commands per second)."""
+    crashes = []
+    t0 = time.perf_counter()
+    for c in commands:
+        try:
+            language.read(c)
+        except Exception as e:  # noqa: BLE001 - a crash is what is counted here
+            crashes.append((c, f"{type(e).__name__}: {e}"))
+    return crashes, len(commands) / max(time.perf_counter() - t0, 1e-9)
+
+
 def arenas(folder: Path | None) -> dict[str, Path]:
     roots = [folder] if folder else [SHARED, OWN]
     return {p.name: p for root in roots if root.is_dir() for p in sorted(root.iterdir()) if p.is_dir()}
@@ -162,6 +177,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--show", type=int, default=0, help="print this many failures and confusions of dev")
     ap.add_argument("--show-test", type=int, default=0, help="the same for the test split (not for tuning)")
     ap.add_argument("--arenas", type=Path, help="a folder of arena folders (default: ../shared and the project's own)")
+    ap.add_argument("--sweep", type=int, default=SWEEP, help="generated commands per arena for the crash count")
     args = ap.parse_args(argv)
     missed: list[str] = []
     tests: dict[str, list[Labelled]] = {}
@@ -187,6 +203,15 @@ def main(argv: list[str] | None = None) -> int:
                                args.show if split == "dev" else 0)
                 if share < GOAL_GENERATED:
                     missed.append(f"{name} {split} {100 * share:.1f}% < {100 * GOAL_GENERATED:.0f}%")
+            crashes, rate = sweep(language, [i.command for i in generate(arena, 3, args.sweep)])
+            print(f"\n{name} sweep: {args.sweep:,} generated commands (seed 3), {len(crashes)} crashes, "
+                  f"{rate:,.0f} commands/s")
+            for command, error in crashes[:5]:
+                print(f"    CRASH {command!r}: {error}")
+            if crashes:
+                missed.append(f"{name}: {len(crashes)} crashes")
+            if rate < GOAL_RATE:
+                missed.append(f"{name} {rate:,.0f} commands/s < {GOAL_RATE:,.0f}")
             if name in devs:
                 share = report(f"{name} dev paraphrases (hand-written)", score(language, devs[name]), args.show)
                 if share < GOAL_TEST:

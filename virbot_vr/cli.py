@@ -294,7 +294,8 @@ def _listen(args: argparse.Namespace) -> int:
 
 
 EVALS = {"speech": "speech_eval.py", "context": "context.py", "pointing": "pointing.py",
-         "replay": "replay_speed.py", "language": "language_speed.py", "gpsr": "gpsr.py",
+         "replay": "replay_speed.py", "language": "language_speed.py", "gpsr": "gpsr_eval.py",
+         "gpsr2018": "gpsr.py",
          "fusion": "fusion_cost.py", "render": "render_speed.py", "planning": "planning.py",
          "viewer": "viewer.py", "long-session": "long_session.py", "rule-engine": "rule_engine.py"}
 """`virbot eval NAME` -> the benchmark script under benchmarks/ that gives its figures."""

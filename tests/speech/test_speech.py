@@ -51,7 +51,7 @@ def test_grammar_covers_every_object_place_and_person(language: Language) -> Non
         if entry.kind in said:
             assert entry.name.replace("-", " ") in said[entry.kind], entry.name
     # the verbs it listens for are the lexicon's words, put in by the template's {verb ...} fields
-    assert "(give | hand)" in text and "(bring | fetch)" in text and "{" not in text
+    assert "(give | hand)" in text and "(bring) [me]" in text and "(fetch me)" in text and "{" not in text
 
 
 def test_a_bad_template_field_names_file_and_line(tmp_path: Path, language: Language) -> None:

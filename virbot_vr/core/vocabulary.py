@@ -80,6 +80,15 @@ class Entry:
         return self.kind in PLACE_KINDS
 
     @property
+    def spoken(self) -> str:
+        """How the robot names it in a sentence: "the father" (the vocabulary says "the
+        father"), a person's own name capitalised ("John"), "the coffee table"."""
+        said = " ".join(self.name.split("-"))
+        if self.kind == Kind.PERSON and f"the {said}" not in self.aliases:
+            return said.title()
+        return f"the {said}"
+
+    @property
     def role(self) -> Role:
         """What a command does with it: its kind's role, or OBJECT for movable furniture."""
         return Role.OBJECT if MOVABLE in self.categories else ROLE_OF_KIND[self.kind]

@@ -11,7 +11,7 @@ word with nothing said about them stays deictic (NIL, for pointing to fill), as 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from ..core.cd import CD, Filler
 from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary
@@ -50,17 +50,16 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
     i = 0
     while i < len(toks):
         t = toks[i]
-        if (_said(t, ws) in _POSSESSIVES and memory.person is not None and i + 1 < len(toks)
+        if (t.value in _POSSESSIVES and memory.person is not None and i + 1 < len(toks)
                 and toks[i + 1].kind == "info"):  # "tell me their name": the name of that person
-            out += [toks[i + 1], replace(memory.person, start=t.start, end=t.end)]
+            out += [toks[i + 1], memory.person._replace(start=t.start, end=t.end)]
             i += 2
             continue
-        got = _person(toks, ws, i, lexicon, vocabulary, memory)
+        got = _person(toks, ws, i, lexicon, vocabulary, memory) if _may_start_person(t, vocabulary) else None
         if got is None:
-            t = toks[i]
             if t.kind == "entity" and vocabulary.role(t.value) == Role.OBJECT:
                 memory.object_at = len(out)
-            out.append(_question_word(toks, ws, i, lexicon, out))
+            out.append(_question_word(toks, i, lexicon, out))
             i += 1
             continue
         token, i = got
@@ -84,9 +83,19 @@ def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, mem
         elif going and t.kind == "entity" and vocabulary.kind(t.value) in PLACE_KINDS:
             memory.went = t
         elif t.kind == "place_deictic" and _said(t, ws) == "there" and memory.went is not None:
-            t = replace(memory.went, start=t.start, end=t.end)
+            t = memory.went._replace(start=t.start, end=t.end)
         out.append(t)
     return out
+
+
+def _may_start_person(t: Token, vocabulary: Vocabulary) -> bool:
+    """Whether a person phrase can start at ``t`` (most words are quickly ruled out). A word
+    list's token has its words as value."""
+    kind = t.kind
+    if kind == "entity":
+        return vocabulary.kind(t.value) == Kind.PERSON
+    return kind in ("gesture", "pose", "person_deictic") or (kind in ("thing_deictic", "unknown")
+                                                             and t.value in PRONOUNS)
 
 
 def _is_named(t: Token, vocabulary: Vocabulary) -> bool:
@@ -97,15 +106,15 @@ def _said(t: Token, ws: Sequence[str]) -> str:
     return " ".join(ws[t.start:t.end])
 
 
-def _question_word(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon,
-                   out: list[Token]) -> Token:
+def _question_word(toks: Sequence[Token], i: int, lexicon: Lexicon, out: list[Token]) -> Token:
     """Any object after a comparison ("the biggest object"); the asking verb for "what is
     the lightest drink", "which is the heaviest" (what and which are no verbs otherwise)."""
     t = toks[i]
-    said = _said(t, ws)
-    if out and out[-1].kind == "compare" and said in lexicon.describe.any_object:
+    if t.kind not in ("unknown", "thing_deictic"):
+        return t
+    if out and out[-1].kind == "compare" and t.value in lexicon.describe.any_object:
         return Token("any_object", "object", t.start, t.end)
-    if said in _QUESTION_OPENERS and "describe" in lexicon.verbs:
+    if t.value in _QUESTION_OPENERS and "describe" in lexicon.verbs:
         for u in toks[i + 1:]:  # "which snack on the desk is the lightest"
             if u.kind in ("compare", "info"):
                 return Token("verb", "describe", t.start, t.end)
@@ -134,7 +143,7 @@ def _person(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon, 
         assert memory.person is not None
         base = memory.person
         if not slots:
-            return replace(base, start=t.start, end=toks[k - 1].end), k
+            return base._replace(start=t.start, end=toks[k - 1].end), k
         cd = base.cd if base.cd is not None else CD.of("PERSON", name=base.value)
         for slot, value in slots.items():
             cd = cd.with_slot(slot, value)

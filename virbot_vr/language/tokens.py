@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from ..core.cd import CD
 
 
-@dataclass(frozen=True)
-class Token:
-    """A word or phrase of the sentence, recognised as one thing."""
+class Token(NamedTuple):
+    """A word or phrase of the sentence, recognised as one thing (a tuple: the reader makes
+    tens of thousands a second)."""
 
     kind: str
     """entity, verb, unknown, described (a person described: ``cd``), or one of the

@@ -27,6 +27,15 @@ from .tokens import Token
 
 
 @dataclass(frozen=True)
+class Refusal:
+    """Why a hypothesis was refused: ``why`` for ``--explain`` and the event stream, ``say``
+    what the robot tells the person ("" when asking to repeat is all it can do)."""
+
+    why: str
+    say: str = ""
+
+
+@dataclass(frozen=True)
 class Reading:
     """What one hypothesis means, or why it means nothing."""
 
@@ -36,6 +45,8 @@ class Reading:
     """Empty when the hypothesis makes sense in the house; otherwise why not."""
     ignored: tuple[str, ...] = ()
     """Words that named nothing known (insertions, unknown words)."""
+    say: str = ""
+    """What the robot tells the person about the problem ("" to ask them to repeat)."""
 
     @property
     def ok(self) -> bool:
@@ -107,6 +118,20 @@ _UNSET: dict[str, Filler] = dict.fromkeys(FRAME_VARIABLES, NIL)
 """Every variable a frame may use, NIL until the sentence fills it."""
 
 
+_ASKED = {"message": "what to say", "object": "what", "place": "where", "target": "what", "person": "who",
+          "companion": "with whom", "source": "from where", "subject": "who", "purpose": "what for",
+          "question": "what to find out"}
+"""How the robot asks for a role nobody filled, the most telling first."""
+
+
+def _missing(verb: Verb, present: set[str]) -> str:
+    """What the nearest frame of ``verb`` lacks, as the robot says it ("what", "where")."""
+    rank = list(_ASKED)
+    lacking = min((f.needs - present for f in verb.frames),
+                  key=lambda roles: (len(roles), sorted(rank.index(r) for r in roles)))
+    return " and ".join(dict.fromkeys(_ASKED[r] for r in sorted(lacking, key=rank.index))) or "what to do"
+
+
 class Language:
     """Reads sentences against one vocabulary and lexicon (built once, then cheap to call)."""
 
@@ -116,10 +141,11 @@ class Language:
 
     # -- step 0: words to tokens
     def tokens(self, ws: Sequence[str]) -> list[Token]:
-        phrases, out, i = self.lexicon.phrases, [], 0
-        while i < len(ws):
-            for n in range(min(self.lexicon.longest.get(ws[i], 0), len(ws) - i), 0, -1):
-                hit = phrases.get(tuple(ws[i:i + n]))
+        phrases, longest, out, i, end = self.lexicon.phrases, self.lexicon.longest, [], 0, len(ws)
+        ws = tuple(ws)
+        while i < end:
+            for n in range(min(longest.get(ws[i], 0), end - i), 0, -1):
+                hit = phrases.get(ws[i:i + n])
                 if hit:
                     out.append(Token(hit[0], hit[1], i, i + n))
                     i += n
@@ -157,7 +183,8 @@ class Language:
             return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
         unnamed = self._unknown_name(toks)
         if unnamed:
-            return Reading(hypothesis, (), f"{unnamed!r} names nothing in the house", ignored)
+            return Reading(hypothesis, (), f"{unnamed!r} names nothing in the house", ignored,
+                           f"Sorry, I do not know what '{unnamed}' is.")
         cds: list[CD] = []
         last_object = next((t.value for t in reversed(introduced)
                             if t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.OBJECT), None)
@@ -167,7 +194,7 @@ class Language:
                 continue
             got, problem = self._clause_cds(clause, ws, speaker, last_object, listener)
             if problem:
-                return Reading(hypothesis, tuple(cds), problem, ignored)
+                return Reading(hypothesis, tuple(cds), problem.why, ignored, problem.say)
             for cd in got:
                 if not (cds and cd.primitive == "PTRANS" and cd == cds[-1]):  # "go to R, look there"
                     cds.append(cd.with_slot("MODE", "?") if asks else cd)
@@ -263,10 +290,10 @@ class Language:
 
     # -- steps 1 and 2 for one clause
     def _clause_cds(self, clause: list[Token], ws: list[str], speaker: str,
-                    last_object: str | None, listener: Filler) -> tuple[list[CD], str]:
+                    last_object: str | None, listener: Filler) -> tuple[list[CD], Refusal | None]:
         verb_at = next((i for i, t in enumerate(clause) if t.kind == "verb"), None)
         if verb_at is None:
-            return [], "a clause without a verb"
+            return [], Refusal("a clause without a verb")
         verb = self.lexicon.verbs[clause[verb_at].value]
         roles = _Roles()
         before: list[Token] = []  # "From the desk, bring me an apple": the place counts too
@@ -295,7 +322,9 @@ class Language:
             if frame.needs <= have:
                 break
         else:
-            return [], f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}"
+            said = " ".join(ws[clause[verb_at].start:clause[verb_at].end])
+            return [], Refusal(f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}",
+                               f"Sorry, you said '{said}' but not {_missing(verb, present)}.")
         if "?target" in uses and bare_target:
             values["place"] = None
         target = values["target"]
@@ -326,7 +355,7 @@ class Language:
         for obj in (objects if "?object" in uses else objects[:1]):
             for template in frame.cds:
                 cds.append(substitute(template, {**_UNSET, **base, "?object": NIL if obj is None else obj}))
-        return cds, ""
+        return cds, None
 
     def _person(self, t: Token, speaker: str) -> Filler | None:
         if t.kind == "described":
@@ -458,7 +487,7 @@ class Language:
 
     # -- N-best
     def choose(self, hypotheses: Iterable[str], speaker: str = "user",
-               accept: Callable[[Reading], str] | None = None) -> Choice:
+               accept: Callable[[Reading], str | Refusal] | None = None) -> Choice:
         """The first hypothesis that makes sense (and that ``accept`` finds no fault with:
         it returns "" or the reason it rejects, e.g. a script's context)."""
         readings, verdicts, chosen = [], [], None
@@ -469,16 +498,25 @@ class Language:
                 verdicts.append("not needed: an earlier hypothesis was kept")
                 continue
             reason = r.problem or (accept(r) if accept else "")
+            if isinstance(reason, Refusal):
+                r = Reading(r.hypothesis, r.cds, r.problem, r.ignored, reason.say)
+                readings[-1] = r
+                reason = reason.why
             if reason:
                 verdicts.append(f"rejected: {reason}")
             else:
                 verdicts.append("kept: " + ("it makes sense" if accept is None else "it fits the context"))
                 chosen = r
-        cds = chosen.cds if chosen else (self.repeat_request(speaker),)
+        cds = chosen.cds if chosen else (self.repeat_request(speaker, readings),)
         return Choice(chosen, tuple(readings), tuple(verdicts), cds)
 
-    def repeat_request(self, speaker: str) -> CD:
-        return CD.of("SPEAK", actor="robot", object=Quote(self.lexicon.repeat), to=speaker)
+    def repeat_request(self, speaker: str, readings: Sequence[Reading] = ()) -> CD:
+        """What the robot says when no hypothesis is kept: the real reason when every
+        hypothesis failed for the same one ("Sorry, I do not know what "pizza" is."),
+        otherwise a request to repeat (the recogniser may have misheard)."""
+        reasons = {r.say for r in readings}
+        said = reasons.pop() if len(reasons) == 1 else ""
+        return CD.of("SPEAK", actor="robot", object=Quote(said or self.lexicon.repeat), to=speaker)
 
 
 def scene_folder(scene: str | Path) -> Path:

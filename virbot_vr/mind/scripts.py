@@ -23,7 +23,7 @@ from ..core.events import Event
 from ..core.files import data_path, display, read_text
 from ..core.vocabulary import PLACE_KINDS, Kind
 from ..core.world import WorldState
-from ..language.understanding import Language, Reading, normalise
+from ..language.understanding import Language, Reading, Refusal, normalise
 from .answers import Answer, answer
 
 FLAGS = frozenset({"trigger", "optional", "repeat", "robot", "ends"})
@@ -465,7 +465,7 @@ class _Context:
     them is something else misheard: people say "me", not their own name ("give the mom the
     coffee", said by the mother)."""
 
-    def __call__(self, reading: Reading) -> str:
+    def __call__(self, reading: Reading) -> str | Refusal:
         return self._out_of_script(reading) or self._not_there(reading) or self._self_named(reading)
 
     def _out_of_script(self, reading: Reading) -> str:
@@ -478,7 +478,7 @@ class _Context:
                 return f"{thing} is not {likely}: unlikely while {self.script.title}"
         return ""
 
-    def _not_there(self, reading: Reading) -> str:
+    def _not_there(self, reading: Reading) -> str | Refusal:
         if self.world is None:
             return ""
         vocabulary = self.language.vocabulary
@@ -487,10 +487,12 @@ class _Context:
                 if not isinstance(v, str) or v in (NIL, "?"):
                     continue
                 kind = vocabulary.kind(v)
+                spoken = vocabulary[v].spoken if kind is not None else v
                 if kind == Kind.PERSON and v not in self.world.agents:
-                    return f"the {v} is not in the house"
+                    return Refusal(f"the {v} is not in the house", f"Sorry, {spoken} is not in the house.")
                 if kind == Kind.OBJECT and self.world.where(v) is None:
-                    return f"there is no {v} in the house"
+                    return Refusal(f"there is no {v} in the house",
+                                   f"Sorry, there is no {spoken.removeprefix('the ')} in the house.")
         return ""
 
     def _self_named(self, reading: Reading) -> str:
