@@ -154,16 +154,22 @@ def report(title: str, scored: Sequence[Scored], show: int) -> float:
     return share
 
 
-def sweep(language: Language, commands: Sequence[str]) -> tuple[list[tuple[str, str]], float]:
-    """Read every command; (the ones that raised, with the error; commands per second)."""
+def sweep(language: Language, commands: Sequence[str], passes: int = 3) -> tuple[list[tuple[str, str]], float]:
+    """Read every command; (the ones that raised, with the error; commands per second, the
+    best of ``passes`` passes: a shared machine's noise only ever slows a pass down)."""
     crashes = []
-    t0 = time.perf_counter()
     for c in commands:
         try:
             language.read(c)
         except Exception as e:  # noqa: BLE001 - a crash is what is counted here
             crashes.append((c, f"{type(e).__name__}: {e}"))
-    return crashes, len(commands) / max(time.perf_counter() - t0, 1e-9)
+    best = float("inf")
+    for _ in range(passes):
+        t0 = time.perf_counter()
+        for c in commands:
+            language.read(c)
+        best = min(best, time.perf_counter() - t0)
+    return crashes, len(commands) / max(best, 1e-9)
 
 
 def arenas(folder: Path | None) -> dict[str, Path]:
@@ -203,9 +209,11 @@ def main(argv: list[str] | None = None) -> int:
                                args.show if split == "dev" else 0)
                 if share < GOAL_GENERATED:
                     missed.append(f"{name} {split} {100 * share:.1f}% < {100 * GOAL_GENERATED:.0f}%")
-            crashes, rate = sweep(language, [i.command for i in generate(arena, 3, args.sweep)])
-            print(f"\n{name} sweep: {args.sweep:,} generated commands (seed 3), {len(crashes)} crashes, "
-                  f"{rate:,.0f} commands/s")
+            commands = [i.command for i in generate(arena, 3, args.sweep)]
+            crashes, rate = sweep(language, commands) if commands else ([], 0.0)
+            words = sum(len(c.split()) for c in commands) / max(len(commands), 1)
+            print(f"\n{name} sweep: {args.sweep:,} generated commands (seed 3, {words:.1f} words each), "
+                  f"{len(crashes)} crashes, {rate:,.0f} commands/s (best of 3 passes, one process)")
             for command, error in crashes[:5]:
                 print(f"    CRASH {command!r}: {error}")
             if crashes:

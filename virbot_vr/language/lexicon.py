@@ -4,11 +4,12 @@ every mistake placed at its file and line."""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..core.cd import CD, parse_all, variables
+from ..core.cd import CD, Filler, Quote, is_var, parse_all, substitute, variables
 from ..core.english import plural
 from ..core.errors import VirbotError
 from ..core.files import data_path, display, load_toml
@@ -43,6 +44,8 @@ class Frame:
     look), written one after the other in the frame's ``cd``."""
     uses: frozenset[str] = frozenset()
     """The variables its CDs mention (worked out once: every sentence asks)."""
+    builds: tuple[Callable[[Mapping[str, Filler]], CD], ...] = ()
+    """Each CD of ``cds`` as a function of the bindings of its variables (compiled once)."""
 
 
 @dataclass(frozen=True)
@@ -61,8 +64,8 @@ class Lexicon:
     """Phrase table, verbs and replies, read from the lexicon file and the vocabulary."""
 
     phrases: dict[tuple[str, ...], tuple[str, str]] = field(hash=False)
-    longest: dict[str, int] = field(hash=False)
-    """The most words of a phrase starting with each word (the reader tries no longer ones)."""
+    trie: Trie = field(hash=False)
+    """The phrase table as a tree of words, for the longest match in one pass."""
     verbs: dict[str, Verb] = field(hash=False)
     repeat: str
     anaphoric: frozenset[str]
@@ -106,12 +109,24 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
     if not isinstance(repeat, str):
         raise VirbotError("[replies] needs repeat = \"...\" (what the robot says when lost)", source.where, None)
     phrases = source.phrases
-    longest: dict[str, int] = {}
-    for key in phrases:
-        longest[key[0]] = max(longest.get(key[0], 0), len(key))
-    return Lexicon(phrases, longest, verbs, repeat,
+    return Lexicon(phrases, _trie(phrases), verbs, repeat,
                    frozenset(words(w) for w in word_lists.get("anaphoric", [])),
                    frozenset(words(w) for w in word_lists.get("determiners", [])), describe)
+
+
+Trie = dict[str, "tuple[tuple[str, str] | None, Trie]"]
+"""word -> (what the phrase ending here is, or None; the phrases that go on)."""
+
+
+def _trie(phrases: dict[tuple[str, ...], tuple[str, str]]) -> Trie:
+    root: Trie = {}
+    for key, hit in phrases.items():
+        node = root
+        for n, word in enumerate(key):
+            here, below = node.get(word, (None, {}))
+            node[word] = (hit if n == len(key) - 1 else here, below)
+            node = below
+    return root
 
 
 @dataclass
@@ -254,4 +269,26 @@ def _read_frame(name: str, f: object, head_line: int, source: _Source) -> Frame:
     if bad:
         raise VirbotError(f"verb {name}: unknown role {bad[0]!r} (roles: {', '.join(sorted(ROLES))})",
                           where, line)
-    return Frame(frozenset(needs), cds, frozenset().union(*(variables(cd) for cd in cds)))
+    return Frame(frozenset(needs), cds, frozenset().union(*(variables(cd) for cd in cds)),
+                 tuple(_compiled(cd) for cd in cds))
+
+
+def _compiled(cd: CD) -> Callable[[Mapping[str, Filler]], CD]:
+    """``cd`` with its variables replaced by the bindings given, as a function: what
+    :func:`~virbot_vr.core.cd.substitute` does, without looking at every slot each time."""
+    parts: list[tuple[str, int, Any]] = []
+    for name, v in cd.slots:
+        if is_var(v):
+            parts.append((name, 1, v))
+        elif isinstance(v, CD):
+            parts.append((name, 2, _compiled(v)))
+        elif isinstance(v, Quote) and variables(v):
+            parts.append((name, 3, v))
+        else:
+            parts.append((name, 0, v))
+    primitive = cd.primitive
+
+    def build(b: Mapping[str, Filler]) -> CD:
+        return CD(primitive, tuple((n, b[x] if k == 1 else x(b) if k == 2 else substitute(x, b) if k == 3 else x)
+                                   for n, k, x in parts))
+    return build

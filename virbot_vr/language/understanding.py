@@ -17,12 +17,12 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..core.cd import CD, NIL, Filler, Quote, substitute
+from ..core.cd import CD, NIL, Filler, Quote
 from ..core.errors import VirbotError
 from ..core.files import data_path, display, scene_dir
 from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary, load_vocabulary
 from .descriptions import describe
-from .lexicon import DEICTICS, FRAME_VARIABLES, PREPOSITIONS, Lexicon, Verb, load_lexicon
+from .lexicon import DEICTICS, FRAME_VARIABLES, PREPOSITIONS, Frame, Lexicon, Verb, load_lexicon
 from .tokens import Token
 
 
@@ -141,18 +141,22 @@ class Language:
 
     # -- step 0: words to tokens
     def tokens(self, ws: Sequence[str]) -> list[Token]:
-        phrases, longest, out, i, end = self.lexicon.phrases, self.lexicon.longest, [], 0, len(ws)
-        ws = tuple(ws)
+        trie, out, i, end = self.lexicon.trie, [], 0, len(ws)
         while i < end:
-            for n in range(min(longest.get(ws[i], 0), end - i), 0, -1):
-                hit = phrases.get(ws[i:i + n])
-                if hit:
-                    out.append(Token(hit[0], hit[1], i, i + n))
-                    i += n
+            node, j, best, stop = trie, i, None, i + 1
+            while j < end:  # the longest phrase of the table starting at i
+                step = node.get(ws[j])
+                if step is None:
                     break
+                j += 1
+                if step[0] is not None:
+                    best, stop = step[0], j
+                node = step[1]
+            if best is not None:
+                out.append(Token(best[0], best[1], i, stop))
             else:
                 out.append(Token("sentence" if ws[i] == SENTENCE else "unknown", ws[i], i, i + 1))
-                i += 1
+            i = stop
         return out
 
     def content(self, text: str) -> str:
@@ -258,21 +262,24 @@ class Language:
         "and" are the message; "go meet Robin" is one act."""
         parts: list[tuple[bool, list[Token]]] = [(True, [])]
         asked = False  # the tell/say clause so far holds a question ("tell them the time"): it is complete
+        first: Token | None = None  # the current part's verb
         for t in toks:
-            if t.kind in ("clause", "sentence"):
-                parts.append((t.kind == "sentence", []))
-                asked = False
-            elif t.kind != "ignore":
+            kind = t.kind
+            if kind in ("clause", "sentence"):
+                parts.append((kind == "sentence", []))
+                asked, first = False, None
+            elif kind != "ignore":
                 part = parts[-1][1]
-                first = next((x for x in part if x.kind == "verb"), None)
-                if t.kind == "verb" and first is not None and first is part[-1] and first.value == "go":
+                if kind == "verb" and first is not None and first is part[-1] and first.value == "go":
                     part.pop()  # "go meet Robin", "come greet me": the second verb says what
-                    first = next((x for x in part if x.kind == "verb"), None)
-                if t.kind == "verb" and first is not None and (not self.lexicon.verbs[first.value].message
-                                                               or (asked and t.value != "describe")):
+                    first = None
+                if kind == "verb" and first is not None and (not self.lexicon.verbs[first.value].message
+                                                             or (asked and t.value != "describe")):
                     parts.append((False, []))
-                    asked = False
-                asked = asked or t.kind in ("talk", "info", "compare")
+                    asked, first = False, None
+                if kind == "verb" and first is None:
+                    first = t
+                asked = asked or kind in ("talk", "info", "compare")
                 parts[-1][1].append(t)
         merged: list[list[Token]] = []
         introduced: list[Token] = []
@@ -313,32 +320,12 @@ class Language:
         present = {k for k, v in values.items() if v is not None}
         if roles.objects:
             present.add("object")
-        # A frame that takes the target takes a bare place as that target, not also as where:
-        # "push the chair" pushes the chair; "look at the tv" is no "look for X in R".
-        bare_target = roles.goal_place is None and values["place"] == roles.target
-        for frame in verb.frames:
-            uses = frame.uses
-            have = present - {"place"} if "?target" in uses and bare_target else present
-            if frame.needs <= have:
-                break
-        else:
+        frame = self._frame(verb, roles, values, present)
+        if frame is None:
             said = " ".join(ws[clause[verb_at].start:clause[verb_at].end])
             return [], Refusal(f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}",
                                f"Sorry, you said '{said}' but not {_missing(verb, present)}.")
-        if "?target" in uses and bare_target:
-            values["place"] = None
-        target = values["target"]
-        if isinstance(target, CD) and target.primitive == "PERSON" and target.get("AT") == NIL \
-                and isinstance(values["place"], str) and "?place" in uses and "?target" in uses:
-            # "In the kitchen, how many people are waving?": where they are, not a go-there
-            values["target"] = target.with_slot("AT", values["place"])
-            values["place"] = None
-            for frame in verb.frames:
-                if frame.needs <= present - {"place"}:
-                    uses = frame.uses
-                    break
-        if "?place" not in uses and "?source" in uses and values["source"] is None and values["place"] is not None:
-            values["source"] = values["place"]  # "bring me the candle on the desk": from there
+        uses = frame.uses
         actor = roles.subject or "robot"
         entry = self.vocabulary.entries.get(actor) if isinstance(actor, str) else None
         base: dict[str, Filler] = {"?actor": actor, "?speaker": speaker, "?listener": listener,
@@ -351,11 +338,39 @@ class Language:
             asked = values["target"] if "?target" in uses or "?answer" in uses else None
             base["?answer"] = CD("ANSWER", (("QUESTION", roles.question),
                                             *((("OF", asked),) if asked not in (None, NIL) else ())))
-        cds = []
+        cds: list[CD] = []
+        bindings = {**_UNSET, **base}
         for obj in (objects if "?object" in uses else objects[:1]):
-            for template in frame.cds:
-                cds.append(substitute(template, {**_UNSET, **base, "?object": NIL if obj is None else obj}))
+            bindings["?object"] = NIL if obj is None else obj
+            cds.extend(build(bindings) for build in frame.builds)
         return cds, None
+
+    @staticmethod
+    def _frame(verb: Verb, roles: _Roles, values: dict[str, Filler | None], present: set[str]) -> Frame | None:
+        """The first frame of ``verb`` the clause's roles fill (None: none does); ``values``
+        is adjusted to it."""
+        # A frame that takes the target takes a bare place as that target, not also as where:
+        # "push the chair" pushes the chair; "look at the tv" is no "look for X in R".
+        bare_target = roles.goal_place is None and values["place"] == roles.target
+        for frame in verb.frames:
+            have = present - {"place"} if "?target" in frame.uses and bare_target else present
+            if frame.needs <= have:
+                break
+        else:
+            return None
+        if "?target" in frame.uses and bare_target:
+            values["place"] = None
+        target = values["target"]
+        if isinstance(target, CD) and target.primitive == "PERSON" and target.get("AT") == NIL \
+                and isinstance(values["place"], str) and {"?place", "?target"} <= frame.uses:
+            # "In the kitchen, how many people are waving?": where they are, not a go-there
+            values["target"] = target.with_slot("AT", values["place"])
+            values["place"] = None
+            frame = next((f for f in verb.frames if f.needs <= present - {"place"}), frame)
+        if "?place" not in frame.uses and "?source" in frame.uses and values["source"] is None \
+                and values["place"] is not None:
+            values["source"] = values["place"]  # "bring me the candle on the desk": from there
+        return frame
 
     def _person(self, t: Token, speaker: str) -> Filler | None:
         if t.kind == "described":

@@ -1,0 +1,152 @@
+"""GPSR commands in an arena of their own: the importer (virbot import-arena), the CDs of
+docs/gpsr.md's table, refusals that say which word failed, and the slot-level scorer. Runs
+on the project's own arena (benchmarks/data/gpsr/arenas/Tlalpan2026), so without ../shared."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from benchmarks.gpsr_eval import Labelled, read_labelled, score, slot_tally
+from benchmarks.gpsr_generator import generate
+from virbot_vr.cli import main
+from virbot_vr.core.arena import read_arena
+from virbot_vr.core.cd import parse_all
+from virbot_vr.core.errors import VirbotError
+from virbot_vr.language.understanding import Language, load_language
+
+BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
+TLALPAN = BENCHMARKS / "data" / "gpsr" / "arenas" / "Tlalpan2026"
+LABELLED = [BENCHMARKS / "data" / "gpsr" / split for split in ("test", "dev")]
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("arena") / "tlalpan"
+    assert main(["import-arena", str(TLALPAN), "--out", str(out)]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def language(scene: Path) -> Language:
+    return load_language(scene)
+
+
+def test_import_writes_one_vocabulary_with_the_arenas_words(scene: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    vocabulary = load_language(scene).vocabulary
+    assert vocabulary.in_category("workbench", "placement") and not vocabulary.in_category("piano", "placement")
+    assert vocabulary.kind("tomas") == "person" and "tomás" in vocabulary["tomas"].aliases
+    assert vocabulary.in_category("tape-measure", "tools") and "toiletry" in vocabulary["toiletries"].aliases
+    assert "fridge" not in vocabulary  # the kitchen's words stay in the kitchen
+
+
+@pytest.mark.parametrize(("file", "text", "line", "what"), [
+    ("objects/objects.md", "| hammer | x |\n", 1, "before any '# Class' heading"),
+    ("objects/objects.md", "# Tools\n", 1, "expected a heading '# Class PLURAL (SINGULAR)'"),
+    ("maps/room_names.md", "## Rooms\n", None, "no rows in the table"),
+    ("maps/location_names.md", "| N | Name |\n| - | - |\n| 1 | garage (p) |\n", 3,
+     "both one of the rooms and one of the locations"),
+])
+def test_a_broken_arena_is_one_line_at_its_file_and_line(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                         file: str, text: str, line: int | None, what: str) -> None:
+    folder = tmp_path / "arena"
+    shutil.copytree(TLALPAN, folder)
+    (folder / file).write_text(text)
+    assert main(["import-arena", str(folder), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and what in err and "Traceback" not in err, err
+    assert f"{file}:{line}:" in err if line else f"{file}:" in err
+
+
+def test_a_missing_list_names_the_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    folder = tmp_path / "arena"
+    shutil.copytree(TLALPAN, folder)
+    (folder / "names" / "names.md").unlink()
+    assert main(["import-arena", str(folder), "--out", str(tmp_path / "out")]) == 2
+    assert "names/names.md" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("command", "cds"), [
+    # docs/gpsr.md's table, in this arena's words
+    ("take the hammer from the workbench and put it on the tool rack",
+     "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
+     "(PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
+    ("find a person raising their left arm in the study and follow them",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (GESTURE raising-left-arm) (AT study))))"
+     "(PTRANS (ACTOR robot) (OBJECT robot)"
+     " (INSTRUMENT (PTRANS (ACTOR (PERSON (GESTURE raising-left-arm) (AT study))))))"),
+    ("tell me how many beverages there are on the sideboard",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO sideboard)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO beverages))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF beverages))) (TO user))"),
+    ("tell the pose of the person at the piano to the person at the hammock",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (AT piano))))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION pose) (OF (PERSON (AT piano))))) (TO (PERSON (AT hammock))))"),
+    ("greet the person wearing a red shirt in the patio and answer a quiz",
+     "(SPEAK (ACTOR robot) (OBJECT \"hello\") (TO (PERSON (COLOUR red) (GARMENT shirt) (AT patio))))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION question)))"
+     " (TO (PERSON (COLOUR red) (GARMENT shirt) (AT patio))))"),
+    ("follow Ximena from the front door to the garage",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (FROM front-door) (TO garage) (INSTRUMENT (PTRANS (ACTOR ximena))))"),
+    ("guide the sitting person from the armchair to the study",
+     "(PTRANS (ACTOR robot) (OBJECT (PERSON (POSE sitting))) (FROM armchair) (TO study))"),
+    ("What time is it?", "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION time))) (TO user))"),
+    ("There is a lady in a blue coat in the garage. Find her.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (COLOUR blue) (GARMENT coat) (AT garage))))"),
+])
+def test_commands_become_the_cds_of_docs_gpsr(language: Language, command: str, cds: str) -> None:
+    reading = language.read(command)
+    assert reading.ok, reading.problem
+    assert reading.cds == tuple(parse_all(cds)), " ".join(map(str, reading.cds))
+
+
+def test_a_question_is_found_out_not_parroted(language: Language) -> None:
+    cds = language.read("tell me what is the lightest object on the writing desk").cds
+    assert [cd.primitive for cd in cds] == ["PTRANS", "ATTEND", "SPEAK"]
+    assert str(cds[-1].get("OBJECT")) == "(ANSWER (QUESTION lightest) (OF object))"
+
+
+@pytest.mark.parametrize(("command", "say"), [
+    ("bring me the pizza from the sideboard", "Sorry, I do not know what 'pizza' is."),
+    ("follow", "Sorry, you said 'follow' but not who."),
+    ("tell", "Sorry, you said 'tell' but not what to say."),
+])
+def test_a_refusal_says_which_word_or_slot_failed(language: Language, command: str, say: str) -> None:
+    choice = language.choose([command])
+    assert choice.chosen is None
+    assert choice.cds[0].primitive == "SPEAK" and choice.cds[0].get("OBJECT").text == say
+
+
+def test_hypotheses_refused_for_different_reasons_get_a_request_to_repeat(language: Language) -> None:
+    choice = language.choose(["bring me the pizza", "follow"])
+    assert choice.chosen is None and choice.cds[0].get("OBJECT").text == language.lexicon.repeat
+
+
+def test_the_scorer_counts_slots_and_order(language: Language) -> None:
+    item = Labelled("go to the garage", tuple(parse_all("(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))")),
+                    "go", "Tlalpan2026", "here")
+    wrong = Labelled("go to the garage", tuple(parse_all("(PTRANS (ACTOR robot) (OBJECT robot) (TO study))")),
+                     "go", "Tlalpan2026", "here")
+    right, missed = score(language, [item, wrong])
+    assert right.right and not missed.right
+    _, good, confused = slot_tally([right, missed])
+    assert confused == {("TO", "study", "garage"): 1} and good["ACTOR"] == 2
+
+
+def test_generated_commands_read_without_a_crash(language: Language) -> None:
+    for item in generate(read_arena(TLALPAN), 5, 500):
+        language.read(item.command)
+
+
+@pytest.mark.parametrize("path", sorted(p for folder in LABELLED for p in folder.glob("*.txt")), ids=lambda p: p.name)
+def test_every_labelled_file_reads(path: Path) -> None:
+    items = read_labelled(path)
+    assert items and all(it.arena and it.kind for it in items)
+
+
+def test_a_broken_label_is_an_error_at_its_line(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.txt"
+    bad.write_text("@arena X\n@kind go\ngo to the garage\n    (PTRANS (ACTOR robot) (TO garage)\n")
+    with pytest.raises(VirbotError, match=r"bad\.txt:4"):
+        read_labelled(bad)
