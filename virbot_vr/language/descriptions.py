@@ -112,8 +112,9 @@ def _question_word(toks: Sequence[Token], i: int, lexicon: Lexicon, out: list[To
     t = toks[i]
     if t.kind not in ("unknown", "thing_deictic"):
         return t
-    if out and out[-1].kind == "compare" and t.value in lexicon.describe.any_object:
-        return Token("any_object", "object", t.start, t.end)
+    if out and t.value in lexicon.describe.any_object and (
+            out[-1].kind == "compare" or (out[-1].kind == "verb" and lexicon.verbs[out[-1].value].asks)):
+        return Token("any_object", "object", t.start, t.end)  # "the biggest object", "how many objects"
     if t.value in _QUESTION_OPENERS and "describe" in lexicon.verbs:
         for u in toks[i + 1:]:  # "which snack on the desk is the lightest"
             if u.kind in ("compare", "info"):

@@ -118,6 +118,19 @@ _UNSET: dict[str, Filler] = dict.fromkeys(FRAME_VARIABLES, NIL)
 """Every variable a frame may use, NIL until the sentence fills it."""
 
 
+_WORDS_AND_STOPS = re.compile(r"[\w'’-]+|[.!?;]")
+
+
+def _unknown_proper_name(hypothesis: str, toks: list[Token]) -> str:
+    """A capitalised word inside a typed sentence that names nothing known ("Find Maria in the
+    office" in an arena without a Maria): a name nobody here knows, not a filler to skip.
+    Recognisers write lower case, so this is for typed text only."""
+    said = _WORDS_AND_STOPS.findall(hypothesis)
+    names = {w.strip("'").lower() for before, w in zip([".", *said], said)
+             if w[:1].isupper() and before not in ".!?;" and w != "I"}
+    return next((t.value for t in toks if t.kind == "unknown" and t.value in names), "") if names else ""
+
+
 _ASKED = {"message": "what to say", "object": "what", "place": "where", "target": "what", "person": "who",
           "companion": "with whom", "source": "from where", "subject": "who", "purpose": "what for",
           "question": "what to find out"}
@@ -185,7 +198,7 @@ class Language:
                 listener = self._person(t, speaker) or listener
         if not any(t.kind == "verb" for t in toks):
             return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
-        unnamed = self._unknown_name(toks)
+        unnamed = self._unknown_name(toks) or _unknown_proper_name(hypothesis, toks)
         if unnamed:
             return Reading(hypothesis, (), f"{unnamed!r} names nothing in the house", ignored,
                            f"Sorry, I do not know what '{unnamed}' is.")
