@@ -233,4 +233,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    try:
+        raise SystemExit(main())
+    except VirbotError as e:  # a broken arena or labelled file: one line, as virbot says it
+        print(f"gpsr_eval: {e}", file=sys.stderr)
+        raise SystemExit(2) from None

@@ -206,10 +206,12 @@ class Language:
         last_object = next((t.value for t in reversed(introduced)
                             if t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.OBJECT), None)
         asks = bool(toks) and toks[0].kind == "yes_no"
+        unanswered: CD | None = None  # "find the smallest fruit ...": asked, not yet told
         for clause in clauses:
-            if cds and self._reports(clause, cds, speaker):
+            if cds and self._reports(clause, cds, speaker, unanswered):
+                unanswered = None
                 continue
-            got, problem = self._clause_cds(clause, ws, speaker, last_object, listener)
+            got, problem, unanswered = self._clause_cds(clause, ws, speaker, last_object, listener)
             if problem:
                 return Reading(hypothesis, tuple(cds), problem.why, ignored, problem.say)
             for cd in got:
@@ -244,25 +246,27 @@ class Language:
                 return b.value
         return ""
 
-    def _reports(self, clause: list[Token], cds: list[CD], speaker: str) -> bool:
+    def _reports(self, clause: list[Token], cds: list[CD], speaker: str, unanswered: CD | None) -> bool:
         """"How many ... ? Let me know.", "... Tell the answer to the person at the desk.": a
         tell with nothing to say of its own after a question only says whom the answer is
-        for (``cds``' last SPEAK gets that recipient). True when the clause was that."""
+        for (``cds``' last SPEAK gets that recipient); after a look that asked ("find the
+        smallest fruit and tell me what it is") it speaks that ``unanswered`` question. True
+        when the clause was that."""
         last = cds[-1]
-        if not (clause[0].kind == "verb" and clause[0].value == "tell" and last.primitive == "SPEAK"
-                and isinstance(last.get("OBJECT"), CD)):
+        answered = last.primitive == "SPEAK" and isinstance(last.get("OBJECT"), CD)
+        if not (clause[0].kind == "verb" and clause[0].value == "tell" and (answered or unanswered is not None)):
             return False
-        rest = clause[1:]
-        if any(t.kind in ("info", "compare", "talk") or (t.kind == "verb" and t.value != "answer") for t in rest):
-            return False
+        rest = [t for t in clause[1:] if not (t.kind == "unknown" and t.value in ("what", "which"))]
         people = [t for t in rest if self._names_person(t, speaker)]
-        if any(t.kind not in ("speaker", "goal", "thing_deictic", "described", "entity", "person_deictic")
-               and t.value != "answer" for t in rest) or len(people) > 1:
+        if len(people) > 1 or any(t.kind not in ("speaker", "goal", "thing_deictic", "described", "entity",
+                                                 "person_deictic") and t.value != "answer" for t in rest):
             return False
-        if people and people[0].kind != "speaker":
-            who = self._person(people[0], speaker)
-            if who is not None:
-                cds[-1] = last.with_slot("TO", who)
+        if not answered and unanswered is not None:
+            last = CD.of("SPEAK", actor="robot", object=unanswered, to=speaker)
+            cds.append(last)
+        who = self._person(people[0], speaker) if people and people[0].kind != "speaker" else None
+        if who is not None:
+            cds[-1] = last.with_slot("TO", who)
         return True
 
     def _clauses(self, toks: list[Token]) -> tuple[list[list[Token]], list[Token]]:
@@ -310,10 +314,12 @@ class Language:
 
     # -- steps 1 and 2 for one clause
     def _clause_cds(self, clause: list[Token], ws: list[str], speaker: str,
-                    last_object: str | None, listener: Filler) -> tuple[list[CD], Refusal | None]:
+                    last_object: str | None, listener: Filler) -> tuple[list[CD], Refusal | None, CD | None]:
+        """The clause's CDs, or why there are none; and the question it asked but did not
+        speak the answer to ("find the smallest fruit", for a "tell me what it is" after)."""
         verb_at = next((i for i, t in enumerate(clause) if t.kind == "verb"), None)
         if verb_at is None:
-            return [], Refusal("a clause without a verb")
+            return [], Refusal("a clause without a verb"), None
         verb = self.lexicon.verbs[clause[verb_at].value]
         roles = _Roles()
         before: list[Token] = []  # "From the desk, bring me an apple": the place counts too
@@ -337,7 +343,7 @@ class Language:
         if frame is None:
             said = " ".join(ws[clause[verb_at].start:clause[verb_at].end])
             return [], Refusal(f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}",
-                               f"Sorry, you said '{said}' but not {_missing(verb, present)}.")
+                               f"Sorry, you said '{said}' but not {_missing(verb, present)}."), None
         uses = frame.uses
         actor = roles.subject or "robot"
         entry = self.vocabulary.entries.get(actor) if isinstance(actor, str) else None
@@ -356,7 +362,8 @@ class Language:
         for obj in (objects if "?object" in uses else objects[:1]):
             bindings["?object"] = NIL if obj is None else obj
             cds.extend(build(bindings) for build in frame.builds)
-        return cds, None
+        answer = base["?answer"]
+        return cds, None, answer if isinstance(answer, CD) and "?answer" not in uses else None
 
     @staticmethod
     def _frame(verb: Verb, roles: _Roles, values: dict[str, Filler | None], present: set[str]) -> Frame | None:
