@@ -24,8 +24,11 @@ _CONNECT = frozenset({"is", "are", "who", "who is", "who are", "who's", "that", 
 _NAMED_AT = frozenset({"in", "at"})
 """After a name or a pronoun only these say where the person is: "follow Robin to the
 kitchen" says where to, "Robin in the kitchen" where Robin is."""
-PRONOUNS = frozenset({"her", "him", "them", "they", "she", "he", "she's", "he's", "they're"})
+PRONOUNS = frozenset({"her", "him", "them", "they", "she", "he", "she's", "he's", "they're", "that guy", "that man",
+                      "that lady", "that woman", "this guy", "the same person", "the same guy", "the same lady",
+                      "the same man", "the same woman"})
 _POSSESSIVES = frozenset({"their", "his", "her"})
+_COPULAS = frozenset({"is", "are", "was", "were", "be", "am", "'s"})
 _QUESTION_OPENERS = frozenset({"what", "which", "what's", "whats", "which one"})
 
 
@@ -66,10 +69,23 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
         if token.kind == "described" or _is_named(token, vocabulary):
             memory.person, memory.person_at = token, len(out)
         out.append(token)
-    if out and not any(t.kind == "verb" for t in out) and any(t.kind == "talk" for t in out) \
-            and "tell" in lexicon.verbs:  # "What time is it?": tell me
-        out.insert(0, Token("verb", "tell", out[0].start, out[0].start))
-    return out
+    if out and not any(t.kind == "verb" for t in out):
+        if any(t.kind == "talk" for t in out) and "tell" in lexicon.verbs:  # "What time is it?": tell me
+            out.insert(0, Token("verb", "tell", out[0].start, out[0].start))
+        elif any(t.kind == "entity" and vocabulary.role(t.value) == Role.OBJECT for t in out) \
+                and not any(t.value in _COPULAS for t in out) and "bring" in lexicon.verbs:
+            # "The cola from the cabinet, please.": bring it ("the food is ready" says something)
+            out.insert(0, Token("verb", "bring", out[0].start, out[0].start))
+    return _let_know(out, ws)
+
+
+def _let_know(toks: list[Token], ws: Sequence[str]) -> list[Token]:
+    """"Let Juliana know ...": tell Juliana."""
+    for i, t in enumerate(toks[:-2]):
+        if t.kind == "unknown" and t.value == "let" and toks[i + 1].kind in ("described", "entity") \
+                and toks[i + 2].kind == "unknown" and toks[i + 2].value == "know":
+            return [*toks[:i], Token("verb", "tell", t.start, t.end), toks[i + 1], *toks[i + 3:]]
+    return toks
 
 
 def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, memory: _Memory) -> list[Token]:
@@ -95,7 +111,7 @@ def _may_start_person(t: Token, vocabulary: Vocabulary) -> bool:
     if kind == "entity":
         return vocabulary.kind(t.value) == Kind.PERSON
     return kind in ("gesture", "pose", "person_deictic") or (kind in ("thing_deictic", "unknown")
-                                                             and t.value in PRONOUNS)
+                                                             and (t.value in PRONOUNS or t.value == "one"))
 
 
 def _is_named(t: Token, vocabulary: Vocabulary) -> bool:
@@ -170,7 +186,7 @@ def _head(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexicon, vo
         return None
     t = toks[k]
     said = _said(t, ws)
-    if t.kind == "person_deictic" and said in lexicon.describe.heads:
+    if t.kind in ("person_deictic", "thing_deictic") and said in lexicon.describe.heads:
         return "noun", k + 1
     if premodified:
         return None

@@ -131,6 +131,9 @@ def _unknown_proper_name(hypothesis: str, toks: list[Token]) -> str:
     return next((t.value for t in toks if t.kind == "unknown" and t.value in names), "") if names else ""
 
 
+_SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count"})
+"""Words of a "tell me what it is", "tell me the number" that only ask for the answer found."""
+
 _ASKED = {"message": "what to say", "object": "what", "place": "where", "target": "what", "person": "who",
           "companion": "with whom", "source": "from where", "subject": "who", "purpose": "what for",
           "question": "what to find out"}
@@ -256,7 +259,7 @@ class Language:
         answered = last.primitive == "SPEAK" and isinstance(last.get("OBJECT"), CD)
         if not (clause[0].kind == "verb" and clause[0].value == "tell" and (answered or unanswered is not None)):
             return False
-        rest = [t for t in clause[1:] if not (t.kind == "unknown" and t.value in ("what", "which"))]
+        rest = [t for t in clause[1:] if not (t.kind == "unknown" and t.value in _SAID_BACK)]
         people = [t for t in rest if self._names_person(t, speaker)]
         if len(people) > 1 or any(t.kind not in ("speaker", "goal", "thing_deictic", "described", "entity",
                                                  "person_deictic") and t.value != "answer" for t in rest):
@@ -327,7 +330,7 @@ class Language:
             who = self._person(t, speaker)
             if who and who != "robot" and roles.subject is None:
                 roles.subject = who
-            elif not who:
+            elif not who and (t.kind in PREPOSITIONS or self._is_place(t)):
                 before.append(t)
         after = clause[verb_at + 1:]
         if verb.message:
