@@ -94,11 +94,35 @@ def test_a_missing_list_names_the_file(tmp_path: Path, capsys: pytest.CaptureFix
     ("What time is it?", "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION time))) (TO user))"),
     ("There is a lady in a blue coat in the garage. Find her.",
      "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (COLOUR blue) (GARMENT coat) (AT garage))))"),
+    # spoken as people speak: fragments, verbs around their person, referring back
+    ("The horchata from the sideboard, please.",
+     "(ATRANS (ACTOR robot) (OBJECT horchata) (FROM sideboard) (TO user))"),
+    ("Could you move the mug from the dining table to the sideboard?",
+     "(GRASP (ACTOR robot) (OBJECT mug) (FROM dining-table) (TO robot-hand))"
+     "(PTRANS (ACTOR robot) (OBJECT mug) (TO sideboard))"),
+    ("Show Mateo the way from the armchair to the study.",
+     "(PTRANS (ACTOR robot) (OBJECT mateo) (FROM armchair) (TO study))"),
+    ('Let Renata know "lunch is ready".', '(SPEAK (ACTOR robot) (OBJECT "lunch is ready") (TO renata))'),
+    ("Greet the person waving in the garage. Then guide the same person to the study.",
+     "(SPEAK (ACTOR robot) (OBJECT \"hello\") (TO (PERSON (GESTURE waving) (AT garage))))"
+     "(PTRANS (ACTOR robot) (OBJECT (PERSON (GESTURE waving) (AT garage))) (TO study))"),
+    ("Find the smallest tool on the workbench and tell me what it is.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO workbench)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO tools))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION smallest) (OF tools))) (TO user))"),
 ])
 def test_commands_become_the_cds_of_docs_gpsr(language: Language, command: str, cds: str) -> None:
     reading = language.read(command)
     assert reading.ok, reading.problem
     assert reading.cds == tuple(parse_all(cds)), " ".join(map(str, reading.cds))
+
+
+def test_the_food_is_ready_is_no_request(language: Language) -> None:
+    assert not language.read("The horchata is ready.").ok  # a statement: nothing to bring
+
+
+def test_a_capitalised_word_nobody_knows_is_refused_as_a_name(language: Language) -> None:
+    reading = language.read("Find Maria in the study.")  # no Maria in this arena
+    assert not reading.ok and "'maria'" in reading.problem
 
 
 def test_a_question_is_found_out_not_parroted(language: Language) -> None:

@@ -80,11 +80,17 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
 
 
 def _let_know(toks: list[Token], ws: Sequence[str]) -> list[Token]:
-    """"Let Juliana know ...": tell Juliana."""
+    """Verbs said around their person: "let Juliana know ..." tells Juliana (the message
+    starts after "know"); "show William the way to the hallway" guides him there."""
     for i, t in enumerate(toks[:-2]):
-        if t.kind == "unknown" and t.value == "let" and toks[i + 1].kind in ("described", "entity") \
-                and toks[i + 2].kind == "unknown" and toks[i + 2].value == "know":
-            return [*toks[:i], Token("verb", "tell", t.start, t.end), toks[i + 1], *toks[i + 3:]]
+        person = toks[i + 1]
+        j = next((k for k in range(i + 2, len(toks)) if toks[k].kind != "ignore"), None)
+        if person.kind not in ("described", "entity") or j is None or toks[j].kind != "unknown":
+            continue
+        if t.kind == "unknown" and t.value == "let" and toks[j].value == "know":
+            return [*toks[:i], Token("verb", "tell", t.start, t.end), person._replace(end=toks[j].end), *toks[j + 1:]]
+        if t.kind == "verb" and ws[t.start] == "show" and toks[j].value == "way":
+            return [*toks[:i], Token("verb", "guide", t.start, t.end), person, *toks[j + 1:]]
     return toks
 
 
