@@ -234,8 +234,8 @@ class Language:
         return Reading(hypothesis, tuple(cds), "", ignored)
 
     def _unknown_name(self, toks: list[Token]) -> str:
-        """An unknown word right where a name belongs: after "the" or a preposition (outside
-        the words of a message, which may say anything)."""
+        """An unknown word right where a name belongs: after "the", a preposition or "bring
+        me" (outside the words of a message, which may say anything)."""
         verb: Verb | None = None
         for i, (a, b) in enumerate(zip(toks, toks[1:])):
             if a.kind == "verb":
@@ -244,8 +244,9 @@ class Language:
                 continue
             after = toks[i + 2] if i + 2 < len(toks) else None
             modifies = after is not None and after.kind in ("entity", "unknown", *DEICTICS)
-            if a.kind == "ignore" and a.value in self.lexicon.determiners and b.kind == "unknown" \
-                    and not modifies:  # "the red cup": an adjective, not a name
+            names_next = (a.kind == "ignore" and a.value in self.lexicon.determiners) or a.kind in PREPOSITIONS[:4] \
+                or (a.kind == "speaker" and verb is not None)  # "the ...", "to ...", "bring me ..."
+            if names_next and b.kind == "unknown" and not modifies:  # "the red cup": an adjective, not a name
                 return b.value
         return ""
 
