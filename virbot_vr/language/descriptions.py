@@ -58,7 +58,13 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
             out += [toks[i + 1], memory.person._replace(start=t.start, end=t.end)]
             i += 2
             continue
-        got = _person(toks, ws, i, lexicon, vocabulary, memory) if _may_start_person(t, vocabulary) else None
+        nxt = toks[i + 1] if i + 1 < len(toks) else None
+        if nxt is not None and ((t.kind in ("person_deictic", "unknown") and _said(t, ws) in lexicon.describe.heads
+                                 and _is_named(nxt, vocabulary))  # "my friend Noah": Noah
+                                or (t.value == "one" and nxt.kind == "entity")):  # "one coke": a coke
+            i += 1
+            continue
+        got = _person(toks, ws, i, lexicon, vocabulary, memory) if _may_start_person(t, vocabulary, lexicon) else None
         if got is None:
             if t.kind == "entity" and vocabulary.role(t.value) == Role.OBJECT:
                 memory.object_at = len(out)
@@ -110,14 +116,14 @@ def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, mem
     return out
 
 
-def _may_start_person(t: Token, vocabulary: Vocabulary) -> bool:
+def _may_start_person(t: Token, vocabulary: Vocabulary, lexicon: Lexicon) -> bool:
     """Whether a person phrase can start at ``t`` (most words are quickly ruled out). A word
     list's token has its words as value."""
     kind = t.kind
     if kind == "entity":
         return vocabulary.kind(t.value) == Kind.PERSON
-    return kind in ("gesture", "pose", "person_deictic") or (kind in ("thing_deictic", "unknown")
-                                                             and (t.value in PRONOUNS or t.value == "one"))
+    return kind in ("gesture", "pose", "person_deictic") or (kind in ("thing_deictic", "unknown") and (
+        t.value in PRONOUNS or t.value == "one" or t.value in lexicon.describe.heads))
 
 
 def _is_named(t: Token, vocabulary: Vocabulary) -> bool:
@@ -134,6 +140,8 @@ def _question_word(toks: Sequence[Token], i: int, lexicon: Lexicon, out: list[To
     t = toks[i]
     if t.kind not in ("unknown", "thing_deictic"):
         return t
+    if out and out[-1].kind == "compare" and t.value == "one":  # "the biggest one": of what was said
+        return Token("ignore", "one", t.start, t.end)
     if out and t.value in lexicon.describe.any_object and (
             out[-1].kind == "compare" or (out[-1].kind == "verb" and lexicon.verbs[out[-1].value].asks)):
         return Token("any_object", "object", t.start, t.end)  # "the biggest object", "how many objects"
@@ -192,7 +200,7 @@ def _head(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexicon, vo
         return None
     t = toks[k]
     said = _said(t, ws)
-    if t.kind in ("person_deictic", "thing_deictic") and said in lexicon.describe.heads:
+    if t.kind in ("person_deictic", "thing_deictic", "unknown") and said in lexicon.describe.heads:
         return "noun", k + 1
     if premodified:
         return None

@@ -131,6 +131,8 @@ def _unknown_proper_name(hypothesis: str, toks: list[Token]) -> str:
     return next((t.value for t in toks if t.kind == "unknown" and t.value in names), "") if names else ""
 
 
+_ELIDED_OBJECT = frozenset({"put", "give"})
+"""Verbs whose object may go unsaid when a clause before gave one ("place on the rack")."""
 _SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count"})
 """Words of a "tell me what it is", "tell me the number" that only ask for the answer found."""
 
@@ -329,15 +331,19 @@ class Language:
         before: list[Token] = []  # "From the desk, bring me an apple": the place counts too
         for t in clause[:verb_at]:
             who = self._person(t, speaker)
-            if who and who != "robot" and roles.subject is None:
-                roles.subject = who
+            if who and who != "robot" and roles.subject is None and t.kind != "described":
+                roles.subject = who  # "John gave ..." (a description there is a topic: "The person at the desk, ...")
             elif not who and (t.kind in PREPOSITIONS or self._is_place(t)):
                 before.append(t)
+            elif t.kind == "entity" and self.vocabulary.role(t.value) == Role.OBJECT:
+                last_object = t.value  # "Ketchup from the cabinet, bring it to me"
         after = clause[verb_at + 1:]
         if verb.message:
             after = self._take_message(verb, after, ws, roles, speaker)
         self._fill(before + after, roles, speaker, last_object)
         roles.question = roles.question or verb.asks or None
+        if not roles.objects and last_object and verb.name in _ELIDED_OBJECT:
+            roles.objects.append(last_object)  # "Grab the hammer. Place on the tool rack."
         values = roles.values()
         objects: list[Filler | None] = [*roles.objects] or [None]
         present = {k for k, v in values.items() if v is not None}
@@ -460,8 +466,8 @@ class Language:
             if t.kind in PREPOSITIONS:
                 prep = None if t.kind == "transparent" else t.kind
                 continue
-            if t.kind in ("unknown", "verb"):
-                continue
+            if t.kind in ("unknown", "verb") or (t.kind == "robot" and prep is None):
+                continue  # "tell me something about you, robot": the robot is spoken to
             value, role = self._mention(t, speaker, last_object)
             if role is None:
                 continue
