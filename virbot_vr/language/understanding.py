@@ -101,13 +101,15 @@ class _Roles:
     subject: Filler | None = None
     message: str | None = None
     purpose: Filler | None = None
+    beneficiary: Filler | None = None
+    """Who it is for ("greet him for me"): the person when no other is said."""
     question: str | None = None
     """What a question asks (count, name, lightest, time...): the ANSWER to find out."""
 
     def values(self) -> dict[str, Filler | None]:
         return {
             "place": self.goal_place if self.goal_place is not None else self.bare_place,
-            "person": self.goal_person if self.goal_person is not None else self.bare_person,
+            "person": next((p for p in (self.goal_person, self.bare_person, self.beneficiary) if p is not None), None),
             "companion": self.companion, "source": self.source, "target": self.target,
             "subject": self.subject, "message": self.message, "purpose": self.purpose,
             "question": self.question,
@@ -127,7 +129,7 @@ def _unknown_proper_name(hypothesis: str, toks: list[Token]) -> str:
     Recognisers write lower case, so this is for typed text only."""
     said = _WORDS_AND_STOPS.findall(hypothesis)
     names = {w.strip("'").lower() for before, w in zip([".", *said], said)
-             if w[:1].isupper() and before not in ".!?;" and w != "I"}
+             if w[:1].isupper() and before not in ".!?;" and w != "I" and not w.startswith(("I'", "I’"))}
     return next((t.value for t in toks if t.kind == "unknown" and t.value in names), "") if names else ""
 
 
@@ -170,6 +172,9 @@ class Language:
                 if step[0] is not None:
                     best, stop = step[0], j
                 node = step[1]
+            if best is None and ws[i].endswith("'s") and (step := trie.get(ws[i][:-2])) and step[0] \
+                    and step[0][0] == "entity":
+                best = step[0]  # "Emiliano's quiz": Emiliano
             if best is not None:
                 out.append(Token(best[0], best[1], i, stop))
             else:
@@ -293,8 +298,10 @@ class Language:
                 asked, first = False, None
             elif kind != "ignore":
                 part = parts[-1][1]
-                if kind == "verb" and first is not None and first is part[-1] and first.value == "go":
-                    part.pop()  # "go meet Robin", "come greet me": the second verb says what
+                if kind == "verb" and first is not None and first is part[-1] and (
+                        first.value == "go" or (first.value == "look" and (t.value == "describe"
+                                                                           or self.lexicon.verbs[t.value].asks))):
+                    part.pop()  # "go meet Robin", "check which is the smallest": the second verb says what
                     first = None
                 if kind == "verb" and first is not None and (not self.lexicon.verbs[first.value].message
                                                              or (asked and t.value != "describe")):
@@ -329,10 +336,10 @@ class Language:
         verb = self.lexicon.verbs[clause[verb_at].value]
         roles = _Roles()
         before: list[Token] = []  # "From the desk, bring me an apple": the place counts too
-        for t in clause[:verb_at]:
+        for at, t in enumerate(clause[:verb_at]):
             who = self._person(t, speaker)
-            if who and who != "robot" and roles.subject is None and t.kind != "described":
-                roles.subject = who  # "John gave ..." (a description there is a topic: "The person at the desk, ...")
+            if who and who != "robot" and roles.subject is None and t.kind != "described" and at == verb_at - 1:
+                roles.subject = who  # "John gave ...": right before the verb (a description there is a topic)
             elif not who and (t.kind in PREPOSITIONS or self._is_place(t)):
                 before.append(t)
             elif t.kind == "entity" and self.vocabulary.role(t.value) == Role.OBJECT:
@@ -466,7 +473,8 @@ class Language:
             if t.kind in PREPOSITIONS:
                 prep = None if t.kind == "transparent" else t.kind
                 continue
-            if t.kind in ("unknown", "verb") or (t.kind == "robot" and prep is None):
+            if t.kind in ("unknown", "verb") or (prep is None and (t.kind == "robot" or (
+                    t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.ROBOT))):
                 continue  # "tell me something about you, robot": the robot is spoken to
             value, role = self._mention(t, speaker, last_object)
             if role is None:
@@ -484,8 +492,10 @@ class Language:
             elif role == Role.PERSON:
                 if prep == "with":
                     roles.companion = roles.companion if roles.companion is not None else value
-                elif prep in ("goal", "for"):
+                elif prep == "goal":
                     roles.goal_person = roles.goal_person if roles.goal_person is not None else value
+                elif prep == "for":
+                    roles.beneficiary = roles.beneficiary if roles.beneficiary is not None else value
                 elif roles.bare_person is None:
                     roles.bare_person = value
             elif role == Role.PLACE or (role == Role.OBJECT and prep == "goal"):
