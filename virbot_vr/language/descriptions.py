@@ -89,6 +89,8 @@ def _let_know(toks: list[Token], ws: Sequence[str]) -> list[Token]:
     """Verbs said around their person: "let Juliana know ..." tells Juliana (the message
     starts after "know"); "show William the way to the hallway" guides him there."""
     for i, t in enumerate(toks[:-2]):
+        if t.value not in ("let", "show", "point"):
+            continue
         person = toks[i + 1]
         j = next((k for k in range(i + 2, len(toks)) if toks[k].kind != "ignore"), None)
         if person.kind not in ("described", "entity") or j is None or toks[j].kind != "unknown":

@@ -208,7 +208,7 @@ class Language:
                 listener = self._person(t, speaker) or listener
         if not any(t.kind == "verb" for t in toks):
             return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
-        unnamed = self._unknown_name(toks) or _unknown_proper_name(hypothesis, toks)
+        unnamed = (self._unknown_name(toks) or _unknown_proper_name(hypothesis, toks)) if ignored else ""
         if unnamed:
             return Reading(hypothesis, (), f"{unnamed!r} names nothing in the house", ignored,
                            f"Sorry, I do not know what '{unnamed}' is.")
