@@ -11,7 +11,7 @@ word with nothing said about them stays deictic (NIL, for pointing to fill), as 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..core.cd import CD, Filler
 from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary
@@ -29,6 +29,7 @@ PRONOUNS = frozenset({"her", "him", "them", "they", "she", "he", "she's", "he's"
                       "the same man", "the same woman"})
 _POSSESSIVES = frozenset({"their", "his", "her"})
 _COPULAS = frozenset({"is", "are", "was", "were", "be", "am", "'s"})
+_PREDICATED = frozenset({"he's", "she's", "they're"})
 _QUESTION_OPENERS = frozenset({"what", "which", "what's", "whats", "which one"})
 
 
@@ -41,6 +42,8 @@ class _Memory:
     object_at: int = -1
     went: Token | None = None
     """The last place the robot was told to go to: what a later "there" means."""
+    said_of: list[tuple[Token, Token]] = field(default_factory=list)
+    """(a person, the same person as "he's in the study" goes on to describe them)."""
 
 
 def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabulary: Vocabulary) -> list[Token]:
@@ -75,14 +78,23 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
         if token.kind == "described" or _is_named(token, vocabulary):
             memory.person, memory.person_at = token, len(out)
         out.append(token)
+    for base, described in memory.said_of:  # "Answer Emiliano's quiz. He's in the study."
+        out = [described._replace(start=t.start, end=t.end) if _same(t, base) else t for t in out]
     if out and not any(t.kind == "verb" for t in out):
-        if any(t.kind == "talk" for t in out) and "tell" in lexicon.verbs:  # "What time is it?": tell me
+        if any(t.kind in ("compare", "info") for t in out) and "describe" in lexicon.verbs:
+            out.insert(0, Token("verb", "describe", out[0].start, out[0].start))  # "Heaviest tool on the rack?"
+        elif any(t.kind == "talk" for t in out) and "tell" in lexicon.verbs:  # "What time is it?": tell me
             out.insert(0, Token("verb", "tell", out[0].start, out[0].start))
         elif any(t.kind == "entity" and vocabulary.role(t.value) == Role.OBJECT for t in out) \
                 and not any(t.value in _COPULAS for t in out) and "bring" in lexicon.verbs:
             # "The cola from the cabinet, please.": bring it ("the food is ready" says something)
             out.insert(0, Token("verb", "bring", out[0].start, out[0].start))
     return _let_know(out, ws)
+
+
+def _same(t: Token, person: Token) -> bool:
+    """Whether ``t`` names ``person`` the same way (the same name, or the same description)."""
+    return t.kind == person.kind and (t.cd == person.cd if t.kind == "described" else t.value == person.value)
 
 
 def _let_know(toks: list[Token], ws: Sequence[str]) -> list[Token]:
@@ -180,7 +192,10 @@ def _person(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon, 
         cd = base.cd if base.cd is not None else CD.of("PERSON", name=base.value)
         for slot, value in slots.items():
             cd = cd.with_slot(slot, value)
-        return Token("described", "person", t.start, toks[k - 1].end, _ordered(cd)), k
+        token = Token("described", "person", t.start, toks[k - 1].end, _ordered(cd))
+        if ws[t.start] in _PREDICATED or (i + 1 < len(toks) and toks[i + 1].value in _COPULAS):
+            memory.said_of.append((base, token))  # "he's in the study": so he is, all along
+        return token, k
     if kind == "name" and len(slots) == 1:
         return toks[i], k  # a name alone is the name
     if not slots:

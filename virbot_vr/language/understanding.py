@@ -338,7 +338,8 @@ class Language:
         before: list[Token] = []  # "From the desk, bring me an apple": the place counts too
         for at, t in enumerate(clause[:verb_at]):
             who = self._person(t, speaker)
-            if who and who != "robot" and roles.subject is None and t.kind != "described" and at == verb_at - 1:
+            if who and who != "robot" and roles.subject is None and t.kind != "described" \
+                    and at == verb_at - 1 and t.end == clause[verb_at].start:
                 roles.subject = who  # "John gave ...": right before the verb (a description there is a topic)
             elif not who and (t.kind in PREPOSITIONS or self._is_place(t)):
                 before.append(t)
