@@ -23,16 +23,8 @@ from ..core.files import data_path, display, scene_dir
 from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary, load_vocabulary
 from .descriptions import describe
 from .lexicon import DEICTICS, FRAME_VARIABLES, PREPOSITIONS, Frame, Lexicon, Verb, load_lexicon
+from .refusals import Refusal, missing, unknown_proper_name
 from .tokens import Token
-
-
-@dataclass(frozen=True)
-class Refusal:
-    """Why a hypothesis was refused: ``why`` for ``--explain`` and the event stream, ``say``
-    what the robot tells the person ("" when asking to repeat is all it can do)."""
-
-    why: str
-    say: str = ""
 
 
 @dataclass(frozen=True)
@@ -120,37 +112,10 @@ _UNSET: dict[str, Filler] = dict.fromkeys(FRAME_VARIABLES, NIL)
 """Every variable a frame may use, NIL until the sentence fills it."""
 
 
-_WORDS_AND_STOPS = re.compile(r"[\w'’-]+|[.!?;]")
-
-
-def _unknown_proper_name(hypothesis: str, toks: list[Token]) -> str:
-    """A capitalised word inside a typed sentence that names nothing known ("Find Maria in the
-    office" in an arena without a Maria): a name nobody here knows, not a filler to skip.
-    Recognisers write lower case, so this is for typed text only."""
-    said = _WORDS_AND_STOPS.findall(hypothesis)
-    names = {w.strip("'").lower() for before, w in zip([".", *said], said)
-             if w[:1].isupper() and before not in ".!?;" and w != "I" and not w.startswith(("I'", "I’"))}
-    return next((t.value for t in toks if t.kind == "unknown" and t.value in names), "") if names else ""
-
-
 _ELIDED_OBJECT = frozenset({"put", "give"})
 """Verbs whose object may go unsaid when a clause before gave one ("place on the rack")."""
 _SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count"})
 """Words of a "tell me what it is", "tell me the number" that only ask for the answer found."""
-
-_ASKED = {"message": "what to say", "object": "what", "place": "where", "target": "what", "person": "who",
-          "companion": "with whom", "source": "from where", "subject": "who", "purpose": "what for",
-          "question": "what to find out"}
-"""How the robot asks for a role nobody filled, the most telling first."""
-
-
-def _missing(verb: Verb, present: set[str]) -> str:
-    """What the nearest frame of ``verb`` lacks, as the robot says it ("what", "where")."""
-    rank = list(_ASKED)
-    lacking = min((f.needs - present for f in verb.frames),
-                  key=lambda roles: (len(roles), sorted(rank.index(r) for r in roles)))
-    return " and ".join(dict.fromkeys(_ASKED[r] for r in sorted(lacking, key=rank.index))) or "what to do"
-
 
 class Language:
     """Reads sentences against one vocabulary and lexicon (built once, then cheap to call)."""
@@ -208,7 +173,7 @@ class Language:
                 listener = self._person(t, speaker) or listener
         if not any(t.kind == "verb" for t in toks):
             return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
-        unnamed = (self._unknown_name(toks) or _unknown_proper_name(hypothesis, toks)) if ignored else ""
+        unnamed = (self._unknown_name(toks) or unknown_proper_name(hypothesis, toks)) if ignored else ""
         if unnamed:
             return Reading(hypothesis, (), f"{unnamed!r} names nothing in the house", ignored,
                            f"Sorry, I do not know what '{unnamed}' is.")
@@ -361,7 +326,7 @@ class Language:
         if frame is None:
             said = " ".join(ws[clause[verb_at].start:clause[verb_at].end])
             return [], Refusal(f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}",
-                               f"Sorry, you said '{said}' but not {_missing(verb, present)}."), None
+                               f"Sorry, you said '{said}' but not {missing(verb, present)}."), None
         uses = frame.uses
         actor = roles.subject or "robot"
         entry = self.vocabulary.entries.get(actor) if isinstance(actor, str) else None
