@@ -106,6 +106,11 @@ def test_a_missing_list_names_the_file(tmp_path: Path, capsys: pytest.CaptureFix
     ("Greet the person waving in the garage. Then guide the same person to the study.",
      "(SPEAK (ACTOR robot) (OBJECT \"hello\") (TO (PERSON (GESTURE waving) (AT garage))))"
      "(PTRANS (ACTOR robot) (OBJECT (PERSON (GESTURE waving) (AT garage))) (TO study))"),
+    ("Who is waving in the garage? Tell me their name.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (GESTURE waving) (AT garage))))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION name) (OF (PERSON (GESTURE waving) (AT garage))))) (TO user))"),
+    ("Answer Tomás's quiz. He's in the study.",
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION question))) (TO (PERSON (NAME tomas) (AT study))))"),
     ("Find the smallest tool on the workbench and tell me what it is.",
      "(PTRANS (ACTOR robot) (OBJECT robot) (TO workbench)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO tools))"
      "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION smallest) (OF tools))) (TO user))"),

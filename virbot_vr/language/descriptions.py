@@ -67,6 +67,12 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
                                 or (t.value == "one" and nxt.kind == "entity")):  # "one coke": a coke
             i += 1
             continue
+        asked = _who_is(toks, ws, i, lexicon, vocabulary)
+        if asked is not None:  # "Who is waving in the kitchen?": tell me the name of the person waving there
+            person, i = asked
+            out += [Token("verb", "tell", t.start, t.end), Token("info", "name", t.start, t.end), person]
+            memory.person, memory.person_at = person, len(out) - 1
+            continue
         got = _person(toks, ws, i, lexicon, vocabulary, memory) if _may_start_person(t, vocabulary, lexicon) else None
         if got is None:
             if t.kind == "entity" and vocabulary.role(t.value) == Role.OBJECT:
@@ -90,6 +96,19 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
             # "The cola from the cabinet, please.": bring it ("the food is ready" says something)
             out.insert(0, Token("verb", "bring", out[0].start, out[0].start))
     return _let_know(out, ws)
+
+
+def _who_is(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon,
+            vocabulary: Vocabulary) -> tuple[Token, int] | None:
+    """"who is waving", "who's sitting on the sofa": the person so described and the index
+    after; None for any other "who" ("who is in the kitchen" asks the world model)."""
+    t = toks[i]
+    if t.kind != "verb" or t.value != "who" or i + 1 >= len(toks) or toks[i + 1].kind not in ("gesture", "pose"):
+        return None
+    slots: dict[str, Filler] = {}
+    k = _modifiers(toks, ws, i + 1, lexicon, vocabulary, slots, named=False)
+    cd = CD("PERSON", tuple((s, slots[s]) for s in SLOTS if s in slots))
+    return Token("described", "person", toks[i + 1].start, toks[k - 1].end, cd), k
 
 
 def _same(t: Token, person: Token) -> bool:

@@ -189,6 +189,8 @@ class Language:
             got, problem, unanswered = self._clause_cds(clause, ws, speaker, last_object, listener)
             if problem:
                 return Reading(hypothesis, tuple(cds), problem.why, ignored, problem.say)
+            if got and cds[-len(got):] == got:
+                continue  # "Who is waving? Tell me their name.": asked once
             for cd in got:
                 if not (cds and cd.primitive == "PTRANS" and cd == cds[-1]):  # "go to R, look there"
                     cds.append(cd.with_slot("MODE", "?") if asks else cd)
