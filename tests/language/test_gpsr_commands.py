@@ -147,6 +147,18 @@ def test_a_refusal_says_which_word_or_slot_failed(language: Language, command: s
     assert choice.cds[0].primitive == "SPEAK" and choice.cds[0].get("OBJECT").text == say
 
 
+@pytest.mark.parametrize("command", ["Don't go to the garage.", "please do not bring me the hammer",
+                                     "Never follow Ximena."])
+def test_a_negated_command_is_not_carried_out(language: Language, command: str) -> None:
+    choice = language.choose([command])
+    assert choice.chosen is None and choice.cds[0].get("OBJECT").text == "All right, I will not do that."
+
+
+def test_a_negated_clause_is_only_said(language: Language) -> None:
+    cds = language.read("I cannot find Ximena anywhere. Could you look for her in the study?").cds
+    assert cds == tuple(parse_all("(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (NAME ximena) (AT study))))"))
+
+
 def test_hypotheses_refused_for_different_reasons_get_a_request_to_repeat(language: Language) -> None:
     choice = language.choose(["bring me the pizza", "follow"])
     assert choice.chosen is None and choice.cds[0].get("OBJECT").text == language.lexicon.repeat

@@ -182,7 +182,12 @@ class Language:
                             if t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.OBJECT), None)
         asks = bool(toks) and toks[0].kind == "yes_no"
         unanswered: CD | None = None  # "find the smallest fruit ...": asked, not yet told
+        negated = [c for c in clauses if any(t.kind == "negation" for t in c)]
+        if negated and len(negated) == len(clauses):
+            return Reading(hypothesis, (), "it says only what not to do", ignored, "All right, I will not do that.")
         for clause in clauses:
+            if clause in negated:  # "I cannot find Susan": said, not asked
+                continue
             if cds and self._reports(clause, cds, speaker, unanswered):
                 unanswered = None
                 continue
