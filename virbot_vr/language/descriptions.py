@@ -26,7 +26,7 @@ _NAMED_AT = frozenset({"in", "at"})
 kitchen" says where to, "Robin in the kitchen" where Robin is."""
 PRONOUNS = frozenset({"her", "him", "them", "they", "she", "he", "she's", "he's", "they're", "that guy", "that man",
                       "that lady", "that woman", "this guy", "the same person", "the same guy", "the same lady",
-                      "the same man", "the same woman"})
+                      "the same man", "the same woman", "this person", "that person"})
 _POSSESSIVES = frozenset({"their", "his", "her"})
 _COPULAS = frozenset({"is", "are", "was", "were", "be", "am", "'s"})
 _PREDICATED = frozenset({"he's", "she's", "they're"})

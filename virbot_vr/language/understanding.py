@@ -224,6 +224,7 @@ class Language:
             after = toks[i + 2] if i + 2 < len(toks) else None
             modifies = after is not None and after.kind in ("entity", "unknown", *DEICTICS)
             names_next = (a.kind == "ignore" and a.value in self.lexicon.determiners) or a.kind in PREPOSITIONS[:4] \
+                or a.value == "one" \
                 or (a.kind == "speaker" and verb is not None)  # "the ...", "to ...", "bring me ..."
             if names_next and b.kind == "unknown" and not modifies:  # "the red cup": an adjective, not a name
                 return b.value
@@ -237,6 +238,9 @@ class Language:
         when the clause was that."""
         last = cds[-1]
         answered = last.primitive == "SPEAK" and isinstance(last.get("OBJECT"), CD)
+        if answered and clause[0].kind == "verb" and clause[0].value == "look" \
+                and all(t.kind in ("speaker", "for") for t in clause[1:]):
+            return True  # "What is the thinnest object on the shelf? Would you check for me?"
         if not (clause[0].kind == "verb" and clause[0].value == "tell" and (answered or unanswered is not None)):
             return False
         rest = [t for t in clause[1:] if not (t.kind == "unknown" and t.value in _SAID_BACK)]
