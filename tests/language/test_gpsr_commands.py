@@ -154,6 +154,11 @@ def test_a_negated_command_is_not_carried_out(language: Language, command: str) 
     assert choice.chosen is None and choice.cds[0].get("OBJECT").text == "All right, I will not do that."
 
 
+@pytest.mark.parametrize("command", ["Why don't you go to the garage?", "Don't forget to go to the garage."])
+def test_a_suggestion_is_no_negation(language: Language, command: str) -> None:
+    assert language.read(command).cds == tuple(parse_all("(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"))
+
+
 def test_a_negated_clause_is_only_said(language: Language) -> None:
     cds = language.read("I cannot find Ximena anywhere. Could you look for her in the study?").cds
     assert cds == tuple(parse_all("(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (NAME ximena) (AT study))))"))

@@ -317,6 +317,8 @@ class Language:
             if who and who != "robot" and roles.subject is None and t.kind != "described" \
                     and at == verb_at - 1 and t.end == clause[verb_at].start:
                 roles.subject = who  # "John gave ...": right before the verb (a description there is a topic)
+            elif t.kind == "described" and t.cd is not None:
+                listener = t.cd  # "The kid in the patio has a riddle for you, answer it": for the kid
             elif not who and (t.kind in PREPOSITIONS or self._is_place(t)):
                 before.append(t)
             elif t.kind == "entity" and self.vocabulary.role(t.value) == Role.OBJECT:
