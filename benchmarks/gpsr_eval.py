@@ -172,6 +172,15 @@ def sweep(language: Language, commands: Sequence[str], passes: int = 3) -> tuple
     return crashes, len(commands) / max(best, 1e-9)
 
 
+def by_arena(folder: Path) -> dict[str, list[Labelled]]:
+    """Every labelled command of the folder's files, by the arena it is said in."""
+    out: dict[str, list[Labelled]] = {}
+    for path in sorted(folder.glob("*.txt")):
+        for item in read_labelled(path):
+            out.setdefault(item.arena, []).append(item)
+    return out
+
+
 def arenas(folder: Path | None) -> dict[str, Path]:
     roots = [folder] if folder else [SHARED, OWN]
     return {p.name: p for root in roots if root.is_dir() for p in sorted(root.iterdir()) if p.is_dir()}
@@ -186,14 +195,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sweep", type=int, default=SWEEP, help="generated commands per arena for the crash count")
     args = ap.parse_args(argv)
     missed: list[str] = []
-    tests: dict[str, list[Labelled]] = {}
-    for path in sorted(TEST.glob("*.txt")):
-        for it in read_labelled(path):
-            tests.setdefault(it.arena, []).append(it)
-    devs: dict[str, list[Labelled]] = {}
-    for path in sorted(DEV.glob("*.txt")):
-        for it in read_labelled(path):
-            devs.setdefault(it.arena, []).append(it)
+    tests, devs = by_arena(TEST), by_arena(DEV)
     with tempfile.TemporaryDirectory() as tmp:
         for name, folder in arenas(args.arenas).items():
             import_arena(folder, Path(tmp) / name)

@@ -49,7 +49,7 @@ class Arena:
     classes: tuple[Word, ...]
     """Object classes, named by the plural (``drinks``), said in the singular too."""
     objects: tuple[Word, ...]
-    """Objects; each one's first category is its class."""
+    """Objects, each once (under the first class that lists it); its category is its class."""
 
 
 def atom(text: str) -> str:
@@ -80,7 +80,7 @@ def read_arena(folder: Path) -> Arena:
                  _rows(folder / FILES["locations"], 2)]
     names = [Word(atom(n), _said(n), line, ("person",)) for line, n, _ in _rows(folder / FILES["names"], 1)]
     classes, objects = _objects(folder / FILES["objects"])
-    arena = Arena(folder, _unique(rooms), _unique(locations), _unique(names), tuple(classes), tuple(objects))
+    arena = Arena(folder, _unique(rooms), _unique(locations), _unique(names), tuple(classes), _unique(objects))
     _no_clashes(arena)
     return arena
 
@@ -163,30 +163,27 @@ def _unique(ws: Sequence[Word | None]) -> tuple[Word, ...]:
 def _no_clashes(arena: Arena) -> None:
     """Two kinds of thing under one name would make a command ambiguous: an error at the
     second one's line."""
-    files = {"rooms": FILES["rooms"], "locations": FILES["locations"], "names": FILES["names"],
-             "classes": FILES["objects"], "objects": FILES["objects"]}
     first: dict[str, str] = {}
-    for what, file in files.items():
-        for w in getattr(arena, what) if what != "objects" else _unique(list(arena.objects)):
+    for what, file in (("rooms", "rooms"), ("locations", "locations"), ("names", "names"),
+                       ("classes", "objects"), ("objects", "objects")):
+        for w in getattr(arena, what):
             if w.name in first and first[w.name] != what:
                 raise VirbotError(f"{w.name!r} is both one of the {first[w.name]} and one of the {what}",
-                                  display(arena.folder / file), w.line)
+                                  display(arena.folder / FILES[file]), w.line)
             first.setdefault(w.name, what)
 
 
 def vocabulary_text(arena: Arena) -> str:
     """The arena as a scene's vocabulary.toml (sections as :mod:`.vocabulary` reads them)."""
-    def entry(w: Word, extra: tuple[str, ...] = ()) -> str:
+    def entry(w: Word) -> str:
         aliases = [s for s in w.said if s != " ".join(w.name.split("-"))]
-        cats = [*w.categories, *extra]
         return (f"{w.name} = {{ aliases = [{', '.join(_q(a) for a in aliases)}], "
-                f"categories = [{', '.join(_q(c) for c in cats)}] }}")
-    objects = {w.name: w for w in arena.objects}
+                f"categories = [{', '.join(_q(c) for c in w.categories)}] }}")
     lines = [f"# Imported from {arena.folder.name} by `virbot import-arena` (docs/gpsr.md). Edit the",
              "# published lists and import again rather than editing this file.", "",
              "[rooms]", *(entry(w) for w in arena.rooms), "",
              "[furniture]", *(entry(w) for w in arena.locations), "",
-             "[objects]", *(entry(w) for w in arena.classes), *(entry(w) for w in objects.values()), "",
+             "[objects]", *(entry(w) for w in arena.classes), *(entry(w) for w in arena.objects), "",
              "[people]", *(entry(w) for w in arena.names), "",
              "[robot]", 'robot = { aliases = ["the robot", "yourself"], categories = ["robot", "agent"], '
              'hands = "robot-hand" }', ""]

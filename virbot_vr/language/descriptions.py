@@ -136,6 +136,8 @@ def _let_know(toks: list[Token], ws: Sequence[str]) -> list[Token]:
 def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, memory: _Memory) -> list[Token]:
     """"Go to the kitchen and look for a drink there": there is the kitchen. Only a place the
     robot was sent to: in "take the milk from the fridge and put it there" the user points."""
+    if not any(t.kind == "place_deictic" for t in toks):
+        return list(toks)
     out: list[Token] = []
     going = False
     for t in toks:

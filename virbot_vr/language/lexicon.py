@@ -54,6 +54,9 @@ class Verb:
     frames: tuple[Frame, ...]
     message: bool = False
     """True for tell/say: the words after the verb are the quoted message."""
+    unsaid_object: bool = False
+    """Its object may go unsaid when a clause before gave one ("Grab the hammer. Place on the
+    rack.")."""
     asks: str = ""
     """The question the verb itself asks (``count`` for "how many"), when a frame speaks an
     ``?answer``; otherwise a word of the clause says it ("the lightest", "the name")."""
@@ -239,7 +242,8 @@ def _read_verb(name: str, spec: object, source: _Source) -> Verb:
     asks = spec.get("asks", "")
     if not isinstance(asks, str):
         raise source.fail(f"verb {name}: asks must be an atom (the question, e.g. \"count\")", head)
-    verb = Verb(name, tuple(frames), bool(spec.get("message", False)), asks)
+    verb = Verb(name, tuple(frames), message=bool(spec.get("message", False)),
+                unsaid_object=bool(spec.get("unsaid_object", False)), asks=asks)
     for w in spec["words"]:
         source.add(w, "verb", name, f'"{w}"')
     return verb

@@ -112,8 +112,6 @@ _UNSET: dict[str, Filler] = dict.fromkeys(FRAME_VARIABLES, NIL)
 """Every variable a frame may use, NIL until the sentence fills it."""
 
 
-_ELIDED_OBJECT = frozenset({"put", "give"})
-"""Verbs whose object may go unsaid when a clause before gave one ("place on the rack")."""
 _SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count"})
 """Words of a "tell me what it is", "tell me the number" that only ask for the answer found."""
 
@@ -328,7 +326,7 @@ class Language:
             after = self._take_message(verb, after, ws, roles, speaker)
         self._fill(before + after, roles, speaker, last_object)
         roles.question = roles.question or verb.asks or None
-        if not roles.objects and last_object and verb.name in _ELIDED_OBJECT:
+        if not roles.objects and last_object and verb.unsaid_object:
             roles.objects.append(last_object)  # "Grab the hammer. Place on the tool rack."
         values = roles.values()
         objects: list[Filler | None] = [*roles.objects] or [None]
