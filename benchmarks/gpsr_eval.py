@@ -65,12 +65,13 @@ def read_labelled(path: Path) -> list[Labelled]:
     """The labelled-command format of docs/gpsr.md; a mistake is an error at file:line."""
     items: list[Labelled] = []
     arena = kind = ""
-    command: tuple[str, int] | None = None
+    command: tuple[str, int, str, str] | None = None  # the command, its line, and the kind and arena above it
     cds: list[CD] = []
 
     def close() -> None:
         if command is not None:
-            items.append(Labelled(command[0], tuple(cds), kind, arena, f"{path}:{command[1]}"))
+            text, line, kind_above, arena_above = command
+            items.append(Labelled(text, tuple(cds), kind_above, arena_above, f"{path}:{line}"))
 
     for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
         if not line.strip() or line.lstrip().startswith("#"):
@@ -85,7 +86,7 @@ def read_labelled(path: Path) -> list[Labelled]:
             kind = line.split(None, 1)[1].strip()
         else:
             close()
-            command, cds = (line.strip(), n), []
+            command, cds = (line.strip(), n, kind, arena), []
     close()
     return items
 
@@ -172,12 +173,13 @@ def sweep(language: Language, commands: Sequence[str], passes: int = 3) -> tuple
     return crashes, len(commands) / max(best, 1e-9)
 
 
-def by_arena(folder: Path) -> dict[str, list[Labelled]]:
-    """Every labelled command of the folder's files, by the arena it is said in."""
-    out: dict[str, list[Labelled]] = {}
+def by_arena(folder: Path) -> dict[str, dict[str, list[Labelled]]]:
+    """Every labelled command of the folder's files, by the arena it is said in, then by
+    file (each file is one hand's, scored apart)."""
+    out: dict[str, dict[str, list[Labelled]]] = {}
     for path in sorted(folder.glob("*.txt")):
         for item in read_labelled(path):
-            out.setdefault(item.arena, []).append(item)
+            out.setdefault(item.arena, {}).setdefault(path.stem, []).append(item)
     return out
 
 
@@ -223,13 +225,17 @@ def main(argv: list[str] | None = None) -> int:
             if rate < GOAL_RATE:
                 missed.append(f"{name} {rate:,.0f} commands/s < {GOAL_RATE:,.0f}")
             if name in devs:
-                share = report(f"{name} dev paraphrases (hand-written)", score(language, devs[name]), args.show)
+                hands = {hand: score(language, items) for hand, items in devs[name].items()}
+                share = report(f"{name} dev paraphrases (hand-written)", [s for v in hands.values() for s in v],
+                               args.show)
+                print("  by hand: " + ", ".join(f"{hand} {sum(s.right for s in v)}/{len(v)}"
+                                                for hand, v in hands.items()))
                 if share < GOAL_TEST:
                     missed.append(f"{name} dev paraphrases {100 * share:.1f}% < {100 * GOAL_TEST:.0f}%")
-            if name in tests:
-                share = report(f"{name} test (hand-written, frozen)", score(language, tests[name]), args.show_test)
+            for hand, items in tests.get(name, {}).items():
+                share = report(f"{name} test {hand} (hand-written, frozen)", score(language, items), args.show_test)
                 if share < GOAL_TEST:
-                    missed.append(f"{name} test {100 * share:.1f}% < {100 * GOAL_TEST:.0f}%")
+                    missed.append(f"{name} test {hand} {100 * share:.1f}% < {100 * GOAL_TEST:.0f}%")
     print("\ngoals: " + ("all met" if not missed else "MISSED: " + "; ".join(missed)))
     return 1 if missed else 0
 

@@ -121,6 +121,39 @@ def test_commands_become_the_cds_of_docs_gpsr(language: Language, command: str, 
     assert reading.cds == tuple(parse_all(cds)), " ".join(map(str, reading.cds))
 
 
+@pytest.mark.parametrize(("command", "cds"), [
+    # how people say it (language/discourse.py): the command meant, not the slip
+    ("go to the garage, no, the study", "(PTRANS (ACTOR robot) (OBJECT robot) (TO study))"),
+    ("bring me the hammer, sorry, I mean the stapler", "(ATRANS (ACTOR robot) (OBJECT stapler) (TO user))"),
+    ("bring me the hammer, not the stapler", "(ATRANS (ACTOR robot) (OBJECT hammer) (TO user))"),
+    ("Tell Renata, the lady by the piano, that lunch is ready.",
+     '(SPEAK (ACTOR robot) (OBJECT "lunch is ready") (TO (PERSON (NAME renata) (AT piano))))'),
+    ("Is the person at the hammock sitting, standing or lying?",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (AT hammock))))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION pose) (OF (PERSON (AT hammock))))) (TO user))"),
+    ("bring me something to drink", "(ATRANS (ACTOR robot) (OBJECT beverages) (TO user))"),
+    ("Young man, what time is it?", "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION time))) (TO user))"),
+    ("Could you find Itzel? She was last seen in the patio.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (NAME itzel) (AT patio))))"),
+    ("Escort me to the front door, please, my knees are not what they were.",
+     "(PTRANS (ACTOR robot) (OBJECT user) (TO front-door))"),
+    ("Look at the person by the piano and tell Mateo in the garage whether they are sitting or standing.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (AT piano))))"
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (AT piano))))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION pose) (OF (PERSON (AT piano)))))"
+     " (TO (PERSON (NAME mateo) (AT garage))))"),
+])
+def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
+    reading = language.read(command)
+    assert reading.ok, reading.problem
+    assert reading.cds == tuple(parse_all(cds)), " ".join(map(str, reading.cds))
+
+
+def test_a_remark_does_not_hide_a_thing_nobody_knows(language: Language) -> None:
+    assert language.read("bring me the pizza, I'm hungry").say == "Sorry, I do not know what 'pizza' is."
+    assert language.read("bring me the hammer and the pizza").say == "Sorry, I do not know what 'pizza' is."
+
+
 def test_the_food_is_ready_is_no_request(language: Language) -> None:
     assert not language.read("The horchata is ready.").ok  # a statement: nothing to bring
 
@@ -189,6 +222,14 @@ def test_generated_commands_read_without_a_crash(language: Language) -> None:
 def test_every_labelled_file_reads(path: Path) -> None:
     items = read_labelled(path)
     assert items and all(it.arena and it.kind for it in items)
+
+
+def test_a_label_has_the_kind_and_arena_written_above_it(tmp_path: Path) -> None:
+    labelled = tmp_path / "two.txt"
+    labelled.write_text("@arena A\n@kind go\ngo to the garage\n    (PTRANS (ACTOR robot) (TO garage))\n"
+                        "@arena B\n@kind follow\nfollow Mateo\n    (PTRANS (ACTOR robot) (OBJECT robot)"
+                        " (INSTRUMENT (PTRANS (ACTOR mateo))))\n")
+    assert [(i.arena, i.kind) for i in read_labelled(labelled)] == [("A", "go"), ("B", "follow")]
 
 
 def test_a_broken_label_is_an_error_at_its_line(tmp_path: Path) -> None:

@@ -44,6 +44,22 @@ class _Memory:
     """The last place the robot was told to go to: what a later "there" means."""
     said_of: list[tuple[Token, Token]] = field(default_factory=list)
     """(a person, the same person as "he's in the study" goes on to describe them)."""
+    previous: Token | None = None
+    """The person said before ``person``."""
+    addressed: Token | None = None
+    """The person this clause tells something ("tell Kevin whether they are sitting"): a
+    they/he/she after them is someone else, the person said before."""
+
+    def said(self, person: Token, at: int, addressed: bool) -> None:
+        if self.person is not None and not _same(person, self.person):
+            self.previous = self.person
+        self.person, self.person_at = person, at
+        self.addressed = person if addressed else None
+
+    def antecedent(self) -> Token | None:
+        if self.addressed is not None and self.addressed is self.person and self.previous is not None:
+            return self.previous
+        return self.person
 
 
 def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabulary: Vocabulary) -> list[Token]:
@@ -56,9 +72,13 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
     i = 0
     while i < len(toks):
         t = toks[i]
+        if t.kind in ("clause", "sentence"):
+            memory.addressed = None
         if (t.value in _POSSESSIVES and memory.person is not None and i + 1 < len(toks)
                 and toks[i + 1].kind == "info"):  # "tell me their name": the name of that person
-            out += [toks[i + 1], memory.person._replace(start=t.start, end=t.end)]
+            base = memory.antecedent()
+            assert base is not None
+            out += [toks[i + 1], base._replace(start=t.start, end=t.end)]
             i += 2
             continue
         nxt = toks[i + 1] if i + 1 < len(toks) else None
@@ -71,7 +91,7 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
         if asked is not None:  # "Who is waving in the kitchen?": tell me the name of the person waving there
             person, i = asked
             out += [Token("verb", "tell", t.start, t.end), Token("info", "name", t.start, t.end), person]
-            memory.person, memory.person_at = person, len(out) - 1
+            memory.said(person, len(out) - 1, False)
             continue
         got = _person(toks, ws, i, lexicon, vocabulary, memory) if _may_start_person(t, vocabulary, lexicon) else None
         if got is None:
@@ -82,15 +102,19 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
             continue
         token, i = got
         if token.kind == "described" or _is_named(token, vocabulary):
-            memory.person, memory.person_at = token, len(out)
+            tells = bool(out) and out[-1].kind == "verb" and lexicon.verbs[out[-1].value].message
+            memory.said(token, len(out), tells)
         out.append(token)
     for base, described in memory.said_of:  # "Answer Emiliano's quiz. He's in the study."
         out = [described._replace(start=t.start, end=t.end) if _same(t, base) else t for t in out]
     if out and not any(t.kind == "verb" for t in out):
+        at = 0  # after whom the speaker calls: "Young man, what time is it?" asks the robot
+        while at < len(out) - 1 and out[at].kind in ("person_deictic", "robot", "ignore"):
+            at += 1
         if any(t.kind in ("compare", "info") for t in out) and "describe" in lexicon.verbs:
-            out.insert(0, Token("verb", "describe", out[0].start, out[0].start))  # "Heaviest tool on the rack?"
+            out.insert(at, Token("verb", "describe", out[at].start, out[at].start))  # "Heaviest tool on the rack?"
         elif any(t.kind == "talk" for t in out) and "tell" in lexicon.verbs:  # "What time is it?": tell me
-            out.insert(0, Token("verb", "tell", out[0].start, out[0].start))
+            out.insert(at, Token("verb", "tell", out[at].start, out[at].start))
         elif any(t.kind == "entity" and vocabulary.role(t.value) == Role.OBJECT for t in out) \
                 and not any(t.value in _COPULAS for t in out) and "bring" in lexicon.verbs:
             # "The cola from the cabinet, please.": bring it ("the food is ready" says something)
@@ -206,8 +230,8 @@ def _person(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon, 
     k = _modifiers(toks, ws, k, lexicon, vocabulary, slots, named=kind in ("name", "pronoun"))
     t = toks[i]
     if kind == "pronoun":
-        assert memory.person is not None
-        base = memory.person
+        base = memory.antecedent()
+        assert base is not None
         if not slots:
             return base._replace(start=t.start, end=toks[k - 1].end), k
         cd = base.cd if base.cd is not None else CD.of("PERSON", name=base.value)

@@ -22,6 +22,7 @@ from ..core.errors import VirbotError
 from ..core.files import data_path, display, scene_dir
 from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary, load_vocabulary
 from .descriptions import describe
+from .discourse import choices, revise, without_remarks
 from .lexicon import DEICTICS, FRAME_VARIABLES, PREPOSITIONS, Frame, Lexicon, Verb, load_lexicon
 from .refusals import Refusal, missing, unknown_proper_name
 from .tokens import Token
@@ -162,7 +163,8 @@ class Language:
     def read(self, hypothesis: str, speaker: str = "user") -> Reading:
         """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
         ws = normalise(hypothesis)
-        toks = describe(self.tokens(ws), ws, self.lexicon, self.vocabulary)
+        toks = revise(describe(choices(self.tokens(ws), ws), ws, self.lexicon, self.vocabulary), ws,
+                      self.lexicon, self.vocabulary)
         ignored = tuple(t.value for t in toks if t.kind == "unknown")
         clauses, introduced = self._clauses(toks)
         listener: Filler = speaker
@@ -171,6 +173,10 @@ class Language:
                 listener = self._person(t, speaker) or listener
         if not any(t.kind == "verb" for t in toks):
             return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
+        rest = without_remarks(hypothesis, lambda text: self.tokens(normalise(text)), self.lexicon) if ignored else None
+        if rest is not None:
+            reading = self.read(rest, speaker)  # "..., my legs are not what they were": said in passing
+            return Reading(hypothesis, reading.cds, reading.problem, ignored, reading.say)
         unnamed = (self._unknown_name(toks) or unknown_proper_name(hypothesis, toks)) if ignored else ""
         if unnamed:
             return Reading(hypothesis, (), f"{unnamed!r} names nothing in the house", ignored,
@@ -441,11 +447,14 @@ class Language:
     def _fill(self, toks: list[Token], roles: _Roles, speaker: str, last_object: str | None) -> None:
         prep: str | None = None
         asking = False
+        people: list[Filler] = []  # the persons said so far, for "is she sitting or standing"
+        asked_of: Filler | None = None
         for t in toks:
             if t.kind in ("info", "compare", "talk"):
                 # "the name of P", "the lightest drink": what follows is what is asked about
                 roles.question = roles.question or t.value
                 roles.target, asking = None, t.kind != "talk"
+                asked_of = people[-1] if people and t.kind == "info" else None
                 continue
             if t.kind in PREPOSITIONS:
                 prep = None if t.kind == "transparent" else t.kind
@@ -456,6 +465,8 @@ class Language:
             value, role = self._mention(t, speaker, last_object)
             if role is None:
                 continue
+            if role == Role.PERSON:
+                people.append(value)
             if asking and role != Role.PLACE:
                 roles.target, asking = value, False
                 if role == Role.OBJECT and value not in roles.objects:
@@ -488,6 +499,8 @@ class Language:
             prep = None
         if asking and roles.objects:  # "which fruit on the desk is the thinnest": asked before
             roles.target = roles.objects[-1]
+        elif asking and asked_of not in (None, speaker):  # "whether the person at the desk is sitting or standing"
+            roles.target = asked_of
 
     def _mention(self, t: Token, speaker: str, last_object: str | None) -> tuple[Filler, Role | None]:
         """(value, role) of something named or pointed at; None for a word that names nothing."""

@@ -1,0 +1,168 @@
+"""What people do around the words of a command, undone before its clauses are read.
+
+Speakers correct themselves ("the kitchen, no, the office"; "the apple, not the banana"),
+say who someone is in passing ("tell Ana, the lady by the microwave, that..."), ask by
+naming the choices ("is she sitting or standing?") and name a class by its use
+("something to drink"). Each pass below rewrites the token stream into the command that was
+meant, so the reader's frames never see the slip. Commas are gone by now (recognisers give
+none), so each pass keys on words alone, and only where both sides are of one sort.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Sequence
+
+from ..core.cd import CD
+from ..core.vocabulary import PLACE_KINDS, Kind, Vocabulary
+from .lexicon import Lexicon
+from .tokens import Token
+
+_SKIPPED = frozenset({"ignore", "goal", "source", "transparent", "with", "for"})
+"""Between a correction word and the correction: "or rather on the shelf"."""
+_USES = {"drink": ("drinks", "drink", "beverages"), "eat": ("food", "snacks", "fruits")}
+""""something to drink": the first of these classes the arena has."""
+_SEGMENT = re.compile(r"[^,;:.!?]+[,;:.!?]*")
+_SUBJECTS = frozenset({"i", "i'm", "im", "he", "she", "they", "we", "it", "it's", "he's", "she's", "they're",
+                       "we're", "you're", "is", "are", "was", "were", "am"})
+"""Words that make a stretch of words a statement of its own: a subject or a copula."""
+_IN_REMARKS = frozenset({"unknown", "ignore", "negation", "speaker", "robot", "thing_deictic", "person_deictic",
+                         "sentence", "goal", "source", "transparent", "with", "for", "correction", "yes_no"})
+"""What a remark may hold: nothing named, no verb, no clause of a command."""
+
+
+def revise(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabulary: Vocabulary) -> list[Token]:
+    """Described ``toks`` as meant: corrections made, appositions joined, uses named."""
+    out = _corrections(list(toks), vocabulary)
+    out = _appositions(out, vocabulary)
+    return _uses(out, ws, vocabulary)
+
+
+def _sort(t: Token, vocabulary: Vocabulary) -> str:
+    """What ``t`` names, coarsely: a place, a person, an object; "" for anything else."""
+    if t.kind == "described":
+        return "person"
+    if t.kind != "entity":
+        return ""
+    kind = vocabulary.kind(t.value)
+    if kind in PLACE_KINDS:
+        return "place"
+    if kind == Kind.PERSON:
+        return "person"
+    return "object" if kind == Kind.OBJECT else ""
+
+
+def _corrections(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
+    """"go to the kitchen, no, the office": the office. A correction word ("no", "I mean",
+    "or rather") followed by a thing replaces the last thing of that sort said before it; so
+    does "not" with the thing it denies after another ("the apple, not the banana": the
+    apple). A correction word with nothing to correct is a filler."""
+    out: list[Token] = []
+    i = 0
+    while i < len(toks):
+        t = toks[i]
+        contrast = t.kind == "negation" and t.value == "not"
+        if t.kind != "correction" and not contrast:
+            out.append(t)
+            i += 1
+            continue
+        j = i + 1
+        while j < len(toks) and toks[j].kind in _SKIPPED:
+            j += 1
+        sort = _sort(toks[j], vocabulary) if j < len(toks) else ""
+        earlier = next((k for k in range(len(out) - 1, -1, -1) if sort and _sort(out[k], vocabulary) == sort), None)
+        if earlier is None or any(u.kind in ("verb", "sentence") for u in out[earlier + 1:]):
+            out.append(t if contrast else t._replace(kind="ignore"))  # "not" stays a negation
+            i += 1
+            continue
+        if contrast:  # "the apple, not the banana (but the pear)": the banana is dropped
+            i = j + 1
+            if i < len(toks) and toks[i].value == "but":
+                out.pop(earlier)
+                i += 1
+            continue
+        out.pop(earlier)
+        i += 1
+    return out
+
+
+def _appositions(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
+    """"Ana, the lady by the microwave": one person, named and described."""
+    out: list[Token] = []
+    for t in toks:
+        named = len(out) - 1
+        while named >= 0 and out[named].kind == "ignore":
+            named -= 1
+        if t.kind == "described" and t.cd is not None and t.cd.get("NAME") == "NIL" and named >= 0 \
+                and out[named].kind == "entity" and vocabulary.kind(out[named].value) == Kind.PERSON:
+            base = out[named]
+            cd = CD("PERSON", (("NAME", base.value), *t.cd.slots))
+            out[named:] = [Token("described", "person", base.start, t.end, cd)]
+            continue
+        out.append(t)
+    return out
+
+
+def choices(toks: Sequence[Token], ws: Sequence[str]) -> list[Token]:
+    """"sitting or standing": asks which pose; "waving or pointing": which gesture. Two or
+    more words of one such list in a row, or joined by "or", are the question of that list (before people
+    are described, so no description takes the first choice as said of them)."""
+    out: list[Token] = []
+    i = 0
+    while i < len(toks):
+        t = toks[i]
+        j, n = i + 1, 1
+        while t.kind in ("pose", "gesture") and j < len(toks):  # "sitting, standing or lying"
+            k = j + 1 if ws[toks[j].start] == "or" else j
+            if k >= len(toks) or toks[k].kind != t.kind:
+                break
+            j, n = k + 1, n + 1
+        if n > 1:
+            out.append(Token("info", t.kind, t.start, toks[j - 1].end))
+            i = j
+            continue
+        out.append(t)
+        i += 1
+    return out
+
+
+def _uses(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
+    """"something to drink", "anything to eat": the arena's class for that use."""
+    out: list[Token] = []
+    i = 0
+    while i < len(toks):
+        t = toks[i]
+        said = " ".join(ws[t.start:t.end])
+        if said in ("something", "anything") and i + 1 < len(toks):
+            rest = [u for u in toks[i + 1:i + 3]]
+            words = [ws[u.start] for u in rest]
+            use = words[1] if words[:1] == ["to"] and len(words) > 1 else ""
+            cls = next((c for c in _USES.get(use, ()) if vocabulary.kind(c) == Kind.OBJECT), None)
+            if cls is not None:
+                out.append(Token("entity", cls, t.start, rest[1].end))
+                i += 3
+                continue
+        out.append(t)
+        i += 1
+    return out
+
+
+def without_remarks(text: str, tokens: Callable[[str], Sequence[Token]], lexicon: Lexicon) -> str | None:
+    """``text`` without the remarks in it that hold words nobody here knows, or None if it
+    has none. A remark is a stretch between punctuation that states something of its own
+    (a subject or a copula) and names nothing and asks nothing: "escort me to the exit,
+    please, my legs are not what they were" is the escort. "Bring me the apple and the
+    pizza" keeps the pizza (no statement of its own): the robot says it does not know it. What
+    follows tell or say is kept: it may be the message ("tell Renata, ..., that lunch is ready")."""
+    kept: list[str] = []
+    dropped = telling = False
+    for segment in _SEGMENT.findall(text):
+        toks = tokens(segment)
+        remark = not telling and any(t.kind == "unknown" for t in toks) and all(t.kind in _IN_REMARKS for t in toks) \
+            and any(w.strip(",;:.!?") in _SUBJECTS for w in segment.lower().split())
+        telling = telling or any(t.kind == "verb" and lexicon.verbs[t.value].message for t in toks)
+        if remark:
+            dropped = True
+        else:
+            kept.append(segment)
+    return "".join(kept) if dropped and kept else None
