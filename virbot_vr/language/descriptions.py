@@ -21,9 +21,11 @@ from .tokens import Token
 SLOTS = ("NAME", "GESTURE", "POSE", "COLOUR", "GARMENT", "AT")
 _CONNECT = frozenset({"is", "are", "who", "who is", "who are", "who's", "that", "that is", "which", "which is"})
 """Words between a person and what is said of them ("the person who is waving")."""
-_NAMED_AT = frozenset({"in", "at"})
+_NAMED_AT = frozenset({"in", "at", "by", "near", "next to", "beside"})
 """After a name or a pronoun only these say where the person is: "follow Robin to the
-kitchen" says where to, "Robin in the kitchen" where Robin is."""
+kitchen" says where to, "Robin in the kitchen" where Robin is; after "who is" any does
+("give it to Emma, who's sitting on the couch")."""
+_RELATIVE = frozenset({"who", "who is", "who's", "who are", "that is", "which is"})
 PRONOUNS = frozenset({"her", "him", "them", "they", "she", "he", "she's", "he's", "they're", "that guy", "that man",
                       "that lady", "that woman", "this guy", "the same person", "the same guy", "the same lady",
                       "the same man", "the same woman", "this person", "that person"})
@@ -31,6 +33,10 @@ _POSSESSIVES = frozenset({"their", "his", "her"})
 _COPULAS = frozenset({"is", "are", "was", "were", "be", "am", "'s"})
 _PREDICATED = frozenset({"he's", "she's", "they're"})
 _QUESTION_OPENERS = frozenset({"what", "which", "what's", "whats", "which one"})
+_PLAIN = frozenset({"ignore", "goal", "source", "transparent", "with", "for", "speaker", "robot", "place_deictic",
+                    "negation", "compare", "info", "talk", "correction", "hesitation", "yes_no", "verb", "clause",
+                    "sentence"})
+"""Kinds of token that never start a person or a question (verbs but "who")."""
 
 
 @dataclass
@@ -72,8 +78,12 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
     i = 0
     while i < len(toks):
         t = toks[i]
-        if t.kind in ("clause", "sentence"):
-            memory.addressed = None
+        if t.kind in _PLAIN and t.value not in _POSSESSIVES and not (t.kind == "verb" and t.value == "who"):
+            if t.kind in ("clause", "sentence"):
+                memory.addressed = None
+            out.append(t)  # most words start nothing here
+            i += 1
+            continue
         if (t.value in _POSSESSIVES and memory.person is not None and i + 1 < len(toks)
                 and toks[i + 1].kind == "info"):  # "tell me their name": the name of that person
             base = memory.antecedent()
@@ -160,7 +170,7 @@ def _let_know(toks: list[Token], ws: Sequence[str]) -> list[Token]:
 def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, memory: _Memory) -> list[Token]:
     """"Go to the kitchen and look for a drink there": there is the kitchen. Only a place the
     robot was sent to: in "take the milk from the fridge and put it there" the user points."""
-    if not any(t.kind == "place_deictic" for t in toks):
+    if "place_deictic" not in [t.kind for t in toks]:
         return list(toks)
     out: list[Token] = []
     going = False
@@ -283,6 +293,7 @@ def _modifiers(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexico
     while k < len(toks):
         j = k
         while j < len(toks) and (_said(toks[j], ws) in _CONNECT or toks[j].kind == "ignore"):
+            named = named and _said(toks[j], ws) not in _RELATIVE
             j += 1
         if j >= len(toks):
             break

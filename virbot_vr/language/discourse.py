@@ -19,6 +19,8 @@ from .lexicon import Lexicon
 from .tokens import Token
 
 _SKIPPED = frozenset({"ignore", "goal", "source", "transparent", "with", "for"})
+_CORRECTABLE = frozenset({"gesture", "pose", "compare", "info", "talk", "garment"})
+"""Words of these lists correct one another ("waving, no, raising their left arm")."""
 """Between a correction word and the correction: "or rather on the shelf"."""
 _USES = {"drink": ("drinks", "drink", "beverages"), "eat": ("food", "snacks", "fruits")}
 """"something to drink": the first of these classes the arena has."""
@@ -29,19 +31,46 @@ _SUBJECTS = frozenset({"i", "i'm", "im", "he", "she", "they", "we", "it", "it's"
 _IN_REMARKS = frozenset({"unknown", "ignore", "negation", "speaker", "robot", "thing_deictic", "person_deictic",
                          "sentence", "goal", "source", "transparent", "with", "for", "correction", "yes_no"})
 """What a remark may hold: nothing named, no verb, no clause of a command."""
+_COPULAS = frozenset({"is", "are", "was", "were"})
 
 
-def revise(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabulary: Vocabulary) -> list[Token]:
-    """Described ``toks`` as meant: corrections made, appositions joined, uses named."""
-    out = _corrections(list(toks), vocabulary)
-    out = _appositions(out, vocabulary)
-    return _uses(out, ws, vocabulary)
+def undo_slips(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
+    """``toks`` as meant, before people are described: corrections made, choices asked.
+    Each pass runs only where its words are (most commands have none: the reader stays fast)."""
+    out = list(toks)
+    kinds = [t.kind for t in out]
+    if "correction" in kinds or "hesitation" in kinds or "negation" in kinds:
+        out = _corrections(out, vocabulary)
+    if kinds.count("pose") > 1 or kinds.count("gesture") > 1:
+        out = _choices(out, ws)
+    return out
+
+
+def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
+    """Described ``toks`` as meant: appositions joined, relative "that is" dropped, a way's
+    start found, uses named (each pass only where its words are)."""
+    out = list(toks)
+    kinds = [t.kind for t in out]
+    if "described" in kinds and "entity" in kinds:
+        out = _appositions(out, vocabulary)
+    if "thing_deictic" in kinds:
+        deictic = {t.value for t in out if t.kind == "thing_deictic"}
+        if deictic & {"that", "which"}:
+            out = _relatives(out, ws, vocabulary)
+        if deictic & {"something", "anything"}:
+            out = _uses(out, ws, vocabulary)
+    if "goal" in kinds and kinds.count("entity") > 1:
+        tos = [k for k, t in enumerate(out) if t.kind == "goal" and t.value == "to"]
+        if tos:
+            out = _spans(out, tos, vocabulary)
+    return out
 
 
 def _sort(t: Token, vocabulary: Vocabulary) -> str:
-    """What ``t`` names, coarsely: a place, a person, an object; "" for anything else."""
-    if t.kind == "described":
-        return "person"
+    """What ``t`` names, coarsely: a place, a person, an object, or the list its word is of
+    (a gesture, a pose, what is compared or asked); "" for anything else."""
+    if t.kind in _CORRECTABLE:
+        return t.kind
     if t.kind != "entity":
         return ""
     kind = vocabulary.kind(t.value)
@@ -56,21 +85,26 @@ def _corrections(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
     """"go to the kitchen, no, the office": the office. A correction word ("no", "I mean",
     "or rather") followed by a thing replaces the last thing of that sort said before it; so
     does "not" with the thing it denies after another ("the apple, not the banana": the
-    apple). A correction word with nothing to correct is a filler."""
+    apple). A hesitation ("the biggest, uh, the thinnest") corrects only the word right
+    before it with the word right after. A correction word with nothing to correct is a filler."""
     out: list[Token] = []
     i = 0
     while i < len(toks):
         t = toks[i]
         contrast = t.kind == "negation" and t.value == "not"
-        if t.kind != "correction" and not contrast:
+        if t.kind not in ("correction", "hesitation") and not contrast:
             out.append(t)
             i += 1
             continue
+        near = t.kind == "hesitation"
         j = i + 1
-        while j < len(toks) and toks[j].kind in _SKIPPED:
+        while j < len(toks) and (toks[j].kind == "ignore" or (not near and toks[j].kind in _SKIPPED)):
             j += 1
         sort = _sort(toks[j], vocabulary) if j < len(toks) else ""
-        earlier = next((k for k in range(len(out) - 1, -1, -1) if sort and _sort(out[k], vocabulary) == sort), None)
+        before: Sequence[int] = range(len(out) - 1, -1, -1)
+        if near:  # only the word said last
+            before = [k for k in before if out[k].kind != "ignore"][:1]
+        earlier = next((k for k in before if sort and _sort(out[k], vocabulary) == sort), None)
         if earlier is None or any(u.kind in ("verb", "sentence") for u in out[earlier + 1:]):
             out.append(t if contrast else t._replace(kind="ignore"))  # "not" stays a negation
             i += 1
@@ -103,7 +137,7 @@ def _appositions(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
     return out
 
 
-def choices(toks: Sequence[Token], ws: Sequence[str]) -> list[Token]:
+def _choices(toks: Sequence[Token], ws: Sequence[str]) -> list[Token]:
     """"sitting or standing": asks which pose; "waving or pointing": which gesture. Two or
     more words of one such list in a row, or joined by "or", are the question of that list (before people
     are described, so no description takes the first choice as said of them)."""
@@ -123,6 +157,40 @@ def choices(toks: Sequence[Token], ws: Sequence[str]) -> list[Token]:
             continue
         out.append(t)
         i += 1
+    return out
+
+
+def _relatives(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
+    """"the apple that is on the coffee table": the apple on the coffee table ("that" is no
+    second thing)."""
+    out: list[Token] = []
+    for i, t in enumerate(toks):
+        if t.kind == "thing_deictic" and ws[t.start] in ("that", "which") and out \
+                and _sort(out[-1], vocabulary) == "object" and i + 1 < len(toks) and ws[toks[i + 1].start] in _COPULAS:
+            continue
+        out.append(t)
+    return out
+
+
+def _spans(toks: list[Token], tos: list[int], vocabulary: Vocabulary) -> list[Token]:
+    """"follow Kevin, entrance to office": from the entrance. A place said right after the
+    person (or first), then "to" another place, is where the way starts ("move the chair to
+    the kitchen" moves the chair)."""
+    starts: list[int] = []
+    for k in tos:
+        said = [i for i in range(max(k - 4, 0), k) if toks[i].kind != "ignore"][-2:]
+        after = [u for u in toks[k + 1:k + 3] if u.kind != "ignore"]
+        if not (said and after and _sort(toks[said[-1]], vocabulary) == _sort(after[0], vocabulary) == "place"):
+            continue
+        if len(said) == 1 or toks[said[0]].kind == "sentence" or _sort(toks[said[0]], vocabulary) == "person":
+            starts.append(said[-1])
+    if not starts:
+        return toks
+    out: list[Token] = []
+    for i, t in enumerate(toks):
+        if i in starts:
+            out.append(Token("source", "from", t.start, t.start))
+        out.append(t)
     return out
 
 

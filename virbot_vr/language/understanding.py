@@ -22,7 +22,7 @@ from ..core.errors import VirbotError
 from ..core.files import data_path, display, scene_dir
 from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary, load_vocabulary
 from .descriptions import describe
-from .discourse import choices, revise, without_remarks
+from .discourse import revise, undo_slips, without_remarks
 from .lexicon import DEICTICS, FRAME_VARIABLES, PREPOSITIONS, Frame, Lexicon, Verb, load_lexicon
 from .refusals import Refusal, missing, unknown_proper_name
 from .tokens import Token
@@ -163,15 +163,16 @@ class Language:
     def read(self, hypothesis: str, speaker: str = "user") -> Reading:
         """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
         ws = normalise(hypothesis)
-        toks = revise(describe(choices(self.tokens(ws), ws), ws, self.lexicon, self.vocabulary), ws,
-                      self.lexicon, self.vocabulary)
-        ignored = tuple(t.value for t in toks if t.kind == "unknown")
+        toks = undo_slips(self.tokens(ws), ws, self.vocabulary)
+        toks = revise(describe(toks, ws, self.lexicon, self.vocabulary), ws, self.vocabulary)
+        kinds = {t.kind for t in toks}
+        ignored = tuple(t.value for t in toks if t.kind == "unknown") if "unknown" in kinds else ()
         clauses, introduced = self._clauses(toks)
         listener: Filler = speaker
         for t in introduced:  # "Marcia is in the office. Answer her quiz."
             if t.kind == "described" or (t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.PERSON):
                 listener = self._person(t, speaker) or listener
-        if not any(t.kind == "verb" for t in toks):
+        if "verb" not in kinds:
             return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
         rest = without_remarks(hypothesis, lambda text: self.tokens(normalise(text)), self.lexicon) if ignored else None
         if rest is not None:
@@ -186,7 +187,7 @@ class Language:
                             if t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.OBJECT), None)
         asks = bool(toks) and toks[0].kind == "yes_no"
         unanswered: CD | None = None  # "find the smallest fruit ...": asked, not yet told
-        negated = [c for c in clauses if any(t.kind == "negation" for t in c)]
+        negated = [c for c in clauses if any(t.kind == "negation" for t in c)] if "negation" in kinds else []
         if negated and len(negated) == len(clauses):
             return Reading(hypothesis, (), "it says only what not to do", ignored, "All right, I will not do that.")
         for clause in clauses:
@@ -278,6 +279,9 @@ class Language:
                 asked, first = False, None
             elif kind != "ignore":
                 part = parts[-1][1]
+                if kind == "verb" and first is not None and len(part) == 2 and part[0] is first \
+                        and first.value == "go" and part[1].kind == "goal" and part[1].value == "to":
+                    part.pop()  # "go to find Marcia": go and find her
                 if kind == "verb" and first is not None and first is part[-1] and (
                         first.value == "go" or (first.value == "look" and (t.value == "describe"
                                                                            or self.lexicon.verbs[t.value].asks))):

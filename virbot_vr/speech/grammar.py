@@ -80,8 +80,10 @@ def build_grammar(language: Language, template: Path | None = None, scene: str =
                 raise VirbotError(f"{{verb {name}}}: the lexicon has no verb {name!r}", where, line)
             return "(" + " | ".join(_pick(verb_words, chosen, f"a word of [verbs.{name}]", where, line, known)) + ")"
         if kind == "ignore" and name is None and chosen is not None:
-            ignored = [" ".join(k) for k, v in lexicon.phrases.items() if v[0] == "ignore"]
-            return "(" + " | ".join(_pick(ignored, chosen, "in the lexicon's ignore list", where, line, known)) + ")"
+            # fillers: what the reader drops, hesitations ("uh") included
+            ignored = [" ".join(k) for k, v in lexicon.phrases.items() if v[0] in ("ignore", "hesitation")]
+            return "(" + " | ".join(_pick(ignored, chosen, "in the lexicon's ignore or hesitation list", where, line,
+                                          known)) + ")"
         raise VirbotError(f"unknown field {m.group(0)!r} (fields: {{objects}} {{places}} {{furniture}} "
                           "{people} {robot}, each also as {objects names}; {verb NAME} {verb NAME: w | w} "
                           "{ignore: w | w})", where, line)
