@@ -9,7 +9,7 @@ the trajectory importers.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -109,10 +109,24 @@ def house_size(house: dict[str, Any], fail: Any) -> tuple[float, float]:
     return size  # type: ignore[return-value]
 
 
+def scene_file(name_or_path: str | Path) -> Path:
+    """The scene.toml of a scene: a bundled one by name (under scenes/), a scene folder by
+    path (an arena written by ``virbot import-arena``), or the file itself."""
+    path = Path(name_or_path)
+    if path.suffix == ".toml":
+        return path
+    if isinstance(name_or_path, Path) or "/" in str(name_or_path) or str(name_or_path) in (".", ".."):
+        if not (path / "scene.toml").is_file():
+            raise VirbotError(f"no scene.toml in {display(path)} (a scene folder; `virbot import-arena` "
+                              "writes one from a layout hint, docs/arenas.md)")
+        return path / "scene.toml"
+    return scene_dir(str(name_or_path)) / "scene.toml"
+
+
 def house_extent(scene: str) -> tuple[float, float, float]:
     """(width, depth, wall height) of a scene's house, from its [house] table alone: the
     importers check every pose against it and need not build the whole scene."""
-    path = scene_dir(scene) / "scene.toml"
+    path = scene_file(scene)
     data, lines = load_toml(path)
     house = data.get("house")
     if not isinstance(house, dict):
@@ -148,10 +162,9 @@ def _vec3(v: Any, what: str, fail: Any, lo: float | None = None) -> Vec3:
 # -------------------------------------------------------------------------------- loading
 
 def load_scene(name_or_path: str | Path = "kitchen", vocabulary: Vocabulary | None = None) -> Scene:
-    """Read and check a scene file; mistakes name the file and the line of the entry."""
-    path = Path(name_or_path)
-    if path.suffix != ".toml":
-        path = scene_dir(str(name_or_path)) / "scene.toml"
+    """Read and check a scene (a name, a folder or its scene.toml, as :func:`scene_file`);
+    mistakes name the file and the line of the entry."""
+    path = scene_file(name_or_path)
     vocab = vocabulary or load_vocabulary(path.parent / "vocabulary.toml")
     return _Loader(path, vocab).scene()
 
@@ -367,10 +380,17 @@ class _Loader:
             if not box.holds_xy(pose.p):
                 raise f(f"at {[x, y]} is not over the {support}")
             out[name] = Placed(name, kind, holder.room, pose, support, inside)
-        for e in self.vocab.of_kind(vkind):
-            if e.name not in out:
-                raise self.fail(section, None, f"{vkind} {e.name!r} of the vocabulary is not placed in [{section}]")
+        if is_obj:
+            self.covered("objects", "object", out)
         return out
+
+    def covered(self, section: str, vkind: str, placed: Mapping[str, object]) -> None:
+        """Every entry of the vocabulary of ``vkind`` is placed (furniture: or is a mark)."""
+        for e in self.vocab.of_kind(vkind):
+            if e.name not in placed:
+                mark = " (or a mark: a place node with mark = true)" if vkind == "furniture" else ""
+                raise self.fail(section, None, f"{vkind} {e.name!r} of the vocabulary is not placed in "
+                                f"[{section}]{mark}")
 
     def places(self, rooms: dict[str, Room], furniture: dict[str, Placed]
                ) -> tuple[dict[str, Place], tuple[tuple[str, str, float], ...]]:
@@ -378,9 +398,18 @@ class _Loader:
         radius = _num(table, "default_radius", 0.35, lambda m: self.fail("places", "default_radius", m))
         nodes = self.table("nodes", table)
         out: dict[str, Place] = {}
+        marks = {n for n, spec in nodes.items() if isinstance(spec, dict) and spec.get("mark") is True}
+        self.covered("furniture", "furniture", {**furniture, **dict.fromkeys(marks)})
         for name, spec in nodes.items():
-            spec = self.fields("places.nodes", name, spec, {"at", "room", "stop", "door", "radius"}, {"at"})
+            spec = self.fields("places.nodes", name, spec, {"at", "room", "stop", "door", "radius", "mark"}, {"at"})
             f = lambda m, n=name: self.fail("places.nodes", n, f"place {n}: {m}")  # noqa: E731
+            mark = spec.get("mark", False)
+            if not isinstance(mark, bool):
+                raise f("mark is true or false")
+            if mark and (self.vocab.kind(name) != "furniture" or name in furniture):
+                raise f("a mark is a furniture item of the vocabulary with no body (not placed in [furniture])")
+            if mark and ("stop" in spec or spec.get("door") or "room" not in spec):
+                raise f("a mark names its room and is no stop and no door")
             x, y = _vec(spec["at"], 2, "at", f)
             room = spec.get("room") or (rooms_at := [r.name for r in rooms.values() if r.holds(x, y)]) and rooms_at[0]
             stop = spec.get("stop", "")
@@ -390,10 +419,12 @@ class _Loader:
                 raise f(f"the stop of the {stop} lies outside the {furniture[stop].room}")
             if "room" in spec and spec["room"] not in rooms:
                 raise f(f"unknown room {spec['room']!r}")
+            if mark and not rooms[spec["room"]].holds(x, y):
+                raise f(f"at {[x, y]} is not inside the {spec['room']}")
             out[name] = Place(name, (x, y), room or "", stop, bool(spec.get("door", False)),
-                              _num(spec, "radius", radius, f))
+                              _num(spec, "radius", radius, f), mark)
         for r in rooms:
-            if not any(p.room == r and not p.stop and not p.door for p in out.values()):
+            if not any(p.room == r and not p.stop and not p.door and not p.mark for p in out.values()):
                 raise self.fail("places.nodes", None, f"room {r!r} has no place node")
         for n in furniture:
             if not any(p.stop == n for p in out.values()):

@@ -188,6 +188,8 @@ class Place:
     door: bool
     radius: float
     """How near (m) a head must be to count as at this stop."""
+    mark: bool = False
+    """A location with no body (an arena's entrance): the place stands for it."""
 
 
 @dataclass(frozen=True)

@@ -103,7 +103,9 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
             out += [Token("verb", "tell", t.start, t.end), Token("info", "name", t.start, t.end), person]
             memory.said(person, len(out) - 1, False)
             continue
-        got = _person(toks, ws, i, lexicon, vocabulary, memory) if _may_start_person(t, vocabulary, lexicon) else None
+        counting = bool(out) and out[-1].kind == "verb" and lexicon.verbs[out[-1].value].asks == "count"
+        got = _person(toks, ws, i, lexicon, vocabulary, memory, counting) \
+            if _may_start_person(t, vocabulary, lexicon) else None
         if got is None:
             if t.kind == "entity" and vocabulary.role(t.value) == Role.OBJECT:
                 memory.object_at = len(out)
@@ -137,12 +139,17 @@ def _who_is(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon,
     """"who is waving", "who's sitting on the sofa": the person so described and the index
     after; None for any other "who" ("who is in the kitchen" asks the world model)."""
     t = toks[i]
-    if t.kind != "verb" or t.value != "who" or i + 1 >= len(toks) or toks[i + 1].kind not in ("gesture", "pose"):
+    if t.kind != "verb" or t.value != "who":
+        return None
+    j = i + 1  # "who's the one waving": past the word for a person
+    while j < len(toks) and (toks[j].kind == "ignore" or _said(toks[j], ws) in lexicon.describe.heads):
+        j += 1
+    if j >= len(toks) or toks[j].kind not in ("gesture", "pose"):
         return None
     slots: dict[str, Filler] = {}
-    k = _modifiers(toks, ws, i + 1, lexicon, vocabulary, slots, named=False)
+    k = _modifiers(toks, ws, j, lexicon, vocabulary, slots, named=False)
     cd = CD("PERSON", tuple((s, slots[s]) for s in SLOTS if s in slots))
-    return Token("described", "person", toks[i + 1].start, toks[k - 1].end, cd), k
+    return Token("described", "person", toks[j].start, toks[k - 1].end, cd), k
 
 
 def _same(t: Token, person: Token) -> bool:
@@ -168,9 +175,11 @@ def _let_know(toks: list[Token], ws: Sequence[str]) -> list[Token]:
 
 
 def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, memory: _Memory) -> list[Token]:
-    """"Go to the kitchen and look for a drink there": there is the kitchen. Only a place the
+    """"Go to the kitchen and look for a drink there": there is the kitchen, as is an "it" after
+    a preposition ("go to the desk, count the fruits on it"). Only a place the
     robot was sent to: in "take the milk from the fridge and put it there" the user points."""
-    if "place_deictic" not in [t.kind for t in toks]:
+    kinds = [t.kind for t in toks]
+    if "place_deictic" not in kinds and "thing_deictic" not in kinds:
         return list(toks)
     out: list[Token] = []
     going = False
@@ -179,7 +188,10 @@ def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, mem
             going = t.value == "go"
         elif going and t.kind == "entity" and vocabulary.kind(t.value) in PLACE_KINDS:
             memory.went = t
-        elif t.kind == "place_deictic" and _said(t, ws) == "there" and memory.went is not None:
+        elif memory.went is not None and (
+                (t.kind == "place_deictic" and _said(t, ws) == "there")
+                or (t.kind == "thing_deictic" and _said(t, ws) == "it" and out
+                    and out[-1].kind in ("goal", "source"))):  # "go to the desk, count the fruits on it"
             t = memory.went._replace(start=t.start, end=t.end)
         out.append(t)
     return out
@@ -224,20 +236,24 @@ def _question_word(toks: Sequence[Token], i: int, lexicon: Lexicon, out: list[To
 
 
 def _person(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon, vocabulary: Vocabulary,
-            memory: _Memory) -> tuple[Token, int] | None:
-    """The person phrase starting at ``i`` as one token and the index after it, or None."""
+            memory: _Memory, counting: bool = False) -> tuple[Token, int] | None:
+    """The person phrase starting at ``i`` as one token and the index after it, or None.
+    Counted, a gesture or pose alone is people ("how many standing in the garage")."""
     slots: dict[str, Filler] = {}
     k = i
     while k < len(toks) and toks[k].kind in ("gesture", "pose"):  # "the waving person"
         slots[toks[k].kind.upper()] = toks[k].value
         k += 1
     head = _head(toks, ws, k, lexicon, vocabulary, memory, bool(slots))
+    if head is None and counting and slots:
+        head = "noun", k
     if head is None:
         return None
     kind, k = head
     if kind == "name":
         slots = {"NAME": toks[k - 1].value, **slots}
-    k = _modifiers(toks, ws, k, lexicon, vocabulary, slots, named=kind in ("name", "pronoun"))
+    predicated = kind == "pronoun" and ws[toks[k - 1].start] in _PREDICATED  # "he's on the hammock"
+    k = _modifiers(toks, ws, k, lexicon, vocabulary, slots, named=kind in ("name", "pronoun") and not predicated)
     t = toks[i]
     if kind == "pronoun":
         base = memory.antecedent()
@@ -293,7 +309,7 @@ def _modifiers(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexico
     while k < len(toks):
         j = k
         while j < len(toks) and (_said(toks[j], ws) in _CONNECT or toks[j].kind == "ignore"):
-            named = named and _said(toks[j], ws) not in _RELATIVE
+            named = named and _said(toks[j], ws) not in _RELATIVE and _said(toks[j], ws) not in _COPULAS
             j += 1
         if j >= len(toks):
             break

@@ -59,6 +59,8 @@ def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
             out = _relatives(out, ws, vocabulary)
         if deictic & {"something", "anything"}:
             out = _uses(out, ws, vocabulary)
+    if "ignore" in kinds and kinds.count("entity") > 1:
+        out = _of_places(out, ws, vocabulary)
     if "goal" in kinds and kinds.count("entity") > 1:
         tos = [k for k, t in enumerate(out) if t.kind == "goal" and t.value == "to"]
         if tos:
@@ -105,6 +107,9 @@ def _corrections(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
         if near:  # only the word said last
             before = [k for k in before if out[k].kind != "ignore"][:1]
         earlier = next((k for k in before if sort and _sort(out[k], vocabulary) == sort), None)
+        said_last = next((k for k in range(len(out) - 1, -1, -1) if out[k].kind != "ignore"), None)
+        if earlier is None and sort and not contrast and said_last is not None and out[said_last].kind == "unknown":
+            earlier = said_last  # "go to the kitchen, no, the patio", with no kitchen here: the patio
         if earlier is None or any(u.kind in ("verb", "sentence") for u in out[earlier + 1:]):
             out.append(t if contrast else t._replace(kind="ignore"))  # "not" stays a negation
             i += 1
@@ -174,15 +179,16 @@ def _relatives(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
 
 def _spans(toks: list[Token], tos: list[int], vocabulary: Vocabulary) -> list[Token]:
     """"follow Kevin, entrance to office": from the entrance. A place said right after the
-    person (or first), then "to" another place, is where the way starts ("move the chair to
-    the kitchen" moves the chair)."""
+    person or thing moved (or first), then "to" another place, is where the way starts
+    ("move the chair to the kitchen" moves the chair)."""
     starts: list[int] = []
     for k in tos:
         said = [i for i in range(max(k - 4, 0), k) if toks[i].kind != "ignore"][-2:]
         after = [u for u in toks[k + 1:k + 3] if u.kind != "ignore"]
         if not (said and after and _sort(toks[said[-1]], vocabulary) == _sort(after[0], vocabulary) == "place"):
             continue
-        if len(said) == 1 or toks[said[0]].kind == "sentence" or _sort(toks[said[0]], vocabulary) == "person":
+        first = toks[said[0]]
+        if len(said) == 1 or first.kind == "sentence" or _sort(first, vocabulary) in ("person", "object"):
             starts.append(said[-1])
     if not starts:
         return toks
@@ -190,6 +196,19 @@ def _spans(toks: list[Token], tos: list[int], vocabulary: Vocabulary) -> list[To
     for i, t in enumerate(toks):
         if i in starts:
             out.append(Token("source", "from", t.start, t.start))
+        out.append(t)
+    return out
+
+
+def _of_places(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
+    """"take the mug of the dining table": from it (Spanish "de", French "de"). "of" between a
+    thing and a place says where the thing is."""
+    out: list[Token] = []
+    for i, t in enumerate(toks):
+        if t.kind == "ignore" and ws[t.start] == "of" and out and _sort(out[-1], vocabulary) == "object":
+            after = next((u for u in toks[i + 1:] if u.kind != "ignore"), None)
+            if after is not None and _sort(after, vocabulary) == "place":
+                t = Token("source", "from", t.start, t.end)
         out.append(t)
     return out
 

@@ -4,6 +4,7 @@ every mistake placed at its file and line."""
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -117,6 +118,19 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
                    frozenset(words(w) for w in word_lists.get("determiners", [])), describe)
 
 
+_CHOICE = re.compile(r"\{([^{}]*)\}")
+
+
+def alternatives(phrase: str) -> list[str]:
+    """Every phrase a listed one stands for: "{raising|lifting} {their|her} left arm" is four
+    (people say a gesture many ways; the lexicon lists the parts once)."""
+    m = _CHOICE.search(phrase)
+    if m is None:
+        return [phrase]
+    return [x for choice in m.group(1).split("|")
+            for x in alternatives(" ".join((phrase[:m.start()] + choice + phrase[m.end():]).split()))]
+
+
 Trie = dict[str, "tuple[tuple[str, str] | None, Trie]"]
 """word -> (what the phrase ending here is, or None; the phrases that go on)."""
 
@@ -186,7 +200,7 @@ def _add_names_and_words(vocabulary: Vocabulary, word_lists: dict[str, Any], sou
     for kind in _WORD_LISTS:
         if kind in ("anaphoric", "determiners"):  # properties of words, not words of their own
             continue
-        for phrase in word_lists.get(kind, []):
+        for phrase in (x for listed in word_lists.get(kind, []) for x in alternatives(listed)):
             key = tuple(words(phrase).split())
             if phrases.get(key, ("", ""))[0] == "entity":
                 continue  # a name is a name: "hall" stays the hallway
@@ -218,7 +232,7 @@ def _describe(table: object, source: _Source) -> Describe:
         for atom_, phrases in spec.items():
             if not isinstance(phrases, list) or not phrases or not all(isinstance(x, str) for x in phrases):
                 raise source.fail(f"{kind}.{atom_}: needs a non-empty list of phrases", f"{atom_} =")
-            for phrase in phrases:
+            for phrase in (x for listed in phrases for x in alternatives(listed)):
                 if kind == "colour":
                     colours[words(phrase)] = atom_
                 if source.phrases.get(tuple(words(phrase).split()), ("", ""))[0] != "entity":
@@ -244,8 +258,9 @@ def _read_verb(name: str, spec: object, source: _Source) -> Verb:
         raise source.fail(f"verb {name}: asks must be an atom (the question, e.g. \"count\")", head)
     verb = Verb(name, tuple(frames), message=bool(spec.get("message", False)),
                 unsaid_object=bool(spec.get("unsaid_object", False)), asks=asks)
-    for w in spec["words"]:
-        source.add(w, "verb", name, f'"{w}"')
+    for listed in spec["words"]:
+        for w in alternatives(listed):
+            source.add(w, "verb", name, f'"{listed}"')
     return verb
 
 
