@@ -19,7 +19,7 @@ import networkx as nx
 from ..core.errors import VirbotError
 from ..core.files import display, finite_number, line_of, load_toml, scene_dir
 from ..core.geometry import Pose, yaw_quat
-from ..core.vocabulary import Vocabulary, load_vocabulary
+from ..core.vocabulary import OBJECT_CLASS, Vocabulary, load_vocabulary
 from .model import (
     Avatar,
     Camera,
@@ -385,9 +385,10 @@ class _Loader:
         return out
 
     def covered(self, section: str, vkind: str, placed: Mapping[str, object]) -> None:
-        """Every entry of the vocabulary of ``vkind`` is placed (furniture: or is a mark)."""
+        """Every entry of the vocabulary of ``vkind`` is placed (furniture: or is a mark;
+        an object class, "the drinks", is no one thing and is not placed)."""
         for e in self.vocab.of_kind(vkind):
-            if e.name not in placed:
+            if e.name not in placed and OBJECT_CLASS not in e.categories:
                 mark = " (or a mark: a place node with mark = true)" if vkind == "furniture" else ""
                 raise self.fail(section, None, f"{vkind} {e.name!r} of the vocabulary is not placed in "
                                 f"[{section}]{mark}")

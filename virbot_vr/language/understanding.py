@@ -116,6 +116,29 @@ _UNSET: dict[str, Filler] = dict.fromkeys(FRAME_VARIABLES, NIL)
 _SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count"})
 """Words of a "tell me what it is", "tell me the number" that only ask for the answer found."""
 
+@dataclass
+class _Ways:
+    """The ways people were said to go, and the clauses that said so."""
+
+    of: dict[Filler, tuple[str | None, str | None]] = field(default_factory=dict)
+    said: list[list[Token]] = field(default_factory=list)
+
+    def followed(self, cds: list[CD]) -> list[CD]:
+        """``cds`` with each follow of a person whose way was said going that way."""
+        out = []
+        for cd in cds:
+            how = cd.get("INSTRUMENT")
+            who = how.get("ACTOR") if isinstance(how, CD) and cd.primitive == "PTRANS" else None
+            if who is not None and who in self.of:
+                source, goal = self.of[who]
+                if source and cd.get("FROM") == NIL:
+                    cd = cd.with_slot("FROM", source)
+                if goal and cd.get("TO") == NIL:
+                    cd = cd.with_slot("TO", goal)
+            out.append(cd)
+        return out
+
+
 class Language:
     """Reads sentences against one vocabulary and lexicon (built once, then cheap to call)."""
 
@@ -190,8 +213,9 @@ class Language:
         negated = [c for c in clauses if any(t.kind == "negation" for t in c)] if "negation" in kinds else []
         if negated and len(negated) == len(clauses):
             return Reading(hypothesis, (), "it says only what not to do", ignored, "All right, I will not do that.")
+        ways = self._ways(clauses, introduced, ws, speaker)
         for clause in clauses:
-            if clause in negated:  # "I cannot find Susan": said, not asked
+            if clause in negated or clause in ways.said:  # "I cannot find Susan": said, not asked
                 continue
             if cds and self._reports(clause, cds, speaker, unanswered):
                 unanswered = None
@@ -215,7 +239,35 @@ class Language:
                     if isinstance(obj, str) and self.vocabulary.kind(obj) == Kind.OBJECT:
                         last_object = obj
                         break
-        return Reading(hypothesis, tuple(cds), "", ignored)
+        return Reading(hypothesis, tuple(ways.followed(cds)), "", ignored)
+
+    def _ways(self, clauses: list[list[Token]], introduced: list[Token], ws: list[str], speaker: str) -> _Ways:
+        """Where people are said to be going ("Robin is heading from the couch to the
+        kitchen", "he's going to the office"): statements, not commands; a follow of that
+        person goes that way."""
+        ways = _Ways()
+        for part in (introduced, *clauses):
+            verb_at = next((i for i, t in enumerate(part) if t.kind == "verb"), None)
+            if verb_at is not None and (part[verb_at].value != "go" or verb_at == 0):
+                continue
+            person = self._person(part[0], speaker) if part else None
+            if person is None or person in ("robot", speaker):
+                continue
+            if verb_at is not None:  # "Robin is going", "Robin goes": said of her, not told to her
+                said = ws[part[0].end:part[verb_at].end]
+                if not (set(said) & {"is", "'s", "are", "was", "were"} or said[-1].endswith(("s", "ing"))):
+                    continue
+                ways.said.append(part)
+            source = goal = None
+            for prep, t in zip(part, part[1:]):
+                if t.kind == "entity" and self._is_place(t):
+                    if prep.kind == "source":
+                        source = source or t.value
+                    elif prep.kind == "goal" or prep.kind == "verb":  # "going to the office"
+                        goal = goal or t.value
+            if source or goal:
+                ways.of[person] = (source, goal)
+        return ways
 
     def _unknown_name(self, toks: list[Token]) -> str:
         """An unknown word right where a name belongs: after "the", a preposition or "bring
