@@ -138,10 +138,22 @@ def test_commands_become_the_cds_of_docs_gpsr(language: Language, command: str, 
     ("Escort me to the front door, please, my knees are not what they were.",
      "(PTRANS (ACTOR robot) (OBJECT user) (TO front-door))"),
     ("Look at the person by the piano and tell Mateo in the garage whether they are sitting or standing.",
-     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (AT piano))))"
-     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (AT piano))))"
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (AT piano))))"  # looked at once
      "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION pose) (OF (PERSON (AT piano)))))"
      " (TO (PERSON (NAME mateo) (AT garage))))"),
+    ("Hang on... right, could you take the mug on the sideboard and put it in the bathtub?",
+     "(GRASP (ACTOR robot) (OBJECT mug) (FROM sideboard) (TO robot-hand))"
+     "(PTRANS (ACTOR robot) (OBJECT mug) (TO bathtub))"),
+    ("tell Mateo how many people are sitting in the garage",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (POSE sitting) (AT garage))))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF (PERSON (POSE sitting) (AT garage))))) (TO mateo))"),
+    ("In the garage, greet the person wearing an orange blouse.",
+     '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (COLOUR orange) (GARMENT blouse) (AT garage))))'),
+    ("Itzel is heading from the patio to the study, tag along behind her.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (FROM patio) (TO study) (INSTRUMENT (PTRANS (ACTOR itzel))))"),
+    ("Go to the kitchen, no, the patio", "(PTRANS (ACTOR robot) (OBJECT robot) (TO patio))"),  # no kitchen here
+    ("Say to Itzel the time, she is in the garage.",
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION time))) (TO (PERSON (NAME itzel) (AT garage))))"),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
     reading = language.read(command)

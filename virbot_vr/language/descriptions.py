@@ -28,7 +28,8 @@ kitchen" says where to, "Robin in the kitchen" where Robin is; after "who is" an
 _RELATIVE = frozenset({"who", "who is", "who's", "who are", "that is", "which is"})
 PRONOUNS = frozenset({"her", "him", "them", "they", "she", "he", "she's", "he's", "they're", "that guy", "that man",
                       "that lady", "that woman", "this guy", "the same person", "the same guy", "the same lady",
-                      "the same man", "the same woman", "this person", "that person"})
+                      "the same man", "the same woman", "this person", "that person", "the one i mentioned",
+                      "the one i told you about", "the target", "the same one"})
 _POSSESSIVES = frozenset({"their", "his", "her"})
 _COPULAS = frozenset({"is", "are", "was", "were", "be", "am", "'s"})
 _PREDICATED = frozenset({"he's", "she's", "they're"})
@@ -118,7 +119,9 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
             memory.said(token, len(out), tells)
         out.append(token)
     for base, described in memory.said_of:  # "Answer Emiliano's quiz. He's in the study."
-        out = [described._replace(start=t.start, end=t.end) if _same(t, base) else t for t in out]
+        if any(_same(t, base) for t in out):  # and "he's in the study" is no one else to speak to
+            out = [described._replace(start=t.start, end=t.end) if _same(t, base) else t
+                   for t in out if t is not described]
     if out and not any(t.kind == "verb" for t in out):
         at = 0  # after whom the speaker calls: "Young man, what time is it?" asks the robot
         while at < len(out) - 1 and out[at].kind in ("person_deictic", "robot", "ignore"):

@@ -53,9 +53,9 @@ def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
     kinds = [t.kind for t in out]
     if "described" in kinds and "entity" in kinds:
         out = _appositions(out, vocabulary)
-    if "thing_deictic" in kinds:
-        deictic = {t.value for t in out if t.kind == "thing_deictic"}
-        if deictic & {"that", "which"}:
+    if "thing_deictic" in kinds or "verb" in kinds:
+        deictic = {t.value for t in out if t.kind in ("thing_deictic", "verb")}
+        if deictic & {"that", "which", "who"}:
             out = _relatives(out, ws, vocabulary)
         if deictic & {"something", "anything"}:
             out = _uses(out, ws, vocabulary)
@@ -167,12 +167,13 @@ def _choices(toks: Sequence[Token], ws: Sequence[str]) -> list[Token]:
 
 def _relatives(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
     """"the apple that is on the coffee table": the apple on the coffee table ("that" is no
-    second thing)."""
+    second thing; nor is "who" in "the milk who is on the cabinet", French "qui")."""
     out: list[Token] = []
     for i, t in enumerate(toks):
-        if t.kind == "thing_deictic" and ws[t.start] in ("that", "which") and out \
-                and _sort(out[-1], vocabulary) == "object" and i + 1 < len(toks) and ws[toks[i + 1].start] in _COPULAS:
-            continue
+        if t.kind in ("thing_deictic", "verb") and ws[t.start] in ("that", "which", "who") and out \
+                and _sort(out[-1], vocabulary) == "object" \
+                and (ws[t.end - 1] in _COPULAS or (i + 1 < len(toks) and ws[toks[i + 1].start] in _COPULAS)):
+            continue  # "who is" may be one phrase
         out.append(t)
     return out
 

@@ -214,6 +214,7 @@ class Language:
         if negated and len(negated) == len(clauses):
             return Reading(hypothesis, (), "it says only what not to do", ignored, "All right, I will not do that.")
         ways = self._ways(clauses, introduced, ws, speaker)
+        took = False  # the last clause's verb can take things (take, get): its PTRANS may be a GRASP
         for clause in clauses:
             if clause in negated or clause in ways.said:  # "I cannot find Susan": said, not asked
                 continue
@@ -225,8 +226,16 @@ class Language:
                 return Reading(hypothesis, tuple(cds), problem.why, ignored, problem.say)
             if got and cds[-len(got):] == got:
                 continue  # "Who is waving? Tell me their name.": asked once
+            if got and cds and self._taken_from(cds[-1], got[0], took):
+                last = cds[-1]  # "take the fork on the table and put it in the sink": it was on the table
+                actor = last.get("ACTOR")
+                cds[-1] = CD.of("GRASP", actor=actor, object=last.get("OBJECT"), from_=last.get("TO"),
+                                to=self._hands(actor))
+            verb = next(t.value for t in clause if t.kind == "verb")
+            took = any(cd.primitive == "GRASP" for f in self.lexicon.verbs[verb].frames for cd in f.cds)
             for cd in got:
-                if not (cds and cd.primitive == "PTRANS" and cd == cds[-1]):  # "go to R, look there"
+                # "go to R, look there"; "find Robin and tell me her name": gone there, looked at her, once
+                if not (cds and cd.primitive in ("PTRANS", "ATTEND") and cd == cds[-1]):
                     cds.append(cd.with_slot("MODE", "?") if asks else cd)
             # Whom a later "answer a quiz" or "say the time" is for: the last person named
             for t in clause:
@@ -268,6 +277,18 @@ class Language:
             if source or goal:
                 ways.of[person] = (source, goal)
         return ways
+
+    @staticmethod
+    def _taken_from(last: CD, cd: CD, took: bool) -> bool:
+        """Whether ``last``, a move of a thing by a verb that takes things, was said where the
+        thing is: the next CD moves the same thing somewhere else."""
+        return took and last.primitive == cd.primitive == "PTRANS" and last.get("FROM") == NIL \
+            and last.get("OBJECT") == cd.get("OBJECT") != NIL and last.get("TO") not in (NIL, cd.get("TO")) \
+            and last.get("OBJECT") != last.get("ACTOR")
+
+    def _hands(self, actor: Filler) -> Filler:
+        entry = self.vocabulary.entries.get(actor) if isinstance(actor, str) else None
+        return entry.hands if entry and entry.hands else f"{actor}-hands"
 
     def _unknown_name(self, toks: list[Token]) -> str:
         """An unknown word right where a name belongs: after "the", a preposition or "bring
@@ -335,7 +356,7 @@ class Language:
                         and first.value == "go" and part[1].kind == "goal" and part[1].value == "to":
                     part.pop()  # "go to find Marcia": go and find her
                 if kind == "verb" and first is not None and first is part[-1] and (
-                        first.value == "go" or (first.value == "look" and (t.value == "describe"
+                        first.value == "go" or (first.value == "look" and (t.value in ("describe", "tell")
                                                                            or self.lexicon.verbs[t.value].asks))):
                     part.pop()  # "go meet Robin", "check which is the smallest": the second verb says what
                     first = None
@@ -347,6 +368,7 @@ class Language:
                     first = t
                 asked = asked or kind in ("talk", "info", "compare")
                 parts[-1][1].append(t)
+        parts = [split for starts, part in parts for split in self._asked_of(starts, part)]
         merged: list[list[Token]] = []
         introduced: list[Token] = []
         for starts_sentence, part in parts:
@@ -361,6 +383,17 @@ class Language:
             merged.append(part)
         return merged, introduced
 
+    def _asked_of(self, starts: bool, part: list[Token]) -> list[tuple[bool, list[Token]]]:
+        """"tell Mateo how many people are in the garage": count them, then tell Mateo (a
+        question after tell PERSON is asked, not quoted)."""
+        if not part or part[0].kind != "verb" or not self.lexicon.verbs[part[0].value].message:
+            return [(starts, part)]
+        j = next((k for k, t in enumerate(part) if k and t.kind == "verb"), None)
+        if j is None or not self.lexicon.verbs[part[j].value].asks \
+                or not all(self._names_person(t, "user") or t.kind == "goal" for t in part[1:j]):
+            return [(starts, part)]
+        return [(starts, part[j:]), (False, part[:j])]
+
     # -- steps 1 and 2 for one clause
     def _clause_cds(self, clause: list[Token], ws: list[str], speaker: str,
                     last_object: str | None, listener: Filler) -> tuple[list[CD], Refusal | None, CD | None]:
@@ -374,6 +407,9 @@ class Language:
         before: list[Token] = []  # "From the desk, bring me an apple": the place counts too
         for at, t in enumerate(clause[:verb_at]):
             who = self._person(t, speaker)
+            if who and at and clause[at - 1].kind == "goal":  # "To the person at the armchair, tell ...": whom
+                before += [clause[at - 1], t]
+                continue
             if who and who != "robot" and roles.subject is None and t.kind != "described" \
                     and at == verb_at - 1 and t.end == clause[verb_at].start:
                 roles.subject = who  # "John gave ...": right before the verb (a description there is a topic)
@@ -401,10 +437,16 @@ class Language:
             return [], Refusal(f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}",
                                f"Sorry, you said '{said}' but not {missing(verb, present)}."), None
         uses = frame.uses
+        where = values["place"]
+        if isinstance(where, str) and where != NIL and "?place" not in uses:  # "In the garage, greet the person in red"
+            described = {v for v in values.values()
+                         if isinstance(v, CD) and v.primitive == "PERSON" and v.get("AT") == NIL}
+            if len(described) == 1:
+                person = described.pop()
+                values = {k: person.with_slot("AT", where) if v == person else v for k, v in values.items()}
         actor = roles.subject or "robot"
-        entry = self.vocabulary.entries.get(actor) if isinstance(actor, str) else None
         base: dict[str, Filler] = {"?actor": actor, "?speaker": speaker, "?listener": listener,
-                "?hands": entry.hands if entry and entry.hands else f"{actor}-hands",
+                "?hands": self._hands(actor),
                 **{f"?{k}": (NIL if v is None else v) for k, v in values.items()}}
         if roles.message is not None:
             base["?message"] = Quote(roles.message)
