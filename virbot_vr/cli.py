@@ -132,6 +132,13 @@ def _png(text: str) -> Path:
     return Path(text)
 
 
+def _seed(text: str) -> int:
+    """An argparse type: a random seed, a whole number from 0."""
+    if not text.isdigit() or len(text) > 18:
+        raise argparse.ArgumentTypeError(f"expected a whole number from 0, not {text!r}")
+    return int(text)
+
+
 def _port(text: str) -> int:
     """An argparse type: a TCP port a user may listen on."""
     if not (text.isdigit() and 1024 <= int(text) <= 65535):
@@ -214,8 +221,10 @@ def _snapshot(args: argparse.Namespace) -> int:
 
     if args.at is not None and args.trajectory is None:
         raise VirbotError("--at needs --trajectory")
+    if args.scene is not None and args.trajectory is not None:
+        raise VirbotError("--scene or --trajectory, not both (a trajectory names its scene)")
     trajectory = resolve(args.trajectory) if args.trajectory else None
-    house = House.for_trajectory(trajectory, visual=True) if trajectory else House(visual=True)
+    house = House.for_trajectory(trajectory, visual=True) if trajectory else House(args.scene or "kitchen", visual=True)
     house.snapshot(args.out, trajectory, args.at, args.camera, args.size)
     return 0
 
@@ -238,15 +247,25 @@ def _import_csv(args: argparse.Namespace) -> int:
 
 
 def _import_arena(args: argparse.Namespace) -> int:
-    """A competition's published word lists as a scene's vocabulary (docs/gpsr.md)."""
-    from .core.arena import import_arena
+    """A competition's published word lists as a scene's vocabulary (docs/gpsr.md) and, from
+    its layout hint, its scene.toml (docs/arenas.md)."""
+    from .house.layout import LAYOUT, import_arena_scene
+    from .house.loader import load_scene
     from .language.understanding import load_language
 
-    arena = import_arena(args.folder, args.out)
-    load_language(args.out)  # the vocabulary written must read back with the lexicon
-    print(f"{args.out}/vocabulary.toml: {len(arena.rooms)} rooms, {len(arena.locations)} locations "
-          f"({sum('placement' in w.categories for w in arena.locations)} placements), {len(arena.names)} names, "
-          f"{len(arena.classes)} object classes, {len(arena.objects)} objects")
+    done = import_arena_scene(args.folder, args.out, args.layout, args.seed)
+    language = load_language(args.out)  # the vocabulary written must read back with the lexicon
+    arena = done.arena
+    words = (f"{len(arena.rooms)} rooms, {len(arena.locations)} locations "
+             f"({sum('placement' in w.categories for w in arena.locations)} placements), {len(arena.names)} names, "
+             f"{len(arena.classes)} object classes, {len(arena.objects)} objects")
+    if done.layout is None:
+        print(f"{args.out}/vocabulary.toml: {words}; no scene.toml (no layout hint {args.folder / LAYOUT}; "
+              "give one with --layout)")
+        return 0
+    scene = load_scene(args.out, language.vocabulary)  # and the scene must load
+    print(f"{args.out}/vocabulary.toml, scene.toml: {words}; {len(scene.walls)} walls, {len(scene.places)} places, "
+          f"objects drawn with seed {args.seed}, from {done.layout.source}")
     return 0
 
 
@@ -418,7 +437,11 @@ def _add_session_commands(sub: Any) -> None:
     p = sub.add_parser("snapshot", help="render the house off-screen from a named camera")
     p.add_argument("--trajectory", metavar="T", help="replay this trajectory first")
     p.add_argument("--at", type=_seconds(False), metavar="SECONDS", help="how far into the trajectory")
-    p.add_argument("--camera", default="kitchen", help="kitchen, house, robot or user")
+    p.add_argument("--scene", metavar="NAME|PATH",
+                   help="the house to picture: a name under scenes/ or a folder (an arena from import-arena; "
+                        "default: kitchen)")
+    p.add_argument("--camera", help="a camera of the scene (the kitchen's: kitchen, house, robot, user; an arena's: "
+                                    "house, overview, robot, user); default: the scene's first fixed camera")
     p.add_argument("--size", type=_size, default=(640, 480), help="WIDTHxHEIGHT")
     p.add_argument("--out", type=_png, required=True, metavar="FILE.png")
     p.add_argument("--audio-dir", type=_folder, action="append", metavar="DIR", help=AUDIO_DIR_HELP)
@@ -487,6 +510,10 @@ def _add_tool_commands(sub: Any) -> None:
                    help="a competition repository's folder (maps/, names/, objects/ as published)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR",
                    help="the scene folder to write (e.g. scenes/eindhoven)")
+    p.add_argument("--layout", type=Path, metavar="FILE",
+                   help="the layout hint (default: FOLDER/maps/layout.toml; without one only the vocabulary "
+                        "is written)")
+    p.add_argument("--seed", type=_seed, default=0, metavar="N", help="where the objects are put (default: 0)")
     p.set_defaults(func=_import_arena)
 
 

@@ -44,8 +44,9 @@ class House:
     simulation and the planner)."""
 
     def __init__(self, scene: str = "kitchen", *, visual: bool = False, shader: str = "default") -> None:
-        """``scene``: a bundled scene's name. ``visual``: build the simulation with a renderer
-        (snapshots, the demo's pictures; an error when no device can render), else physics only."""
+        """``scene``: a bundled scene's name or a scene folder (an imported arena). ``visual``:
+        build the simulation with a renderer (snapshots, the demo's pictures; an error when no
+        device can render), else physics only."""
         self.name = scene
         self.visual = visual
         self.shader = shader
@@ -163,9 +164,11 @@ class House:
         return _replay.replay(self, trajectory, on_event=on_event, until=until)
 
     def snapshot(self, out: Path, trajectory: str | Path | None = None, at: float | None = None,
-                 camera: str = "kitchen", size: tuple[int, int] = (640, 480)) -> Path:
-        """A picture from a named camera into ``out`` (a ``visual`` House): the scene's start,
-        or ``at`` seconds into a trajectory."""
+                 camera: str | None = None, size: tuple[int, int] = (640, 480)) -> Path:
+        """A picture from a named camera (default: the scene's first fixed one) into ``out``
+        (a ``visual`` House): the scene's start, or ``at`` seconds into a trajectory."""
         if not self.visual:
             raise VirbotError("a snapshot needs a House built with visual=True")
+        if camera is None:
+            camera = next((n for n, c in self.scene.cameras.items() if not c.mount), "robot")
         return _replay.snapshot(self, out, trajectory, at, camera, size)

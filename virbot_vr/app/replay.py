@@ -14,11 +14,12 @@ from typing import TYPE_CHECKING
 from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import display, project_root
+from ..core.geometry import Pose
 from ..core.images import save_png
 from ..house.perception import Perceiver, speech_event
 from ..house.posture import initial_pose
 from ..house.sim import Sim
-from ..house.trajectory import Header, Record, SpeechRecord, Trajectory, open_trajectory
+from ..house.trajectory import HANDS, Header, Record, SpeechRecord, Trajectory, open_trajectory
 
 if TYPE_CHECKING:
     from .house import House
@@ -131,9 +132,13 @@ def snapshot(house: House, out: Path, trajectory: str | Path | None = None, at: 
                               display(Path(trajectory)))
     else:
         sim.reset()
-        user = next((n for n in sim.scene.start if n in sim.scene.people), next(iter(sim.scene.people)))
-        start = initial_pose(sim.scene, user)
-        sim.step(start.t, start.head, start.hands, start.grips)
+        user = next((n for n in sim.scene.start if n in sim.scene.people), next(iter(sim.scene.people), ""))
+        if user:
+            start = initial_pose(sim.scene, user)
+            sim.step(start.t, start.head, start.hands, start.grips)
+        else:  # nobody in the house (an arena before its episode): the avatar waits out of sight
+            away = Pose.of((0.0, 0.0, -10.0))
+            sim.step(0.0, away, {h: away for h in HANDS}, {h: 0.0 for h in HANDS})
     save_png(sim.render(camera, *size), out)
     return out
 
