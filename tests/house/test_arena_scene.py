@@ -62,7 +62,10 @@ def test_without_a_layout_hint_only_the_vocabulary(tmp_path: Path, capsys: pytes
 
 def test_the_scene_builds_in_sapien_and_objects_stay_put(scene: Scene) -> None:
     sim = Sim(scene, visual=False)
-    sim.idle(1.0)
+    for body in sim.bodies.values():  # the reset puts them to sleep: let gravity have them
+        body.wake_up()
+    for _ in range(90):  # a second of physics
+        sim.idle(1 / 90)
     for name, obj in scene.objects.items():
         pose = sim.object_pose(name)
         assert scene.support_at(pose.p) == obj.support, name

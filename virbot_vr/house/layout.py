@@ -476,14 +476,17 @@ def _object_kind(cls: str, index: int) -> dict[str, Any]:
 
 
 def _room_node(room: RoomHint, locations: Sequence[LocationHint]) -> tuple[float, float]:
-    """Free floor nearest the room's middle: :data:`ROOM_CLEAR` from walls and furniture."""
+    """Free floor nearest the room's middle: :data:`ROOM_CLEAR` from walls and furniture and
+    twice that from the stops and marks (a room's node is somewhere else to be)."""
     x0, y0, x1, y1 = room.rect
     cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-    boxes = [loc.footprint for loc in locations if loc.room == room.name and loc.kind != "mark"]
+    mine = [loc for loc in locations if loc.room == room.name]
+    boxes = [loc.footprint for loc in mine if loc.kind != "mark"]
+    spots_taken = [loc.stop if loc.kind != "mark" else loc.at for loc in mine]
 
     def free(x: float, y: float) -> bool:
         return not any(b[0] - ROOM_CLEAR < x < b[2] + ROOM_CLEAR and b[1] - ROOM_CLEAR < y < b[3] + ROOM_CLEAR
-                       for b in boxes)
+                       for b in boxes) and all(math.dist((x, y), p) >= 2 * ROOM_CLEAR for p in spots_taken)
     nx_, ny_ = int((x1 - x0 - 2 * ROOM_CLEAR) / 0.1), int((y1 - y0 - 2 * ROOM_CLEAR) / 0.1)
     spots = [(x0 + ROOM_CLEAR + 0.1 * i, y0 + ROOM_CLEAR + 0.1 * j) for i in range(nx_ + 1) for j in range(ny_ + 1)]
     spots = [p for p in spots if free(*p)]
