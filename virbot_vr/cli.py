@@ -316,7 +316,8 @@ EVALS = {"speech": "speech_eval.py", "context": "context.py", "pointing": "point
          "replay": "replay_speed.py", "language": "language_speed.py", "gpsr": "gpsr_eval.py",
          "gpsr2018": "gpsr.py",
          "fusion": "fusion_cost.py", "render": "render_speed.py", "planning": "planning.py",
-         "viewer": "viewer.py", "long-session": "long_session.py", "rule-engine": "rule_engine.py"}
+         "viewer": "viewer.py", "long-session": "long_session.py", "rule-engine": "rule_engine.py",
+         "arenas": "arena_scenes.py"}
 """`virbot eval NAME` -> the benchmark script under benchmarks/ that gives its figures."""
 
 
