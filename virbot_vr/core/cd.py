@@ -75,9 +75,11 @@ class CD:
     def __post_init__(self) -> None:
         # An empty filler is NIL: a place no name fits (a thing outside every room) is not
         # known, and "(AT )" is no CD the reader reads.
-        if any(type(v) is str and not v for _, v in self.slots):
-            object.__setattr__(self, "slots", tuple((n, NIL if type(v) is str and not v else v)
-                                                    for n, v in self.slots))
+        for _, v in self.slots:
+            if type(v) is str and not v:
+                object.__setattr__(self, "slots", tuple((n, NIL if type(w) is str and not w else w)
+                                                        for n, w in self.slots))
+                break
 
     @classmethod
     def of(cls, primitive: str, **slots: Filler) -> CD:
@@ -106,10 +108,13 @@ class CD:
         return PRIMITIVES.get(self.primitive, tuple(n for n, _ in self.slots))
 
     def _key(self) -> tuple[object, ...]:
-        return (self.primitive, tuple(sorted((n, _filler_key(v)) for n, v in self.slots if v != NIL)))
+        # NIL slots count as absent; the type test first spares a CD filler a comparison with NIL
+        return (self.primitive, tuple(sorted((n, v._key() if type(v) is CD else v) for n, v in self.slots
+                                             if type(v) is not str or v != NIL)))
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, CD) and self._key() == other._key()
+        return isinstance(other, CD) and (self is other or (self.primitive == other.primitive
+                                                              and self._key() == other._key()))
 
     def __hash__(self) -> int:
         return hash(self._key())

@@ -181,8 +181,8 @@ def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, mem
     """"Go to the kitchen and look for a drink there": there is the kitchen, as is an "it" after
     a preposition ("go to the desk, count the fruits on it"). Only a place the
     robot was sent to: in "take the milk from the fridge and put it there" the user points."""
-    kinds = [t.kind for t in toks]
-    if "place_deictic" not in kinds and "thing_deictic" not in kinds:
+    kinds = {t.kind for t in toks}
+    if "place_deictic" not in kinds and ("thing_deictic" not in kinds or "go" not in {t.value for t in toks}):
         return list(toks)
     out: list[Token] = []
     going = False

@@ -32,6 +32,7 @@ _IN_REMARKS = frozenset({"unknown", "ignore", "negation", "speaker", "robot", "t
                          "sentence", "goal", "source", "transparent", "with", "for", "correction", "yes_no"})
 """What a remark may hold: nothing named, no verb, no clause of a command."""
 _COPULAS = frozenset({"is", "are", "was", "were"})
+_RELATIVE_WORDS = frozenset({"that", "which", "who"})
 
 
 def undo_slips(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
@@ -39,9 +40,10 @@ def undo_slips(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary)
     Each pass runs only where its words are (most commands have none: the reader stays fast)."""
     out = list(toks)
     kinds = [t.kind for t in out]
-    if "correction" in kinds or "hesitation" in kinds or "negation" in kinds:
+    present = set(kinds)
+    if present & {"correction", "hesitation", "negation"}:
         out = _corrections(out, vocabulary)
-    if kinds.count("pose") > 1 or kinds.count("gesture") > 1:
+    if ("pose" in present and kinds.count("pose") > 1) or ("gesture" in present and kinds.count("gesture") > 1):
         out = _choices(out, ws)
     return out
 
@@ -50,18 +52,18 @@ def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
     """Described ``toks`` as meant: appositions joined, relative "that is" dropped, a way's
     start found, uses named (each pass only where its words are)."""
     out = list(toks)
+    said = set(ws)
     kinds = [t.kind for t in out]
-    if "described" in kinds and "entity" in kinds:
+    if "described" in kinds and any(kind == "described" and k and "entity" in kinds[max(k - 2, 0):k]
+                                    for k, kind in enumerate(kinds)):
         out = _appositions(out, vocabulary)
-    if "thing_deictic" in kinds or "verb" in kinds:
-        deictic = {t.value for t in out if t.kind in ("thing_deictic", "verb")}
-        if deictic & {"that", "which", "who"}:
-            out = _relatives(out, ws, vocabulary)
-        if deictic & {"something", "anything"}:
-            out = _uses(out, ws, vocabulary)
-    if "ignore" in kinds and kinds.count("entity") > 1:
+    if said & _RELATIVE_WORDS:
+        out = _relatives(out, ws, vocabulary)
+    if "something" in said or "anything" in said:
+        out = _uses(out, ws, vocabulary)
+    if "of" in said and kinds.count("entity") > 1:
         out = _of_places(out, ws, vocabulary)
-    if "goal" in kinds and kinds.count("entity") > 1:
+    if "to" in said and kinds.count("entity") > 1:
         tos = [k for k, t in enumerate(out) if t.kind == "goal" and t.value == "to"]
         if tos:
             out = _spans(out, tos, vocabulary)

@@ -125,6 +125,8 @@ class _Ways:
 
     def followed(self, cds: list[CD]) -> list[CD]:
         """``cds`` with each follow of a person whose way was said going that way."""
+        if not self.of:
+            return cds
         out = []
         for cd in cds:
             how = cd.get("INSTRUMENT")
@@ -145,6 +147,13 @@ class Language:
     def __init__(self, vocabulary: Vocabulary, lexicon: Lexicon) -> None:
         self.vocabulary = vocabulary
         self.lexicon = lexicon
+        self._telling = frozenset(name for name, verb in lexicon.verbs.items() if verb.message)
+        """The verbs whose words are a message (tell, say)."""
+        self._takers = frozenset(name for name, verb in lexicon.verbs.items()
+                                 if any(cd.primitive == "GRASP" for f in verb.frames for cd in f.cds))
+        """The verbs that can take things (take, get): their PTRANS may be said where a thing is."""
+        robot = vocabulary.entries.get("robot")
+        self._robot_hands: Filler | None = robot.hands if robot is not None and robot.hands else None
 
     # -- step 0: words to tokens
     def tokens(self, ws: Sequence[str]) -> list[Token]:
@@ -231,11 +240,11 @@ class Language:
                 actor = last.get("ACTOR")
                 cds[-1] = CD.of("GRASP", actor=actor, object=last.get("OBJECT"), from_=last.get("TO"),
                                 to=self._hands(actor))
-            verb = next(t.value for t in clause if t.kind == "verb")
-            took = any(cd.primitive == "GRASP" for f in self.lexicon.verbs[verb].frames for cd in f.cds)
+            took = next(t.value for t in clause if t.kind == "verb") in self._takers
             for cd in got:
                 # "go to R, look there"; "find Robin and tell me her name": gone there, looked at her, once
-                if not (cds and cd.primitive in ("PTRANS", "ATTEND") and cd == cds[-1]):
+                if not (cds and cd.primitive in ("PTRANS", "ATTEND") and cds[-1].primitive == cd.primitive
+                        and cd == cds[-1]):
                     cds.append(cd.with_slot("MODE", "?") if asks else cd)
             # Whom a later "answer a quiz" or "say the time" is for: the last person named
             for t in clause:
@@ -256,6 +265,8 @@ class Language:
         person goes that way."""
         ways = _Ways()
         for part in (introduced, *clauses):
+            if not part or part[0].kind == "verb":  # a command starts with its verb
+                continue
             verb_at = next((i for i, t in enumerate(part) if t.kind == "verb"), None)
             if verb_at is not None and (part[verb_at].value != "go" or verb_at == 0):
                 continue
@@ -287,6 +298,8 @@ class Language:
             and last.get("OBJECT") != last.get("ACTOR")
 
     def _hands(self, actor: Filler) -> Filler:
+        if actor == "robot" and self._robot_hands is not None:
+            return self._robot_hands
         entry = self.vocabulary.entries.get(actor) if isinstance(actor, str) else None
         return entry.hands if entry and entry.hands else f"{actor}-hands"
 
@@ -368,7 +381,8 @@ class Language:
                     first = t
                 asked = asked or kind in ("talk", "info", "compare")
                 parts[-1][1].append(t)
-        parts = [split for starts, part in parts for split in self._asked_of(starts, part)]
+        if any(part and part[0].value in self._telling for _, part in parts):
+            parts = [split for starts, part in parts for split in self._asked_of(starts, part)]
         merged: list[list[Token]] = []
         introduced: list[Token] = []
         for starts_sentence, part in parts:
@@ -439,10 +453,10 @@ class Language:
         uses = frame.uses
         where = values["place"]
         if isinstance(where, str) and where != NIL and "?place" not in uses:  # "In the garage, greet the person in red"
-            described = {v for v in values.values()
-                         if isinstance(v, CD) and v.primitive == "PERSON" and v.get("AT") == NIL}
-            if len(described) == 1:
-                person = described.pop()
+            described = [v for v in values.values()
+                         if isinstance(v, CD) and v.primitive == "PERSON" and v.get("AT") == NIL]
+            if described and all(v == described[0] for v in described[1:]):
+                person = described[0]
                 values = {k: person.with_slot("AT", where) if v == person else v for k, v in values.items()}
         actor = roles.subject or "robot"
         base: dict[str, Filler] = {"?actor": actor, "?speaker": speaker, "?listener": listener,
