@@ -24,7 +24,7 @@ sys.path.insert(0, str(HERE.parent))
 
 from virbot_vr.body.robot import place_nodes  # noqa: E402
 from virbot_vr.core.errors import VirbotError  # noqa: E402
-from virbot_vr.house.layout import import_arena_scene  # noqa: E402
+from virbot_vr.house.arena_scene import import_arena_scene  # noqa: E402
 from virbot_vr.house.loader import load_scene  # noqa: E402
 from virbot_vr.house.sim import Sim  # noqa: E402
 from virbot_vr.mind.planner import MovementsPlanner  # noqa: E402

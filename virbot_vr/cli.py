@@ -249,7 +249,8 @@ def _import_csv(args: argparse.Namespace) -> int:
 def _import_arena(args: argparse.Namespace) -> int:
     """A competition's published word lists as a scene's vocabulary (docs/gpsr.md) and, from
     its layout hint, its scene.toml (docs/arenas.md)."""
-    from .house.layout import LAYOUT, import_arena_scene
+    from .house.arena_scene import import_arena_scene
+    from .house.layout import LAYOUT
     from .house.loader import load_scene
     from .language.understanding import load_language
 
