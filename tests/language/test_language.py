@@ -184,6 +184,10 @@ def test_bad_lexicon_frame_names_file_and_line(tmp_path: Path) -> None:
     number = good.replace('words = ["follow",', 'words = [5, "follow",')
     with pytest.raises(VirbotError, match=r"lexicon\.toml:\d+: verb follow: needs a non-empty list of words"):
         load_lexicon(vocab, write(tmp_path, "lexicon.toml", number))
+    braces = good.replace('"{raising|raises|raised|', '"{{raising|raises|raised|', 1)
+    line = next(i for i, row in enumerate(braces.splitlines(), 1) if "{{raising" in row)
+    with pytest.raises(VirbotError, match=rf"lexicon\.toml:{line}: braces must pair and not nest"):
+        load_lexicon(vocab, write(tmp_path, "lexicon.toml", braces))
 
 
 def test_check_reports_every_broken_file_and_exits_nonzero(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,

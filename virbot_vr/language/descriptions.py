@@ -134,7 +134,22 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
                 and not any(t.value in _COPULAS for t in out) and "bring" in lexicon.verbs:
             # "The cola from the cabinet, please.": bring it ("the food is ready" says something)
             out.insert(0, Token("verb", "bring", out[0].start, out[0].start))
+    elif "describe" in lexicon.verbs and any(t.kind in ("info", "compare") for t in out):
+        out = _looks_that_ask(out)
     return _let_know(out, ws)
+
+
+def _looks_that_ask(toks: list[Token]) -> list[Token]:
+    """"Can you check whether the person at the desk is sitting or standing?": a look whose
+    clause asks (a pose, a name, the lightest) and has no other verb describes."""
+    out, start = list(toks), 0
+    for end in [*(k for k, t in enumerate(toks) if t.kind in ("clause", "sentence")), len(toks)]:
+        verbs = [k for k in range(start, end) if toks[k].kind == "verb"]
+        if len(verbs) == 1 and toks[verbs[0]].value == "look" \
+                and any(toks[k].kind in ("info", "compare") for k in range(start, end)):
+            out[verbs[0]] = toks[verbs[0]]._replace(value="describe")
+        start = end + 1
+    return out
 
 
 def _who_is(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon,

@@ -39,6 +39,8 @@ def undo_slips(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary)
     """``toks`` as meant, before people are described: corrections made, choices asked.
     Each pass runs only where its words are (most commands have none: the reader stays fast)."""
     out = list(toks)
+    if "so" in ws:
+        out = _purposes(out, ws)
     kinds = [t.kind for t in out]
     present = set(kinds)
     if present & {"correction", "hesitation", "negation"}:
@@ -67,6 +69,21 @@ def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
         tos = [k for k, t in enumerate(out) if t.kind == "goal" and t.value == "to"]
         if tos:
             out = _spans(out, tos, vocabulary)
+    return out
+
+
+def _purposes(toks: list[Token], ws: Sequence[str]) -> list[Token]:
+    """"escort Susan to the exit so that she can leave": why, not what to do ("so that you
+    can fetch it" is a clause of its own, in the lexicon's clause words)."""
+    out: list[Token] = []
+    dropping = False
+    for t in toks:
+        if t.kind in ("sentence", "clause"):
+            dropping = False
+        elif ws[t.start] == "so" and ws[t.start + 1:t.start + 2] == ["that"] and ws[t.start + 2:t.start + 3] != ["you"]:
+            dropping = True
+        if not dropping:
+            out.append(t)
     return out
 
 

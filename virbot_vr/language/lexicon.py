@@ -4,6 +4,8 @@ every mistake placed at its file and line."""
 
 from __future__ import annotations
 
+import itertools
+import math
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -123,12 +125,21 @@ _CHOICE = re.compile(r"\{([^{}]*)\}")
 
 def alternatives(phrase: str) -> list[str]:
     """Every phrase a listed one stands for: "{raising|lifting} {their|her} left arm" is four
-    (people say a gesture many ways; the lexicon lists the parts once)."""
-    m = _CHOICE.search(phrase)
-    if m is None:
+    (people say a gesture many ways; the lexicon lists the parts once). ValueError for
+    braces that nest or do not pair, or more than :data:`MAX_VARIANTS` phrases."""
+    if "{" not in phrase and "}" not in phrase:
         return [phrase]
-    return [x for choice in m.group(1).split("|")
-            for x in alternatives(" ".join((phrase[:m.start()] + choice + phrase[m.end():]).split()))]
+    parts = _CHOICE.split(phrase)  # text, choices, text, choices, ... text
+    if any("{" in text or "}" in text for text in parts[::2]):
+        raise ValueError(f"braces must pair and not nest: {phrase[:60]!r}")
+    options = [[text] if k % 2 == 0 else text.split("|") for k, text in enumerate(parts)]
+    if math.prod(len(o) for o in options) > MAX_VARIANTS:
+        raise ValueError(f"more than {MAX_VARIANTS} phrases in {phrase[:60]!r}")
+    return [" ".join("".join(words).split()) for words in itertools.product(*options)]
+
+
+MAX_VARIANTS = 1000
+"""The most phrases one listed phrase may stand for (a few dozen in practice)."""
 
 
 Trie = dict[str, "tuple[tuple[str, str] | None, Trie]"]
@@ -163,6 +174,12 @@ class _Source:
 
     def fail(self, msg: str, near: str) -> VirbotError:
         return VirbotError(msg, self.where, self.line_containing(near))
+
+    def alternatives(self, listed: str) -> list[str]:
+        try:
+            return alternatives(listed)
+        except ValueError as e:
+            raise self.fail(str(e), listed[:40]) from None
 
     def add(self, phrase: str, kind: str, value: str, near: str) -> None:
         key = tuple(words(phrase).split())
@@ -200,7 +217,7 @@ def _add_names_and_words(vocabulary: Vocabulary, word_lists: dict[str, Any], sou
     for kind in _WORD_LISTS:
         if kind in ("anaphoric", "determiners"):  # properties of words, not words of their own
             continue
-        for phrase in (x for listed in word_lists.get(kind, []) for x in alternatives(listed)):
+        for phrase in (x for listed in word_lists.get(kind, []) for x in source.alternatives(listed)):
             key = tuple(words(phrase).split())
             if phrases.get(key, ("", ""))[0] == "entity":
                 continue  # a name is a name: "hall" stays the hallway
@@ -232,7 +249,7 @@ def _describe(table: object, source: _Source) -> Describe:
         for atom_, phrases in spec.items():
             if not isinstance(phrases, list) or not phrases or not all(isinstance(x, str) for x in phrases):
                 raise source.fail(f"{kind}.{atom_}: needs a non-empty list of phrases", f"{atom_} =")
-            for phrase in (x for listed in phrases for x in alternatives(listed)):
+            for phrase in (x for listed in phrases for x in source.alternatives(listed)):
                 if kind == "colour":
                     colours[words(phrase)] = atom_
                 if source.phrases.get(tuple(words(phrase).split()), ("", ""))[0] != "entity":
@@ -259,7 +276,7 @@ def _read_verb(name: str, spec: object, source: _Source) -> Verb:
     verb = Verb(name, tuple(frames), message=bool(spec.get("message", False)),
                 unsaid_object=bool(spec.get("unsaid_object", False)), asks=asks)
     for listed in spec["words"]:
-        for w in alternatives(listed):
+        for w in source.alternatives(listed):
             source.add(w, "verb", name, f'"{listed}"')
     return verb
 

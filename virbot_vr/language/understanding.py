@@ -530,6 +530,8 @@ class Language:
             return rest  # "tell me the name of ...", "say the time to ...": a question, no message
         if rest and self._person(rest[0], speaker):          # tell PERSON ...
             recipient, rest = rest[:1], rest[1:]
+        elif len(rest) > 1 and rest[0].kind == "goal" and self._person(rest[1], speaker):  # tell to PERSON ...
+            recipient, rest = rest[:2], rest[2:]
         else:                                                 # say ... to PERSON
             # The message ends at the last "to" followed only by words for one person
             # ("to the person waving"), perhaps with where they are ("at the sink": that
@@ -540,8 +542,11 @@ class Language:
             at = end
             while at > 0 and self._names_person(rest[at - 1], speaker):
                 at -= 1
-            if 0 < at < end and rest[at - 1].kind == "goal":
+            if 0 < at < end and (rest[at - 1].kind == "goal" or (  # "say hello for Marcia" (Spanish "para")
+                    rest[at - 1].kind == "for" and self._person(rest[at], speaker) not in (None, speaker))):
                 recipient, rest = rest[at - 1:at + 1], rest[:at - 1]
+                if recipient[0].kind == "for":
+                    recipient[0] = recipient[0]._replace(kind="goal")
         if rest:
             # The message is the words as said, those the clause ignores too ("tell dad to go
             # to the kitchen": "to go" is a filler elsewhere).
