@@ -19,7 +19,8 @@ from .lexicon import Lexicon
 from .tokens import Token
 
 SLOTS = ("NAME", "GESTURE", "POSE", "COLOUR", "GARMENT", "AT")
-_CONNECT = frozenset({"is", "are", "who", "who is", "who are", "who's", "that", "that is", "which", "which is"})
+_CONNECT = frozenset({"is", "are", "who", "who is", "who are", "who's", "that", "that is", "which", "which is",
+                      "they", "they're", "that are"})  # "how many persons they are standing"
 """Words between a person and what is said of them ("the person who is waving")."""
 _NAMED_AT = frozenset({"in", "at", "by", "near", "next to", "beside"})
 """After a name or a pronoun only these say where the person is: "follow Robin to the
@@ -210,6 +211,8 @@ def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, mem
                 (t.kind == "place_deictic" and _said(t, ws) == "there")
                 or (t.kind == "thing_deictic" and _said(t, ws) == "it" and out
                     and out[-1].kind in ("goal", "source"))):  # "go to the desk, count the fruits on it"
+            if out and out[-1].kind == "verb":  # "find there the person ...": there is where, not what
+                out.append(Token("goal", "in", t.start, t.start))
             t = memory.went._replace(start=t.start, end=t.end)
         out.append(t)
     return out

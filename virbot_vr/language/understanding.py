@@ -418,6 +418,7 @@ class Language:
             return [], Refusal("a clause without a verb"), None
         verb = self.lexicon.verbs[clause[verb_at].value]
         roles = _Roles()
+        fronted: str | None = None  # "and hammer, please take from workbench": the thing said first
         before: list[Token] = []  # "From the desk, bring me an apple": the place counts too
         for at, t in enumerate(clause[:verb_at]):
             who = self._person(t, speaker)
@@ -432,13 +433,13 @@ class Language:
             elif not who and (t.kind in PREPOSITIONS or self._is_place(t)):
                 before.append(t)
             elif t.kind == "entity" and self.vocabulary.role(t.value) == Role.OBJECT:
-                last_object = t.value  # "Ketchup from the cabinet, bring it to me"
+                last_object = fronted = t.value  # "Ketchup from the cabinet, bring it to me"
         after = clause[verb_at + 1:]
         if verb.message:
             after = self._take_message(verb, after, ws, roles, speaker)
         self._fill(before + after, roles, speaker, last_object)
         roles.question = roles.question or verb.asks or None
-        if not roles.objects and last_object and verb.unsaid_object:
+        if not roles.objects and last_object and (verb.unsaid_object or last_object == fronted):
             roles.objects.append(last_object)  # "Grab the hammer. Place on the tool rack."
         values = roles.values()
         objects: list[Filler | None] = [*roles.objects] or [None]
