@@ -136,8 +136,23 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
             # "The cola from the cabinet, please.": bring it ("the food is ready" says something)
             out.insert(0, Token("verb", "bring", out[0].start, out[0].start))
     elif "describe" in lexicon.verbs and any(t.kind in ("info", "compare") for t in out):
-        out = _looks_that_ask(out)
+        out = _questions_without_verb(_looks_that_ask(out))
     return _let_know(out, ws)
+
+
+def _questions_without_verb(toks: list[Token]) -> list[Token]:
+    """"Is the person by the lamp sitting or standing? Tell me.": a sentence that asks with
+    no verb of its own describes (the tell after it says to whom)."""
+    out: list[Token] = []
+    start = 0
+    for end in [*(k for k, t in enumerate(toks) if t.kind == "sentence"), len(toks)]:
+        sentence = toks[start:end]
+        if sentence and not any(t.kind == "verb" for t in sentence) and any(t.kind in ("info", "compare")
+                                                                            for t in sentence):
+            sentence = [Token("verb", "describe", sentence[0].start, sentence[0].start), *sentence]
+        out += sentence + toks[end:end + 1]
+        start = end + 1
+    return out
 
 
 def _looks_that_ask(toks: list[Token]) -> list[Token]:

@@ -33,6 +33,7 @@ _IN_REMARKS = frozenset({"unknown", "ignore", "negation", "speaker", "robot", "t
 """What a remark may hold: nothing named, no verb, no clause of a command."""
 _COPULAS = frozenset({"is", "are", "was", "were"})
 _RELATIVE_WORDS = frozenset({"that", "which", "who"})
+_THING_WORDS = frozenset({"object", "item", "thing"})
 
 
 def undo_slips(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
@@ -61,6 +62,9 @@ def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
         out = _appositions(out, vocabulary)
     if said & _RELATIVE_WORDS:
         out = _relatives(out, ws, vocabulary)
+    if said & _THING_WORDS:  # "acquire the object dishwasher tab": the dishwasher tab
+        out = [t for k, t in enumerate(out) if not (t.kind == "thing_deictic" and ws[t.start] in _THING_WORDS
+                                                    and k + 1 < len(out) and _sort(out[k + 1], vocabulary) == "object")]
     if "something" in said or "anything" in said:
         out = _uses(out, ws, vocabulary)
     if "of" in said and kinds.count("entity") > 1:

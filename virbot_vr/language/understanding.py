@@ -113,6 +113,8 @@ _UNSET: dict[str, Filler] = dict.fromkeys(FRAME_VARIABLES, NIL)
 """Every variable a frame may use, NIL until the sentence fills it."""
 
 
+_PAST = frozenset({"came", "went", "gone", "got", "ran", "left", "arrived", "walked"})
+"""Go words that tell what someone did, not what the robot is to do ("Kevin just came home")."""
 _SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count"})
 """Words of a "tell me what it is", "tell me the number" that only ask for the answer found."""
 
@@ -275,7 +277,8 @@ class Language:
                 continue
             if verb_at is not None:  # "Robin is going", "Robin goes": said of her, not told to her
                 said = ws[part[0].end:part[verb_at].end]
-                if not (set(said) & {"is", "'s", "are", "was", "were"} or said[-1].endswith(("s", "ing"))):
+                if not (set(said) & {"is", "'s", "are", "was", "were"} or said[-1].endswith(("s", "ing", "ed"))
+                        or said[-1] in _PAST):
                     continue
                 ways.said.append(part)
             source = goal = None
@@ -373,6 +376,9 @@ class Language:
                                                                            or self.lexicon.verbs[t.value].asks))):
                     part.pop()  # "go meet Robin", "check which is the smallest": the second verb says what
                     first = None
+                if kind == "verb" and first is not None and t.value == first.value \
+                        and all(u.kind in ("speaker", "for", "robot") for u in part[part.index(first) + 1:]):
+                    continue  # "count for me how many snacks": one count
                 if kind == "verb" and first is not None and (not self.lexicon.verbs[first.value].message
                                                              or (asked and t.value != "describe")):
                     parts.append((False, []))
