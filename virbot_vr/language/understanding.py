@@ -118,6 +118,25 @@ _PAST = frozenset({"came", "went", "gone", "got", "ran", "left", "arrived", "wal
 _SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count"})
 """Words of a "tell me what it is", "tell me the number" that only ask for the answer found."""
 
+def _asked_then_done(cds: list[CD]) -> list[CD]:
+    """"Where's the hagelslag? Find it for me.": the question is the find that follows it.
+    "Who is at the desk? Tell me their name.": the person there is looked at and named."""
+    out: list[CD] = []
+    for cd in cds:
+        answer = cd.get("OBJECT") if cd.primitive == "SPEAK" else None
+        last = out[-1] if out else None
+        if last is not None and last.primitive == "LOC" and last.get("OBJECT") == "?" and isinstance(answer, CD) \
+                and answer.primitive == "ANSWER" and answer.get("OF") == NIL and answer.get("QUESTION") == "name":
+            person = CD.of("PERSON", at=last.get("AT"))
+            out[-1] = CD.of("ATTEND", actor="robot", object="eyes", to=person)
+            cd = cd.with_slot("OBJECT", answer.with_slot("OF", person))
+        out.append(cd)
+    looked = {cd.get("TO") for cd in out if cd.primitive == "ATTEND"}
+    if not looked:
+        return out
+    return [cd for cd in out if not (cd.primitive == "LOC" and cd.get("AT") == "?" and cd.get("OBJECT") in looked)]
+
+
 @dataclass
 class _Ways:
     """The ways people were said to go, and the clauses that said so."""
@@ -259,7 +278,7 @@ class Language:
                     if isinstance(obj, str) and self.vocabulary.kind(obj) == Kind.OBJECT:
                         last_object = obj
                         break
-        return Reading(hypothesis, tuple(ways.followed(cds)), "", ignored)
+        return Reading(hypothesis, tuple(_asked_then_done(ways.followed(cds))), "", ignored)
 
     def _ways(self, clauses: list[list[Token]], introduced: list[Token], ws: list[str], speaker: str) -> _Ways:
         """Where people are said to be going ("Robin is heading from the couch to the
