@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .core.errors import VirbotError
+from .core.vocabulary import USER
 
 if TYPE_CHECKING:
     from .app.house import House
@@ -365,12 +366,25 @@ def _say(args: argparse.Namespace) -> int:
         if replies:
             replies(e)
 
-    session = House().say(args.hypotheses, args.speaker, args.context, on_event=on_event)
+    house = House(args.scene)
+    session = house.say(args.hypotheses, _speaker_in(house, args.speaker), args.context, on_event=on_event)
     if replies:
         print(f"# {len(replies.written)} robot replies spoken into {args.audio}", file=sys.stderr)
     if session.dropped:
         print(f"virbot: {_dropped(len(session.dropped))}", file=sys.stderr)
     return 0 if session.ok else 1
+
+
+def _speaker_in(house: House, name: str | None) -> str:
+    """Who speaks in ``house``: a person of its vocabulary or "user"; by default the user
+    when the scene places one (an arena's operator), else the kitchen's mother."""
+    if name is None:
+        return USER if USER in house.scene.start else "mother"
+    vocabulary = house.language.vocabulary
+    if name == USER or vocabulary.kind(name) == "person":
+        return name
+    people = ", ".join(e.name for e in vocabulary.of_kind("person"))
+    raise VirbotError(f"unknown person {name!r} (people: {people}, or {USER})")
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -451,10 +465,14 @@ def _add_session_commands(sub: Any) -> None:
 
     p = sub.add_parser("say", help="one utterance from the initial state: understood, planned, carried out")
     p.add_argument("hypotheses", nargs="+", type=_utterance, metavar="HYPOTHESIS", help="the N-best list, best first")
-    p.add_argument("--speaker", type=_person, default="mother", help="who speaks (default: mother)")
-    p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context")
+    p.add_argument("--speaker", help="who speaks (default: the scene's user when it places one, an arena's "
+                                     "operator; in the kitchen, the mother)")
+    p.add_argument("--context", metavar="SCRIPT", help="read the N-best list in this script's context "
+                                                       "(one of the scripts the scene names)")
     p.add_argument("--audio", type=Path, metavar="DIR",
                    help="speak the robot's replies into WAV files here (espeak-ng)")
+    p.add_argument("--scene", default="kitchen", metavar="NAME|PATH",
+                   help="the house to act in: a name under scenes/ or a folder (an arena from import-arena)")
     p.set_defaults(func=_say)
 
     p = sub.add_parser("ask", help="replay a trajectory silently, then answer questions about it")

@@ -123,7 +123,8 @@ def test_a_house_too_large_to_map(tmp_path: Path, size: str) -> None:
     path = _scene_copy(tmp_path, "size = [10.0, 8.0]", f"size = {size}")
     with pytest.raises(VirbotError) as err:
         load_scene(path)
-    assert err.value.line == 12 and f"at most {MAX_HOUSE_M:g} m a side" in err.value.message
+    line = path.read_text().splitlines().index(f"size = {size}") + 1  # [house]'s size, wherever it is
+    assert err.value.line == line and f"at most {MAX_HOUSE_M:g} m a side" in err.value.message
 
 
 def test_a_room_outside_the_house(tmp_path: Path) -> None:

@@ -22,20 +22,23 @@ class _Shared:
     one that cannot be built is that mistake for every file that needs it."""
 
     def __init__(self) -> None:
-        self._language: Language | VirbotError | None = None
+        self._languages: dict[str, Language | VirbotError] = {}
         self._scenes: dict[Path, Scene | VirbotError] = {}
 
-    def language(self) -> Language:
-        if self._language is None:
+    def language(self, scene: str = "kitchen") -> Language:
+        """A bundled scene's language (the kitchen's: the one every shared script is read with)."""
+        language = self._languages.get(scene)
+        if language is None:
             from ..language.understanding import load_language
 
             try:
-                self._language = load_language()
+                language = load_language(scene)
             except VirbotError as e:
-                self._language = e
-        if isinstance(self._language, VirbotError):
-            raise self._language
-        return self._language
+                language = e
+            self._languages[scene] = language
+        if isinstance(language, VirbotError):
+            raise language
+        return language
 
     def scene(self, path: Path) -> Scene:
         scene = self._scenes.get(path)
@@ -96,7 +99,11 @@ def _planner_rule_base(files: list[Path]) -> RuleBase:
 
 
 def _scene(path: Path, shared: _Shared) -> object:
-    return shared.scene(path)
+    """The scene, and the scripts it names read with its own words."""
+    from ..mind.scripts import load_scripts
+
+    scene = shared.scene(path)
+    return load_scripts(shared.language(path.parent.name), names=scene.scripts, named_by=scene.source)
 
 
 def _story(path: Path, shared: _Shared) -> object:

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 from ..body.robot import FloorMap, planner_for
 from ..core.errors import VirbotError
 from ..core.events import Event
-from ..house.loader import load_scene
+from ..house.loader import has_scene_file, load_scene
 from ..house.scene import Scene
 from ..house.sim import Sim
 from ..house.trajectory import Trajectory, open_trajectory
@@ -79,7 +79,11 @@ class House:
 
     @cached_property
     def scripts(self) -> dict[str, Script]:
-        return load_scripts(self.language)
+        """The Schank scripts the scene names (scene.toml's ``scripts``), read with its words;
+        none for a scene of words alone (no scene.toml)."""
+        if not has_scene_file(self.name):
+            return {}
+        return load_scripts(self.language, names=self.scene.scripts, named_by=self.scene.source)
 
     @cached_property
     def fusion(self) -> Fusion:
@@ -104,7 +108,7 @@ class House:
 
     def script(self, name: str) -> Script:
         """A script by name (``making-breakfast``); an unknown name is a VirbotError naming them all."""
-        return context_for(name, self.language).script  # type: ignore[return-value]
+        return context_for(name, self.language, scripts=self.scripts).script  # type: ignore[return-value]
 
     # -- state
     def reset(self, user: str = "", rate_hz: float = RATE_HZ) -> None:
@@ -121,7 +125,7 @@ class House:
         first) that makes sense, read in ``context``'s script when named. ``Choice.cds`` is
         what was understood (the robot's request to repeat when nothing was)."""
         nbest = [text_or_nbest] if isinstance(text_or_nbest, str) else list(text_or_nbest)
-        accept = context_for(context, self.language) if context and context != "none" else None
+        accept = context_for(context, self.language, scripts=self.scripts) if context and context != "none" else None
         return self.language.choose(nbest, speaker, accept)
 
     def session(self, user: str = "user", on_event: Callable[[Event], None] | None = None,

@@ -51,6 +51,11 @@ class Role(StrEnum):
 MOVABLE = "movable"
 """The category of furniture that a command can move, as it moves an object."""
 
+USER = "user"
+"""Whoever speaks to the robot when no name is said (the ``me`` of "bring me the mug"): in
+no vocabulary. A scene may place them (``[people]`` and ``[start]`` entries ``user``: an
+arena's operator), and the planner takes them for a person."""
+
 ROLE_OF_KIND = MappingProxyType({Kind.ROOM: Role.PLACE, Kind.FURNITURE: Role.PLACE, Kind.OBJECT: Role.OBJECT,
                                  Kind.PERSON: Role.PERSON, Kind.ROBOT: Role.PERSON, Kind.GESTURE: Role.PERSON})
 """Each kind's role, unless the entry's categories say otherwise (:data:`MOVABLE`)."""

@@ -22,6 +22,7 @@ from typing import Any
 from ..core.arena import Arena, atom, read_arena, vocabulary_text
 from ..core.errors import VirbotError
 from ..core.files import display, load_toml
+from ..core.vocabulary import USER
 from .layout import (
     LAYOUT,
     OUTSIDE,
@@ -40,6 +41,8 @@ ROOM_CLEAR = 0.45
 """How far (m) a room's node keeps from walls and furniture."""
 REACH = 1.3
 """The highest shelf (m) objects are put on."""
+USER_FIGURE = {"eye_height": 1.65, "speed": 1.1, "colour": [0.25, 0.45, 0.6]}
+"""The user's figure (the operator: [people] user), metres, m/s and RGB."""
 KITCHEN = "kitchen"
 """The scene whose robot, avatar, perception, physics and lights every arena shares."""
 SHARED = ("lights", "physics", "avatar", "perception", "robot")
@@ -248,12 +251,16 @@ def scene_text(layout: Layout, arena: Arena, seed: int = 0) -> str:
     object_kinds = {c: _object_kind(c, i) for i, c in enumerate(classes)}
     objects = _place_objects(layout, arena, kinds, object_kinds, seed)
     nodes, edges, start = _place_graph(layout)
+    user = _user_start(layout, start)
     house = kitchen["house"]
     out = [f"# The RoboCup@Home arena {arena.folder.name}, laid out by `virbot import-arena` from the",
            f"# layout hint {Path(layout.source).name} (docs/arenas.md), objects drawn with seed {seed}. Import",
            "# again rather than editing this file. The robot, its faces, the avatar, perception, physics",
            f"# and lights are those of {display(kitchen_path)} when it was written.",
-           "", f"scene = {_value(atom(arena.folder.name) or 'arena')}", ""]
+           "", f"scene = {_value(atom(arena.folder.name) or 'arena')}",
+           "# The Schank scripts (scripts_cd/NAME.cd) the scene uses: the kitchen's speak of its food",
+           "# and rooms, not of this arena's words. Name one here once it fits them (docs/arenas.md).",
+           "scripts = []", ""]
     out += _table("house", {"size": [w, d], **{k: house[k] for k in ("wall_height", "wall_thickness", "floor_colour",
                                                                         "wall_colour") if k in house}})
     out += _rows("rooms", {r.name: {"rect": list(r.rect)} for r in layout.rooms})
@@ -267,12 +274,12 @@ def scene_text(layout: Layout, arena: Arena, seed: int = 0) -> str:
     out += _rows("furniture", {n: {"kind": n, "room": locs[n].room, "at": list(locs[n].at), "yaw": locs[n].yaw}
                                for n in kinds})
     out += _rows("objects", dict(objects))
-    out += _rows("people", {})
+    out += _rows("people", {USER: dict(USER_FIGURE)})
     for name, table in _shared(kitchen, layout.size).items():
         out += _table(name, table)
     out += _rows("places.nodes", dict(nodes))
     out += _table("places", {"default_radius": 0.35, "edges": edges})
-    out += _rows("start", {"robot": start})
+    out += _rows("start", {"robot": start, USER: user})
     out += _rows("cameras", _cameras(kitchen, layout.size))
     return "\n".join(out).rstrip("\n") + "\n"
 
@@ -298,6 +305,22 @@ def _place_graph(layout: Layout) -> tuple[list[tuple[str, dict[str, Any]]], list
     sx, sy = rooms[room]
     yaw = round(math.degrees(math.atan2(d / 2 - sy, w / 2 - sx)), 1) if (sx, sy) != (w / 2, d / 2) else 0.0
     return nodes, edges, {"at": room, "yaw": yaw}
+
+
+def _user_start(layout: Layout, robot: Mapping[str, Any]) -> dict[str, Any]:
+    """Where the user (the operator who gives the commands) starts: at the arena's entrance,
+    the mark in the robot's start room nearest the first outside door (Tlalpan2026's front
+    door, Eindhoven2024's entrance), turned towards the room's middle; with no mark there,
+    the robot's start room, as the robot."""
+    room = robot["at"]
+    door = next((d.at for d in layout.doors if OUTSIDE in d.rooms and room in d.rooms), None)
+    marks = [loc for loc in layout.locations if loc.kind == "mark" and loc.room == room]
+    if door is None or not marks:
+        return {"at": room, "yaw": robot["yaw"]}
+    mark = min(marks, key=lambda loc: (math.dist(loc.at, door), loc.name))
+    rect = next(r.rect for r in layout.rooms if r.name == room)
+    cx, cy = (rect[0] + rect[2]) / 2, (rect[1] + rect[3]) / 2
+    return {"at": mark.name, "yaw": round(math.degrees(math.atan2(cy - mark.at[1], cx - mark.at[0])), 1)}
 
 
 def _shared(kitchen: Mapping[str, Any], size: tuple[float, float]) -> dict[str, Any]:

@@ -17,9 +17,9 @@ from typing import Any
 import networkx as nx
 
 from ..core.errors import VirbotError
-from ..core.files import display, finite_number, line_of, load_toml, scene_dir
+from ..core.files import data_path, display, finite_number, is_plain_name, line_of, load_toml, scene_dir
 from ..core.geometry import Pose, yaw_quat
-from ..core.vocabulary import OBJECT_CLASS, Vocabulary, load_vocabulary
+from ..core.vocabulary import OBJECT_CLASS, USER, Vocabulary, load_vocabulary
 from .model import (
     Avatar,
     Camera,
@@ -115,12 +115,25 @@ def scene_file(name_or_path: str | Path) -> Path:
     path = Path(name_or_path)
     if path.suffix == ".toml":
         return path
-    if isinstance(name_or_path, Path) or "/" in str(name_or_path) or str(name_or_path) in (".", ".."):
+    if _is_folder(name_or_path):
         if not (path / "scene.toml").is_file():
             raise VirbotError(f"no scene.toml in {display(path)} (a scene folder; `virbot import-arena` "
                               "writes one from a layout hint, docs/arenas.md)")
         return path / "scene.toml"
     return scene_dir(str(name_or_path)) / "scene.toml"
+
+
+def has_scene_file(name_or_path: str | Path) -> bool:
+    """Whether a scene has a house to build: a bundled scene always, a folder when it holds
+    a scene.toml (``import-arena`` without a layout hint writes the words alone)."""
+    path = Path(name_or_path)
+    if path.suffix == ".toml":
+        return path.is_file()
+    return not _is_folder(name_or_path) or (path / "scene.toml").is_file()
+
+
+def _is_folder(name_or_path: str | Path) -> bool:
+    return isinstance(name_or_path, Path) or "/" in str(name_or_path) or str(name_or_path) in (".", "..")
 
 
 def house_extent(scene: str) -> tuple[float, float, float]:
@@ -235,8 +248,25 @@ class _Loader:
             places=MappingProxyType(places), edges=edges, cameras=MappingProxyType(self.cameras()),
             people=MappingProxyType(people), avatar=self.avatar(), robot=self.robot(),
             start=MappingProxyType(self.start(places, people)), perception=self.perception(),
-            lights=self.lights(), physics=self.physics())
+            lights=self.lights(), physics=self.physics(), scripts=self.scripts())
         return scene
+
+    def scripts(self) -> tuple[str, ...]:
+        """The Schank scripts the scene uses (``scripts = [...]``: names of the data root's
+        scripts_cd/NAME.cd), in the order named; none when the scene names none."""
+        names = self.data.get("scripts", [])
+        f = lambda m: self.fail(None, "scripts", m)  # noqa: E731
+        if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+            raise f("scripts must be a list of script names (scripts_cd/NAME.cd)")
+        folder = data_path("scripts_cd")
+        known = sorted(p.stem for p in folder.glob("*.cd")) if folder.is_dir() else []
+        for n in names:
+            if not is_plain_name(n) or n not in known:
+                raise f(f"unknown script {n!r} (scripts_cd/ has: {', '.join(known) or 'none'})")
+        twice = next((n for i, n in enumerate(names) if n in names[:i]), None)
+        if twice is not None:
+            raise f(f"script {twice!r} is named twice")
+        return tuple(names)
 
     def rooms(self) -> dict[str, Room]:
         out = {}
@@ -476,8 +506,8 @@ class _Loader:
         for name, spec in self.table("people").items():
             spec = self.fields("people", name, spec, {"eye_height", "speed", "colour"}, {"eye_height"})
             f = lambda m, n=name: self.fail("people", n, f"{n}: {m}")  # noqa: E731
-            if self.vocab.kind(name) != "person":
-                raise f("not a person of the vocabulary")
+            if self.vocab.kind(name) != "person" and name != USER:
+                raise f(f"not a person of the vocabulary (nor {USER!r}, who speaks to the robot)")
             out[name] = Person(name, _num(spec, "eye_height", None, f, True), _num(spec, "speed", 1.0, f, True),
                                self.colour(spec.get("colour", [0.5, 0.5, 0.5]), f))
         return out

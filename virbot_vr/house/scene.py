@@ -63,6 +63,9 @@ class Scene(Aiming):
     perception: PerceptionParams
     lights: Lights
     physics: PhysicsParams
+    scripts: tuple[str, ...] = ()
+    """The Schank scripts the scene uses, by name (scripts_cd/NAME.cd), in order: a scene
+    names its own, so an arena is never read with the kitchen's breakfast."""
 
     @cached_property
     def graph(self) -> nx.Graph:

@@ -22,7 +22,7 @@ from ..core.english import number, where_is
 from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import data_path
-from ..core.vocabulary import Vocabulary
+from ..core.vocabulary import USER, Kind, Role, Vocabulary
 from ..core.world import WorldState
 from .rulebase import RuleBase
 
@@ -187,6 +187,9 @@ class Planner:
         for entry in self.vocabulary:
             rb.assert_fact("is", name=entry.name, kind=entry.kind.value, role=entry.role.value,
                            number=number(entry.name).value)
+        if USER in world.agents and self.vocabulary.kind(USER) is None:  # an arena's operator
+            rb.assert_fact("is", name=USER, kind=Kind.PERSON.value, role=Role.PERSON.value,
+                           number=number(USER).value)
         for thing, place in sorted(world.at.items()):
             rb.assert_fact("at", thing=thing, place=place)
         for box in sorted(self.cabinets):

@@ -12,7 +12,7 @@ ends with hands over to the script that follows.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
@@ -227,15 +227,29 @@ def _alternatives(body: list[tuple[str, int]], where: str) -> list[CD]:
     return out
 
 
-def load_scripts(language: Language, folder: Path | None = None) -> dict[str, Script]:
-    """Every script of a folder, by name, in file-name order; `next` must name one of them."""
+def load_scripts(language: Language, folder: Path | None = None, names: Sequence[str] | None = None,
+                 named_by: str | None = None) -> dict[str, Script]:
+    """Scripts by name: every one of a folder in file-name order, or those ``names`` (a
+    scene's choice, in its order; ``named_by`` is the file that names them, for the error
+    when one does not fit the language's words); `next` must name one of them."""
     folder = folder or data_path("scripts_cd")
-    scripts = {s.name: s for s in (load_script(p, language) for p in sorted(folder.glob("*.cd")))}
+    paths = sorted(folder.glob("*.cd")) if names is None else [folder / f"{n}.cd" for n in names]
+    scripts: dict[str, Script] = {}
+    for path in paths:
+        try:
+            script = load_script(path, language)
+        except VirbotError as e:
+            if named_by is None:
+                raise
+            raise VirbotError(f"names script {path.stem!r}, whose words this scene's vocabulary lacks ({e}): "
+                              "name only the scripts that fit its words", named_by) from None
+        scripts[script.name] = script
     for s in scripts.values():
         if s.next and s.next not in scripts:
             line = next((i for i, t in enumerate(read_text(folder / f"{s.name}.cd").splitlines(), 1)
                          if t.startswith("next:")), None)
-            raise VirbotError(f"next script {s.next!r} does not exist", s.source, line)
+            among = "" if names is None else f" among the scripts {named_by or 'the scene'} names"
+            raise VirbotError(f"next script {s.next!r} does not exist{among}", s.source, line)
     return scripts
 
 
@@ -518,11 +532,14 @@ class _Context:
         return None
 
 
-def context_for(script_name: str, language: Language, folder: Path | None = None) -> _Context:
-    """The context of a named script (``virbot understand --context making-breakfast``)."""
-    scripts = load_scripts(language, folder)
+def context_for(script_name: str, language: Language, folder: Path | None = None,
+                scripts: Mapping[str, Script] | None = None) -> _Context:
+    """The context of a named script (``virbot understand --context making-breakfast``):
+    one of ``scripts`` (a scene's) when given, else of the folder's."""
+    scripts = load_scripts(language, folder) if scripts is None else scripts
     if script_name not in scripts:
-        raise VirbotError(f"unknown script {script_name!r} (scripts: {', '.join(scripts)})")
+        known = ", ".join(scripts) if scripts else "none: the scene names no scripts"
+        raise VirbotError(f"unknown script {script_name!r} (scripts: {known})")
     return _Context(scripts[script_name], language)
 
 
