@@ -308,7 +308,10 @@ def _person(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon, 
     if not slots:
         return None  # "the person", "someone": deictic, for pointing to fill
     cd = CD("PERSON", tuple((s, slots[s]) for s in SLOTS if s in slots))
-    return Token("described", "person", t.start, toks[k - 1].end, cd), k
+    token = Token("described", "person", t.start, toks[k - 1].end, cd)
+    if kind == "name" and i + 1 < len(toks) and toks[i + 1].value in _COPULAS:
+        memory.said_of.append((toks[i], token))  # "Aline is next to the bedside table. Greet Aline.": so she is
+    return token, k
 
 
 def _ordered(cd: CD) -> CD:

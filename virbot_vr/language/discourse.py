@@ -69,6 +69,8 @@ def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
         out = _uses(out, ws, vocabulary)
     if "of" in said and kinds.count("entity") > 1:
         out = _of_places(out, ws, vocabulary)
+    if "entity" in kinds:
+        out = _postpositions(out, vocabulary)
     if "to" in said and kinds.count("entity") > 1:
         tos = [k for k, t in enumerate(out) if t.kind == "goal" and t.value == "to"]
         if tos:
@@ -198,6 +200,22 @@ def _relatives(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
                 and (ws[t.end - 1] in _COPULAS or (i + 1 < len(toks) and ws[toks[i + 1].start] in _COPULAS)):
             continue  # "who is" may be one phrase
         out.append(t)
+    return out
+
+
+def _postpositions(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
+    """"Garage to please go", "Study in, Emiliano meet" (Korean, Japanese, Mandarin order):
+    a preposition after a place, with no place after it, belongs before the place."""
+    out = list(toks)
+    for k, t in enumerate(toks):
+        if t.kind not in ("goal", "source") or not k:
+            continue
+        prev = next((j for j in range(k - 1, -1, -1) if out[j].kind != "ignore"), None)
+        nxt = next((u for u in out[k + 1:] if u.kind != "ignore"), None)
+        if prev is not None and _sort(out[prev], vocabulary) == "place" \
+                and (nxt is None or _sort(nxt, vocabulary) not in ("place", "object")) \
+                and (prev == 0 or out[prev - 1].kind not in _SKIPPED):
+            out[prev], out[k] = out[k], out[prev]
     return out
 
 

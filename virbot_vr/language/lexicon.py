@@ -19,9 +19,11 @@ from ..core.files import data_path, display, load_toml
 from ..core.vocabulary import Kind, Vocabulary, words
 
 ROLES = frozenset({"object", "place", "person", "companion", "source", "target", "message",
-                   "subject", "purpose", "question"})
-FRAME_VARIABLES = frozenset({f"?{r}" for r in ROLES - {"question"}} | {"?actor", "?speaker", "?hands", "?answer",
-                                                                       "?listener"})
+                   "subject", "purpose", "question", "goal"})
+"""What a frame may need. ``goal``: the place was said after to/into/on..., not bare (its
+variable is ?place: "bring Liam to the kitchen" guides him, "bring me the bed" does not)."""
+FRAME_VARIABLES = frozenset({f"?{r}" for r in ROLES - {"question", "goal"}}
+                            | {"?actor", "?speaker", "?hands", "?answer", "?listener"})
 """What a frame's CD may say with a variable: a role, who acts, who speaks, the actor's hands
 (:meth:`Language._clause_cds` fills exactly these; ``?answer`` is the ANSWER to the clause's
 ``question``, of its target; ``?listener`` the last person an earlier clause named, else

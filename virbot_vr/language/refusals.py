@@ -34,7 +34,7 @@ def unknown_proper_name(hypothesis: str, toks: list[Token]) -> str:
 
 _ASKED = {"message": "what to say", "object": "what", "place": "where", "target": "what", "person": "who",
           "companion": "with whom", "source": "from where", "subject": "who", "purpose": "what for",
-          "question": "what to find out"}
+          "question": "what to find out", "goal": "where to"}
 """How the robot asks for a role nobody filled, the most telling first."""
 
 

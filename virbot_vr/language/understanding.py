@@ -113,10 +113,18 @@ _UNSET: dict[str, Filler] = dict.fromkeys(FRAME_VARIABLES, NIL)
 """Every variable a frame may use, NIL until the sentence fills it."""
 
 
+_ASKING = frozenset({"what", "who", "where", "which", "how", "is", "are", "does", "did", "do", "was", "were"})
+"""Words before a person and a verb that make them a question's subject, not verb-final order."""
 _PAST = frozenset({"came", "went", "gone", "got", "ran", "left", "arrived", "walked"})
 """Go words that tell what someone did, not what the robot is to do ("Kevin just came home")."""
 _SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count"})
 """Words of a "tell me what it is", "tell me the number" that only ask for the answer found."""
+
+def _subsumes(general: CD, cd: CD) -> bool:
+    """Whether ``cd`` says nothing ``general`` does not (every slot it fills, ``general``
+    fills the same way): the same act said again."""
+    return all(general.get(slot) == value for slot, value in cd.slots if value != NIL)
+
 
 def _asked_then_done(cds: list[CD]) -> list[CD]:
     """"Where's the hagelslag? Find it for me.": the question is the find that follows it.
@@ -263,10 +271,14 @@ class Language:
                                 to=self._hands(actor))
             took = next(t.value for t in clause if t.kind == "verb") in self._takers
             for cd in got:
-                # "go to R, look there"; "find Robin and tell me her name": gone there, looked at her, once
-                if not (cds and cd.primitive in ("PTRANS", "ATTEND") and cds[-1].primitive == cd.primitive
-                        and cd == cds[-1]):
-                    cds.append(cd.with_slot("MODE", "?") if asks else cd)
+                # "go to R, look there"; "find Robin and tell me her name": gone there, looked at her, once;
+                # "give me the bar from the table, I want the bar": asked twice, meant once
+                if cds and cds[-1].primitive == cd.primitive and _subsumes(cds[-1], cd):
+                    continue
+                if cds and cds[-1].primitive == cd.primitive and _subsumes(cd, cds[-1]) and cd.primitive != "SPEAK":
+                    cds[-1] = cd  # "follow me robot follow me to the living room"
+                    continue
+                cds.append(cd.with_slot("MODE", "?") if asks else cd)
             # Whom a later "answer a quiz" or "say the time" is for: the last person named
             for t in clause:
                 if t.kind == "described" or (t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.PERSON):
@@ -351,6 +363,11 @@ class Language:
         when the clause was that."""
         last = cds[-1]
         answered = last.primitive == "SPEAK" and isinstance(last.get("OBJECT"), CD)
+        while len(clause) > 1 and clause[0].kind == "robot":  # "You tell me."
+            clause = clause[1:]
+        if answered and clause[0].kind == "verb" and self.lexicon.verbs[clause[0].value].asks \
+                and all(t.kind in ("speaker", "for", "robot") for t in clause[1:]):
+            return True  # "How many sweets on the table? You count (and tell me)."
         if answered and clause[0].kind == "verb" and clause[0].value == "look" \
                 and all(t.kind in ("speaker", "for") for t in clause[1:]):
             return True  # "What is the thinnest object on the shelf? Would you check for me?"
@@ -443,8 +460,8 @@ class Language:
             return [], Refusal("a clause without a verb"), None
         verb = self.lexicon.verbs[clause[verb_at].value]
         roles = _Roles()
-        fronted: str | None = None  # "and hammer, please take from workbench": the thing said first
         before: list[Token] = []  # "From the desk, bring me an apple": the place counts too
+        last = verb_at == len(clause) - 1  # the verb said last: "Jose please guide" (verb-final order)
         for at, t in enumerate(clause[:verb_at]):
             who = self._person(t, speaker)
             if who and at and clause[at - 1].kind == "goal":  # "To the person at the armchair, tell ...": whom
@@ -458,19 +475,28 @@ class Language:
             elif not who and (t.kind in PREPOSITIONS or self._is_place(t)):
                 before.append(t)
             elif t.kind == "entity" and self.vocabulary.role(t.value) == Role.OBJECT:
-                last_object = fronted = t.value  # "Ketchup from the cabinet, bring it to me"
+                last_object = t.value  # "Ketchup from the cabinet, bring it to me", "hammer, please take"
+                before.append(t)
+            elif who and last:
+                before.append(t)
         after = clause[verb_at + 1:]
+        asking = bool(_ASKING.intersection(ws[:clause[verb_at].start]))  # "what is the mother doing"
+        if roles.subject is not None and not after and not asking:  # "Emiliano meet please": the one acted on
+            before.append(clause[verb_at - 1])
+            roles.subject = None
         if verb.message:
             after = self._take_message(verb, after, ws, roles, speaker)
         self._fill(before + after, roles, speaker, last_object)
         roles.question = roles.question or verb.asks or None
-        if not roles.objects and last_object and (verb.unsaid_object or last_object == fronted):
+        if not roles.objects and last_object and verb.unsaid_object:
             roles.objects.append(last_object)  # "Grab the hammer. Place on the tool rack."
         values = roles.values()
         objects: list[Filler | None] = [*roles.objects] or [None]
         present = {k for k, v in values.items() if v is not None}
         if roles.objects:
             present.add("object")
+        if roles.goal_place is not None:
+            present.add("goal")
         frame = self._frame(verb, roles, values, present)
         if frame is None:
             said = " ".join(ws[clause[verb_at].start:clause[verb_at].end])
@@ -503,8 +529,7 @@ class Language:
         answer = base["?answer"]
         return cds, None, answer if isinstance(answer, CD) and "?answer" not in uses else None
 
-    @staticmethod
-    def _frame(verb: Verb, roles: _Roles, values: dict[str, Filler | None], present: set[str]) -> Frame | None:
+    def _frame(self, verb: Verb, roles: _Roles, values: dict[str, Filler | None], present: set[str]) -> Frame | None:
         """The first frame of ``verb`` the clause's roles fill (None: none does); ``values``
         is adjusted to it."""
         # A frame that takes the target takes a bare place as that target, not also as where:
@@ -519,6 +544,9 @@ class Language:
         if "?target" in frame.uses and bare_target:
             values["place"] = None
         target = values["target"]
+        if isinstance(target, str) and values["place"] not in (None, NIL) \
+                and self.vocabulary.kind(target) == Kind.PERSON:
+            target = CD.of("PERSON", name=target)  # "In the study, meet Emiliano": Emiliano in the study
         if isinstance(target, CD) and target.primitive == "PERSON" and target.get("AT") == NIL \
                 and isinstance(values["place"], str) and {"?place", "?target"} <= frame.uses:
             # "In the kitchen, how many people are waving?": where they are, not a go-there
