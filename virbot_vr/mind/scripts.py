@@ -505,8 +505,12 @@ class _Context:
                 if kind == Kind.PERSON and v not in self.world.agents:
                     return Refusal(f"the {v} is not in the house", f"Sorry, {spoken} is not in the house.")
                 if kind == Kind.OBJECT and self.world.where(v) is None:
-                    return Refusal(f"there is no {v} in the house",
-                                   f"Sorry, there is no {spoken.removeprefix('the ')} in the house.")
+                    members = [e.name for e in vocabulary.of_kind(Kind.OBJECT) if vocabulary.in_category(e.name, v)]
+                    if any(self.world.where(m) is not None for m in members):
+                        continue  # "bring me a tool": a class, and some tool is here
+                    some = "are no" if members else "is no"  # "there are no tools", "there is no pizza"
+                    return Refusal(f"there {some} {v} in the house",
+                                   f"Sorry, there {some} {spoken.removeprefix('the ')} in the house.")
         return ""
 
     def _self_named(self, reading: Reading) -> str:
