@@ -33,6 +33,7 @@ _IN_REMARKS = frozenset({"unknown", "ignore", "negation", "speaker", "robot", "t
 """What a remark may hold: nothing named, no verb, no clause of a command."""
 _COPULAS = frozenset({"is", "are", "was", "were"})
 _RELATIVE_WORDS = frozenset({"that", "which", "who"})
+_SLIPS = frozenset({"correction", "hesitation", "negation", "pose", "gesture"})
 _THING_WORDS = frozenset({"object", "item", "thing"})
 
 
@@ -44,6 +45,8 @@ def undo_slips(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary)
         out = _purposes(out, ws)
     kinds = [t.kind for t in out]
     present = set(kinds)
+    if not present & _SLIPS:
+        return out
     if present & {"correction", "hesitation", "negation"}:
         out = _corrections(out, vocabulary)
     if ("pose" in present and kinds.count("pose") > 1) or ("gesture" in present and kinds.count("gesture") > 1):
@@ -53,12 +56,25 @@ def undo_slips(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary)
 
 def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
     """Described ``toks`` as meant: appositions joined, relative "that is" dropped, a way's
-    start found, uses named (each pass only where its words are)."""
+    start found, uses named (each pass only where its words are: one look at the tokens says
+    which)."""
     out = list(toks)
     said = set(ws)
-    kinds = [t.kind for t in out]
-    if "described" in kinds and any(kind == "described" and k and "entity" in kinds[max(k - 2, 0):k]
-                                    for k, kind in enumerate(kinds)):
+    apposition = postposition = False
+    entities = 0
+    prev = prev2 = None
+    for t in out:
+        kind = t.kind
+        if kind == "entity":
+            entities += 1
+        elif kind == "described":
+            apposition = apposition or (prev is not None and (prev.kind == "entity" or (
+                prev.kind == "ignore" and prev2 is not None and prev2.kind == "entity")))
+        elif kind in ("goal", "source") and prev is not None:
+            before = prev2 if prev.kind == "ignore" else prev
+            postposition = postposition or (before is not None and _sort(before, vocabulary) == "place")
+        prev2, prev = prev, t
+    if apposition:
         out = _appositions(out, vocabulary)
     if said & _RELATIVE_WORDS:
         out = _relatives(out, ws, vocabulary)
@@ -67,11 +83,11 @@ def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
                                                     and k + 1 < len(out) and _sort(out[k + 1], vocabulary) == "object")]
     if "something" in said or "anything" in said:
         out = _uses(out, ws, vocabulary)
-    if "of" in said and kinds.count("entity") > 1:
+    if entities > 1 and "of" in said:
         out = _of_places(out, ws, vocabulary)
-    if "entity" in kinds:
+    if postposition:
         out = _postpositions(out, vocabulary)
-    if "to" in said and kinds.count("entity") > 1:
+    if entities > 1 and "to" in said:
         tos = [k for k, t in enumerate(out) if t.kind == "goal" and t.value == "to"]
         if tos:
             out = _spans(out, tos, vocabulary)

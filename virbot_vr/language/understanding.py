@@ -129,6 +129,8 @@ def _subsumes(general: CD, cd: CD) -> bool:
 def _asked_then_done(cds: list[CD]) -> list[CD]:
     """"Where's the hagelslag? Find it for me.": the question is the find that follows it.
     "Who is at the desk? Tell me their name.": the person there is looked at and named."""
+    if not any(cd.primitive == "LOC" for cd in cds):
+        return cds
     out: list[CD] = []
     for cd in cds:
         answer = cd.get("OBJECT") if cd.primitive == "SPEAK" else None
@@ -297,6 +299,8 @@ class Language:
         kitchen", "he's going to the office"): statements, not commands; a follow of that
         person goes that way."""
         ways = _Ways()
+        if not introduced and all(part[0].kind == "verb" for part in clauses if part):
+            return ways  # every clause starts with its verb: commands, nothing said of anyone
         for part in (introduced, *clauses):
             if not part or part[0].kind == "verb":  # a command starts with its verb
                 continue
@@ -480,8 +484,9 @@ class Language:
             elif who and last:
                 before.append(t)
         after = clause[verb_at + 1:]
-        asking = bool(_ASKING.intersection(ws[:clause[verb_at].start]))  # "what is the mother doing"
-        if roles.subject is not None and not after and not asking:  # "Emiliano meet please": the one acted on
+        if roles.subject is not None and not after \
+                and not _ASKING.intersection(ws[:clause[verb_at].start]):  # "what is the mother doing": asked
+            # "Emiliano meet please", "Jose please guide": verb-final order, the one acted on
             before.append(clause[verb_at - 1])
             roles.subject = None
         if verb.message:
@@ -504,7 +509,8 @@ class Language:
                                f"Sorry, you said '{said}' but not {missing(verb, present)}."), None
         uses = frame.uses
         where = values["place"]
-        if isinstance(where, str) and where != NIL and "?place" not in uses:  # "In the garage, greet the person in red"
+        if where is not None and where != NIL and "?place" not in uses and isinstance(where, str):
+            # "In the garage, greet the person in red"
             described = [v for v in values.values()
                          if isinstance(v, CD) and v.primitive == "PERSON" and v.get("AT") == NIL]
             if described and all(v == described[0] for v in described[1:]):
