@@ -96,7 +96,8 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
         nxt = toks[i + 1] if i + 1 < len(toks) else None
         if nxt is not None and ((t.kind in ("person_deictic", "unknown") and _said(t, ws) in lexicon.describe.heads
                                  and _is_named(nxt, vocabulary))  # "my friend Noah": Noah
-                                or (t.value == "one" and nxt.kind == "entity")):  # "one coke": a coke
+                                or (t.value == "one" and (nxt.kind == "entity"  # "one coke": a coke
+                                                          or _said(nxt, ws) in lexicon.describe.heads))):
             i += 1
             continue
         asked = _who_is(toks, ws, i, lexicon, vocabulary)
@@ -257,10 +258,11 @@ def _question_word(toks: Sequence[Token], i: int, lexicon: Lexicon, out: list[To
     t = toks[i]
     if t.kind not in ("unknown", "thing_deictic"):
         return t
-    if out and out[-1].kind == "compare" and t.value == "one":  # "the biggest one": of what was said
+    said = next((u for u in reversed(out) if u.kind != "ignore"), None)  # "the thinnest wee thing"
+    if said is not None and said.kind == "compare" and t.value == "one":  # "the biggest one": of what was said
         return Token("ignore", "one", t.start, t.end)
-    if out and t.value in lexicon.describe.any_object and (
-            out[-1].kind == "compare" or (out[-1].kind == "verb" and lexicon.verbs[out[-1].value].asks)):
+    if said is not None and t.value in lexicon.describe.any_object and (
+            said.kind == "compare" or (said.kind == "verb" and lexicon.verbs[said.value].asks)):
         return Token("any_object", "object", t.start, t.end)  # "the biggest object", "how many objects"
     if t.value in _QUESTION_OPENERS and "describe" in lexicon.verbs:
         for u in toks[i + 1:]:  # "which snack on the desk is the lightest"

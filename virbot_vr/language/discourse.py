@@ -221,17 +221,21 @@ def _relatives(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
 
 def _postpositions(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
     """"Garage to please go", "Study in, Emiliano meet" (Korean, Japanese, Mandarin order):
-    a preposition after a place, with no place after it, belongs before the place."""
+    a preposition after a place, with no place after it, belongs before the place; with a
+    thing after it, the thing is there ("kitchen counter on sausages": the sausages from it)."""
     out = list(toks)
     for k, t in enumerate(toks):
         if t.kind not in ("goal", "source") or not k:
             continue
         prev = next((j for j in range(k - 1, -1, -1) if out[j].kind != "ignore"), None)
         nxt = next((u for u in out[k + 1:] if u.kind != "ignore"), None)
-        if prev is not None and _sort(out[prev], vocabulary) == "place" \
-                and (nxt is None or _sort(nxt, vocabulary) not in ("place", "object")) \
-                and (prev == 0 or out[prev - 1].kind not in _SKIPPED):
+        if prev is None or _sort(out[prev], vocabulary) != "place" or (prev and out[prev - 1].kind in _SKIPPED):
+            continue
+        if nxt is None or _sort(nxt, vocabulary) not in ("place", "object"):
             out[prev], out[k] = out[k], out[prev]
+        elif _sort(nxt, vocabulary) == "object" and t.kind == "goal":  # "kitchen counter on sausages": on it
+            j = out.index(nxt, k + 1)
+            out[prev], out[k], out[j] = nxt, t._replace(kind="source"), out[prev]
     return out
 
 
