@@ -267,7 +267,9 @@ def _import_arena(args: argparse.Namespace) -> int:
         return 0
     scene = load_scene(args.out, language.vocabulary)  # and the scene must load
     print(f"{args.out}/vocabulary.toml, scene.toml: {words}; {len(scene.walls)} walls, {len(scene.places)} places, "
-          f"objects drawn with seed {args.seed}, from {done.layout.source}")
+          f"objects and {len(scene.people_facts)} people drawn with seed {args.seed}, from {done.layout.source}")
+    for facts in scene.people_facts.values():  # the truth a GPSR answer is scored against
+        print(f"  {facts.describe()}")
     return 0
 
 

@@ -47,7 +47,9 @@ def scene(folder: Path) -> Scene:
 def test_the_import_says_what_it_wrote(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert _import(tmp_path / "a") == 0
     out = capsys.readouterr().out
-    assert out.count("\n") == 1 and "vocabulary.toml, scene.toml: 5 rooms, 15 locations" in out
+    first, *people = out.splitlines()  # then a line per person placed: who, where, pose, gesture, clothing
+    assert "vocabulary.toml, scene.toml: 5 rooms, 15 locations" in first and 3 <= len(people) <= 5
+    assert all(line.startswith("  ") and line.count(",") == 3 for line in people)
     assert "seed 0" in out and sorted(p.name for p in (tmp_path / "a").iterdir()) == ["scene.toml", "vocabulary.toml"]
 
 
@@ -109,13 +111,24 @@ def test_the_movements_planner_reaches_every_location(scene: Scene) -> None:
     assert path == ("dining-room", "door-dining-room-bathroom", "bathroom", "bathtub")
 
 
-def test_the_seed_places_objects_and_nothing_else(folder: Path, tmp_path: Path) -> None:
+def _without_people(text: str) -> list[str]:
+    """The scene's lines but the [people] and [start] sections (tests/house/test_arena_people.py)."""
+    out, skipping = [], False
+    for line in text.splitlines():
+        if line.startswith("["):
+            skipping = line in ("[people]", "[start]")
+        if not skipping:
+            out.append(line)
+    return out
+
+
+def test_the_seed_places_objects_and_people_and_nothing_else(folder: Path, tmp_path: Path) -> None:
     assert _import(tmp_path / "again", "--seed", "0") == 0
     assert _import(tmp_path / "other", "--seed", "7") == 0
     first = (folder / "scene.toml").read_bytes()
     assert (tmp_path / "again" / "scene.toml").read_bytes() == first
     other = (tmp_path / "other" / "scene.toml").read_text()
-    changed = [(a, b) for a, b in zip(first.decode().splitlines(), other.splitlines()) if a != b]
+    changed = [(a, b) for a, b in zip(_without_people(first.decode()), _without_people(other)) if a != b]
     assert len(changed) > 20 and all(b.split(" = ")[0] in load_scene(tmp_path / "other").objects or "seed" in b
                                      for _, b in changed)
 

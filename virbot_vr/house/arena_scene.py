@@ -36,6 +36,7 @@ from .layout import (
     shared_walls,
 )
 from .loader import scene_file
+from .people import atoms
 
 ROOM_CLEAR = 0.45
 """How far (m) a room's node keeps from walls and furniture."""
@@ -133,6 +134,45 @@ def _kind(loc: LocationHint) -> tuple[dict[str, Any], list[_Surface]]:
              {"cylinder": [0.0, 0.0, h + leaves / 2], "size": [0.4 * r, 0.4 * r, leaves], "colour": [0.25, 0.55, 0.25]}]
     return ({"shape": "parts", "size": [r, r, h + leaves], "colour": colour, "parts": parts},
             [_Surface((-0.2 * r, -0.48 * r, 0.2 * r, -0.22 * r), None)])
+
+
+PEOPLE = (3, 5)
+"""How many of the arena's named people an episode places (drawn with the seed)."""
+POSES = {"standing": 3, "sitting": 2, "lying": 1}
+"""How often each pose is drawn (a sitting or lying one without a free seat or bed stands)."""
+SITS_ON = {"sitting": ("seat", "sofa"), "lying": ("bed", "sofa")}
+
+
+def _place_people(layout: Layout, arena: Arena, user_at: str, seed: int
+                  ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, Any]]]:
+    """([people] rows, [start] rows) of a few of the arena's named people, drawn with
+    ``seed`` (their own draw: the objects' stay as they were): each at a location's stop,
+    sitting on a seat or sofa, lying on a bed or sofa, or standing at any other location
+    (never a mark: the user waits there), facing out of it; a gesture (or none) and clothing
+    drawn from the lexicon's atoms (docs/gpsr.md)."""
+    rng = random.Random(f"people/{seed}")
+    words = atoms()
+    names = sorted(w.name for w in arena.names)
+    chosen = rng.sample(names, min(len(names), rng.randint(*PEOPLE)))
+    free = [loc for loc in layout.locations if loc.kind != "mark" and loc.name != user_at]
+    people: dict[str, dict[str, Any]] = {}
+    start: dict[str, dict[str, Any]] = {}
+    for name in chosen:
+        pose = rng.choices(list(POSES), weights=list(POSES.values()))[0]
+        spots = [loc for loc in free if loc.kind in SITS_ON.get(pose, ())]
+        if not spots:
+            pose = "standing"
+            spots = [loc for loc in free if loc.kind not in ("seat", "sofa", "bed")] or free
+        if not spots:
+            break
+        loc = rng.choice(spots)
+        free.remove(loc)
+        gesture = rng.choice(["", *words["gesture"]])
+        people[name] = {"eye_height": round(rng.uniform(1.5, 1.8), 2), "speed": round(rng.uniform(0.95, 1.2), 2),
+                        "colour": rng.choice(words["colour"]), "garment": rng.choice(words["garment"])}
+        start[name] = {"at": loc.name, "pose": pose, **({"gesture": gesture} if gesture else {}),
+                       "yaw": round((loc.yaw - 90.0 + 180.0) % 360.0 - 180.0, 1)}
+    return people, start
 
 
 def _object_kind(cls: str, index: int) -> dict[str, Any]:
@@ -254,9 +294,9 @@ def scene_text(layout: Layout, arena: Arena, seed: int = 0) -> str:
     user = _user_start(layout, start)
     house = kitchen["house"]
     out = [f"# The RoboCup@Home arena {arena.folder.name}, laid out by `virbot import-arena` from the",
-           f"# layout hint {Path(layout.source).name} (docs/arenas.md), objects drawn with seed {seed}. Import",
-           "# again rather than editing this file. The robot, its faces, the avatar, perception, physics",
-           f"# and lights are those of {display(kitchen_path)} when it was written.",
+           f"# layout hint {Path(layout.source).name} (docs/arenas.md), objects and people drawn with seed {seed}.",
+           "# Import again rather than editing this file. The robot, its faces, the avatar, perception,",
+           f"# physics and lights are those of {display(kitchen_path)} when it was written.",
            "", f"scene = {_value(atom(arena.folder.name) or 'arena')}",
            "# The Schank scripts (scripts_cd/NAME.cd) the scene uses: the kitchen's speak of its food",
            "# and rooms, not of this arena's words. Name one here once it fits them (docs/arenas.md).",
@@ -274,12 +314,13 @@ def scene_text(layout: Layout, arena: Arena, seed: int = 0) -> str:
     out += _rows("furniture", {n: {"kind": n, "room": locs[n].room, "at": list(locs[n].at), "yaw": locs[n].yaw}
                                for n in kinds})
     out += _rows("objects", dict(objects))
-    out += _rows("people", {USER: dict(USER_FIGURE)})
+    people, people_start = _place_people(layout, arena, user["at"], seed)
+    out += _rows("people", {USER: dict(USER_FIGURE), **people})
     for name, table in _shared(kitchen, layout.size).items():
         out += _table(name, table)
     out += _rows("places.nodes", dict(nodes))
     out += _table("places", {"default_radius": 0.35, "edges": edges})
-    out += _rows("start", {"robot": start, USER: user})
+    out += _rows("start", {"robot": start, USER: user, **people_start})
     out += _rows("cameras", _cameras(kitchen, layout.size))
     return "\n".join(out).rstrip("\n") + "\n"
 

@@ -23,6 +23,7 @@ from ..core.vocabulary import OBJECT_CLASS, USER, Vocabulary, load_vocabulary
 from .model import (
     Avatar,
     Camera,
+    Clothing,
     Colour,
     DoorSpec,
     Kind,
@@ -41,6 +42,7 @@ from .model import (
     top_under,
     world_box,
 )
+from .people import COLOUR_RGB, atoms
 from .scene import Scene
 
 MAX_HOUSE_M = 100.0
@@ -504,12 +506,22 @@ class _Loader:
     def people(self) -> dict[str, Person]:
         out = {}
         for name, spec in self.table("people").items():
-            spec = self.fields("people", name, spec, {"eye_height", "speed", "colour"}, {"eye_height"})
+            spec = self.fields("people", name, spec, {"eye_height", "speed", "colour", "garment"}, {"eye_height"})
             f = lambda m, n=name: self.fail("people", n, f"{n}: {m}")  # noqa: E731
             if self.vocab.kind(name) != "person" and name != USER:
                 raise f(f"not a person of the vocabulary (nor {USER!r}, who speaks to the robot)")
+            clothing = None
+            colour = spec.get("colour", [0.5, 0.5, 0.5])
+            if isinstance(colour, str) or "garment" in spec:
+                if not isinstance(colour, str) or "garment" not in spec:
+                    raise f("clothing is a colour and a garment, both words of docs/gpsr.md "
+                            "(colour = \"red\", garment = \"coat\")")
+                clothing = Clothing(_atom(colour, "colour", f), _atom(spec["garment"], "garment", f))
+                rgb = COLOUR_RGB[clothing.colour]
+            else:
+                rgb = self.colour(colour, f)
             out[name] = Person(name, _num(spec, "eye_height", None, f, True), _num(spec, "speed", 1.0, f, True),
-                               self.colour(spec.get("colour", [0.5, 0.5, 0.5]), f))
+                               rgb, clothing)
         return out
 
     def avatar(self) -> Avatar:
@@ -592,17 +604,31 @@ class _Loader:
     def start(self, places: dict[str, Place], people: dict[str, Person]) -> dict[str, Start]:
         out = {}
         for name, spec in self.table("start").items():
-            spec = self.fields("start", name, spec, {"at", "seated", "yaw"}, {"at"})
+            spec = self.fields("start", name, spec, {"at", "seated", "yaw", "pose", "gesture"}, {"at"})
             f = lambda m, n=name: self.fail("start", n, f"{n}: {m}")  # noqa: E731
             if name != "robot" and name not in people:
                 raise f("the start names the robot or a person of [people]")
             if spec["at"] not in places:
                 raise f(f"unknown place {spec['at']!r}")
-            out[name] = Start(name, spec["at"], bool(spec.get("seated", False)),
-                              math.radians(_num(spec, "yaw", 0.0, f)))
+            pose = _atom(spec["pose"], "pose", f) if "pose" in spec else ""
+            gesture = _atom(spec["gesture"], "gesture", f) if "gesture" in spec else ""
+            if (pose or gesture) and (name == "robot" or people[name].clothing is None):
+                raise f("a pose or gesture is a person's with clothing ([people] colour and garment)")
+            seated = bool(spec.get("seated", pose == "sitting"))
+            if pose and seated != (pose == "sitting"):
+                raise f(f"seated = {str(seated).lower()} says otherwise than pose = {pose!r}")
+            out[name] = Start(name, spec["at"], seated, math.radians(_num(spec, "yaw", 0.0, f)), pose, gesture)
         if "robot" not in out:
             raise self.fail("start", None, "the start must place the robot")
         return out
+
+
+def _atom(value: Any, what: str, f: Any) -> str:
+    """A pose, gesture, colour or garment: one of the lexicon's [describe] atoms (docs/gpsr.md)."""
+    known = atoms()[what]
+    if not isinstance(value, str) or value not in known:
+        raise f(f"unknown {what} {value!r} ({what}s: {', '.join(known)})")
+    return value
 
 
 def _resting_point(at: Any, spec: dict[str, Any], holder: Placed, support: str, inside: bool,

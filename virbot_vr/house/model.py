@@ -205,12 +205,25 @@ class Camera:
 
 
 @dataclass(frozen=True)
+class Clothing:
+    """What a person wears, in the atoms of docs/gpsr.md (the lexicon's [describe] keys)."""
+
+    colour: str
+    """A colour atom: red, gray..."""
+    garment: str
+    """A garment atom: t-shirt, coat..."""
+
+
+@dataclass(frozen=True)
 class Person:
     name: str
     eye_height: float
     speed: float
     """Walking speed, m/s."""
     colour: Colour
+    clothing: Clothing | None = None
+    """None: a figure of the kitchen's kind (a head over a body in ``colour``); else drawn
+    with a torso, arms and legs, the torso in the clothing's colour and garment."""
 
 
 @dataclass(frozen=True)
@@ -296,6 +309,55 @@ class Start:
     at: str
     seated: bool
     yaw: float
+    """Radians."""
+    pose: str = ""
+    """A pose atom (standing, sitting, lying) when the scene says one; "" otherwise."""
+    gesture: str = ""
+    """A gesture atom (waving, pointing-left...), "" for none."""
+
+
+@dataclass(frozen=True)
+class PersonFacts:
+    """What is true of a person at the start (ground truth for scoring GPSR answers; the
+    robot itself learns it only by looking)."""
+
+    name: str
+    room: str
+    at: str
+    """The place node they are at (a location's stop, a room)."""
+    pose: str
+    gesture: str
+    """"" for none."""
+    colour: str
+    garment: str
+
+    def describe(self) -> str:
+        """One line: ``robin: sofa (living-room), sitting, waving, red coat``."""
+        gesture = self.gesture or "no gesture"
+        return f"{self.name}: {self.at} ({self.room}), {self.pose}, {gesture}, {self.colour} {self.garment}"
+
+
+@dataclass(frozen=True)
+class Limb:
+    """An arm of a figure: a pivot at the shoulder, turned by the gesture, and its parts."""
+
+    side: str
+    """left or right (the person's own)."""
+    shoulder: Pose
+    """In the figure's frame; the arm hangs along the pivot's -z at rest."""
+    parts: tuple[Part, ...]
+    """In the pivot's frame."""
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A person other than the user as drawn and simulated: a body and (for people with
+    clothing) two arms, in the frame :meth:`~.scene.Scene.figure_pose` puts in the world."""
+
+    body: tuple[Part, ...]
+    limbs: tuple[Limb, ...]
+    chest: Vec3
+    """Where one points at them, in the figure's frame."""
 
 
 def world_box(pose: Pose, parts: Sequence[Part]) -> Box3:

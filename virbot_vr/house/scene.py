@@ -8,6 +8,7 @@ The parts it is made of are in :mod:`.model`, its geometry queries in :mod:`.aim
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
@@ -22,11 +23,14 @@ from .model import (
     Avatar,
     Camera,
     Colour,
+    Figure,
     Kind,
     Lights,
+    Limb,
     Part,
     PerceptionParams,
     Person,
+    PersonFacts,
     PhysicsParams,
     Place,
     Placed,
@@ -34,7 +38,9 @@ from .model import (
     Room,
     Start,
     Wall,
+    top_under,
 )
+from .people import LYING_ABOVE, figure, lying_rotation
 
 
 @dataclass(frozen=True)
@@ -96,8 +102,75 @@ class Scene(Aiming):
 
     def chest(self, person: str) -> tuple[float, float, float]:
         """Where one points at a person, in their figure's frame."""
-        body = self.figure_parts(person)[1]
-        return (body.centre[0], body.centre[1], body.centre[2] + body.size[2] / 4)
+        return self.figure(person).chest
+
+    def _seat(self, person: str) -> Placed | None:
+        """The seat, sofa or bed a sitting or lying person (with clothing) is on: the
+        furniture whose stop they are at, when it has a top there."""
+        st = self.start[person]
+        if self.people[person].clothing is None or st.pose not in ("sitting", "lying"):
+            return None
+        return self.furniture.get(self.places[st.at].stop)
+
+    def _seat_point(self, person: str) -> tuple[Placed, tuple[float, float, float]] | None:
+        """(the furniture, the point of its top the person sits or lies on, in its frame)."""
+        f = self._seat(person)
+        if f is None:
+            return None
+        w, d, _ = f.kind.size
+        x, y = (0.0, -0.05) if self.start[person].pose == "lying" else (0.0, min(0.0, -d / 2 + 0.3))
+        if self.start[person].pose == "lying":
+            length = self.people[person].eye_height + self.avatar.head_radius
+            x, y = (-w / 2 + 0.08, y) if w >= d else (0.0, -d / 2 + 0.08)
+            top = top_under(f, tuple(f.pose.transform((x + length / 2, y, 0.0) if w >= d
+                                                      else (x, y + length / 2, 0.0))[:2]))
+        else:
+            top = top_under(f, tuple(f.pose.transform((x, y, 0.0))[:2]))
+        return (f, (x, y, top)) if top is not None else None
+
+    def figure(self, person: str) -> Figure:
+        """How someone who is not the user is drawn: a person with clothing in its colour and
+        garment, posed and gesturing as the start says; anyone else as the kitchen's (a head
+        over a body)."""
+        p, st = self.people[person], self.start[person]
+        if p.clothing is None:
+            head, body = self.figure_parts(person)
+            return Figure((head, body), (), (body.centre[0], body.centre[1], body.centre[2] + body.size[2] / 4))
+        seat = self._seat_point(person)
+        height = seat[1][2] if seat is not None and st.pose == "sitting" else 0.45
+        return figure(p.eye_height, self.avatar.head_radius, self.avatar.skin_colour, p.clothing,
+                      st.pose or ("sitting" if st.seated else "standing"), st.gesture, height)
+
+    def figure_pose(self, person: str) -> Pose:
+        """Where a person's figure frame is at the start: sitting on their seat facing its
+        front, lying on their bed along its length, else standing at their place."""
+        seat = self._seat_point(person)
+        if seat is None:
+            return self.start_pose(person)
+        f, (x, y, top) = seat
+        if self.start[person].pose == "lying":
+            w, d, _ = f.kind.size
+            return f.pose * Pose.of((x, y, top + LYING_ABOVE), lying_rotation(w >= d))
+        front = -f.pose.axis(1)
+        return Pose.of((*f.pose.transform((x, y, 0.0))[:2], 0.0), yaw_quat(math.atan2(front[1], front[0])))
+
+    def limb_pose(self, person: str, limb: Limb) -> Pose:
+        """An arm's pivot in the world at the start."""
+        return self.figure_pose(person) * limb.shoulder
+
+    @cached_property
+    def people_facts(self) -> Mapping[str, PersonFacts]:
+        """Each person with clothing: where they are, pose, gesture and clothing, as the
+        scene file says (the truth a GPSR answer is scored against)."""
+        out = {}
+        for name, st in self.start.items():
+            p = self.people.get(name)
+            if p is None or p.clothing is None:
+                continue
+            out[name] = PersonFacts(name, self.room_of.get(st.at, ""), st.at,
+                                    st.pose or ("sitting" if st.seated else "standing"), st.gesture,
+                                    p.clothing.colour, p.clothing.garment)
+        return MappingProxyType(out)
 
     def start_pose(self, agent: str) -> Pose:
         """Where the start puts an agent: on the floor of its place, turned by its yaw."""

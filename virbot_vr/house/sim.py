@@ -18,7 +18,7 @@ import sapien
 
 from ..core.errors import VirbotError
 from ..core.geometry import Point, Pose, quat_look, yaw_quat
-from .model import Part, Placed
+from .model import Limb, Part, Placed
 from .scene import Scene
 from .trajectory import HANDS
 
@@ -171,6 +171,7 @@ class Sim:
             self._add(b, part)
         self._add(b, Part("box", s.robot.hand, s.robot.hand_size, s.robot.hand_colour))
         self.robot = b.build_kinematic(name="robot")
+        self.limbs: dict[tuple[str, str], tuple[sapien.Entity, Limb]] = {}
         self.figures = {name: self._figure(name) for name in s.start if name in s.people}
         self.faces: dict[str, sapien.Entity] = {}
         if self.visual:
@@ -227,12 +228,18 @@ class Sim:
         self.handle_links[f.name] = next(link.entity for link in art.links if link.name == f"{f.name}/handle")
 
     def _figure(self, person: str) -> sapien.Entity:
-        """Someone who is in the house but not the trajectory's user: head and body where
-        the scene's start puts them (rays hit them, so pointing at a person works)."""
+        """Someone who is in the house but not the trajectory's user: their body where the
+        scene's start puts them (rays hit them, so pointing at a person works), and each arm
+        an entity of its own (``robin/left-arm``) on its shoulder, turned by the gesture."""
         b = self.sc.create_actor_builder()
-        head, body = self.scene.figure_parts(person)
-        self._add(b, head)
-        self._add(b, body)
+        figure = self.scene.figure(person)
+        for part in figure.body:
+            self._add(b, part)
+        for limb in figure.limbs:
+            arm = self.sc.create_actor_builder()
+            for part in limb.parts:
+                self._add(arm, part)
+            self.limbs[(person, limb.side)] = (arm.build_kinematic(name=f"{person}/{limb.side}-arm"), limb)
         return b.build_kinematic(name=person)
 
     def _build_avatar(self) -> None:
@@ -278,8 +285,11 @@ class Sim:
         start = self.scene.start["robot"]
         xy = self.scene.places[start.at].xy
         self.set_robot(xy[0], xy[1], start.yaw)
+        under = Pose.of((0.0, 0.0, -10.0))
         for name, figure in self.figures.items():  # the user is the avatar: their figure goes under the floor
-            figure.set_pose(_sp(self.scene.start_pose(name) if name != user else Pose.of((0.0, 0.0, -10.0))))
+            figure.set_pose(_sp(self.scene.figure_pose(name) if name != user else under))
+        for (name, _), (arm, limb) in self.limbs.items():
+            arm.set_pose(_sp(self.scene.limb_pose(name, limb) if name != user else under))
         for name in self.bodies:
             self.bodies[name].put_to_sleep()
 
@@ -436,6 +446,10 @@ class Sim:
         """Each person standing or sitting in the house (not the user): their chest, metres."""
         return {name: _pose(figure.pose).transform(self.scene.chest(name)) for name, figure in self.figures.items()
                 if name != self.user}
+
+    def limb_pose(self, person: str, side: str) -> Pose:
+        """A person's arm pivot (left or right) as the simulation holds it."""
+        return _pose(self.limbs[(person, side)][0].pose)
 
     def object_pose(self, name: str) -> Pose:
         return _pose(self.bodies[name].entity.pose)

@@ -308,7 +308,7 @@ class UserSim:
         if name in self.objects:
             return np.array(self.objects[name].p)
         if name in self.scene.people and name in self.scene.start:
-            return self.scene.start_pose(name).transform(self.scene.chest(name))
+            return self.scene.figure_pose(name).transform(self.scene.chest(name))
         if name == "robot":
             xy = self.scene.places[self.scene.start["robot"].at].xy
             return np.array((*xy, 1.0))

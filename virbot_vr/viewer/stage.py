@@ -114,6 +114,8 @@ def merged_mesh(pieces: Sequence[Piece], lit: bool = True) -> tuple[g.Geometry, 
     for part, m in pieces:
         if part.shape == "cylinder":
             mesh = trimesh.creation.cylinder(radius=part.size[0] / 2, height=part.size[2], sections=20)
+        elif part.shape == "sphere":
+            mesh = trimesh.creation.icosphere(subdivisions=2, radius=part.size[0] / 2)
         else:
             mesh = trimesh.creation.box(extents=part.size)
         mesh.apply_transform(m @ tf.translation_matrix(part.centre))
@@ -350,8 +352,21 @@ def draw_house(stage: Stage, scene: Scene) -> None:
         stage.add(f"objects/{o.name}/body", geom, _material(o.kind.parts[0].colour), m)
         stage.place(f"objects/{o.name}", pose_matrix(o.pose))
         stage.start_track(f"objects/{o.name}", "pose", pose_matrix(o.pose))
+    _draw_people(stage, scene)
     _draw_user(stage, scene)
     _draw_robot(stage, scene)
+
+
+def _draw_people(stage: Stage, scene: Scene) -> None:
+    """The people with clothing (an arena's), as SAPIEN builds them: the body in the
+    clothing's colour and garment where their pose puts it, each arm as their gesture turns it."""
+    for name in scene.people_facts:
+        figure = scene.figure(name)
+        stage.add(f"people/{name}/body", *merged_mesh([(part, np.eye(4)) for part in figure.body]),
+                  pose_matrix(scene.figure_pose(name)))
+        for limb in figure.limbs:
+            stage.add(f"people/{name}/{limb.side}-arm", *merged_mesh([(part, np.eye(4)) for part in limb.parts]),
+                      pose_matrix(scene.limb_pose(name, limb)))
 
 
 def _draw_places(stage: Stage, scene: Scene) -> None:
