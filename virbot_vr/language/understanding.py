@@ -292,7 +292,10 @@ class Language:
                     if isinstance(obj, str) and self.vocabulary.kind(obj) == Kind.OBJECT:
                         last_object = obj
                         break
-        return Reading(hypothesis, tuple(_asked_then_done(ways.followed(cds))), "", ignored)
+        cds = _asked_then_done(ways.followed(cds))
+        if "sentence" in kinds:
+            cds = self._from_where_said(toks, cds)
+        return Reading(hypothesis, tuple(cds), "", ignored)
 
     def _ways(self, clauses: list[list[Token]], introduced: list[Token], ws: list[str], speaker: str) -> _Ways:
         """Where people are said to be going ("Robin is heading from the couch to the
@@ -326,6 +329,36 @@ class Language:
             if source or goal:
                 ways.of[person] = (source, goal)
         return ways
+
+    def _from_where_said(self, toks: list[Token], cds: list[CD]) -> list[CD]:
+        """"I want the apple. It's on the coffee table. Bring it to me.": a sentence without a
+        verb that says where a thing is (the thing, or "it", then on/in/at a place) is where
+        the acts on that thing take it from."""
+        placed: dict[str, str] = {}
+        thing: str | None = None
+        sentence: list[Token] = []
+        for t in [*toks, Token("sentence", "", 0, 0)]:
+            if t.kind != "sentence":
+                sentence.append(t)
+                continue
+            if not any(u.kind == "verb" for u in sentence):
+                said = next((u.value for u in sentence if u.kind == "entity"
+                             and self.vocabulary.kind(u.value) == Kind.OBJECT), thing)
+                where = next((b.value for a, b in zip(sentence, sentence[1:]) if a.kind == "goal" and
+                              b.kind == "entity" and self._is_place(b)), None)
+                where = where or next((c.value for a, b, c in zip(sentence, sentence[1:], sentence[2:])
+                                       if a.kind == "goal" and b.kind == "ignore" and self._is_place(c)), None)
+                if said is not None and where is not None:
+                    placed[said] = where
+            for u in sentence:
+                if u.kind == "entity" and self.vocabulary.kind(u.value) == Kind.OBJECT:
+                    thing = u.value
+            sentence = []
+        if not placed:
+            return cds
+        return [cd.with_slot("FROM", placed[o]) if cd.primitive in ("ATRANS", "GRASP", "PTRANS")
+                and isinstance(o := cd.get("OBJECT"), str) and o in placed and cd.get("FROM") == NIL
+                and cd.get("TO") != placed[o] else cd for cd in cds]
 
     @staticmethod
     def _taken_from(last: CD, cd: CD, took: bool) -> bool:
