@@ -154,6 +154,21 @@ def test_commands_become_the_cds_of_docs_gpsr(language: Language, command: str, 
     ("Go to the kitchen, no, the patio", "(PTRANS (ACTOR robot) (OBJECT robot) (TO patio))"),  # no kitchen here
     ("Say to Itzel the time, she is in the garage.",
      "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION time))) (TO (PERSON (NAME itzel) (AT garage))))"),
+    ("Quickly go to the garage so that you can fetch the hammer from the workbench.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"
+     "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"),
+    ("Escort Mateo from the patio to the front door so that he can leave.",
+     "(PTRANS (ACTOR robot) (OBJECT mateo) (FROM patio) (TO front-door))"),
+    ("Study in, Emiliano meet please.",  # verb-final order
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (NAME emiliano) (AT study))))"),
+    ("Who is at the piano? Tell me their name.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (AT piano))))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION name) (OF (PERSON (AT piano))))) (TO user))"),
+    ("I want the hammer. It's on the workbench. Bring it to me.",
+     "(ATRANS (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO user))"),
+    ("robot give me the hammer from the workbench I want the hammer please",
+     "(ATRANS (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO user))"),
+    ("bring Mateo from the patio to the study", "(PTRANS (ACTOR robot) (OBJECT mateo) (FROM patio) (TO study))"),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
     reading = language.read(command)
