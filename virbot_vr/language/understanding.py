@@ -295,6 +295,11 @@ class Language:
         cds = _asked_then_done(ways.followed(cds))
         if "sentence" in kinds:
             cds = self._from_where_said(toks, cds)
+        if ignored and not any(t.kind == "thing_deictic" and t.value != "one" for t in toks) and any(
+                cd.primitive in ("ATRANS", "PTRANS", "GRASP") and cd.get("OBJECT") == NIL for cd in cds):
+            word = ignored[-1]  # "bring me one cup of tea": the thing to bring is the word nobody here knows
+            return Reading(hypothesis, (), f"{word!r} names nothing in the house", ignored,
+                           f"Sorry, I do not know what '{word}' is.")
         return Reading(hypothesis, tuple(cds), "", ignored)
 
     def _ways(self, clauses: list[list[Token]], introduced: list[Token], ws: list[str], speaker: str) -> _Ways:
