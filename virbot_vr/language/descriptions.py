@@ -149,7 +149,8 @@ def _questions_without_verb(toks: list[Token]) -> list[Token]:
     for end in [*(k for k, t in enumerate(toks) if t.kind == "sentence"), len(toks)]:
         sentence = toks[start:end]
         if sentence and not any(t.kind == "verb" for t in sentence) and any(t.kind in ("info", "compare")
-                                                                            for t in sentence):
+                                                                            for t in sentence) \
+                and not all(t.kind in ("info", "ignore") for t in sentence):  # "Who's waving? Name!": asked
             sentence = [Token("verb", "describe", sentence[0].start, sentence[0].start), *sentence]
         out += sentence + toks[end:end + 1]
         start = end + 1
@@ -227,7 +228,7 @@ def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, mem
                 (t.kind == "place_deictic" and _said(t, ws) == "there")
                 or (t.kind == "thing_deictic" and _said(t, ws) == "it" and out
                     and out[-1].kind in ("goal", "source"))):  # "go to the desk, count the fruits on it"
-            if out and out[-1].kind == "verb":  # "find there the person ...": there is where, not what
+            if not out or out[-1].kind in ("verb", "clause", "sentence"):  # "find there the person": where
                 out.append(Token("goal", "in", t.start, t.start))
             t = memory.went._replace(start=t.start, end=t.end)
         out.append(t)

@@ -220,20 +220,24 @@ def _relatives(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
 
 
 def _postpositions(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
-    """"Garage to please go", "Study in, Emiliano meet" (Korean, Japanese, Mandarin order):
-    a preposition after a place, with no place after it, belongs before the place; with a
-    thing after it, the thing is there ("kitchen counter on sausages": the sausages from it)."""
+    """"Garage to please go", "Study in, Emiliano meet", "the lounge chair from the exit to
+    guide" (Korean, Japanese, Turkish order): a preposition after a place, with no place
+    after it, belongs before the place ("from" always: "refrigerator from milk bring"); with
+    a thing after it, the thing is there ("kitchen counter on sausages": the sausages from it).
+    Read from the end, so that "A from B to" becomes "from A to B"."""
     out = list(toks)
-    for k, t in enumerate(toks):
-        if t.kind not in ("goal", "source") or not k:
+    for k in range(len(out) - 1, 0, -1):
+        t = out[k]
+        if t.kind not in ("goal", "source"):
             continue
         prev = next((j for j in range(k - 1, -1, -1) if out[j].kind != "ignore"), None)
         nxt = next((u for u in out[k + 1:] if u.kind != "ignore"), None)
         if prev is None or _sort(out[prev], vocabulary) != "place" or (prev and out[prev - 1].kind in _SKIPPED):
             continue
-        if nxt is None or _sort(nxt, vocabulary) not in ("place", "object"):
+        after = _sort(nxt, vocabulary) if nxt is not None else ""
+        if after not in ("place", "object") or (t.kind == "source" and after == "object"):
             out[prev], out[k] = out[k], out[prev]
-        elif _sort(nxt, vocabulary) == "object" and t.kind == "goal":  # "kitchen counter on sausages": on it
+        elif nxt is not None and after == "object" and t.kind == "goal":  # "kitchen counter on sausages": on it
             j = out.index(nxt, k + 1)
             out[prev], out[k], out[j] = nxt, t._replace(kind="source"), out[prev]
     return out

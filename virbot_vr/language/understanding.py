@@ -408,7 +408,7 @@ class Language:
         while len(clause) > 1 and clause[0].kind == "robot":  # "You tell me."
             clause = clause[1:]
         if answered and clause[0].kind == "verb" and self.lexicon.verbs[clause[0].value].asks \
-                and all(t.kind in ("speaker", "for", "robot") for t in clause[1:]):
+                and all(t.kind in ("speaker", "for", "robot", "thing_deictic") or t.value == "em" for t in clause[1:]):
             return True  # "How many sweets on the table? You count (and tell me)."
         if answered and clause[0].kind == "verb" and clause[0].value == "look" \
                 and all(t.kind in ("speaker", "for") for t in clause[1:]):
@@ -508,6 +508,9 @@ class Language:
             who = self._person(t, speaker)
             if who and at and clause[at - 1].kind == "goal":  # "To the person at the armchair, tell ...": whom
                 before += [clause[at - 1], t]
+                continue
+            if t.kind == "described" and last:  # "there the waving person find": the one looked for
+                before.append(t)
                 continue
             if who and who != "robot" and roles.subject is None and t.kind != "described" \
                     and at == verb_at - 1 and t.end == clause[verb_at].start:
