@@ -77,11 +77,17 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
     out: list[Token] = []
     memory = _Memory()
     toks = _there(toks, ws, vocabulary, memory)
-    i = 0
-    while i < len(toks):
+    i, n = 0, len(toks)
+    while i < n:
         t = toks[i]
-        if t.kind in _PLAIN and t.value not in _POSSESSIVES and not (t.kind == "verb" and t.value == "who"):
-            if t.kind in ("clause", "sentence"):
+        kind = t.kind
+        if kind == "entity" and vocabulary.kind(t.value) == Kind.OBJECT:  # a thing: starts nothing either
+            memory.object_at = len(out)
+            out.append(t)
+            i += 1
+            continue
+        if kind in _PLAIN and t.value not in _POSSESSIVES and not (kind == "verb" and t.value == "who"):
+            if kind == "clause" or kind == "sentence":
                 memory.addressed = None
             out.append(t)  # most words start nothing here
             i += 1
@@ -100,7 +106,7 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
                                                           or _said(nxt, ws) in lexicon.describe.heads))):
             i += 1
             continue
-        asked = _who_is(toks, ws, i, lexicon, vocabulary)
+        asked = _who_is(toks, ws, i, lexicon, vocabulary) if kind == "verb" else None
         if asked is not None:  # "Who is waving in the kitchen?": tell me the name of the person waving there
             person, i = asked
             out += [Token("verb", "tell", t.start, t.end), Token("info", "name", t.start, t.end), person]
@@ -112,7 +118,7 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
         if got is None:
             if t.kind == "entity" and vocabulary.role(t.value) == Role.OBJECT:
                 memory.object_at = len(out)
-            out.append(_question_word(toks, i, lexicon, out))
+            out.append(_question_word(toks, i, lexicon, out) if kind in ("unknown", "thing_deictic") else t)
             i += 1
             continue
         token, i = got
@@ -214,8 +220,8 @@ def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, mem
     """"Go to the kitchen and look for a drink there": there is the kitchen, as is an "it" after
     a preposition ("go to the desk, count the fruits on it"). Only a place the
     robot was sent to: in "take the milk from the fridge and put it there" the user points."""
-    kinds = {t.kind for t in toks}
-    if "place_deictic" not in kinds and ("thing_deictic" not in kinds or "go" not in {t.value for t in toks}):
+    kinds = [t.kind for t in toks]
+    if "place_deictic" not in kinds and ("thing_deictic" not in kinds or "go" not in [t.value for t in toks]):
         return list(toks)
     out: list[Token] = []
     going = False

@@ -60,23 +60,24 @@ def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
     which)."""
     out = list(toks)
     said = set(ws)
+    kinds = [t.kind for t in out]
+    entities = kinds.count("entity")
     apposition = postposition = False
-    entities = 0
-    prev = prev2 = None
-    for t in out:
-        kind = t.kind
-        if kind == "entity":
-            entities += 1
-        elif kind == "described":
-            apposition = apposition or (prev is not None and (prev.kind == "entity" or (
-                prev.kind == "ignore" and prev2 is not None and prev2.kind == "entity")))
-        elif kind in ("goal", "source") and prev is not None:
-            before = prev2 if prev.kind == "ignore" else prev
-            postposition = postposition or (before is not None and _sort(before, vocabulary) == "place")
-        prev2, prev = prev, t
+    if "described" in kinds and entities:
+        apposition = any(kinds[k - 1] == "entity" or (kinds[k - 1] == "ignore" and k > 1 and kinds[k - 2] == "entity")
+                         for k in [k for k, kind in enumerate(kinds) if kind == "described"] if k)
+    verb_first = next((kind for kind in kinds if kind != "ignore" and kind != "robot"), "") == "verb"
+    if entities and (not verb_first or "sentence" in kinds or "clause" in kinds):  # postpositions come verb-last
+        for k in [k for k, kind in enumerate(kinds) if kind == "goal" or kind == "source"]:
+            j = k - 2 if k > 1 and kinds[k - 1] == "ignore" else k - 1
+            if j >= 0 and kinds[j] == "entity" and _sort(out[j], vocabulary) == "place":
+                postposition = True
+                break
     if apposition:
         out = _appositions(out, vocabulary)
-    if said & _RELATIVE_WORDS:
+    if said & _RELATIVE_WORDS and any(
+            kinds[k - 1] == "entity" for k, kind in enumerate(kinds)
+            if k and (kind == "thing_deictic" or kind == "verb") and ws[out[k].start] in _RELATIVE_WORDS):
         out = _relatives(out, ws, vocabulary)
     if said & _THING_WORDS:  # "acquire the object dishwasher tab": the dishwasher tab
         out = [t for k, t in enumerate(out) if not (t.kind == "thing_deictic" and ws[t.start] in _THING_WORDS
@@ -87,7 +88,7 @@ def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
         out = _of_places(out, ws, vocabulary)
     if postposition:
         out = _postpositions(out, vocabulary)
-    if entities > 1 and "to" in said:
+    if entities > 1 and "to" in said and "from" not in said:  # a way said with its start needs none found
         tos = [k for k, t in enumerate(out) if t.kind == "goal" and t.value == "to"]
         if tos:
             out = _spans(out, tos, vocabulary)

@@ -70,10 +70,13 @@ def normalise(text: str) -> list[str]:
     """Lower-case words, punctuation dropped, consecutive repeats merged ("the the"); the end
     of a sentence is the word :data:`SENTENCE`."""
     out: list[str] = []
+    last = ""
     for w in text.translate(_PUNCT).lower().replace("-", " ").split():
-        w = w.strip("'")
-        if w and (not out or out[-1] != w):
+        if w[0] == "'" or w[-1] == "'":
+            w = w.strip("'")
+        if w and w != last:
             out.append(w)
+            last = w
     while out and out[-1] == SENTENCE:
         out.pop()
     return out
