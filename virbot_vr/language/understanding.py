@@ -105,7 +105,8 @@ class _Roles:
     def values(self) -> dict[str, Filler | None]:
         return {
             "place": self.goal_place if self.goal_place is not None else self.bare_place,
-            "person": next((p for p in (self.goal_person, self.bare_person, self.beneficiary) if p is not None), None),
+            "person": self.goal_person if self.goal_person is not None else
+                      self.bare_person if self.bare_person is not None else self.beneficiary,
             "companion": self.companion, "source": self.source, "target": self.target,
             "subject": self.subject, "message": self.message, "purpose": self.purpose,
             "question": self.question,
@@ -113,6 +114,9 @@ class _Roles:
 
 
 _UNSET: dict[str, Filler] = dict.fromkeys(FRAME_VARIABLES, NIL)
+_VARIABLE_OF = {role: f"?{role}" for role in ("place", "person", "companion", "source", "target", "subject",
+                                              "message", "purpose", "question")}
+"""Each value of :meth:`_Roles.values` as the frame variable it binds."""
 """Every variable a frame may use, NIL until the sentence fills it."""
 
 
@@ -563,7 +567,7 @@ class Language:
         actor = roles.subject or "robot"
         base: dict[str, Filler] = {"?actor": actor, "?speaker": speaker, "?listener": listener,
                 "?hands": self._hands(actor),
-                **{f"?{k}": (NIL if v is None else v) for k, v in values.items()}}
+                **{_VARIABLE_OF[k]: (NIL if v is None else v) for k, v in values.items()}}
         if roles.message is not None:
             base["?message"] = Quote(roles.message)
         base["?answer"] = NIL
