@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterable, Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
 from types import MappingProxyType
@@ -102,6 +102,13 @@ class Entry:
 @dataclass(frozen=True)
 class Vocabulary:
     entries: Mapping[str, Entry]
+    _kinds: Mapping[str, Kind] = field(init=False, repr=False, compare=False)
+    _roles: Mapping[str, Role] = field(init=False, repr=False, compare=False)
+    """Each name's kind and role, worked out once: the reader asks tens of thousands a second."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_kinds", {name: e.kind for name, e in self.entries.items()})
+        object.__setattr__(self, "_roles", {name: e.role for name, e in self.entries.items()})
 
     def __contains__(self, name: object) -> bool:
         return name in self.entries
@@ -114,13 +121,11 @@ class Vocabulary:
 
     def kind(self, name: str) -> Kind | None:
         """What the entry is (its vocabulary section); None for a name the house lacks."""
-        entry = self.entries.get(name)
-        return entry.kind if entry else None
+        return self._kinds.get(name)
 
     def role(self, name: str) -> Role | None:
         """What a command does with the thing (:class:`Role`); None for a name the house lacks."""
-        entry = self.entries.get(name)
-        return entry.role if entry else None
+        return self._roles.get(name)
 
     def of_kind(self, kind: str) -> tuple[Entry, ...]:
         return tuple(e for e in self.entries.values() if e.kind == kind)

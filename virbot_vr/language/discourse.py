@@ -37,10 +37,11 @@ _SLIPS = frozenset({"correction", "hesitation", "negation", "pose", "gesture"})
 _THING_WORDS = frozenset({"object", "item", "thing"})
 
 
-def undo_slips(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
+def undo_slips(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
     """``toks`` as meant, before people are described: corrections made, choices asked.
-    Each pass runs only where its words are (most commands have none: the reader stays fast)."""
-    out = list(toks)
+    Each pass runs only where its words are (most commands have none: the reader stays fast).
+    ``toks`` is the reader's own list: a pass makes a new one, none copies it."""
+    out = toks
     if "so" in ws:
         out = _purposes(out, ws)
     kinds = [t.kind for t in out]
@@ -54,12 +55,11 @@ def undo_slips(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary)
     return out
 
 
-def revise(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
+def revise(toks: list[Token], ws: Sequence[str], said: frozenset[str], vocabulary: Vocabulary) -> list[Token]:
     """Described ``toks`` as meant: appositions joined, relative "that is" dropped, a way's
     start found, uses named (each pass only where its words are: one look at the tokens says
-    which)."""
-    out = list(toks)
-    said = set(ws)
+    which). ``said``: the sentence's words, as a set."""
+    out = toks
     kinds = [t.kind for t in out]
     entities = kinds.count("entity")
     apposition = postposition = False

@@ -234,7 +234,7 @@ class Language:
         """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
         ws = normalise(hypothesis)
         toks = undo_slips(self.tokens(ws), ws, self.vocabulary)
-        toks = revise(describe(toks, ws, self.lexicon, self.vocabulary), ws, self.vocabulary)
+        toks = revise(describe(toks, ws, self.lexicon, self.vocabulary), ws, frozenset(ws), self.vocabulary)
         kinds = {t.kind for t in toks}
         ignored = tuple(t.value for t in toks if t.kind == "unknown") if "unknown" in kinds else ()
         clauses, introduced = self._clauses(toks)
@@ -260,10 +260,12 @@ class Language:
         negated = [c for c in clauses if any(t.kind == "negation" for t in c)] if "negation" in kinds else []
         if negated and len(negated) == len(clauses):
             return Reading(hypothesis, (), "it says only what not to do", ignored, "All right, I will not do that.")
-        ways = self._ways(clauses, introduced, ws, speaker)
+        # Where people are said to go: only where a part does not start with its verb
+        ways = self._ways(clauses, introduced, ws, speaker) \
+            if introduced or any(part[0].kind != "verb" for part in clauses) else None
         took = False  # the last clause's verb can take things (take, get): its PTRANS may be a GRASP
         for clause in clauses:
-            if clause in negated or clause in ways.said:  # "I cannot find Susan": said, not asked
+            if clause in negated or (ways is not None and clause in ways.said):  # "I cannot find Susan": said
                 continue
             if cds and self._reports(clause, cds, speaker, unanswered):
                 unanswered = None
@@ -299,7 +301,7 @@ class Language:
                     if isinstance(obj, str) and self.vocabulary.kind(obj) == Kind.OBJECT:
                         last_object = obj
                         break
-        cds = _asked_then_done(ways.followed(cds))
+        cds = _asked_then_done(ways.followed(cds) if ways is not None else cds)
         if "sentence" in kinds:
             cds = self._from_where_said(toks, cds)
         if ignored and not any(t.kind == "thing_deictic" and t.value != "one" for t in toks) and any(
@@ -314,8 +316,6 @@ class Language:
         kitchen", "he's going to the office"): statements, not commands; a follow of that
         person goes that way."""
         ways = _Ways()
-        if not introduced and all(part[0].kind == "verb" for part in clauses if part):
-            return ways  # every clause starts with its verb: commands, nothing said of anyone
         for part in (introduced, *clauses):
             if not part or part[0].kind == "verb":  # a command starts with its verb
                 continue
