@@ -20,11 +20,12 @@ from pathlib import Path
 from ..core.cd import CD, NIL, Filler, Quote
 from ..core.errors import VirbotError
 from ..core.files import data_path, display, scene_dir
-from ..core.vocabulary import PLACE_KINDS, Kind, Role, Vocabulary, load_vocabulary
+from ..core.vocabulary import Kind, Vocabulary, load_vocabulary
+from .clause import ClauseReader
 from .descriptions import describe
 from .discourse import revise, undo_slips, without_remarks
-from .lexicon import DEICTICS, FRAME_VARIABLES, PREPOSITIONS, Frame, Lexicon, Verb, load_lexicon
-from .refusals import Refusal, missing, unknown_proper_name
+from .lexicon import DEICTICS, PREPOSITIONS, Lexicon, Verb, load_lexicon
+from .refusals import Refusal, unknown_proper_name
 from .tokens import Token
 
 
@@ -82,46 +83,6 @@ def normalise(text: str) -> list[str]:
     return out
 
 
-@dataclass
-class _Roles:
-    """The roles one clause provides; None means absent, NIL means deictic."""
-
-    objects: list[Filler] = field(default_factory=list)
-    goal_place: Filler | None = None
-    bare_place: Filler | None = None
-    goal_person: Filler | None = None
-    bare_person: Filler | None = None
-    companion: Filler | None = None
-    source: Filler | None = None
-    target: Filler | None = None
-    subject: Filler | None = None
-    message: str | None = None
-    purpose: Filler | None = None
-    beneficiary: Filler | None = None
-    """Who it is for ("greet him for me"): the person when no other is said."""
-    question: str | None = None
-    """What a question asks (count, name, lightest, time...): the ANSWER to find out."""
-
-    def values(self) -> dict[str, Filler | None]:
-        return {
-            "place": self.goal_place if self.goal_place is not None else self.bare_place,
-            "person": self.goal_person if self.goal_person is not None else
-                      self.bare_person if self.bare_person is not None else self.beneficiary,
-            "companion": self.companion, "source": self.source, "target": self.target,
-            "subject": self.subject, "message": self.message, "purpose": self.purpose,
-            "question": self.question,
-        }
-
-
-_UNSET: dict[str, Filler] = dict.fromkeys(FRAME_VARIABLES, NIL)
-_VARIABLE_OF = {role: f"?{role}" for role in ("place", "person", "companion", "source", "target", "subject",
-                                              "message", "purpose", "question")}
-"""Each value of :meth:`_Roles.values` as the frame variable it binds."""
-"""Every variable a frame may use, NIL until the sentence fills it."""
-
-
-_ASKING = frozenset({"what", "who", "where", "which", "how", "is", "are", "does", "did", "do", "was", "were"})
-"""Words before a person and a verb that make them a question's subject, not verb-final order."""
 _PAST = frozenset({"came", "went", "gone", "got", "ran", "left", "arrived", "walked"})
 """Go words that tell what someone did, not what the robot is to do ("Kevin just came home")."""
 _SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count"})
@@ -179,7 +140,7 @@ class _Ways:
         return out
 
 
-class Language:
+class Language(ClauseReader):
     """Reads sentences against one vocabulary and lexicon (built once, then cheap to call)."""
 
     def __init__(self, vocabulary: Vocabulary, lexicon: Lexicon) -> None:
@@ -380,12 +341,6 @@ class Language:
             and last.get("OBJECT") == cd.get("OBJECT") != NIL and last.get("TO") not in (NIL, cd.get("TO")) \
             and last.get("OBJECT") != last.get("ACTOR")
 
-    def _hands(self, actor: Filler) -> Filler:
-        if actor == "robot" and self._robot_hands is not None:
-            return self._robot_hands
-        entry = self.vocabulary.entries.get(actor) if isinstance(actor, str) else None
-        return entry.hands if entry and entry.hands else f"{actor}-hands"
-
     def _unknown_name(self, toks: list[Token]) -> str:
         """An unknown word right where a name belongs: after "the", a preposition or "bring
         me" (outside the words of a message, which may say anything)."""
@@ -498,262 +453,6 @@ class Language:
                 or not all(self._names_person(t, "user") or t.kind == "goal" for t in part[1:j]):
             return [(starts, part)]
         return [(starts, part[j:]), (False, part[:j])]
-
-    # -- steps 1 and 2 for one clause
-    def _clause_cds(self, clause: list[Token], ws: list[str], speaker: str,
-                    last_object: str | None, listener: Filler) -> tuple[list[CD], Refusal | None, CD | None]:
-        """The clause's CDs, or why there are none; and the question it asked but did not
-        speak the answer to ("find the smallest fruit", for a "tell me what it is" after)."""
-        verb_at = next((i for i, t in enumerate(clause) if t.kind == "verb"), None)
-        if verb_at is None:
-            return [], Refusal("a clause without a verb"), None
-        verb = self.lexicon.verbs[clause[verb_at].value]
-        roles = _Roles()
-        before: list[Token] = []  # "From the desk, bring me an apple": the place counts too
-        last = verb_at == len(clause) - 1  # the verb said last: "Jose please guide" (verb-final order)
-        for at, t in enumerate(clause[:verb_at]):
-            who = self._person(t, speaker)
-            if who and at and clause[at - 1].kind == "goal":  # "To the person at the armchair, tell ...": whom
-                before += [clause[at - 1], t]
-                continue
-            if t.kind == "described" and last:  # "there the waving person find": the one looked for
-                before.append(t)
-                continue
-            if who and who != "robot" and roles.subject is None and t.kind != "described" \
-                    and at == verb_at - 1 and t.end == clause[verb_at].start:
-                roles.subject = who  # "John gave ...": right before the verb (a description there is a topic)
-            elif t.kind == "described" and t.cd is not None:
-                listener = t.cd  # "The kid in the patio has a riddle for you, answer it": for the kid
-            elif not who and (t.kind in PREPOSITIONS or self._is_place(t)):
-                before.append(t)
-            elif t.kind == "entity" and self.vocabulary.role(t.value) == Role.OBJECT:
-                last_object = t.value  # "Ketchup from the cabinet, bring it to me", "hammer, please take"
-                before.append(t)
-            elif who and last:
-                before.append(t)
-        after = clause[verb_at + 1:]
-        if roles.subject is not None and not after \
-                and not _ASKING.intersection(ws[:clause[verb_at].start]):  # "what is the mother doing": asked
-            # "Emiliano meet please", "Jose please guide": verb-final order, the one acted on
-            before.append(clause[verb_at - 1])
-            roles.subject = None
-        if verb.message:
-            after = self._take_message(verb, after, ws, roles, speaker)
-        self._fill(before + after, roles, speaker, last_object)
-        roles.question = roles.question or verb.asks or None
-        if not roles.objects and last_object and verb.unsaid_object:
-            roles.objects.append(last_object)  # "Grab the hammer. Place on the tool rack."
-        values = roles.values()
-        objects: list[Filler | None] = [*roles.objects] or [None]
-        present = {k for k, v in values.items() if v is not None}
-        if roles.objects:
-            present.add("object")
-        if roles.goal_place is not None:
-            present.add("goal")
-        frame = self._frame(verb, roles, values, present)
-        if frame is None:
-            said = " ".join(ws[clause[verb_at].start:clause[verb_at].end])
-            return [], Refusal(f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}",
-                               f"Sorry, you said '{said}' but not {missing(verb, present)}."), None
-        uses = frame.uses
-        where = values["place"]
-        if where is not None and where != NIL and "?place" not in uses and isinstance(where, str):
-            # "In the garage, greet the person in red"
-            described = [v for v in values.values()
-                         if isinstance(v, CD) and v.primitive == "PERSON" and v.get("AT") == NIL]
-            if described and all(v == described[0] for v in described[1:]):
-                person = described[0]
-                values = {k: person.with_slot("AT", where) if v == person else v for k, v in values.items()}
-        actor = roles.subject or "robot"
-        base: dict[str, Filler] = {"?actor": actor, "?speaker": speaker, "?listener": listener,
-                "?hands": self._hands(actor),
-                **{_VARIABLE_OF[k]: (NIL if v is None else v) for k, v in values.items()}}
-        if roles.message is not None:
-            base["?message"] = Quote(roles.message)
-        base["?answer"] = NIL
-        if roles.question is not None:
-            asked = values["target"] if "?target" in uses or "?answer" in uses else None
-            base["?answer"] = CD("ANSWER", (("QUESTION", roles.question),
-                                            *((("OF", asked),) if asked not in (None, NIL) else ())))
-        cds: list[CD] = []
-        bindings = {**_UNSET, **base}
-        for obj in (objects if "?object" in uses else objects[:1]):
-            bindings["?object"] = NIL if obj is None else obj
-            cds.extend(build(bindings) for build in frame.builds)
-        answer = base["?answer"]
-        return cds, None, answer if isinstance(answer, CD) and "?answer" not in uses else None
-
-    def _frame(self, verb: Verb, roles: _Roles, values: dict[str, Filler | None], present: set[str]) -> Frame | None:
-        """The first frame of ``verb`` the clause's roles fill (None: none does); ``values``
-        is adjusted to it."""
-        # A frame that takes the target takes a bare place as that target, not also as where:
-        # "push the chair" pushes the chair; "look at the tv" is no "look for X in R".
-        bare_target = roles.goal_place is None and values["place"] == roles.target
-        for frame in verb.frames:
-            have = present - {"place"} if "?target" in frame.uses and bare_target else present
-            if frame.needs <= have:
-                break
-        else:
-            return None
-        if "?target" in frame.uses and bare_target:
-            values["place"] = None
-        target = values["target"]
-        if isinstance(target, str) and values["place"] not in (None, NIL) \
-                and self.vocabulary.kind(target) == Kind.PERSON:
-            target = CD.of("PERSON", name=target)  # "In the study, meet Emiliano": Emiliano in the study
-        if isinstance(target, CD) and target.primitive == "PERSON" and target.get("AT") == NIL \
-                and isinstance(values["place"], str) and {"?place", "?target"} <= frame.uses:
-            # "In the kitchen, how many people are waving?": where they are, not a go-there
-            values["target"] = target.with_slot("AT", values["place"])
-            values["place"] = None
-            frame = next((f for f in verb.frames if f.needs <= present - {"place"}), frame)
-        if "?place" not in frame.uses and "?source" in frame.uses and values["source"] is None \
-                and values["place"] is not None:
-            values["source"] = values["place"]  # "bring me the candle on the desk": from there
-        return frame
-
-    def _person(self, t: Token, speaker: str) -> Filler | None:
-        if t.kind == "described":
-            return t.cd
-        if t.kind == "speaker":
-            return speaker
-        if t.kind == "robot":
-            return "robot"
-        if t.kind == "entity" and self.vocabulary.kind(t.value) in (Kind.PERSON, Kind.ROBOT):
-            return t.value
-        return None
-
-    def _names_person(self, t: Token, speaker: str) -> bool:
-        """A word for a person, named or not ("Mary", "me", "the person", "waving")."""
-        return (self._person(t, speaker) is not None or t.kind in ("person_deictic", "described")
-                or (t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.GESTURE))
-
-    def _take_message(self, verb: Verb, after: list[Token], ws: list[str], roles: _Roles,
-                      speaker: str) -> list[Token]:
-        """Split "tell the father that the food is ready" into the recipient and the quoted
-        message; the message keeps the words as said."""
-        rest = list(after)
-        recipient: list[Token] = []
-        if any(t.kind in ("info", "compare", "talk") or (t.kind, t.value) == ("verb", "describe") for t in after):
-            return rest  # "tell me the name of ...", "say the time to ...": a question, no message
-        if rest and self._person(rest[0], speaker):          # tell PERSON ...
-            recipient, rest = rest[:1], rest[1:]
-        elif len(rest) > 1 and rest[0].kind == "goal" and self._person(rest[1], speaker):  # tell to PERSON ...
-            recipient, rest = rest[:2], rest[2:]
-        else:                                                 # say ... to PERSON
-            # The message ends at the last "to" followed only by words for one person
-            # ("to the person waving"), perhaps with where they are ("at the sink": that
-            # needs no slot, reaching the recipient is the planner's part).
-            end = len(rest)
-            if end >= 2 and rest[-2].kind in ("goal", "transparent") and self._is_place(rest[-1]):
-                end -= 2
-            at = end
-            while at > 0 and self._names_person(rest[at - 1], speaker):
-                at -= 1
-            if 0 < at < end and (rest[at - 1].kind == "goal" or (  # "say hello for Marcia" (Spanish "para")
-                    rest[at - 1].kind == "for" and self._person(rest[at], speaker) not in (None, speaker))):
-                recipient, rest = rest[at - 1:at + 1], rest[:at - 1]
-                if recipient[0].kind == "for":
-                    recipient[0] = recipient[0]._replace(kind="goal")
-        if rest:
-            # The message is the words as said, those the clause ignores too ("tell dad to go
-            # to the kitchen": "to go" is a filler elsewhere).
-            start = recipient[0].end if recipient and recipient[0] is after[0] else rest[0].start
-            said = list(ws[start:rest[-1].end])
-            while said and said[0] in ("that", "to", "about"):
-                said.pop(0)
-            if said:
-                roles.message = " ".join(said)
-        return recipient
-
-    def _is_place(self, t: Token) -> bool:
-        return t.kind == "place_deictic" or (t.kind == "entity" and self.vocabulary.kind(t.value) in PLACE_KINDS)
-
-    def _fill(self, toks: list[Token], roles: _Roles, speaker: str, last_object: str | None) -> None:
-        prep: str | None = None
-        asking = False
-        people: list[Filler] = []  # the persons said so far, for "is she sitting or standing"
-        asked_of: Filler | None = None
-        for t in toks:
-            if t.kind in ("info", "compare", "talk"):
-                # "the name of P", "the lightest drink": what follows is what is asked about
-                roles.question = roles.question or t.value
-                roles.target, asking = None, t.kind != "talk"
-                asked_of = people[-1] if people and t.kind == "info" else None
-                continue
-            if t.kind in PREPOSITIONS:
-                prep = None if t.kind == "transparent" else t.kind
-                continue
-            if t.kind in ("unknown", "verb") or (prep is None and (t.kind == "robot" or (
-                    t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.ROBOT))):
-                continue  # "tell me something about you, robot": the robot is spoken to
-            value, role = self._mention(t, speaker, last_object)
-            if role is None:
-                continue
-            if role == Role.PERSON:
-                people.append(value)
-            if asking and role != Role.PLACE:
-                roles.target, asking = value, False
-                if role == Role.OBJECT and value not in roles.objects:
-                    roles.objects.append(value)
-                prep = None
-                continue
-            if prep is None and roles.target is None:
-                roles.target = value
-            if prep == "source":
-                roles.source = roles.source if roles.source is not None else value
-            elif role == Role.PERSON:
-                if prep == "with":
-                    roles.companion = roles.companion if roles.companion is not None else value
-                elif prep == "goal":
-                    roles.goal_person = roles.goal_person if roles.goal_person is not None else value
-                elif prep == "for":
-                    roles.beneficiary = roles.beneficiary if roles.beneficiary is not None else value
-                elif roles.bare_person is None:
-                    roles.bare_person = value
-            elif role == Role.PLACE or (role == Role.OBJECT and prep == "goal"):
-                if prep == "goal":
-                    roles.goal_place = roles.goal_place if roles.goal_place is not None else value
-                elif roles.bare_place is None:
-                    roles.bare_place = value
-            elif role == Role.OBJECT and prep == "for":
-                roles.purpose = roles.purpose if roles.purpose is not None else value
-            elif role == Role.OBJECT:
-                if value not in roles.objects:
-                    roles.objects.append(value)
-            prep = None
-        if asking and roles.objects:  # "which fruit on the desk is the thinnest": asked before
-            roles.target = roles.objects[-1]
-        elif asking and asked_of not in (None, speaker):  # "whether the person at the desk is sitting or standing"
-            roles.target = asked_of
-
-    def _mention(self, t: Token, speaker: str, last_object: str | None) -> tuple[Filler, Role | None]:
-        """(value, role) of something named or pointed at; None for a word that names nothing."""
-        if t.kind == "described" and t.cd is not None:
-            return t.cd, Role.PERSON
-        if t.kind == "any_object":
-            return t.value, Role.OBJECT
-        if t.kind == "entity":
-            return t.value, self.vocabulary.role(t.value)
-        if t.kind in ("speaker", "robot"):
-            return self._person(t, speaker) or NIL, Role.PERSON
-        if t.kind == "place_deictic":
-            return NIL, Role.PLACE
-        if t.kind == "person_deictic":
-            return NIL, Role.PERSON
-        if t.kind == "thing_deictic":
-            if t.value in self.lexicon.anaphoric and last_object:
-                return last_object, Role.OBJECT
-            return NIL, Role.OBJECT
-        return "", None
-
-    @staticmethod
-    def _wanted(verb: Verb) -> str:
-        return " or ".join("+".join(sorted(f.needs)) or "nothing" for f in verb.frames)
-
-    @staticmethod
-    def _said(present: set[str]) -> str:
-        return "the sentence gives " + ("+".join(sorted(present)) if present else "nothing")
 
     # -- N-best
     def choose(self, hypotheses: Iterable[str], speaker: str = "user",
