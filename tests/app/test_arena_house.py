@@ -14,17 +14,12 @@ from virbot_vr.app.house import House
 from virbot_vr.cli import main
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.core.events import Source
-from virbot_vr.core.files import data_path
 from virbot_vr.mind.scripts import load_scripts
-
-ARENA = data_path("benchmarks", "data", "gpsr", "arenas", "Tlalpan2026")
 
 
 @pytest.fixture(scope="module")
-def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("arena") / "tlalpan"
-    assert main(["import-arena", str(ARENA), "--out", str(out)]) == 0
-    return out
+def folder(tlalpan: Path) -> Path:
+    return tlalpan
 
 
 @pytest.fixture(scope="module")

@@ -23,10 +23,8 @@ LABELLED = [BENCHMARKS / "data" / "gpsr" / split for split in ("test", "dev")]
 
 
 @pytest.fixture(scope="module")
-def scene(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("arena") / "tlalpan"
-    assert main(["import-arena", str(TLALPAN), "--out", str(out)]) == 0
-    return out
+def scene(tlalpan: Path) -> Path:
+    return tlalpan
 
 
 @pytest.fixture(scope="module")
@@ -116,6 +114,10 @@ def test_a_missing_list_names_the_file(tmp_path: Path, capsys: pytest.CaptureFix
      "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION smallest) (OF tools))) (TO user))"),
 ])
 def test_commands_become_the_cds_of_docs_gpsr(language: Language, command: str, cds: str) -> None:
+    _reads_as(language, command, cds)
+
+
+def _reads_as(language: Language, command: str, cds: str) -> None:
     reading = language.read(command)
     assert reading.ok, reading.problem
     assert reading.cds == tuple(parse_all(cds)), " ".join(map(str, reading.cds))
@@ -171,9 +173,7 @@ def test_commands_become_the_cds_of_docs_gpsr(language: Language, command: str, 
     ("bring Mateo from the patio to the study", "(PTRANS (ACTOR robot) (OBJECT mateo) (FROM patio) (TO study))"),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
-    reading = language.read(command)
-    assert reading.ok, reading.problem
-    assert reading.cds == tuple(parse_all(cds)), " ".join(map(str, reading.cds))
+    _reads_as(language, command, cds)
 
 
 def test_a_remark_does_not_hide_a_thing_nobody_knows(language: Language) -> None:

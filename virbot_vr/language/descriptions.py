@@ -32,7 +32,8 @@ PRONOUNS = frozenset({"her", "him", "them", "they", "she", "he", "she's", "he's"
                       "the same man", "the same woman", "this person", "that person", "the one i mentioned",
                       "the one i told you about", "the target", "the same one"})
 _POSSESSIVES = frozenset({"their", "his", "her"})
-_COPULAS = frozenset({"is", "are", "was", "were", "be", "am", "'s"})
+COPULAS = frozenset({"is", "are", "was", "were", "be", "am", "'s"})
+"""The words that say what someone or something is ("she is in the kitchen", "it's on the desk")."""
 _PREDICATED = frozenset({"he's", "she's", "they're"})
 _QUESTION_OPENERS = frozenset({"what", "which", "what's", "whats", "which one"})
 _PLAIN = frozenset({"ignore", "goal", "source", "transparent", "with", "for", "speaker", "robot", "place_deictic",
@@ -139,7 +140,7 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
         elif any(t.kind == "talk" for t in out) and "tell" in lexicon.verbs:  # "What time is it?": tell me
             out.insert(at, Token("verb", "tell", out[at].start, out[at].start))
         elif any(t.kind == "entity" and vocabulary.role(t.value) == Role.OBJECT for t in out) \
-                and not any(t.value in _COPULAS for t in out) and "bring" in lexicon.verbs:
+                and not any(t.value in COPULAS for t in out) and "bring" in lexicon.verbs:
             # "The cola from the cabinet, please.": bring it ("the food is ready" says something)
             out.insert(0, Token("verb", "bring", out[0].start, out[0].start))
     elif "describe" in lexicon.verbs and any(t.kind in ("info", "compare") for t in out):
@@ -309,7 +310,7 @@ def _person(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon, 
         for slot, value in slots.items():
             cd = cd.with_slot(slot, value)
         token = Token("described", "person", t.start, toks[k - 1].end, _ordered(cd))
-        if ws[t.start] in _PREDICATED or (i + 1 < len(toks) and toks[i + 1].value in _COPULAS):
+        if ws[t.start] in _PREDICATED or (i + 1 < len(toks) and toks[i + 1].value in COPULAS):
             memory.said_of.append((base, token))  # "he's in the study": so he is, all along
         return token, k
     if kind == "name" and len(slots) == 1:
@@ -318,7 +319,7 @@ def _person(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon, 
         return None  # "the person", "someone": deictic, for pointing to fill
     cd = CD("PERSON", tuple((s, slots[s]) for s in SLOTS if s in slots))
     token = Token("described", "person", t.start, toks[k - 1].end, cd)
-    if kind == "name" and i + 1 < len(toks) and toks[i + 1].value in _COPULAS:
+    if kind == "name" and i + 1 < len(toks) and toks[i + 1].value in COPULAS:
         memory.said_of.append((toks[i], token))  # "Aline is next to the bedside table. Greet Aline.": so she is
     return token, k
 
@@ -357,7 +358,7 @@ def _modifiers(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexico
     while k < len(toks):
         j = k
         while j < len(toks) and (_said(toks[j], ws) in _CONNECT or toks[j].kind == "ignore"):
-            named = named and _said(toks[j], ws) not in _RELATIVE and _said(toks[j], ws) not in _COPULAS
+            named = named and _said(toks[j], ws) not in _RELATIVE and _said(toks[j], ws) not in COPULAS
             j += 1
         if j >= len(toks):
             break

@@ -15,13 +15,14 @@ from collections.abc import Callable, Sequence
 
 from ..core.cd import CD
 from ..core.vocabulary import PLACE_KINDS, Kind, Vocabulary
+from .descriptions import COPULAS
 from .lexicon import Lexicon
 from .tokens import Token
 
 _SKIPPED = frozenset({"ignore", "goal", "source", "transparent", "with", "for"})
+"""Between a correction word and the correction: "or rather on the shelf"."""
 _CORRECTABLE = frozenset({"gesture", "pose", "compare", "info", "talk", "garment"})
 """Words of these lists correct one another ("waving, no, raising their left arm")."""
-"""Between a correction word and the correction: "or rather on the shelf"."""
 _USES = {"drink": ("drinks", "drink", "beverages"), "eat": ("food", "snacks", "fruits")}
 """"something to drink": the first of these classes the arena has."""
 _SEGMENT = re.compile(r"[^,;:.!?]+[,;:.!?]*")
@@ -31,7 +32,6 @@ _SUBJECTS = frozenset({"i", "i'm", "im", "he", "she", "they", "we", "it", "it's"
 _IN_REMARKS = frozenset({"unknown", "ignore", "negation", "speaker", "robot", "thing_deictic", "person_deictic",
                          "sentence", "goal", "source", "transparent", "with", "for", "correction", "yes_no"})
 """What a remark may hold: nothing named, no verb, no clause of a command."""
-_COPULAS = frozenset({"is", "are", "was", "were"})
 _RELATIVE_WORDS = frozenset({"that", "which", "who"})
 _SLIPS = frozenset({"correction", "hesitation", "negation", "pose", "gesture"})
 _THING_WORDS = frozenset({"object", "item", "thing"})
@@ -212,9 +212,9 @@ def _relatives(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> 
     second thing; nor is "who" in "the milk who is on the cabinet", French "qui")."""
     out: list[Token] = []
     for i, t in enumerate(toks):
-        if t.kind in ("thing_deictic", "verb") and ws[t.start] in ("that", "which", "who") and out \
+        if t.kind in ("thing_deictic", "verb") and ws[t.start] in _RELATIVE_WORDS and out \
                 and _sort(out[-1], vocabulary) == "object" \
-                and (ws[t.end - 1] in _COPULAS or (i + 1 < len(toks) and ws[toks[i + 1].start] in _COPULAS)):
+                and (ws[t.end - 1] in COPULAS or (i + 1 < len(toks) and ws[toks[i + 1].start] in COPULAS)):
             continue  # "who is" may be one phrase
         out.append(t)
     return out
@@ -287,10 +287,9 @@ def _uses(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[
     while i < len(toks):
         t = toks[i]
         said = " ".join(ws[t.start:t.end])
-        if said in ("something", "anything") and i + 1 < len(toks):
-            rest = [u for u in toks[i + 1:i + 3]]
-            words = [ws[u.start] for u in rest]
-            use = words[1] if words[:1] == ["to"] and len(words) > 1 else ""
+        rest = toks[i + 1:i + 3]
+        if said in ("something", "anything") and len(rest) == 2 and ws[rest[0].start] == "to":
+            use = ws[rest[1].start]
             cls = next((c for c in _USES.get(use, ()) if vocabulary.kind(c) == Kind.OBJECT), None)
             if cls is not None:
                 out.append(Token("entity", cls, t.start, rest[1].end))

@@ -22,7 +22,7 @@ from ..core.errors import VirbotError
 from ..core.files import data_path, display, scene_dir
 from ..core.vocabulary import Kind, Vocabulary, load_vocabulary
 from .clause import ClauseReader
-from .descriptions import describe
+from .descriptions import COPULAS, describe
 from .discourse import revise, undo_slips, without_remarks
 from .lexicon import DEICTICS, PREPOSITIONS, Lexicon, Verb, load_lexicon
 from .refusals import Refusal, unknown_proper_name
@@ -283,12 +283,12 @@ class Language(ClauseReader):
             verb_at = next((i for i, t in enumerate(part) if t.kind == "verb"), None)
             if verb_at is not None and (part[verb_at].value != "go" or verb_at == 0):
                 continue
-            person = self._person(part[0], speaker) if part else None
+            person = self._person(part[0], speaker)
             if person is None or person in ("robot", speaker):
                 continue
             if verb_at is not None:  # "Robin is going", "Robin goes": said of her, not told to her
                 said = ws[part[0].end:part[verb_at].end]
-                if not (set(said) & {"is", "'s", "are", "was", "were"} or said[-1].endswith(("s", "ing", "ed"))
+                if not (COPULAS.intersection(said) or said[-1].endswith(("s", "ing", "ed"))
                         or said[-1] in _PAST):
                     continue
                 ways.said.append(part)
@@ -317,10 +317,9 @@ class Language(ClauseReader):
             if not any(u.kind == "verb" for u in sentence):
                 said = next((u.value for u in sentence if u.kind == "entity"
                              and self.vocabulary.kind(u.value) == Kind.OBJECT), thing)
-                where = next((b.value for a, b in zip(sentence, sentence[1:]) if a.kind == "goal" and
+                named = [u for u in sentence if u.kind != "ignore"]  # "on the coffee table": on it
+                where = next((b.value for a, b in zip(named, named[1:]) if a.kind == "goal" and
                               b.kind == "entity" and self._is_place(b)), None)
-                where = where or next((c.value for a, b, c in zip(sentence, sentence[1:], sentence[2:])
-                                       if a.kind == "goal" and b.kind == "ignore" and self._is_place(c)), None)
                 if said is not None and where is not None:
                     placed[said] = where
             for u in sentence:
