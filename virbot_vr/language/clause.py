@@ -67,6 +67,8 @@ class ClauseReader:
     vocabulary: Vocabulary
     lexicon: Lexicon
     _robot_hands: Filler | None
+    _said_acts: dict[str, str]
+    """Message -> the verb that saying it is ("bonjour" -> greet)."""
 
     def _hands(self, actor: Filler) -> Filler:
         if actor == "robot" and self._robot_hands is not None:
@@ -114,6 +116,8 @@ class ClauseReader:
         if verb.message:
             after = self._take_message(verb, after, ws, roles, speaker)
         self._fill(before + after, roles, speaker, last_object)
+        if roles.message is not None and self._said_acts:
+            verb = self._said_act(verb, roles)
         roles.question = roles.question or verb.asks or None
         if not roles.objects and last_object and verb.unsaid_object:
             roles.objects.append(last_object)  # "Grab the hammer. Place on the tool rack."
@@ -156,6 +160,18 @@ class ClauseReader:
             cds.extend(build(bindings) for build in frame.builds)
         answer = base["?answer"]
         return cds, None, answer if isinstance(answer, CD) and "?answer" not in uses else None
+
+    def _said_act(self, verb: Verb, roles: _Roles) -> Verb:
+        """The act a told message is to someone ("say bonjour to Robin", "wish her a good
+        afternoon from me": greet her); ``verb`` itself when the message is a message."""
+        said = roles.message.split() if roles.message else []
+        if said and said[0] in self.lexicon.determiners:
+            said.pop(0)
+        act = self._said_acts.get(" ".join(said))
+        if act is None or roles.values()["person"] is None:
+            return verb
+        roles.message = None
+        return self.lexicon.verbs[act]
 
     def _frame(self, verb: Verb, roles: _Roles, values: dict[str, Filler | None], present: set[str]) -> Frame | None:
         """The first frame of ``verb`` the clause's roles fill (None: none does); ``values``

@@ -191,7 +191,7 @@ def _who_is(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon,
         return None
     slots: dict[str, Filler] = {}
     k = _modifiers(toks, ws, j, lexicon, vocabulary, slots, named=False)
-    cd = CD("PERSON", tuple((s, slots[s]) for s in SLOTS if s in slots))
+    cd = CD("PERSON", tuple([(s, slots[s]) for s in SLOTS if s in slots]))
     return Token("described", "person", toks[j].start, toks[k - 1].end, cd), k
 
 
@@ -317,7 +317,7 @@ def _person(toks: Sequence[Token], ws: Sequence[str], i: int, lexicon: Lexicon, 
         return toks[i], k  # a name alone is the name
     if not slots:
         return None  # "the person", "someone": deictic, for pointing to fill
-    cd = CD("PERSON", tuple((s, slots[s]) for s in SLOTS if s in slots))
+    cd = CD("PERSON", tuple([(s, slots[s]) for s in SLOTS if s in slots]))
     token = Token("described", "person", t.start, toks[k - 1].end, cd)
     if kind == "name" and i + 1 < len(toks) and toks[i + 1].value in COPULAS:
         memory.said_of.append((toks[i], token))  # "Aline is next to the bedside table. Greet Aline.": so she is

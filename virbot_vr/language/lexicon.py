@@ -9,6 +9,7 @@ import math
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -65,6 +66,9 @@ class Verb:
     asks: str = ""
     """The question the verb itself asks (``count`` for "how many"), when a frame speaks an
     ``?answer``; otherwise a word of the clause says it ("the lightest", "the name")."""
+    says: frozenset[str] = frozenset()
+    """Messages that are this act when told: "say bonjour to Robin" greets her (a tell or say
+    whose whole message, past an article, is one of these)."""
 
 
 @dataclass(frozen=True)
@@ -275,8 +279,12 @@ def _read_verb(name: str, spec: object, source: _Source) -> Verb:
     asks = spec.get("asks", "")
     if not isinstance(asks, str):
         raise source.fail(f"verb {name}: asks must be an atom (the question, e.g. \"count\")", head)
+    says = spec.get("says", [])
+    if not isinstance(says, list) or not all(isinstance(x, str) for x in says):
+        raise source.fail(f"verb {name}: says must be a list of strings (the messages that are this act)", head)
     verb = Verb(name, tuple(frames), message=bool(spec.get("message", False)),
-                unsaid_object=bool(spec.get("unsaid_object", False)), asks=asks)
+                unsaid_object=bool(spec.get("unsaid_object", False)), asks=asks,
+                says=frozenset(words(x) for listed in says for x in source.alternatives(listed)))
     for listed in spec["words"]:
         for w in source.alternatives(listed):
             source.add(w, "verb", name, f'"{listed}"')
@@ -311,22 +319,31 @@ def _read_frame(name: str, f: object, head_line: int, source: _Source) -> Frame:
                  tuple(_compiled(cd) for cd in cds))
 
 
+def _quoted(quote: Quote, b: Mapping[str, Filler]) -> Filler:
+    return substitute(quote, b)
+
+
 def _compiled(cd: CD) -> Callable[[Mapping[str, Filler]], CD]:
     """``cd`` with its variables replaced by the bindings given, as a function: what
-    :func:`~virbot_vr.core.cd.substitute` does, without looking at every slot each time."""
-    parts: list[tuple[str, int, Any]] = []
-    for name, v in cd.slots:
+    :func:`~virbot_vr.core.cd.substitute` does, without looking at every slot each time
+    (the slots that hold no variable are copied as they are)."""
+    template = list(cd.slots)
+    bound: list[tuple[int, str, str]] = []  # a slot that is a variable: its binding
+    built: list[tuple[int, str, Callable[[Mapping[str, Filler]], Filler]]] = []  # a CD or a quote with variables
+    for i, (name, v) in enumerate(cd.slots):
         if is_var(v):
-            parts.append((name, 1, v))
+            bound.append((i, name, v))
         elif isinstance(v, CD):
-            parts.append((name, 2, _compiled(v)))
+            built.append((i, name, _compiled(v)))
         elif isinstance(v, Quote) and variables(v):
-            parts.append((name, 3, v))
-        else:
-            parts.append((name, 0, v))
+            built.append((i, name, partial(_quoted, v)))
     primitive = cd.primitive
 
     def build(b: Mapping[str, Filler]) -> CD:
-        return CD(primitive, tuple((n, b[x] if k == 1 else x(b) if k == 2 else substitute(x, b) if k == 3 else x)
-                                   for n, k, x in parts))
+        slots = template.copy()
+        for i, name, x in bound:
+            slots[i] = (name, b[x])
+        for i, name, f in built:
+            slots[i] = (name, f(b))
+        return CD(primitive, tuple(slots))
     return build

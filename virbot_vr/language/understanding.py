@@ -151,6 +151,7 @@ class Language(ClauseReader):
         self._takers = frozenset(name for name, verb in lexicon.verbs.items()
                                  if any(cd.primitive == "GRASP" for f in verb.frames for cd in f.cds))
         """The verbs that can take things (take, get): their PTRANS may be said where a thing is."""
+        self._said_acts = {said: name for name, verb in lexicon.verbs.items() for said in verb.says}
         robot = vocabulary.entries.get("robot")
         self._robot_hands: Filler | None = robot.hands if robot is not None and robot.hands else None
 
