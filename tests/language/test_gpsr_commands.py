@@ -171,6 +171,19 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("robot give me the hammer from the workbench I want the hammer please",
      "(ATRANS (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO user))"),
     ("bring Mateo from the patio to the study", "(PTRANS (ACTOR robot) (OBJECT mateo) (FROM patio) (TO study))"),
+    ("Say bonjour to Itzel, she is in the garage.",  # a greeting told is a greeting
+     '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (NAME itzel) (AT garage))))'),
+    ("Garage. Go.", "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"),  # telegraphic
+    ("Follow Mateo. Patio to study.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (FROM patio) (TO study) (INSTRUMENT (PTRANS (ACTOR mateo))))"),
+    ("Hammer. Workbench to tool rack.",  # a move without a verb
+     "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
+     " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
+    ("My grandma is visiting this weekend and she gets shy around gadgets, so could you bring me the hammer "
+     "from the workbench?", "(ATRANS (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO user))"),  # a story around it
+    ("Execute a grasp of the hammer at the workbench, then deposit the payload on the tool rack.",  # jargon
+     "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
+     " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
     _reads_as(language, command, cds)

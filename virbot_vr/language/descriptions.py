@@ -141,8 +141,19 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
             out.insert(at, Token("verb", "tell", out[at].start, out[at].start))
         elif any(t.kind == "entity" and vocabulary.role(t.value) == Role.OBJECT for t in out) \
                 and not any(t.value in COPULAS for t in out) and "bring" in lexicon.verbs:
-            # "The cola from the cabinet, please.": bring it ("the food is ready" says something)
-            out.insert(0, Token("verb", "bring", out[0].start, out[0].start))
+            # "The cola from the cabinet, please.": bring it ("the food is ready" says something);
+            # "Bowl. Dishwasher to dinner table.": moved from one place to the other (go's move)
+            named = [t for t in out if t.kind != "ignore" and t.kind != "sentence"]
+            places = [k for k, t in enumerate(named) if t.kind == "entity" and vocabulary.kind(t.value) in PLACE_KINDS]
+            moved = "go" in lexicon.verbs and any(  # from A to B; or A to B
+                k and named[k - 1].kind == "goal" and (any(t.kind == "source" for t in named[:k - 1])
+                                                       or (k - 2 in places and named[k - 1].value == "to"))
+                for k in places)
+            out.insert(0, Token("verb", "go" if moved else "bring", out[0].start, out[0].start))
+        elif [t.kind for t in out if t.kind not in ("ignore", "sentence")] == ["entity"] \
+                and vocabulary.kind(next(t.value for t in out if t.kind == "entity")) in PLACE_KINDS \
+                and "go" in lexicon.verbs:
+            out.insert(0, Token("verb", "go", out[0].start, out[0].start))  # "Kitchen. Now.": go there
     elif "describe" in lexicon.verbs and any(t.kind in ("info", "compare") for t in out):
         out = _questions_without_verb(_looks_that_ask(out))
     return _let_know(out, ws)

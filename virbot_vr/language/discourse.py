@@ -29,9 +29,19 @@ _SEGMENT = re.compile(r"[^,;:.!?]+[,;:.!?]*")
 _SUBJECTS = frozenset({"i", "i'm", "im", "he", "she", "they", "we", "it", "it's", "he's", "she's", "they're",
                        "we're", "you're", "is", "are", "was", "were", "am"})
 """Words that make a stretch of words a statement of its own: a subject or a copula."""
+_OPENERS = frozenset({"i", "i'm", "im", "i've", "i'd", "we", "we've", "we're", "my", "our", "he", "she", "they",
+                      "he's", "she's", "they're", "they've", "it's", "there's", "honestly", "poor", "bless"})
+"""First words of a story told around a command ("My grandma is visiting and she gets shy,
+so ..."): a stretch that opens so, holds a word nobody here knows and names nothing is the
+story, whatever verbs are in it."""
+_CAN = frozenset({"can", "could", "will", "may", "might", "won't", "doesn't", "don't"})
 _IN_REMARKS = frozenset({"unknown", "ignore", "negation", "speaker", "robot", "thing_deictic", "person_deictic",
                          "sentence", "goal", "source", "transparent", "with", "for", "correction", "yes_no"})
 """What a remark may hold: nothing named, no verb, no clause of a command."""
+_NAMING = frozenset({"entity", "described", "info", "compare", "talk", "any_object", "gesture", "pose", "colour",
+                     "garment"})
+"""What a story around a command does not hold: a name, a question's words, what someone
+is doing or wearing."""
 _RELATIVE_WORDS = frozenset({"that", "which", "who"})
 _SLIPS = frozenset({"correction", "hesitation", "negation", "pose", "gesture"})
 _THING_WORDS = frozenset({"object", "item", "thing"})
@@ -61,6 +71,9 @@ def revise(toks: list[Token], ws: Sequence[str], said: frozenset[str], vocabular
     which). ``said``: the sentence's words, as a set."""
     out = toks
     kinds = [t.kind for t in out]
+    if "sentence" in kinds and "verb" in kinds:
+        out = _fragments(out, ws)
+        kinds = [t.kind for t in out]
     entities = kinds.count("entity")
     apposition = postposition = False
     if "described" in kinds and entities:
@@ -95,6 +108,51 @@ def revise(toks: list[Token], ws: Sequence[str], said: frozenset[str], vocabular
     return out
 
 
+_FRAGMENT_KINDS = frozenset({"entity", "described", "speaker", "goal", "source", "transparent", "person_deictic",
+                             "info", "talk", "compare", "ignore", "any_object"})
+"""What a sentence of a telegraphic command holds: names, where, what is asked."""
+
+
+def _fragments(toks: list[Token], ws: Sequence[str]) -> list[Token]:
+    """Telegraphic commands: "Kitchen. Go.", "Lime. Kitchen. Find.", "Follow Valentina.
+    Patio to garage.". Sentences of names alone (no verb, no copula) are the roles of the
+    verb said in the sentence after them, or, after the last verb, of the one before; a
+    sentence that states something ("There are people on the patio.") leaves the command
+    as it is."""
+    sentences: list[list[Token]] = [[]]
+    ends = []  # where each sentence ends in ``ws`` (a description may have taken words of it)
+    for t in toks:
+        if t.kind == "sentence":
+            sentences.append([])
+            ends.append(t.start)
+        else:
+            sentences[-1].append(t)
+    ends.append(len(ws))
+    verbs = [any(t.kind == "verb" for t in s) for s in sentences]
+    for s, has_verb, end in zip(sentences, verbs, ends):
+        if not has_verb and not (s and all(t.kind in _FRAGMENT_KINDS for t in s)
+                                 and any(t.kind != "ignore" for t in s)
+                                 and not COPULAS.intersection(ws[s[0].start:end])):
+            return toks
+    if all(verbs):
+        return toks
+    merged: list[list[Token]] = []
+    pending: list[Token] = []
+    for s, has_verb in zip(sentences, verbs):
+        if has_verb:
+            merged.append(s + pending)
+            pending = []
+        else:
+            pending += s
+    merged[-1] += pending
+    out: list[Token] = []
+    for s in merged:
+        if out:
+            out.append(Token("sentence", "", s[0].start, s[0].start))
+        out += s
+    return out
+
+
 def _purposes(toks: list[Token], ws: Sequence[str]) -> list[Token]:
     """"escort Susan to the exit so that she can leave": why, not what to do ("so that you
     can fetch it" is a clause of its own, in the lexicon's clause words)."""
@@ -103,7 +161,10 @@ def _purposes(toks: list[Token], ws: Sequence[str]) -> list[Token]:
     for t in toks:
         if t.kind in ("sentence", "clause"):
             dropping = False
-        elif ws[t.start] == "so" and ws[t.start + 1:t.start + 2] == ["that"] and ws[t.start + 2:t.start + 3] != ["you"]:
+        elif ws[t.start] == "so" and (
+                (ws[t.start + 1:t.start + 2] == ["that"] and ws[t.start + 2:t.start + 3] != ["you"])
+                or (ws[t.start + 1:t.start + 2] != ["you"] and ws[t.start + 2:t.start + 3] != [] and
+                    ws[t.start + 1] in _SUBJECTS and ws[t.start + 2] in _CAN)):  # "so he can stretch his legs"
             dropping = True
         if not dropping:
             out.append(t)
@@ -311,8 +372,10 @@ def without_remarks(text: str, tokens: Callable[[str], Sequence[Token]], lexicon
     dropped = telling = False
     for segment in _SEGMENT.findall(text):
         toks = tokens(segment)
-        remark = not telling and any(t.kind == "unknown" for t in toks) and all(t.kind in _IN_REMARKS for t in toks) \
-            and any(w.strip(",;:.!?") in _SUBJECTS for w in segment.lower().split())
+        said = [w.strip(",;:.!?") for w in segment.lower().split()]
+        remark = not telling and any(t.kind == "unknown" for t in toks) and (
+            (all(t.kind in _IN_REMARKS for t in toks) and any(w in _SUBJECTS for w in said))
+            or (said[0] in _OPENERS and not any(t.kind in _NAMING for t in toks)))
         telling = telling or any(t.kind == "verb" and lexicon.verbs[t.value].message for t in toks)
         if remark:
             dropped = True
