@@ -8,7 +8,13 @@
 ;;; (place-node X), the place node where the robot stands to reach X, or nil: furniture's
 ;;; stop, a room's or node's own, and for a thing or person that of where the world model
 ;;; has it (its furniture, its holder). Python works it out, the rules keep no copy. And
-;;; (where-is X): where the model has X, as the sentence a question's answer says too.
+;;; (where-is X): where the model has X, as the sentence a question's answer says too;
+;;; (path-length A B), metres along the best path between two nodes; (places-said $?P), the
+;;; places searched as people say them ("on the shelf and the coffee table in the living room").
+;;;
+;;; The world model is the robot's beliefs, not the simulation's truth: a thing it has not
+;;; seen (in another room, in a closed cabinet) has no `at` fact until it is seen; finding it
+;;; is the search below.
 
 ;; ------------------------------------------------------------------------ the world model
 (deftemplate at "where a thing or agent is: a place, a furniture item, or an agent holding it"
@@ -21,6 +27,12 @@
 (deftemplate observe "what the simulation shows after an action: replaces the old fact"
   (slot thing) (slot place))
 (deftemplate observe-door (slot of) (slot state))
+(deftemplate forget "the robot looked where it believed the thing and did not see it: its place
+  is unknown again" (slot thing))
+(deftemplate category "an object's vocabulary category" (slot name) (slot of))
+(deftemplate keeps "things of a category are kept at a furniture item (its vocabulary category
+  stores-C: an arena's object class kept there, the kitchen's own), in a room"
+  (slot place) (slot category) (slot room))
 
 ;; ------------------------------------------------------------------------------ the goal
 (deftemplate goal
@@ -48,6 +60,13 @@
   =>
   (do-for-all-facts ((?a at)) (eq ?a:thing ?x) (retract ?a))
   (assert (at (thing ?x) (place ?p)))
+  (retract ?o))
+
+(defrule observed-gone "looked, and the thing was not there"
+  (declare (salience 100))
+  ?o <- (forget (thing ?x))
+  =>
+  (do-for-all-facts ((?a at)) (eq ?a:thing ?x) (retract ?a))
   (retract ?o))
 
 (defrule observed-door
@@ -78,6 +97,40 @@
   (bind ?known (find-fact ((?i is)) (eq ?i:name ?thing)))
   (if (and (> (length$ ?known) 0) (eq (fact-slot-value (nth$ 1 ?known) number) plural))
     then "are" else "is"))
+
+;; ---------------------------------------------------- searching (the rules are below)
+(deftemplate search "a goal's search: the thing, the room it is limited to (or nil), the
+  place being visited (or nil), the places looked at, in order"
+  (slot goal) (slot thing) (slot room (default nil)) (slot at (default nil)) (multislot looked))
+(deftemplate candidate "a place to look at: rank 0 believed or told, 1 where such things are kept"
+  (slot goal) (slot place) (slot rank))
+
+(deffunction kind-of (?name)
+  (bind ?f (find-fact ((?i is)) (eq ?i:name ?name)))
+  (if (> (length$ ?f) 0) then (fact-slot-value (nth$ 1 ?f) kind) else nil))
+
+(deffunction start-search (?id ?x ?from)
+  "The search fact and the likely places, each place once, those looked at already left out."
+  (bind ?room (if (eq (kind-of ?from) room) then ?from else nil))
+  (bind ?looked (create$))
+  (do-for-all-facts ((?s search)) (eq ?s:goal ?id) (bind ?looked ?s:looked) (retract ?s))
+  (assert (search (goal ?id) (thing ?x) (room ?room) (looked ?looked)))
+  (if (and (eq (kind-of ?from) furniture) (not (member$ ?from ?looked)))
+   then (assert (candidate (goal ?id) (place ?from) (rank 0))))
+  (do-for-all-facts ((?c category) (?k keeps))
+      (and (eq ?c:name ?x) (eq ?c:of ?k:category) (or (eq ?room nil) (eq ?k:room ?room))
+           (not (member$ ?k:place ?looked))
+           (not (any-factp ((?o candidate)) (and (eq ?o:goal ?id) (eq ?o:place ?k:place)))))
+    (assert (candidate (goal ?id) (place ?k:place) (rank 1)))))
+
+(deffunction nearest-candidate (?id ?here)
+  "The place to look at next: the lowest rank, then the shortest way from here."
+  (bind ?best nil) (bind ?rank 0) (bind ?metres 0.0)
+  (do-for-all-facts ((?c candidate)) (eq ?c:goal ?id)
+    (bind ?m (path-length ?here (place-node ?c:place)))
+    (if (or (eq ?best nil) (< ?c:rank ?rank) (and (= ?c:rank ?rank) (< ?m ?metres)))
+     then (bind ?best ?c:place) (bind ?rank ?c:rank) (bind ?metres ?m)))
+  ?best)
 
 ;; ------------------------------------------------------------- going somewhere, leg by leg
 (deftemplate going (slot goal) (slot to) (multislot legs))
@@ -195,6 +248,16 @@
   (modify ?g (phase fetching))
   (assert (going (goal ?id) (to (place-node ?where)))))
 
+(defrule told-where "the command says where the thing is (FROM) and the robot believes it
+  nowhere: it believes what it was told, and goes there (a wrong word is a failed grasp)"
+  (declare (salience 20))
+  (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o) (from ?from) (phase start))
+  (is (name ?o) (kind object))
+  (not (at (thing ?o)))
+  (test (eq (kind-of ?from) furniture))
+  =>
+  (assert (at (thing ?o) (place ?from))))
+
 (defrule already-holding
   ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o) (phase start))
   (at (thing ?o) (place robot))
@@ -220,8 +283,16 @@
   (modify ?g (phase failed))
   (assert (done (goal ?id) (ok FALSE) (why someone-else-has-it))))
 
-(defrule nowhere-to-fetch
+(defrule search-to-fetch "a thing of the house the robot believes nowhere: search for it first"
   (declare (salience -10))
+  ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o&~robot) (from ?from) (phase start))
+  (is (name ?o) (kind object))
+  =>
+  (modify ?g (phase searching))
+  (start-search ?id ?o ?from))
+
+(defrule nowhere-to-fetch
+  (declare (salience -20))
   ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o&~robot) (phase start))
   =>
   (speak (str-cat "I do not know where the " ?o " " (be ?o) "."))
@@ -269,6 +340,7 @@
   ?a <- (action (seq ?s) (op grasp) (from ?where))
   =>
   (retract ?out ?a)
+  (do-for-all-facts ((?b at)) (and (eq ?b:thing ?o) (eq ?b:place ?where)) (retract ?b))
   (speak (str-cat "The " ?o " " (be ?o) " not at the " ?where "."))
   (if (< ?n 1)
    then (modify ?g (phase start) (tries (+ ?n 1)))
@@ -361,6 +433,134 @@
   =>
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why holding))))
+
+;; ---------------------------------------------------------------- finding: ATTEND to a thing
+;; The robot knows only what it saw. To find a thing it goes to the likely places in turn (the
+;; place it believes the thing at, the place it was told, then the furniture that keeps the
+;; thing's categories, in the room asked about when there is one), nearest first, opens a
+;; closed cabinet, looks (ATTEND), and stops when it sees the thing; when none is left it
+;; says where it looked. A fetch whose thing is believed nowhere searches the same way.
+(defrule find-thing "ATTEND to a thing of the house: find it"
+  (declare (salience 5))
+  ?g <- (goal (id ?id) (primitive ATTEND) (actor robot) (from ?from) (to ?x) (phase start))
+  (is (name ?x) (kind object))
+  =>
+  (modify ?g (phase searching))
+  (start-search ?id ?x ?from))
+
+(defrule find-held "a person, or the robot, holds the thing: nothing to search"
+  (declare (salience 10))
+  ?g <- (goal (id ?id) (primitive ATTEND) (to ?x) (phase searching))
+  ?s <- (search (goal ?id) (thing ?x) (at nil))
+  (at (thing ?x) (place ?holder))
+  (is (name ?holder) (role person))
+  =>
+  (speak (str-cat (if (eq ?holder robot) then (str-cat "I have the " ?x) else (where-is ?x)) "."))
+  (do-for-all-facts ((?c candidate)) (eq ?c:goal ?id) (retract ?c))
+  (retract ?s)
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why found))))
+
+(defrule search-seen "the robot believes the thing somewhere it has not looked in this search
+  (seen before, or on the way): look there first"
+  (declare (salience 15))
+  (goal (id ?id) (phase searching))
+  (search (goal ?id) (thing ?x) (room ?room) (looked $?looked))
+  (at (thing ?x) (place ?p))
+  (test (and (not (member$ ?p ?looked)) (neq (place-node ?p) nil)
+             (or (eq (kind-of ?p) furniture) (eq (kind-of ?p) room))
+             (or (eq ?room nil) (eq ?p ?room)
+                 (any-factp ((?k keeps)) (and (eq ?k:place ?p) (eq ?k:room ?room))))))
+  (not (candidate (goal ?id) (place ?p) (rank 0)))
+  =>
+  (assert (candidate (goal ?id) (place ?p) (rank 0))))
+
+(defrule search-next "go to the nearest place still to look at, the likeliest first"
+  (goal (id ?id) (phase searching))
+  ?s <- (search (goal ?id) (at nil))
+  (candidate (goal ?id))
+  (at (thing robot) (place ?here))
+  (not (going (goal ?id)))
+  (not (action (status pending)))
+  =>
+  (bind ?p (nearest-candidate ?id ?here))
+  (modify ?s (at ?p))
+  (assert (going (goal ?id) (to (place-node ?p)))))
+
+(defrule search-open "the place to look in is a closed cabinet: open it first"
+  (declare (salience 5))
+  (goal (id ?id) (phase searching))
+  (search (goal ?id) (at ?p&~nil))
+  (arrived ?id ?node)
+  (door (of ?p) (state closed))
+  (not (action (status pending)))
+  =>
+  (subtask PROPEL robot ?p robot-hand NIL)
+  (act open ?p robot-hand ?p))
+
+(defrule search-look "ATTEND (ACTOR robot) (OBJECT eyes) (TO place): look at it"
+  ?g <- (goal (id ?id) (phase searching))
+  (search (goal ?id) (at ?p&~nil))
+  ?a <- (arrived ?id ?node)
+  (not (door (of ?p) (state closed)))
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (subtask ATTEND robot eyes NIL ?p)
+  (act look eyes robot ?p)
+  (modify ?g (phase looking-for)))
+
+(defrule search-looked "the look is over: that place is searched"
+  ?g <- (goal (id ?id) (phase looking-for))
+  ?s <- (search (goal ?id) (at ?p&~nil) (looked $?l))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (do-for-all-facts ((?c candidate)) (and (eq ?c:goal ?id) (eq ?c:place ?p)) (retract ?c))
+  (modify ?s (at nil) (looked ?l ?p))
+  (modify ?g (phase searching)))
+
+(defrule search-found "ATTEND: the robot saw the thing where it looked"
+  (declare (salience 20))
+  ?g <- (goal (id ?id) (primitive ATTEND) (phase searching))
+  ?s <- (search (goal ?id) (thing ?x) (at nil) (looked $? ?p $?))
+  (at (thing ?x) (place ?p))
+  (not (action (status pending)))
+  =>
+  (speak (str-cat "I found the " ?x " " (places-said ?p) "."))
+  (do-for-all-facts ((?c candidate)) (eq ?c:goal ?id) (retract ?c))
+  (retract ?s)
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why found))))
+
+(defrule search-found-to-fetch "a fetch: the thing is believed somewhere now: go and take it"
+  (declare (salience 20))
+  ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (phase searching))
+  ?s <- (search (goal ?id) (thing ?x) (at nil))
+  (at (thing ?x) (place ?p&~robot))
+  (test (neq (place-node ?p) nil))
+  (not (is (name ?p) (role person)))
+  (not (action (status pending)))
+  =>
+  (do-for-all-facts ((?c candidate)) (eq ?c:goal ?id) (retract ?c))
+  (modify ?g (phase fetching))
+  (assert (going (goal ?id) (to (place-node ?p)))))
+
+(defrule search-failed "nowhere left to look: say where the robot looked"
+  (declare (salience -5))
+  ?g <- (goal (id ?id) (phase searching))
+  ?s <- (search (goal ?id) (thing ?x) (at nil) (looked $?l))
+  (not (candidate (goal ?id)))
+  (not (going (goal ?id)))
+  (not (action (status pending)))
+  =>
+  (retract ?s)
+  (modify ?g (phase failed))
+  (if (> (length$ ?l) 0)
+   then (speak (str-cat "I looked " (places-said ?l) " and did not find the " ?x "."))
+        (assert (done (goal ?id) (ok FALSE) (why not-found)))
+   else (speak (str-cat "I do not know where to look for the " ?x "."))
+        (assert (done (goal ?id) (ok FALSE) (why unknown-object)))))
 
 ;; ------------------------------------------------------- following, looking, speaking
 (defrule follow-person "go with the father: PTRANS robot robot TO the father's place"

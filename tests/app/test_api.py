@@ -19,9 +19,9 @@ ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = [
     "understood: (ATRANS (ACTOR robot) (OBJECT milk) (FROM NIL) (TO mother))",
     "heard: 8.74 language (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO NIL))",
-    "fused: 10.74 fusion (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM shelf) (TO coffee-table)) "
-    "(FROM from world, TO from pointing)",
-    "replay: 59 events, 33.58 s, ok",
+    "fused: 10.74 fusion (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO coffee-table)) "
+    "(TO from pointing)",  # the robot has not seen the shelf: it searches for the newspaper
+    "replay: 62 events, 51.37 s, ok",
     "world: newspaper at coffee-table in the living-room",
 ]
 
@@ -90,7 +90,8 @@ def test_understand_reads_words_in_a_scripts_context_without_the_physics() -> No
 
 def test_a_question_in_the_initial_state_is_answered_and_nothing_moves(house: vr.House) -> None:
     (reply,) = house.ask("where is the newspaper", speaker="mother")
-    assert reply.answered and "(LOC (OBJECT newspaper) (AT shelf))" in reply.lines()[0]
+    # answered from the robot's beliefs: from the bedroom it has not seen the living room's shelf
+    assert reply.answered and reply.lines()[0] == "I do not know where the newspaper is  [unknown]"
     (nonsense,) = house.ask("blah blah")
     assert not nonsense.answered and nonsense.lines()[0].startswith("(not a question I understand) (SPEAK")
 

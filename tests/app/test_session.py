@@ -30,7 +30,7 @@ def test_breakfast_picks_milk_activates_the_script_and_hands_over(breakfast) -> 
     fused = lines(breakfast, "fusion")
     assert fused == [
         "5.24 fusion (PTRANS (ACTOR robot) (OBJECT robot) (FROM bedroom) (TO kitchen)) (FROM from world)",
-        "7.29 fusion (ATRANS (ACTOR robot) (OBJECT milk) (FROM fridge) (TO mother)) (FROM from world)",
+        "7.29 fusion (ATRANS (ACTOR robot) (OBJECT milk) (FROM NIL) (TO mother))",  # unseen in the shut fridge
         "26.00 fusion (ATRANS (ACTOR robot) (OBJECT bread) (FROM counter) (TO mother)) (FROM from world)"]
     goal = [e for e in breakfast.events if e.data.get("goal") and e.source == "script"]
     assert str(goal[-1].cd) == "(PTRANS (ACTOR robot) (OBJECT food) (FROM kitchen) (TO dining-table))"
@@ -39,15 +39,15 @@ def test_breakfast_picks_milk_activates_the_script_and_hands_over(breakfast) -> 
 def test_put_that_there_fills_to_from_pointing(house: House) -> None:
     session = house.replay("put-that-there")
     assert lines(session, "fusion")[-1].endswith(
-        "fusion (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM shelf) (TO coffee-table)) "
-        "(FROM from world, TO from pointing)")
+        "fusion (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO coffee-table)) "
+        "(TO from pointing)")  # FROM: the robot has not seen the shelf
 
 
 def test_ask_answers_from_world_and_script(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["ask", "--trajectory", "breakfast-mother", "Where is the newspaper?", "Who has the milk?",
                  "What is the mother doing?", "Did the mother use a glass for the milk?"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0].startswith("The newspaper is at the shelf") and out[0].endswith("[world]")
+    assert out[0] == "I do not know where the newspaper is  [unknown]"  # the robot never saw the living room
     assert out[1].startswith("Nobody has the milk; it is at the kitchen-table")
     assert "(DOING (ACTOR mother) (SCRIPT having-breakfast)" in out[2]
     assert out[3].startswith("Yes (I saw it)") and out[3].endswith("[observed]")
@@ -91,8 +91,8 @@ def test_questions_in_speech_records_are_answered_in_the_stream(house: House) ->
     session = house.replay("questions-father")
     answers = [(str(e.cd) if e.cd else "", e.text, e.data["basis"]) for e in session.events if e.source == "answer"]
     assert answers == [
-        ("(LOC (OBJECT keys) (AT shelf))", "The keys are at the shelf, in the living-room", "world"),
-        ("", "Nobody has the milk; it is at the fridge", "world"),
+        ("", "I do not know where the keys are", "unknown"),  # the robot has not seen the shelf
+        ("", "Nobody has the milk", "world"),
         ("", "I do not know what the mother is doing", "unknown")]
     chosen = [e.text for e in session.events if e.source == "language" and e.text.startswith("chose")]
     assert chosen[0] == "chose 'robot where are my keys'"  # "my cheese" names nothing in the house

@@ -85,7 +85,9 @@ def test_closed_fridge_is_opened_before_taking_the_milk(robot: Robot) -> None:
     events = run(robot, "(ATRANS (ACTOR robot) (OBJECT milk) (TO mother))")
     cds = planned(events)
     opened = cds.index("(PROPEL (ACTOR robot) (OBJECT fridge) (FROM robot-hand) (TO NIL))")
-    assert cds[opened + 1] == "(GRASP (ACTOR robot) (OBJECT milk) (FROM fridge) (TO robot-hand))"
+    # not seen through the shut door: opened, looked in, then taken
+    assert cds[opened + 1:opened + 3] == ["(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO fridge))",
+                                          "(GRASP (ACTOR robot) (OBJECT milk) (FROM fridge) (TO robot-hand))"]
     assert robot.body.sim.door_angles()["fridge"] > 0.6  # the door really swung (against the base)
     assert robot.body.world().holder("milk") == "mother"
 
@@ -101,9 +103,10 @@ def test_put_the_newspaper_on_the_coffee_table(robot: Robot) -> None:
 
 
 def test_not_where_believed_is_said_and_replanned(robot: Robot) -> None:
-    """Someone moved the newspaper to the coffee table; the model still says the shelf."""
+    """The robot was told the newspaper is on the shelf; someone moved it to the coffee
+    table. Coming into the living room the robot sees it there and goes there instead."""
     sim = robot.body.sim
-    robot.submit(parse("(ATRANS (ACTOR robot) (OBJECT newspaper) (TO father))"), sim.t)
+    robot.submit(parse("(ATRANS (ACTOR robot) (OBJECT newspaper) (FROM shelf) (TO father))"), sim.t)
     events = robot.advance(sim.t, 0.0)
     table = robot.body.scene.boxes["coffee-table"]
     sim.move_object("newspaper", ((table.lo[0] + table.hi[0]) / 2, (table.lo[1] + table.hi[1]) / 2, table.hi[2] + 0.05))
@@ -140,6 +143,11 @@ def test_nobody_to_give_to_is_said(robot: Robot) -> None:
 
 
 def test_where_is_answered_from_the_world_model(robot: Robot) -> None:
+    """From the robot's beliefs: unknown until it has seen the shelf."""
+    events = run(robot, "(LOC (OBJECT newspaper) (AT ?))")
+    assert [e.text for e in events if e.source == "say"] == ["I do not know where the newspaper is."]
+    robot.body.sim.set_robot(*robot.body.scene.places["shelf"].xy, np.pi / 2)  # at the shelf, facing it
+    robot.body.world()
     events = run(robot, "(LOC (OBJECT newspaper) (AT ?))")
     assert [e.text for e in events if e.source == "say"] == ["The newspaper is at the shelf, in the living-room."]
 
@@ -155,7 +163,7 @@ def test_say_prints_the_whole_loop(capsys: pytest.CaptureFixture[str]) -> None:
     assert out[1] == "0.00 language (ATRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO father))"
     assert any(line.endswith("say (SPEAK (ACTOR robot) (OBJECT \"Here is the newspaper.\")) Here is the newspaper.")
                for line in out)
-    assert out[-1].endswith("world (LOC (OBJECT spoon) (AT kitchen-table))")
+    assert out[-1].endswith("world (LOC (OBJECT robot) (AT sofa))")  # sorted; the kitchen's things unseen
     assert any(line.endswith("world (POSSESS (OBJECT father) (VALUE newspaper))") for line in out)
 
 
@@ -214,7 +222,7 @@ def test_say_exits_0_for_a_question_answered_and_1_for_words_not_understood(caps
     from virbot_vr.cli import main
 
     assert main(["say", "where is the newspaper"]) == 0
-    assert "answer (LOC (OBJECT newspaper) (AT shelf))" in capsys.readouterr().out
+    assert "answer I do not know where the newspaper is" in capsys.readouterr().out  # not seen yet
     assert main(["say", "blah blah"]) == 1
 
 

@@ -14,15 +14,17 @@ from dataclasses import dataclass, field
 import networkx as nx
 import numpy as np
 
+from ..core.beliefs import Beliefs, How
 from ..core.cd import CD, Quote
 from ..core.events import Event
 from ..core.geometry import Point, min_jerk
 from ..core.vocabulary import Vocabulary
-from ..core.world import WorldState, resolve
+from ..core.world import WorldState
 from ..house.model import Box3
 from ..house.scene import Scene
 from ..house.sim import Sim
 from ..mind.planner import Execution, Outcome, Planner, Status
+from .eyes import View, in_view
 
 SPEED = 0.6
 """Base speed, metres per second (a service robot indoors)."""
@@ -162,8 +164,9 @@ class SimBody:
         """Person -> the place node where they are (the user's is kept up to date by the replay)."""
         self.doing: _Doing | None = None
         self.floor = floor if floor is not None else FloorMap(sim.scene)
-        self._known: dict[str, str] | None = None
-        self._open: set[str] = set()
+        self.view = View.of(sim.scene)
+        self.beliefs = Beliefs()
+        """What the robot believes; :meth:`world` brings it up to date."""
 
     # -- what the simulation shows
     def _truth(self) -> tuple[dict[str, str], frozenset[str]]:
@@ -184,37 +187,47 @@ class SimBody:
         return at, opened
 
     def world(self) -> WorldState:
-        """The robot's world model: what it knew, corrected by what it can see now (the room
-        it stands in, not inside closed cabinets) and by what it did itself."""
-        scene = self.scene
+        """The robot's world model: its beliefs (what its camera saw, when; what it did
+        itself; what the VR system saw the user do), brought up to date with what the camera
+        sees now. It starts knowing only what it sees from where it stands."""
+        self.beliefs = self._glance(self.beliefs)
+        return self.beliefs.world(self.scene.room_of, {"robot": self.place, **self.people}, self.scene.objects)
+
+    def _glance(self, b: Beliefs) -> Beliefs:
+        """``b`` with what the robot sees now and what it did since."""
+        sim, t = self.sim, self.sim.t
         truth, opened = self._truth()
-        if self._known is None:  # the robot starts knowing the house as it was left
-            self._known, self._open = dict(truth), set(opened)
-        here = scene.room_at(*self.sim.robot_pose.p[:2])
+        cabinets = {n for n, f in self.scene.furniture.items() if f.kind.door is not None}
         for name, place in truth.items():
-            room = self._room(place)
-            hidden = place in scene.furniture and scene.furniture[place].kind.door is not None \
-                and place not in opened
-            if place in ("robot", *self.sim.given.values()) or (room == here and not hidden):
-                self._known[name] = place
-        for cabinet in scene.furniture:
-            if scene.furniture[cabinet].room == here and scene.furniture[cabinet].kind.door is not None:
-                (self._open.add if cabinet in opened else self._open.discard)(cabinet)
-        at = dict(self._known)
-        at["robot"] = self.place
-        at.update(self.people)
-        return WorldState(at=at, room_of=scene.room_of, agents=frozenset({"robot", *self.people}),
-                          open=frozenset(self._open))
+            if place == "robot" or (name in sim.given and place == sim.given[name]):
+                b = b.saw(name, place, t, How.DONE)
+            elif b.where(name) == "robot":  # put down: it knows where
+                b = b.saw(name, place, t, How.DONE)
+        for name, place in in_view(sim, self.view, truth, frozenset(cabinets - opened)).items():
+            b = b.saw(name, place, t)
+        here = self.scene.room_at(*sim.robot_pose.p[:2])
+        for cabinet in sorted(cabinets):
+            if self.scene.furniture[cabinet].room == here:
+                b = b.door(cabinet, cabinet in opened, t)
+        return b
+
+    def looked_at(self, place: str) -> None:
+        """An ATTEND at ``place`` ended: what was believed there and is not in view now is
+        not there (its place is unknown again)."""
+        truth, opened = self._truth()
+        hidden = frozenset(n for n, f in self.scene.furniture.items() if f.kind.door is not None) - opened
+        seen = in_view(self.sim, self.view, truth, hidden)
+        if place in hidden:
+            return
+        for name, s in sorted(self.beliefs.at.items()):
+            if s.place == place and name not in seen:
+                self.beliefs = self.beliefs.forget(name)
 
     def notice(self, thing: str) -> None:
         """The VR system saw the user act on ``thing``: the model learns where it is now."""
         truth, _ = self._truth()
-        if self._known is not None and thing in truth:
-            self._known[thing] = truth[thing]
-
-    def _room(self, place: str) -> str:
-        """The room of a furniture item, room or person ("" for the robot's hand)."""
-        return resolve(place, self.scene.room_of, self.people) or ""
+        if thing in truth:
+            self.beliefs = self.beliefs.saw(thing, truth[thing], self.sim.t, How.PERCEIVED)
 
     # -- doing things
     def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
@@ -264,8 +277,9 @@ class SimBody:
             return None
         if d.op == "look":
             target = self._point_of(d.to)
-            if target is not None:
-                self._turn_towards(target, dt)
+            if target is not None and not self._turn_towards(target, dt):
+                d.elapsed = 0.0  # still turning: the look's own second starts once it faces the target
+                return None
         if d.elapsed < DURATION.get(d.op, 1.0):
             if d.op == "open":
                 share = d.elapsed / DURATION["open"]
@@ -277,9 +291,14 @@ class SimBody:
     def _finish(self, d: _Doing) -> Outcome:
         sim = self.sim
         if d.op == "grasp":
-            if self.scene.support_at(sim.object_pose(d.obj).p) != d.from_ and d.obj not in sim.given:
+            if (self.scene.support_at(sim.object_pose(d.obj).p) != d.from_ and d.obj not in sim.given) \
+                    or not sim.robot_take(d.obj, REACH):
+                if self.beliefs.where(d.obj) == d.from_:  # the hand found nothing there
+                    self.beliefs = self.beliefs.forget(d.obj)
                 return self._end(Status.NOT_THERE)
-            return self._end(Status.OK if sim.robot_take(d.obj, REACH) else Status.NOT_THERE)
+            return self._end(Status.OK)
+        if d.op == "look":
+            self.looked_at(d.to)
         if d.op == "open":
             sim.set_door(d.obj, self._open_angle(d.obj))
             self._step_back_from(d, 1.0)
@@ -360,12 +379,14 @@ class SimBody:
     def _set(self, xy: np.ndarray, yaw: float) -> None:
         self.sim.set_robot(float(xy[0]), float(xy[1]), yaw)
 
-    def _turn_towards(self, target: np.ndarray, dt: float) -> None:
+    def _turn_towards(self, target: np.ndarray, dt: float) -> bool:
+        """One frame's turn towards ``target``; whether the robot faced it already."""
         here = np.array(self.sim.robot_pose.p[:2])
         heading = math.atan2(target[1] - here[1], target[0] - here[0])
         yaw = self._yaw()
         turn = (heading - yaw + math.pi) % (2 * math.pi) - math.pi
         self._set(here, yaw + math.copysign(min(abs(turn), TURN * dt), turn))
+        return abs(turn) < math.radians(2.0)
 
     def _blocked(self, a: np.ndarray, b: np.ndarray, serves: set[str]) -> bool:
         """Something stands in the base's way along the straight leg from a to b: rays from
@@ -387,10 +408,12 @@ class SimBody:
 
     # -- where things are
     def _point_of(self, name: str) -> np.ndarray | None:
-        if name in self.scene.places:
-            return np.array(self.scene.places[name].xy)
+        """Where to look for ``name``: a furniture item itself (not its stop, where the robot
+        stands), a room's or door's node, a person's place."""
         if name in self.scene.furniture:
             return np.array(self.scene.furniture[name].pose.p[:2])
+        if name in self.scene.places:
+            return np.array(self.scene.places[name].xy)
         if name in self.people and self.people[name] in self.scene.places:
             return np.array(self.scene.places[self.people[name]].xy)
         return None

@@ -8,6 +8,7 @@ each thing's number as a fact, made by :func:`is_plural`).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Collection, Sequence
 from enum import StrEnum
 from typing import TYPE_CHECKING
 
@@ -66,3 +67,32 @@ def where_is(thing: str, world: WorldState) -> str:
     room, held = world.room(thing), world.holder(thing)
     text = f"The {held} has the {thing}" if held else f"The {thing} {be(thing)} at the {place}"
     return text + (f", in the {room}" if room and room != place else "")
+
+
+def places_said(places: Sequence[str], world: WorldState, cabinets: Collection[str],
+                spoken: Callable[[str], str]) -> str:
+    """Places in the order given, as a phrase, each room said once after its furniture: "on
+    the nightstand in the bedroom and in the fridge and on the counter in the kitchen" (in
+    a cabinet, on anything else; a preposition said again only where it changes)."""
+    groups: list[tuple[str, list[str]]] = []
+    for p in places:
+        room = world.room(p) or ""
+        if groups and groups[-1][0] == room:
+            groups[-1][1].append(p)
+        else:
+            groups.append((room, [p]))
+    said = []
+    for room, items in groups:
+        words, last = [], ""
+        for p in items:
+            prep = "in" if p in cabinets or p == room else "on"
+            words.append((f"{prep} " if prep != last else "") + spoken(p))
+            last = prep
+        text = _and(words)
+        said.append(text + (f" in {spoken(room)}" if room and room not in items else ""))
+    return _and(said)
+
+
+def _and(words: Sequence[str]) -> str:
+    """a, b and c."""
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]

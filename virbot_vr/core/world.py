@@ -43,6 +43,13 @@ class WorldState:
     """People and the robot: what they are 'at' is where they stand; things 'at' them are held."""
     open: frozenset[str] = frozenset()
     """Furniture whose door is open."""
+    unseen: frozenset[str] = frozenset()
+    """Things of the house the model has nowhere: the robot has not seen them yet (it knows
+    the household owns them, not where they are; it searches for them)."""
+
+    def exists(self, thing: str) -> bool:
+        """Somewhere in the house: placed by the model, or owned and not seen yet."""
+        return thing in self.at or thing in self.unseen
 
     def where(self, thing: str) -> str | None:
         return self.at.get(thing)
@@ -68,7 +75,7 @@ class WorldState:
         return tuple(sorted(a for a in self.agents if self.at.get(a) == place or self.room(a) == place))
 
     def moved(self, thing: str, to: str) -> WorldState:
-        return replace(self, at=_frozen({**self.at, thing: to}))
+        return replace(self, at=_frozen({**self.at, thing: to}), unseen=self.unseen - {thing})
 
     def apply(self, cd: CD) -> WorldState:
         """The state after a completed act (slots still NIL change nothing)."""

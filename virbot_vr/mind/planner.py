@@ -18,7 +18,7 @@ from typing import Protocol
 import networkx as nx
 
 from ..core.cd import ASK, CD, NIL, Filler, Quote
-from ..core.english import number, where_is
+from ..core.english import number, places_said, where_is
 from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import data_path
@@ -26,11 +26,17 @@ from ..core.vocabulary import USER, Kind, Role, Vocabulary
 from ..core.world import WorldState
 from .rulebase import RuleBase
 
-RULE_FUNCTIONS = ("movements-planner", "place-node", "where-is")
+RULE_FUNCTIONS = ("movements-planner", "place-node", "where-is", "path-length", "places-said")
 """The Python functions the planner's rules may call: the best path, and the place node a
-name stands for (:func:`~virbot_vr.core.world.resolve`, the rules keep no copy of it), and
-the sentence that says where a thing is (:func:`~virbot_vr.core.english.where_is`, the one a
-question's answer says too)."""
+name stands for (:func:`~virbot_vr.core.world.resolve`, the rules keep no copy of it), the
+sentence that says where a thing is (:func:`~virbot_vr.core.english.where_is`, the one a
+question's answer says too), the length of the best path (a search goes to the nearest
+likely place first) and the places searched, as people say them
+(:func:`~virbot_vr.core.english.places_said`)."""
+
+KEEPS = "stores-"
+"""A furniture item's vocabulary category ``stores-C`` says things of category C are kept
+there (an arena's "object class kept there" column; the kitchen's own): where a search looks."""
 
 MAX_ACTIONS = 200
 """A plan longer than this is a rule loop, not a plan."""
@@ -69,6 +75,8 @@ class Status(StrEnum):
     UNKNOWN_OBJECT = "unknown-object"
     SOMEONE_ELSE_HAS_IT = "someone-else-has-it"
     NOT_FOUND = "not-found"
+    FOUND = "found"
+    """A search (ATTEND to a thing) saw it."""
     NO_ANSWER = "no-answer"
     UNKNOWN = "unknown"
     """A where-is question about a thing the model has nowhere."""
@@ -133,8 +141,8 @@ class MovementsPlanner:
             return None
 
 
-TEMPLATES = ("is", "at", "door", "observe", "observe-door", "goal", "outcome", "subtask", "query", "answer",
-             "say", "action", "done")
+TEMPLATES = ("is", "at", "door", "category", "keeps", "observe", "observe-door", "forget", "goal",
+             "outcome", "subtask", "query", "answer", "say", "action", "done")
 """The deftemplates the code asserts and reads: the planner's rule files must define them."""
 
 _READ = ("subtask", "query", "answer", "say", "action", "done")
@@ -158,7 +166,8 @@ class Planner:
         if not files:
             raise VirbotError("no rule files", str(folder or data_path("rules")))
         self.rules = RuleBase(files, {"movements-planner": self._path, "place-node": self._node,
-                                      "where-is": self._where})
+                                      "where-is": self._where, "path-length": self._length,
+                                      "places-said": self._places})
         self.rules.require(TEMPLATES)
         self._count = 0
 
@@ -182,6 +191,25 @@ class Planner:
         """Where the model has ``name``, as a sentence for people (without its full stop)."""
         return where_is(str(name), self.model)
 
+    def _length(self, a: str, b: str) -> float:
+        """Metres along the best path from node ``a`` to node ``b`` (a large number when none)."""
+        path = self.movements.best_global_path(str(a), str(b))
+        if path is None:
+            return 1e9
+        return float(sum(self.movements.graph.edges[u, v]["length"] for u, v in zip(path, path[1:])))
+
+    def _places(self, *places: object) -> str:
+        """The furniture searched (names, or multifields of them), in order, as a phrase: "on
+        the nightstand in the bedroom and in the fridge in the kitchen"."""
+        names = [str(q) for p in places for q in (p if isinstance(p, (tuple, list)) else (p,))]
+        return places_said(names, self.model, self.cabinets, self._spoken)
+
+    def _spoken(self, name: str) -> str:
+        """How people name it ("the coffee table"); a room of an arena's layout without an entry by its words."""
+        if self.vocabulary.kind(name) is not None:
+            return self.vocabulary[name].spoken
+        return f"the {name.replace('-', ' ')}"
+
     def _assert_world(self, world: WorldState) -> None:
         rb = self.rules
         for entry in self.vocabulary:
@@ -194,6 +222,14 @@ class Planner:
             rb.assert_fact("at", thing=thing, place=place)
         for box in sorted(self.cabinets):
             rb.assert_fact("door", of=box, state="open" if box in world.open else "closed")
+        for entry in self.vocabulary.of_kind(Kind.OBJECT):
+            for c in sorted(entry.categories):
+                rb.assert_fact("category", name=entry.name, of=c)
+        for entry in self.vocabulary.of_kind(Kind.FURNITURE):
+            for c in sorted(entry.categories):
+                if c.startswith(KEEPS) and entry.name in self.locate:
+                    rb.assert_fact("keeps", place=entry.name, category=c.removeprefix(KEEPS),
+                                   room=world.room_of.get(entry.name, "nil"))
 
     def start(self, goal: CD, body: Body, t: float = 0.0) -> Execution:
         """Begin carrying out one goal CD (one at a time: the rules hold one plan)."""
@@ -204,6 +240,8 @@ class Planner:
         for thing, place in sorted(after.at.items()):
             if before.at.get(thing) != place:
                 self.rules.assert_fact("observe", thing=thing, place=place)
+        for thing in sorted(set(before.at) - set(after.at)):
+            self.rules.assert_fact("forget", thing=thing)
         for box in sorted(after.open ^ before.open):
             self.rules.assert_fact("observe-door", of=box, state="open" if box in after.open else "closed")
 

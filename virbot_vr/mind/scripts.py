@@ -473,7 +473,8 @@ class _Context:
     language: Language
     world: WorldState | None = None
     """When known, what a reading names must be there: whoever it hands something to or goes
-    with is in the house, the things it names are somewhere in it."""
+    with is in the house, the things it names are somewhere in it (seen there, or owned and
+    not seen yet: the robot searches for those)."""
     speaker: str | None = None
     """When known, a command to bring something to the speaker, or to go to them, that names
     them is something else misheard: people say "me", not their own name ("give the mom the
@@ -504,9 +505,9 @@ class _Context:
                 spoken = vocabulary[v].spoken if kind is not None else v
                 if kind == Kind.PERSON and v not in self.world.agents:
                     return Refusal(f"the {v} is not in the house", f"Sorry, {spoken} is not in the house.")
-                if kind == Kind.OBJECT and self.world.where(v) is None:
+                if kind == Kind.OBJECT and not self.world.exists(v):
                     members = [e.name for e in vocabulary.of_kind(Kind.OBJECT) if vocabulary.in_category(e.name, v)]
-                    if any(self.world.where(m) is not None for m in members):
+                    if any(self.world.exists(m) for m in members):
                         continue  # "bring me a tool": a class, and some tool is here
                     some = "are no" if members else "is no"  # "there are no tools", "there is no pizza"
                     return Refusal(f"there {some} {v} in the house",

@@ -1,0 +1,77 @@
+"""What the robot believes: where it last saw each thing, when, and how it came to know.
+
+The simulation is the truth the body acts in; the planner, the rules, fusion and the
+scripts read this instead. A belief comes from the robot's own camera (``seen``), from what
+it did itself (``done``: it holds the thing, it put it down, it handed it over) or from the
+VR system watching the user act on a thing (``perceived``). What the user says about a place
+("bring the milk from the fridge") is not stored here: the goal's FROM slot carries it, and
+the planner's rules search there first. A value: every update returns a new one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, replace
+from enum import StrEnum
+from types import MappingProxyType
+
+from .world import WorldState
+
+
+class How(StrEnum):
+    """How a belief came about."""
+
+    SEEN = "seen"
+    """In the line of sight of the robot's camera."""
+    DONE = "done"
+    """The robot's own act: held, put down or handed over."""
+    PERCEIVED = "perceived"
+    """The VR system saw the user take, move or use it."""
+
+
+@dataclass(frozen=True)
+class Sighting:
+    """One belief: a thing at a place (or a door open or closed), since when, and why."""
+
+    place: str
+    """A furniture item, a room, or an agent holding the thing ("open"/"closed" for a door)."""
+    t: float
+    """Simulation time the fact was last confirmed, seconds."""
+    how: How
+
+
+@dataclass(frozen=True)
+class Beliefs:
+    """The robot's world model: only what its sensors (and the VR system) told it."""
+
+    at: Mapping[str, Sighting] = field(default_factory=lambda: MappingProxyType({}))
+    """Thing -> where it was last seen."""
+    doors: Mapping[str, Sighting] = field(default_factory=lambda: MappingProxyType({}))
+    """Cabinet -> its door, "open" or "closed", as last seen."""
+
+    def saw(self, thing: str, place: str, t: float, how: How = How.SEEN) -> Beliefs:
+        return replace(self, at=MappingProxyType({**self.at, thing: Sighting(place, t, how)}))
+
+    def forget(self, thing: str) -> Beliefs:
+        """Looked where it was believed and it is not there: its place is unknown again."""
+        if thing not in self.at:
+            return self
+        return replace(self, at=MappingProxyType({k: v for k, v in self.at.items() if k != thing}))
+
+    def door(self, cabinet: str, is_open: bool, t: float) -> Beliefs:
+        state = Sighting("open" if is_open else "closed", t, How.SEEN)
+        return replace(self, doors=MappingProxyType({**self.doors, cabinet: state}))
+
+    def where(self, thing: str) -> str | None:
+        s = self.at.get(thing)
+        return s.place if s else None
+
+    def world(self, room_of: Mapping[str, str], agents: Mapping[str, str], things: Iterable[str]) -> WorldState:
+        """As a :class:`WorldState` for the planner and the interface: the believed places,
+        ``agents`` (name -> where they stand) as given, and each of ``things`` (what the
+        house holds) believed nowhere listed as unseen, so a command may still name it."""
+        at = {k: v.place for k, v in self.at.items()}
+        at.update(agents)
+        opened = frozenset(k for k, v in self.doors.items() if v.place == "open")
+        return WorldState(at=MappingProxyType(at), room_of=room_of, agents=frozenset(agents), open=opened,
+                          unseen=frozenset(t for t in things if t not in at))
