@@ -181,6 +181,9 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
     ("My grandma is visiting this weekend and she gets shy around gadgets, so could you bring me the hammer "
      "from the workbench?", "(ATRANS (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO user))"),  # a story around it
+    ("On the tool rack, once you've picked up the hammer from the workbench, put it.",  # goal first
+     "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
+     " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
     ("Execute a grasp of the hammer at the workbench, then deposit the payload on the tool rack.",  # jargon
      "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),

@@ -71,6 +71,9 @@ def revise(toks: list[Token], ws: Sequence[str], said: frozenset[str], vocabular
     which). ``said``: the sentence's words, as a set."""
     out = toks
     kinds = [t.kind for t in out]
+    if "prior" in kinds:
+        out = _done_first(out)
+        kinds = [t.kind for t in out]
     if "sentence" in kinds and "verb" in kinds:
         out = _fragments(out, ws)
         kinds = [t.kind for t in out]
@@ -105,6 +108,30 @@ def revise(toks: list[Token], ws: Sequence[str], said: frozenset[str], vocabular
         tos = [k for k, t in enumerate(out) if t.kind == "goal" and t.value == "to"]
         if tos:
             out = _spans(out, tos, vocabulary)
+    return out
+
+
+def _done_first(toks: list[Token]) -> list[Token]:
+    """Goal first, then what comes before: "On the dinner table, once you've picked up the
+    bowl from the dishwasher, put it." is the pick-up, then the put on the dinner table (the
+    clause after "once you've" is done first; the words before it, with no verb of their own,
+    belong to the last verb). Where a verb comes before "after you've", the order stays."""
+    out: list[Token] = []
+    start = 0
+    ends = [k for k, t in enumerate(toks) if t.kind == "sentence"] + [len(toks)]
+    for end in ends:
+        sentence = toks[start:end]
+        p = next((k for k, t in enumerate(sentence) if t.kind == "prior"), None)
+        if p is not None and not any(t.kind == "verb" for t in sentence[:p]):
+            rest = sentence[p + 1:]
+            last = max((k for k, t in enumerate(rest) if t.kind == "verb"), default=0)
+            if last:
+                then = Token("clause", "and", rest[last].start, rest[last].start)
+                sentence = [*rest[:last], then, *rest[last:], *sentence[:p]]
+        out += [t for t in sentence if t.kind != "prior"]
+        if end < len(toks):
+            out.append(toks[end])
+        start = end + 1
     return out
 
 

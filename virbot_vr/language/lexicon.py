@@ -37,7 +37,7 @@ DESCRIBING = ("gesture", "pose", "colour", "garment", "info", "compare", "talk")
 _DESCRIBE_LISTS = ("heads", "at", "wearing", "any_object")
 """[describe] lists of words that are properties of words, not tokens of their own."""
 _WORD_LISTS = ("ignore", *PREPOSITIONS, *DEICTICS, "speaker", "robot", "clause", "anaphoric",
-               "yes_no", "determiners", "negation", "correction", "hesitation")
+               "yes_no", "determiners", "negation", "correction", "hesitation", "prior")
 
 
 @dataclass(frozen=True)
