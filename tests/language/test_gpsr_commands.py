@@ -184,6 +184,15 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("On the tool rack, once you've picked up the hammer from the workbench, put it.",  # goal first
      "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
+    ("Mateo, garage. Meet. Follow him, study.",  # a person described stays described
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (NAME mateo) (AT garage))))"
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO study) (INSTRUMENT (PTRANS (ACTOR (PERSON (NAME mateo) (AT garage))))))"),
+    ("Accompany Itzel from the patio to the study.", "(PTRANS (ACTOR robot) (OBJECT itzel) (FROM patio) (TO study))"),
+    ("Accompany Itzel to the study.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO study) (INSTRUMENT (PTRANS (ACTOR itzel))))"),
+    ("Pick up the hammer. It's on the workbench. Put it on the tool rack.",  # from there once
+     "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
+     " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
     ("Execute a grasp of the hammer at the workbench, then deposit the payload on the tool rack.",  # jargon
      "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),

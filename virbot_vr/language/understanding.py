@@ -115,6 +115,33 @@ def _asked_then_done(cds: list[CD]) -> list[CD]:
     return [cd for cd in out if not (cd.primitive == "LOC" and cd.get("AT") == "?" and cd.get("OBJECT") in looked)]
 
 
+def _named_as_described(cds: list[CD]) -> list[CD]:
+    """"Carlos, kitchen. Meet. Follow him.": once a clause has described a named person
+    (Carlos in the kitchen), a later act on the bare name is on that person."""
+    known: dict[Filler, CD] = {}
+    out = []
+    for cd in cds:
+        if known:
+            cd = _described_in(cd, known)
+        for _, v in cd.slots:
+            for person in (v, v.get("ACTOR") if isinstance(v, CD) else None):
+                if isinstance(person, CD) and person.primitive == "PERSON" and person.get("NAME") != NIL:
+                    known[person.get("NAME")] = person
+        out.append(cd)
+    return out
+
+
+def _described_in(cd: CD, known: dict[Filler, CD]) -> CD:
+    slots = []
+    for name, v in cd.slots:
+        if isinstance(v, str) and v in known and name != "NAME":
+            v = known[v]
+        elif isinstance(v, CD) and v.primitive != "PERSON" and v.primitive != "ANSWER":
+            v = _described_in(v, known)  # (INSTRUMENT (PTRANS (ACTOR carlos)))
+        slots.append((name, v))
+    return CD(cd.primitive, tuple(slots))
+
+
 @dataclass
 class _Ways:
     """The ways people were said to go, and the clauses that said so."""
@@ -263,7 +290,7 @@ class Language(ClauseReader):
                     if isinstance(obj, str) and self.vocabulary.kind(obj) == Kind.OBJECT:
                         last_object = obj
                         break
-        cds = _asked_then_done(ways.followed(cds) if ways is not None else cds)
+        cds = _named_as_described(_asked_then_done(ways.followed(cds) if ways is not None else cds))
         if "sentence" in kinds:
             cds = self._from_where_said(toks, cds)
         if ignored and not any(t.kind == "thing_deictic" and t.value != "one" for t in toks) and any(
@@ -329,9 +356,15 @@ class Language(ClauseReader):
             sentence = []
         if not placed:
             return cds
-        return [cd.with_slot("FROM", placed[o]) if cd.primitive in ("ATRANS", "GRASP", "PTRANS")
-                and isinstance(o := cd.get("OBJECT"), str) and o in placed and cd.get("FROM") == NIL
-                and cd.get("TO") != placed[o] else cd for cd in cds]
+        out = []
+        for cd in cds:  # the first act on the thing takes it from there; later ones move it on
+            o = cd.get("OBJECT")
+            if cd.primitive in ("ATRANS", "GRASP", "PTRANS") and isinstance(o, str) and o in placed:
+                if cd.get("FROM") == NIL and cd.get("TO") != placed[o]:
+                    cd = cd.with_slot("FROM", placed[o])
+                del placed[o]
+            out.append(cd)
+        return out
 
     @staticmethod
     def _taken_from(last: CD, cd: CD, took: bool) -> bool:
