@@ -186,7 +186,8 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
     ("Mateo, garage. Meet. Follow him, study.",  # a person described stays described
      "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (NAME mateo) (AT garage))))"
-     "(PTRANS (ACTOR robot) (OBJECT robot) (TO study) (INSTRUMENT (PTRANS (ACTOR (PERSON (NAME mateo) (AT garage))))))"),
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO study)"
+     " (INSTRUMENT (PTRANS (ACTOR (PERSON (NAME mateo) (AT garage))))))"),
     ("Accompany Itzel from the patio to the study.", "(PTRANS (ACTOR robot) (OBJECT itzel) (FROM patio) (TO study))"),
     ("Accompany Itzel to the study.",
      "(PTRANS (ACTOR robot) (OBJECT robot) (TO study) (INSTRUMENT (PTRANS (ACTOR itzel))))"),
