@@ -194,6 +194,10 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("Pick up the hammer. It's on the workbench. Put it on the tool rack.",  # from there once
      "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
+    ("Itzel needs to get to the study. She's at the patio. Guide her.",  # where she wants to go
+     "(PTRANS (ACTOR robot) (OBJECT (PERSON (NAME itzel) (AT patio))) (TO study))"),
+    ("Mateo was cooking all day and now he is resting in the garage. Bring him the hammer from the workbench.",
+     "(ATRANS (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO (PERSON (NAME mateo) (AT garage))))"),
     ("Execute a grasp of the hammer at the workbench, then deposit the payload on the tool rack.",  # jargon
      "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
@@ -204,6 +208,7 @@ def test_what_people_say_around_a_command_is_undone(language: Language, command:
 
 def test_a_remark_does_not_hide_a_thing_nobody_knows(language: Language) -> None:
     assert language.read("bring me the pizza, I'm hungry").say == "Sorry, I do not know what 'pizza' is."
+    assert language.read("How many pillows are on the sideboard?").say == "Sorry, I do not know what 'pillows' is."
     assert language.read("bring me the hammer and the pizza").say == "Sorry, I do not know what 'pizza' is."
 
 

@@ -368,7 +368,9 @@ def _modifiers(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexico
     d = lexicon.describe
     while k < len(toks):
         j = k
-        while j < len(toks) and (_said(toks[j], ws) in _CONNECT or toks[j].kind == "ignore"):
+        while j < len(toks) and (_said(toks[j], ws) in _CONNECT or toks[j].kind == "ignore" or (
+                toks[j].kind == "unknown" and j > k and ws[toks[j].start].endswith("ing")
+                and _said(toks[j - 1], ws) in COPULAS)):  # "she is resting in the bedroom"
             named = named and _said(toks[j], ws) not in _RELATIVE and _said(toks[j], ws) not in COPULAS
             j += 1
         if j >= len(toks):

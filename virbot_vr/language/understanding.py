@@ -85,6 +85,8 @@ def normalise(text: str) -> list[str]:
 
 _PAST = frozenset({"came", "went", "gone", "got", "ran", "left", "arrived", "walked"})
 """Go words that tell what someone did, not what the robot is to do ("Kevin just came home")."""
+_WISHING = frozenset({"needs", "wants", "wishes", "has", "would", "likes", "hopes"})
+"""Words that say where someone wants to go ("Robin needs to get to the kitchen")."""
 _SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count"})
 """Words of a "tell me what it is", "tell me the number" that only ask for the answer found."""
 
@@ -113,6 +115,13 @@ def _asked_then_done(cds: list[CD]) -> list[CD]:
     if not looked:
         return out
     return [cd for cd in out if not (cd.primitive == "LOC" and cd.get("AT") == "?" and cd.get("OBJECT") in looked)]
+
+
+def _counts_nothing(cd: CD) -> bool:
+    """A count said with nothing to count (an answer of how many, of nothing)."""
+    answer = cd.get("OBJECT")
+    return cd.primitive == "SPEAK" and isinstance(answer, CD) and answer.primitive == "ANSWER" \
+        and answer.get("QUESTION") == "count" and answer.get("OF") == NIL
 
 
 def _named_as_described(cds: list[CD]) -> list[CD]:
@@ -157,6 +166,11 @@ class _Ways:
         for cd in cds:
             how = cd.get("INSTRUMENT")
             who = how.get("ACTOR") if isinstance(how, CD) and cd.primitive == "PTRANS" else None
+            guided = cd.get("OBJECT") if cd.primitive == "PTRANS" and how == NIL else None
+            if isinstance(guided, CD) and guided not in self.of and guided.primitive == "PERSON":
+                guided = guided.get("NAME")
+            if guided is not None and guided in self.of and cd.get("TO") == NIL:
+                cd = cd.with_slot("TO", self.of[guided][1] or NIL)  # "He wants to go to R. Lead him."
             if who is not None and who in self.of:
                 source, goal = self.of[who]
                 if source and cd.get("FROM") == NIL:
@@ -298,6 +312,11 @@ class Language(ClauseReader):
             word = ignored[-1]  # "bring me one cup of tea": the thing to bring is the word nobody here knows
             return Reading(hypothesis, (), f"{word!r} names nothing in the house", ignored,
                            f"Sorry, I do not know what '{word}' is.")
+        if ignored and "many" in ws and any(_counts_nothing(cd) for cd in cds):
+            # "how many pillows are on the couch": what is counted is the word nobody here knows
+            word = next((w for w in ws[ws.index("many") + 1:] if w in ignored), ignored[0])
+            return Reading(hypothesis, (), f"{word!r} names nothing in the house", ignored,
+                           f"Sorry, I do not know what '{word}' is.")
         return Reading(hypothesis, tuple(cds), "", ignored)
 
     def _ways(self, clauses: list[list[Token]], introduced: list[Token], ws: list[str], speaker: str) -> _Ways:
@@ -316,8 +335,8 @@ class Language(ClauseReader):
                 continue
             if verb_at is not None:  # "Robin is going", "Robin goes": said of her, not told to her
                 said = ws[part[0].end:part[verb_at].end]
-                if not (COPULAS.intersection(said) or said[-1].endswith(("s", "ing", "ed"))
-                        or said[-1] in _PAST):
+                if not (COPULAS.intersection(said) or _WISHING.intersection(said)
+                        or said[-1].endswith(("s", "ing", "ed")) or said[-1] in _PAST):
                     continue
                 ways.said.append(part)
             source = goal = None
