@@ -142,13 +142,16 @@ def _named_as_described(cds: list[CD]) -> list[CD]:
 
 def _described_in(cd: CD, known: dict[Filler, CD]) -> CD:
     slots = []
+    changed = False
     for name, v in cd.slots:
+        w = v
         if isinstance(v, str) and v in known and name != "NAME":
-            v = known[v]
+            w = known[v]
         elif isinstance(v, CD) and v.primitive != "PERSON" and v.primitive != "ANSWER":
-            v = _described_in(v, known)  # (INSTRUMENT (PTRANS (ACTOR carlos)))
-        slots.append((name, v))
-    return CD(cd.primitive, tuple(slots))
+            w = _described_in(v, known)  # (INSTRUMENT (PTRANS (ACTOR carlos)))
+        changed = changed or w is not v
+        slots.append((name, w))
+    return CD(cd.primitive, tuple(slots)) if changed else cd
 
 
 @dataclass
@@ -200,8 +203,17 @@ class Language(ClauseReader):
     def tokens(self, ws: Sequence[str]) -> list[Token]:
         trie, out, i, end = self.lexicon.trie, [], 0, len(ws)
         while i < end:
-            node, j, best, stop = trie, i, None, i + 1
-            while j < end:  # the longest phrase of the table starting at i
+            w = ws[i]
+            step = trie.get(w)
+            if step is None:
+                if w.endswith("'s") and (step := trie.get(w[:-2])) and step[0] and step[0][0] == "entity":
+                    out.append(Token(step[0][0], step[0][1], i, i + 1))  # "Emiliano's quiz": Emiliano
+                else:
+                    out.append(Token("sentence" if w == SENTENCE else "unknown", w, i, i + 1))
+                i += 1
+                continue
+            best, stop, node, j = step[0], i + 1, step[1], i + 1
+            while node and j < end:  # the longest phrase of the table starting at i
                 step = node.get(ws[j])
                 if step is None:
                     break
@@ -209,13 +221,11 @@ class Language(ClauseReader):
                 if step[0] is not None:
                     best, stop = step[0], j
                 node = step[1]
-            if best is None and ws[i].endswith("'s") and (step := trie.get(ws[i][:-2])) and step[0] \
-                    and step[0][0] == "entity":
-                best = step[0]  # "Emiliano's quiz": Emiliano
-            if best is not None:
-                out.append(Token(best[0], best[1], i, stop))
+            if best is None:
+                out.append(Token("unknown", w, i, i + 1))
+                stop = i + 1
             else:
-                out.append(Token("sentence" if ws[i] == SENTENCE else "unknown", ws[i], i, i + 1))
+                out.append(Token(best[0], best[1], i, stop))
             i = stop
         return out
 
@@ -267,6 +277,7 @@ class Language(ClauseReader):
         ways = self._ways(clauses, introduced, ws, speaker) \
             if introduced or any(part[0].kind != "verb" for part in clauses) else None
         took = False  # the last clause's verb can take things (take, get): its PTRANS may be a GRASP
+        named = False  # a person was named or described: a later bare name may be that person
         for clause in clauses:
             if clause in negated or (ways is not None and clause in ways.said):  # "I cannot find Susan": said
                 continue
@@ -297,6 +308,7 @@ class Language(ClauseReader):
             for t in clause:
                 if t.kind == "described" or (t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.PERSON):
                     listener = self._person(t, speaker) or listener
+                    named = True
             for cd in got:
                 # What "it" means next: the thing moved or grasped, or the thing looked for
                 # ("look for the cloth and deliver it to me": ATTEND's TO).
@@ -304,7 +316,9 @@ class Language(ClauseReader):
                     if isinstance(obj, str) and self.vocabulary.kind(obj) == Kind.OBJECT:
                         last_object = obj
                         break
-        cds = _named_as_described(_asked_then_done(ways.followed(cds) if ways is not None else cds))
+        cds = _asked_then_done(ways.followed(cds) if ways is not None else cds)
+        if named and len(cds) > 1:
+            cds = _named_as_described(cds)
         if "sentence" in kinds:
             cds = self._from_where_said(toks, cds)
         if ignored and not any(t.kind == "thing_deictic" and t.value != "one" for t in toks) and any(
