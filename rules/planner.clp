@@ -35,8 +35,10 @@
   (slot place) (slot category) (slot room))
 
 ;; ------------------------------------------------------------------------------ the goal
-(deftemplate goal
+(deftemplate goal "a goal CD's slots; question and of are those of an (ANSWER (QUESTION q) (OF x))
+  the robot is to find out and say; a person described, not named, is a description's id"
   (slot id) (slot primitive) (slot actor) (slot object) (slot from) (slot to)
+  (slot question (default nil)) (slot of (default nil))
   (slot phase (default start)) (slot tries (default 0)))
 
 ;; ------------------------------------------------------------------------------ outputs
@@ -45,7 +47,7 @@
 (deftemplate subtask (slot seq) (slot primitive) (slot actor) (slot object) (slot from) (slot to))
 (deftemplate query (slot seq) (slot from) (slot to))
 (deftemplate answer (slot seq) (multislot places))
-(deftemplate say (slot seq) (slot text))
+(deftemplate say "words the robot says, to a person (nil: to whoever hears)" (slot seq) (slot text) (slot to (default nil)))
 (deftemplate action (slot seq) (slot op) (slot object) (slot from) (slot to) (slot status (default pending)))
 (deftemplate outcome (slot seq) (slot ok) (slot why))
 (deftemplate done (slot goal) (slot ok) (slot why))
@@ -92,6 +94,9 @@
 
 (deffunction speak (?text)
   (assert (say (seq (next-seq)) (text ?text))))
+
+(deffunction speak-to (?text ?who)
+  (assert (say (seq (next-seq)) (text ?text) (to ?who))))
 
 (deffunction be (?thing) "is or are, by the thing's number: the eggs are, the glass is"
   (bind ?known (find-fact ((?i is)) (eq ?i:name ?thing)))
@@ -586,22 +591,6 @@
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why looked))))
 
-(defrule tell "SPEAK: say the message to the person"
-  ?g <- (goal (id ?id) (primitive SPEAK) (actor robot) (object ?text) (to ?who) (phase start))
-  (test (neq ?text (sym-cat "?")))
-  =>
-  (speak ?text)
-  (modify ?g (phase finished))
-  (assert (done (goal ?id) (ok TRUE) (why said))))
-
-(defrule tell-what "SPEAK (OBJECT ?): an answer the command asks for (how many, which) that no rule works out"
-  ?g <- (goal (id ?id) (primitive SPEAK) (actor robot) (object ?text) (phase start))
-  (test (eq ?text (sym-cat "?")))
-  =>
-  (speak "I do not know the answer to that.")
-  (modify ?g (phase failed))
-  (assert (done (goal ?id) (ok FALSE) (why no-answer))))
-
 ;; ------------------------------------------------------------------------------ questions
 (defrule where-is "LOC (OBJECT x) (AT ?): answered from the world model"
   ?g <- (goal (id ?id) (primitive LOC) (object ?x) (phase start))
@@ -618,3 +607,254 @@
   (speak (str-cat (where-is ?x) "."))
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok FALSE) (why unknown))))
+
+;; ------------------------------------------------------------- people: who is meant
+;; A person named is known where they are (the VR system tracks people); what they look like
+;; the robot knows only from its camera (the looks facts). A person described, not named
+;; ("the waving person in the office"), is the person the robot has seen who fits; when it
+;; has seen nobody who does, it goes to the room they are said to be in, looks round, and
+;; takes the first who fits, or says it did not find them.
+(deftemplate description "a person described (PERSON (GESTURE waving) (AT office)), by the id a
+  goal's slot holds; nil where the command says nothing"
+  (slot id) (slot name (default nil)) (slot pose (default nil)) (slot gesture (default nil))
+  (slot colour (default nil)) (slot garment (default nil)) (slot at (default nil)))
+(deftemplate looks "how the robot's camera saw a person (none where there is nothing to say)"
+  (slot person) (slot pose) (slot gesture) (slot colour) (slot garment))
+(deftemplate observe-looks "the camera saw a person anew: replaces the old looks"
+  (slot person) (slot pose) (slot gesture) (slot colour) (slot garment))
+(deftemplate seek "a goal's described person the robot has not seen: it goes to look for them"
+  (slot goal) (slot description) (slot slot) (slot state (default going)))
+(deftemplate message "what the robot is to say, worked out: said when it is with the person"
+  (slot goal) (slot text))
+
+(defrule observed-looks
+  (declare (salience 100))
+  ?o <- (observe-looks (person ?p) (pose ?po) (gesture ?ge) (colour ?c) (garment ?ga))
+  =>
+  (do-for-all-facts ((?l looks)) (eq ?l:person ?p) (retract ?l))
+  (assert (looks (person ?p) (pose ?po) (gesture ?ge) (colour ?c) (garment ?ga)))
+  (retract ?o))
+
+(deffunction fits (?d ?person ?place)
+  "Whether ?person, standing at ?place, fits description ?d as the robot saw them."
+  (bind ?x (nth$ 1 (find-fact ((?f description)) (eq ?f:id ?d))))
+  (bind ?seen (find-fact ((?f looks)) (eq ?f:person ?person)))
+  (if (= (length$ ?seen) 0) then (return FALSE))
+  (bind ?l (nth$ 1 ?seen))
+  (foreach ?s (create$ pose gesture colour garment)
+    (bind ?want (fact-slot-value ?x ?s))
+    (if (and (neq ?want nil) (neq ?want (fact-slot-value ?l ?s))) then (return FALSE)))
+  (bind ?at (fact-slot-value ?x at))
+  (bind ?name (fact-slot-value ?x name))
+  (and (or (eq ?name nil) (eq ?name ?person))
+       (or (eq ?at nil) (eq ?at ?place) (eq (room-of ?place) ?at))))
+
+(deffunction fitting (?d)
+  "The people the robot has seen who fit ?d, in name order (the order Python asserts looks in)."
+  (bind ?out (create$))
+  (do-for-all-facts ((?l looks)) TRUE
+    (bind ?where (find-fact ((?a at)) (eq ?a:thing ?l:person)))
+    (if (and (> (length$ ?where) 0) (fits ?d ?l:person (fact-slot-value (nth$ 1 ?where) place)))
+     then (bind ?out (create$ ?out ?l:person))))
+  ?out)
+
+(deffunction described-said (?d)
+  "A description as the robot says it: 'Itzel', 'a person waving', 'a sitting person'."
+  (bind ?x (nth$ 1 (find-fact ((?f description)) (eq ?f:id ?d))))
+  (if (neq (fact-slot-value ?x name) nil)
+   then (spoken (fact-slot-value ?x name))
+   else (str-cat "a " (people-said -1 (fact-slot-value ?x pose) (fact-slot-value ?x gesture)
+                                   (fact-slot-value ?x colour) (fact-slot-value ?x garment)))))
+
+(deffunction seek-where (?d)
+  "Where to look for a described person: the room they are said to be in (a place in a room:
+  its room, looked round from the middle), else the room the robot is in."
+  (bind ?at (fact-slot-value (nth$ 1 (find-fact ((?f description)) (eq ?f:id ?d))) at))
+  (if (and (neq ?at nil) (neq (room-of ?at) nil)) then (room-of ?at) else (room-of robot)))
+
+(defrule described-seen "the robot has seen someone who fits: the goal means them"
+  (declare (salience 30))
+  ?g <- (goal (id ?id) (phase start) (to ?d))
+  (description (id ?d))
+  (test (> (length$ (fitting ?d)) 0))
+  =>
+  (modify ?g (to (nth$ 1 (fitting ?d)))))
+
+(defrule described-of-seen "a question about someone described whom the robot has seen (a count
+  is of everyone who fits: it keeps the description)"
+  (declare (salience 30))
+  ?g <- (goal (id ?id) (phase start) (of ?d) (question ?q&~count))
+  (description (id ?d))
+  (test (> (length$ (fitting ?d)) 0))
+  =>
+  (modify ?g (of (nth$ 1 (fitting ?d)))))
+
+(defrule seek-described "nobody the robot has seen fits: go and look where they are said to be"
+  (declare (salience 25))
+  ?g <- (goal (id ?id) (phase start) (to ?d))
+  (description (id ?d))
+  (test (= (length$ (fitting ?d)) 0))
+  =>
+  (modify ?g (phase seeking))
+  (assert (seek (goal ?id) (description ?d) (slot to)))
+  (assert (going (goal ?id) (to (place-node (seek-where ?d))))))
+
+(defrule seek-described-of
+  (declare (salience 25))
+  ?g <- (goal (id ?id) (phase start) (of ?d) (question ?q&~count))
+  (description (id ?d))
+  (test (= (length$ (fitting ?d)) 0))
+  =>
+  (modify ?g (phase seeking))
+  (assert (seek (goal ?id) (description ?d) (slot of)))
+  (assert (going (goal ?id) (to (place-node (seek-where ?d))))))
+
+(defrule seek-look "in the room: look round it (ATTEND to the room)"
+  (goal (id ?id) (phase seeking))
+  ?s <- (seek (goal ?id) (description ?d) (state going))
+  ?a <- (arrived ?id ?)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (bind ?room (seek-where ?d))
+  (subtask ATTEND robot eyes NIL ?room)
+  (act look eyes robot ?room)
+  (modify ?s (state looking)))
+
+(defrule seek-found "someone there fits: the goal goes on with them"
+  ?g <- (goal (id ?id) (phase seeking))
+  ?s <- (seek (goal ?id) (description ?d) (slot ?slot) (state looking))
+  (not (action (status pending)))
+  (not (outcome))
+  (test (> (length$ (fitting ?d)) 0))
+  =>
+  (retract ?s)
+  (if (eq ?slot to)
+   then (modify ?g (phase start) (to (nth$ 1 (fitting ?d))))
+   else (modify ?g (phase start) (of (nth$ 1 (fitting ?d))))))
+
+(defrule seek-failed "nobody there fits: say where it looked and for whom"
+  ?g <- (goal (id ?id) (phase seeking))
+  ?s <- (seek (goal ?id) (description ?d) (state looking))
+  (not (action (status pending)))
+  (not (outcome))
+  (test (= (length$ (fitting ?d)) 0))
+  =>
+  (retract ?s)
+  (speak (str-cat "I looked " (places-said (seek-where ?d)) " and did not find " (described-said ?d) "."))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why not-found))))
+
+;; ---------------------------------------------------------- meeting and finding a person
+(defrule find-person "ATTEND to a person (find, meet): go to them and look at them"
+  (declare (salience 5))
+  ?g <- (goal (id ?id) (primitive ATTEND) (actor robot) (to ?who&~robot) (phase start))
+  (is (name ?who) (role person))
+  (at (thing ?who) (place ?p))
+  =>
+  (modify ?g (phase meeting))
+  (assert (going (goal ?id) (to (place-node ?who)))))
+
+(defrule find-person-nowhere "a person the robot has nowhere (not in the house)"
+  (declare (salience 5))
+  ?g <- (goal (id ?id) (primitive ATTEND) (actor robot) (to ?who) (phase start))
+  (is (name ?who) (role person))
+  (not (at (thing ?who)))
+  =>
+  (speak (sentence (str-cat "I do not know where " (spoken ?who) " is")))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why nobody))))
+
+(defrule meet-look "with the person: look at them (ATTEND)"
+  ?g <- (goal (id ?id) (primitive ATTEND) (to ?who) (phase meeting))
+  ?a <- (arrived ?id ?)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (subtask ATTEND robot eyes NIL ?who)
+  (act look eyes robot ?who)
+  (modify ?g (phase meeting-look)))
+
+(defrule met
+  ?g <- (goal (id ?id) (primitive ATTEND) (to ?who) (phase meeting-look))
+  (at (thing ?who) (place ?p))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (speak (str-cat "I found " (spoken ?who) " " (places-said (room-of ?p)) "."))
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why found))))
+
+;; -------------------------------------------------- telling, greeting, answering: SPEAK
+;; The message is worked out first (said words, or the answer to a question, below); then
+;; the robot goes to the person, turns to them (ATTEND) and says it to them. Someone the
+;; model has nowhere hears nothing: the robot says why.
+(defrule tell-message "SPEAK a message of words: the sentence to say"
+  (declare (salience 10))
+  (goal (id ?id) (primitive SPEAK) (actor robot) (object ?text) (question nil) (phase start))
+  (test (neq ?text (sym-cat "?")))
+  (not (message (goal ?id)))
+  =>
+  (assert (message (goal ?id) (text (sentence ?text)))))
+
+(defrule tell-go "the person is known somewhere: go to them first"
+  ?g <- (goal (id ?id) (primitive SPEAK) (to ?who&~robot) (phase start))
+  (message (goal ?id))
+  (is (name ?who) (role person))
+  (at (thing ?who) (place ?p))
+  =>
+  (modify ?g (phase telling))
+  (assert (going (goal ?id) (to (place-node ?who)))))
+
+(defrule tell-face "with the person: turn to them"
+  ?g <- (goal (id ?id) (primitive SPEAK) (to ?who) (phase telling))
+  ?a <- (arrived ?id ?)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (subtask ATTEND robot eyes NIL ?who)
+  (act look eyes robot ?who)
+  (modify ?g (phase facing)))
+
+(defrule tell-say "SPEAK (ACTOR robot) (OBJECT words) (TO person)"
+  ?g <- (goal (id ?id) (primitive SPEAK) (to ?who) (phase facing))
+  ?m <- (message (goal ?id) (text ?text))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (retract ?m)
+  (speak-to ?text ?who)
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why said))))
+
+(defrule tell-here "nobody of the house to go to (a speaker the scene does not place): say it here"
+  (declare (salience -10))
+  ?g <- (goal (id ?id) (primitive SPEAK) (to ?who) (phase start))
+  ?m <- (message (goal ?id) (text ?text))
+  (not (is (name ?who) (role person)))
+  =>
+  (retract ?m)
+  (speak ?text)
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why said))))
+
+(defrule tell-nobody "a person the model has nowhere: the robot cannot reach them, and says so"
+  (declare (salience -10))
+  ?g <- (goal (id ?id) (primitive SPEAK) (to ?who) (phase start))
+  ?m <- (message (goal ?id))
+  (is (name ?who) (role person))
+  (not (at (thing ?who)))
+  =>
+  (retract ?m)
+  (speak (sentence (str-cat "I do not know where " (spoken ?who) " is, so I could not tell them")))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why nobody))))
+
+(defrule tell-what "SPEAK (OBJECT (ANSWER ...)): a question no rule here can work out"
+  (declare (salience -20))
+  ?g <- (goal (id ?id) (primitive SPEAK) (actor robot) (object ?text) (phase start))
+  (not (message (goal ?id)))
+  =>
+  (speak "I do not know the answer to that.")
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why no-answer))))

@@ -77,13 +77,33 @@ def in_view(sim: Sim, view: View, truth: Mapping[str, str], hidden: frozenset[st
     return seen
 
 
+def people_in_view(sim: Sim, view: View) -> tuple[str, ...]:
+    """The people (not the user) the camera sees now, in name order: their chest in the
+    camera's room, within range and the field of view, and a ray reaching them first."""
+    base = sim.robot_pose
+    eye = np.asarray(base.transform(view.position))
+    axis = np.asarray(base.rotate(view.forward))
+    here = sim.scene.room_at(float(eye[0]), float(eye[1]))
+    yaw = math.atan2(axis[1], axis[0])
+    pitch = math.asin(max(-1.0, min(1.0, float(axis[2]))))
+    return tuple(name for name, chest in sorted(sim.people_present().items())
+                 if sim.scene.room_at(float(chest[0]), float(chest[1])) == here
+                 and _sees_points(sim, eye, yaw, pitch, view, name, [np.asarray(chest)]))
+
+
 def _sees(sim: Sim, eye: np.ndarray, yaw: float, pitch: float, view: View, name: str) -> bool:
     """Some point of the thing (its middle, its top) is in the field of view and the first
     thing a ray to it meets is the thing itself."""
     pose: Pose = sim.object_pose(name)
     height = sim.scene.objects[name].kind.size[2]
-    for lift in (0.0, 0.45 * height):
-        target = np.asarray(pose.p) + (0.0, 0.0, lift)
+    return _sees_points(sim, eye, yaw, pitch, view, name,
+                        [np.asarray(pose.p) + (0.0, 0.0, lift) for lift in (0.0, 0.45 * height)])
+
+
+def _sees_points(sim: Sim, eye: np.ndarray, yaw: float, pitch: float, view: View, name: str,
+                 points: list[np.ndarray]) -> bool:
+    """One of ``points`` (of ``name``) is in the field of view and a ray to it meets ``name`` first."""
+    for target in points:
         ray = target - eye
         dist = float(np.linalg.norm(ray))
         if dist > RANGE or dist < 1e-6:

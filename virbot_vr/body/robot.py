@@ -19,12 +19,12 @@ from ..core.cd import CD, Quote
 from ..core.events import Event
 from ..core.geometry import Point, min_jerk
 from ..core.vocabulary import Vocabulary
-from ..core.world import WorldState
+from ..core.world import Appearance, WorldState
 from ..house.model import Box3
 from ..house.scene import Scene
 from ..house.sim import Sim
 from ..mind.planner import Execution, Outcome, Planner, Status
-from .eyes import View, in_view
+from .eyes import View, in_view, people_in_view
 
 SPEED = 0.6
 """Base speed, metres per second (a service robot indoors)."""
@@ -45,6 +45,9 @@ FREE_SPACE = 0.15
 """How far (metres, between centres) a thing put down keeps from the things already there."""
 BODY_RADIUS = 0.35
 """Half the robot base's width plus a margin, metres."""
+PAN_GLANCE = math.radians(20.0)
+"""A look round a room (ATTEND to the room) turns a full circle, the camera glancing after
+each turn of this much: what and whom it sees on the way are its beliefs."""
 RAY_HEIGHTS = (0.06, 0.22)
 """Heights of the rays that check a leg is free (below table tops, above the floor), metres."""
 
@@ -148,6 +151,8 @@ class _Doing:
     note: str = ""
     start: tuple[float, float] = (0.0, 0.0)
     """Where the base stood when the instruction began."""
+    turned: float = 0.0
+    """How far a look round a room has turned, radians."""
 
 
 class SimBody:
@@ -205,11 +210,21 @@ class SimBody:
                 b = b.saw(name, place, t, How.DONE)
         for name, place in in_view(sim, self.view, truth, frozenset(cabinets - opened)).items():
             b = b.saw(name, place, t)
+        for person in people_in_view(sim, self.view):
+            b = b.looked(person, self.appearance(person), t)
         here = self.scene.room_at(*sim.robot_pose.p[:2])
         for cabinet in sorted(cabinets):
             if self.scene.furniture[cabinet].room == here:
                 b = b.door(cabinet, cabinet in opened, t)
         return b
+
+    def appearance(self, person: str) -> Appearance:
+        """How a person looks in the simulation (as the scene poses and dresses them): what
+        the camera reads off their figure when it sees them."""
+        st, p = self.scene.start[person], self.scene.people[person]
+        clothing = p.clothing
+        return Appearance(st.pose or ("sitting" if st.seated else "standing"), st.gesture,
+                          clothing.colour if clothing else "", clothing.garment if clothing else "")
 
     def looked_at(self, place: str) -> None:
         """An ATTEND at ``place`` ended: what was believed there and is not in view now is
@@ -275,7 +290,17 @@ class SimBody:
             self._drive(d, dt)
             d.elapsed = 0.0
             return None
-        if d.op == "look":
+        if d.op == "look" and d.to in self.scene.room_of and self.scene.room_of[d.to] == d.to:
+            if d.turned < 2 * math.pi:  # round the room, glancing as it turns
+                step = min(TURN * dt, 2 * math.pi - d.turned)
+                before = int(d.turned / PAN_GLANCE)
+                self._set(np.array(self.sim.robot_pose.p[:2]), self._yaw() + step)
+                d.turned += step
+                if int(d.turned / PAN_GLANCE) > before or d.turned >= 2 * math.pi:
+                    self.beliefs = self._glance(self.beliefs)
+                d.elapsed = 0.0
+                return None
+        elif d.op == "look":
             target = self._point_of(d.to)
             if target is not None and not self._turn_towards(target, dt):
                 d.elapsed = 0.0  # still turning: the look's own second starts once it faces the target

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from types import MappingProxyType
 
-from .world import WorldState
+from .world import Appearance, WorldState
 
 
 class How(StrEnum):
@@ -48,6 +48,9 @@ class Beliefs:
     """Thing -> where it was last seen."""
     doors: Mapping[str, Sighting] = field(default_factory=lambda: MappingProxyType({}))
     """Cabinet -> its door, "open" or "closed", as last seen."""
+    people: Mapping[str, tuple[Appearance, float]] = field(default_factory=lambda: MappingProxyType({}))
+    """Person -> how they looked when the camera last saw them, and when (seconds). Where
+    people are is the VR system's (it tracks them); what they look like only the camera tells."""
 
     def saw(self, thing: str, place: str, t: float, how: How = How.SEEN) -> Beliefs:
         return replace(self, at=MappingProxyType({**self.at, thing: Sighting(place, t, how)}))
@@ -62,6 +65,10 @@ class Beliefs:
         state = Sighting("open" if is_open else "closed", t, How.SEEN)
         return replace(self, doors=MappingProxyType({**self.doors, cabinet: state}))
 
+    def looked(self, person: str, appearance: Appearance, t: float) -> Beliefs:
+        """The camera saw ``person`` looking so."""
+        return replace(self, people=MappingProxyType({**self.people, person: (appearance, t)}))
+
     def where(self, thing: str) -> str | None:
         s = self.at.get(thing)
         return s.place if s else None
@@ -74,4 +81,5 @@ class Beliefs:
         at.update(agents)
         opened = frozenset(k for k, v in self.doors.items() if v.place == "open")
         return WorldState(at=MappingProxyType(at), room_of=room_of, agents=frozenset(agents), open=opened,
-                          unseen=frozenset(t for t in things if t not in at))
+                          unseen=frozenset(t for t in things if t not in at),
+                          looks=MappingProxyType({p: a for p, (a, _) in sorted(self.people.items())}))

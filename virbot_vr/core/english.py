@@ -96,3 +96,52 @@ def places_said(places: Sequence[str], world: WorldState, cabinets: Collection[s
 def _and(words: Sequence[str]) -> str:
     """a, b and c."""
     return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
+
+
+def sentence(text: str) -> str:
+    """A message as the robot says it: its first letter capital, a full stop unless it ends
+    in one ("breakfast is ready" -> "Breakfast is ready.")."""
+    text = text.strip()
+    if not text:
+        return text
+    text = text[0].upper() + text[1:]
+    return text if text[-1] in ".!?" else text + "."
+
+
+NUMBERS = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
+           "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen",
+           "nineteen", "twenty")
+"""How many, in words (past twenty, the figure)."""
+
+
+def counted(n: int, noun: str) -> str:
+    """A count with its noun agreeing: "no plates", "one plate", "three plates" (a plural
+    name such as "drinks" counts as its singular)."""
+    one = singular(noun.replace("-", " "))
+    word = NUMBERS[n] if 0 <= n < len(NUMBERS) else str(n)
+    return f"{word} {one if n == 1 else plural(one)}"
+
+
+GESTURES_SAID = {"waving": "waving", "raising-left-arm": "raising their left arm",
+                 "raising-right-arm": "raising their right arm", "pointing-left": "pointing to the left",
+                 "pointing-right": "pointing to the right"}
+"""A gesture atom (docs/gpsr.md) as the robot says it."""
+
+
+def person_said(n: int, pose: str = "", gesture: str = "", colour: str = "", garment: str = "") -> str:
+    """People of a description, counted, without where: "one person", "two sitting people
+    waving", "no people wearing a red shirt" (``n`` < 0: one, without the number: "person
+    waving")."""
+    pre = f"{pose} " if pose else ""
+    noun = "person" if n == 1 or n < 0 else "people"
+    head = (f"{NUMBERS[n] if n < len(NUMBERS) else n} " if n >= 0 else "") + pre + noun
+    after = [GESTURES_SAID.get(gesture, gesture.replace("-", " "))] if gesture else []
+    if colour or garment:
+        clothes = " ".join(w for w in (colour, garment) if w)
+        one = n in (1, -1)
+        if garment and one:
+            clothes = ("an " if clothes[0] in "aeiou" else "a ") + clothes
+        elif garment:
+            clothes = plural(clothes)
+        after.append(f"wearing {clothes}")
+    return " ".join([head, " and ".join(after)]) if after else head

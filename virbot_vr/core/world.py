@@ -34,6 +34,17 @@ def resolve(name: str, table: Mapping[str, str], at: Mapping[str, str]) -> str |
 
 
 @dataclass(frozen=True)
+class Appearance:
+    """How the robot saw a person look: the atoms of docs/gpsr.md, "" where there is none
+    (no gesture; the kitchen's people wear no described clothing)."""
+
+    pose: str
+    gesture: str = ""
+    colour: str = ""
+    garment: str = ""
+
+
+@dataclass(frozen=True)
 class WorldState:
     at: Mapping[str, str] = field(default_factory=dict)
     """Thing or agent -> the furniture, room or agent it is at (an agent's name: held)."""
@@ -46,6 +57,9 @@ class WorldState:
     unseen: frozenset[str] = frozenset()
     """Things of the house the model has nowhere: the robot has not seen them yet (it knows
     the household owns them, not where they are; it searches for them)."""
+    looks: Mapping[str, Appearance] = field(default_factory=dict)
+    """Person -> how the robot last saw them (pose, gesture, clothing): only people it has
+    seen; what a description ("the waving person") is matched against."""
 
     def exists(self, thing: str) -> bool:
         """Somewhere in the house: placed by the model, or owned and not seen yet."""

@@ -18,21 +18,25 @@ from typing import Protocol
 import networkx as nx
 
 from ..core.cd import ASK, CD, NIL, Filler, Quote
-from ..core.english import number, places_said, where_is
+from ..core.english import counted, number, person_said, places_said, sentence, where_is
 from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import data_path
 from ..core.vocabulary import USER, Kind, Role, Vocabulary
-from ..core.world import WorldState
+from ..core.world import Appearance, WorldState
 from .rulebase import RuleBase
 
-RULE_FUNCTIONS = ("movements-planner", "place-node", "where-is", "path-length", "places-said")
+RULE_FUNCTIONS = ("movements-planner", "place-node", "where-is", "path-length", "places-said", "room-of",
+                  "spoken", "sentence", "counted", "people-said")
 """The Python functions the planner's rules may call: the best path, and the place node a
 name stands for (:func:`~virbot_vr.core.world.resolve`, the rules keep no copy of it), the
 sentence that says where a thing is (:func:`~virbot_vr.core.english.where_is`, the one a
 question's answer says too), the length of the best path (a search goes to the nearest
 likely place first) and the places searched, as people say them
-(:func:`~virbot_vr.core.english.places_said`)."""
+(:func:`~virbot_vr.core.english.places_said`); the room a place is in; and English, decided
+in :mod:`~virbot_vr.core.english` alone: a name as people say it ("the coffee table",
+"Itzel"), a message as a sentence, a count ("three plates") and people described ("two
+people waving")."""
 
 KEEPS = "stores-"
 """A furniture item's vocabulary category ``stores-C`` says things of category C are kept
@@ -142,7 +146,8 @@ class MovementsPlanner:
 
 
 TEMPLATES = ("is", "at", "door", "category", "keeps", "observe", "observe-door", "forget", "goal",
-             "outcome", "subtask", "query", "answer", "say", "action", "done")
+             "outcome", "subtask", "query", "answer", "say", "action", "done", "description", "looks",
+             "observe-looks")
 """The deftemplates the code asserts and reads: the planner's rule files must define them."""
 
 _READ = ("subtask", "query", "answer", "say", "action", "done")
@@ -167,7 +172,10 @@ class Planner:
             raise VirbotError("no rule files", str(folder or data_path("rules")))
         self.rules = RuleBase(files, {"movements-planner": self._path, "place-node": self._node,
                                       "where-is": self._where, "path-length": self._length,
-                                      "places-said": self._places})
+                                      "places-said": self._places, "room-of": self._room,
+                                      "spoken": self._spoken, "sentence": lambda t: sentence(str(t)),
+                                      "counted": lambda n, noun: counted(int(n), str(noun)),
+                                      "people-said": self._people_said})
         self.rules.require(TEMPLATES)
         self._count = 0
 
@@ -206,9 +214,20 @@ class Planner:
 
     def _spoken(self, name: str) -> str:
         """How people name it ("the coffee table"); a room of an arena's layout without an entry by its words."""
+        name = str(name)
         if self.vocabulary.kind(name) is not None:
             return self.vocabulary[name].spoken
         return f"the {name.replace('-', ' ')}"
+
+    def _room(self, place: str) -> str:
+        """The room a place, a thing or a person is in, by the model; nil when none."""
+        return self.model.room(str(place)) or "nil"
+
+    def _people_said(self, n: int, pose: str, gesture: str, colour: str, garment: str) -> str:
+        """People of a description (nil where it says nothing), counted: "two people waving"."""
+        def said(v: object) -> str:
+            return "" if str(v) == "nil" else str(v)
+        return person_said(int(n), said(pose), said(gesture), said(colour), said(garment))
 
     def _assert_world(self, world: WorldState) -> None:
         rb = self.rules
@@ -222,6 +241,8 @@ class Planner:
             rb.assert_fact("at", thing=thing, place=place)
         for box in sorted(self.cabinets):
             rb.assert_fact("door", of=box, state="open" if box in world.open else "closed")
+        for person, looks in sorted(world.looks.items()):
+            rb.assert_fact("looks", person=person, **_looks(looks))
         for entry in self.vocabulary.of_kind(Kind.OBJECT):
             for c in sorted(entry.categories):
                 rb.assert_fact("category", name=entry.name, of=c)
@@ -244,6 +265,9 @@ class Planner:
             self.rules.assert_fact("forget", thing=thing)
         for box in sorted(after.open ^ before.open):
             self.rules.assert_fact("observe-door", of=box, state="open" if box in after.open else "closed")
+        for person, looks in sorted(after.looks.items()):
+            if before.looks.get(person) != looks:
+                self.rules.assert_fact("observe-looks", person=person, **_looks(looks))
 
     def _news(self, facts: Mapping[str, list[dict]], seen: int, t: float) -> tuple[list[Event], int]:
         """The sub-tasks, queries, answers and replies issued since ``seen``, in order."""
@@ -264,6 +288,8 @@ class Planner:
         for f in facts["say"]:
             if f["seq"] > seen:
                 cd = CD.of("SPEAK", actor="robot", object=Quote(str(f["text"])))
+                if f["to"] != "nil":
+                    cd = cd.with_slot("TO", str(f["to"]))
                 found.append((f["seq"], Event(t, "say", cd, str(f["text"]))))
         found.sort(key=lambda x: x[0])
         new_seen = max([seen, *(s for s, _ in found)])
@@ -289,11 +315,27 @@ class Execution:
         rb.reset()
         self.world = planner.model = body.world()
         planner._assert_world(self.world)
-        values = {}
-        for k in ("actor", "object", "from", "to"):
-            values[k] = _atom(goal.get(k.upper()))
+        described: dict[CD, str] = {}
+        values = {k: self._filler(goal.get(k.upper()), described) for k in ("actor", "object", "from", "to")}
+        answer = goal.get("OBJECT")
+        if isinstance(answer, CD) and answer.primitive == "ANSWER":
+            values["question"] = _atom(answer.get("QUESTION"))
+            values["of"] = self._filler(answer.get("OF"), described)
         rb.assert_fact("goal", id=gid, primitive=goal.primitive, **values)
         self._decide(t)
+
+    def _filler(self, v: Filler, described: dict[CD, str]) -> str:
+        """A slot for the rules: :func:`_atom`, except that a person described by more than a
+        name becomes a ``description`` fact the rules match people against, named by an id
+        (the same description twice, the same id)."""
+        if not (isinstance(v, CD) and v.primitive == "PERSON" and any(n != "NAME" for n, _ in v.slots)):
+            return _atom(v)
+        if v not in described:
+            described[v] = f"{self.gid}-person-{len(described) + 1}"
+            self.planner.rules.assert_fact("description", id=described[v], **{
+                slot.lower(): value for slot in ("NAME", "POSE", "GESTURE", "COLOUR", "GARMENT", "AT")
+                if isinstance(value := v.get(slot), str) and value != NIL})
+        return described[v]
 
     def _decide(self, t: float) -> None:
         """Let the rules fire, then begin the next micro-instruction or end the goal."""
@@ -350,6 +392,12 @@ class Execution:
                 self._decide(t)
         out, self._events = self._events, []
         return out
+
+
+def _looks(a: Appearance) -> dict[str, str]:
+    """A person's looks as the rules' slots: ``none`` where there is nothing to say."""
+    return {"pose": a.pose or "none", "gesture": a.gesture or "none", "colour": a.colour or "none",
+            "garment": a.garment or "none"}
 
 
 def _atom(v: Filler) -> str:

@@ -1,0 +1,112 @@
+"""The robot's GPSR skills (issue 14, part 4) in the kitchen house and in an imported arena:
+words, fusion, the CLIPS planner's rules, the Dijkstra movements planner and SAPIEN physics,
+no mocks. Each command's events are read as a person would: what was said, to whom, from
+where."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from pathlib import Path
+
+import pytest
+
+from virbot_vr.app.house import House
+from virbot_vr.app.session import SessionResult
+from virbot_vr.body.robot import Robot, SimBody
+from virbot_vr.core.cd import parse
+from virbot_vr.core.events import Event, Source
+
+
+def said(events: Iterable[Event]) -> list[tuple[str, str]]:
+    """(words, to whom) of everything the robot said; "" for no one in particular."""
+    return [(e.text, str(e.cd.get("TO")) if e.cd is not None and e.cd.get("TO") != "NIL" else "")
+            for e in events if e.source == Source.SAY]
+
+
+def planned(events: Iterable[Event]) -> list[str]:
+    return [str(e.cd) for e in events if e.source == Source.PLANNER and e.cd is not None and e.text != "goal"]
+
+
+def near(house: House, person: str, within: float = 1.6) -> bool:
+    """The robot's base is within ``within`` metres of the person's figure."""
+    chest = house.sim.people_present()[person]
+    return math.dist(house.sim.robot_pose.p[:2], chest[:2]) <= within
+
+
+def clean(result: SessionResult) -> None:
+    """What the robot says never holds NIL, a variable or a slot's symbol."""
+    for text, _ in said(result.events):
+        assert "NIL" not in text and "?" not in text.rstrip("?") and "nil" not in text.split(), text
+
+
+# ------------------------------------------------------------------ the kitchen house
+def test_tell_the_father_goes_to_him_then_speaks_to_him(house: House) -> None:
+    """The father sits on the sofa in the living room; the robot starts in the bedroom."""
+    result = house.say("tell the father 'breakfast is ready'", "mother")
+    assert said(result.events) == [("Breakfast is ready.", "father")]
+    steps = planned(result.events)
+    assert steps[-1] == "(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO father))"  # turned to him
+    assert "(PTRANS (ACTOR robot) (OBJECT robot) (FROM living-room) (TO sofa))" in steps
+    spoken = next(e for e in result.events if e.source == Source.SAY)
+    assert spoken.t > 10.0  # not from the bedroom: after the walk
+    assert result.ok and result.world.at["robot"] == "sofa" and near(house, "father")
+    clean(result)
+
+
+def test_greet_the_father_says_hello_to_him(house: House) -> None:
+    result = house.say("greet the father", "mother")
+    assert said(result.events) == [("Hello.", "father")]
+    assert result.ok and result.world.at["robot"] == "sofa" and near(house, "father")
+
+
+def test_find_the_mother_and_tell_her_speaks_to_the_mother(house: House) -> None:
+    result = house.say("find the mother and tell her that dinner is ready", "father")
+    assert said(result.events) == [("I found the mother in the kitchen.", ""), ("Dinner is ready.", "mother")]
+    assert result.ok and house.scene.room_at(*house.sim.robot_pose.p[:2]) == "kitchen"
+    assert "mother" in result.world.looks  # its camera saw her
+    clean(result)
+
+
+def test_someone_the_robot_has_nowhere_is_not_told_and_it_says_why(house: House) -> None:
+    """A body that tracks nobody (the father out of the model): the robot says it cannot
+    reach him, and the goal fails."""
+    house.sim.reset(60.0, "mother")
+    robot = Robot(house.planner, SimBody(house.sim, people={"mother": "kitchen"}))
+    house.planner.reset()
+    robot.submit(parse('(SPEAK (ACTOR robot) (OBJECT "breakfast is ready") (TO father))'), 0.0)
+    events: list[Event] = []
+    while robot.busy and house.sim.t < 30:
+        house.sim.idle(1 / 60)
+        events += robot.advance(house.sim.t, 1 / 60)
+    assert said(events) == [("I do not know where the father is, so I could not tell them.", "")]
+    assert not robot.results[-1].ok and robot.results[-1].status == "nobody"
+
+
+# ------------------------------------------------------------------------- an arena
+@pytest.fixture(scope="module")
+def arena(tlalpan: Path) -> House:
+    """Tlalpan2026, seed 0: itzel sits on the study's armchair raising her right arm,
+    valentina stands at the piano pointing right, tomas at the workbench pointing right."""
+    return House(str(tlalpan))
+
+
+def test_a_described_person_is_the_one_seen_to_fit_by_looking_in_that_room(arena: House) -> None:
+    """The robot has not seen the study: it goes there, looks round (ATTEND to the room),
+    and greets the one who fits; no one else is greeted."""
+    facts = arena.scene.people_facts["itzel"]
+    assert (facts.room, facts.gesture) == ("study", "raising-right-arm")
+    result = arena.say("greet the person raising their right arm in the study")
+    steps = planned(result.events)
+    look = steps.index("(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO study))")
+    assert steps.index("(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO itzel))") > look
+    assert said(result.events) == [("Hello.", "itzel")]
+    assert result.ok and near(arena, "itzel")
+
+
+def test_nobody_fitting_is_said_so_after_looking(arena: House) -> None:
+    """Tomas, in the garage, points right; nobody there waves."""
+    result = arena.say("find the waving person in the garage")
+    assert said(result.events) == [("I looked in the garage and did not find a person waving.", "")]
+    assert not result.ok and result.robot.results[-1].status == "not-found"
+    assert "tomas" in result.world.looks  # seen, and found not to fit
