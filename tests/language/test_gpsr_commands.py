@@ -198,6 +198,18 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
      "(PTRANS (ACTOR robot) (OBJECT (PERSON (NAME itzel) (AT patio))) (TO study))"),
     ("Mateo was cooking all day and now he is resting in the garage. Bring him the hammer from the workbench.",
      "(ATRANS (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO (PERSON (NAME mateo) (AT garage))))"),
+    ("Check the sideboard and tell me how many sweets are on it.",  # a look at a place before a look: go there
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO sideboard)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO sweets))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF sweets))) (TO user))"),
+    ("Perform person detection in the garage, count subjects in lying pose, report back.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (POSE lying) (AT garage))))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF (PERSON (POSE lying) (AT garage))))) (TO user))"),
+    ("How many persons with the shirt red there are in the garage?",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (COLOUR red) (GARMENT shirt) (AT garage))))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF (PERSON (COLOUR red) (GARMENT shirt) (AT garage)))))"
+     " (TO user))"),
+    ("Give a big g'day to the person wearing a green jacket in the garage",
+     '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (COLOUR green) (GARMENT jacket) (AT garage))))'),
     ("Execute a grasp of the hammer at the workbench, then deposit the payload on the tool rack.",  # jargon
      "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),

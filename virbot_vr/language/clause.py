@@ -116,8 +116,9 @@ class ClauseReader:
         if verb.message:
             after = self._take_message(verb, after, ws, roles, speaker)
         self._fill(before + after, roles, speaker, last_object)
-        if roles.message is not None and self._said_acts:
-            verb = self._said_act(verb, roles)
+        if self._said_acts and (roles.message is not None or (not roles.objects and not verb.message
+                                                               and verb.unsaid_object)):
+            verb = self._said_act(verb, roles, [t for t in after if not self._names_person(t, speaker)], ws)
         roles.question = roles.question or verb.asks or None
         if not roles.objects and last_object and verb.unsaid_object:
             roles.objects.append(last_object)  # "Grab the hammer. Place on the tool rack."
@@ -161,10 +162,12 @@ class ClauseReader:
         answer = base["?answer"]
         return cds, None, answer if isinstance(answer, CD) and "?answer" not in uses else None
 
-    def _said_act(self, verb: Verb, roles: _Roles) -> Verb:
+    def _said_act(self, verb: Verb, roles: _Roles, rest: list[Token], ws: list[str]) -> Verb:
         """The act a told message is to someone ("say bonjour to Robin", "wish her a good
-        afternoon from me": greet her); ``verb`` itself when the message is a message."""
-        said = roles.message.split() if roles.message else []
+        afternoon from me": greet her), or a given one ("give her a friendly hello");
+        ``verb`` itself when the message is a message."""
+        said = roles.message.split() if roles.message else [ws[k] for t in rest if t.kind != "goal"
+                                                            for k in range(t.start, t.end)]
         if said and said[0] in self.lexicon.determiners:
             said.pop(0)
         act = self._said_acts.get(" ".join(said))

@@ -411,6 +411,12 @@ def _clothing(toks: Sequence[Token], ws: Sequence[str], m: int, lexicon: Lexicon
     if colour is not None:
         m += 1
     if m < len(toks) and toks[m].kind == "garment":
+        if colour is None and m + 1 < len(toks):  # "the shirt red" (Spanish order)
+            colour = lexicon.describe.colours.get(_said(toks[m + 1], ws))
+            if colour is not None:
+                slots["COLOUR"] = colour
+                slots["GARMENT"] = toks[m].value
+                return m + 2
         if colour:
             slots["COLOUR"] = colour
         slots["GARMENT"] = toks[m].value

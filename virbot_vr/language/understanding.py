@@ -20,7 +20,7 @@ from pathlib import Path
 from ..core.cd import CD, NIL, Filler, Quote
 from ..core.errors import VirbotError
 from ..core.files import data_path, display, scene_dir
-from ..core.vocabulary import Kind, Vocabulary, load_vocabulary
+from ..core.vocabulary import PLACE_KINDS, Kind, Vocabulary, load_vocabulary
 from .clause import ClauseReader
 from .descriptions import COPULAS, describe
 from .discourse import revise, undo_slips, without_remarks
@@ -115,6 +115,12 @@ def _asked_then_done(cds: list[CD]) -> list[CD]:
     if not looked:
         return out
     return [cd for cd in out if not (cd.primitive == "LOC" and cd.get("AT") == "?" and cd.get("OBJECT") in looked)]
+
+
+def _replaced(cd: CD, swap: dict[Filler, Filler]) -> CD:
+    """``cd`` with the fillers of ``swap`` replaced, at any depth."""
+    return CD(cd.primitive, tuple((n, swap[v] if v in swap else _replaced(v, swap) if isinstance(v, CD) else v)
+                                  for n, v in cd.slots))
 
 
 def _counts_nothing(cd: CD) -> bool:
@@ -317,6 +323,8 @@ class Language(ClauseReader):
                         last_object = obj
                         break
         cds = _asked_then_done(ways.followed(cds) if ways is not None else cds)
+        if len(cds) > 1:
+            cds = self._looked_there(cds)
         if named and len(cds) > 1:
             cds = _named_as_described(cds)
         if "sentence" in kinds:
@@ -363,6 +371,40 @@ class Language(ClauseReader):
             if source or goal:
                 ways.of[person] = (source, goal)
         return ways
+
+    def _looked_there(self, cds: list[CD]) -> list[CD]:
+        """"Check the kitchen counter and tell me how many snacks are on it": a look at a
+        place, before a look for something, is going there; "perform person detection in the
+        bedroom, count the people lying" looks for the people in that room."""
+        if not any(cd.primitive == "ATTEND" for cd in cds[:-1]):
+            return cds
+        out: list[CD] = []
+        place: str | None = None  # the place looked at just before
+        moved: dict[Filler, Filler] = {}  # the people now looked for there
+        for cd in cds:
+            if moved:
+                cd = _replaced(cd, moved)
+            to = cd.get("TO")
+            if place is not None:
+                if cd.primitive == "ATTEND" and isinstance(to, CD) and to.primitive == "PERSON" \
+                        and to.get("AT") == NIL:
+                    moved[to] = to.with_slot("AT", place)
+                    out[-1] = cd.with_slot("TO", moved[to])
+                    place = None
+                    continue
+                if cd.primitive == "ATTEND" or (cd.primitive == "PTRANS" and cd.get("OBJECT") == cd.get("ACTOR")
+                                                and to in (NIL, place)):
+                    actor = out[-1].get("ACTOR")
+                    out[-1] = CD.of("PTRANS", actor=actor, object=actor, from_=NIL, to=place)
+                    if cd.primitive == "PTRANS":
+                        place = None
+                        continue
+            place = None
+            if cd.primitive == "ATTEND" and cd.get("OBJECT") == "eyes" and isinstance(to, str) \
+                    and self.vocabulary.kind(to) in PLACE_KINDS:
+                place = to
+            out.append(cd)
+        return out
 
     def _from_where_said(self, toks: list[Token], cds: list[CD]) -> list[CD]:
         """"I want the apple. It's on the coffee table. Bring it to me.": a sentence without a
