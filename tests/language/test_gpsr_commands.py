@@ -173,7 +173,7 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("bring Mateo from the patio to the study", "(PTRANS (ACTOR robot) (OBJECT mateo) (FROM patio) (TO study))"),
     ("Say bonjour to Itzel, she is in the garage.",  # a greeting told is a greeting
      '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (NAME itzel) (AT garage))))'),
-    ("Garage. Go.", "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"),  # telegraphic
+    ("Garage. Go. Now.", "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"),  # telegraphic
     ("Follow Mateo. Patio to study.",
      "(PTRANS (ACTOR robot) (OBJECT robot) (FROM patio) (TO study) (INSTRUMENT (PTRANS (ACTOR mateo))))"),
     ("Hammer. Workbench to tool rack.",  # a move without a verb
@@ -210,6 +210,11 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
      " (TO user))"),
     ("Give a big g'day to the person wearing a green jacket in the garage",
      '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (COLOUR green) (GARMENT jacket) (AT garage))))'),
+    ("We just finished dinner and the sideboard is a mess. Take the mug from the sideboard and put it in the "
+     "bathtub.", "(GRASP (ACTOR robot) (OBJECT mug) (FROM sideboard) (TO robot-hand))"
+                 " (PTRANS (ACTOR robot) (OBJECT mug) (TO bathtub))"),
+    ("Execute follow behaviour on target person Mateo, start location patio, end location study.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (FROM patio) (TO study) (INSTRUMENT (PTRANS (ACTOR mateo))))"),
     ("Execute a grasp of the hammer at the workbench, then deposit the payload on the tool rack.",  # jargon
      "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),

@@ -158,11 +158,10 @@ def _fragments(toks: list[Token], ws: Sequence[str]) -> list[Token]:
     verbs = [any(t.kind == "verb" for t in s) for s in sentences]
     for s, has_verb, end in zip(sentences, verbs, ends):
         if not has_verb and not (s and all(t.kind in _FRAGMENT_KINDS for t in s)
-                                 and any(t.kind != "ignore" for t in s)
                                  and not COPULAS.intersection(ws[s[0].start:end])):
             return toks
-    if all(verbs):
-        return toks
+    if all(verbs) or all(t.kind == "ignore" for s, has_verb in zip(sentences, verbs) if not has_verb for t in s):
+        return toks  # ("Thanks. Go to the kitchen.": no names to give)
     merged: list[list[Token]] = []
     pending: list[Token] = []
     for s, has_verb in zip(sentences, verbs):
@@ -402,7 +401,12 @@ def without_remarks(text: str, tokens: Callable[[str], Sequence[Token]], lexicon
         said = [w.strip(",;:.!?") for w in segment.lower().split()]
         remark = not telling and any(t.kind == "unknown" for t in toks) and (
             (all(t.kind in _IN_REMARKS for t in toks) and any(w in _SUBJECTS for w in said))
-            or (said[0] in _OPENERS and not any(t.kind in _NAMING for t in toks)))
+            or (said[0] in _OPENERS and not any(t.kind in _NAMING for t in toks))
+            # a whole sentence of story, with no verb: "We just finished dinner and the table is a mess."
+            # (but "It's on the coffee table." says where a thing is)
+            or (said[0] in _OPENERS and segment.rstrip()[-1:] in ".!?" and bool(_SUBJECTS.intersection(said))
+                and not any(t.kind in ("verb", "goal", "source", "transparent", "described") for t in toks)
+                and any(t.kind == "unknown" and t.value not in _SUBJECTS and t.value not in _OPENERS for t in toks)))
         telling = telling or any(t.kind == "verb" and lexicon.verbs[t.value].message for t in toks)
         if remark:
             dropped = True

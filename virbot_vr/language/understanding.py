@@ -87,7 +87,7 @@ _PAST = frozenset({"came", "went", "gone", "got", "ran", "left", "arrived", "wal
 """Go words that tell what someone did, not what the robot is to do ("Kevin just came home")."""
 _WISHING = frozenset({"needs", "wants", "wishes", "has", "would", "likes", "hopes"})
 """Words that say where someone wants to go ("Robin needs to get to the kitchen")."""
-_SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count"})
+_SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count", "integer"})
 """Words of a "tell me what it is", "tell me the number" that only ask for the answer found."""
 
 def _subsumes(general: CD, cd: CD) -> bool:
