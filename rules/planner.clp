@@ -114,16 +114,32 @@
   (bind ?f (find-fact ((?i is)) (eq ?i:name ?name)))
   (if (> (length$ ?f) 0) then (fact-slot-value (nth$ 1 ?f) kind) else nil))
 
-(deffunction start-search (?id ?x ?from)
-  "The search fact and the likely places, each place once, those looked at already left out."
-  (bind ?room (if (eq (kind-of ?from) room) then ?from else nil))
+(deftemplate sent-to "the goal of the same command before this one sent the robot to this place:
+  a look or a count is of it ('go to the desk and count the drinks')" (slot place))
+
+(deffunction sent-to-place ()
+  (bind ?f (find-fact ((?s sent-to)) TRUE))
+  (if (> (length$ ?f) 0) then (fact-slot-value (nth$ 1 ?f) place) else nil))
+
+(deffunction is-a (?thing ?x)
+  "Whether ?thing is an ?x: itself, a thing of category ?x (an arena's class: a beverage), or,
+  for ?x object, any object."
+  (or (eq ?thing ?x)
+      (and (eq ?x object) (eq (kind-of ?thing) object))
+      (any-factp ((?c category)) (and (eq ?c:name ?thing) (eq ?c:of ?x)))))
+
+(deffunction start-search (?id ?x ?from ?only)
+  "The search fact and the likely places, each place once, those looked at already left out;
+  with ?only, only ?from (the place the command sent the robot to)."
+  (bind ?room (if (or ?only (eq (kind-of ?from) room)) then ?from else nil))
   (bind ?looked (create$))
   (do-for-all-facts ((?s search)) (eq ?s:goal ?id) (bind ?looked ?s:looked) (retract ?s))
   (assert (search (goal ?id) (thing ?x) (room ?room) (looked ?looked)))
   (if (and (eq (kind-of ?from) furniture) (not (member$ ?from ?looked)))
    then (assert (candidate (goal ?id) (place ?from) (rank 0))))
-  (do-for-all-facts ((?c category) (?k keeps))
-      (and (eq ?c:name ?x) (eq ?c:of ?k:category) (or (eq ?room nil) (eq ?k:room ?room))
+  (do-for-all-facts ((?k keeps))
+      (and (or (eq ?k:category ?x) (any-factp ((?c category)) (and (eq ?c:name ?x) (eq ?c:of ?k:category))))
+           (or (eq ?room nil) (eq ?k:room ?room))
            (not (member$ ?k:place ?looked))
            (not (any-factp ((?o candidate)) (and (eq ?o:goal ?id) (eq ?o:place ?k:place)))))
     (assert (candidate (goal ?id) (place ?k:place) (rank 1)))))
@@ -294,7 +310,7 @@
   (is (name ?o) (kind object))
   =>
   (modify ?g (phase searching))
-  (start-search ?id ?o ?from))
+  (start-search ?id ?o ?from FALSE))
 
 (defrule nowhere-to-fetch
   (declare (salience -20))
@@ -451,7 +467,10 @@
   (is (name ?x) (kind object))
   =>
   (modify ?g (phase searching))
-  (start-search ?id ?x ?from))
+  (bind ?here (sent-to-place))
+  (if (and (eq ?from NIL) (neq ?here nil))
+   then (start-search ?id ?x ?here TRUE)
+   else (start-search ?id ?x ?from FALSE)))
 
 (defrule find-held "a person, or the robot, holds the thing: nothing to search"
   (declare (salience 10))
@@ -471,8 +490,8 @@
   (declare (salience 15))
   (goal (id ?id) (phase searching))
   (search (goal ?id) (thing ?x) (room ?room) (looked $?looked))
-  (at (thing ?x) (place ?p))
-  (test (and (not (member$ ?p ?looked)) (neq (place-node ?p) nil)
+  (at (thing ?t) (place ?p))
+  (test (and (is-a ?t ?x) (not (member$ ?p ?looked)) (neq (place-node ?p) nil)
              (or (eq (kind-of ?p) furniture) (eq (kind-of ?p) room))
              (or (eq ?room nil) (eq ?p ?room)
                  (any-factp ((?k keeps)) (and (eq ?k:place ?p) (eq ?k:room ?room))))))
@@ -529,10 +548,11 @@
   (declare (salience 20))
   ?g <- (goal (id ?id) (primitive ATTEND) (phase searching))
   ?s <- (search (goal ?id) (thing ?x) (at nil) (looked $? ?p $?))
-  (at (thing ?x) (place ?p))
+  (at (thing ?t) (place ?p))
+  (test (is-a ?t ?x))
   (not (action (status pending)))
   =>
-  (speak (str-cat "I found the " ?x " " (places-said ?p) "."))
+  (speak (str-cat "I found " (spoken ?t) " " (places-said ?p) "."))
   (do-for-all-facts ((?c candidate)) (eq ?c:goal ?id) (retract ?c))
   (retract ?s)
   (modify ?g (phase finished))
@@ -576,6 +596,15 @@
   =>
   (modify ?g (phase going))
   (assert (going (goal ?id) (to (place-node ?who)))))
+
+(defrule look-here "ATTEND to any object after the command sent the robot somewhere: look there"
+  (declare (salience 6))
+  ?g <- (goal (id ?id) (primitive ATTEND) (actor robot) (to object) (phase start))
+  (sent-to (place ?p))
+  =>
+  (subtask ATTEND robot eyes NIL ?p)
+  (act look eyes robot ?p)
+  (modify ?g (phase looking)))
 
 (defrule look "ATTEND: turn the robot's eyes to the target"
   ?g <- (goal (id ?id) (primitive ATTEND) (actor robot) (to ?x) (phase start))
@@ -624,8 +653,9 @@
   (slot person) (slot pose) (slot gesture) (slot colour) (slot garment))
 (deftemplate seek "a goal's described person the robot has not seen: it goes to look for them"
   (slot goal) (slot description) (slot slot) (slot state (default going)))
-(deftemplate message "what the robot is to say, worked out: said when it is with the person"
-  (slot goal) (slot text))
+(deftemplate message "what the robot is to say, worked out: said when it is with the person; ok
+  FALSE for a refusal (the goal then fails, after the robot has said why)"
+  (slot goal) (slot text) (slot ok (default TRUE)))
 
 (defrule observed-looks
   (declare (salience 100))
@@ -818,25 +848,25 @@
 
 (defrule tell-say "SPEAK (ACTOR robot) (OBJECT words) (TO person)"
   ?g <- (goal (id ?id) (primitive SPEAK) (to ?who) (phase facing))
-  ?m <- (message (goal ?id) (text ?text))
+  ?m <- (message (goal ?id) (text ?text) (ok ?ok))
   (not (action (status pending)))
   (not (outcome))
   =>
   (retract ?m)
   (speak-to ?text ?who)
-  (modify ?g (phase finished))
-  (assert (done (goal ?id) (ok TRUE) (why said))))
+  (modify ?g (phase (if ?ok then finished else failed)))
+  (assert (done (goal ?id) (ok ?ok) (why (if ?ok then said else no-answer)))))
 
 (defrule tell-here "nobody of the house to go to (a speaker the scene does not place): say it here"
   (declare (salience -10))
   ?g <- (goal (id ?id) (primitive SPEAK) (to ?who) (phase start))
-  ?m <- (message (goal ?id) (text ?text))
+  ?m <- (message (goal ?id) (text ?text) (ok ?ok))
   (not (is (name ?who) (role person)))
   =>
   (retract ?m)
   (speak ?text)
-  (modify ?g (phase finished))
-  (assert (done (goal ?id) (ok TRUE) (why said))))
+  (modify ?g (phase (if ?ok then finished else failed)))
+  (assert (done (goal ?id) (ok ?ok) (why (if ?ok then said else no-answer)))))
 
 (defrule tell-nobody "a person the model has nowhere: the robot cannot reach them, and says so"
   (declare (salience -10))
@@ -850,6 +880,28 @@
   (modify ?g (phase failed))
   (assert (done (goal ?id) (ok FALSE) (why nobody))))
 
+(defrule answer-about-me "(ANSWER (QUESTION about-yourself)): what the robot is and does"
+  ?g <- (goal (id ?id) (primitive SPEAK) (question about-yourself) (phase start))
+  (not (message (goal ?id)))
+  =>
+  (assert (message (goal ?id) (text "I am a service robot: I find, fetch and carry things, and I take messages to people."))))
+
+(defrule answer-unknowable "a question the robot has nothing to answer from: it says why, and the
+  goal fails"
+  ?g <- (goal (id ?id) (primitive SPEAK)
+              (question ?q&time|today|tomorrow|day-of-week|day-of-month|team-name|team-country|team-affiliation|question)
+              (phase start))
+  (not (message (goal ?id)))
+  =>
+  (bind ?why (switch ?q
+    (case time then "Sorry, I cannot tell the time: I have no clock.")
+    (case question then "Sorry, I cannot answer quiz questions: I know nothing to answer them from.")
+    (case team-name then "Sorry, I cannot say: nobody told me my team's name.")
+    (case team-country then "Sorry, I cannot say: nobody told me my team's country.")
+    (case team-affiliation then "Sorry, I cannot say: nobody told me my team's affiliation.")
+    (default "Sorry, I cannot say: I have no calendar.")))
+  (assert (message (goal ?id) (text ?why) (ok FALSE))))
+
 (defrule tell-what "SPEAK (OBJECT (ANSWER ...)): a question no rule here can work out"
   (declare (salience -20))
   ?g <- (goal (id ?id) (primitive SPEAK) (actor robot) (object ?text) (phase start))
@@ -858,3 +910,87 @@
   (speak "I do not know the answer to that.")
   (modify ?g (phase failed))
   (assert (done (goal ?id) (ok FALSE) (why no-answer))))
+
+;; --------------------------------------------------------------------------- counting
+;; How many: the robot goes to the place (where the command sent it; else where it stands: the
+;; furniture there, or the room), opens a shut cabinet, looks (a room: round it), and says how
+;; many it sees, its beliefs just brought up to date by the look. People are counted by
+;; description in the room they are said to be in.
+(deftemplate counting "a count under way: the place it is of, and how far it has got"
+  (slot goal) (slot where) (slot state (default going)))
+
+(deffunction count-where ()
+  (bind ?p (sent-to-place))
+  (if (neq ?p nil) then ?p else (furniture-at (place-node robot))))
+
+(defrule count-things "ANSWER (QUESTION count) (OF x): go to the place and look"
+  ?g <- (goal (id ?id) (primitive SPEAK) (question count) (of ?x) (phase start))
+  (not (description (id ?x)))
+  (not (message (goal ?id)))
+  =>
+  (bind ?where (count-where))
+  (assert (counting (goal ?id) (where ?where)))
+  (modify ?g (phase counting))
+  (assert (going (goal ?id) (to (place-node ?where)))))
+
+(defrule count-people "ANSWER (QUESTION count) (OF (PERSON ...)): look round their room"
+  ?g <- (goal (id ?id) (primitive SPEAK) (question count) (of ?d) (phase start))
+  (description (id ?d))
+  (not (message (goal ?id)))
+  =>
+  (bind ?room (seek-where ?d))
+  (assert (counting (goal ?id) (where ?room)))
+  (modify ?g (phase counting))
+  (assert (going (goal ?id) (to (place-node ?room)))))
+
+(defrule count-open "the place is a shut cabinet: open it to see inside"
+  (declare (salience 5))
+  (goal (id ?id) (phase counting))
+  (counting (goal ?id) (where ?p) (state going))
+  (arrived ?id ?)
+  (door (of ?p) (state closed))
+  (not (action (status pending)))
+  =>
+  (subtask PROPEL robot ?p robot-hand NIL)
+  (act open ?p robot-hand ?p))
+
+(defrule count-look "ATTEND to the place: what is there is what the robot sees now"
+  (goal (id ?id) (phase counting))
+  ?c <- (counting (goal ?id) (where ?p) (state going))
+  ?a <- (arrived ?id ?)
+  (not (door (of ?p) (state closed)))
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (subtask ATTEND robot eyes NIL ?p)
+  (act look eyes robot ?p)
+  (modify ?c (state looking)))
+
+(defrule count-things-said "the things of the kind believed there, after the look"
+  ?g <- (goal (id ?id) (phase counting) (of ?x))
+  (not (description (id ?x)))
+  ?c <- (counting (goal ?id) (where ?p) (state looking))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (bind ?n 0)
+  (bind ?room (eq (kind-of ?p) room))
+  (do-for-all-facts ((?a at))
+      (and (is-a ?a:thing ?x) (eq (kind-of ?a:thing) object)
+           (or (eq ?a:place ?p) (and ?room (neq ?a:place robot) (eq (room-of ?a:place) ?p))))
+    (bind ?n (+ ?n 1)))
+  (retract ?c)
+  (assert (message (goal ?id) (text (str-cat "I see " (counted ?n ?x) " " (places-said ?p) "."))))
+  (modify ?g (phase start)))
+
+(defrule count-people-said "the people seen there who fit, after the look"
+  ?g <- (goal (id ?id) (phase counting) (of ?d))
+  (description (id ?d) (pose ?po) (gesture ?ge) (colour ?co) (garment ?ga) (at ?at))
+  ?c <- (counting (goal ?id) (where ?p) (state looking))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (retract ?c)
+  (assert (message (goal ?id) (text (str-cat "I see " (people-said (length$ (fitting ?d)) ?po ?ge ?co ?ga) " "
+                                             (places-said (if (eq ?at nil) then ?p else ?at)) "."))))
+  (modify ?g (phase start)))

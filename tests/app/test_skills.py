@@ -110,3 +110,41 @@ def test_nobody_fitting_is_said_so_after_looking(arena: House) -> None:
     assert said(result.events) == [("I looked in the garage and did not find a person waving.", "")]
     assert not result.ok and result.robot.results[-1].status == "not-found"
     assert "tomas" in result.world.looks  # seen, and found not to fit
+
+
+# ------------------------------------------------------------------------- counting
+def test_how_many_plates_goes_looks_and_says_the_count_it_sees(house: House) -> None:
+    result = house.say("how many plates are on the kitchen table", "mother")
+    steps = planned(result.events)
+    assert "(PTRANS (ACTOR robot) (OBJECT robot) (FROM kitchen) (TO kitchen-table))" in steps
+    assert steps.count("(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO kitchen-table))") == 2  # find, count
+    assert said(result.events)[-1] == ("I see one plate on the kitchen table in the kitchen.", "mother")
+    assert result.ok and result.world.at["robot"] == "kitchen"  # back with the mother to tell her
+    clean(result)
+
+
+def test_a_count_is_of_what_the_robot_sees_there_now(house: House) -> None:
+    """The plate moved to the counter before the robot looks: none on the table; the find
+    looks only at the table (where the command sent it) and says so."""
+    session = house.session("mother")
+    counter = house.scene.boxes["counter"]
+    house.sim.move_object("plate", (counter.lo[0] + 0.15, (counter.lo[1] + counter.hi[1]) / 2, counter.hi[2] + 0.03))
+    session.say("how many plates are on the kitchen table")
+    assert said(session.events) == [
+        ("I looked on the kitchen table in the kitchen and did not find the plate.", ""),
+        ("I see no plates on the kitchen table in the kitchen.", "mother")]
+    session.say("how many objects are on the kitchen table")
+    truth = [n for n in house.scene.objects if house.scene.support_at(house.sim.object_pose(n).p) == "kitchen-table"]
+    assert len(truth) == 4
+    assert said(session.events)[-1] == ("I see four objects on the kitchen table in the kitchen.", "mother")
+
+
+def test_an_arena_counts_a_class_on_a_placement_and_people_in_a_room(arena: House) -> None:
+    truth = [n for n, o in arena.scene.objects.items() if o.support == "sideboard" and o.kind.name == "beverages"]
+    assert len(truth) == 5
+    result = arena.say("how many beverages are on the sideboard")
+    assert said(result.events)[-1] == ("I see five beverages on the sideboard in the dining room.", "user")
+    assert result.world.at["robot"] == "front-door"  # told at the entrance, where the operator waits
+    result = arena.say("tell me how many people are pointing to the right in the dining room")
+    assert said(result.events)[-1] == ("I see one person pointing to the right in the dining room.", "user")
+    clean(result)

@@ -255,7 +255,8 @@ def test_a_thing_put_down_keeps_clear_of_what_is_there(house: House) -> None:
     assert "(LOC (OBJECT plate) (AT counter))" in world and "(LOC (OBJECT glass) (AT counter))" in world
 
 
-def test_an_answer_no_rule_works_out_is_not_said_as_a_question_mark(house: House) -> None:
-    session = house.say(["how many cups are on the counter"], "mother")
+def test_an_answer_the_robot_cannot_work_out_says_why_not_a_question_mark(house: House) -> None:
+    session = house.say(["tell me the time"], "mother")
     said = [e.text for e in session.events if e.source == "say"]
-    assert said[-1] == "I do not know the answer to that." and "?" not in said
+    assert said == ["Sorry, I cannot tell the time: I have no clock."]
+    assert not session.ok and session.robot.results[-1].status == "no-answer"

@@ -45,6 +45,9 @@ FREE_SPACE = 0.15
 """How far (metres, between centres) a thing put down keeps from the things already there."""
 BODY_RADIUS = 0.35
 """Half the robot base's width plus a margin, metres."""
+SWEEP = (math.radians(-25.0), 0.0, math.radians(25.0))
+"""A look at a place sweeps the head across it, radians from facing it: a long sideboard is
+wider than the camera sees from its stop."""
 PAN_GLANCE = math.radians(20.0)
 """A look round a room (ATTEND to the room) turns a full circle, the camera glancing after
 each turn of this much: what and whom it sees on the way are its beliefs."""
@@ -227,11 +230,18 @@ class SimBody:
                           clothing.colour if clothing else "", clothing.garment if clothing else "")
 
     def looked_at(self, place: str) -> None:
-        """An ATTEND at ``place`` ended: what was believed there and is not in view now is
-        not there (its place is unknown again)."""
+        """An ATTEND at ``place`` ended: the head swept across it (:data:`SWEEP`), and what was
+        believed there and not seen in the sweep is not there (its place is unknown again)."""
         truth, opened = self._truth()
         hidden = frozenset(n for n, f in self.scene.furniture.items() if f.kind.door is not None) - opened
-        seen = in_view(self.sim, self.view, truth, hidden)
+        xy, yaw = np.array(self.sim.robot_pose.p[:2]), self._yaw()
+        seen: dict[str, str] = {}
+        for turn in SWEEP:
+            self._set(xy, yaw + turn)
+            seen.update(in_view(self.sim, self.view, truth, hidden))
+        self._set(xy, yaw)
+        for name, where in sorted(seen.items()):
+            self.beliefs = self.beliefs.saw(name, where, self.sim.t)
         if place in hidden:
             return
         for name, s in sorted(self.beliefs.at.items()):
@@ -536,6 +546,9 @@ class Robot:
         """The last :data:`RESULTS_KEPT` goals carried out or given up, oldest first."""
         self.dropped: list[CD] = []
         """Goals given up unfinished by :meth:`drop` (the session ran out of time for them)."""
+        self._previous: tuple[float, CD] | None = None
+        """The goal begun last and when it was asked for: a goal of the same command after it
+        goes on from it ("go to the desk and count the drinks" counts at the desk)."""
 
     @property
     def busy(self) -> bool:
@@ -555,9 +568,11 @@ class Robot:
     def advance(self, t: float, dt: float) -> list[Event]:
         events: list[Event] = []
         if self.current is None and self.queue:
-            _, goal = self.queue.pop(0)
+            said_at, goal = self.queue.pop(0)
             self.started = t
-            self.current = self.planner.start(goal, self.body, t)
+            after = self._previous[1] if self._previous and self._previous[0] == said_at else None
+            self._previous = (said_at, goal)
+            self.current = self.planner.start(goal, self.body, t, after)
         if self.current is not None:
             events += self.current.advance(t, dt)
             if self.current.done:

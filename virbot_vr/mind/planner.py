@@ -27,7 +27,7 @@ from ..core.world import Appearance, WorldState
 from .rulebase import RuleBase
 
 RULE_FUNCTIONS = ("movements-planner", "place-node", "where-is", "path-length", "places-said", "room-of",
-                  "spoken", "sentence", "counted", "people-said")
+                  "spoken", "sentence", "counted", "people-said", "furniture-at")
 """The Python functions the planner's rules may call: the best path, and the place node a
 name stands for (:func:`~virbot_vr.core.world.resolve`, the rules keep no copy of it), the
 sentence that says where a thing is (:func:`~virbot_vr.core.english.where_is`, the one a
@@ -147,7 +147,7 @@ class MovementsPlanner:
 
 TEMPLATES = ("is", "at", "door", "category", "keeps", "observe", "observe-door", "forget", "goal",
              "outcome", "subtask", "query", "answer", "say", "action", "done", "description", "looks",
-             "observe-looks")
+             "observe-looks", "sent-to")
 """The deftemplates the code asserts and reads: the planner's rule files must define them."""
 
 _READ = ("subtask", "query", "answer", "say", "action", "done")
@@ -175,7 +175,7 @@ class Planner:
                                       "places-said": self._places, "room-of": self._room,
                                       "spoken": self._spoken, "sentence": lambda t: sentence(str(t)),
                                       "counted": lambda n, noun: counted(int(n), str(noun)),
-                                      "people-said": self._people_said})
+                                      "people-said": self._people_said, "furniture-at": self._furniture_at})
         self.rules.require(TEMPLATES)
         self._count = 0
 
@@ -219,6 +219,14 @@ class Planner:
             return self.vocabulary[name].spoken
         return f"the {name.replace('-', ' ')}"
 
+    def _furniture_at(self, node: str) -> str:
+        """The furniture item whose stop is place node ``node`` (the first by name), else the
+        node's room: what the robot looks at and counts from where it stands."""
+        node = str(node)
+        items = sorted(f for f, n in self.locate.items() if n == node
+                       and self.vocabulary.kind(f) is Kind.FURNITURE)
+        return items[0] if items else (self.model.room(node) or "nil")
+
     def _room(self, place: str) -> str:
         """The room a place, a thing or a person is in, by the model; nil when none."""
         return self.model.room(str(place)) or "nil"
@@ -252,10 +260,12 @@ class Planner:
                     rb.assert_fact("keeps", place=entry.name, category=c.removeprefix(KEEPS),
                                    room=world.room_of.get(entry.name, "nil"))
 
-    def start(self, goal: CD, body: Body, t: float = 0.0) -> Execution:
-        """Begin carrying out one goal CD (one at a time: the rules hold one plan)."""
+    def start(self, goal: CD, body: Body, t: float = 0.0, after: CD | None = None) -> Execution:
+        """Begin carrying out one goal CD (one at a time: the rules hold one plan). ``after``:
+        the goal of the same command just before it; when that sent the robot somewhere, the
+        rules are told (a ``sent-to`` fact): a look or a count there is of that place."""
         self._count += 1
-        return Execution(self, goal, body, f"g{self._count}", t)
+        return Execution(self, goal, body, f"g{self._count}", t, after)
 
     def _observe(self, before: WorldState, after: WorldState) -> None:
         for thing, place in sorted(after.at.items()):
@@ -301,7 +311,7 @@ class Planner:
 class Execution:
     """One goal being carried out: the rules decide, the body acts, frame by frame."""
 
-    def __init__(self, planner: Planner, goal: CD, body: Body, gid: str, t: float) -> None:
+    def __init__(self, planner: Planner, goal: CD, body: Body, gid: str, t: float, after: CD | None = None) -> None:
         self.planner, self.goal, self.body, self.gid = planner, goal, body, gid
         self.done = False
         self.ok = False
@@ -322,6 +332,9 @@ class Execution:
             values["question"] = _atom(answer.get("QUESTION"))
             values["of"] = self._filler(answer.get("OF"), described)
         rb.assert_fact("goal", id=gid, primitive=goal.primitive, **values)
+        if after is not None and after.primitive == "PTRANS" and after.get("OBJECT") == "robot":
+            if isinstance(to := after.get("TO"), str) and to != NIL:
+                rb.assert_fact("sent-to", place=to)
         self._decide(t)
 
     def _filler(self, v: Filler, described: dict[CD, str]) -> str:
