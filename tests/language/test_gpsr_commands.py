@@ -213,6 +213,11 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("We just finished dinner and the sideboard is a mess. Take the mug from the sideboard and put it in the "
      "bathtub.", "(GRASP (ACTOR robot) (OBJECT mug) (FROM sideboard) (TO robot-hand))"
                  " (PTRANS (ACTOR robot) (OBJECT mug) (TO bathtub))"),
+    ("Take the hammer, the one with the red sticker, from the workbench and put it on the tool rack.",  # said of it
+     "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
+     " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
+    ("Go check the lady wey dey lie down for the patio.",  # Nigerian Pidgin: "wey dey for", who is at
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (POSE lying) (AT patio))))"),
     ("Execute follow behaviour on target person Mateo, start location patio, end location study.",
      "(PTRANS (ACTOR robot) (OBJECT robot) (FROM patio) (TO study) (INSTRUMENT (PTRANS (ACTOR mateo))))"),
     ("Execute a grasp of the hammer at the workbench, then deposit the payload on the tool rack.",  # jargon

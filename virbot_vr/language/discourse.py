@@ -396,9 +396,13 @@ def without_remarks(text: str, tokens: Callable[[str], Sequence[Token]], lexicon
     follows tell or say is kept: it may be the message ("tell Renata, ..., that lunch is ready")."""
     kept: list[str] = []
     dropped = telling = False
+    after_name = False  # the stretch before ended with a name: "the pancake mix, the box with the blue label,"
     for segment in _SEGMENT.findall(text):
         toks = tokens(segment)
         said = [w.strip(",;:.!?") for w in segment.lower().split()]
+        if not said:
+            kept.append(segment)
+            continue
         remark = not telling and any(t.kind == "unknown" for t in toks) and (
             (all(t.kind in _IN_REMARKS for t in toks) and any(w in _SUBJECTS for w in said))
             or (said[0] in _OPENERS and not any(t.kind in _NAMING for t in toks))
@@ -407,6 +411,10 @@ def without_remarks(text: str, tokens: Callable[[str], Sequence[Token]], lexicon
             or (said[0] in _OPENERS and segment.rstrip()[-1:] in ".!?" and bool(_SUBJECTS.intersection(said))
                 and not any(t.kind in ("verb", "goal", "source", "transparent", "described") for t in toks)
                 and any(t.kind == "unknown" and t.value not in _SUBJECTS and t.value not in _OPENERS for t in toks)))
+        remark = remark or (after_name and said[0] in lexicon.determiners and any(t.kind == "unknown" for t in toks)
+                            and all(t.kind in _IN_REMARKS or t.kind in ("garment", "colour") for t in toks))
+        named = [t for t in toks if t.kind != "ignore"]
+        after_name = bool(named) and named[-1].kind == "entity" and segment.rstrip()[-1:] == ","
         telling = telling or any(t.kind == "verb" and lexicon.verbs[t.value].message for t in toks)
         if remark:
             dropped = True
