@@ -218,6 +218,19 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
     ("Go check the lady wey dey lie down for the patio.",  # Nigerian Pidgin: "wey dey for", who is at
      "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (POSE lying) (AT patio))))"),
+    ("Itzel needs to be taken to the study. She is waiting at the patio.",  # passive
+     "(PTRANS (ACTOR robot) (OBJECT (PERSON (NAME itzel) (AT patio))) (TO study))"),
+    ("The robot has to pick up the hammer from the workbench and place it on the tool rack.",  # a task card
+     "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
+     " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
+    ("If you see Itzel in the garage, tell her that lunch is ready.",  # a condition: look, then tell
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (NAME itzel) (AT garage))))"
+     '(SPEAK (ACTOR robot) (OBJECT "lunch is ready") (TO (PERSON (NAME itzel) (AT garage))))'),
+    ("Once you are at the sideboard, count the sweets on it.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO sideboard)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO sweets))"
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF sweets))) (TO user))"),
+    ("Robot, go garage can or not?", "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"),  # Singaporean English
+    ("Go to the garage. Actually, no, go to the study.", "(PTRANS (ACTOR robot) (OBJECT robot) (TO study))"),
     ("Execute follow behaviour on target person Mateo, start location patio, end location study.",
      "(PTRANS (ACTOR robot) (OBJECT robot) (FROM patio) (TO study) (INSTRUMENT (PTRANS (ACTOR mateo))))"),
     ("Execute a grasp of the hammer at the workbench, then deposit the payload on the tool rack.",  # jargon
@@ -231,6 +244,8 @@ def test_what_people_say_around_a_command_is_undone(language: Language, command:
 def test_a_remark_does_not_hide_a_thing_nobody_knows(language: Language) -> None:
     assert language.read("bring me the pizza, I'm hungry").say == "Sorry, I do not know what 'pizza' is."
     assert language.read("How many pillows are on the sideboard?").say == "Sorry, I do not know what 'pillows' is."
+    assert language.read("Bring me please the pizza, which on the sideboard lies.").say == \
+        "Sorry, I do not know what 'pizza' is."
     assert language.read("bring me the hammer and the pizza").say == "Sorry, I do not know what 'pizza' is."
 
 

@@ -21,7 +21,7 @@ from .tokens import Token
 
 _SKIPPED = frozenset({"ignore", "goal", "source", "transparent", "with", "for"})
 """Between a correction word and the correction: "or rather on the shelf"."""
-_CORRECTABLE = frozenset({"gesture", "pose", "compare", "info", "talk", "garment"})
+_CORRECTABLE = frozenset({"gesture", "pose", "compare", "info", "talk", "garment", "colour"})
 """Words of these lists correct one another ("waving, no, raising their left arm")."""
 _USES = {"drink": ("drinks", "drink", "beverages"), "eat": ("food", "snacks", "fruits")}
 """"something to drink": the first of these classes the arena has."""
@@ -71,6 +71,9 @@ def revise(toks: list[Token], ws: Sequence[str], said: frozenset[str], vocabular
     which). ``said``: the sentence's words, as a set."""
     out = toks
     kinds = [t.kind for t in out]
+    if "be" in said and "verb" in kinds:
+        out = _passives(out, ws)
+        kinds = [t.kind for t in out]
     if "prior" in kinds:
         out = _done_first(out)
         kinds = [t.kind for t in out]
@@ -108,6 +111,31 @@ def revise(toks: list[Token], ws: Sequence[str], said: frozenset[str], vocabular
         tos = [k for k, t in enumerate(out) if t.kind == "goal" and t.value == "to"]
         if tos:
             out = _spans(out, tos, vocabulary)
+    return out
+
+
+_MODALS = frozenset({"has", "have", "had", "needs", "need", "must", "should", "is", "are", "was", "were", "to", "be",
+                     "been", "will", "would", "can", "could", "shall", "got", "gets", "get"})
+"""The words of a passive's "has to be", "needs to be", "must be", "is to be"."""
+
+
+def _passives(toks: list[Token], ws: Sequence[str]) -> list[Token]:
+    """"Robin needs to be taken to the exit", "the people standing in the bedroom must be
+    counted", "Adriana is to be met at the tv stand": the verb, then what it is done to."""
+    out = list(toks)
+    for v, t in enumerate(toks):
+        if t.kind != "verb" or t.start == 0 or ws[t.start - 1] != "be":
+            continue
+        start = v
+        while start > 0 and out[start - 1].kind not in ("clause", "sentence"):
+            start -= 1
+        frame = v
+        while frame > start and all(ws[k] in _MODALS for k in range(out[frame - 1].start, out[frame - 1].end)):
+            frame -= 1
+        subject = out[start:frame]
+        if not subject or any(u.kind == "verb" for u in subject) or frame == v:
+            continue
+        return [*out[:start], t, *subject, *out[v + 1:]]  # one passive a sentence is plenty
     return out
 
 
@@ -232,11 +260,19 @@ def _corrections(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
         while j < len(toks) and (toks[j].kind == "ignore" or (not near and toks[j].kind in _SKIPPED)):
             j += 1
         sort = _sort(toks[j], vocabulary) if j < len(toks) else ""
+        said_last = next((k for k in range(len(out) - 1, -1, -1) if out[k].kind != "ignore"), None)
+        if not contrast and j < len(toks) and toks[j].kind == "verb" and said_last is not None \
+                and out[said_last].kind == "sentence":
+            # "Go to the bedroom. Actually, no, go to the office.": the sentence said again instead
+            start = next((k + 1 for k in range(said_last - 1, -1, -1) if out[k].kind == "sentence"), 0)
+            if next((u.value for u in out[start:said_last] if u.kind == "verb"), None) == toks[j].value:
+                del out[start:said_last + 1]
+                i = j
+                continue
         before: Sequence[int] = range(len(out) - 1, -1, -1)
         if near:  # only the word said last
             before = [k for k in before if out[k].kind != "ignore"][:1]
         earlier = next((k for k in before if sort and _sort(out[k], vocabulary) == sort), None)
-        said_last = next((k for k in range(len(out) - 1, -1, -1) if out[k].kind != "ignore"), None)
         if earlier is None and sort and not contrast and said_last is not None and out[said_last].kind == "unknown":
             earlier = said_last  # "go to the kitchen, no, the patio", with no kitchen here: the patio
         if earlier is None or any(u.kind in ("verb", "sentence") for u in out[earlier + 1:]):

@@ -431,12 +431,16 @@ class Language(ClauseReader):
             sentence = []
         if not placed:
             return cds
-        out = []
+        out: list[CD] = []
         for cd in cds:  # the first act on the thing takes it from there; later ones move it on
             o = cd.get("OBJECT")
             if cd.primitive in ("ATRANS", "GRASP", "PTRANS") and isinstance(o, str) and o in placed:
                 if cd.get("FROM") == NIL and cd.get("TO") != placed[o]:
                     cd = cd.with_slot("FROM", placed[o])
+                del placed[o]
+            elif cd.primitive == "ATTEND" and isinstance(o := cd.get("TO"), str) and o in placed:
+                if not out or out[-1].primitive != "PTRANS":  # "Find the tictac. It's in the living room.": go there
+                    out.append(CD.of("PTRANS", actor=cd.get("ACTOR"), object=cd.get("ACTOR"), from_=NIL, to=placed[o]))
                 del placed[o]
             out.append(cd)
         return out
@@ -453,13 +457,17 @@ class Language(ClauseReader):
         """An unknown word right where a name belongs: after "the", a preposition or "bring
         me" (outside the words of a message, which may say anything)."""
         verb: Verb | None = None
+
+        def ws_of(t: Token) -> str:
+            return t.value if t.kind == "unknown" else ""
         for i, (a, b) in enumerate(zip(toks, toks[1:])):
             if a.kind == "verb":
                 verb = self.lexicon.verbs[a.value]
             if verb is not None and verb.message:
                 continue
             after = toks[i + 2] if i + 2 < len(toks) else None
-            modifies = after is not None and after.kind in ("entity", "unknown", *DEICTICS)
+            modifies = after is not None and after.kind in ("entity", "unknown", *DEICTICS) \
+                and ws_of(after) not in ("which", "that", "who")  # "the churros, which ...": a name
             names_next = (a.kind == "ignore" and a.value in self.lexicon.determiners) or a.kind in PREPOSITIONS[:4] \
                 or a.value == "one" \
                 or (a.kind == "speaker" and verb is not None)  # "the ...", "to ...", "bring me ..."
