@@ -967,7 +967,7 @@
   (modify ?c (state looking)))
 
 (defrule count-things-said "the things of the kind believed there, after the look"
-  ?g <- (goal (id ?id) (phase counting) (of ?x))
+  ?g <- (goal (id ?id) (phase counting) (question count) (of ?x))
   (not (description (id ?x)))
   ?c <- (counting (goal ?id) (where ?p) (state looking))
   (not (action (status pending)))
@@ -984,7 +984,7 @@
   (modify ?g (phase start)))
 
 (defrule count-people-said "the people seen there who fit, after the look"
-  ?g <- (goal (id ?id) (phase counting) (of ?d))
+  ?g <- (goal (id ?id) (phase counting) (question count) (of ?d))
   (description (id ?d) (pose ?po) (gesture ?ge) (colour ?co) (garment ?ga) (at ?at))
   ?c <- (counting (goal ?id) (where ?p) (state looking))
   (not (action (status pending)))
@@ -993,4 +993,114 @@
   (retract ?c)
   (assert (message (goal ?id) (text (str-cat "I see " (people-said (length$ (fitting ?d)) ?po ?ge ?co ?ga) " "
                                              (places-said (if (eq ?at nil) then ?p else ?at)) "."))))
+  (modify ?g (phase start)))
+
+;; ------------------------------------------------------------------------- describing
+;; A person's name, pose or gesture is said as the camera saw them (the robot goes to them
+;; and looks first when it has not seen them); an object's property (the biggest, the
+;; lightest...) compares the things the robot sees at the place, by the sizes and weights
+;; of the scene (the measure facts: what SAPIEN builds each object with). A tie is said to
+;; be one, and the goal fails: the robot cannot tell.
+(deftemplate measure "an object's size and weight: bounding-box volume (m3), mass (kg), its
+  smallest extent (m)" (slot thing) (slot volume) (slot mass) (slot thickness))
+
+(deffunction person-where (?node)
+  "Where a person stands, as said: 'at the piano', 'in the kitchen'."
+  (bind ?f (furniture-at ?node))
+  (if (eq (kind-of ?f) furniture) then (str-cat "at " (spoken ?f)) else (str-cat "in " (spoken ?f))))
+
+(defrule describe-person-go "a question about a person the robot has not seen: go to them"
+  ?g <- (goal (id ?id) (primitive SPEAK) (question name|pose|gesture) (of ?p) (phase start))
+  (is (name ?p) (role person))
+  (at (thing ?p))
+  (not (looks (person ?p)))
+  (not (message (goal ?id)))
+  =>
+  (modify ?g (phase describing))
+  (assert (going (goal ?id) (to (place-node ?p)))))
+
+(defrule describe-person-look "with them: look at them (ATTEND)"
+  ?g <- (goal (id ?id) (phase describing) (of ?p))
+  ?a <- (arrived ?id ?)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (subtask ATTEND robot eyes NIL ?p)
+  (act look eyes robot ?p)
+  (modify ?g (phase describing-look)))
+
+(defrule describe-person-unseen "looked, and the camera did not see them: say so"
+  ?g <- (goal (id ?id) (phase describing-look) (of ?p))
+  (not (looks (person ?p)))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (assert (message (goal ?id) (ok FALSE)
+                   (text (sentence (str-cat "I went to " (spoken ?p) " but could not see them well enough to tell")))))
+  (modify ?g (phase start)))
+
+(defrule describe-person "(ANSWER (QUESTION name|pose|gesture) (OF person)), as the robot saw them"
+  ?g <- (goal (id ?id) (primitive SPEAK) (question ?q&name|pose|gesture) (of ?p) (phase start|describing-look))
+  (looks (person ?p) (pose ?pose) (gesture ?gesture))
+  (at (thing ?p) (place ?where))
+  (not (message (goal ?id)))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (bind ?who (spoken ?p))
+  (assert (message (goal ?id) (text (sentence (switch ?q
+    (case name then (str-cat "the person " (person-where ?where) " is " ?who))
+    (case pose then (str-cat ?who " is " ?pose))
+    (default (str-cat ?who " is " (gesture-said ?gesture))))))))
+  (modify ?g (phase start)))
+
+(deffunction score (?thing ?q)
+  "How much of what ?q asks for ?thing has: the largest score is the answer."
+  (bind ?m (find-fact ((?f measure)) (eq ?f:thing ?thing)))
+  (if (= (length$ ?m) 0) then (return nil))
+  (bind ?m (nth$ 1 ?m))
+  (switch ?q
+    (case heaviest then (fact-slot-value ?m mass))
+    (case lightest then (- 0 (fact-slot-value ?m mass)))
+    (case smallest then (- 0 (fact-slot-value ?m volume)))
+    (case thinnest then (- 0 (fact-slot-value ?m thickness)))
+    (default (fact-slot-value ?m volume))))
+
+(defrule compare-things "ANSWER (QUESTION heaviest...) (OF x): go to the place and look, as a count does"
+  ?g <- (goal (id ?id) (primitive SPEAK) (question biggest|largest|smallest|heaviest|lightest|thinnest)
+              (of ?x) (phase start))
+  (not (description (id ?x)))
+  (not (message (goal ?id)))
+  =>
+  (bind ?where (count-where))
+  (assert (counting (goal ?id) (where ?where)))
+  (modify ?g (phase counting))
+  (assert (going (goal ?id) (to (place-node ?where)))))
+
+(defrule compared "the thing seen there with the most of it; a tie, or nothing there, said so"
+  ?g <- (goal (id ?id) (phase counting) (question ?q&~count) (of ?x))
+  ?c <- (counting (goal ?id) (where ?p) (state looking))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (bind ?room (eq (kind-of ?p) room))
+  (bind ?best nil) (bind ?top 0) (bind ?ties 0) (bind ?n 0)
+  (do-for-all-facts ((?a at))
+      (and (is-a ?a:thing ?x) (eq (kind-of ?a:thing) object) (neq (score ?a:thing ?q) nil)
+           (or (eq ?a:place ?p) (and ?room (neq ?a:place robot) (eq (room-of ?a:place) ?p))))
+    (bind ?s (score ?a:thing ?q))
+    (bind ?n (+ ?n 1))
+    (if (or (eq ?best nil) (> ?s ?top)) then (bind ?best ?a:thing) (bind ?top ?s) (bind ?ties 1)
+     else (if (= ?s ?top) then (bind ?ties (+ ?ties 1)))))
+  (retract ?c)
+  (bind ?there (places-said ?p))
+  (if (= ?n 0)
+   then (assert (message (goal ?id) (ok FALSE) (text (str-cat "I see " (counted 0 ?x) " " ?there "."))))
+   else (if (> ?ties 1)
+    then (assert (message (goal ?id) (ok FALSE) (text (str-cat "I cannot tell which " (one-said ?x) " " ?there
+                  " is the " ?q ": " (counted ?ties ?x) " I see there "
+                  (switch ?q (case heaviest then "weigh the same") (case lightest then "weigh the same")
+                             (case thinnest then "are as thin as each other") (default "are the same size")) "."))))
+    else (assert (message (goal ?id) (text (sentence (str-cat "the " ?q " " (one-said ?x) " " ?there " is "
+                                                          (spoken ?best))))))))
   (modify ?g (phase start)))

@@ -148,3 +148,35 @@ def test_an_arena_counts_a_class_on_a_placement_and_people_in_a_room(arena: Hous
     result = arena.say("tell me how many people are pointing to the right in the dining room")
     assert said(result.events)[-1] == ("I see one person pointing to the right in the dining room.", "user")
     clean(result)
+
+
+# ----------------------------------------------------------------------- describing
+def test_the_heaviest_object_is_the_heaviest_the_robot_sees_there(house: House) -> None:
+    """By the scene's masses (what SAPIEN builds each object with), among what is on the table."""
+    on_table = [n for n, o in house.scene.objects.items() if o.support == "kitchen-table"]
+    heaviest = max(on_table, key=lambda n: house.scene.objects[n].kind.mass)
+    assert heaviest == "plate"
+    result = house.say("what is the heaviest object on the kitchen table", "mother")
+    assert said(result.events) == [("The heaviest object on the kitchen table in the kitchen is the plate.", "mother")]
+    result = house.say("what is the thinnest object on the kitchen table", "mother")  # the spoon and the knife
+    assert said(result.events) == [("I cannot tell which object on the kitchen table in the kitchen is the "
+                                    "thinnest: two objects I see there are as thin as each other.", "mother")]
+    assert not result.ok
+
+
+def test_a_persons_pose_is_said_as_the_camera_saw_it(house: House) -> None:
+    session = house.session("mother")
+    assert "father" not in session.world.looks  # not seen from the bedroom
+    session.say("tell me the pose of the father")
+    assert said(session.events)[-1] == ("The father is sitting.", "mother")
+    assert session.world.looks["father"].pose == "sitting"
+
+
+def test_an_arena_persons_name_and_gesture(arena: House) -> None:
+    truth = arena.scene.people_facts
+    assert truth["valentina"].at == "piano" and truth["itzel"].gesture == "raising-right-arm"
+    result = arena.say("tell me the name of the person at the piano")
+    assert said(result.events)[-1] == ("The person at the piano is Valentina.", "user")
+    result = arena.say("tell me the gesture of the person in the study")
+    assert said(result.events)[-1] == ("Itzel is raising their right arm.", "user")
+    clean(result)

@@ -23,7 +23,7 @@ from ..core.world import Appearance, WorldState
 from ..house.model import Box3
 from ..house.scene import Scene
 from ..house.sim import Sim
-from ..mind.planner import Execution, Outcome, Planner, Status
+from ..mind.planner import Execution, Measure, Outcome, Planner, Status
 from .eyes import View, in_view, people_in_view
 
 SPEED = 0.6
@@ -515,7 +515,8 @@ def place_nodes(scene: Scene) -> dict[str, str]:
 def planner_for(scene: Scene, vocabulary: Vocabulary) -> Planner:
     """The actions planner over this scene's place graph and furniture."""
     cabinets = [n for n, f in scene.furniture.items() if f.kind.door is not None]
-    return Planner(vocabulary, scene.graph, place_nodes(scene), cabinets)
+    measures = {n: Measure(math.prod(o.kind.size), o.kind.mass, min(o.kind.size)) for n, o in scene.objects.items()}
+    return Planner(vocabulary, scene.graph, place_nodes(scene), cabinets, measures=measures)
 
 
 QUEUE_LIMIT = 8

@@ -18,7 +18,7 @@ from typing import Protocol
 import networkx as nx
 
 from ..core.cd import ASK, CD, NIL, Filler, Quote
-from ..core.english import counted, number, person_said, places_said, sentence, where_is
+from ..core.english import GESTURES_SAID, counted, number, person_said, places_said, sentence, singular, where_is
 from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import data_path
@@ -27,7 +27,8 @@ from ..core.world import Appearance, WorldState
 from .rulebase import RuleBase
 
 RULE_FUNCTIONS = ("movements-planner", "place-node", "where-is", "path-length", "places-said", "room-of",
-                  "spoken", "sentence", "counted", "people-said", "furniture-at")
+                  "spoken", "sentence", "counted", "people-said", "furniture-at", "one-said",
+                  "gesture-said")
 """The Python functions the planner's rules may call: the best path, and the place node a
 name stands for (:func:`~virbot_vr.core.world.resolve`, the rules keep no copy of it), the
 sentence that says where a thing is (:func:`~virbot_vr.core.english.where_is`, the one a
@@ -112,6 +113,18 @@ class Outcome:
         return self.status is Status.OK
 
 
+@dataclass(frozen=True)
+class Measure:
+    """An object's size and weight, what "the biggest", "the lightest" compare."""
+
+    volume: float
+    """Of its bounding box, cubic metres."""
+    mass: float
+    """Kilograms."""
+    thickness: float
+    """Its smallest extent, metres (a plate lying flat is thin)."""
+
+
 class Body(Protocol):
     """The robot as the planner sees it: micro-instructions begun, then advanced over time."""
 
@@ -147,7 +160,7 @@ class MovementsPlanner:
 
 TEMPLATES = ("is", "at", "door", "category", "keeps", "observe", "observe-door", "forget", "goal",
              "outcome", "subtask", "query", "answer", "say", "action", "done", "description", "looks",
-             "observe-looks", "sent-to")
+             "observe-looks", "sent-to", "measure")
 """The deftemplates the code asserts and reads: the planner's rule files must define them."""
 
 _READ = ("subtask", "query", "answer", "say", "action", "done")
@@ -158,10 +171,13 @@ class Planner:
     """The actions planner: rules loaded once, one goal at a time."""
 
     def __init__(self, vocabulary: Vocabulary, graph: nx.Graph, locate: Mapping[str, str],
-                 cabinets: Iterable[str] = (), folder: Path | None = None) -> None:
+                 cabinets: Iterable[str] = (), folder: Path | None = None,
+                 measures: Mapping[str, Measure] | None = None) -> None:
         """``locate``: furniture, rooms and place nodes -> the place node the robot stops at;
-        ``cabinets``: the furniture with a door."""
+        ``cabinets``: the furniture with a door; ``measures``: each object's size and weight
+        (the scene's, which SAPIEN builds it from)."""
         self.vocabulary = vocabulary
+        self.measures = dict(measures or {})
         self.cabinets = frozenset(cabinets)
         self.movements = MovementsPlanner(graph)
         self.locate = dict(locate)
@@ -175,7 +191,9 @@ class Planner:
                                       "places-said": self._places, "room-of": self._room,
                                       "spoken": self._spoken, "sentence": lambda t: sentence(str(t)),
                                       "counted": lambda n, noun: counted(int(n), str(noun)),
-                                      "people-said": self._people_said, "furniture-at": self._furniture_at})
+                                      "people-said": self._people_said, "furniture-at": self._furniture_at,
+                                      "one-said": lambda noun: singular(str(noun).replace("-", " ")),
+                                      "gesture-said": lambda g: GESTURES_SAID.get(str(g), "making no gesture")})
         self.rules.require(TEMPLATES)
         self._count = 0
 
@@ -251,6 +269,8 @@ class Planner:
             rb.assert_fact("door", of=box, state="open" if box in world.open else "closed")
         for person, looks in sorted(world.looks.items()):
             rb.assert_fact("looks", person=person, **_looks(looks))
+        for thing, m in sorted(self.measures.items()):
+            rb.assert_fact("measure", thing=thing, volume=m.volume, mass=m.mass, thickness=m.thickness)
         for entry in self.vocabulary.of_kind(Kind.OBJECT):
             for c in sorted(entry.categories):
                 rb.assert_fact("category", name=entry.name, of=c)
