@@ -229,6 +229,12 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("Once you are at the sideboard, count the sweets on it.",
      "(PTRANS (ACTOR robot) (OBJECT robot) (TO sideboard)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO sweets))"
      "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF sweets))) (TO user))"),
+    ("The hammer. It's on the workbench. Take it and put it on the sideboard. No wait, on the tool rack.",
+     "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
+     " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),  # a correction opening the next sentence
+    ("Take the hammer from the workbench, put it on the tool rack, don't put it anywhere else.",
+     "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
+     " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
     ("Robot, go garage can or not?", "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"),  # Singaporean English
     ("Go to the garage. Actually, no, go to the study.", "(PTRANS (ACTOR robot) (OBJECT robot) (TO study))"),
     ("Execute follow behaviour on target person Mateo, start location patio, end location study.",

@@ -223,7 +223,7 @@ def _let_know(toks: list[Token], ws: Sequence[str]) -> list[Token]:
             continue
         if t.kind == "unknown" and t.value == "let" and toks[j].value == "know":
             return [*toks[:i], Token("verb", "tell", t.start, t.end), person._replace(end=toks[j].end), *toks[j + 1:]]
-        if t.kind == "verb" and ws[t.start] == "show" and toks[j].value == "way":
+        if t.kind == "verb" and ws[t.start] in ("show", "shows", "showing") and toks[j].value == "way":
             return [*toks[:i], Token("verb", "guide", t.start, t.end), person, *toks[j + 1:]]
     return toks
 

@@ -275,7 +275,11 @@ def _corrections(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
         earlier = next((k for k in before if sort and _sort(out[k], vocabulary) == sort), None)
         if earlier is None and sort and not contrast and said_last is not None and out[said_last].kind == "unknown":
             earlier = said_last  # "go to the kitchen, no, the patio", with no kitchen here: the patio
-        if earlier is None or any(u.kind in ("verb", "sentence") for u in out[earlier + 1:]):
+        between = out[earlier + 1:] if earlier is not None else []
+        cut = next((k for k, u in enumerate(between) if u.kind == "sentence"), len(between))
+        if earlier is None or any(u.kind == "verb" for u in between) \
+                or not all(u.kind in ("sentence", "ignore") for u in between[cut:]):
+            # (a correction may open the next sentence: "... on the TV table. No wait, on the cabinet.")
             out.append(t if contrast else t._replace(kind="ignore"))  # "not" stays a negation
             i += 1
             continue
@@ -286,6 +290,7 @@ def _corrections(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
                 i += 1
             continue
         out.pop(earlier)
+        out[earlier:] = [u for u in out[earlier:] if u.kind != "sentence"]  # the correction goes on the sentence
         i += 1
     return out
 
