@@ -537,7 +537,7 @@ class Language(ClauseReader):
                     continue  # "count for me how many snacks": one count
                 if kind == "verb" and first is not None and (not self.lexicon.verbs[first.value].message
                                                              or (asked and t.value != "describe")):
-                    negated: list[Token] = []  # "put it inside, don't put it anywhere else": the "don't" is the next verb's
+                    negated: list[Token] = []  # "put it in, don't put it anywhere else": the next verb's
                     while part and part[-1].kind == "negation":
                         negated.insert(0, part.pop())
                     parts.append((False, negated))
