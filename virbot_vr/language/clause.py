@@ -19,7 +19,7 @@ from .refusals import Refusal, missing
 from .tokens import Token
 
 
-@dataclass
+@dataclass(slots=True)
 class _Roles:
     """The roles one clause provides; None means absent, NIL means deictic."""
 
@@ -80,7 +80,11 @@ class ClauseReader:
                     last_object: str | None, listener: Filler) -> tuple[list[CD], Refusal | None, CD | None]:
         """The clause's CDs, or why there are none; and the question it asked but did not
         speak the answer to ("find the smallest fruit", for a "tell me what it is" after)."""
-        verb_at = next((i for i, t in enumerate(clause) if t.kind == "verb"), None)
+        verb_at = None
+        for i, t in enumerate(clause):
+            if t.kind == "verb":
+                verb_at = i
+                break
         if verb_at is None:
             return [], Refusal("a clause without a verb"), None
         verb = self.lexicon.verbs[clause[verb_at].value]
@@ -144,22 +148,24 @@ class ClauseReader:
                 person = described[0]
                 values = {k: person.with_slot("AT", where) if v == person else v for k, v in values.items()}
         actor = roles.subject or "robot"
-        base: dict[str, Filler] = {"?actor": actor, "?speaker": speaker, "?listener": listener,
-                "?hands": self._hands(actor),
-                **{_VARIABLE_OF[k]: (NIL if v is None else v) for k, v in values.items()}}
+        bindings = dict(_UNSET)
+        bindings["?actor"], bindings["?speaker"], bindings["?listener"] = actor, speaker, listener
+        bindings["?hands"] = self._hands(actor)
+        for k, v in values.items():
+            if v is not None:
+                bindings[_VARIABLE_OF[k]] = v
         if roles.message is not None:
-            base["?message"] = Quote(roles.message)
-        base["?answer"] = NIL
+            bindings["?message"] = Quote(roles.message)
+        answer: Filler = NIL
         if roles.question is not None:
             asked = values["target"] if "?target" in uses or "?answer" in uses else None
-            base["?answer"] = CD("ANSWER", (("QUESTION", roles.question),
-                                            *((("OF", asked),) if asked not in (None, NIL) else ())))
+            answer = CD("ANSWER", (("QUESTION", roles.question), *((("OF", asked),) if asked not in (None, NIL) else ())))
+        bindings["?answer"] = answer
         cds: list[CD] = []
-        bindings = {**_UNSET, **base}
+        builds = frame.builds
         for obj in (objects if "?object" in uses else objects[:1]):
             bindings["?object"] = NIL if obj is None else obj
-            cds.extend(build(bindings) for build in frame.builds)
-        answer = base["?answer"]
+            cds += [build(bindings) for build in builds]
         return cds, None, answer if isinstance(answer, CD) and "?answer" not in uses else None
 
     def _said_act(self, verb: Verb, roles: _Roles, rest: list[Token], ws: list[str]) -> Verb:
