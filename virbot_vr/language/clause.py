@@ -159,7 +159,8 @@ class ClauseReader:
         answer: Filler = NIL
         if roles.question is not None:
             asked = values["target"] if "?target" in uses or "?answer" in uses else None
-            answer = CD("ANSWER", (("QUESTION", roles.question), *((("OF", asked),) if asked not in (None, NIL) else ())))
+            of = (("OF", asked),) if asked not in (None, NIL) else ()
+            answer = CD("ANSWER", (("QUESTION", roles.question), *of))
         bindings["?answer"] = answer
         cds: list[CD] = []
         builds = frame.builds
