@@ -35,7 +35,8 @@ CHROMIUM = "/usr/bin/chromium"
 FLAGS = ["--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 SHORT = "put-that-there"
-"""11.7 s of user, the robot done at 33.6 s: pointing, a ray, a planned path, a carried object."""
+"""11.7 s of user, then the robot (about 50 s: it looks before it fetches what it has not seen):
+pointing, a ray, a planned path, a carried object."""
 
 # No skips: the set-up installs Debian's chromium and playwright; a missing one is a failure.
 from playwright.sync_api import sync_playwright  # noqa: E402
@@ -127,7 +128,7 @@ def test_recording_moves_what_moves(recorded: tuple[Stage, Path]) -> None:
 # ------------------------------------------------------------------------------ in a browser
 
 def test_static_page_draws_the_house(browser, recorded: tuple[Stage, Path]) -> None:
-    _, path = recorded
+    stage, path = recorded
     page = browser.new_page()
     watch = _Watch(page)
     page.goto(path.as_uri())
@@ -135,7 +136,9 @@ def test_static_page_draws_the_house(browser, recorded: tuple[Stage, Path]) -> N
     page.wait_for_function("window.virbotDrawn !== undefined", timeout=15000)
     assert page.evaluate("window.virbotDrawn") < 5000, "the page takes too long to draw"
     duration = page.evaluate("viewer.animator.duration")
-    assert 30 < duration < 40, f"the timeline is {duration} s long"
+    recorded_s = stage.frame / stage.fps
+    assert recorded_s > 30 and abs(duration - recorded_s) < 0.5, \
+        f"the timeline is {duration} s long, the recording {recorded_s:.1f} s"  # the page plays all of it
     page.evaluate("viewer.animator.pause(); viewer.animator.seek(9.5)")  # pointing at the coffee table
     page.wait_for_timeout(400)
     _not_blank(page.screenshot())
