@@ -235,6 +235,8 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("Take the hammer from the workbench, put it on the tool rack, don't put it anywhere else.",
      "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
+    ("The neighbours' dog has been barking since dawn and I've got a pounding headache, so could you fetch me the "
+     "hammer from the workbench?", "(ATRANS (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO user))"),  # why, then so
     ("Robot, go garage can or not?", "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"),  # Singaporean English
     ("Go to the garage. Actually, no, go to the study.", "(PTRANS (ACTOR robot) (OBJECT robot) (TO study))"),
     ("Execute follow behaviour on target person Mateo, start location patio, end location study.",

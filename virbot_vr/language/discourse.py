@@ -438,7 +438,11 @@ def without_remarks(text: str, tokens: Callable[[str], Sequence[Token]], lexicon
     kept: list[str] = []
     dropped = telling = False
     after_name = False  # the stretch before ended with a name: "the pancake mix, the box with the blue label,"
-    for segment in _SEGMENT.findall(text):
+    segments = _SEGMENT.findall(text)
+    # "The dog has been barking since dawn and I've got a headache, so could you fetch me ...": what
+    # comes before "so" is why
+    so = next((k for k, segment in enumerate(segments) if segment.lower().split()[:1] == ["so"] and k), 0)
+    for n, segment in enumerate(segments):
         toks = tokens(segment)
         said = [w.strip(",;:.!?") for w in segment.lower().split()]
         if not said:
@@ -454,6 +458,8 @@ def without_remarks(text: str, tokens: Callable[[str], Sequence[Token]], lexicon
                 and any(t.kind == "unknown" and t.value not in _SUBJECTS and t.value not in _OPENERS for t in toks)))
         remark = remark or (after_name and said[0] in lexicon.determiners and any(t.kind == "unknown" for t in toks)
                             and all(t.kind in _IN_REMARKS or t.kind in ("garment", "colour") for t in toks))
+        remark = remark or (n < so and not telling and any(t.kind == "unknown" for t in toks)
+                            and not any(t.kind in _NAMING for t in toks))
         named = [t for t in toks if t.kind != "ignore"]
         after_name = bool(named) and named[-1].kind == "entity" and segment.rstrip()[-1:] == ","
         telling = telling or any(t.kind == "verb" and lexicon.verbs[t.value].message for t in toks)
