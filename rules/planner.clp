@@ -38,13 +38,14 @@
 (deftemplate goal "a goal CD's slots; question and of are those of an (ANSWER (QUESTION q) (OF x))
   the robot is to find out and say; a person described, not named, is a description's id"
   (slot id) (slot primitive) (slot actor) (slot object) (slot from) (slot to)
-  (slot question (default nil)) (slot of (default nil))
+  (slot question (default nil)) (slot of (default nil)) (slot result (default nil))
   (slot phase (default start)) (slot tries (default 0)))
 
 ;; ------------------------------------------------------------------------------ outputs
 ;; Sub-task CDs, queries to the movements planner and its answers, the robot's words, in the
 ;; order issued (seq), and the micro-instruction waiting for the simulation.
-(deftemplate subtask (slot seq) (slot primitive) (slot actor) (slot object) (slot from) (slot to))
+(deftemplate subtask "a sub-task CD; result: the state a PROPEL leaves its object in (open, closed)"
+  (slot seq) (slot primitive) (slot actor) (slot object) (slot from) (slot to) (slot result (default nil)))
 (deftemplate query (slot seq) (slot from) (slot to))
 (deftemplate answer (slot seq) (multislot places))
 (deftemplate say "words the robot says, to a person (nil: to whoever hears)" (slot seq) (slot text) (slot to (default nil)))
@@ -91,6 +92,20 @@
 
 (deffunction subtask (?prim ?actor ?object ?from ?to)
   (assert (subtask (seq (next-seq)) (primitive ?prim) (actor ?actor) (object ?object) (from ?from) (to ?to))))
+
+(deftemplate opened "a cabinet the robot opened for a goal: it closes it when done with it"
+  (slot goal) (slot of))
+
+(deffunction propel (?box ?state)
+  "(PROPEL (ACTOR robot) (OBJECT box) (FROM robot-hand) (TO NIL) (RESULT (STATE (OBJECT box) (VALUE state))))"
+  (assert (subtask (seq (next-seq)) (primitive PROPEL) (actor robot) (object ?box) (from robot-hand) (to NIL)
+                   (result ?state)))
+  (act (if (eq ?state open) then open else close) ?box robot-hand ?box))
+
+(deffunction open-for (?id ?box)
+  "Open a cabinet to reach into it or look in it, and remember to close it again."
+  (propel ?box open)
+  (assert (opened (goal ?id) (of ?box))))
 
 (deffunction speak (?text)
   (assert (say (seq (next-seq)) (text ?text))))
@@ -328,8 +343,7 @@
   (door (of ?box) (state closed))
   (not (action (status pending)))
   =>
-  (subtask PROPEL robot ?box robot-hand NIL)
-  (act open ?box robot-hand ?box))
+  (open-for ?id ?box))
 
 (defrule seen-elsewhere "on the way the robot saw the thing somewhere else: go there instead"
   ?g <- (goal (id ?id) (object ?o) (phase fetching) (tries ?n))
@@ -427,8 +441,7 @@
   (door (of ?to) (state closed))
   (not (action (status pending)))
   =>
-  (subtask PROPEL robot ?to robot-hand NIL)
-  (act open ?to robot-hand ?to))
+  (open-for ?id ?to))
 
 (defrule put-down "PTRANS (ACTOR robot) (OBJECT o) (FROM robot-hand) (TO place)"
   ?g <- (goal (id ?id) (primitive PTRANS) (object ?o) (to ?to) (phase carrying))
@@ -519,8 +532,7 @@
   (door (of ?p) (state closed))
   (not (action (status pending)))
   =>
-  (subtask PROPEL robot ?p robot-hand NIL)
-  (act open ?p robot-hand ?p))
+  (open-for ?id ?p))
 
 (defrule search-look "ATTEND (ACTOR robot) (OBJECT eyes) (TO place): look at it"
   ?g <- (goal (id ?id) (phase searching))
@@ -951,8 +963,7 @@
   (door (of ?p) (state closed))
   (not (action (status pending)))
   =>
-  (subtask PROPEL robot ?p robot-hand NIL)
-  (act open ?p robot-hand ?p))
+  (open-for ?id ?p))
 
 (defrule count-look "ATTEND to the place: what is there is what the robot sees now"
   (goal (id ?id) (phase counting))
@@ -1104,3 +1115,102 @@
     else (assert (message (goal ?id) (text (sentence (str-cat "the " ?q " " (one-said ?x) " " ?there " is "
                                                           (spoken ?best))))))))
   (modify ?g (phase start)))
+
+;; ------------------------------------------------------------------ opening and closing
+;; Schank's PROPEL has no direction: the goal says the state its object is to end in, the CD's
+;; (RESULT (STATE (OBJECT fridge) (VALUE open))) (docs/arenas.md). The robot goes to the
+;; cabinet, and opens or closes its door unless it is so already. What it opened to take a
+;; thing out, put one in or look inside, it closes when done there; a door it was told to open
+;; stays open.
+(defrule propel-go "PROPEL a cabinet to a state: go to it"
+  ?g <- (goal (id ?id) (primitive PROPEL) (actor robot) (object ?box) (result open|closed) (phase start))
+  (door (of ?box))
+  =>
+  (modify ?g (phase propelling))
+  (assert (going (goal ?id) (to (place-node ?box)))))
+
+(defrule propel-already "there, and the door is as asked already"
+  (declare (salience 5))
+  ?g <- (goal (id ?id) (primitive PROPEL) (object ?box) (result ?state) (phase propelling))
+  ?a <- (arrived ?id ?)
+  (door (of ?box) (state ?state))
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (speak (sentence (str-cat (spoken ?box) " is " (if (eq ?state open) then "open" else "closed") " already")))
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why already-there))))
+
+(defrule propel-it "there: open or close the door"
+  ?g <- (goal (id ?id) (primitive PROPEL) (object ?box) (result ?state) (phase propelling))
+  ?a <- (arrived ?id ?)
+  (door (of ?box) (state ~?state))
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (propel ?box ?state)
+  (modify ?g (phase propelled)))
+
+(defrule propelled "the simulation shows the door as asked"
+  ?g <- (goal (id ?id) (primitive PROPEL) (object ?box) (result ?state) (phase propelled))
+  (door (of ?box) (state ?state))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why (if (eq ?state open) then opened else closed)))))
+
+(defrule propel-which-way "a PROPEL of a cabinet that says no state: open it or close it? ask"
+  ?g <- (goal (id ?id) (primitive PROPEL) (actor robot) (object ?box) (result nil) (phase start))
+  (door (of ?box))
+  =>
+  (speak (str-cat "Do you want me to open " (spoken ?box) " or to close it?"))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why which-way))))
+
+(defrule close-after-taking "the thing is in the hand: close what was opened to take it"
+  (declare (salience 5))
+  (goal (id ?id) (phase holding))
+  ?o <- (opened (goal ?id) (of ?box))
+  (door (of ?box) (state open))
+  (not (action (status pending)))
+  =>
+  (retract ?o)
+  (propel ?box closed))
+
+(defrule close-after-putting "the thing is put in: close the door again"
+  (declare (salience 5))
+  (goal (id ?id) (primitive PTRANS) (object ?x) (to ?box) (phase placing))
+  (at (thing ?x) (place ?box))
+  ?o <- (opened (goal ?id) (of ?box))
+  (door (of ?box) (state open))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (retract ?o)
+  (propel ?box closed))
+
+(defrule close-after-looking "looked inside, and there is nothing to take from it: close it"
+  (declare (salience 25))
+  (goal (id ?id) (primitive ?prim) (phase searching))
+  (search (goal ?id) (thing ?x) (at nil) (looked $? ?p))
+  ?o <- (opened (goal ?id) (of ?p))
+  (door (of ?p) (state open))
+  (not (action (status pending)))
+  (not (outcome))
+  (test (or (eq ?prim ATTEND) (not (any-factp ((?a at)) (and (eq ?a:place ?p) (is-a ?a:thing ?x))))))
+  =>
+  (retract ?o)
+  (propel ?p closed))
+
+(defrule close-after-counting "counted inside: close it before saying so"
+  (declare (salience 5))
+  (goal (id ?id) (phase counting))
+  (counting (goal ?id) (where ?p) (state looking))
+  ?o <- (opened (goal ?id) (of ?p))
+  (door (of ?p) (state open))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (retract ?o)
+  (propel ?p closed))

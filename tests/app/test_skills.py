@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from virbot_vr.app.house import House
-from virbot_vr.app.session import SessionResult
+from virbot_vr.app.session import Session, SessionResult
 from virbot_vr.body.robot import Robot, SimBody
 from virbot_vr.core.cd import parse
 from virbot_vr.core.events import Event, Source
@@ -180,3 +180,46 @@ def test_an_arena_persons_name_and_gesture(arena: House) -> None:
     result = arena.say("tell me the gesture of the person in the study")
     assert said(result.events)[-1] == ("Itzel is raising their right arm.", "user")
     clean(result)
+
+
+# -------------------------------------------------------------- opening and closing
+OPEN = "(PROPEL (ACTOR robot) (OBJECT fridge) (FROM robot-hand) (TO NIL) (RESULT (STATE (OBJECT fridge) (VALUE {}))))"
+
+
+def _goal(house: House, session: Session, cd: str) -> list[Event]:
+    """A goal CD given to the robot as fusion would give it (the reader has no open or close
+    of its own yet: see docs/arenas.md), carried out to its end."""
+    start = len(session.events)
+    session.emit(session.robot.submit(parse(cd), session.last_t))
+    session.settle()
+    return session.events[start:]
+
+
+def test_open_and_close_the_fridge_leave_it_so_and_say_so_in_the_cd(house: House) -> None:
+    session = house.session("mother")
+    events = _goal(house, session, OPEN.format("open"))
+    assert OPEN.format("open") in planned(events)  # the sub-task, with its result state
+    assert session.robot.results[-1].status == "opened" and session.robot.results[-1].ok
+    assert house.sim.door_angles()["fridge"] > math.radians(30) and "fridge" in session.world.open
+    events = _goal(house, session, OPEN.format("open"))
+    assert said(events) == [("The fridge is open already.", "")]
+    events = _goal(house, session, OPEN.format("closed"))
+    assert OPEN.format("closed") in planned(events)
+    assert session.robot.results[-1].status == "closed"
+    assert house.sim.door_angles()["fridge"] < math.radians(5) and "fridge" not in session.world.open
+
+
+def test_a_propel_with_no_result_state_is_asked_about(house: House) -> None:
+    session = house.session("mother")
+    events = _goal(house, session, "(PROPEL (ACTOR robot) (OBJECT fridge) (FROM robot-hand) (TO NIL))")
+    assert said(events) == [("Do you want me to open the fridge or to close it?", "")]
+    assert session.robot.results[-1].status == "which-way"
+
+
+def test_a_fetch_closes_the_fridge_it_opened(house: House) -> None:
+    result = house.say("robot bring me the milk", "mother")
+    steps = planned(result.events)
+    grasp = steps.index("(GRASP (ACTOR robot) (OBJECT milk) (FROM fridge) (TO robot-hand))")
+    assert steps.index(OPEN.format("open")) < grasp < steps.index(OPEN.format("closed"))
+    assert result.ok and house.sim.door_angles()["fridge"] < math.radians(5)
+    assert "fridge" not in result.world.open and result.world.at["milk"] == "mother"

@@ -89,7 +89,8 @@ def test_fetching_a_thing_not_believed_anywhere_searches_for_it(robot: Robot) ->
     there), opens it, looks, and only then grasps."""
     events = run(robot, "(ATRANS (ACTOR robot) (OBJECT milk) (TO mother))")
     cds = [str(e.cd) for e in events if e.source == "planner" and e.cd is not None]
-    i = cds.index("(PROPEL (ACTOR robot) (OBJECT fridge) (FROM robot-hand) (TO NIL))")
+    i = cds.index("(PROPEL (ACTOR robot) (OBJECT fridge) (FROM robot-hand) (TO NIL) "
+                  "(RESULT (STATE (OBJECT fridge) (VALUE open))))")
     assert cds[i + 1:i + 3] == ["(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO fridge))",
                                 "(GRASP (ACTOR robot) (OBJECT milk) (FROM fridge) (TO robot-hand))"]
     assert robot.results[-1].ok and robot.body.world().holder("milk") == "mother"

@@ -84,11 +84,13 @@ def test_robot_give_the_newspaper_to_the_father(robot: Robot) -> None:
 def test_closed_fridge_is_opened_before_taking_the_milk(robot: Robot) -> None:
     events = run(robot, "(ATRANS (ACTOR robot) (OBJECT milk) (TO mother))")
     cds = planned(events)
-    opened = cds.index("(PROPEL (ACTOR robot) (OBJECT fridge) (FROM robot-hand) (TO NIL))")
-    # not seen through the shut door: opened, looked in, then taken
-    assert cds[opened + 1:opened + 3] == ["(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO fridge))",
-                                          "(GRASP (ACTOR robot) (OBJECT milk) (FROM fridge) (TO robot-hand))"]
-    assert robot.body.sim.door_angles()["fridge"] > 0.6  # the door really swung (against the base)
+    door = "(PROPEL (ACTOR robot) (OBJECT fridge) (FROM robot-hand) (TO NIL) (RESULT (STATE (OBJECT fridge) (VALUE {}))))"
+    opened = cds.index(door.format("open"))
+    # not seen through the shut door: opened, looked in, taken, and closed again
+    assert cds[opened + 1:opened + 4] == ["(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO fridge))",
+                                          "(GRASP (ACTOR robot) (OBJECT milk) (FROM fridge) (TO robot-hand))",
+                                          door.format("closed")]
+    assert robot.body.sim.door_angles()["fridge"] < 0.1  # the door really swung back (against the base)
     assert robot.body.world().holder("milk") == "mother"
 
 
@@ -229,7 +231,8 @@ def test_say_exits_0_for_a_question_answered_and_1_for_words_not_understood(caps
 def test_putting_a_thing_in_the_fridge_opens_it_and_sets_it_on_a_shelf(house: House) -> None:
     session = house.say(["put the bread in the fridge"], "mother")
     robot = [e.text for e in session.events if e.source == "robot"]
-    assert robot[-2:] == ["(open fridge robot-hand fridge)", "(place bread robot fridge)"]
+    assert robot[-3:] == ["(open fridge robot-hand fridge)", "(place bread robot fridge)",
+                          "(close fridge robot-hand fridge)"]  # and shut again: it opened it for this
     assert session.robot.results and all(r.ok for r in session.robot.results)
     sim = house.sim
     bread = sim.object_pose("bread").p

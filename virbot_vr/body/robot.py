@@ -32,7 +32,7 @@ TURN = math.radians(120.0)
 """Turning speed, radians per second."""
 REACH = 1.1
 """How far from the base the hand can take something, metres."""
-DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "open": 2.5, "look": 1.0}
+DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "open": 2.5, "close": 2.5, "look": 1.0}
 """Seconds each manipulation takes."""
 OPEN_SHARE = 0.95
 """The robot opens a door to this share of its widest angle."""
@@ -316,9 +316,10 @@ class SimBody:
                 d.elapsed = 0.0  # still turning: the look's own second starts once it faces the target
                 return None
         if d.elapsed < DURATION.get(d.op, 1.0):
-            if d.op == "open":
-                share = d.elapsed / DURATION["open"]
-                self.sim.set_door(d.obj, self._open_angle(d.obj) * min(1.0, share / 0.55))
+            if d.op in ("open", "close"):  # the door swings over where it stands: it backs off
+                share = d.elapsed / DURATION[d.op]
+                swung = min(1.0, share / 0.55)
+                self.sim.set_door(d.obj, self._open_angle(d.obj) * (swung if d.op == "open" else 1.0 - swung))
                 self._step_back_from(d, share)
             return None
         return self._finish(d)
@@ -338,6 +339,12 @@ class SimBody:
             sim.set_door(d.obj, self._open_angle(d.obj))
             self._step_back_from(d, 1.0)
             if sim.door_angles()[d.obj] < DOOR_OPEN:
+                return self._end(Status.STUCK)
+            return self._end(Status.OK)
+        if d.op == "close":
+            sim.set_door(d.obj, 0.0)
+            self._step_back_from(d, 1.0)
+            if sim.door_angles()[d.obj] > DOOR_OPEN:
                 return self._end(Status.STUCK)
             return self._end(Status.OK)
         if d.op == "place":

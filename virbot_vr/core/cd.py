@@ -28,7 +28,9 @@ NIL = "NIL"
 ASK = "?"
 
 # MODE ? makes a yes/no question of an act: (PTRANS (ACTOR mother) (OBJECT milk) (TO glass) (MODE ?)).
-ACT_SLOTS = ("ACTOR", "OBJECT", "FROM", "TO", "INSTRUMENT", "MODE")
+# RESULT is the state an act leaves (docs/arenas.md): PROPEL has no direction, so "open the
+# fridge" is (PROPEL ... (RESULT (STATE (OBJECT fridge) (VALUE open)))) and "close" says closed.
+ACT_SLOTS = ("ACTOR", "OBJECT", "FROM", "TO", "INSTRUMENT", "MODE", "RESULT")
 PRIMITIVES: dict[str, tuple[str, ...]] = {
     # Schank's acts, as the paper lists them, then the rest of his set.
     "ATRANS": ACT_SLOTS, "PTRANS": ACT_SLOTS, "ATTEND": ACT_SLOTS, "MOVE": ACT_SLOTS,
@@ -39,15 +41,17 @@ PRIMITIVES: dict[str, tuple[str, ...]] = {
     "POSSESS": ("OBJECT", "VALUE"),
     "LOC": ("OBJECT", "AT"),
     "DOING": ("ACTOR", "SCRIPT", "STEP"),
+    # A thing's physical state: a cabinet's door open or closed (the RESULT of a PROPEL).
+    "STATE": ("OBJECT", "VALUE"),
     # Descriptions, fillers only (docs/gpsr.md): a person picked out by what they look like
     # and where they are ("the person raising their left arm in the office"), and the answer
     # to a question the robot must find out before it speaks ("how many drinks...").
     "PERSON": ("NAME", "GESTURE", "POSE", "COLOUR", "GARMENT", "AT"),
     "ANSWER": ("QUESTION", "OF"),
 }
-STATES = frozenset({"POSSESS", "LOC", "DOING"})
+STATES = frozenset({"POSSESS", "LOC", "DOING", "STATE"})
 DESCRIPTIONS = frozenset({"PERSON", "ANSWER"})
-_EXTRAS = frozenset({"INSTRUMENT", "MODE"})
+_EXTRAS = frozenset({"INSTRUMENT", "MODE", "RESULT"})
 
 
 @dataclass(frozen=True)

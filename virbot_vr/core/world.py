@@ -101,6 +101,9 @@ class WorldState:
         if cd.primitive in ("PTRANS", "ATRANS") and obj != NIL and to != NIL:
             return self.moved(obj, to)
         if cd.primitive == "PROPEL" and obj in self.room_of:
+            result = cd.get("RESULT")
+            if isinstance(result, CD) and result.get("VALUE") == "closed":
+                return replace(self, open=self.open - {obj})
             return replace(self, open=self.open | {obj})
         return self
 

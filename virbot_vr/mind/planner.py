@@ -75,6 +75,10 @@ class Status(StrEnum):
     LOOKED = "looked"
     SAID = "said"
     ANSWERED = "answered"
+    OPENED = "opened"
+    CLOSED = "closed"
+    WHICH_WAY = "which-way"
+    """A PROPEL with no RESULT: open or close? The robot asks."""
     ALREADY_THERE = "already-there"
     NO_PATH = "no-path"
     UNKNOWN_OBJECT = "unknown-object"
@@ -305,6 +309,8 @@ class Planner:
         for f in facts["subtask"]:
             if f["seq"] > seen:
                 cd = CD.of(f["primitive"], actor=f["actor"], object=f["object"], from_=f["from"], to=f["to"])
+                if f["result"] != "nil":
+                    cd = cd.with_slot("RESULT", CD.of("STATE", object=f["object"], value=f["result"]))
                 found.append((f["seq"], Event(t, "planner", cd)))
         for f in facts["query"]:
             if f["seq"] > seen:
@@ -347,6 +353,9 @@ class Execution:
         planner._assert_world(self.world)
         described: dict[CD, str] = {}
         values = {k: self._filler(goal.get(k.upper()), described) for k in ("actor", "object", "from", "to")}
+        result = goal.get("RESULT")
+        if isinstance(result, CD) and result.primitive == "STATE":
+            values["result"] = _atom(result.get("VALUE"))
         answer = goal.get("OBJECT")
         if isinstance(answer, CD) and answer.primitive == "ANSWER":
             values["question"] = _atom(answer.get("QUESTION"))
