@@ -84,7 +84,8 @@ def test_robot_give_the_newspaper_to_the_father(robot: Robot) -> None:
 def test_closed_fridge_is_opened_before_taking_the_milk(robot: Robot) -> None:
     events = run(robot, "(ATRANS (ACTOR robot) (OBJECT milk) (TO mother))")
     cds = planned(events)
-    door = "(PROPEL (ACTOR robot) (OBJECT fridge) (FROM robot-hand) (TO NIL) (RESULT (STATE (OBJECT fridge) (VALUE {}))))"
+    door = ("(PROPEL (ACTOR robot) (OBJECT fridge) (FROM robot-hand) (TO NIL) "
+            "(RESULT (STATE (OBJECT fridge) (VALUE {}))))")
     opened = cds.index(door.format("open"))
     # not seen through the shut door: opened, looked in, taken, and closed again
     assert cds[opened + 1:opened + 4] == ["(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO fridge))",
