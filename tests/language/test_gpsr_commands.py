@@ -237,6 +237,10 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
     ("The neighbours' dog has been barking since dawn and I've got a pounding headache, so could you fetch me the "
      "hammer from the workbench?", "(ATRANS (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO user))"),  # why, then so
+    ("If Mateo starts walking from the patio to the study, follow him.",  # where he goes, said with a condition
+     "(PTRANS (ACTOR robot) (OBJECT robot) (FROM patio) (TO study) (INSTRUMENT (PTRANS (ACTOR mateo))))"),
+    ("Follow Renata! She's going to the patio!",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO patio) (INSTRUMENT (PTRANS (ACTOR renata))))"),
     ("Robot, go garage can or not?", "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"),  # Singaporean English
     ("Go to the garage. Actually, no, go to the study.", "(PTRANS (ACTOR robot) (OBJECT robot) (TO study))"),
     ("Execute follow behaviour on target person Mateo, start location patio, end location study.",

@@ -350,15 +350,17 @@ class Language(ClauseReader):
             if not part or part[0].kind == "verb":  # a command starts with its verb
                 continue
             verb_at = next((i for i, t in enumerate(part) if t.kind == "verb"), None)
-            if verb_at is not None and (part[verb_at].value != "go" or verb_at == 0):
+            lead = next((i for i, t in enumerate(part) if t.kind not in ("ignore", "unknown")), 0)  # "when Robin ..."
+            if verb_at is not None and (part[verb_at].value not in ("go", "walk") or verb_at <= lead):
                 continue
-            person = self._person(part[0], speaker)
+            person = self._person(part[lead], speaker)
             if person is None or person in ("robot", speaker):
                 continue
             if verb_at is not None:  # "Robin is going", "Robin goes": said of her, not told to her
-                said = ws[part[0].end:part[verb_at].end]
-                if not (COPULAS.intersection(said) or _WISHING.intersection(said)
-                        or said[-1].endswith(("s", "ing", "ed")) or said[-1] in _PAST):
+                said = ws[part[lead].end:part[verb_at].end]
+                if not (COPULAS.intersection(said) or _WISHING.intersection(said) or said[-1] in _PAST
+                        or said[-1].endswith(("s", "ed")) or any(w.endswith("ing") for w in said)
+                        or ws[part[lead].end - 1].endswith(("'s", "'re"))):  # "she's going to"
                     continue
                 ways.said.append(part)
             source = goal = None
