@@ -1214,3 +1214,61 @@
   =>
   (retract ?o)
   (propel ?p closed))
+
+;; ------------------------------------------------------------------------------ guiding
+;; (PTRANS (ACTOR robot) (OBJECT father) (TO kitchen)): the robot moves the person (docs/gpsr.md's
+;; guide). It goes to them, turns to them and asks them to follow, leads (the person walks
+;; behind it in SAPIEN), goes to the place and tells them they are there.
+(defrule guide-go-to-them "PTRANS a person: go to them first"
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object ?who&~robot) (to ?to) (phase start))
+  (is (name ?who) (role person))
+  (at (thing ?who))
+  (test (neq (place-node ?to) nil))
+  =>
+  (modify ?g (phase meeting-guest))
+  (assert (going (goal ?id) (to (place-node ?who)))))
+
+(defrule guide-nobody "a person to guide whom the model has nowhere"
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object ?who&~robot) (phase start))
+  (is (name ?who) (role person))
+  (not (at (thing ?who)))
+  =>
+  (speak (sentence (str-cat "I do not know where " (spoken ?who) " is, so I cannot take them anywhere")))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why nobody))))
+
+(defrule guide-ask "with them: ask them to follow, and lead"
+  ?g <- (goal (id ?id) (primitive PTRANS) (object ?who) (phase meeting-guest))
+  ?a <- (arrived ?id ?)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (speak-to "Please follow me." ?who)
+  (act lead ?who robot ?who)
+  (modify ?g (phase leading)))
+
+(defrule guide-lead "they follow: go to the place"
+  ?g <- (goal (id ?id) (primitive PTRANS) (to ?to) (phase leading))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (modify ?g (phase guiding))
+  (assert (going (goal ?id) (to (place-node ?to)))))
+
+(defrule guide-there "arrived with them: stop leading and tell them"
+  ?g <- (goal (id ?id) (primitive PTRANS) (object ?who) (to ?to) (phase guiding))
+  ?a <- (arrived ?id ?)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (act release ?who robot ?to)
+  (speak-to (sentence (str-cat "here is " (spoken ?to))) ?who)
+  (modify ?g (phase guided)))
+
+(defrule guided
+  ?g <- (goal (id ?id) (primitive PTRANS) (object ?who) (phase guided))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why guided))))

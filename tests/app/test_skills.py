@@ -223,3 +223,25 @@ def test_a_fetch_closes_the_fridge_it_opened(house: House) -> None:
     assert steps.index(OPEN.format("open")) < grasp < steps.index(OPEN.format("closed"))
     assert result.ok and house.sim.door_angles()["fridge"] < math.radians(5)
     assert "fridge" not in result.world.open and result.world.at["milk"] == "mother"
+
+
+# ------------------------------------------------------------------------- guiding
+def test_take_the_father_to_the_kitchen_guides_him_walking_behind(house: House) -> None:
+    gaps: list[float] = []  # the father's distance from the robot at the end of each leg he walks
+    leading = []
+
+    def leg(e: Event) -> None:
+        if e.source == Source.ROBOT and e.text.startswith("(lead"):
+            leading.append(e.t)
+        elif e.source == Source.ROBOT and e.text.startswith("(move") and leading:
+            gaps.append(math.dist(house.sim.people_present()["father"][:2], house.sim.robot_pose.p[:2]))
+
+    session = house.session("mother", on_event=leg)
+    assert house.scene.room_at(*house.sim.people_present()["father"][:2]) == "living-room"
+    session.say("take the father to the kitchen")
+    result = session.result()
+    assert said(result.events) == [("Please follow me.", "father"), ("Here is the kitchen.", "father")]
+    assert result.ok and result.robot.results[-1].status == "guided"
+    father = house.sim.people_present()["father"]
+    assert house.scene.room_at(*father[:2]) == "kitchen" and session.world.at["father"] == "kitchen"
+    assert len(gaps) == 5 and all(0.8 < g < 1.2 for g in gaps)  # behind the robot all the way, not on it

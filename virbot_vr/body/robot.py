@@ -43,6 +43,8 @@ DOOR_BACK_OFF = 0.9
 0.8 m hit its arm at 30 degrees from its stop, and at 52 degrees after backing off 0.5 m."""
 FREE_SPACE = 0.15
 """How far (metres, between centres) a thing put down keeps from the things already there."""
+FOLLOW_GAP = 1.0
+"""How far behind the robot a person it guides walks, metres."""
 BODY_RADIUS = 0.35
 """Half the robot base's width plus a margin, metres."""
 SWEEP = (math.radians(-25.0), 0.0, math.radians(25.0))
@@ -175,6 +177,8 @@ class SimBody:
         self.view = View.of(sim.scene)
         self.beliefs = Beliefs()
         """What the robot believes; :meth:`world` brings it up to date."""
+        self.leading: str | None = None
+        """The person walking behind the robot (guided), if any."""
 
     # -- what the simulation shows
     def _truth(self) -> tuple[dict[str, str], frozenset[str]]:
@@ -341,6 +345,9 @@ class SimBody:
             if sim.door_angles()[d.obj] < DOOR_OPEN:
                 return self._end(Status.STUCK)
             return self._end(Status.OK)
+        if d.op in ("lead", "release"):  # the guided person walks behind from now on, or stops
+            self.leading = d.obj if d.op == "lead" and d.obj in self.people else None
+            return self._end(Status.OK if d.op == "release" or self.leading else Status.NOBODY)
         if d.op == "close":
             sim.set_door(d.obj, 0.0)
             self._step_back_from(d, 1.0)
@@ -386,6 +393,8 @@ class SimBody:
             if d.waypoints or d.op != "move":
                 return None
             self.place = d.to
+            if self.leading:  # tracked where the robot brought them
+                self.people[self.leading] = d.to
             return self._end(Status.OK, d.note)
         heading = math.atan2(delta[1], delta[0])
         yaw = self._yaw()
@@ -394,7 +403,11 @@ class SimBody:
             self._set(here, yaw + math.copysign(min(abs(turn), TURN * dt), turn))
             return None
         step = min(dist, SPEED * dt)
-        self._set(here + delta / dist * step, heading)
+        ahead = here + delta / dist * step
+        self._set(ahead, heading)
+        if self.leading:
+            behind = ahead - FOLLOW_GAP * np.array([math.cos(heading), math.sin(heading)])
+            self.sim.move_person(self.leading, float(behind[0]), float(behind[1]), heading)
         return None
 
     def _open_angle(self, cabinet: str) -> float:

@@ -427,6 +427,15 @@ class Sim:
         body.linear_velocity = [0, 0, 0]
         body.wake_up()
 
+    def move_person(self, person: str, x: float, y: float, yaw: float) -> None:
+        """Someone who is not the user walks to a floor point, turned by ``yaw`` radians (a
+        person the robot guides, behind it): their figure and arms move together."""
+        to = Pose.of((x, y, self.scene.figure_pose(person).p[2]), yaw_quat(yaw))
+        self.figures[person].set_pose(_sp(to))
+        for (name, _), (arm, limb) in self.limbs.items():
+            if name == person:
+                arm.set_pose(_sp(to * limb.shoulder))
+
     def set_door(self, cabinet: str, angle: float) -> None:
         """Drive a cabinet's door towards ``angle`` radians (the robot pulling it)."""
         self.joints[cabinet].set_drive_target(angle)

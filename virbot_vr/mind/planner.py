@@ -75,6 +75,8 @@ class Status(StrEnum):
     LOOKED = "looked"
     SAID = "said"
     ANSWERED = "answered"
+    GUIDED = "guided"
+    """A person taken somewhere, walking behind the robot."""
     OPENED = "opened"
     CLOSED = "closed"
     WHICH_WAY = "which-way"
