@@ -462,7 +462,8 @@ def without_remarks(text: str, tokens: Callable[[str], Sequence[Token]], lexicon
                             and not any(t.kind in _NAMING for t in toks))
         named = [t for t in toks if t.kind != "ignore"]
         after_name = bool(named) and named[-1].kind == "entity" and segment.rstrip()[-1:] == ","
-        telling = telling or any(t.kind == "verb" and lexicon.verbs[t.value].message for t in toks)
+        telling = telling or (any(t.kind == "verb" and lexicon.verbs[t.value].message for t in toks)
+                              and not any(t.kind in ("talk", "info", "compare") for t in toks))  # asked, not told
         if remark:
             dropped = True
         else:
