@@ -241,6 +241,8 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
      "(PTRANS (ACTOR robot) (OBJECT robot) (FROM patio) (TO study) (INSTRUMENT (PTRANS (ACTOR mateo))))"),
     ("Follow Renata! She's going to the patio!",
      "(PTRANS (ACTOR robot) (OBJECT robot) (TO patio) (INSTRUMENT (PTRANS (ACTOR renata))))"),
+    ("Greet please the man, who in the garage a red jacket wears.",  # German order
+     '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (COLOUR red) (GARMENT jacket) (AT garage))))'),
     ("Robot, go garage can or not?", "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"),  # Singaporean English
     ("Go to the garage. Actually, no, go to the study.", "(PTRANS (ACTOR robot) (OBJECT robot) (TO study))"),
     ("Execute follow behaviour on target person Mateo, start location patio, end location study.",

@@ -386,6 +386,14 @@ def _modifiers(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexico
             if end:
                 k = end
                 continue
+        if "GARMENT" not in slots and (u.kind == "garment" or said in d.colours):  # "who a red jacket wears"
+            worn: dict[str, Filler] = {}
+            end = _clothing(toks, ws, j, lexicon, worn)
+            if end and "GARMENT" in worn and end < len(toks) and (
+                    toks[end].kind == "wearing" or _said(toks[end], ws) in d.wearing):
+                slots.update(worn)
+                k = end + 1
+                continue
         if said == "there" and u.kind == "entity" and "AT" not in slots:  # "waving there"
             slots["AT"] = u.value
             k = j + 1
