@@ -245,3 +245,10 @@ def test_take_the_father_to_the_kitchen_guides_him_walking_behind(house: House) 
     father = house.sim.people_present()["father"]
     assert house.scene.room_at(*father[:2]) == "kitchen" and session.world.at["father"] == "kitchen"
     assert len(gaps) == 5 and all(0.8 < g < 1.2 for g in gaps)  # behind the robot all the way, not on it
+
+
+def test_the_same_command_gives_the_same_events(house: House, arena: House) -> None:
+    for h, command in ((house, "how many plates are on the kitchen table"),
+                       (arena, "greet the person raising their right arm in the study")):
+        first = [e.line() for e in h.say(command).events]
+        assert first == [e.line() for e in h.say(command).events]
