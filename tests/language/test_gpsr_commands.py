@@ -243,6 +243,12 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
      "(PTRANS (ACTOR robot) (OBJECT robot) (TO patio) (INSTRUMENT (PTRANS (ACTOR renata))))"),
     ("Greet please the man, who in the garage a red jacket wears.",  # German order
      '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (COLOUR red) (GARMENT jacket) (AT garage))))'),
+    ("Hands, hands! Get me the hammer off the workbench, now!",  # a chef's call beside the command
+     "(ATRANS (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO user))"),
+    ("Greet Itzel by the piano, she'll be cross if you don't.",  # a trailing "don't" negates nothing
+     '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (NAME itzel) (AT piano))))'),
+    ("Tell di man wid di red shirt inna di garage wah time it is.",  # Jamaican
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION time))) (TO (PERSON (COLOUR red) (GARMENT shirt) (AT garage))))"),
     ("Robot, go garage can or not?", "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"),  # Singaporean English
     ("Go to the garage. Actually, no, go to the study.", "(PTRANS (ACTOR robot) (OBJECT robot) (TO study))"),
     ("Execute follow behaviour on target person Mateo, start location patio, end location study.",

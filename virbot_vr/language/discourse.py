@@ -26,7 +26,7 @@ _CORRECTABLE = frozenset({"gesture", "pose", "compare", "info", "talk", "garment
 _USES = {"drink": ("drinks", "drink", "beverages"), "eat": ("food", "snacks", "fruits")}
 """"something to drink": the first of these classes the arena has."""
 _SEGMENT = re.compile(r"[^,;:.!?]+[,;:.!?]*")
-_SUBJECTS = frozenset({"i", "i'm", "im", "he", "she", "they", "we", "it", "it's", "he's", "she's", "they're",
+_SUBJECTS = frozenset({"i", "i'm", "im", "mi", "he", "she", "they", "we", "it", "it's", "he's", "she's", "they're",
                        "we're", "you're", "is", "are", "was", "were", "am"})
 """Words that make a stretch of words a statement of its own: a subject or a copula."""
 _OPENERS = frozenset({"i", "i'm", "im", "i've", "i'd", "we", "we've", "we're", "my", "our", "he", "she", "they",

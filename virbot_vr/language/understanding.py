@@ -123,6 +123,17 @@ def _replaced(cd: CD, swap: dict[Filler, Filler]) -> CD:
                                   for n, v in cd.slots))
 
 
+def _negated(clause: list[Token]) -> bool:
+    """A clause that says what not to do: a negation before its verb ("don't go to the
+    kitchen"), not one trailing after it ("say hello to Fleur, she'll be cross if you don't")."""
+    for t in clause:
+        if t.kind == "negation":
+            return True
+        if t.kind == "verb":
+            return False
+    return False
+
+
 def _counts_nothing(cd: CD) -> bool:
     """A count said with nothing to count (an answer of how many, of nothing)."""
     answer = cd.get("OBJECT")
@@ -276,7 +287,7 @@ class Language(ClauseReader):
                             if t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.OBJECT), None)
         asks = bool(toks) and toks[0].kind == "yes_no"
         unanswered: CD | None = None  # "find the smallest fruit ...": asked, not yet told
-        negated = [c for c in clauses if any(t.kind == "negation" for t in c)] if "negation" in kinds else []
+        negated = [c for c in clauses if _negated(c)] if "negation" in kinds else []
         if negated and len(negated) == len(clauses):
             return Reading(hypothesis, (), "it says only what not to do", ignored, "All right, I will not do that.")
         # Where people are said to go: only where a part does not start with its verb
@@ -284,6 +295,7 @@ class Language(ClauseReader):
             if introduced or any(part[0].kind != "verb" for part in clauses) else None
         took = False  # the last clause's verb can take things (take, get): its PTRANS may be a GRASP
         named = False  # a person was named or described: a later bare name may be that person
+        alone: Refusal | None = None  # the refusal of a verb said alone, if nothing else is done
         for clause in clauses:
             if clause in negated or (ways is not None and clause in ways.said):  # "I cannot find Susan": said
                 continue
@@ -291,6 +303,9 @@ class Language(ClauseReader):
                 unanswered = None
                 continue
             got, problem, unanswered = self._clause_cds(clause, ws, speaker, last_object, listener)
+            if problem and len(clause) == 1 and len(clauses) > 1:
+                alone = alone or problem  # a verb called out alone, beside a command ("Hands, hands! Get me the mayo.")
+                continue
             if problem:
                 return Reading(hypothesis, tuple(cds), problem.why, ignored, problem.say)
             if got and cds[-len(got):] == got:
@@ -322,6 +337,8 @@ class Language(ClauseReader):
                     if isinstance(obj, str) and self.vocabulary.kind(obj) == Kind.OBJECT:
                         last_object = obj
                         break
+        if alone is not None and not cds:
+            return Reading(hypothesis, (), alone.why, ignored, alone.say)
         cds = _asked_then_done(ways.followed(cds) if ways is not None else cds)
         if len(cds) > 1:
             cds = self._looked_there(cds)
