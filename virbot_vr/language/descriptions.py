@@ -131,7 +131,8 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
         if any(_same(t, base) for t in out):  # and "he's in the study" is no one else to speak to
             out = [described._replace(start=t.start, end=t.end) if _same(t, base) else t
                    for t in out if t is not described]
-    if out and not any(t.kind == "verb" for t in out):
+    said = {t.kind for t in out}
+    if out and "verb" not in said:
         at = 0  # after whom the speaker calls: "Young man, what time is it?" asks the robot
         while at < len(out) - 1 and out[at].kind in ("person_deictic", "robot", "ignore"):
             at += 1
@@ -154,9 +155,9 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
                 and vocabulary.kind(next(t.value for t in out if t.kind == "entity")) in PLACE_KINDS \
                 and "go" in lexicon.verbs:
             out.insert(0, Token("verb", "go", out[0].start, out[0].start))  # "Kitchen. Now.": go there
-    elif "describe" in lexicon.verbs and any(t.kind in ("info", "compare") for t in out):
+    elif ("info" in said or "compare" in said) and "describe" in lexicon.verbs:
         out = _questions_without_verb(_looks_that_ask(out))
-    return _let_know(out, ws)
+    return _let_know(out, ws) if _LETTING.intersection(ws) else out
 
 
 def _questions_without_verb(toks: list[Token]) -> list[Token]:
@@ -211,6 +212,10 @@ def _same(t: Token, person: Token) -> bool:
     return t.kind == person.kind and (t.cd == person.cd if t.kind == "described" else t.value == person.value)
 
 
+_LETTING = frozenset({"let", "show", "shows", "showing"})
+"""The words :func:`_let_know` reads verbs around their person by."""
+
+
 def _let_know(toks: list[Token], ws: Sequence[str]) -> list[Token]:
     """Verbs said around their person: "let Juliana know ..." tells Juliana (the message
     starts after "know"); "show William the way to the hallway" guides him there."""
@@ -232,8 +237,8 @@ def _there(toks: Sequence[Token], ws: Sequence[str], vocabulary: Vocabulary, mem
     """"Go to the kitchen and look for a drink there": there is the kitchen, as is an "it" after
     a preposition ("go to the desk, count the fruits on it"). Only a place the
     robot was sent to: in "take the milk from the fridge and put it there" the user points."""
-    kinds = [t.kind for t in toks]
-    if "place_deictic" not in kinds and ("thing_deictic" not in kinds or "go" not in [t.value for t in toks]):
+    kinds = {t.kind for t in toks}
+    if "place_deictic" not in kinds and ("thing_deictic" not in kinds or not any(t.value == "go" for t in toks)):
         return list(toks)
     out: list[Token] = []
     going = False

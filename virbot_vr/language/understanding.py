@@ -73,9 +73,11 @@ def normalise(text: str) -> list[str]:
     out: list[str] = []
     last = ""
     for w in text.translate(_PUNCT).lower().replace("-", " ").split():
-        if w[0] == "'" or w[-1] == "'":
+        if "'" in w:  # a quote around a word, not an apostrophe in it ("'hello'", "it's")
             w = w.strip("'")
-        if w and w != last:
+            if not w:
+                continue
+        if w != last:
             out.append(w)
             last = w
     while out and out[-1] == SENTENCE:
