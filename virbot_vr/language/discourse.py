@@ -145,10 +145,8 @@ def _done_first(toks: list[Token]) -> list[Token]:
     clause after "once you've" is done first; the words before it, with no verb of their own,
     belong to the last verb). Where a verb comes before "after you've", the order stays."""
     out: list[Token] = []
-    start = 0
-    ends = [k for k, t in enumerate(toks) if t.kind == "sentence"] + [len(toks)]
-    for end in ends:
-        sentence = toks[start:end]
+    sentences, stops = _sentences(toks)
+    for n, sentence in enumerate(sentences):
         p = next((k for k, t in enumerate(sentence) if t.kind == "prior"), None)
         if p is not None and not any(t.kind == "verb" for t in sentence[:p]):
             rest = sentence[p + 1:]
@@ -157,10 +155,21 @@ def _done_first(toks: list[Token]) -> list[Token]:
                 then = Token("clause", "and", rest[last].start, rest[last].start)
                 sentence = [*rest[:last], then, *rest[last:], *sentence[:p]]
         out += [t for t in sentence if t.kind != "prior"]
-        if end < len(toks):
-            out.append(toks[end])
-        start = end + 1
+        out += stops[n:n + 1]
     return out
+
+
+def _sentences(toks: list[Token]) -> tuple[list[list[Token]], list[Token]]:
+    """The sentences of ``toks`` and the sentence tokens between them (one fewer)."""
+    sentences: list[list[Token]] = [[]]
+    stops: list[Token] = []
+    for t in toks:
+        if t.kind == "sentence":
+            sentences.append([])
+            stops.append(t)
+        else:
+            sentences[-1].append(t)
+    return sentences, stops
 
 
 _FRAGMENT_KINDS = frozenset({"entity", "described", "speaker", "goal", "source", "transparent", "person_deictic",
@@ -174,15 +183,8 @@ def _fragments(toks: list[Token], ws: Sequence[str]) -> list[Token]:
     verb said in the sentence after them, or, after the last verb, of the one before; a
     sentence that states something ("There are people on the patio.") leaves the command
     as it is."""
-    sentences: list[list[Token]] = [[]]
-    ends = []  # where each sentence ends in ``ws`` (a description may have taken words of it)
-    for t in toks:
-        if t.kind == "sentence":
-            sentences.append([])
-            ends.append(t.start)
-        else:
-            sentences[-1].append(t)
-    ends.append(len(ws))
+    sentences, stops = _sentences(toks)
+    ends = [t.start for t in stops] + [len(ws)]  # where each ends in ``ws`` (a description may take its words)
     verbs = [any(t.kind == "verb" for t in s) for s in sentences]
     for s, has_verb, end in zip(sentences, verbs, ends):
         if not has_verb and not (s and all(t.kind in _FRAGMENT_KINDS for t in s)
@@ -448,18 +450,19 @@ def without_remarks(text: str, tokens: Callable[[str], Sequence[Token]], lexicon
         if not said:
             kept.append(segment)
             continue
-        remark = not telling and any(t.kind == "unknown" for t in toks) and (
+        unknown = any(t.kind == "unknown" for t in toks)
+        remark = unknown and not telling and (
             (all(t.kind in _IN_REMARKS for t in toks) and any(w in _SUBJECTS for w in said))
-            or (said[0] in _OPENERS and not any(t.kind in _NAMING for t in toks))
+            # a story opening so, or any before ", so ...": "My grandma is visiting, so ..."
+            or ((said[0] in _OPENERS or n < so) and not any(t.kind in _NAMING for t in toks))
             # a whole sentence of story, with no verb: "We just finished dinner and the table is a mess."
             # (but "It's on the coffee table." says where a thing is)
             or (said[0] in _OPENERS and segment.rstrip()[-1:] in ".!?" and bool(_SUBJECTS.intersection(said))
                 and not any(t.kind in ("verb", "goal", "source", "transparent", "described") for t in toks)
                 and any(t.kind == "unknown" and t.value not in _SUBJECTS and t.value not in _OPENERS for t in toks)))
-        remark = remark or (after_name and said[0] in lexicon.determiners and any(t.kind == "unknown" for t in toks)
+        # said of a thing in passing: "the pancake mix, the box with the blue label, from ..."
+        remark = remark or (unknown and after_name and said[0] in lexicon.determiners
                             and all(t.kind in _IN_REMARKS or t.kind in ("garment", "colour") for t in toks))
-        remark = remark or (n < so and not telling and any(t.kind == "unknown" for t in toks)
-                            and not any(t.kind in _NAMING for t in toks))
         named = [t for t in toks if t.kind != "ignore"]
         after_name = bool(named) and named[-1].kind == "entity" and segment.rstrip()[-1:] == ","
         telling = telling or (any(t.kind == "verb" and lexicon.verbs[t.value].message for t in toks)

@@ -136,6 +136,16 @@ def _negated(clause: list[Token]) -> bool:
     return False
 
 
+_RELATIVES = frozenset({"which", "that", "who"})
+"""Words after a thing's name that say something of it: the word before is no adjective."""
+
+
+def _names_nothing(hypothesis: str, word: str, ignored: tuple[str, ...]) -> Reading:
+    """The refusal of a hypothesis whose ``word`` stands where a name belongs."""
+    return Reading(hypothesis, (), f"{word!r} names nothing in the house", ignored,
+                   f"Sorry, I do not know what '{word}' is.")
+
+
 def _counts_nothing(cd: CD) -> bool:
     """A count said with nothing to count (an answer of how many, of nothing)."""
     answer = cd.get("OBJECT")
@@ -282,8 +292,7 @@ class Language(ClauseReader):
             return Reading(hypothesis, reading.cds, reading.problem, ignored, reading.say)
         unnamed = (self._unknown_name(toks) or unknown_proper_name(hypothesis, toks)) if ignored else ""
         if unnamed:
-            return Reading(hypothesis, (), f"{unnamed!r} names nothing in the house", ignored,
-                           f"Sorry, I do not know what '{unnamed}' is.")
+            return _names_nothing(hypothesis, unnamed, ignored)
         cds: list[CD] = []
         last_object = next((t.value for t in reversed(introduced)
                             if t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.OBJECT), None)
@@ -350,14 +359,12 @@ class Language(ClauseReader):
             cds = self._from_where_said(toks, cds)
         if ignored and not any(t.kind == "thing_deictic" and t.value != "one" for t in toks) and any(
                 cd.primitive in ("ATRANS", "PTRANS", "GRASP") and cd.get("OBJECT") == NIL for cd in cds):
-            word = ignored[-1]  # "bring me one cup of tea": the thing to bring is the word nobody here knows
-            return Reading(hypothesis, (), f"{word!r} names nothing in the house", ignored,
-                           f"Sorry, I do not know what '{word}' is.")
+            # "bring me one cup of tea": the thing to bring is the word nobody here knows
+            return _names_nothing(hypothesis, ignored[-1], ignored)
         if ignored and "many" in ws and any(_counts_nothing(cd) for cd in cds):
             # "how many pillows are on the couch": what is counted is the word nobody here knows
-            word = next((w for w in ws[ws.index("many") + 1:] if w in ignored), ignored[0])
-            return Reading(hypothesis, (), f"{word!r} names nothing in the house", ignored,
-                           f"Sorry, I do not know what '{word}' is.")
+            return _names_nothing(hypothesis, next((w for w in ws[ws.index("many") + 1:] if w in ignored), ignored[0]),
+                                  ignored)
         return Reading(hypothesis, tuple(cds), "", ignored)
 
     def _ways(self, clauses: list[list[Token]], introduced: list[Token], ws: list[str], speaker: str) -> _Ways:
@@ -478,9 +485,6 @@ class Language(ClauseReader):
         """An unknown word right where a name belongs: after "the", a preposition or "bring
         me" (outside the words of a message, which may say anything)."""
         verb: Verb | None = None
-
-        def ws_of(t: Token) -> str:
-            return t.value if t.kind == "unknown" else ""
         for i, (a, b) in enumerate(zip(toks, toks[1:])):
             if a.kind == "verb":
                 verb = self.lexicon.verbs[a.value]
@@ -488,7 +492,7 @@ class Language(ClauseReader):
                 continue
             after = toks[i + 2] if i + 2 < len(toks) else None
             modifies = after is not None and after.kind in ("entity", "unknown", *DEICTICS) \
-                and ws_of(after) not in ("which", "that", "who")  # "the churros, which ...": a name
+                and not (after.kind == "unknown" and after.value in _RELATIVES)  # "the churros, which ...": a name
             names_next = (a.kind == "ignore" and a.value in self.lexicon.determiners) or a.kind in PREPOSITIONS[:4] \
                 or a.value == "one" \
                 or (a.kind == "speaker" and verb is not None)  # "the ...", "to ...", "bring me ..."
