@@ -256,6 +256,45 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("Execute a grasp of the hammer at the workbench, then deposit the payload on the tool rack.",  # jargon
      "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
      " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
+    # a non-native speaker: articles dropped, the present continuous, a verb without its person
+    ("You are telling Santiago in study what is day of week.",
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION day-of-week))) (TO (PERSON (NAME santiago) (AT study))))"),
+    ("You are telling me how many person is waving in patio.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (GESTURE waving) (AT patio))))"
+     " (SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF (PERSON (GESTURE waving) (AT patio))))) (TO user))"),
+    ("You are finding person wearing green coat in garage and guiding to front door.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (COLOUR green) (GARMENT coat) (AT garage))))"
+     " (PTRANS (ACTOR robot) (OBJECT (PERSON (COLOUR green) (GARMENT coat) (AT garage))) (TO front-door))"),
+    ("Please you are looking person who is sitting in patio.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (POSE sitting) (AT patio))))"),
+    # spontaneous speech: a phrase broken off and said again, fillers
+    ("Follow, uh, follow Rodrigo from the patio to the, I mean, to the garage.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (FROM patio) (TO garage) (INSTRUMENT (PTRANS (ACTOR rodrigo))))"),
+    ("Find the person, um, the person standing in the garage and greet them.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (POSE standing) (AT garage))))"
+     ' (SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (POSE standing) (AT garage))))'),
+    ("How many, um, people are, you know, lying in the study?",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (POSE lying) (AT study))))"
+     " (SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF (PERSON (POSE lying) (AT study))))) (TO user))"),
+    # British and Australian idiom, nested politeness
+    ("Whip over to the bathroom, there's a good robot.", "(PTRANS (ACTOR robot) (OBJECT robot) (TO bathroom))"),
+    ("Have a squiz at the workbench and tell us how many tools are on it.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO workbench)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO tools))"
+     " (SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF tools))) (TO user))"),
+    ("Suss out the pose of the person by the piano and let us know.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (AT piano))))"
+     " (SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION pose) (OF (PERSON (AT piano))))) (TO user))"),
+    ("Rodrigo's got a question for you in the patio, go and have a crack at it.",
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION question))) (TO (PERSON (NAME rodrigo) (AT patio))))"),
+    ("Pop the napkin from the sideboard onto the dining table, cheers.",
+     "(GRASP (ACTOR robot) (OBJECT napkin) (FROM sideboard) (TO robot-hand))"
+     " (PTRANS (ACTOR robot) (OBJECT napkin) (TO dining-table))"),
+    ("I wonder if you'd be kind enough to bring the ladle from the dining table to Ximena in the patio.",
+     "(ATRANS (ACTOR robot) (OBJECT ladle) (FROM dining-table) (TO (PERSON (NAME ximena) (AT patio))))"),
+    ("Would it be at all possible for you to look for a tool in the garage?",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO tools))"),
+    ("Might I ask you to answer the quiz of the person lying in the patio?",
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION question))) (TO (PERSON (POSE lying) (AT patio))))"),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
     _reads_as(language, command, cds)

@@ -104,6 +104,8 @@ class ClauseReader:
                 roles.subject = who  # "John gave ...": right before the verb (a description there is a topic)
             elif t.kind == "described" and t.cd is not None:
                 listener = t.cd  # "The kid in the patio has a riddle for you, answer it": for the kid
+            elif t.kind == "goal" and at == verb_at - 1 and t.value == "to":
+                continue  # "be kind enough to bring the candle": the infinitive's "to", no preposition
             elif not who and (t.kind in PREPOSITIONS or self._is_place(t)):
                 before.append(t)
             elif t.kind == "entity" and self.vocabulary.role(t.value) == Role.OBJECT:
@@ -126,6 +128,8 @@ class ClauseReader:
         roles.question = roles.question or verb.asks or None
         if not roles.objects and last_object and verb.unsaid_object:
             roles.objects.append(last_object)  # "Grab the hammer. Place on the tool rack."
+        if verb.unsaid_person and listener != speaker and roles.companion is None and roles.values()["person"] is None:
+            roles.bare_person = listener  # "find the person waving and greet": greet that person
         values = roles.values()
         objects: list[Filler | None] = [*roles.objects] or [None]
         present = {k for k, v in values.items() if v is not None}

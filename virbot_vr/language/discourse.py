@@ -44,6 +44,9 @@ _NAMING = frozenset({"entity", "described", "info", "compare", "talk", "any_obje
 is doing or wearing."""
 _RELATIVE_WORDS = frozenset({"that", "which", "who"})
 _SLIPS = frozenset({"correction", "hesitation", "negation", "pose", "gesture"})
+_PREPOSITIONS = frozenset({"goal", "source", "with", "for", "transparent"})
+_RESTARTING = frozenset({"ignore", "correction", "hesitation"})
+"""Between a phrase broken off and the same phrase said again: "to the, no, I mean, to the"."""
 _THING_WORDS = frozenset({"object", "item", "thing"})
 
 
@@ -258,11 +261,22 @@ def _corrections(toks: list[Token], vocabulary: Vocabulary) -> list[Token]:
             i += 1
             continue
         near = t.kind == "hesitation"
+        said_last = next((k for k in range(len(out) - 1, -1, -1) if out[k].kind != "ignore"), None)
+        k = i + 1
+        while k < len(toks) and toks[k].kind in _RESTARTING:
+            k += 1
+        if not contrast and said_last is not None and k < len(toks) and (
+                (out[said_last].kind in _PREPOSITIONS and toks[k].kind in _PREPOSITIONS)
+                or out[said_last][:2] == toks[k][:2]):
+            # a phrase broken off and said again: "to the, I mean, to the hallway", "the person,
+            # um, the person standing": the broken one is dropped, nothing else is corrected
+            del out[said_last:]
+            i = k
+            continue
         j = i + 1
         while j < len(toks) and (toks[j].kind == "ignore" or (not near and toks[j].kind in _SKIPPED)):
             j += 1
         sort = _sort(toks[j], vocabulary) if j < len(toks) else ""
-        said_last = next((k for k in range(len(out) - 1, -1, -1) if out[k].kind != "ignore"), None)
         if not contrast and j < len(toks) and toks[j].kind == "verb" and said_last is not None \
                 and out[said_last].kind == "sentence":
             # "Go to the bedroom. Actually, no, go to the office.": the sentence said again instead

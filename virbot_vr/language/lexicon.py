@@ -34,6 +34,9 @@ PREPOSITIONS = ("goal", "source", "with", "for", "transparent")
 DEICTICS = ("place_deictic", "thing_deictic", "person_deictic")
 DESCRIBING = ("gesture", "pose", "colour", "garment", "info", "compare", "talk")
 """[describe] tables of phrases (atom = what people say), each a token kind of its own."""
+_ARTICLES = frozenset({"the", "a", "an"})
+"""Words a speaker of a language without articles leaves out of what is asked ("tell him day
+of week"): a question's phrase is known without them too (one word alone is too short to tell)."""
 _DESCRIBE_LISTS = ("heads", "at", "wearing", "any_object")
 """[describe] lists of words that are properties of words, not tokens of their own."""
 _WORD_LISTS = ("ignore", *PREPOSITIONS, *DEICTICS, "speaker", "robot", "clause", "anaphoric",
@@ -63,6 +66,9 @@ class Verb:
     unsaid_object: bool = False
     """Its object may go unsaid when a clause before gave one ("Grab the hammer. Place on the
     rack.")."""
+    unsaid_person: bool = False
+    """Whom it acts on may go unsaid when a clause before named someone ("find the person
+    waving and greet", "find her and guide to the exit")."""
     asks: str = ""
     """The question the verb itself asks (``count`` for "how many"), when a frame speaks an
     ``?answer``; otherwise a word of the clause says it ("the lightest", "the name")."""
@@ -260,6 +266,9 @@ def _describe(table: object, source: _Source) -> Describe:
                     colours[words(phrase)] = atom_
                 if source.phrases.get(tuple(words(phrase).split()), ("", ""))[0] != "entity":
                     source.add(phrase, kind, atom_, f'"{phrase}"')
+                bare = tuple(w for w in words(phrase).split() if w not in _ARTICLES)
+                if kind == "talk" and len(bare) > 1 and bare not in source.phrases:
+                    source.phrases[bare] = (kind, atom_)  # "what is day of week", "name of our team"
     return Describe(lists.get("heads", frozenset()), lists.get("at", frozenset()),
                     lists.get("wearing", frozenset()), lists.get("any_object", frozenset()), colours)
 
@@ -283,7 +292,8 @@ def _read_verb(name: str, spec: object, source: _Source) -> Verb:
     if not isinstance(says, list) or not all(isinstance(x, str) for x in says):
         raise source.fail(f"verb {name}: says must be a list of strings (the messages that are this act)", head)
     verb = Verb(name, tuple(frames), message=bool(spec.get("message", False)),
-                unsaid_object=bool(spec.get("unsaid_object", False)), asks=asks,
+                unsaid_object=bool(spec.get("unsaid_object", False)),
+                unsaid_person=bool(spec.get("unsaid_person", False)), asks=asks,
                 says=frozenset(words(x) for listed in says for x in source.alternatives(listed)))
     for listed in spec["words"]:
         for w in source.alternatives(listed):
