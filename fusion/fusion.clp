@@ -11,9 +11,11 @@
 
 ;; The command being fused: its slots, NIL where the words left them open. `time` and `end`
 ;; are when the utterance began and ended.
+;; `leader`: who the robot follows (the CD's INSTRUMENT (PTRANS (ACTOR x))), else NIL; a slot
+;; holding a person described, not named, is `described`.
 (deftemplate command
   (slot id) (slot time) (slot end) (slot speaker)
-  (slot primitive) (slot actor) (slot object) (slot from) (slot to))
+  (slot primitive) (slot actor) (slot object) (slot from) (slot to) (slot leader (default NIL)))
 ;; A gesture: an ATTEND percept of the speaker, its target and the target's role (object,
 ;; place or person: what a command does with it, the vocabulary's Role).
 (deftemplate gesture (slot id) (slot time) (slot actor) (slot target) (slot role))
@@ -96,7 +98,8 @@
 
 ;; ------------------------------------------------------------------ FROM from the world
 (defrule robot-from-where-it-stands
-  (command (actor robot) (object robot) (from NIL))
+  "FROM of the robot going somewhere; not when it follows someone: that FROM is theirs"
+  (command (actor robot) (object robot) (from NIL) (leader NIL))
   (at (thing robot) (place ?p))
   =>
   (assert (filled (slot from) (value ?p) (how world))))
@@ -129,8 +132,9 @@
   (assert (ask (slot object) (why nothing-fits))))
 
 (defrule place-unknown
+  "TO NIL: where? Not when the robot follows someone: they know where they are going"
   (declare (salience -30))
-  (command (to NIL) (primitive PTRANS))
+  (command (to NIL) (primitive PTRANS) (leader NIL))
   (not (filled (slot to)))
   (not (ask (slot to)))
   =>

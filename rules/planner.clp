@@ -36,9 +36,10 @@
 
 ;; ------------------------------------------------------------------------------ the goal
 (deftemplate goal "a goal CD's slots; question and of are those of an (ANSWER (QUESTION q) (OF x))
-  the robot is to find out and say; a person described, not named, is a description's id"
+  the robot is to find out and say; leader, the person whose walk the robot follows (the CD's
+  (INSTRUMENT (PTRANS (ACTOR x)))); a person described, not named, is a description's id"
   (slot id) (slot primitive) (slot actor) (slot object) (slot from) (slot to)
-  (slot question (default nil)) (slot of (default nil)) (slot result (default nil))
+  (slot question (default nil)) (slot of (default nil)) (slot result (default nil)) (slot leader (default nil))
   (slot phase (default start)) (slot tries (default 0)))
 
 ;; ------------------------------------------------------------------------------ outputs
@@ -252,14 +253,14 @@
 
 ;; -------------------------------------------------------------------------- PTRANS robot
 (defrule go-to-place "Robot, go to the kitchen"
-  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?to) (phase start))
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?to) (leader nil) (phase start))
   (test (neq (place-node ?to) nil))
   =>
   (modify ?g (phase going))
   (assert (going (goal ?id) (to (place-node ?to)))))
 
 (defrule go-nowhere-known
-  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?to) (phase start))
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?to) (leader nil) (phase start))
   (test (eq (place-node ?to) nil))
   =>
   (speak (str-cat "I do not know where the " ?to " " (be ?to) "."))
@@ -602,7 +603,7 @@
 ;; ------------------------------------------------------- following, looking, speaking
 (defrule follow-person "go with the father: PTRANS robot robot TO the father's place"
   (declare (salience 5))
-  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?who) (phase start))
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (to ?who) (leader nil) (phase start))
   (is (name ?who) (role person))
   (at (thing ?who) (place ?p))
   =>
@@ -731,6 +732,35 @@
   =>
   (modify ?g (of (nth$ 1 (fitting ?d)))))
 
+(defrule described-from "a person described, to be guided or followed FROM a place: that is
+  where they are said to be ('escort the person waving from the bathtub')"
+  (declare (salience 35))
+  (goal (id ?id) (phase start) (from ?from&~NIL) (object ?o) (leader ?l))
+  ?d <- (description (id ?x&:(or (eq ?x ?o) (eq ?x ?l))) (at nil))
+  (test (neq (place-node ?from) nil))
+  =>
+  (modify ?d (at ?from)))
+
+(defrule described-person-seen "the person to guide or follow is described: the one seen who fits"
+  (declare (salience 30))
+  ?g <- (goal (id ?id) (phase start) (object ?o) (leader ?l))
+  (description (id ?d&:(or (eq ?d ?o) (eq ?d ?l))))
+  (test (> (length$ (fitting ?d)) 0))
+  =>
+  (if (eq ?d ?o)
+   then (modify ?g (object (nth$ 1 (fitting ?d))))
+   else (modify ?g (leader (nth$ 1 (fitting ?d))))))
+
+(defrule seek-described-person "nobody seen fits the person to guide or follow: go and look"
+  (declare (salience 25))
+  ?g <- (goal (id ?id) (phase start) (object ?o) (leader ?l))
+  (description (id ?d&:(or (eq ?d ?o) (eq ?d ?l))))
+  (test (= (length$ (fitting ?d)) 0))
+  =>
+  (modify ?g (phase seeking))
+  (assert (seek (goal ?id) (description ?d) (slot (if (eq ?d ?o) then object else leader))))
+  (assert (going (goal ?id) (to (place-node (seek-where ?d))))))
+
 (defrule seek-described "nobody the robot has seen fits: go and look where they are said to be"
   (declare (salience 25))
   ?g <- (goal (id ?id) (phase start) (to ?d))
@@ -771,9 +801,12 @@
   (test (> (length$ (fitting ?d)) 0))
   =>
   (retract ?s)
-  (if (eq ?slot to)
-   then (modify ?g (phase start) (to (nth$ 1 (fitting ?d))))
-   else (modify ?g (phase start) (of (nth$ 1 (fitting ?d))))))
+  (bind ?who (nth$ 1 (fitting ?d)))
+  (switch ?slot
+    (case to then (modify ?g (phase start) (to ?who)))
+    (case object then (modify ?g (phase start) (object ?who)))
+    (case leader then (modify ?g (phase start) (leader ?who)))
+    (default (modify ?g (phase start) (of ?who)))))
 
 (defrule seek-failed "nobody there fits: say where it looked and for whom"
   ?g <- (goal (id ?id) (phase seeking))
@@ -783,7 +816,9 @@
   (test (= (length$ (fitting ?d)) 0))
   =>
   (retract ?s)
-  (speak (str-cat "I looked " (places-said (seek-where ?d)) " and did not find " (described-said ?d) "."))
+  (bind ?at (fact-slot-value (nth$ 1 (find-fact ((?f description)) (eq ?f:id ?d))) at))
+  (speak (str-cat "I looked " (places-said (seek-where ?d)) " and did not find " (described-said ?d)
+                  (if (eq (kind-of ?at) furniture) then (str-cat " at " (spoken ?at)) else "") "."))
   (modify ?g (phase failed))
   (assert (done (goal ?id) (ok FALSE) (why not-found))))
 
@@ -1272,3 +1307,77 @@
   =>
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why guided))))
+
+;; ---------------------------------------------------------------------------- following
+;; (PTRANS (ACTOR robot) (OBJECT robot) (FROM f) (TO t) (INSTRUMENT (PTRANS (ACTOR who)))): the
+;; robot goes where someone else walks. It finds them (a named person where the VR system
+;; tracks them, a described one as a find does, above), goes to them, tells them it will
+;; follow, and follows: the `follow` micro-instruction, during which they walk to TO (or, TO
+;; NIL, to a place of their own) and the base keeps about a metre behind them on their way.
+;; When they stop it says where they are.
+(deffunction where-we-are (?node)
+  "Where the robot stands, as said: 'at the workbench in the garage', 'in the patio'."
+  (bind ?f (furniture-at ?node))
+  (if (eq (kind-of ?f) furniture)
+   then (str-cat (person-where ?node) " in " (spoken (room-of ?f)))
+   else (person-where ?node)))
+
+(defrule follow-go-to-them "a person to follow, known somewhere: go to them first"
+  (declare (salience 10))
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (leader ?who&~nil) (to ?to) (phase start))
+  (is (name ?who) (role person))
+  (at (thing ?who))
+  (test (or (eq ?to NIL) (neq (place-node ?to) nil)))
+  =>
+  (modify ?g (phase meeting-leader))
+  (assert (going (goal ?id) (to (place-node ?who)))))
+
+(defrule follow-nowhere-known "follow someone to a place the robot does not know"
+  (declare (salience 10))
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (leader ~nil) (to ?to&~NIL) (phase start))
+  (test (eq (place-node ?to) nil))
+  =>
+  (speak (str-cat "I do not know where the " ?to " " (be ?to) "."))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why unknown-place))))
+
+(defrule follow-nobody "a person to follow whom the model has nowhere"
+  (declare (salience 10))
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object robot) (leader ?who&~nil) (phase start))
+  (is (name ?who) (role person))
+  (not (at (thing ?who)))
+  =>
+  (speak (sentence (str-cat "I do not know where " (spoken ?who) " is, so I cannot follow them")))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why nobody))))
+
+(defrule follow-tell "with them: say it will follow them, and follow"
+  ?g <- (goal (id ?id) (leader ?who) (to ?to) (phase meeting-leader))
+  ?a <- (arrived ?id ?)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (speak-to "I will follow you." ?who)
+  (act follow ?who robot (if (eq ?to NIL) then NIL else (place-node ?to)))
+  (modify ?g (phase following)))
+
+(defrule follow-lost "they got away: say so"
+  (declare (salience 10))
+  ?g <- (goal (id ?id) (leader ?who) (phase following))
+  ?o <- (outcome (ok FALSE) (why ?why))
+  ?a <- (action (op follow) (status failed))
+  =>
+  (retract ?o ?a)
+  (speak (sentence (str-cat "I lost " (spoken ?who) " on the way")))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why ?why))))
+
+(defrule followed "they stopped, the robot behind them: say where they are"
+  ?g <- (goal (id ?id) (leader ?who) (phase following))
+  (at (thing robot) (place ?here))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (speak-to (sentence (str-cat "we are " (where-we-are ?here))) ?who)
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why followed))))

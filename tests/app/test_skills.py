@@ -14,6 +14,7 @@ import pytest
 from virbot_vr.app.house import House
 from virbot_vr.app.session import Session, SessionResult
 from virbot_vr.body.robot import Robot, SimBody
+from virbot_vr.cli import main
 from virbot_vr.core.cd import parse
 from virbot_vr.core.events import Event, Source
 
@@ -247,8 +248,146 @@ def test_take_the_father_to_the_kitchen_guides_him_walking_behind(house: House) 
     assert len(gaps) == 5 and all(0.8 < g < 1.2 for g in gaps)  # behind the robot all the way, not on it
 
 
+# ------------------------------------------------------------------------ following
+Frame = tuple[float, tuple[float, float], tuple[float, float]]
+"""(simulation time, the robot's base, the person's chest) at one frame, metres."""
+
+
+def _frames(h: House, command: str, person: str) -> tuple[Session, list[Frame]]:
+    """A command carried out as :meth:`Session.say` does, with the robot and the person
+    recorded at every frame of the robot's work."""
+    session = h.session()
+    session.emit(session.interface.speech(session.last_t, "user", [command]))
+    while session.interface.waiting() is not None:
+        session.idle()
+    session.emit(session.interface.finish(session.last_t))
+    frames: list[Frame] = []
+    while session.robot.busy:
+        t = session.idle()
+        frames.append((t, tuple(h.sim.robot_pose.p[:2]), tuple(h.sim.people_present()[person][:2])))
+    return session, frames
+
+
+def _lapses(frames: list[Frame], since: float) -> list[tuple[float, float]]:
+    """(time, distance) of each simulated second from ``since`` on when the robot was more
+    than 2 m from the person, and at the end when it was more than 1.5 m."""
+    out, due = [], since
+    for t, robot, person in frames:
+        if t >= due:
+            due += 1.0
+            if math.dist(robot, person) > 2.0:
+                out.append((t, math.dist(robot, person)))
+    t, robot, person = frames[-1]
+    return out + ([(t, math.dist(robot, person))] if math.dist(robot, person) > 1.5 else [])
+
+
+def _through_walls(h: House, frames: list[Frame], who: int) -> list[tuple[float, str, str]]:
+    """Each frame where the robot (``who`` 1) or the person (2) went from one room into another
+    more than 0.6 m from any door."""
+    doors = [p.xy for p in h.scene.places.values() if p.name.startswith("door-")]
+    out = []
+    for a, b in zip(frames, frames[1:]):
+        ra, rb = h.scene.room_at(*a[who]), h.scene.room_at(*b[who])
+        if ra and rb and ra != rb and min(math.dist(b[who], d) for d in doors) > 0.6:
+            out.append((b[0], ra, rb))
+    return out
+
+
+@pytest.mark.parametrize(("command", "person", "room"), [
+    ("follow tomas to the patio", "tomas", "patio"),         # standing at the workbench, in the garage
+    ("follow itzel to the garage", "itzel", "garage")])     # sitting on the study's armchair
+def test_follow_goes_to_them_then_keeps_behind_them_all_the_way(arena: House, command: str, person: str,
+                                                               room: str) -> None:
+    """The person walks (their figure, in SAPIEN, at their speed) through the doors to the
+    place; the robot is within 2 m of them every simulated second once it follows, and
+    within 1.5 m when they stop. Neither goes through a wall."""
+    start = arena.scene.room_at(*arena.sim.people_present()[person][:2])
+    session, frames = _frames(arena, command, person)
+    result = session.result()
+    assert said(result.events) == [("I will follow you.", person), (f"We are in the {room}.", person)]
+    assert result.ok and result.robot.results[-1].status == "followed"
+    follow = next(e.t for e in result.events if e.source == Source.SAY)
+    assert arena.scene.room_at(*next(f for f in frames if f[0] >= follow)[1]) == start  # it went to them
+    assert _lapses(frames, follow) == []
+    assert _through_walls(arena, frames, 1) == [] and _through_walls(arena, frames, 2) == []
+    assert arena.scene.room_at(*frames[-1][2]) == room and arena.scene.room_at(*frames[-1][1]) == room
+    assert result.world.at[person] == result.world.at["robot"] == room
+    clean(result)
+
+
+def test_a_robot_that_goes_to_the_place_on_its_own_is_no_follower(arena: House) -> None:
+    """The omniscient shortcut (to tomas, then straight to the patio, knowing where he is
+    going, while he stays) fails the same checks from the moment it was with him."""
+    session = arena.session()
+    for to in ("tomas", "patio"):
+        session.emit(session.robot.submit(parse(f"(PTRANS (ACTOR robot) (OBJECT robot) (TO {to}))"), session.last_t))
+    frames: list[Frame] = []
+    while session.robot.busy:
+        t = session.idle()
+        frames.append((t, tuple(arena.sim.robot_pose.p[:2]), tuple(arena.sim.people_present()["tomas"][:2])))
+    met = next(t for t, robot, person in frames if math.dist(robot, person) < 0.5)
+    assert arena.scene.room_at(*frames[-1][1]) == "patio" and _lapses(frames, met) != []
+
+
+def test_follow_a_described_person_looks_for_them_and_goes_to_a_place_of_their_own(arena: House) -> None:
+    """No TO: tomas walks to the room after his in the scene's list (the garage's next is the
+    dining room); the robot found him by looking round the garage first."""
+    assert [r.name for r in arena.scene.rooms][:2] == ["garage", "dining-room"]
+    session, frames = _frames(arena, "find the person pointing to the right in the garage and follow them", "tomas")
+    result = session.result()
+    steps = planned(result.events)
+    assert "(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO garage))" in steps
+    assert said(result.events)[-2:] == [("I will follow you.", "tomas"), ("We are in the dining room.", "tomas")]
+    follow = next(e.t for e in result.events if e.source == Source.SAY and e.text == "I will follow you.")
+    assert _lapses(frames, follow) == [] and result.world.at["tomas"] == "dining-room"
+    clean(result)
+
+
+def test_follow_someone_the_robot_has_nowhere_says_why(arena: House) -> None:
+    assert "citlali" not in arena.scene.start  # seed 0 places three people, not her
+    result = arena.say("follow citlali from the sideboard to the garage")
+    assert said(result.events) == [("I do not know where Citlali is, so I cannot follow them.", "")]
+    assert not result.ok and result.robot.results[-1].status == "nobody"
+
+
+def test_go_with_the_father_still_goes_to_him(house: House) -> None:
+    """The kitchen's PTRANS to a person (no INSTRUMENT): the robot goes to where he is."""
+    result = house.say("go with the father", "mother")
+    assert result.ok and result.world.at["robot"] == "sofa" and near(house, "father")
+
+
+@pytest.fixture(scope="module")
+def arena5(tmp_path_factory: pytest.TempPathFactory) -> House:
+    """Tlalpan2026, seed 5: tomas stands at the bathroom's towel rail, waving."""
+    arena = Path(__file__).resolve().parents[2] / "benchmarks" / "data" / "gpsr" / "arenas" / "Tlalpan2026"
+    out = tmp_path_factory.mktemp("arena5") / "tlalpan"
+    assert main(["import-arena", str(arena), "--out", str(out), "--seed", "5"]) == 0
+    return House(str(out))
+
+
+def test_escort_a_described_person_finds_the_one_who_fits_then_guides_them(arena5: House) -> None:
+    facts = arena5.scene.people_facts["tomas"]
+    assert (facts.at, facts.gesture) == ("towel-rail", "waving")
+    result = arena5.say("escort the person waving from the towel rail to the garage")
+    steps = planned(result.events)
+    assert "(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO bathroom))" in steps  # looked first
+    assert said(result.events) == [("Please follow me.", "tomas"), ("Here is the garage.", "tomas")]
+    assert result.ok and result.robot.results[-1].status == "guided"
+    assert arena5.scene.room_at(*arena5.sim.people_present()["tomas"][:2]) == "garage"
+    assert result.world.at["tomas"] == "garage"
+
+
+def test_escort_nobody_fitting_there_is_said_so_after_looking(arena5: House) -> None:
+    """Tomas waves at the towel rail, not at the bathtub: nobody to take."""
+    result = arena5.say("escort the person waving from the bathtub to the garage")
+    assert said(result.events) == [("I looked in the bathroom and did not find a person waving at the bathtub.", "")]
+    assert not result.ok and result.robot.results[-1].status == "not-found"
+    assert "tomas" in result.world.looks and result.world.at["tomas"] == "towel-rail"  # seen, left where he is
+
+
 def test_the_same_command_gives_the_same_events(house: House, arena: House) -> None:
     for h, command in ((house, "how many plates are on the kitchen table"),
-                       (arena, "greet the person raising their right arm in the study")):
+                       (arena, "greet the person raising their right arm in the study"),
+                       (arena, "follow tomas to the patio")):
         first = [e.line() for e in h.say(command).events]
         assert first == [e.line() for e in h.say(command).events]

@@ -45,6 +45,16 @@ FREE_SPACE = 0.15
 """How far (metres, between centres) a thing put down keeps from the things already there."""
 FOLLOW_GAP = 1.0
 """How far behind the robot a person it guides walks, metres."""
+FOLLOW_BEHIND = 1.0
+"""How far behind a person it follows the robot keeps, metres along their way."""
+FOLLOW_SPEED = 1.2
+"""The base's top speed when it follows someone, metres per second: a person walks faster
+than the robot's own pace (:data:`SPEED`), and a base that keeps up must too."""
+LEAD_WAIT = 1.4
+"""A person followed who is this far ahead along their way (metres) waits for the robot, as
+someone leading does when they look back."""
+CRUMB = 0.05
+"""How far apart the footsteps the robot follows are, metres."""
 BODY_RADIUS = 0.35
 """Half the robot base's width plus a margin, metres."""
 SWEEP = (math.radians(-25.0), 0.0, math.radians(25.0))
@@ -127,6 +137,27 @@ class FloorMap:
         best = xy[ok][int(np.argmin(np.linalg.norm(xy[ok] - np.asarray(start[:2]), axis=1)))]
         return float(best[0]), float(best[1])
 
+    def walk(self, points: Sequence[Point]) -> list[tuple[float, float]]:
+        """A person's walk through ``points`` (their place graph path), the points after the
+        first: each leg that walls or furniture stand across goes round them, and a turn a
+        straight free line can skip is skipped (from one door to the next across a room, not
+        by its middle)."""
+        xy = [(float(p[0]), float(p[1])) for p in points]
+        out = xy[:1]
+        for a, b in zip(xy, xy[1:]):
+            out += [b] if self._clear(a, b, self.static) else self.path(a, b, ()) or [b]
+        return self._shortcut(out, self.static)
+
+    def clear(self, a: Point, b: Point, start: float = 0.3) -> bool:
+        """Whether the straight line from a to b keeps off walls and furniture, but for its
+        first ``start`` metres (a base at a furniture's stop stands close to it already)."""
+        n = max(2, int(math.dist(a, b) / (self.CELL / 2)))
+        for k in range(1, n):
+            p = (a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n)
+            if start < math.dist(p, a) and self.static[self.cell(p)]:
+                return False
+        return True
+
     def _shortcut(self, points: list[tuple[float, float]], occupied: np.ndarray) -> list[tuple[float, float]]:
         """Drop the waypoints a straight free line can skip."""
         out = [points[0]]
@@ -158,6 +189,12 @@ class _Doing:
     """Where the base stood when the instruction began."""
     turned: float = 0.0
     """How far a look round a room has turned, radians."""
+    walk: list[tuple[float, float]] = field(default_factory=list)
+    """The way still ahead of the person the robot follows (floor points)."""
+    trail: list[tuple[float, float]] = field(default_factory=list)
+    """Their footsteps the robot has not yet reached, every :data:`CRUMB` metres."""
+    limit: float = 0.0
+    """Seconds a follow may take before the robot gives them up as lost."""
 
 
 class SimBody:
@@ -277,6 +314,30 @@ class SimBody:
                 self.doing.note = f"around an obstacle ({len(detour) - 1} waypoints)"
         if op == "grasp" and obj in self.scene.objects:
             self._approach(self.doing)
+        if op == "follow":
+            return self._start_follow(self.doing)
+        return None
+
+    def destination(self, person: str) -> str:
+        """Where a person goes when they lead the robot and the command names no place: the
+        room after theirs in the scene's list of rooms (after the last, the first). A fixed
+        rule, so an episode's walk is the same every time."""
+        rooms = [r.name for r in self.scene.rooms]
+        here = self.scene.room_of.get(self.people[person], rooms[0])
+        return rooms[(rooms.index(here) + 1) % len(rooms)] if here in rooms else rooms[0]
+
+    def _start_follow(self, d: _Doing) -> Outcome | None:
+        """The person to follow sets off: their way along the place graph (round walls
+        through doors, round furniture) from where their figure stands to their destination."""
+        if d.obj not in self.people or d.obj == self.sim.user or self.people[d.obj] not in self.scene.places:
+            return self._end(Status.NOBODY)  # the user is the VR avatar, walked by their trajectory
+        d.to = d.to if d.to in self.scene.places else self.destination(d.obj)
+        nodes = nx.dijkstra_path(self.scene.graph, self.people[d.obj], d.to, weight="length")
+        here = tuple(self.sim.person_pose(d.obj).p[:2])
+        d.walk = self.floor.walk([here, *(self.scene.places[n].xy for n in nodes)])
+        d.trail = [(float(here[0]), float(here[1]))]
+        metres = sum(math.dist(a, b) for a, b in zip([here, *d.walk], d.walk))
+        d.limit = 30.0 + 3.0 * metres / min(self.scene.people[d.obj].speed, FOLLOW_SPEED)
         return None
 
     def _approach(self, d: _Doing) -> None:
@@ -300,6 +361,8 @@ class SimBody:
         d.elapsed += dt
         if d.op == "move":
             return self._drive(d, dt)
+        if d.op == "follow":
+            return self._follow(d, dt)
         if d.waypoints:  # going round to the thing first; the grasp's own time starts there
             self._drive(d, dt)
             d.elapsed = 0.0
@@ -409,6 +472,52 @@ class SimBody:
             behind = ahead - FOLLOW_GAP * np.array([math.cos(heading), math.sin(heading)])
             self.sim.move_person(self.leading, float(behind[0]), float(behind[1]), heading)
         return None
+
+    def _follow(self, d: _Doing, dt: float) -> Outcome | None:
+        """One frame of following: the person walks on at their speed (waiting while the robot
+        is more than :data:`LEAD_WAIT` behind), and the base drives along their footsteps,
+        cutting a corner only where the straight line keeps off walls and furniture, until it
+        is :data:`FOLLOW_BEHIND` behind them; it turns to keep them in view."""
+        person = np.array(self.sim.person_pose(d.obj).p[:2])
+        here = np.array(self.sim.robot_pose.p[:2])
+        behind = self._behind(d, here, person)
+        if d.walk and behind <= LEAD_WAIT:
+            step = self.scene.people[d.obj].speed * dt
+            while step > 1e-9 and d.walk:
+                goal = np.array(d.walk[0])
+                left = float(np.linalg.norm(goal - person))
+                if left <= step:
+                    d.walk.pop(0)
+                if left > 1e-9:
+                    heading = math.atan2(goal[1] - person[1], goal[0] - person[0])
+                    person = goal if left <= step else person + (goal - person) / left * step
+                    self.sim.move_person(d.obj, float(person[0]), float(person[1]), heading)
+                step -= min(left, step)
+            if math.dist(d.trail[-1], person) >= CRUMB:
+                d.trail.append((float(person[0]), float(person[1])))
+        # the farthest footstep the base can drive straight to
+        carrot = next((i for i in range(len(d.trail) - 1, 0, -1) if self.floor.clear(here, d.trail[i])), 0)
+        del d.trail[:carrot]
+        target = np.array(d.trail[0])
+        behind = self._behind(d, here, person)
+        gap = float(np.linalg.norm(target - here))
+        if behind > FOLLOW_BEHIND and gap > 1e-6:
+            here = here + (target - here) / gap * min(FOLLOW_SPEED * dt, gap, behind - FOLLOW_BEHIND)
+        heading = math.atan2(person[1] - here[1], person[0] - here[0])
+        turn = (heading - self._yaw() + math.pi) % (2 * math.pi) - math.pi
+        self._set(here, self._yaw() + math.copysign(min(abs(turn), TURN * dt), turn))
+        if not d.walk and self._behind(d, here, person) <= FOLLOW_BEHIND + 0.05:
+            self.people[d.obj] = self.place = d.to  # they stopped there, the robot just behind
+            return self._end(Status.OK)
+        if d.elapsed > d.limit:
+            return self._end(Status.LOST)
+        return None
+
+    @staticmethod
+    def _behind(d: _Doing, here: np.ndarray, person: np.ndarray) -> float:
+        """How far the robot is behind the person along their footsteps, metres."""
+        steps = [tuple(here), *d.trail, tuple(person)]
+        return float(sum(math.dist(a, b) for a, b in zip(steps, steps[1:])))
 
     def _open_angle(self, cabinet: str) -> float:
         """Nearly as far as the door goes: a door opened less stands in front of the shelves."""

@@ -429,8 +429,9 @@ class Sim:
 
     def move_person(self, person: str, x: float, y: float, yaw: float) -> None:
         """Someone who is not the user walks to a floor point, turned by ``yaw`` radians (a
-        person the robot guides, behind it): their figure and arms move together."""
-        to = Pose.of((x, y, self.scene.figure_pose(person).p[2]), yaw_quat(yaw))
+        person the robot guides, behind it, or one it follows): their figure and arms move
+        together, on the floor (someone lying gets up to walk; a sitting figure keeps its shape)."""
+        to = Pose.of((x, y, 0.0), yaw_quat(yaw))
         self.figures[person].set_pose(_sp(to))
         for (name, _), (arm, limb) in self.limbs.items():
             if name == person:
@@ -455,6 +456,10 @@ class Sim:
         """Each person standing or sitting in the house (not the user): their chest, metres."""
         return {name: _pose(figure.pose).transform(self.scene.chest(name)) for name, figure in self.figures.items()
                 if name != self.user}
+
+    def person_pose(self, person: str) -> Pose:
+        """A person's figure frame as the simulation holds it (on the floor where they stand)."""
+        return _pose(self.figures[person].pose)
 
     def limb_pose(self, person: str, side: str) -> Pose:
         """A person's arm pivot (left or right) as the simulation holds it."""

@@ -62,8 +62,11 @@ class Fusion:
         rb = self.rules
         rb.reset()  # back to the rule file's facts (window, questions) alone
         slots = {s.lower(): _atom(command.get(s)) for s in _SLOTS}
-        rb.assert_fact("command", id="c", time=t, end=end, speaker=speaker,
-                       primitive=command.primitive, **{"from" if k == "from" else k: v for k, v in slots.items()})
+        instrument = command.get("INSTRUMENT")  # follow: someone else walks, the robot goes along
+        leader = _atom(instrument.get("ACTOR")) if isinstance(instrument, CD) and instrument.primitive == "PTRANS" \
+            else NIL
+        rb.assert_fact("command", id="c", time=t, end=end, speaker=speaker, primitive=command.primitive,
+                       leader=leader, **{"from" if k == "from" else k: v for k, v in slots.items()})
         for i, g in enumerate(gestures):
             target = g.cd.get("TO")
             if g.cd.primitive == "ATTEND" and isinstance(target, str) and target in self.vocabulary:
@@ -94,5 +97,12 @@ class Fusion:
         return Fused(cd, filled, False)
 
 
+DESCRIBED = "described"
+"""A slot holding a person described (``(PERSON (GESTURE waving))``): said, so not NIL, and
+no gesture or world fact fills it; the planner finds who fits."""
+
+
 def _atom(v: object) -> str:
+    if isinstance(v, CD) and v.primitive == "PERSON":
+        return DESCRIBED
     return v if isinstance(v, str) else NIL

@@ -77,6 +77,10 @@ class Status(StrEnum):
     ANSWERED = "answered"
     GUIDED = "guided"
     """A person taken somewhere, walking behind the robot."""
+    FOLLOWED = "followed"
+    """The robot went where a person walked, behind them, and stopped when they stopped."""
+    LOST = "lost"
+    """The person followed got away: they never stopped where the robot could reach them."""
     OPENED = "opened"
     CLOSED = "closed"
     WHICH_WAY = "which-way"
@@ -358,6 +362,10 @@ class Execution:
         result = goal.get("RESULT")
         if isinstance(result, CD) and result.primitive == "STATE":
             values["result"] = _atom(result.get("VALUE"))
+        instrument = goal.get("INSTRUMENT")
+        if isinstance(instrument, CD) and instrument.primitive == "PTRANS":  # follow: someone else walks
+            if (leader := self._filler(instrument.get("ACTOR"), described)) not in (NIL, "robot"):
+                values["leader"] = leader
         answer = goal.get("OBJECT")
         if isinstance(answer, CD) and answer.primitive == "ANSWER":
             values["question"] = _atom(answer.get("QUESTION"))
