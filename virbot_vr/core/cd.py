@@ -43,6 +43,8 @@ PRIMITIVES: dict[str, tuple[str, ...]] = {
     "DOING": ("ACTOR", "SCRIPT", "STEP"),
     # A thing's physical state: a cabinet's door open or closed (the RESULT of a PROPEL).
     "STATE": ("OBJECT", "VALUE"),
+    # Not an act but a word about the robot's own goals: "stop" cancels the one under way.
+    "STOP": ("ACTOR",),
     # Descriptions, fillers only (docs/gpsr.md): a person picked out by what they look like
     # and where they are ("the person raising their left arm in the office"), and the answer
     # to a question the robot must find out before it speaks ("how many drinks...").
