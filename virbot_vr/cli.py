@@ -140,6 +140,17 @@ def _seed(text: str) -> int:
     return int(text)
 
 
+def _count(text: str) -> int:
+    """An argparse type: how many commands, 1 or more."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"not a count of commands: {text!r} (1 or more)")
+    return n
+
+
 def _port(text: str) -> int:
     """An argparse type: a TCP port a user may listen on."""
     if not (text.isdigit() and 1024 <= int(text) <= 65535):
@@ -273,6 +284,37 @@ def _import_arena(args: argparse.Namespace) -> int:
     return 0
 
 
+def _gpsr(args: argparse.Namespace) -> int:
+    """A scored GPSR run (issue 14, docs/arenas.md): each command from its own episode."""
+    import tempfile
+
+    from .trial.run import run
+
+    def show(ep) -> None:
+        if not args.quiet:
+            print("\n".join(ep.lines()), flush=True)
+
+    with tempfile.TemporaryDirectory(prefix="virbot-gpsr-") as tmp:
+        work = args.out or Path(tmp)
+        trial = run(args.scene, work, layout=args.layout, seed=args.seed, count=args.n, commands=args.commands,
+                    on_episode=show)
+    print("\n".join(trial.table()))
+    reasons = trial.reasons()
+    if reasons:
+        print("first miss of each command not carried out, counted:")
+        print("\n".join(reasons))
+    print(trial.set_up_line())
+    print(trial.times())
+    if args.plot:
+        from .trial.plot import plot
+
+        plot(trial, args.plot)
+        print(f"plot: {args.plot}")
+    if args.out:
+        print(f"episodes (scene.toml, events.jsonl): {args.out}/NNN")
+    return 0
+
+
 def _ask(args: argparse.Namespace, house: House | None = None) -> int:
     """Replay a trajectory silently (in ``house``, else one built for it), then answer
     questions about it."""
@@ -321,7 +363,7 @@ EVALS = {"speech": "speech_eval.py", "context": "context.py", "pointing": "point
          "gpsr2018": "gpsr.py",
          "fusion": "fusion_cost.py", "render": "render_speed.py", "planning": "planning.py",
          "viewer": "viewer.py", "long-session": "long_session.py", "rule-engine": "rule_engine.py",
-         "arenas": "arena_scenes.py"}
+         "arenas": "arena_scenes.py", "gpsr-tasks": "gpsr_tasks.py"}
 """`virbot eval NAME` -> the benchmark script under benchmarks/ that gives its figures."""
 
 
@@ -537,6 +579,20 @@ def _add_tool_commands(sub: Any) -> None:
                         "is written)")
     p.add_argument("--seed", type=_seed, default=0, metavar="N", help="where the objects are put (default: 0)")
     p.set_defaults(func=_import_arena)
+
+    p = sub.add_parser("gpsr", help="a scored GPSR run: commands carried out in an arena, each from its own episode")
+    p.add_argument("--scene", type=_folder, required=True, metavar="ARENA",
+                   help="an arena folder (maps/, names/, objects/ as published)")
+    p.add_argument("--layout", type=Path, metavar="FILE", help="its layout hint (default: ARENA/maps/layout.toml)")
+    p.add_argument("--seed", type=_seed, default=0, metavar="S",
+                   help="the commands' draw; episode i is laid out with S + i (default: 0)")
+    p.add_argument("-n", type=_count, default=20, metavar="N", help="how many commands (default: 20)")
+    p.add_argument("--commands", type=Path, metavar="FILE",
+                   help="a labelled command file (docs/gpsr.md) instead of the generator")
+    p.add_argument("--out", type=Path, metavar="DIR", help="keep each episode's scene and events in DIR/NNN")
+    p.add_argument("--plot", type=_png, metavar="FILE.png", help="a bar plot per command kind")
+    p.add_argument("-q", "--quiet", action="store_true", help="only the tables, not each episode")
+    p.set_defaults(func=_gpsr)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -71,6 +71,29 @@ FURNITURE_COLOURS = {"table": (0.62, 0.45, 0.30), "counter": (0.80, 0.80, 0.76),
 # ------------------------------------------------------------------------------ laying out
 
 @dataclass(frozen=True)
+class PersonPin:
+    """A person an episode needs at a location (a referee's set-up for one command); what is
+    None is drawn as for anyone else (``gesture`` "" is none)."""
+
+    location: str
+    name: str | None = None
+    pose: str | None = None
+    """Kept when the location has furniture for it (a seat to sit on), else the one it has."""
+    gesture: str | None = None
+    colour: str | None = None
+    garment: str | None = None
+
+
+@dataclass(frozen=True)
+class Staging:
+    """What one episode needs true at its start, placed before the seeded draw fills the rest."""
+
+    people: tuple[PersonPin, ...] = ()
+    objects: tuple[tuple[str, str], ...] = ()
+    """(object, placement) pairs: the thing on that placement while it has room."""
+
+
+@dataclass(frozen=True)
 class _Surface:
     """Where objects rest on a kind: a rectangle of its frame, and on its top or in a shelf."""
 
@@ -143,21 +166,43 @@ POSES = {"standing": 3, "sitting": 2, "lying": 1}
 SITS_ON = {"sitting": ("seat", "sofa"), "lying": ("bed", "sofa")}
 
 
-def _place_people(layout: Layout, arena: Arena, user_at: str, seed: int
+def _place_people(layout: Layout, arena: Arena, user_at: str, seed: int, pins: Sequence[PersonPin] = ()
                   ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, Any]]]:
     """([people] rows, [start] rows) of a few of the arena's named people, drawn with
     ``seed`` (their own draw: the objects' stay as they were): each at a location's stop,
     sitting on a seat or sofa, lying on a bed or sofa, or standing at any other location
     (never a mark: the user waits there), facing out of it; a gesture (or none) and clothing
-    drawn from the lexicon's atoms (docs/gpsr.md)."""
+    drawn from the lexicon's atoms (docs/gpsr.md). ``pins`` are placed first, as they say;
+    what a pin leaves open is drawn."""
     rng = random.Random(f"people/{seed}")
     words = atoms()
     names = sorted(w.name for w in arena.names)
-    chosen = rng.sample(names, min(len(names), rng.randint(*PEOPLE)))
     free = [loc for loc in layout.locations if loc.kind != "mark" and loc.name != user_at]
     people: dict[str, dict[str, Any]] = {}
     start: dict[str, dict[str, Any]] = {}
-    for name in chosen:
+
+    def place(name: str, loc: LocationHint, pose: str, pin: PersonPin | None = None) -> None:
+        gesture = rng.choice(["", *words["gesture"]])
+        eye_height, speed = round(rng.uniform(1.5, 1.8), 2), round(rng.uniform(0.95, 1.2), 2)
+        colour, garment = rng.choice(words["colour"]), rng.choice(words["garment"])
+        if pin is not None:
+            gesture = gesture if pin.gesture is None else pin.gesture
+            colour, garment = pin.colour or colour, pin.garment or garment
+        people[name] = {"eye_height": eye_height, "speed": speed, "colour": colour, "garment": garment}
+        start[name] = {"at": loc.name, "pose": pose, **({"gesture": gesture} if gesture else {}),
+                       "yaw": round((loc.yaw - 90.0 + 180.0) % 360.0 - 180.0, 1)}
+
+    for pin in pins:
+        loc = next((x for x in free if x.name == pin.location), None)
+        name = pin.name or next((n for n in rng.sample(names, len(names)) if n not in people), None)
+        if loc is None or name is None or name in people:
+            continue
+        fits = [p for p, kinds in SITS_ON.items() if loc.kind in kinds]
+        pose = pin.pose if pin.pose in (*fits, "standing") else (fits[0] if fits else "standing")
+        free.remove(loc)
+        place(name, loc, pose, pin)
+    drawn = [n for n in rng.sample(names, min(len(names), rng.randint(*PEOPLE))) if n not in people]
+    for name in drawn[:max(0, PEOPLE[1] - len(people)) if pins else len(drawn)]:
         pose = rng.choices(list(POSES), weights=list(POSES.values()))[0]
         spots = [loc for loc in free if loc.kind in SITS_ON.get(pose, ())]
         if not spots:
@@ -167,11 +212,7 @@ def _place_people(layout: Layout, arena: Arena, user_at: str, seed: int
             break
         loc = rng.choice(spots)
         free.remove(loc)
-        gesture = rng.choice(["", *words["gesture"]])
-        people[name] = {"eye_height": round(rng.uniform(1.5, 1.8), 2), "speed": round(rng.uniform(0.95, 1.2), 2),
-                        "colour": rng.choice(words["colour"]), "garment": rng.choice(words["garment"])}
-        start[name] = {"at": loc.name, "pose": pose, **({"gesture": gesture} if gesture else {}),
-                       "yaw": round((loc.yaw - 90.0 + 180.0) % 360.0 - 180.0, 1)}
+        place(name, loc, pose)
     return people, start
 
 
@@ -203,22 +244,26 @@ def _room_node(room: RoomHint, locations: Sequence[LocationHint]) -> tuple[float
 
 
 def _place_objects(layout: Layout, arena: Arena, kinds: Mapping[str, tuple[dict[str, Any], list[_Surface]]],
-                   object_kinds: Mapping[str, dict[str, Any]], seed: int) -> list[tuple[str, dict[str, Any]]]:
+                   object_kinds: Mapping[str, dict[str, Any]], seed: int,
+                   pins: Mapping[str, str] | None = None) -> list[tuple[str, dict[str, Any]]]:
     """Each object of the lists on a placement, drawn with ``seed``: one whose category column
-    names its class when there is one, a free spot on one of its surfaces."""
+    names its class when there is one, a free spot on one of its surfaces. ``pins`` (object ->
+    placement) go first, on their placement while it has room."""
     rng = random.Random(seed)
     placements = [loc for loc in layout.locations if loc.placement]
     categories = {w.name: w.categories for w in arena.locations}
     taken: dict[tuple[str, int], list[tuple[float, float, float]]] = {}
+    pins = pins or {}
     out = []
-    for obj in arena.objects:
+    for obj in sorted(arena.objects, key=lambda o: o.name not in pins) if pins else arena.objects:
         cls = obj.categories[0]
         size = object_kinds[cls]["size"]
         radius = math.hypot(size[0], size[1]) / 2
         preferred = [p for p in placements if f"stores-{cls}" in categories[p.name]]
         others = [p for p in placements if p not in preferred]
+        pinned = [p for p in placements if p.name == pins.get(obj.name)]
         spot = None
-        for loc in [*rng.sample(preferred, len(preferred)), *rng.sample(others, len(others))]:
+        for loc in [*pinned, *rng.sample(preferred, len(preferred)), *rng.sample(others, len(others))]:
             surfaces = kinds[loc.name][1]
             for k in rng.sample(range(len(surfaces)), len(surfaces)):
                 spot = _free_spot(rng, surfaces[k].rect, radius, taken.setdefault((loc.name, k), []))
@@ -281,20 +326,23 @@ def _walls(layout: Layout) -> list[dict[str, Any]]:
     return out
 
 
-def scene_text(layout: Layout, arena: Arena, seed: int = 0) -> str:
-    """The arena laid out as a scene.toml (the same layout, arena and seed: the same bytes)."""
+def scene_text(layout: Layout, arena: Arena, seed: int = 0, staging: Staging | None = None) -> str:
+    """The arena laid out as a scene.toml (the same layout, arena, seed and staging: the same
+    bytes). ``staging`` is what an episode needs to be true before the robot starts."""
+    staging = staging or Staging()
     kitchen_path = scene_file(KITCHEN)
     kitchen, _ = load_toml(kitchen_path)
     w, d = layout.size
     kinds = {loc.name: _kind(loc) for loc in layout.locations if loc.kind != "mark"}
     classes = [c.name for c in arena.classes if any(o.categories[0] == c.name for o in arena.objects)]
     object_kinds = {c: _object_kind(c, i) for i, c in enumerate(classes)}
-    objects = _place_objects(layout, arena, kinds, object_kinds, seed)
+    objects = _place_objects(layout, arena, kinds, object_kinds, seed, dict(staging.objects))
     nodes, edges, start = _place_graph(layout)
     user = _user_start(layout, start)
     house = kitchen["house"]
     out = [f"# The RoboCup@Home arena {arena.folder.name}, laid out by `virbot import-arena` from the",
-           f"# layout hint {Path(layout.source).name} (docs/arenas.md), objects and people drawn with seed {seed}.",
+           f"# layout hint {Path(layout.source).name} (docs/arenas.md), objects and people drawn with seed {seed}"
+           + (", set up for one GPSR episode (virbot gpsr)." if staging.objects or staging.people else "."),
            "# Import again rather than editing this file. The robot, its faces, the avatar, perception,",
            f"# physics and lights are those of {display(kitchen_path)} when it was written.",
            "", f"scene = {_value(atom(arena.folder.name) or 'arena')}",
@@ -314,7 +362,7 @@ def scene_text(layout: Layout, arena: Arena, seed: int = 0) -> str:
     out += _rows("furniture", {n: {"kind": n, "room": locs[n].room, "at": list(locs[n].at), "yaw": locs[n].yaw}
                                for n in kinds})
     out += _rows("objects", dict(objects))
-    people, people_start = _place_people(layout, arena, user["at"], seed)
+    people, people_start = _place_people(layout, arena, user["at"], seed, staging.people)
     out += _rows("people", {USER: dict(USER_FIGURE), **people})
     for name, table in _shared(kitchen, layout.size).items():
         out += _table(name, table)
