@@ -1381,3 +1381,24 @@
   (speak-to (sentence (str-cat "we are " (where-we-are ?here))) ?who)
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why followed))))
+
+;; ------------------------------------------------------------------------------ stopping
+;; (STOP (ACTOR robot)): "halt", "stop it". The robot (Python) cancels the goal under way at
+;; once, ending it `stopped`, drops those waiting, and tells these rules what it cancelled.
+(deftemplate stopped "the goal that was under way when the robot was told to stop" (slot primitive))
+
+(defrule stop "the goal under way was cancelled: say so"
+  ?g <- (goal (id ?id) (primitive STOP) (phase start))
+  (stopped)
+  =>
+  (speak "I stopped.")
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why stopped))))
+
+(defrule stop-idle "nothing was under way"
+  ?g <- (goal (id ?id) (primitive STOP) (phase start))
+  (not (stopped))
+  =>
+  (speak "I was not doing anything.")
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why idle))))

@@ -385,6 +385,31 @@ def test_escort_nobody_fitting_there_is_said_so_after_looking(arena5: House) -> 
     assert "tomas" in result.world.looks and result.world.at["tomas"] == "towel-rail"  # seen, left where he is
 
 
+# ------------------------------------------------------------------------- stopping
+def test_halt_cancels_the_goal_under_way_and_the_robot_says_it_stopped(arena: House) -> None:
+    """Told to stop while it follows tomas: both stand where they were, the follow ends
+    `stopped`; a stop with nothing under way says so."""
+    session = arena.session()
+    session.emit(session.interface.speech(0.0, "user", ["follow tomas to the patio"]))
+    while not any(e.source == Source.SAY for e in session.events):  # until it follows
+        session.idle()
+    for _ in range(90):
+        session.idle()
+    session.emit(session.interface.speech(session.last_t, "user", ["robot, stop that"]))
+    session.settle()
+    assert said(session.events) == [("I will follow you.", "tomas"), ("I stopped.", "")]
+    assert [(r.goal.primitive, r.status) for r in session.robot.results] == [("PTRANS", "stopped"), ("STOP", "stopped")]
+    robot, tomas = tuple(arena.sim.robot_pose.p[:2]), tuple(arena.sim.people_present()["tomas"][:2])
+    for _ in range(120):
+        session.idle()
+    assert math.dist(robot, arena.sim.robot_pose.p[:2]) < 1e-6  # it stays stopped, and so does he
+    assert math.dist(tomas, arena.sim.people_present()["tomas"][:2]) < 1e-6
+    assert arena.scene.room_at(*tomas) != "patio" and session.world.at["tomas"] != "patio"
+    session.say("halt")
+    assert said(session.events)[-1] == ("I was not doing anything.", "")
+    assert session.robot.results[-1].status == "idle"
+
+
 def test_the_same_command_gives_the_same_events(house: House, arena: House) -> None:
     for h, command in ((house, "how many plates are on the kitchen table"),
                        (arena, "greet the person raising their right arm in the study"),

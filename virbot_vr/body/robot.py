@@ -26,6 +26,8 @@ from ..house.sim import Sim
 from ..mind.planner import Execution, Measure, Outcome, Planner, Status
 from .eyes import View, in_view, people_in_view
 
+STOP = "STOP"
+"""The CD primitive of "halt", "stop it": a word about the robot's goals, not an act."""
 SPEED = 0.6
 """Base speed, metres per second (a service robot indoors)."""
 TURN = math.radians(120.0)
@@ -296,6 +298,22 @@ class SimBody:
             self.beliefs = self.beliefs.saw(thing, truth[thing], self.sim.t, How.PERCEIVED)
 
     # -- doing things
+    def halt(self) -> None:
+        """Stop now: the base stands where it is, at the place node nearest it in its room; a
+        person it guided or followed stops too, known at the node nearest them."""
+        d, self.doing = self.doing, None
+        for person in {self.leading, d.obj if d is not None and d.op == "follow" else None} - {None}:
+            assert person is not None
+            self.people[person] = self._nearest_node(self.sim.person_pose(person).p[:2])
+        self.leading = None
+        self.place = self._nearest_node(self.sim.robot_pose.p[:2])
+
+    def _nearest_node(self, xy: Point) -> str:
+        """The place node nearest a floor point, in its room (any, outside the rooms)."""
+        room = self.scene.room_at(float(xy[0]), float(xy[1]))
+        nodes = [p for p in self.scene.places.values() if p.room == room] or list(self.scene.places.values())
+        return min(nodes, key=lambda p: (math.dist(p.xy, xy[:2]), p.name)).name
+
     def begin(self, op: str, obj: str, from_: str, to: str) -> Outcome | None:
         """Start a micro-instruction; an Outcome at once when it cannot even start."""
         self.doing = _Doing(op, obj, from_, to, start=tuple(self.sim.robot_pose.p[:2]))  # type: ignore[arg-type]
@@ -676,6 +694,8 @@ class Robot:
         """The last :data:`RESULTS_KEPT` goals carried out or given up, oldest first."""
         self.dropped: list[CD] = []
         """Goals given up unfinished by :meth:`drop` (the session ran out of time for them)."""
+        self._stopped: CD | None = None
+        """The goal the STOP waiting first in the queue cancelled, if any."""
         self._previous: tuple[float, CD] | None = None
         """The goal begun last and when it was asked for: a goal of the same command after it
         goes on from it ("go to the desk and count the drinks" counts at the desk)."""
@@ -685,7 +705,13 @@ class Robot:
         return self.current is not None or bool(self.queue)
 
     def submit(self, goal: CD, t: float, speaker: str = "user") -> list[Event]:
-        """Queue a goal; the events that say what became of it when it is not simply queued."""
+        """Queue a goal; the events that say what became of it when it is not simply queued.
+        A STOP goes first, once :meth:`stop` has cancelled what was under way."""
+        if goal.primitive == STOP:
+            events, cancelled = self.stop(t)
+            self.queue.insert(0, (t, goal))
+            self._stopped = cancelled
+            return events
         if any(waiting == goal for _, waiting in self.queue):
             return [Event(t, "planner", goal, "goal merged: the same goal is waiting already",
                           {"goal": str(goal), "merged": True})]
@@ -702,7 +728,8 @@ class Robot:
             self.started = t
             after = self._previous[1] if self._previous and self._previous[0] == said_at else None
             self._previous = (said_at, goal)
-            self.current = self.planner.start(goal, self.body, t, after)
+            stopped, self._stopped = (self._stopped, None) if goal.primitive == STOP else (None, self._stopped)
+            self.current = self.planner.start(goal, self.body, t, after, stopped)
         if self.current is not None:
             events += self.current.advance(t, dt)
             if self.current.done:
@@ -710,6 +737,27 @@ class Robot:
                 del self.results[:-RESULTS_KEPT]
                 self.current = None
         return events
+
+    def stop(self, t: float) -> tuple[list[Event], CD | None]:
+        """Told to stop: the goal under way ends ``stopped`` at once (the base stands where it
+        is, what the hand holds stays in it) and the goals waiting are dropped, since a stop
+        means the user wants none of it now; the events, and the goal cancelled, if any."""
+        events: list[Event] = []
+        cancelled = None
+        if self.current is not None:
+            cancelled = self.current.goal
+            events += self.current.cancel(t)
+            self.body.halt()
+            events.append(Event(t, "robot", None, f"(halt robot {self.body.place})", {"ok": True}))
+            self.results.append(self.current)
+            del self.results[:-RESULTS_KEPT]
+            self.current = None
+        events += [Event(t, "planner", goal, "goal dropped: told to stop", {"goal": str(goal), "ok": False,
+                                                                              "dropped": True})
+                   for _, goal in self.queue if goal.primitive != STOP]
+        self.dropped += [goal for _, goal in self.queue if goal.primitive != STOP]
+        self.queue = [(w, goal) for w, goal in self.queue if goal.primitive == STOP]
+        return events, cancelled
 
     def drop(self, t: float, why: str, waiting: bool = False) -> list[Event]:
         """Give up the goal under way (and with ``waiting`` every queued one too), one

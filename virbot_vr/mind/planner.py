@@ -81,6 +81,10 @@ class Status(StrEnum):
     """The robot went where a person walked, behind them, and stopped when they stopped."""
     LOST = "lost"
     """The person followed got away: they never stopped where the robot could reach them."""
+    STOPPED = "stopped"
+    """Told to stop: the goal under way was cancelled (it ends so, and so does the STOP)."""
+    IDLE = "idle"
+    """Told to stop with nothing under way."""
     OPENED = "opened"
     CLOSED = "closed"
     WHICH_WAY = "which-way"
@@ -170,7 +174,7 @@ class MovementsPlanner:
 
 TEMPLATES = ("is", "at", "door", "category", "keeps", "observe", "observe-door", "forget", "goal",
              "outcome", "subtask", "query", "answer", "say", "action", "done", "description", "looks",
-             "observe-looks", "sent-to", "measure")
+             "observe-looks", "sent-to", "measure", "stopped")
 """The deftemplates the code asserts and reads: the planner's rule files must define them."""
 
 _READ = ("subtask", "query", "answer", "say", "action", "done")
@@ -290,12 +294,14 @@ class Planner:
                     rb.assert_fact("keeps", place=entry.name, category=c.removeprefix(KEEPS),
                                    room=world.room_of.get(entry.name, "nil"))
 
-    def start(self, goal: CD, body: Body, t: float = 0.0, after: CD | None = None) -> Execution:
+    def start(self, goal: CD, body: Body, t: float = 0.0, after: CD | None = None,
+              stopped: CD | None = None) -> Execution:
         """Begin carrying out one goal CD (one at a time: the rules hold one plan). ``after``:
         the goal of the same command just before it; when that sent the robot somewhere, the
-        rules are told (a ``sent-to`` fact): a look or a count there is of that place."""
+        rules are told (a ``sent-to`` fact): a look or a count there is of that place.
+        ``stopped``: for a STOP, the goal it cancelled (a ``stopped`` fact), if any."""
         self._count += 1
-        return Execution(self, goal, body, f"g{self._count}", t, after)
+        return Execution(self, goal, body, f"g{self._count}", t, after, stopped)
 
     def _observe(self, before: WorldState, after: WorldState) -> None:
         for thing, place in sorted(after.at.items()):
@@ -343,7 +349,8 @@ class Planner:
 class Execution:
     """One goal being carried out: the rules decide, the body acts, frame by frame."""
 
-    def __init__(self, planner: Planner, goal: CD, body: Body, gid: str, t: float, after: CD | None = None) -> None:
+    def __init__(self, planner: Planner, goal: CD, body: Body, gid: str, t: float, after: CD | None = None,
+                 stopped: CD | None = None) -> None:
         self.planner, self.goal, self.body, self.gid = planner, goal, body, gid
         self.done = False
         self.ok = False
@@ -374,6 +381,8 @@ class Execution:
         if after is not None and after.primitive == "PTRANS" and after.get("OBJECT") == "robot":
             if isinstance(to := after.get("TO"), str) and to != NIL:
                 rb.assert_fact("sent-to", place=to)
+        if stopped is not None:
+            rb.assert_fact("stopped", primitive=stopped.primitive)
         self._decide(t)
 
     def _filler(self, v: Filler, described: dict[CD, str]) -> str:
@@ -434,6 +443,14 @@ class Execution:
         self.done, self.ok, self.status = True, ok, status
         self._events.append(Event(t, "planner", None, f"goal {'done' if ok else 'given up'}: {status}",
                                   {"goal": str(self.goal), "ok": ok}))
+
+    def cancel(self, t: float) -> list[Event]:
+        """Told to stop: the goal ends here, ``stopped``, whatever it was doing; its last events."""
+        if not self.done:
+            self._action = None
+            self._finish(t, False, Status.STOPPED)
+        out, self._events = self._events, []
+        return out
 
     def advance(self, t: float, dt: float) -> list[Event]:
         """Let ``dt`` seconds pass for the robot; the events that happened."""
