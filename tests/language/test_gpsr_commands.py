@@ -295,6 +295,18 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
      "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO tools))"),
     ("Might I ask you to answer the quiz of the person lying in the patio?",
      "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION question))) (TO (PERSON (POSE lying) (AT patio))))"),
+    # who someone is, said after them: "she's the one/lady ..."
+    ("Say hi to Renata! She's the one on the hammock.",
+     '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (NAME renata) (AT hammock))))'),
+    ("Get the mug from the sideboard and give it to Itzel. She's the lady sitting on the armchair.",
+     "(GRASP (ACTOR robot) (OBJECT mug) (FROM sideboard) (TO robot-hand))"
+     " (ATRANS (ACTOR robot) (OBJECT mug) (TO (PERSON (NAME itzel) (POSE sitting) (AT armchair))))"),
+    # slips of the keys in words that name something; a message is left as typed
+    ("folow mateo to the garaje",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage) (INSTRUMENT (PTRANS (ACTOR mateo))))"),
+    ("bring me teh horchata from the sidebaord",
+     "(ATRANS (ACTOR robot) (OBJECT horchata) (FROM sideboard) (TO user))"),
+    ("tell Mateo that lunch is served", '(SPEAK (ACTOR robot) (OBJECT "lunch is served") (TO mateo))'),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
     _reads_as(language, command, cds)
@@ -306,6 +318,11 @@ def test_a_remark_does_not_hide_a_thing_nobody_knows(language: Language) -> None
     assert language.read("Bring me please the pizza, which on the sideboard lies.").say == \
         "Sorry, I do not know what 'pizza' is."
     assert language.read("bring me the hammer and the pizza").say == "Sorry, I do not know what 'pizza' is."
+
+
+def test_a_word_near_two_known_words_is_no_slip(language: Language) -> None:
+    # "gave" and "game" are a letter apart, but short words are words of their own
+    assert not language.read("Let's play a game! Follow me to the garage!").ok
 
 
 def test_the_food_is_ready_is_no_request(language: Language) -> None:

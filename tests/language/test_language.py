@@ -91,13 +91,15 @@ def test_nonsense_is_rejected_with_a_reason(language: Language) -> None:
 
 
 def test_an_unknown_name_makes_a_hypothesis_senseless(language: Language) -> None:
-    """A misheard name ("the farther") must not quietly become "bring it to me"."""
-    reading = language.read("bring the milk to the farther", "mother")
-    assert not reading.ok and reading.problem == "'farther' names nothing in the house"
+    """A misheard name ("the further") must not quietly become "bring it to me"."""
+    reading = language.read("bring the milk to the further", "mother")
+    assert not reading.ok and reading.problem == "'further' names nothing in the house"
     assert language.read("bring the red cup", "mother").cds[0].get("OBJECT") == "cup"  # an adjective
     assert language.read("tell dad the weather is nice").ok  # a message may say anything
-    choice = language.choose(["bring the milk to the farther", "bring the milk to the father"], "mother")
+    choice = language.choose(["bring the milk to the further", "bring the milk to the father"], "mother")
     assert choice.chosen.cds[0].get("TO") == "father"
+    # one letter from one name is a slip of the keys for it
+    assert language.read("bring the milk to the farther", "mother").cds[0].get("TO") == "father"
 
 
 def test_nbest_takes_the_first_that_makes_sense(language: Language) -> None:

@@ -375,7 +375,8 @@ def _modifiers(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexico
         j = k
         while j < len(toks) and (_said(toks[j], ws) in _CONNECT or toks[j].kind == "ignore" or (
                 toks[j].kind == "unknown" and j > k and ws[toks[j].start].endswith("ing")
-                and _said(toks[j - 1], ws) in COPULAS)):  # "she is resting in the bedroom"
+                and _said(toks[j - 1], ws) in COPULAS) or (  # "she is resting in the bedroom"
+                _said(toks[j], ws) in d.heads and _predicates(toks, ws, j))):  # "she's the one on the couch"
             named = named and _said(toks[j], ws) not in _RELATIVE and _said(toks[j], ws) not in COPULAS
             j += 1
         if j >= len(toks):
@@ -413,6 +414,15 @@ def _modifiers(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexico
                 continue
         break
     return k
+
+
+def _predicates(toks: Sequence[Token], ws: Sequence[str], j: int) -> bool:
+    """Whether the word at ``j`` follows a copula ("she's the lady sitting on the couch", "he is
+    the one waving"): a head there names the person said before, it starts no one new."""
+    k = j - 1
+    while k >= 0 and toks[k].kind == "ignore" and _said(toks[k], ws) not in COPULAS:
+        k -= 1
+    return k >= 0 and (_said(toks[k], ws) in COPULAS or ws[toks[k].start] in _PREDICATED)
 
 
 def _clothing(toks: Sequence[Token], ws: Sequence[str], m: int, lexicon: Lexicon,

@@ -92,6 +92,27 @@ _WISHING = frozenset({"needs", "wants", "wishes", "has", "would", "likes", "hope
 _SAID_BACK = frozenset({"what", "which", "number", "result", "total", "amount", "count", "integer"})
 """Words of a "tell me what it is", "tell me the number" that only ask for the answer found."""
 
+_SPELT = 5
+"""The shortest word a slip of the keys is looked for in (and the shortest it may become)."""
+_LETTERS = "abcdefghijklmnopqrstuvwxyz"
+
+
+_UNSPELT = frozenset({"ignore", "clause", "sentence", "correction", "hesitation", "yes_no", "negation"})
+"""Kinds of phrase no slip is read as: words that name nothing ("shell" is no slip of "shall")."""
+
+
+def _slips(w: str) -> set[str]:
+    """Every word one slip of the keys from ``w``: a letter left out (not the last: "served"
+    is no slip of "serve"), added, or two neighbours swapped; a letter changed only in longer
+    words ("dying" is no slip of "doing")."""
+    cuts = [(w[:i], w[i:]) for i in range(len(w) + 1)]
+    out = {a + b[1:] for a, b in cuts if len(b) > 1} | {a + b[1] + b[0] + b[2:] for a, b in cuts if len(b) > 1} \
+        | {a + c + b for a, b in cuts for c in _LETTERS}
+    if len(w) > _SPELT:
+        out |= {a + c + b[1:] for a, b in cuts if b for c in _LETTERS}
+    return out
+
+
 def _subsumes(general: CD, cd: CD) -> bool:
     """Whether ``cd`` says nothing ``general`` does not (every slot it fills, ``general``
     fills the same way): the same act said again."""
@@ -225,6 +246,11 @@ class Language(ClauseReader):
                                  if any(cd.primitive == "GRASP" for f in verb.frames for cd in f.cds))
         """The verbs that can take things (take, get): their PTRANS may be said where a thing is."""
         self._said_acts = {said: name for name, verb in lexicon.verbs.items() for said in verb.says}
+        self._known = frozenset(w for key in lexicon.phrases for w in key)
+        self._spelt = frozenset(w for key, (kind, _) in lexicon.phrases.items() if kind not in _UNSPELT
+                                for w in key if len(w) >= _SPELT and w.isalpha())
+        """The words that name or do something (names, verbs, what describes), long enough to
+        tell a slip of the keys from another word."""
         robot = vocabulary.entries.get("robot")
         self._robot_hands: Filler | None = robot.hands if robot is not None and robot.hands else None
 
@@ -275,7 +301,10 @@ class Language(ClauseReader):
     def read(self, hypothesis: str, speaker: str = "user") -> Reading:
         """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
         ws = normalise(hypothesis)
-        toks = undo_slips(self.tokens(ws), ws, self.vocabulary)
+        toks = self.tokens(ws)
+        if any(t.kind == "unknown" for t in toks) and (respelt := self._respelt(ws, toks)) is not None:
+            ws, toks = respelt, self.tokens(respelt)  # "folow william to the kichen"
+        toks = undo_slips(toks, ws, self.vocabulary)
         toks = revise(describe(toks, ws, self.lexicon, self.vocabulary), ws, frozenset(ws), self.vocabulary)
         kinds = {t.kind for t in toks}
         ignored = tuple(t.value for t in toks if t.kind == "unknown") if "unknown" in kinds else ()
@@ -366,6 +395,23 @@ class Language(ClauseReader):
             return _names_nothing(hypothesis, next((w for w in ws[ws.index("many") + 1:] if w in ignored), ignored[0]),
                                   ignored)
         return Reading(hypothesis, tuple(cds), "", ignored)
+
+    def _respelt(self, ws: list[str], toks: list[Token]) -> list[str] | None:
+        """``ws`` with each unknown word that is one slip of the keys (a letter left out, added,
+        changed, or two swapped; not the first letter) from exactly one known word spelt as that
+        word; None when there is none. Short words are left alone: "game" is no slip of "gave"."""
+        out: list[str] | None = None
+        for t in toks:
+            w = ws[t.start]
+            if t.kind == "verb" and self.lexicon.verbs[t.value].message:
+                break  # "tell her the meeting starts at noon": a message says what it says
+            if t.kind != "unknown" or len(w) < _SPELT or not w.isalpha() or w in self._known:
+                continue
+            near = {c for c in _slips(w) if c in self._spelt and c[0] == w[0]}
+            if len(near) == 1:
+                out = out or list(ws)
+                out[t.start] = near.pop()
+        return out
 
     def _ways(self, clauses: list[list[Token]], introduced: list[Token], ws: list[str], speaker: str) -> _Ways:
         """Where people are said to be going ("Robin is heading from the couch to the
