@@ -307,6 +307,18 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("bring me teh horchata from the sidebaord",
      "(ATRANS (ACTOR robot) (OBJECT horchata) (FROM sideboard) (TO user))"),
     ("tell Mateo that lunch is served", '(SPEAK (ACTOR robot) (OBJECT "lunch is served") (TO mateo))'),
+    # kin words and titles before a name; "say hi" to the one just found
+    ("Say hi to my big sister Itzel. She's on the hammock.",
+     '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (NAME itzel) (AT hammock))))'),
+    ("Can you tell Ate Citlali at the bathtub what day of the week it is po?",
+     "(SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION day-of-week))) (TO (PERSON (NAME citlali) (AT bathtub))))"),
+    ("find the waving person in the patio, say hi, and then escort them to the study",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (GESTURE waving) (AT patio))))"
+     ' (SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (GESTURE waving) (AT patio))))'
+     " (PTRANS (ACTOR robot) (OBJECT (PERSON (GESTURE waving) (AT patio))) (TO study))"),
+    ("Tek di mug from di sideboard an gi it to Mateo inna di study.",  # Jamaican "inna": in
+     "(GRASP (ACTOR robot) (OBJECT mug) (FROM sideboard) (TO robot-hand))"
+     " (ATRANS (ACTOR robot) (OBJECT mug) (TO (PERSON (NAME mateo) (AT study))))"),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
     _reads_as(language, command, cds)

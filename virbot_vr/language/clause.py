@@ -124,7 +124,8 @@ class ClauseReader:
         self._fill(before + after, roles, speaker, last_object)
         if self._said_acts and (roles.message is not None or (not roles.objects and not verb.message
                                                                and verb.unsaid_object)):
-            verb = self._said_act(verb, roles, [t for t in after if not self._names_person(t, speaker)], ws)
+            verb = self._said_act(verb, roles, [t for t in after if not self._names_person(t, speaker)], ws,
+                                  listener != speaker)
         roles.question = roles.question or verb.asks or None
         if not roles.objects and last_object and verb.unsaid_object:
             roles.objects.append(last_object)  # "Grab the hammer. Place on the tool rack."
@@ -173,16 +174,18 @@ class ClauseReader:
             cds += [build(bindings) for build in builds]
         return cds, None, answer if isinstance(answer, CD) and "?answer" not in uses else None
 
-    def _said_act(self, verb: Verb, roles: _Roles, rest: list[Token], ws: list[str]) -> Verb:
+    def _said_act(self, verb: Verb, roles: _Roles, rest: list[Token], ws: list[str], someone: bool) -> Verb:
         """The act a told message is to someone ("say bonjour to Robin", "wish her a good
-        afternoon from me": greet her), or a given one ("give her a friendly hello");
-        ``verb`` itself when the message is a message."""
+        afternoon from me": greet her), or a given one ("give her a friendly hello"); to the
+        one named before when the act may leave them unsaid and ``someone`` was ("find the
+        waving person, say hi"); ``verb`` itself when the message is a message."""
         said = roles.message.split() if roles.message else [ws[k] for t in rest if t.kind != "goal"
                                                             for k in range(t.start, t.end)]
         if said and said[0] in self.lexicon.determiners:
             said.pop(0)
         act = self._said_acts.get(" ".join(said))
-        if act is None or roles.values()["person"] is None:
+        if act is None or (roles.values()["person"] is None
+                           and not (someone and self.lexicon.verbs[act].unsaid_person)):
             return verb
         roles.message = None
         return self.lexicon.verbs[act]

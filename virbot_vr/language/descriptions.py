@@ -22,7 +22,7 @@ SLOTS = ("NAME", "GESTURE", "POSE", "COLOUR", "GARMENT", "AT")
 _CONNECT = frozenset({"is", "are", "who", "who is", "who are", "who's", "that", "that is", "which", "which is",
                       "they", "they're", "that are"})  # "how many persons they are standing"
 """Words between a person and what is said of them ("the person who is waving")."""
-_NAMED_AT = frozenset({"in", "at", "by", "near", "next to", "beside"})
+_NAMED_AT = frozenset({"in", "at", "by", "near", "next to", "beside", "inna"})
 """After a name or a pronoun only these say where the person is: "follow Robin to the
 kitchen" says where to, "Robin in the kitchen" where Robin is; after "who is" any does
 ("give it to Emma, who's sitting on the couch")."""

@@ -247,6 +247,7 @@ def _describe(table: object, source: _Source) -> Describe:
         if kind in _DESCRIBE_LISTS:
             if not isinstance(spec, list) or not all(isinstance(x, str) for x in spec):
                 raise source.fail(f"{kind} must be a list of strings", f"{kind} =")
+            spec = [x for listed in spec for x in source.alternatives(listed)]  # "{big|little} sister"
             lists[kind] = frozenset(words(x) for x in spec)
             if kind == "wearing":  # a word of its own unless it is a preposition too ("in a red coat")
                 for x in spec:
