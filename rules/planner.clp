@@ -144,6 +144,18 @@
       (and (eq ?x object) (eq (kind-of ?thing) object))
       (any-factp ((?c category)) (and (eq ?c:name ?thing) (eq ?c:of ?x)))))
 
+(deffunction search-room (?id ?room ?looked)
+  "The rest of a room a search is limited to, after the likely places: every placement in it
+  (a scene that marks none: every furniture item in it), so that a thing put where nobody
+  keeps such things is still found."
+  (bind ?marked (any-factp ((?c category)) (eq ?c:of placement)))
+  (do-for-all-facts ((?i is))
+      (and (eq ?i:kind furniture) (eq (room-of ?i:name) ?room) (neq (place-node ?i:name) nil)
+           (or (not ?marked) (any-factp ((?c category)) (and (eq ?c:name ?i:name) (eq ?c:of placement))))
+           (not (member$ ?i:name ?looked))
+           (not (any-factp ((?o candidate)) (and (eq ?o:goal ?id) (eq ?o:place ?i:name)))))
+    (assert (candidate (goal ?id) (place ?i:name) (rank 2)))))
+
 (deffunction start-search (?id ?x ?from ?only)
   "The search fact and the likely places, each place once, those looked at already left out;
   with ?only, only ?from (the place the command sent the robot to)."
@@ -158,7 +170,13 @@
            (or (eq ?room nil) (eq ?k:room ?room))
            (not (member$ ?k:place ?looked))
            (not (any-factp ((?o candidate)) (and (eq ?o:goal ?id) (eq ?o:place ?k:place)))))
-    (assert (candidate (goal ?id) (place ?k:place) (rank 1)))))
+    (assert (candidate (goal ?id) (place ?k:place) (rank 1))))
+  (if (neq ?room nil) then (search-room ?id ?room ?looked)))
+
+(deffunction a-class (?x)
+  "Whether ?x names a class of things (an arena's beverages, the kitchen's food) or any object:
+  a command about one of them means one thing of it."
+  (or (eq ?x object) (any-factp ((?c category)) (eq ?c:of ?x))))
 
 (deffunction nearest-candidate (?id ?here)
   "The place to look at next: the lowest rank, then the shortest way from here."
@@ -240,7 +258,7 @@
   ?g <- (goal (id ?id) (phase ~failed&~finished))
   =>
   (retract ?o ?a)
-  (speak (str-cat "I could not " ?op " the " ?x ": " ?why "."))
+  (speak (str-cat "I could not " ?op " " (spoken ?x) ": " ?why "."))
   (modify ?g (phase failed))
   (assert (done (goal ?id) (ok FALSE) (why ?why))))
 
@@ -291,9 +309,38 @@
   (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o) (from ?from) (phase start))
   (is (name ?o) (kind object))
   (not (at (thing ?o)))
-  (test (eq (kind-of ?from) furniture))
+  (test (and (eq (kind-of ?from) furniture) (not (a-class ?o))))
   =>
   (assert (at (thing ?o) (place ?from))))
+
+(defrule one-of-class-held "a thing of the class is in the hand (taken by the step before): it is the one"
+  (declare (salience 40))
+  ?g <- (goal (primitive ATRANS|PTRANS|GRASP) (object ?c) (phase start))
+  (test (a-class ?c))
+  (at (thing ?t) (place robot))
+  (test (and (neq ?t ?c) (is-a ?t ?c)))
+  =>
+  (modify ?g (object ?t)))
+
+(defrule one-of-class-told "a thing of the class is believed where the command says to take it from"
+  (declare (salience 39))
+  ?g <- (goal (primitive ATRANS|PTRANS|GRASP) (object ?c) (from ?from) (phase start))
+  (test (a-class ?c))
+  (at (thing ?t) (place ?from))
+  (test (and (neq ?t ?c) (is-a ?t ?c)))
+  =>
+  (modify ?g (object ?t)))
+
+(defrule one-of-class-here "no place told: a thing of the class where the robot is (just found)"
+  (declare (salience 38))
+  ?g <- (goal (primitive ATRANS|PTRANS|GRASP) (object ?c) (from NIL|nil) (phase start))
+  (test (a-class ?c))
+  (at (thing robot) (place ?here))
+  (at (thing ?t) (place ?p&~robot))
+  (test (and (neq ?t ?c) (is-a ?t ?c) (eq (place-node ?p) ?here)))
+  (not (is (name ?p) (role person)))
+  =>
+  (modify ?g (object ?t)))
 
 (defrule already-holding
   ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o) (phase start))
@@ -306,7 +353,7 @@
   ?g <- (goal (id ?id) (primitive ATRANS) (object ?o) (to ?who) (phase start))
   (at (thing ?o) (place ?who))
   =>
-  (speak (str-cat "The " ?who " has the " ?o " already."))
+  (speak (sentence (str-cat (spoken ?who) " has " (spoken ?o) " already")))
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why already-there))))
 
@@ -316,7 +363,7 @@
   (at (thing ?o) (place ?holder&~?who&~robot))
   (is (name ?holder) (role person))
   =>
-  (speak (str-cat "The " ?holder " has the " ?o "."))
+  (speak (sentence (str-cat (spoken ?holder) " has " (spoken ?o))))
   (modify ?g (phase failed))
   (assert (done (goal ?id) (ok FALSE) (why someone-else-has-it))))
 
@@ -332,7 +379,7 @@
   (declare (salience -20))
   ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o&~robot) (phase start))
   =>
-  (speak (str-cat "I do not know where the " ?o " " (be ?o) "."))
+  (speak (str-cat "I do not know where " (spoken ?o) " " (be ?o) "."))
   (modify ?g (phase failed))
   (assert (done (goal ?id) (ok FALSE) (why unknown-object))))
 
@@ -354,7 +401,7 @@
   (not (action (status pending)))
   =>
   (retract ?a)
-  (speak (str-cat "The " ?o " " (be ?o) " not at the " ?p "; I saw it at the " ?where "."))
+  (speak (sentence (str-cat (spoken ?o) " " (be ?o) " not at " (spoken ?p) "; I saw it at " (spoken ?where))))
   (modify ?g (phase start) (tries (+ ?n 1))))
 
 (defrule grasp-it "GRASP (ACTOR robot) (OBJECT o) (FROM o's place) (TO robot-hand)"
@@ -377,10 +424,10 @@
   =>
   (retract ?out ?a)
   (do-for-all-facts ((?b at)) (and (eq ?b:thing ?o) (eq ?b:place ?where)) (retract ?b))
-  (speak (str-cat "The " ?o " " (be ?o) " not at the " ?where "."))
+  (speak (sentence (str-cat (spoken ?o) " " (be ?o) " not at " (spoken ?where))))
   (if (< ?n 1)
    then (modify ?g (phase start) (tries (+ ?n 1)))
-   else (speak (str-cat "I cannot find the " ?o ". Where is it?"))
+   else (speak (str-cat "I cannot find " (spoken ?o) ". Where is it?"))
         (modify ?g (phase failed))
         (assert (done (goal ?id) (ok FALSE) (why not-found)))))
 
@@ -404,7 +451,7 @@
   ?g <- (goal (id ?id) (primitive ATRANS) (object ?o) (to ?who) (phase holding))
   (not (at (thing ?who)))
   =>
-  (speak (str-cat "I cannot find the " ?who " to give the " ?o " to. I will keep it."))
+  (speak (str-cat "I cannot find " (spoken ?who) " to give " (spoken ?o) " to. I will keep it."))
   (modify ?g (phase failed))
   (assert (done (goal ?id) (ok FALSE) (why nobody))))
 
@@ -423,7 +470,7 @@
   (at (thing ?o) (place ?who))
   (not (action (status pending)))
   =>
-  (speak (str-cat "Here " (be ?o) " the " ?o "."))
+  (speak (str-cat "Here " (be ?o) " " (spoken ?o) "."))
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why delivered))))
 
@@ -493,7 +540,7 @@
   (at (thing ?x) (place ?holder))
   (is (name ?holder) (role person))
   =>
-  (speak (str-cat (if (eq ?holder robot) then (str-cat "I have the " ?x) else (where-is ?x)) "."))
+  (speak (str-cat (if (eq ?holder robot) then (str-cat "I have " (spoken ?x)) else (where-is ?x)) "."))
   (do-for-all-facts ((?c candidate)) (eq ?c:goal ?id) (retract ?c))
   (retract ?s)
   (modify ?g (phase finished))
@@ -584,6 +631,21 @@
   (modify ?g (phase fetching))
   (assert (going (goal ?id) (to (place-node ?p)))))
 
+(defrule search-found-one-to-fetch "a fetch of one thing of a class: the first seen where the robot
+  looked is the one to take"
+  (declare (salience 21))
+  ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (phase searching))
+  ?s <- (search (goal ?id) (thing ?x) (at nil) (looked $? ?p $?))
+  (test (a-class ?x))
+  (at (thing ?t) (place ?p))
+  (test (and (neq ?t ?x) (is-a ?t ?x) (neq (place-node ?p) nil)))
+  (not (action (status pending)))
+  =>
+  (do-for-all-facts ((?c candidate)) (eq ?c:goal ?id) (retract ?c))
+  (retract ?s)
+  (modify ?g (object ?t) (phase fetching))
+  (assert (going (goal ?id) (to (place-node ?p)))))
+
 (defrule search-failed "nowhere left to look: say where the robot looked"
   (declare (salience -5))
   ?g <- (goal (id ?id) (phase searching))
@@ -595,9 +657,9 @@
   (retract ?s)
   (modify ?g (phase failed))
   (if (> (length$ ?l) 0)
-   then (speak (str-cat "I looked " (places-said ?l) " and did not find the " ?x "."))
+   then (speak (str-cat "I looked " (places-said ?l) " and did not find " (spoken ?x) "."))
         (assert (done (goal ?id) (ok FALSE) (why not-found)))
-   else (speak (str-cat "I do not know where to look for the " ?x "."))
+   else (speak (str-cat "I do not know where to look for " (spoken ?x) "."))
         (assert (done (goal ?id) (ok FALSE) (why unknown-object)))))
 
 ;; ------------------------------------------------------- following, looking, speaking

@@ -141,7 +141,9 @@ def test_a_count_is_of_what_the_robot_sees_there_now(house: House) -> None:
 
 
 def test_an_arena_counts_a_class_on_a_placement_and_people_in_a_room(arena: House) -> None:
-    truth = [n for n, o in arena.scene.objects.items() if o.support == "sideboard" and o.kind.name == "beverages"]
+    words = arena.language.vocabulary
+    truth = [n for n, o in arena.scene.objects.items()
+             if o.support == "sideboard" and words.in_category(n, "beverages")]
     assert len(truth) == 5
     result = arena.say("how many beverages are on the sideboard")
     assert said(result.events)[-1] == ("I see five beverages on the sideboard in the dining room.", "user")

@@ -97,10 +97,11 @@ def test_fetching_a_thing_not_believed_anywhere_searches_for_it(robot: Robot) ->
 
 
 def test_a_search_limited_to_a_room_looks_only_there(robot: Robot) -> None:
-    """(ATTEND ... (FROM bedroom) (TO keys)): only the bedroom's places, then it says so."""
+    """(ATTEND ... (FROM bedroom) (TO keys)): the likely place first (the nightstand), then the
+    rest of the bedroom, nothing outside it, then it says so."""
     events = run(robot, "(ATTEND (ACTOR robot) (OBJECT eyes) (FROM bedroom) (TO keys))")
     said = [e.text for e in events if e.source == "say"]
-    assert said == ["I looked on the nightstand in the bedroom and did not find the keys."]
+    assert said == ["I looked on the nightstand and the bed in the bedroom and did not find the keys."]
 
 
 def test_the_same_command_gives_the_same_events(house: House) -> None:

@@ -117,7 +117,7 @@ def test_not_where_believed_is_said_and_replanned(robot: Robot) -> None:
         sim.idle(1 / 60)
         events += robot.advance(sim.t, 1 / 60)
     said = [e.text for e in events if e.source == "say"]
-    assert said[0] == "The newspaper is not at the shelf; I saw it at the coffee-table."
+    assert said[0] == "The newspaper is not at the shelf; I saw it at the coffee table."
     assert said[-1] == "Here is the newspaper."
     cds = planned(events)
     assert "(GRASP (ACTOR robot) (OBJECT newspaper) (FROM coffee-table) (TO robot-hand))" in cds
@@ -141,7 +141,7 @@ def test_blocked_way_is_said_and_a_detour_taken(robot: Robot) -> None:
 def test_nobody_to_give_to_is_said(robot: Robot) -> None:
     events = run(robot, "(ATRANS (ACTOR robot) (OBJECT keys) (TO john))")
     said = [e.text for e in events if e.source == "say"]
-    assert said == ["I cannot find the john to give the keys to. I will keep it."]
+    assert said == ["I cannot find John to give the keys to. I will keep it."]
     assert not robot.results[-1].ok and robot.body.world().holder("keys") == "robot"
 
 

@@ -24,6 +24,8 @@ from .vocabulary import OBJECT_CLASS, words
 FILES = {"rooms": "maps/room_names.md", "locations": "maps/location_names.md",
          "names": "names/names.md", "objects": "objects/objects.md"}
 """The files of an arena folder, by what they list."""
+QUESTIONS = ("questions/questions.md", "questions.md")
+"""Where an arena's quiz questions may be (the competitions publish one or the other): optional."""
 PLACEMENT = "placement"
 """The category of a location objects can be put on (the lists' ``(p)``)."""
 
@@ -50,6 +52,17 @@ class Arena:
     """Object classes, named by the plural (``drinks``), said in the singular too."""
     objects: tuple[Word, ...]
     """Objects, each once (under the first class that lists it); its category is its class."""
+    questions: tuple[Quiz, ...] = ()
+    """The quiz questions people ask at this competition, with their answers (none listed: none)."""
+
+
+@dataclass(frozen=True)
+class Quiz:
+    """One question of the arena's quiz list and the answer it publishes."""
+
+    question: str
+    answer: str
+    line: int
 
 
 def atom(text: str) -> str:
@@ -80,7 +93,8 @@ def read_arena(folder: Path) -> Arena:
                  _rows(folder / FILES["locations"], 2)]
     names = [Word(atom(n), _said(n), line, ("person",)) for line, n, _ in _rows(folder / FILES["names"], 1)]
     classes, objects = _objects(folder / FILES["objects"])
-    arena = Arena(folder, _unique(rooms), _unique(locations), _unique(names), tuple(classes), _unique(objects))
+    arena = Arena(folder, _unique(rooms), _unique(locations), _unique(names), tuple(classes), _unique(objects),
+                  _questions(folder))
     _no_clashes(arena)
     return arena
 
@@ -149,6 +163,34 @@ def _objects(path: Path) -> tuple[list[Word], list[Word]]:
     if not objects:
         raise VirbotError("no objects (expected '# Class' headings over tables of objects)", display(path))
     return classes, objects
+
+
+def _questions(folder: Path) -> tuple[Quiz, ...]:
+    """The quiz list: ``Q: ...`` / ``A: ...`` line pairs (Eindhoven2024) or a | Questions |
+    Answer | table (Salvador2025). A question without its answer is an error at its line."""
+    path = next((folder / f for f in QUESTIONS if (folder / f).is_file()), None)
+    if path is None:
+        return ()
+    out: list[Quiz] = []
+    pending: tuple[int, str] | None = None
+    for line_no, line in enumerate(read_text(path).splitlines(), 1):
+        text = line.strip()
+        if text[:2].upper() == "Q:":
+            if pending:
+                raise VirbotError("a question with no 'A:' line after it", display(path), pending[0])
+            pending = (line_no, text[2:].strip())
+        elif text[:2].upper() == "A:":
+            if pending is None:
+                raise VirbotError("an answer with no 'Q:' line before it", display(path), line_no)
+            out.append(Quiz(pending[1], text[2:].strip(), pending[0]))
+            pending = None
+        elif (m := _ROW.match(line)) and not _RULE.match(line):
+            cells = [c.strip() for c in m.group(1).rstrip("|").split("|")]
+            if len(cells) >= 2 and cells[0] and cells[0].lower() not in ("question", "questions"):
+                out.append(Quiz(cells[0], cells[1], line_no))
+    if pending:
+        raise VirbotError("a question with no 'A:' line after it", display(path), pending[0])
+    return tuple(out)
 
 
 def _unique(ws: Sequence[Word | None]) -> tuple[Word, ...]:

@@ -60,6 +60,8 @@ OBJECT_SHAPES: tuple[tuple[tuple[str, ...], str, tuple[float, float, float], flo
     (("stationer",), "box", (0.10, 0.07, 0.03), 0.15),
 )
 OBJECT_DEFAULT = ("box", (0.08, 0.08, 0.10), 0.2)
+OBJECT_SCALE = (0.75, 1.25)
+"""How much an object's width and height differ from its class's (each drawn once per object)."""
 OBJECT_COLOURS = ((0.85, 0.25, 0.20), (0.20, 0.55, 0.85), (0.95, 0.75, 0.15), (0.30, 0.70, 0.35),
                   (0.65, 0.35, 0.75), (0.95, 0.55, 0.20), (0.45, 0.75, 0.80), (0.80, 0.45, 0.60))
 FURNITURE_COLOURS = {"table": (0.62, 0.45, 0.30), "counter": (0.80, 0.80, 0.76), "cabinet": (0.72, 0.55, 0.36),
@@ -216,11 +218,17 @@ def _place_people(layout: Layout, arena: Arena, user_at: str, seed: int, pins: S
     return people, start
 
 
-def _object_kind(cls: str, index: int) -> dict[str, Any]:
+def _object_kind(cls: str, index: int, name: str) -> dict[str, Any]:
+    """An object's own kind: its class's shape and colour, its size and mass the class's scaled
+    by a draw of its own name (the same in every episode), so that the biggest or heaviest of
+    a class on a table is one thing, as with real objects; the mass goes with the volume."""
     shape, size, mass = next(((s, z, m) for words, s, z, m in OBJECT_SHAPES if any(w in cls for w in words)),
                              OBJECT_DEFAULT)
-    return {"shape": shape, "size": list(size), "colour": list(OBJECT_COLOURS[index % len(OBJECT_COLOURS)]),
-            "mass": mass}
+    rng = random.Random(f"object-size/{name}")
+    wide, tall = rng.uniform(*OBJECT_SCALE), rng.uniform(*OBJECT_SCALE)
+    own = [round(size[0] * wide, 3), round(size[1] * wide, 3), round(size[2] * tall, 3)]
+    return {"shape": shape, "size": own, "colour": list(OBJECT_COLOURS[index % len(OBJECT_COLOURS)]),
+            "mass": round(mass * wide * wide * tall, 3)}
 
 
 def _room_node(room: RoomHint, locations: Sequence[LocationHint]) -> tuple[float, float]:
@@ -257,7 +265,7 @@ def _place_objects(layout: Layout, arena: Arena, kinds: Mapping[str, tuple[dict[
     out = []
     for obj in sorted(arena.objects, key=lambda o: o.name not in pins) if pins else arena.objects:
         cls = obj.categories[0]
-        size = object_kinds[cls]["size"]
+        size = object_kinds[obj.name]["size"]
         radius = math.hypot(size[0], size[1]) / 2
         preferred = [p for p in placements if f"stores-{cls}" in categories[p.name]]
         others = [p for p in placements if p not in preferred]
@@ -278,7 +286,7 @@ def _place_objects(layout: Layout, arena: Arena, kinds: Mapping[str, tuple[dict[
         x, y = loc.world(*spot)
         surface = surfaces[k]
         where = {"on": loc.name} if surface.shelf is None else {"in": loc.name, "shelf": surface.shelf}
-        out.append((obj.name, {"kind": cls, **where, "at": [x, y], "yaw": loc.yaw}))
+        out.append((obj.name, {"kind": obj.name, **where, "at": [x, y], "yaw": loc.yaw}))
     return out
 
 
@@ -335,7 +343,8 @@ def scene_text(layout: Layout, arena: Arena, seed: int = 0, staging: Staging | N
     w, d = layout.size
     kinds = {loc.name: _kind(loc) for loc in layout.locations if loc.kind != "mark"}
     classes = [c.name for c in arena.classes if any(o.categories[0] == c.name for o in arena.objects)]
-    object_kinds = {c: _object_kind(c, i) for i, c in enumerate(classes)}
+    object_kinds = {o.name: _object_kind(o.categories[0], classes.index(o.categories[0]), o.name)
+                    for o in arena.objects}
     objects = _place_objects(layout, arena, kinds, object_kinds, seed, dict(staging.objects))
     nodes, edges, start = _place_graph(layout)
     user = _user_start(layout, start)
@@ -356,8 +365,8 @@ def scene_text(layout: Layout, arena: Arena, seed: int = 0, staging: Staging | N
         out += ["[[walls]]", *(f"{k} = {_value(v)}" for k, v in wall.items()), ""]
     for name, (kind, _) in kinds.items():
         out += _table(f"kinds.{name}", kind)
-    for cls, kind in object_kinds.items():
-        out += _table(f"kinds.{cls}", kind)
+    for obj, kind in object_kinds.items():
+        out += _table(f"kinds.{obj}", kind)
     locs = {loc.name: loc for loc in layout.locations}
     out += _rows("furniture", {n: {"kind": n, "room": locs[n].room, "at": list(locs[n].at), "yaw": locs[n].yaw}
                                for n in kinds})

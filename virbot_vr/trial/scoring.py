@@ -193,6 +193,8 @@ class _Scorer:
                  sizes: Mapping[str, tuple[float, float, float]]) -> None:
         self.truth, self.moments, self.ending, self.sizes = truth, moments, ending, sizes
         self.cursor = 0
+        self.heard = 0
+        """The first moment whose words are still to be matched: each sentence meets one step."""
         self.here: str | None = None
         self.held: str | None = None
         self.met: dict[str, list[str]] = {}
@@ -214,7 +216,13 @@ class _Scorer:
         return stop is not None and math.dist(m.robot, stop) <= AT_STOP
 
     def speech(self) -> list[Moment]:
-        return [m for m in self.moments[self.cursor:] if m.said]
+        """What was said from the cursor on, past the words an earlier step was met by."""
+        return [m for m in self.moments[max(self.cursor, self.heard):] if m.said]
+
+    def used(self, m: Moment) -> None:
+        """A step was met by these words: the steps after it are met later."""
+        self.cursor = self.moments.index(m)
+        self.heard = self.cursor + 1
 
     def people(self, who: object) -> list[str]:
         if not isinstance(who, (CD, str)):
@@ -247,18 +255,22 @@ class _Scorer:
         return Check(cd, False, Miss.REFUSED, "no check for this act")
 
     def find_thing(self, cd: CD, what: str) -> Check:
+        """Found: a sentence naming one of the things there (a class: any of its members, or
+        the class); not there: a sentence that says so, naming it."""
         there = self.truth.members(what, self.here)
-        spoken = self.truth.said(what) if what in (o.name for o in self.truth.arena.objects) else ""
+        names = {self.truth.said(o) for o in self.truth.members(what, None)} | {self.truth.said(what)}
         for m in self.speech():
-            absent = NOT_FOUND.search(m.said) is not None
-            if there and not absent and (not spoken or _mentions(m.said, spoken)):
-                self.cursor = self.moments.index(m)
-                return Check(cd, True)
-            if absent and (not spoken or _mentions(m.said, spoken) or _mentions(m.said, self.truth.said(what))):
+            if not any(_mentions(m.said, n) for n in names):
+                continue
+            if NOT_FOUND.search(m.said) is None:
                 if there:
-                    return Check(cd, False, Miss.FALSE_REPORT, f"{', '.join(there)} there")
-                self.cursor = self.moments.index(m)
-                return Check(cd, True)
+                    self.used(m)
+                    return Check(cd, True)
+                continue
+            if there:
+                return Check(cd, False, Miss.FALSE_REPORT, f"{', '.join(there)} there")
+            self.used(m)
+            return Check(cd, True)
         return Check(cd, False, Miss.NOT_SAID if there else Miss.MISSED_ABSENCE)
 
     def take(self, cd: CD, what: str) -> Check:
@@ -311,14 +323,14 @@ class _Scorer:
             return Check(cd, False, Miss.WRONG_PERSON if others else Miss.NOT_SAID,
                          f"to {', '.join(sorted(others))}" if others else "")
         if not (isinstance(what, CD) and what.primitive == "ANSWER"):
-            self.cursor = self.moments.index(said[0])
+            self.used(said[0])
             return Check(cd, True)
         return self.answer(cd, what, said)
 
     def answer(self, cd: CD, answer: CD, said: list[Moment]) -> Check:
         question, of = answer.get("QUESTION"), answer.get("OF")
         words = said[0].said
-        self.cursor = self.moments.index(said[0])
+        self.used(said[0])
         if question == "count":
             if isinstance(of, CD):
                 truth = len(self.truth.who(of))

@@ -88,7 +88,7 @@ class _Stager:
             if loc is None:
                 return
             name = slots.get("NAME")
-            if name in {p.name for p in self.people}:
+            if name is not None and name in {p.name for p in self.people}:
                 return
             self.taken.add(loc.name)
             self.people.append(PersonPin(loc.name, name, slots.get("POSE"), slots.get("GESTURE"),
