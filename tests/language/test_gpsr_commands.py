@@ -319,6 +319,17 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("Tek di mug from di sideboard an gi it to Mateo inna di study.",  # Jamaican "inna": in
      "(GRASP (ACTOR robot) (OBJECT mug) (FROM sideboard) (TO robot-hand))"
      " (ATRANS (ACTOR robot) (OBJECT mug) (TO (PERSON (NAME mateo) (AT study))))"),
+    ("Conduct Tomás from the armchair until the garage.",  # accents dropped, as the arena's names drop them
+     "(PTRANS (ACTOR robot) (OBJECT tomas) (FROM armchair) (TO garage))"),
+    ("How many people dey sit down for the study? Count dem tell me.",  # Pidgin "dem": them
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (POSE sitting) (AT study))))"
+     " (SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF (PERSON (POSE sitting) (AT study))))) (TO user))"),
+    ('Let Joaquin on the patio know "the barbecue is hot".',
+     '(SPEAK (ACTOR robot) (OBJECT "the barbecue is hot") (TO (PERSON (NAME joaquin) (AT patio))))'),
+    ("It would be lovely if you said hi to Renata over at the piano.",
+     '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (NAME renata) (AT piano))))'),
+    ("Send greetings to the person in the blue jacket in the garage.",
+     '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (COLOUR blue) (GARMENT jacket) (AT garage))))'),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
     _reads_as(language, command, cds)

@@ -22,7 +22,7 @@ SLOTS = ("NAME", "GESTURE", "POSE", "COLOUR", "GARMENT", "AT")
 _CONNECT = frozenset({"is", "are", "who", "who is", "who are", "who's", "that", "that is", "which", "which is",
                       "they", "they're", "that are"})  # "how many persons they are standing"
 """Words between a person and what is said of them ("the person who is waving")."""
-_NAMED_AT = frozenset({"in", "at", "by", "near", "next to", "beside", "inna"})
+_NAMED_AT = frozenset({"in", "at", "on", "by", "near", "next to", "beside", "inna"})
 """After a name or a pronoun only these say where the person is: "follow Robin to the
 kitchen" says where to, "Robin in the kitchen" where Robin is; after "who is" any does
 ("give it to Emma, who's sitting on the couch")."""
@@ -376,7 +376,8 @@ def _modifiers(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexico
         while j < len(toks) and (_said(toks[j], ws) in _CONNECT or toks[j].kind == "ignore" or (
                 toks[j].kind == "unknown" and j > k and ws[toks[j].start].endswith("ing")
                 and _said(toks[j - 1], ws) in COPULAS) or (  # "she is resting in the bedroom"
-                _said(toks[j], ws) in d.heads and _predicates(toks, ws, j))):  # "she's the one on the couch"
+                toks[j].kind in _HEADED and _said(toks[j], ws) in d.heads and _predicates(toks, ws, j))):
+            # ("she's the one on the couch": the head names the one said before)
             named = named and _said(toks[j], ws) not in _RELATIVE and _said(toks[j], ws) not in COPULAS
             j += 1
         if j >= len(toks):
@@ -414,6 +415,10 @@ def _modifiers(toks: Sequence[Token], ws: Sequence[str], k: int, lexicon: Lexico
                 continue
         break
     return k
+
+
+_HEADED = frozenset({"person_deictic", "thing_deictic", "unknown"})
+"""Kinds of token a head word of a description is ("lady", "one", "sister")."""
 
 
 def _predicates(toks: Sequence[Token], ws: Sequence[str], j: int) -> bool:

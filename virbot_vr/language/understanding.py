@@ -13,6 +13,7 @@ asks the user to repeat.
 from __future__ import annotations
 
 import re
+import unicodedata
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -72,6 +73,8 @@ def normalise(text: str) -> list[str]:
     of a sentence is the word :data:`SENTENCE`."""
     out: list[str] = []
     last = ""
+    if not text.isascii():  # "José" is the arena's Jose: accents dropped, as the arena's names drop them
+        text = "".join(c for c in unicodedata.normalize("NFKD", text) if not unicodedata.combining(c))
     for w in text.translate(_PUNCT).lower().replace("-", " ").split():
         if "'" in w:  # a quote around a word, not an apostrophe in it ("'hello'", "it's")
             w = w.strip("'")
