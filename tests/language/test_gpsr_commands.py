@@ -330,6 +330,22 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
      '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (NAME renata) (AT piano))))'),
     ("Send greetings to the person in the blue jacket in the garage.",
      '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (COLOUR blue) (GARMENT jacket) (AT garage))))'),
+    # everyday synonyms of the rulebook's verbs
+    ("Usher Mateo from the front door to the study.",
+     "(PTRANS (ACTOR robot) (OBJECT mateo) (FROM front-door) (TO study))"),
+    ("Shadow Itzel to the garage.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage) (INSTRUMENT (PTRANS (ACTOR itzel))))"),
+    ("Ascertain the pose of the person at the piano and inform me.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (AT piano))))"
+     " (SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION pose) (OF (PERSON (AT piano))))) (TO user))"),
+    ("Notify Mateo in the study that dinner is ready.",
+     '(SPEAK (ACTOR robot) (OBJECT "dinner is ready") (TO (PERSON (NAME mateo) (AT study))))'),
+    ("Tally the tools on the workbench.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO workbench)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO tools))"
+     " (SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION count) (OF tools))) (TO user))"),
+    ("Wave to Renata in the patio.", '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (NAME renata) (AT patio))))'),
+    ("Keep an eye out for the hammer in the garage.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO hammer))"),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
     _reads_as(language, command, cds)
