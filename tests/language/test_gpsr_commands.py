@@ -346,6 +346,16 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("Wave to Renata in the patio.", '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (NAME renata) (AT patio))))'),
     ("Keep an eye out for the hammer in the garage.",
      "(PTRANS (ACTOR robot) (OBJECT robot) (TO garage)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO hammer))"),
+    # the order done, when the order said is another
+    ("Put the hammer on the tool rack after taking it from the workbench.",
+     "(GRASP (ACTOR robot) (OBJECT hammer) (FROM workbench) (TO robot-hand))"
+     " (PTRANS (ACTOR robot) (OBJECT hammer) (TO tool-rack))"),
+    ("Before you go to the garage, greet Mateo in the study.",
+     '(SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (NAME mateo) (AT study))))'
+     " (PTRANS (ACTOR robot) (OBJECT robot) (TO garage))"),
+    ("Before the guests arrive, take the mug from the sideboard and put it on the dining table.",
+     "(GRASP (ACTOR robot) (OBJECT mug) (FROM sideboard) (TO robot-hand))"
+     " (PTRANS (ACTOR robot) (OBJECT mug) (TO dining-table))"),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
     _reads_as(language, command, cds)

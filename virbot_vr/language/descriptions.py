@@ -38,7 +38,7 @@ _PREDICATED = frozenset({"he's", "she's", "they're"})
 _QUESTION_OPENERS = frozenset({"what", "which", "what's", "whats", "which one"})
 _PLAIN = frozenset({"ignore", "goal", "source", "transparent", "with", "for", "speaker", "robot", "place_deictic",
                     "negation", "compare", "info", "talk", "correction", "hesitation", "yes_no", "verb", "clause",
-                    "sentence", "prior"})
+                    "sentence", "prior", "later"})
 """Kinds of token that never start a person or a question (verbs but "who")."""
 
 

@@ -77,8 +77,8 @@ def revise(toks: list[Token], ws: Sequence[str], said: frozenset[str], vocabular
     if "be" in said and "verb" in kinds:
         out = _passives(out, ws)
         kinds = [t.kind for t in out]
-    if "prior" in kinds:
-        out = _done_first(out)
+    if "prior" in kinds or "later" in kinds:
+        out = _done_first(out, ws, vocabulary)
         kinds = [t.kind for t in out]
     if "sentence" in kinds and "verb" in kinds:
         out = _fragments(out, ws)
@@ -142,24 +142,52 @@ def _passives(toks: list[Token], ws: Sequence[str]) -> list[Token]:
     return out
 
 
-def _done_first(toks: list[Token]) -> list[Token]:
+def _done_first(toks: list[Token], ws: Sequence[str], vocabulary: Vocabulary) -> list[Token]:
     """Goal first, then what comes before: "On the dinner table, once you've picked up the
     bowl from the dishwasher, put it." is the pick-up, then the put on the dinner table (the
     clause after "once you've" is done first; the words before it, with no verb of their own,
-    belong to the last verb). Where a verb comes before "after you've", the order stays."""
+    belong to the last verb). After a command, "after you've"/"after" says what comes first:
+    "put the lemonade on the sideboard after you've taken it from the table" takes it first
+    (its "it" is the lemonade). A sentence opening with "before" says what comes later:
+    "Before you go to the garage, greet Mateo" greets him first."""
     out: list[Token] = []
     sentences, stops = _sentences(toks)
     for n, sentence in enumerate(sentences):
         p = next((k for k, t in enumerate(sentence) if t.kind == "prior"), None)
-        if p is not None and not any(t.kind == "verb" for t in sentence[:p]):
+        if p is not None:
             rest = sentence[p + 1:]
             last = max((k for k, t in enumerate(rest) if t.kind == "verb"), default=0)
-            if last:
-                then = Token("clause", "and", rest[last].start, rest[last].start)
-                sentence = [*rest[:last], then, *rest[last:], *sentence[:p]]
-        out += [t for t in sentence if t.kind != "prior"]
+            if not any(t.kind == "verb" for t in sentence[:p]):
+                if last:
+                    then = Token("clause", "and", rest[last].start, rest[last].start)
+                    sentence = [*rest[:last], then, *rest[last:], *sentence[:p]]
+            elif rest and rest[0].kind == "verb" and sum(t.kind == "verb" for t in rest) == 1 and (
+                    sentence[p].value != "after" or ws[rest[0].start].endswith("ing")):
+                # "after taking it", "after you've taken it", ending the sentence ("and after, say ..." is later)
+                then = Token("clause", "and", sentence[p].start, sentence[p].start)
+                sentence = [*_named_forward(rest, sentence[:p], vocabulary), then, *sentence[:p]]
+        later = next((k for k, t in enumerate(sentence) if t.kind == "later"), None)
+        if later is not None and not any(t.kind == "verb" for t in sentence[:later]):
+            verbs = [k for k in range(later + 1, len(sentence)) if sentence[k].kind == "verb"]
+            # the verb after the "before" clause's own starts what is done first ("before the
+            # guests arrive, ..." names no act of the robot's: its verb does not open the clause)
+            if len(verbs) > 1 and verbs[0] == later + 1:
+                then = Token("clause", "and", sentence[verbs[1]].start, sentence[verbs[1]].start)
+                first = _named_forward(sentence[verbs[1]:], sentence[later + 1:verbs[1]], vocabulary)
+                sentence = [*sentence[:later], *first, then, *sentence[later + 1:verbs[1]]]
+        out += [t for t in sentence if t.kind != "prior" and t.kind != "later"]
         out += stops[n:n + 1]
     return out
+
+
+def _named_forward(part: list[Token], after: list[Token], vocabulary: Vocabulary) -> list[Token]:
+    """``part``, now said first, with its first "it" the thing ``after`` names ("after you've
+    taken it": the lemonade of "put the lemonade on the sideboard")."""
+    thing = next((t for t in after if t.kind == "entity" and vocabulary.kind(t.value) == Kind.OBJECT), None)
+    said = next((k for k, t in enumerate(part) if t.kind == "thing_deictic"), None)
+    if thing is None or said is None:
+        return part
+    return [*part[:said], thing._replace(start=part[said].start, end=part[said].end), *part[said + 1:]]
 
 
 def _sentences(toks: list[Token]) -> tuple[list[list[Token]], list[Token]]:

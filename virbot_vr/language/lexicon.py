@@ -40,7 +40,7 @@ of week"): a question's phrase is known without them too (one word alone is too 
 _DESCRIBE_LISTS = ("heads", "at", "wearing", "any_object")
 """[describe] lists of words that are properties of words, not tokens of their own."""
 _WORD_LISTS = ("ignore", *PREPOSITIONS, *DEICTICS, "speaker", "robot", "clause", "anaphoric",
-               "yes_no", "determiners", "negation", "correction", "hesitation", "prior")
+               "yes_no", "determiners", "negation", "correction", "hesitation", "prior", "later")
 
 
 @dataclass(frozen=True)
