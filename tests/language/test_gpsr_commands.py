@@ -356,6 +356,13 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("Before the guests arrive, take the mug from the sideboard and put it on the dining table.",
      "(GRASP (ACTOR robot) (OBJECT mug) (FROM sideboard) (TO robot-hand))"
      " (PTRANS (ACTOR robot) (OBJECT mug) (TO dining-table))"),
+    # what is asked, said around its person or thing
+    ("Tell me what the person at the piano is called.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (AT piano))))"
+     " (SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION name) (OF (PERSON (AT piano))))) (TO user))"),
+    ("Tell me which object on the sideboard is the heaviest.",
+     "(PTRANS (ACTOR robot) (OBJECT robot) (TO sideboard)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO object))"
+     " (SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION heaviest) (OF object))) (TO user))"),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
     _reads_as(language, command, cds)

@@ -331,6 +331,9 @@ class ClauseReader:
             prep = None
         if asking and roles.objects:  # "which fruit on the desk is the thinnest": asked before
             roles.target = roles.objects[-1]
+            if roles.target == NIL and any(t.kind == "thing_deictic" and t.value in self.lexicon.describe.any_object
+                                           for t in toks):  # "which object on the shelf is the heaviest": any
+                roles.target = roles.objects[-1] = "object"
         elif asking and asked_of not in (None, speaker):  # "whether the person at the desk is sitting or standing"
             roles.target = asked_of
 

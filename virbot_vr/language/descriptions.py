@@ -157,7 +157,23 @@ def describe(toks: Sequence[Token], ws: Sequence[str], lexicon: Lexicon, vocabul
             out.insert(0, Token("verb", "go", out[0].start, out[0].start))  # "Kitchen. Now.": go there
     elif ("info" in said or "compare" in said) and "describe" in lexicon.verbs:
         out = _questions_without_verb(_looks_that_ask(out))
+    if "called" in ws:
+        out = _called(out, ws)
     return _let_know(out, ws) if _LETTING.intersection(ws) else out
+
+
+def _called(toks: list[Token], ws: Sequence[str]) -> list[Token]:
+    """"tell me what the person at the piano is called", "how the man at the desk is called":
+    their name is asked (the name list's "what is called" said around the person)."""
+    out = list(toks)
+    for k in range(len(out) - 4, -1, -1):
+        if k + 4 > len(out):
+            continue  # just replaced after it
+        a, person, be, called = out[k:k + 4]
+        if ws[a.start] in ("what", "how") and person.kind == "described" and ws[be.start] in COPULAS \
+                and ws[called.start] == "called" and called.end == called.start + 1:
+            out[k:k + 4] = [Token("info", "name", a.start, a.end), person]
+    return out
 
 
 def _questions_without_verb(toks: list[Token]) -> list[Token]:
