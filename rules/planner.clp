@@ -729,8 +729,14 @@
 (deftemplate seek "a goal's described person the robot has not seen: it goes to look for them"
   (slot goal) (slot description) (slot slot) (slot state (default going)))
 (deftemplate message "what the robot is to say, worked out: said when it is with the person; ok
-  FALSE for a refusal (the goal then fails, after the robot has said why)"
-  (slot goal) (slot text) (slot ok (default TRUE)))
+  FALSE for a refusal (the goal then fails, after the robot has said why); then listen: a
+  question to them, whose answer the robot waits for (a quiz)"
+  (slot goal) (slot text) (slot ok (default TRUE)) (slot then (default nil)))
+(deftemplate knows "what the robot knows of itself, as it says it (its team's name, country,
+  affiliation)" (slot question) (slot text))
+(deftemplate quiz-list "the robot has the competition's quiz list: it asks a person for their
+  question and answers it from the list" (slot size))
+(deftemplate heard "what a person said when the robot asked them" (slot goal) (slot words))
 
 (defrule observed-looks
   (declare (salience 100))
@@ -955,6 +961,33 @@
   (act look eyes robot ?who)
   (modify ?g (phase facing)))
 
+(defrule tell-ask "a question to the person (their quiz question, please): ask, and listen"
+  (declare (salience 5))
+  ?g <- (goal (id ?id) (primitive SPEAK) (to ?who) (phase facing))
+  ?m <- (message (goal ?id) (text ?text) (then listen))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (retract ?m)
+  (speak-to ?text ?who)
+  (act listen ?who robot nil)
+  (modify ?g (phase listening)))
+
+(defrule quiz-answer "heard their question: the list's answer, or that the robot does not know it"
+  ?g <- (goal (id ?id) (primitive SPEAK) (to ?who) (phase listening))
+  ?h <- (heard (goal ?id) (words ?w))
+  (not (action (status pending)))
+  =>
+  (retract ?h)
+  (bind ?a (if (eq ?w "") then "" else (quiz-answer ?w)))
+  (if (neq ?a "")
+   then (speak-to ?a ?who)
+        (modify ?g (phase finished))
+        (assert (done (goal ?id) (ok TRUE) (why said)))
+   else (speak-to (if (eq ?w "") then "You did not ask me anything." else "Sorry, I do not know the answer to that question.") ?who)
+        (modify ?g (phase failed))
+        (assert (done (goal ?id) (ok FALSE) (why no-answer)))))
+
 (defrule tell-say "SPEAK (ACTOR robot) (OBJECT words) (TO person)"
   ?g <- (goal (id ?id) (primitive SPEAK) (to ?who) (phase facing))
   ?m <- (message (goal ?id) (text ?text) (ok ?ok))
@@ -995,8 +1028,33 @@
   =>
   (assert (message (goal ?id) (text "I am a service robot: I find, fetch and carry things, and I take messages to people."))))
 
+(defrule answer-known "(ANSWER (QUESTION team-name|team-country|team-affiliation)): what the robot
+  knows of itself"
+  ?g <- (goal (id ?id) (primitive SPEAK) (question ?q) (phase start))
+  (knows (question ?q) (text ?text))
+  (not (message (goal ?id)))
+  =>
+  (assert (message (goal ?id) (text ?text))))
+
+(defrule answer-from-clock "(ANSWER (QUESTION time|today|tomorrow|day-of-week|day-of-month)): the
+  robot's clock"
+  ?g <- (goal (id ?id) (primitive SPEAK) (question ?q&time|today|tomorrow|day-of-week|day-of-month) (phase start))
+  (not (message (goal ?id)))
+  (test (neq (clock-said ?q) ""))
+  =>
+  (assert (message (goal ?id) (text (clock-said ?q)))))
+
+(defrule answer-quiz "(ANSWER (QUESTION question)) of a person, with the quiz list: ask for their
+  question, then answer it"
+  ?g <- (goal (id ?id) (primitive SPEAK) (question question) (to ?who&~user) (phase start))
+  (quiz-list)
+  (not (message (goal ?id)))
+  =>
+  (assert (message (goal ?id) (text "What is your question?") (then listen))))
+
 (defrule answer-unknowable "a question the robot has nothing to answer from: it says why, and the
   goal fails"
+  (declare (salience -5))
   ?g <- (goal (id ?id) (primitive SPEAK)
               (question ?q&time|today|tomorrow|day-of-week|day-of-month|team-name|team-country|team-affiliation|question)
               (phase start))

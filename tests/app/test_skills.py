@@ -418,3 +418,16 @@ def test_the_same_command_gives_the_same_events(house: House, arena: House) -> N
                        (arena, "follow tomas to the patio")):
         first = [e.line() for e in h.say(command).events]
         assert first == [e.line() for e in h.say(command).events]
+
+
+# ------------------------------------------------------------------------- the quiz
+def test_a_quiz_question_is_asked_for_heard_and_answered_from_the_list(arena: House) -> None:
+    """Itzel (seed 0) asks the arena list's question on the highest mountain: the robot goes to
+    her, asks for her question, hears it (a speech event of hers) and says the list's answer."""
+    asks = arena.scene.people["itzel"].asks
+    answer = dict(arena.scene.quiz)[asks]
+    result = arena.say("answer the question of the person raising their right arm in the study")
+    assert said(result.events) == [("What is your question?", "itzel"), (answer, "itzel")]
+    heard = [e for e in result.events if e.source == Source.SPEECH and e.data.get("speaker") == "itzel"]
+    assert [e.text for e in heard] == [asks]
+    assert result.ok and near(arena, "itzel")

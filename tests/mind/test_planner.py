@@ -3,6 +3,8 @@ to networkx's, failures that are said and recovered, and the world as the simula
 
 from __future__ import annotations
 
+import re
+
 import networkx as nx
 import numpy as np
 import pytest
@@ -260,7 +262,18 @@ def test_a_thing_put_down_keeps_clear_of_what_is_there(house: House) -> None:
 
 
 def test_an_answer_the_robot_cannot_work_out_says_why_not_a_question_mark(house: House) -> None:
-    session = house.say(["tell me the time"], "mother")
+    """The kitchen has no quiz list to answer from."""
+    session = house.say(["answer the question of the father"], "mother")
     said = [e.text for e in session.events if e.source == "say"]
-    assert said == ["Sorry, I cannot tell the time: I have no clock."]
+    assert said == ["Sorry, I cannot answer quiz questions: I know nothing to answer them from."]
     assert not session.ok and session.robot.results[-1].status == "no-answer"
+
+
+def test_the_time_and_the_day_come_from_the_robot_s_clock(house: House) -> None:
+    """scene.toml's [clock] starts the kitchen at 08:00 on Wednesday 15 July 2026."""
+    said = [e.text for e in house.say(["tell me the time"], "mother").events if e.source == "say"]
+    assert len(said) == 1 and re.fullmatch(r"It is 08:0\d\.", said[0]), said
+    said = [e.text for e in house.say(["tell me what day is tomorrow"], "mother").events if e.source == "say"]
+    assert said == ["Tomorrow is Thursday, July 16."]
+    said = [e.text for e in house.say(["tell me the name of your team"], "mother").events if e.source == "say"]
+    assert said == ["My team's name is ViRbot VR."]

@@ -23,7 +23,7 @@ from ..core.world import Appearance, WorldState
 from ..house.model import Box3
 from ..house.scene import Scene
 from ..house.sim import Sim
-from ..mind.planner import Execution, Measure, Outcome, Planner, Status
+from ..mind.planner import Execution, Knowledge, Measure, Outcome, Planner, Status
 from .eyes import View, in_view, people_in_view
 
 STOP = "STOP"
@@ -334,6 +334,9 @@ class SimBody:
             self._approach(self.doing)
         if op == "follow":
             return self._start_follow(self.doing)
+        if op == "listen":  # the person says their quiz question when the robot asks for it
+            person = self.scene.people.get(obj)
+            return self._end(Status.OK, person.asks if person is not None else "")
         return None
 
     def destination(self, person: str) -> str:
@@ -663,7 +666,8 @@ def planner_for(scene: Scene, vocabulary: Vocabulary) -> Planner:
     """The actions planner over this scene's place graph and furniture."""
     cabinets = [n for n, f in scene.furniture.items() if f.kind.door is not None]
     measures = {n: Measure(math.prod(o.kind.size), o.kind.mass, min(o.kind.size)) for n, o in scene.objects.items()}
-    return Planner(vocabulary, scene.graph, place_nodes(scene), cabinets, measures=measures)
+    knowledge = Knowledge(scene.clock, scene.robot.team, scene.quiz)
+    return Planner(vocabulary, scene.graph, place_nodes(scene), cabinets, measures=measures, knowledge=knowledge)
 
 
 QUEUE_LIMIT = 8

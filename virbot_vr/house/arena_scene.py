@@ -46,7 +46,7 @@ USER_FIGURE = {"eye_height": 1.65, "speed": 1.1, "colour": [0.25, 0.45, 0.6]}
 """The user's figure (the operator: [people] user), metres, m/s and RGB."""
 KITCHEN = "kitchen"
 """The scene whose robot, avatar, perception, physics and lights every arena shares."""
-SHARED = ("lights", "physics", "avatar", "perception", "robot")
+SHARED = ("lights", "physics", "avatar", "perception", "robot", "clock")
 """The kitchen's tables an arena scene takes as they are (lamps moved with the house size)."""
 
 # Generic objects, by a word of the class's name: (shape, [width, depth, height], mass kg).
@@ -93,6 +93,8 @@ class Staging:
     people: tuple[PersonPin, ...] = ()
     objects: tuple[tuple[str, str], ...] = ()
     """(object, placement) pairs: the thing on that placement while it has room."""
+    clock: str | None = None
+    """When the episode starts (ISO date and time); None: the kitchen's."""
 
 
 @dataclass(frozen=True)
@@ -191,6 +193,8 @@ def _place_people(layout: Layout, arena: Arena, user_at: str, seed: int, pins: S
             gesture = gesture if pin.gesture is None else pin.gesture
             colour, garment = pin.colour or colour, pin.garment or garment
         people[name] = {"eye_height": eye_height, "speed": speed, "colour": colour, "garment": garment}
+        if arena.questions:  # the quiz question they ask: a draw of its own, the rest stays as drawn
+            people[name]["asks"] = random.Random(f"quiz/{seed}/{name}").choice(arena.questions).question
         start[name] = {"at": loc.name, "pose": pose, **({"gesture": gesture} if gesture else {}),
                        "yaw": round((loc.yaw - 90.0 + 180.0) % 360.0 - 180.0, 1)}
 
@@ -373,8 +377,13 @@ def scene_text(layout: Layout, arena: Arena, seed: int = 0, staging: Staging | N
     out += _rows("objects", dict(objects))
     people, people_start = _place_people(layout, arena, user["at"], seed, staging.people)
     out += _rows("people", {USER: dict(USER_FIGURE), **people})
-    for name, table in _shared(kitchen, layout.size).items():
+    shared = _shared(kitchen, layout.size)
+    if staging.clock:
+        shared["clock"] = {"start": staging.clock}
+    for name, table in shared.items():
         out += _table(name, table)
+    for question in arena.questions:
+        out += ["[[quiz]]", f"question = {_value(question.question)}", f"answer = {_value(question.answer)}", ""]
     out += _rows("places.nodes", dict(nodes))
     out += _table("places", {"default_radius": 0.35, "edges": edges})
     out += _rows("start", {"robot": start, USER: user, **people_start})

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from datetime import datetime
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -250,8 +251,34 @@ class _Loader:
             places=MappingProxyType(places), edges=edges, cameras=MappingProxyType(self.cameras()),
             people=MappingProxyType(people), avatar=self.avatar(), robot=self.robot(),
             start=MappingProxyType(self.start(places, people)), perception=self.perception(),
-            lights=self.lights(), physics=self.physics(), scripts=self.scripts())
+            lights=self.lights(), physics=self.physics(), clock=self.clock(), quiz=self.quiz(),
+            scripts=self.scripts())
         return scene
+
+    def clock(self) -> datetime | None:
+        """``[clock] start = "2026-07-15T10:00:00"``: when the scene starts; none, no clock."""
+        c = self.data.get("clock")
+        if c is None:
+            return None
+        spec = self.fields("clock", "clock", c, {"start"}, {"start"})
+        try:
+            return datetime.fromisoformat(str(spec["start"]))
+        except ValueError:
+            raise self.fail("clock", "start", f"clock: start {spec['start']!r} is no date and time "
+                            "(e.g. \"2026-07-15T10:00:00\")") from None
+
+    def quiz(self) -> tuple[tuple[str, str], ...]:
+        """``[[quiz]]`` tables of ``question`` and ``answer``: what the robot can answer."""
+        items = self.data.get("quiz", [])
+        if not isinstance(items, list):
+            raise self.fail(None, "quiz", "quiz: expected [[quiz]] tables of question and answer")
+        out = []
+        for q in items:
+            if not (isinstance(q, dict) and set(q) == {"question", "answer"}
+                    and all(isinstance(v, str) and v.strip() for v in q.values())):
+                raise self.fail(None, "quiz", "quiz: each [[quiz]] has a question and an answer, both words")
+            out.append((q["question"], q["answer"]))
+        return tuple(out)
 
     def scripts(self) -> tuple[str, ...]:
         """The Schank scripts the scene uses (``scripts = [...]``: names of the data root's
@@ -506,7 +533,8 @@ class _Loader:
     def people(self) -> dict[str, Person]:
         out = {}
         for name, spec in self.table("people").items():
-            spec = self.fields("people", name, spec, {"eye_height", "speed", "colour", "garment"}, {"eye_height"})
+            spec = self.fields("people", name, spec, {"eye_height", "speed", "colour", "garment", "asks"},
+                               {"eye_height"})
             f = lambda m, n=name: self.fail("people", n, f"{n}: {m}")  # noqa: E731
             if self.vocab.kind(name) != "person" and name != USER:
                 raise f(f"not a person of the vocabulary (nor {USER!r}, who speaks to the robot)")
@@ -520,8 +548,11 @@ class _Loader:
                 rgb = COLOUR_RGB[clothing.colour]
             else:
                 rgb = self.colour(colour, f)
+            asks = spec.get("asks", "")
+            if not isinstance(asks, str):
+                raise f("asks: the question they ask, in words")
             out[name] = Person(name, _num(spec, "eye_height", None, f, True), _num(spec, "speed", 1.0, f, True),
-                               rgb, clothing)
+                               rgb, clothing, asks)
         return out
 
     def avatar(self) -> Avatar:
@@ -595,11 +626,15 @@ class _Loader:
         faces = r.get("faces", {})
         if not isinstance(faces, dict) or not all(isinstance(v, list) and v for v in faces.values()):
             raise f("faces: each expression needs a list of parts")
+        team = r.get("team", {})
+        if not (isinstance(team, dict) and set(team) <= {"name", "country", "affiliation"}
+                and all(isinstance(v, str) and v.strip() for v in team.values())):
+            raise f("team: name, country and affiliation, each in words")
         return RobotSpec(tuple(self.part(p, (0.5, 0.5, 0.5), f) for p in parts),
                          _vec(r.get("hand"), 3, "hand", f), _vec(r.get("hand_size"), 3, "hand_size", f, 0.001),  # type: ignore[arg-type]
                          self.colour(r.get("hand_colour", [0.2, 0.2, 0.2]), f),
                          MappingProxyType({e: tuple(self.part(p, (0.1, 0.1, 0.1), f) for p in ps)
-                                           for e, ps in faces.items()}))
+                                           for e, ps in faces.items()}), MappingProxyType(dict(team)))
 
     def start(self, places: dict[str, Place], people: dict[str, Person]) -> dict[str, Start]:
         out = {}

@@ -224,6 +224,8 @@ class Person:
     clothing: Clothing | None = None
     """None: a figure of the kitchen's kind (a head over a body in ``colour``); else drawn
     with a torso, arms and legs, the torso in the clothing's colour and garment."""
+    asks: str = ""
+    """The quiz question they ask when the robot asks for theirs ("" for none)."""
 
 
 @dataclass(frozen=True)
@@ -301,6 +303,8 @@ class RobotSpec:
     hand_colour: Colour
     faces: Mapping[str, tuple[Part, ...]] = field(default_factory=dict)
     """Expression -> the parts (eyes, mouth) drawn on the head for it."""
+    team: Mapping[str, str] = field(default_factory=dict)
+    """What the robot knows of its team (name, country, affiliation): a team sets its own."""
 
 
 @dataclass(frozen=True)

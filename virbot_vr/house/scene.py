@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from datetime import datetime
 from functools import cached_property
 from types import MappingProxyType
 
@@ -69,6 +70,11 @@ class Scene(Aiming):
     perception: PerceptionParams
     lights: Lights
     physics: PhysicsParams
+    clock: datetime | None = None
+    """The date and time when the scene starts (the robot's clock reads it plus the session's
+    time); None: the robot has no clock."""
+    quiz: tuple[tuple[str, str], ...] = ()
+    """(question, answer) pairs the robot knows: the competition's published quiz list."""
     scripts: tuple[str, ...] = ()
     """The Schank scripts the scene uses, by name (scripts_cd/NAME.cd), in order: a scene
     names its own, so an arena is never read with the kitchen's breakfast."""

@@ -9,8 +9,10 @@ Every CD, query, answer, reply and action is an event.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+import re
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from datetime import datetime, timedelta
 from enum import StrEnum
 from pathlib import Path
 from typing import Protocol
@@ -28,7 +30,7 @@ from .rulebase import RuleBase
 
 RULE_FUNCTIONS = ("movements-planner", "place-node", "where-is", "path-length", "places-said", "room-of",
                   "spoken", "sentence", "counted", "people-said", "furniture-at", "one-said",
-                  "gesture-said")
+                  "gesture-said", "clock-said", "quiz-answer")
 """The Python functions the planner's rules may call: the best path, and the place node a
 name stands for (:func:`~virbot_vr.core.world.resolve`, the rules keep no copy of it), the
 sentence that says where a thing is (:func:`~virbot_vr.core.english.where_is`, the one a
@@ -128,6 +130,74 @@ class Outcome:
 
 
 @dataclass(frozen=True)
+class Knowledge:
+    """What the robot knows besides what it sees: its clock, its team, the competition's quiz
+    list (GPSR asks for each)."""
+
+    clock: datetime | None = None
+    """When the session starts; the robot's clock adds the session's time. None: no clock."""
+    team: Mapping[str, str] = field(default_factory=dict)
+    """name, country, affiliation."""
+    quiz: tuple[tuple[str, str], ...] = ()
+    """(question, answer) pairs."""
+
+
+DAYS = ("Monday", "Tuesday", "Wednesday", "Thursday", "Friday", "Saturday", "Sunday")
+MONTHS = ("January", "February", "March", "April", "May", "June", "July", "August", "September", "October",
+          "November", "December")
+TEAM_SAID = {"team-name": "My team's name is {}.", "team-country": "My team is from {}.",
+             "team-affiliation": "My team's affiliation is {}."}
+"""How the robot says what it knows of its team, by the question's atom (docs/gpsr.md)."""
+QUIZ_MATCH = 0.5
+"""How many of a quiz question's content words a question heard must share with it (and it
+with the question) for the robot to take it as that question."""
+
+
+def _ordinal(n: int) -> str:
+    return f"{n}{'th' if 10 <= n % 100 <= 20 else {1: 'st', 2: 'nd', 3: 'rd'}.get(n % 10, 'th')}"
+
+
+def clock_said(question: str, now: datetime) -> str:
+    """The robot's answer to a question about the time or the date, ``now``."""
+    day = f"{DAYS[now.weekday()]}, {MONTHS[now.month - 1]} {now.day}"
+    if question == "time":
+        return f"It is {now:%H:%M}."
+    if question == "today":
+        return f"Today is {day}."
+    if question == "tomorrow":
+        t = now + timedelta(days=1)
+        return f"Tomorrow is {DAYS[t.weekday()]}, {MONTHS[t.month - 1]} {t.day}."
+    if question == "day-of-week":
+        return f"Today is {DAYS[now.weekday()]}."
+    if question == "day-of-month":
+        return f"Today is the {_ordinal(now.day)} of {MONTHS[now.month - 1]}."
+    return ""
+
+
+def _content(text: str) -> set[str]:
+    """A question's words that carry its meaning (lower case, without the little words)."""
+    little = {"the", "a", "an", "of", "in", "on", "is", "are", "was", "what", "which", "who", "how", "do", "does",
+              "did", "to", "from", "and", "can", "be", "that", "it", "its", "for", "by", "with", "at", "you"}
+    return {w for w in re.findall(r"[a-z0-9]+", text.lower()) if w not in little}
+
+
+def quiz_answer(heard: str, quiz: Sequence[tuple[str, str]]) -> str:
+    """The answer of the quiz question ``heard`` is (the one sharing most of its content
+    words, each way at least :data:`QUIZ_MATCH`); "" when it is none of them."""
+    words = _content(heard)
+    best, best_score = "", 0.0
+    for question, answer in quiz:
+        q = _content(question)
+        if not q or not words:
+            continue
+        shared = len(q & words)
+        score = min(shared / len(q), shared / len(words))
+        if score >= QUIZ_MATCH and score > best_score:
+            best, best_score = answer, score
+    return best
+
+
+@dataclass(frozen=True)
 class Measure:
     """An object's size and weight, what "the biggest", "the lightest" compare."""
 
@@ -174,7 +244,7 @@ class MovementsPlanner:
 
 TEMPLATES = ("is", "at", "door", "category", "keeps", "observe", "observe-door", "forget", "goal",
              "outcome", "subtask", "query", "answer", "say", "action", "done", "description", "looks",
-             "observe-looks", "sent-to", "measure", "stopped")
+             "observe-looks", "sent-to", "measure", "stopped", "knows", "quiz-list", "heard")
 """The deftemplates the code asserts and reads: the planner's rule files must define them."""
 
 _READ = ("subtask", "query", "answer", "say", "action", "done")
@@ -186,11 +256,14 @@ class Planner:
 
     def __init__(self, vocabulary: Vocabulary, graph: nx.Graph, locate: Mapping[str, str],
                  cabinets: Iterable[str] = (), folder: Path | None = None,
-                 measures: Mapping[str, Measure] | None = None) -> None:
+                 measures: Mapping[str, Measure] | None = None, knowledge: Knowledge | None = None) -> None:
         """``locate``: furniture, rooms and place nodes -> the place node the robot stops at;
         ``cabinets``: the furniture with a door; ``measures``: each object's size and weight
         (the scene's, which SAPIEN builds it from)."""
         self.vocabulary = vocabulary
+        self.knowledge = knowledge or Knowledge()
+        self.now = 0.0
+        """The session's time (s) at the step the rules are deciding: what the clock adds."""
         self.measures = dict(measures or {})
         self.cabinets = frozenset(cabinets)
         self.movements = MovementsPlanner(graph)
@@ -207,7 +280,9 @@ class Planner:
                                       "counted": lambda n, noun: counted(int(n), str(noun)),
                                       "people-said": self._people_said, "furniture-at": self._furniture_at,
                                       "one-said": lambda noun: singular(str(noun).replace("-", " ")),
-                                      "gesture-said": lambda g: GESTURES_SAID.get(str(g), "making no gesture")})
+                                      "gesture-said": lambda g: GESTURES_SAID.get(str(g), "making no gesture"),
+                                      "clock-said": self._clock_said,
+                                      "quiz-answer": lambda w: quiz_answer(str(w), self.knowledge.quiz)})
         self.rules.require(TEMPLATES)
         self._count = 0
 
@@ -217,6 +292,10 @@ class Planner:
         self._count = 0
         self.movements.blocked.clear()
         self.model = WorldState()
+
+    def _clock_said(self, question: str) -> str:
+        clock = self.knowledge.clock
+        return "" if clock is None else clock_said(str(question), clock + timedelta(seconds=self.now))
 
     def _path(self, a: str, b: str) -> object:
         path = self.movements.best_global_path(str(a), str(b))
@@ -283,6 +362,11 @@ class Planner:
             rb.assert_fact("door", of=box, state="open" if box in world.open else "closed")
         for person, looks in sorted(world.looks.items()):
             rb.assert_fact("looks", person=person, **_looks(looks))
+        for question, said in TEAM_SAID.items():
+            if (value := self.knowledge.team.get(question.removeprefix("team-"))):
+                rb.assert_fact("knows", question=question, text=said.format(value))
+        if self.knowledge.quiz:
+            rb.assert_fact("quiz-list", size=len(self.knowledge.quiz))
         for thing, m in sorted(self.measures.items()):
             rb.assert_fact("measure", thing=thing, volume=m.volume, mass=m.mass, thickness=m.thickness)
         for entry in self.vocabulary.of_kind(Kind.OBJECT):
@@ -401,6 +485,7 @@ class Execution:
     def _decide(self, t: float) -> None:
         """Let the rules fire, then begin the next micro-instruction or end the goal."""
         rb = self.planner.rules
+        self.planner.now = t
         while not self.done:
             facts = rb.run_and_read(_READ)
             news, self._seen = self.planner._news(facts, self._seen, t)
@@ -430,6 +515,10 @@ class Execution:
         text = f"({a['op']} {a['object']} {a['from']} {a['to']})" \
             + ("" if outcome.ok else f" failed: {outcome.status}") + (f" {outcome.detail}" if outcome.detail else "")
         self._events.append(Event(t, "robot", None, text, {"ok": outcome.ok}))
+        if a["op"] == "listen":  # what the person said when asked: heard, and told to the rules
+            if outcome.detail:
+                self._events.append(Event(t, "speech", None, outcome.detail, {"speaker": a["object"]}))
+            self.planner.rules.assert_fact("heard", goal=self.gid, words=outcome.detail)
         if a["op"] == "move" and outcome.status is Status.BLOCKED:
             self.planner.movements.blocked.add(frozenset((a["from"], a["to"])))
         after = self.body.world()

@@ -164,7 +164,8 @@ def _truth(scene: Scene, arena: Arena, layout: Layout) -> Truth:
     supports = {name: p.support for name, p in scene.objects.items()}
     people = {name: {"NAME": f.name, "POSE": f.pose, "GESTURE": f.gesture, "COLOUR": f.colour,
                      "GARMENT": f.garment, "AT": f.at, "ROOM": f.room} for name, f in scene.people_facts.items()}
-    return Truth(arena, rooms, stops, room_of, supports, people)
+    return Truth(arena, rooms, stops, room_of, supports, people, clock=scene.clock, team=dict(scene.robot.team),
+                 quiz=dict(scene.quiz), asks={n: p.asks for n, p in scene.people.items() if p.asks})
 
 
 def _unset(staging: Staging, scene: Scene) -> tuple[str, ...]:

@@ -15,7 +15,8 @@ import enum
 import math
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from datetime import datetime, timedelta
 
 from ..core.arena import Arena
 from ..core.cd import CD
@@ -96,6 +97,13 @@ class Truth:
     people: Mapping[str, Mapping[str, str]]
     """Person -> NAME, POSE, GESTURE, COLOUR, GARMENT and AT (their location), ROOM."""
     user: str = "user"
+    clock: datetime | None = None
+    """When the episode started (what a time or a date said is judged by)."""
+    team: Mapping[str, str] = field(default_factory=dict)
+    quiz: Mapping[str, str] = field(default_factory=dict)
+    """Question -> answer: the competition's list."""
+    asks: Mapping[str, str] = field(default_factory=dict)
+    """Person -> the quiz question they ask."""
 
     def class_of(self, thing: str) -> str:
         return next((o.categories[0] for o in self.arena.objects if o.name == thing), "")
@@ -352,8 +360,40 @@ class _Scorer:
             ok = any(_mentions(words, self.truth.said(b)) for b in best)
             return Check(cd, ok, None if ok else Miss.WRONG_ANSWER,
                          f"{words!r}; true: {', '.join(best) or 'none there'}")
+        if question == "question":
+            asked = [self.truth.asks.get(p, "") for p in self.people(said[0].to)]
+            answers = [self.truth.quiz[q] for q in asked if q in self.truth.quiz]
+            told = next((m for m in said if any(a.lower() in m.said.lower() for a in answers)), None)
+            if told is not None:  # after asking them for their question
+                self.used(told)
+                return Check(cd, True)
+            return Check(cd, False, Miss.WRONG_ANSWER, f"{' / '.join(m.said for m in said[:2])!r}; true: "
+                         f"{answers[0] if answers else 'nobody asked'}")
+        expected = self.said_truth(str(question), said[0].t)
+        if expected is not None:
+            ok = any(_mentions(words, t) for t in expected)
+            return Check(cd, ok, None if ok else Miss.WRONG_ANSWER, f"{words!r}; true: {' or '.join(expected)}")
         refused = NOT_FOUND.search(words) is not None or words.lower().startswith("sorry")
         return Check(cd, not refused, Miss.REFUSED if refused else None, words if refused else "")
+
+    def said_truth(self, question: str, t: float) -> list[str] | None:
+        """What a right answer to a question of the robot's knowledge says (any of them): the
+        team's words, the time within two minutes, the day; None for a question with no truth
+        to check against (what the robot is)."""
+        if question.startswith("team-"):
+            value = self.truth.team.get(question.removeprefix("team-"))
+            return [value] if value else ["(no team)"]
+        if self.truth.clock is None or question not in ("time", "today", "tomorrow", "day-of-week", "day-of-month"):
+            return None if question == "about-yourself" else ["(no truth)"]
+        now = self.truth.clock + timedelta(seconds=t)
+        if question == "time":
+            return [f"{(now + timedelta(minutes=m)):%H:%M}" for m in range(-2, 3)]
+        day = now + timedelta(days=1) if question == "tomorrow" else now
+        weekday = ("Monday Tuesday Wednesday Thursday Friday Saturday "
+                   "Sunday").split()[day.weekday()]
+        if question == "day-of-month":
+            return [f"{day.day}th", f"{day.day}st", f"{day.day}nd", f"{day.day}rd"]
+        return [weekday]
 
     def _states(self, words: str, question: str, value: str) -> bool:
         if question == "name":

@@ -1,7 +1,8 @@
 """The referee's set-up: before a GPSR command is given, what it names is made true.
 
 At a competition the referees arrange the arena for each command: the person to greet is
-in the room the command names, doing what it says; the thing to fetch is on the placement.
+in the room the command names, doing what it says; the thing to fetch is on the placement;
+and the day and hour are those of the episode (a date of 2026 and a time of day, drawn).
 Here :func:`stage` reads the command's gold CDs (the generator's, never the robot's
 reading) and says which people and objects an episode pins (:class:`Staging`); the seeded
 draw fills the rest. The set-up is a best effort: a pose the place has no furniture for, a
@@ -14,6 +15,7 @@ from __future__ import annotations
 import math
 import random
 from collections.abc import Iterator
+from datetime import datetime, timedelta
 
 from ..core.arena import Arena
 from ..core.cd import CD
@@ -148,7 +150,8 @@ class _Stager:
                 self.person(who)
             if p == "ATRANS" and isinstance(to, str) and to in self.names:
                 self.person(to, here)
-        return Staging(tuple(self.people), tuple(sorted(self.things.items())))
+        start = datetime(2026, 1, 1, 8) + timedelta(days=self.rng.randrange(365), minutes=self.rng.randrange(600))
+        return Staging(tuple(self.people), tuple(sorted(self.things.items())), start.isoformat())
 
     def answer(self, answer: CD, here: str | None) -> None:
         """A question's set-up: things or people to count, things to compare, someone to describe."""
