@@ -363,6 +363,11 @@ def _reads_as(language: Language, command: str, cds: str) -> None:
     ("Tell me which object on the sideboard is the heaviest.",
      "(PTRANS (ACTOR robot) (OBJECT robot) (TO sideboard)) (ATTEND (ACTOR robot) (OBJECT eyes) (TO object))"
      " (SPEAK (ACTOR robot) (OBJECT (ANSWER (QUESTION heaviest) (OF object))) (TO user))"),
+    ("Say to Mateo hello.", '(SPEAK (ACTOR robot) (OBJECT "hello") (TO mateo))'),  # the message after "to PERSON"
+    ("Say to Mateo that lunch is ready.", '(SPEAK (ACTOR robot) (OBJECT "lunch is ready") (TO mateo))'),
+    ("Mateo is where? Find him in the study and greet.",
+     "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (NAME mateo) (AT study))))"
+     ' (SPEAK (ACTOR robot) (OBJECT "hello") (TO (PERSON (NAME mateo) (AT study))))'),
 ])
 def test_what_people_say_around_a_command_is_undone(language: Language, command: str, cds: str) -> None:
     _reads_as(language, command, cds)

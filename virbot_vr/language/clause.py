@@ -264,8 +264,8 @@ class ClauseReader:
                     recipient[0] = recipient[0]._replace(kind="goal")
         if rest:
             # The message is the words as said, those the clause ignores too ("tell dad to go
-            # to the kitchen": "to go" is a filler elsewhere).
-            start = recipient[0].end if recipient and recipient[0] is after[0] else rest[0].start
+            # to the kitchen": "to go" is a filler elsewhere), after the person ("say to Mateo hello").
+            start = recipient[-1].end if recipient and recipient[0] is after[0] else rest[0].start
             said = list(ws[start:rest[-1].end])
             while said and said[0] in ("that", "to", "about"):
                 said.pop(0)

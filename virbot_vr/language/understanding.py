@@ -140,6 +140,7 @@ def _asked_then_done(cds: list[CD]) -> list[CD]:
     looked = {cd.get("TO") for cd in out if cd.primitive == "ATTEND"}
     if not looked:
         return out
+    looked |= {p.get("NAME") for p in looked if isinstance(p, CD)}  # "Mateo is where? Find him in the study."
     return [cd for cd in out if not (cd.primitive == "LOC" and cd.get("AT") == "?" and cd.get("OBJECT") in looked)]
 
 
