@@ -68,13 +68,17 @@ _PUNCT = str.maketrans({c: " " for c in ",:¿¡()[]{}\"“”/\\*&+=<>|~`_"} | {
                        | {"’": "'"})
 
 
+_ACCENTS = dict.fromkeys(range(0x300, 0x370))
+"""The combining accents of Unicode, dropped from a decomposed letter ("é" is "e" and one of these)."""
+
+
 def normalise(text: str) -> list[str]:
     """Lower-case words, punctuation dropped, consecutive repeats merged ("the the"); the end
     of a sentence is the word :data:`SENTENCE`."""
     out: list[str] = []
     last = ""
     if not text.isascii():  # "José" is the arena's Jose: accents dropped, as the arena's names drop them
-        text = "".join(c for c in unicodedata.normalize("NFKD", text) if not unicodedata.combining(c))
+        text = unicodedata.normalize("NFKD", text).translate(_ACCENTS)
     for w in text.translate(_PUNCT).lower().replace("-", " ").split():
         if "'" in w:  # a quote around a word, not an apostrophe in it ("'hello'", "it's")
             w = w.strip("'")
@@ -305,12 +309,12 @@ class Language(ClauseReader):
     def read(self, hypothesis: str, speaker: str = "user") -> Reading:
         """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
         ws = normalise(hypothesis)
-        toks = self.tokens(ws)
-        if any(t.kind == "unknown" for t in toks) and (respelt := self._respelt(ws, toks)) is not None:
-            ws, toks = respelt, self.tokens(respelt)  # "folow william to the kichen"
-        toks = undo_slips(toks, ws, self.vocabulary)
-        toks = revise(describe(toks, ws, self.lexicon, self.vocabulary), ws, frozenset(ws), self.vocabulary)
+        toks = self._meant(ws)
         kinds = {t.kind for t in toks}
+        if "unknown" in kinds and (respelt := self._respelt(ws, toks)) is not None:
+            ws = respelt  # "folow william to the kichen"
+            toks = self._meant(ws)
+            kinds = {t.kind for t in toks}
         ignored = tuple(t.value for t in toks if t.kind == "unknown") if "unknown" in kinds else ()
         clauses, introduced = self._clauses(toks)
         listener: Filler = speaker
@@ -399,6 +403,11 @@ class Language(ClauseReader):
             return _names_nothing(hypothesis, next((w for w in ws[ws.index("many") + 1:] if w in ignored), ignored[0]),
                                   ignored)
         return Reading(hypothesis, tuple(cds), "", ignored)
+
+    def _meant(self, ws: list[str]) -> list[Token]:
+        """The tokens of ``ws`` as meant: slips undone, people described, passes revised."""
+        toks = undo_slips(self.tokens(ws), ws, self.vocabulary)
+        return revise(describe(toks, ws, self.lexicon, self.vocabulary), ws, frozenset(ws), self.vocabulary)
 
     def _respelt(self, ws: list[str], toks: list[Token]) -> list[str] | None:
         """``ws`` with each unknown word that is one slip of the keys (a letter left out, added,
