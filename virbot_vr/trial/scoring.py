@@ -238,7 +238,13 @@ class _Scorer:
         return self.met.get(str(who)) or self.truth.who(who)
 
     # ---------------------------------------------------------------- the checks
-    def check(self, cd: CD) -> Check:
+    def look(self, cd: CD, place: str | None) -> Check:
+        """A look at a place before a count or a comparison there (the answer says what it
+        saw): being there is the step."""
+        ok = place is None or self.first(lambda m: self.at(m, place)) is not None
+        return Check(cd, ok, None if ok else Miss.NOT_THERE)
+
+    def check(self, cd: CD, then: CD | None = None) -> Check:
         p, obj, to = cd.primitive, cd.get("OBJECT"), cd.get("TO")
         if p == "PTRANS" and isinstance(cd.get("INSTRUMENT"), CD):
             return self.follow(cd)
@@ -250,6 +256,8 @@ class _Scorer:
             return self.guide(cd)
         if p == "PTRANS":
             return self.place(cd, str(to))
+        if p == "ATTEND" and _asks_about(then, to):
+            return self.look(cd, person_slots(to).get("AT") if isinstance(to, CD) else self.here)
         if p == "ATTEND" and isinstance(to, CD):
             return self.find_person(cd, to)
         if p == "ATTEND":
@@ -316,15 +324,21 @@ class _Scorer:
         if not fitting:
             ok = any(NOT_FOUND.search(m.said) for m in self.speech())
             return Check(cd, ok, None if ok else Miss.MISSED_ABSENCE)
-        i = self.first(lambda m: any(math.dist(m.robot, m.people[p]) <= NEAR_PERSON for p in fitting if p in m.people))
+        def near(m: Moment) -> list[str]:
+            return [p for p in fitting if p in m.people and math.dist(m.robot, m.people[p]) <= NEAR_PERSON]
+
+        i = self.first(lambda m: bool(near(m)))
         if i is None:
             return Check(cd, False, Miss.NOT_NEAR, " or ".join(fitting))
-        m = self.moments[i]
-        self.met[str(who)] = [p for p in fitting if p in m.people and math.dist(m.robot, m.people[p]) <= NEAR_PERSON]
+        # all who fit and whom it came near: the one it then speaks to or guides is one of them
+        self.met[str(who)] = sorted({p for m in self.moments[i:] for p in near(m)})
         return Check(cd, True)
 
     def speak(self, cd: CD, what: object, to: object) -> Check:
         whom = self.people(to) if isinstance(to, (CD, str)) else [self.truth.user]
+        if not whom:  # nobody there fits: carried out by saying so
+            ok = any(NOT_FOUND.search(m.said) for m in self.speech())
+            return Check(cd, ok, None if ok else Miss.MISSED_ABSENCE)
         said = [m for m in self.speech() if m.to in whom]
         if not said:
             others = {m.to for m in self.speech() if m.to}
@@ -459,4 +473,12 @@ def score(cds: Sequence[CD], truth: Truth, moments: Sequence[Moment], ending: En
     """Each gold CD checked in order against the episode (``sizes``: object -> volume, mass,
     thickness, from the scene's object kinds: what a comparison is judged by)."""
     scorer = _Scorer(truth, moments, ending, sizes)
-    return Score(tuple(scorer.check(cd) for cd in cds))
+    return Score(tuple(scorer.check(cd, then) for cd, then in zip(cds, [*cds[1:], None])))
+
+
+def _asks_about(cd: CD | None, thing: object) -> bool:
+    """Whether ``cd`` asks a question about ``thing`` (how many, which is heaviest)."""
+    if cd is None or cd.primitive != "SPEAK":
+        return False
+    answer = cd.get("OBJECT")
+    return isinstance(answer, CD) and answer.primitive == "ANSWER" and answer.get("OF") == thing
