@@ -168,6 +168,8 @@ PEOPLE = (3, 5)
 POSES = {"standing": 3, "sitting": 2, "lying": 1}
 """How often each pose is drawn (a sitting or lying one without a free seat or bed stands)."""
 SITS_ON = {"sitting": ("seat", "sofa"), "lying": ("bed", "sofa")}
+SITTER = 0.35
+"""The seat a sitting person takes from its middle, metres: no object is put there."""
 
 
 def _place_people(layout: Layout, arena: Arena, user_at: str, seed: int, pins: Sequence[PersonPin] = ()
@@ -257,14 +259,21 @@ def _room_node(room: RoomHint, locations: Sequence[LocationHint]) -> tuple[float
 
 def _place_objects(layout: Layout, arena: Arena, kinds: Mapping[str, tuple[dict[str, Any], list[_Surface]]],
                    object_kinds: Mapping[str, dict[str, Any]], seed: int,
-                   pins: Mapping[str, str] | None = None) -> list[tuple[str, dict[str, Any]]]:
+                   pins: Mapping[str, str] | None = None,
+                   seated: Mapping[str, str] | None = None) -> list[tuple[str, dict[str, Any]]]:
     """Each object of the lists on a placement, drawn with ``seed``: one whose category column
     names its class when there is one, a free spot on one of its surfaces. ``pins`` (object ->
-    placement) go first, on their placement while it has room."""
+    placement) go first, on their placement while it has room. ``seated`` (location -> sitting
+    or lying): nothing goes where someone sits (the middle of the seat) or lies (all of it)."""
     rng = random.Random(seed)
     placements = [loc for loc in layout.locations if loc.placement]
     categories = {w.name: w.categories for w in arena.locations}
     taken: dict[tuple[str, int], list[tuple[float, float, float]]] = {}
+    for name, pose in (seated or {}).items():
+        for k, surface in enumerate(kinds[name][1] if name in kinds else []):
+            x0, y0, x1, y1 = surface.rect
+            reach = math.hypot(x1 - x0, y1 - y0) if pose == "lying" else SITTER
+            taken[(name, k)] = [((x0 + x1) / 2, (y0 + y1) / 2, reach)]
     pins = pins or {}
     out = []
     for obj in sorted(arena.objects, key=lambda o: o.name not in pins) if pins else arena.objects:
@@ -349,9 +358,11 @@ def scene_text(layout: Layout, arena: Arena, seed: int = 0, staging: Staging | N
     classes = [c.name for c in arena.classes if any(o.categories[0] == c.name for o in arena.objects)]
     object_kinds = {o.name: _object_kind(o.categories[0], classes.index(o.categories[0]), o.name)
                     for o in arena.objects}
-    objects = _place_objects(layout, arena, kinds, object_kinds, seed, dict(staging.objects))
     nodes, edges, start = _place_graph(layout)
     user = _user_start(layout, start)
+    people, people_start = _place_people(layout, arena, user["at"], seed, staging.people)
+    seated = {st["at"]: st["pose"] for st in people_start.values() if st["pose"] in SITS_ON}
+    objects = _place_objects(layout, arena, kinds, object_kinds, seed, dict(staging.objects), seated)
     house = kitchen["house"]
     out = [f"# The RoboCup@Home arena {arena.folder.name}, laid out by `virbot import-arena` from the",
            f"# layout hint {Path(layout.source).name} (docs/arenas.md), objects and people drawn with seed {seed}"
@@ -375,7 +386,6 @@ def scene_text(layout: Layout, arena: Arena, seed: int = 0, staging: Staging | N
     out += _rows("furniture", {n: {"kind": n, "room": locs[n].room, "at": list(locs[n].at), "yaw": locs[n].yaw}
                                for n in kinds})
     out += _rows("objects", dict(objects))
-    people, people_start = _place_people(layout, arena, user["at"], seed, staging.people)
     out += _rows("people", {USER: dict(USER_FIGURE), **people})
     shared = _shared(kitchen, layout.size)
     if staging.clock:

@@ -205,6 +205,9 @@ class _Scorer:
         """The first moment whose words are still to be matched: each sentence meets one step."""
         self.here: str | None = None
         self.held: str | None = None
+        self.absent = False
+        """A thing to take was not there and the robot said so: what was to be done with it
+        cannot be, and is not asked for."""
         self.met: dict[str, list[str]] = {}
         """A description (as text) -> the people it was found to be: "them" later."""
 
@@ -294,13 +297,18 @@ class _Scorer:
         pool = set(self.truth.members(what, str(frm) if isinstance(frm, str) and frm != "NIL" else None))
         if self.held and (self.held == what or self.truth.class_of(self.held) == what):
             pool.add(self.held)
+        if not pool:  # nothing of it where the command says: carried out by saying so
+            self.absent = any(NOT_FOUND.search(m.said) for m in self.speech())
+            return Check(cd, self.absent, None if self.absent else Miss.MISSED_ABSENCE, "none there")
         i = self.first(lambda m: m.holds in pool)
         if i is None:
-            return Check(cd, False, Miss.NOT_HELD, "none there" if not pool else "")
+            return Check(cd, False, Miss.NOT_HELD)
         self.held = self.moments[i].holds
         return Check(cd, True)
 
     def place(self, cd: CD, to: str) -> Check:
+        if self.absent and self.held is None:
+            return Check(cd, True)
         thing = self.held or str(cd.get("OBJECT"))
         on = self.ending.supports.get(thing)
         ok = on == to
@@ -313,8 +321,11 @@ class _Scorer:
             i = self.first(lambda m: m.holds in pool)
             self.held = self.moments[i].holds if i is not None else None
         if self.held is None:
-            return Check(cd, False, Miss.NOT_HELD)
+            return Check(cd, self.absent, None if self.absent else Miss.NOT_HELD)
         whom = self.people(to) if isinstance(to, (CD, str)) else []
+        if not whom:  # nobody there fits: the robot says so (and keeps the thing)
+            ok = any(NOT_FOUND.search(m.said) for m in self.speech())
+            return Check(cd, ok, None if ok else Miss.MISSED_ABSENCE)
         holder = self.ending.given.get(self.held)
         ok = holder is not None and holder in whom
         return Check(cd, ok, None if ok else Miss.NOT_GIVEN, f"held by {holder or 'nobody'}")
@@ -430,7 +441,7 @@ class _Scorer:
 
     def guide(self, cd: CD) -> Check:
         to = str(cd.get("TO"))
-        who = self.people(cd.get("OBJECT"))
+        who = self.people(_at_from(cd.get("OBJECT"), cd.get("FROM")))
         if not who:
             ok = any(NOT_FOUND.search(m.said) for m in self.speech())
             return Check(cd, ok, None if ok else Miss.MISSED_ABSENCE)
@@ -439,7 +450,7 @@ class _Scorer:
 
     def follow(self, cd: CD) -> Check:
         instrument = cd.get("INSTRUMENT")
-        who = self.people(instrument.get("ACTOR") if isinstance(instrument, CD) else None)
+        who = self.people(_at_from(instrument.get("ACTOR"), cd.get("FROM")) if isinstance(instrument, CD) else None)
         if not who:
             ok = any(NOT_FOUND.search(m.said) for m in self.speech())
             return Check(cd, ok, None if ok else Miss.MISSED_ABSENCE)
@@ -474,6 +485,14 @@ def score(cds: Sequence[CD], truth: Truth, moments: Sequence[Moment], ending: En
     thickness, from the scene's object kinds: what a comparison is judged by)."""
     scorer = _Scorer(truth, moments, ending, sizes)
     return Score(tuple(scorer.check(cd, then) for cd, then in zip(cds, [*cds[1:], None])))
+
+
+def _at_from(person: object, frm: object) -> object:
+    """A described person to guide or follow FROM a place, without a place of their own: the
+    one at that place."""
+    if isinstance(person, CD) and person.get("AT") == "NIL" and isinstance(frm, str) and frm != "NIL":
+        return CD("PERSON", (*person.slots, ("AT", frm)))
+    return person
 
 
 def _asks_about(cd: CD | None, thing: object) -> bool:
