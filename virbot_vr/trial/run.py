@@ -108,8 +108,10 @@ class Trial:
         return [f"{n:4d}  {why}" for why, n in c.most_common()]
 
     def set_up_line(self) -> str:
-        held = sum(e.set_up for e in self.episodes)
-        return f"set-up held in {held} of {len(self.episodes)} episodes (the others are scored against what they hold)"
+        held = [e for e in self.episodes if e.set_up]
+        done = sum(e.score.outcome == "carried out" for e in held)
+        return (f"set-up held in {len(held)} of {len(self.episodes)} episodes (the others are scored against what "
+                f"they hold); of those, {done} carried out")
 
     def times(self) -> str:
         walls = sorted(e.wall_s for e in self.episodes)
