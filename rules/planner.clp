@@ -200,7 +200,7 @@
   (bind ?path (movements-planner ?here ?there))
   (assert (routed ?id ?there))
   (if (eq ?path no-path)
-   then (speak (str-cat "I cannot find a way from the " ?here " to the " ?there "."))
+   then (speak (str-cat "I cannot find a way from " (spoken ?here) " to " (spoken ?there) "."))
         (retract ?g)
         (assert (blocked ?id ?there))
    else (assert (answer (seq (next-seq)) (places ?path)))
@@ -223,7 +223,7 @@
   ?g <- (going (goal ?id) (to ?there))
   ?r <- (routed ?id ?there)
   =>
-  (speak (str-cat "The way from the " ?from " to the " ?to " is blocked; I will go around."))
+  (speak (str-cat "The way from " (spoken ?from) " to " (spoken ?to) " is blocked; I will go around."))
   (retract ?o ?a ?r)
   (modify ?g (legs)))
 
@@ -1120,7 +1120,8 @@
   =>
   (open-for ?id ?p))
 
-(defrule count-look "ATTEND to the place: what is there is what the robot sees now"
+(defrule count-look "ATTEND to the place: what is there is what the robot sees now, from its stop
+  and from beside it (a survey: a count must not miss the thing behind another)"
   (goal (id ?id) (phase counting))
   ?c <- (counting (goal ?id) (where ?p) (state going))
   ?a <- (arrived ?id ?)
@@ -1129,7 +1130,7 @@
   =>
   (retract ?a)
   (subtask ATTEND robot eyes NIL ?p)
-  (act look eyes robot ?p)
+  (act survey eyes robot ?p)
   (modify ?c (state looking)))
 
 (defrule count-things-said "the things of the kind believed there, after the look"
@@ -1427,6 +1428,66 @@
   =>
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why guided))))
+
+;; ---------------------------------------------------------------------- moving furniture
+;; (PTRANS (ACTOR robot) (OBJECT chair) (TO living-room)), the chair movable furniture (its
+;; vocabulary category): the robot goes to it, takes hold of it, pushes it to the place and
+;; lets go there. The model then has it where it was put: going to it goes there.
+(defrule move-furniture "PTRANS movable furniture: go to it first"
+  (declare (salience 7))
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object ?x) (to ?to) (phase start))
+  (is (name ?x) (kind furniture))
+  (category (name ?x) (of movable))
+  (test (neq (place-node ?to) nil))
+  =>
+  (modify ?g (phase to-furniture))
+  (assert (going (goal ?id) (to (place-node ?x)))))
+
+(defrule move-fixed-furniture "PTRANS of furniture the robot cannot push: say why"
+  (declare (salience 7))
+  ?g <- (goal (id ?id) (primitive PTRANS) (actor robot) (object ?x) (phase start))
+  (is (name ?x) (kind furniture))
+  (not (category (name ?x) (of movable)))
+  =>
+  (speak (str-cat "I cannot move " (spoken ?x) ": it is fixed in place."))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why fixed))))
+
+(defrule move-furniture-hold "at it: take hold of it"
+  ?g <- (goal (id ?id) (primitive PTRANS) (object ?x) (phase to-furniture))
+  ?a <- (arrived ?id ?)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (subtask GRASP robot ?x NIL robot-hand)
+  (act hold ?x robot robot)
+  (modify ?g (phase holding-furniture)))
+
+(defrule move-furniture-push "holding it: push it to the place"
+  ?g <- (goal (id ?id) (primitive PTRANS) (to ?to) (phase holding-furniture))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (modify ?g (phase pushing))
+  (assert (going (goal ?id) (to (place-node ?to)))))
+
+(defrule move-furniture-there "arrived with it: let go"
+  ?g <- (goal (id ?id) (primitive PTRANS) (object ?x) (to ?to) (phase pushing))
+  ?a <- (arrived ?id ?)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (act let-go ?x robot ?to)
+  (modify ?g (phase pushed)))
+
+(defrule moved-furniture
+  ?g <- (goal (id ?id) (primitive PTRANS) (object ?x) (to ?to) (phase pushed))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (speak (str-cat "I moved " (spoken ?x) " to " (spoken ?to) "."))
+  (modify ?g (phase finished))
+  (assert (done (goal ?id) (ok TRUE) (why moved))))
 
 ;; ---------------------------------------------------------------------------- following
 ;; (PTRANS (ACTOR robot) (OBJECT robot) (FROM f) (TO t) (INSTRUMENT (PTRANS (ACTOR who)))): the

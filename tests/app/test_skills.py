@@ -140,6 +140,27 @@ def test_a_count_is_of_what_the_robot_sees_there_now(house: House) -> None:
     assert said(session.events)[-1] == ("I see four objects on the kitchen table in the kitchen.", "mother")
 
 
+def test_a_count_looks_past_what_hides_a_thing_from_the_stop(house: House) -> None:
+    """The spoon laid just behind the glass, on the line from the table's stop: the camera at
+    the stop cannot see it (the look a find makes misses it), and the count still does, from
+    beside the stop."""
+    session = house.session("mother")
+    glass = house.sim.object_pose("glass").p
+    house.sim.move_object("spoon", (glass[0] + 0.12, glass[1], 0.76))
+    for _ in range(60):
+        house.sim.idle(1 / 60)
+    body = session.robot.body
+    assert isinstance(body, SimBody)
+    stop = house.scene.places["kitchen-table"].xy
+    house.sim.set_robot(stop[0], stop[1], 0.0)  # facing the table, as at its stop
+    body.looked_at("kitchen-table")
+    assert "spoon" not in body.beliefs.at and "glass" in body.beliefs.at
+    house.sim.set_robot(*house.scene.places[house.scene.start["robot"].at].xy, house.scene.start["robot"].yaw)
+    session.say("how many objects are on the kitchen table")
+    assert said(session.events)[-1] == ("I see five objects on the kitchen table in the kitchen.", "mother")
+    assert "(survey eyes robot kitchen-table)" in [e.text for e in session.events if e.source == Source.ROBOT]
+
+
 def test_an_arena_counts_a_class_on_a_placement_and_people_in_a_room(arena: House) -> None:
     words = arena.language.vocabulary
     truth = [n for n, o in arena.scene.objects.items()
@@ -248,6 +269,40 @@ def test_take_the_father_to_the_kitchen_guides_him_walking_behind(house: House) 
     father = house.sim.people_present()["father"]
     assert house.scene.room_at(*father[:2]) == "kitchen" and session.world.at["father"] == "kitchen"
     assert len(gaps) == 5 and all(0.8 < g < 1.2 for g in gaps)  # behind the robot all the way, not on it
+
+
+# -------------------------------------------------------------------- moving furniture
+def test_go_to_the_chair_finds_the_way_between_the_table_and_the_wall(house: House) -> None:
+    result = house.say("go to the chair", "mother")
+    assert result.ok and result.world.at["robot"] == "chair"
+    assert math.dist(house.sim.robot_pose.p[:2], house.scene.places["chair"].xy) < 0.05
+
+
+def test_move_the_chair_to_the_living_room_pushes_it_there_and_it_is_found_there(house: House) -> None:
+    session = house.session("mother")
+    start = house.sim.furniture_pose("chair")
+    session.say("move the chair to the living room")
+    steps = planned(session.events)
+    assert steps.index("(PTRANS (ACTOR robot) (OBJECT robot) (FROM dining-room) (TO chair))") \
+        < steps.index("(GRASP (ACTOR robot) (OBJECT chair) (FROM NIL) (TO robot-hand))") \
+        < steps.index("(PTRANS (ACTOR robot) (OBJECT robot) (FROM door-living-dining) (TO living-room))")
+    assert said(session.events)[-1] == ("I moved the chair to the living room.", "")
+    chair = house.sim.furniture_pose("chair").p
+    assert house.scene.room_at(chair[0], chair[1]) == "living-room" and abs(chair[2]) < 1e-6
+    assert session.world.at["chair"] == "living-room" and session.world.room("chair") == "living-room"
+    session.say("go to the chair")  # where it was put, not its old stop in the dining room
+    assert session.world.at["robot"] == "living-room"
+    assert math.dist(house.sim.robot_pose.p[:2], chair[:2]) < 1.2
+    house.reset()
+    assert house.sim.furniture_pose("chair") == start
+
+
+def test_furniture_that_is_not_movable_is_refused_with_the_reason(house: House) -> None:
+    session = house.session("mother")
+    events = _goal(house, session, "(PTRANS (ACTOR robot) (OBJECT sofa) (FROM NIL) (TO kitchen))")
+    assert said(events) == [("I cannot move the sofa: it is fixed in place.", "")]
+    assert session.robot.results[-1].status == "fixed"
+    assert house.sim.furniture_pose("sofa") == house.scene.furniture["sofa"].pose
 
 
 # ------------------------------------------------------------------------ following

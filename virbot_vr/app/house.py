@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 from ..body.robot import FloorMap, planner_for
 from ..core.errors import VirbotError
 from ..core.events import Event
+from ..core.vocabulary import MOVABLE
 from ..house.loader import has_scene_file, load_scene
 from ..house.scene import Scene
 from ..house.sim import Sim
@@ -70,11 +71,14 @@ class House:
 
     @cached_property
     def sim(self) -> Sim:
-        return Sim(self.scene, visual=self.visual, shader=self.shader)
+        vocabulary = self.language.vocabulary
+        return Sim(self.scene, visual=self.visual, shader=self.shader,
+                   movable=(n for n in self.scene.furniture if vocabulary.in_category(n, MOVABLE)))
 
     @cached_property
     def floor(self) -> FloorMap:
-        """The occupancy grid the robot's base plans detours on (walls and furniture do not move)."""
+        """The occupancy grid the robot's base plans detours on (walls and the furniture where
+        the scene stands it; furniture pushed elsewhere is met by the base's rays)."""
         return FloorMap(self.scene)
 
     @cached_property

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import networkx as nx
 import numpy as np
@@ -17,7 +17,7 @@ import numpy as np
 from ..core.beliefs import Beliefs, How
 from ..core.cd import CD, Quote
 from ..core.events import Event
-from ..core.geometry import Point, min_jerk
+from ..core.geometry import Point, Pose, min_jerk, yaw_quat
 from ..core.vocabulary import Vocabulary
 from ..core.world import Appearance, WorldState
 from ..house.model import Box3
@@ -26,6 +26,8 @@ from ..house.sim import Sim
 from ..mind.planner import Execution, Knowledge, Measure, Outcome, Planner, Status
 from .eyes import View, in_view, people_in_view
 
+LOOKS = ("look", "survey")
+"""The body's ops that are an ATTEND of the eyes: a look, and a survey (from several standpoints)."""
 STOP = "STOP"
 """The CD primitive of "halt", "stop it": a word about the robot's goals, not an act."""
 SPEED = 0.6
@@ -34,8 +36,10 @@ TURN = math.radians(120.0)
 """Turning speed, radians per second."""
 REACH = 1.1
 """How far from the base the hand can take something, metres."""
-DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "open": 2.5, "close": 2.5, "look": 1.0}
-"""Seconds each manipulation takes."""
+DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "open": 2.5, "close": 2.5, "look": 1.0,
+            "survey": 4.0, "hold": 2.0, "let-go": 1.5}
+"""Seconds each manipulation takes (a survey: a look from the stop, a step to each side and
+back, a look with the head lowered)."""
 OPEN_SHARE = 0.95
 """The robot opens a door to this share of its widest angle."""
 DOOR_OPEN = math.radians(30.0)
@@ -43,6 +47,8 @@ DOOR_OPEN = math.radians(30.0)
 DOOR_BACK_OFF = 0.9
 """How far the base backs off while it pulls a door open (metres): the cupboard's door of
 0.8 m hit its arm at 30 degrees from its stop, and at 52 degrees after backing off 0.5 m."""
+PUSH_GAP = 0.05
+"""How far in front of the base's rim a furniture item it pushes stands, metres."""
 FREE_SPACE = 0.15
 """How far (metres, between centres) a thing put down keeps from the things already there."""
 FOLLOW_GAP = 1.0
@@ -62,6 +68,13 @@ BODY_RADIUS = 0.35
 SWEEP = (math.radians(-25.0), 0.0, math.radians(25.0))
 """A look at a place sweeps the head across it, radians from facing it: a long sideboard is
 wider than the camera sees from its stop."""
+SIDESTEP = 0.5
+"""A survey of a place (a count must miss nothing) also looks from this far to each side of
+its stop, metres along the furniture's front (less on a narrow one): past a ketchup bottle
+hiding a knife, or the arm of someone sitting on the sofa."""
+LOWERED = 0.25
+"""A survey of a cabinet also looks with the camera lowered to this height above the middle of
+its lowest compartment, metres: the shelf board above hides the bottom shelf from the head."""
 PAN_GLANCE = math.radians(20.0)
 """A look round a room (ATTEND to the room) turns a full circle, the camera glancing after
 each turn of this much: what and whom it sees on the way are its beliefs."""
@@ -92,10 +105,12 @@ class FloorMap:
         self.graph = nx.grid_2d_graph(*self.shape)
 
     def _fill(self, grid: np.ndarray, x0: float, y0: float, x1: float, y1: float) -> None:
-        m = self.MARGIN
-        i0, j0 = self.cell((x0 - m, y0 - m))
-        i1, j1 = self.cell((x1 + m, y1 + m))
-        grid[max(i0, 0):i1 + 1, max(j0, 0):j1 + 1] = True
+        """Mark the cells whose centre lies within the box grown by :data:`MARGIN` (not every
+        cell it touches: the 0.65 m between the dining table and the wall must stay open)."""
+        m, c = self.MARGIN, self.CELL
+        i0, j0 = math.ceil((x0 - m) / c - 1e-9), math.ceil((y0 - m) / c - 1e-9)
+        i1, j1 = math.floor((x1 + m) / c + 1e-9), math.floor((y1 + m) / c + 1e-9)
+        grid[max(i0, 0):max(i1 + 1, 0), max(j0, 0):max(j1 + 1, 0)] = True
 
     def _occupied(self, obstacles: Sequence[tuple[float, float, float, float]]) -> np.ndarray:
         """The grid with the obstacles (x0, y0, x1, y1) grown into it too."""
@@ -218,6 +233,8 @@ class SimBody:
         """What the robot believes; :meth:`world` brings it up to date."""
         self.leading: str | None = None
         """The person walking behind the robot (guided), if any."""
+        self.pushing: tuple[str, Pose] | None = None
+        """The movable furniture item the robot holds and pushes, and its pose in the base's frame."""
 
     # -- what the simulation shows
     def _truth(self) -> tuple[dict[str, str], frozenset[str]]:
@@ -272,16 +289,18 @@ class SimBody:
         return Appearance(st.pose or ("sitting" if st.seated else "standing"), st.gesture,
                           clothing.colour if clothing else "", clothing.garment if clothing else "")
 
-    def looked_at(self, place: str) -> None:
-        """An ATTEND at ``place`` ended: the head swept across it (:data:`SWEEP`), and what was
-        believed there and not seen in the sweep is not there (its place is unknown again)."""
+    def looked_at(self, place: str, around: bool = False) -> None:
+        """An ATTEND at ``place`` ended: the head swept across it (:data:`SWEEP`), and, with
+        ``around`` (a survey), from each side and lowered too (:meth:`_vantages`); what was
+        believed there and not seen is not there (its place is unknown again)."""
         truth, opened = self._truth()
         hidden = frozenset(n for n, f in self.scene.furniture.items() if f.kind.door is not None) - opened
         xy, yaw = np.array(self.sim.robot_pose.p[:2]), self._yaw()
         seen: dict[str, str] = {}
-        for turn in SWEEP:
-            self._set(xy, yaw + turn)
-            seen.update(in_view(self.sim, self.view, truth, hidden))
+        for at, facing, view in [(xy, yaw, self.view), *(self._vantages(place, xy) if around else [])]:
+            for turn in SWEEP:
+                self._set(at, facing + turn)
+                seen.update(in_view(self.sim, view, truth, hidden))
         self._set(xy, yaw)
         for name, where in sorted(seen.items()):
             self.beliefs = self.beliefs.saw(name, where, self.sim.t)
@@ -290,6 +309,33 @@ class SimBody:
         for name, s in sorted(self.beliefs.at.items()):
             if s.place == place and name not in seen:
                 self.beliefs = self.beliefs.forget(name)
+
+    def _vantages(self, place: str, here: np.ndarray) -> list[tuple[np.ndarray, float, View]]:
+        """Where else a survey of a furniture item looks from, each (floor point, yaw, camera):
+        :data:`SIDESTEP` to either side along its front, where the base can step clear of walls,
+        furniture and people; and, for a cabinet with shelves, the camera lowered
+        (:data:`LOWERED`) where the robot stands."""
+        f = self.scene.furniture.get(place)
+        if f is None:
+            return []
+        centre = np.array(f.pose.p[:2])
+        towards = centre - here
+        towards /= max(float(np.linalg.norm(towards)), 1e-9)
+        side = np.array([-towards[1], towards[0]])
+        axis = np.array(f.pose.rotate((1.0, 0.0, 0.0))[:2])
+        w, dpt = f.kind.size[:2]
+        reach = min(SIDESTEP, abs(w / 2 * float(axis @ side)) + abs(dpt / 2 * float(axis @ towards)))
+        out = []
+        for sign in (-1.0, 1.0):
+            at = here + sign * reach * side
+            free = not self.floor.static[self.floor.cell(tuple(at))] and self.floor.clear(tuple(here), tuple(at), 0.0)
+            if free and not self._blocked(here, at, {place}):
+                out.append((at, math.atan2(centre[1] - at[1], centre[0] - at[0]), self.view))
+        if len(f.kind.shelves) > 1:
+            low = (f.kind.shelves[0] + f.kind.shelves[1]) / 2 + LOWERED
+            yaw = float(math.atan2(towards[1], towards[0]))
+            out.append((here, yaw, replace(self.view, position=(*self.view.position[:2], low))))
+        return out
 
     def notice(self, thing: str) -> None:
         """The VR system saw the user act on ``thing``: the model learns where it is now."""
@@ -306,6 +352,10 @@ class SimBody:
             assert person is not None
             self.people[person] = self._nearest_node(self.sim.person_pose(person).p[:2])
         self.leading = None
+        if self.pushing is not None:  # what it pushed stays where it is now
+            name, self.pushing = self.pushing[0], None
+            xy = self.sim.furniture_pose(name).p[:2]
+            self.beliefs = self.beliefs.saw(name, self.scene.room_at(float(xy[0]), float(xy[1])), self.sim.t, How.DONE)
         self.place = self._nearest_node(self.sim.robot_pose.p[:2])
 
     def _nearest_node(self, xy: Point) -> str:
@@ -388,7 +438,7 @@ class SimBody:
             self._drive(d, dt)
             d.elapsed = 0.0
             return None
-        if d.op == "look" and d.to in self.scene.room_of and self.scene.room_of[d.to] == d.to:
+        if d.op in LOOKS and d.to in self.scene.room_of and self.scene.room_of[d.to] == d.to:
             if d.turned < 2 * math.pi:  # round the room, glancing as it turns
                 step = min(TURN * dt, 2 * math.pi - d.turned)
                 before = int(d.turned / PAN_GLANCE)
@@ -398,7 +448,7 @@ class SimBody:
                     self.beliefs = self._glance(self.beliefs)
                 d.elapsed = 0.0
                 return None
-        elif d.op == "look":
+        elif d.op in LOOKS:
             target = self._point_of(d.to)
             if target is not None and not self._turn_towards(target, dt):
                 d.elapsed = 0.0  # still turning: the look's own second starts once it faces the target
@@ -421,13 +471,21 @@ class SimBody:
                     self.beliefs = self.beliefs.forget(d.obj)
                 return self._end(Status.NOT_THERE)
             return self._end(Status.OK)
-        if d.op == "look":
-            self.looked_at(d.to)
+        if d.op in LOOKS:
+            self.looked_at(d.to, around=d.op == "survey")
         if d.op == "open":
             sim.set_door(d.obj, self._open_angle(d.obj))
             self._step_back_from(d, 1.0)
             if sim.door_angles()[d.obj] < DOOR_OPEN:
                 return self._end(Status.STUCK)
+            return self._end(Status.OK)
+        if d.op == "hold":
+            return self._end(self._hold(d.obj))
+        if d.op == "let-go" and self.pushing is not None:
+            name = self.pushing[0]
+            self.pushing = None
+            xy = sim.furniture_pose(name).p[:2]
+            self.beliefs = self.beliefs.saw(name, self.scene.room_at(float(xy[0]), float(xy[1])), sim.t, How.DONE)
             return self._end(Status.OK)
         if d.op in ("lead", "release"):  # the guided person walks behind from now on, or stops
             self.leading = d.obj if d.op == "lead" and d.obj in self.people else None
@@ -562,7 +620,28 @@ class SimBody:
         return math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
 
     def _set(self, xy: np.ndarray, yaw: float) -> None:
+        """Put the base there, and the furniture it pushes in front of it."""
         self.sim.set_robot(float(xy[0]), float(xy[1]), yaw)
+        if self.pushing is not None:
+            name, offset = self.pushing
+            self.sim.move_furniture(name, self.sim.robot_pose * offset)
+
+    def _hold(self, name: str) -> Status:
+        """Take hold of a movable furniture item within reach, to push it: it comes to stand
+        just in front of the base (:data:`PUSH_GAP`), turned as it was to the robot."""
+        if name not in self.sim.moving:
+            return Status.NOT_THERE
+        base, pose = self.sim.robot_pose, self.sim.furniture_pose(name)
+        local = base.inverse() * pose
+        if math.dist(base.p[:2], pose.p[:2]) > REACH + max(self.scene.furniture[name].kind.size[:2]):
+            return Status.NOT_THERE
+        q = local.q
+        turned = math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
+        w, dpt = self.scene.furniture[name].kind.size[:2]
+        half = abs(w / 2 * math.sin(turned)) + abs(dpt / 2 * math.cos(turned))
+        self.pushing = (name, Pose.of((BODY_RADIUS + PUSH_GAP + half, 0.0, 0.0), yaw_quat(turned)))
+        self._set(np.array(base.p[:2]), self._yaw())
+        return Status.OK
 
     def _turn_towards(self, target: np.ndarray, dt: float) -> bool:
         """One frame's turn towards ``target``; whether the robot faced it already."""
@@ -582,7 +661,7 @@ class SimBody:
             return False
         unit = (b - a) / length
         side = np.array([-unit[1], unit[0]])
-        ignore = serves | {"robot"}
+        ignore = serves | {"robot"} | ({self.pushing[0]} if self.pushing else set())
         for offset in (0.0, -0.8 * BODY_RADIUS, 0.8 * BODY_RADIUS):
             start = a + unit * BODY_RADIUS + side * offset
             for height in RAY_HEIGHTS:

@@ -23,9 +23,11 @@ def resolve(name: str, table: Mapping[str, str], at: Mapping[str, str]) -> str |
     contains it (the milk in the fridge, the keys in the father's hand); None when the trail
     ends outside the table. The one way a thing's place is worked out: its room
     (:meth:`WorldState.room`), and the place node the robot goes to for it (the planner's
-    rules ask Python, whose table is each furniture item's stop)."""
+    rules ask Python, whose table is each furniture item's stop). A furniture item the model
+    has somewhere (a chair the robot pushed into another room) is where it was put, not where
+    the table has it."""
     seen: set[str] = set()
-    while name not in table:
+    while name not in table or name in at:
         if name in seen or name not in at:
             return None
         seen.add(name)

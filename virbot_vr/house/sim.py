@@ -10,7 +10,7 @@ comes from PhysX. Without a Vulkan device the same house runs physics-only.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -87,10 +87,15 @@ class _Grip:
 class Sim:
     """The house in SAPIEN; ``reset`` then ``step`` each frame."""
 
-    def __init__(self, scene: Scene, visual: bool | None = None, shader: str = "default") -> None:
-        """``visual=None`` renders when a Vulkan device exists; False never builds visuals."""
+    def __init__(self, scene: Scene, visual: bool | None = None, shader: str = "default",
+                 movable: Iterable[str] = ()) -> None:
+        """``visual=None`` renders when a Vulkan device exists; False never builds visuals.
+        ``movable``: furniture the robot can push elsewhere (a chair): built kinematic, not
+        static, so it can be moved and is put back on ``reset``."""
         sapien.set_log_level("off")
         self.scene = scene
+        self.movable = frozenset(movable) & {n for n, f in scene.furniture.items() if f.kind.door is None}
+        self.moving: dict[str, sapien.Entity] = {}
         reason = render_unavailable() if visual is not False else "rendering was turned off"
         if visual and reason:
             raise VirbotError(f"cannot render: {reason}")
@@ -196,7 +201,10 @@ class Sim:
             for part in kind.parts:
                 self._add(b, part)
             b.set_initial_pose(_sp(f.pose))
-            b.build_static(name=f.name)
+            if f.name in self.movable:
+                self.moving[f.name] = b.build_kinematic(name=f.name)
+            else:
+                b.build_static(name=f.name)
             return
         ab = self.sc.create_articulation_builder()
         root = ab.create_link_builder()
@@ -273,6 +281,8 @@ class Sim:
             body.entity.set_pose(_sp(self.scene.objects[name].pose))
             body.linear_velocity = [0, 0, 0]
             body.angular_velocity = [0, 0, 0]
+        for name, entity in self.moving.items():
+            entity.set_pose(_sp(self.scene.furniture[name].pose))
         for name, joint in self.joints.items():
             self.arts[name].set_qpos(np.zeros(1))
             self.arts[name].set_qvel(np.zeros(1))
@@ -436,6 +446,14 @@ class Sim:
         for (name, _), (arm, limb) in self.limbs.items():
             if name == person:
                 arm.set_pose(_sp(to * limb.shoulder))
+
+    def move_furniture(self, name: str, pose: Pose) -> None:
+        """Put a movable furniture item (of ``movable``) at ``pose``, on the floor: the robot pushing it."""
+        self.moving[name].set_pose(_sp(pose))
+
+    def furniture_pose(self, name: str) -> Pose:
+        """Where a furniture item stands now: a movable one where it was pushed, else the scene's."""
+        return _pose(self.moving[name].pose) if name in self.moving else self.scene.furniture[name].pose
 
     def set_door(self, cabinet: str, angle: float) -> None:
         """Drive a cabinet's door towards ``angle`` radians (the robot pulling it)."""

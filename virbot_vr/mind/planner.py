@@ -24,7 +24,7 @@ from ..core.english import GESTURES_SAID, counted, number, person_said, places_s
 from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.files import data_path
-from ..core.vocabulary import USER, Kind, Role, Vocabulary
+from ..core.vocabulary import MOVABLE, USER, Kind, Role, Vocabulary
 from ..core.world import Appearance, WorldState
 from .rulebase import RuleBase
 
@@ -77,6 +77,10 @@ class Status(StrEnum):
     LOOKED = "looked"
     SAID = "said"
     ANSWERED = "answered"
+    MOVED = "moved"
+    """A movable furniture item pushed to the place."""
+    FIXED = "fixed"
+    """Furniture the robot cannot push (not of the vocabulary's category ``movable``)."""
     GUIDED = "guided"
     """A person taken somewhere, walking behind the robot."""
     FOLLOWED = "followed"
@@ -374,6 +378,8 @@ class Planner:
                 rb.assert_fact("category", name=entry.name, of=c)
         for entry in self.vocabulary.of_kind(Kind.FURNITURE):
             for c in sorted(entry.categories):
+                if c == MOVABLE:  # the robot can push it elsewhere
+                    rb.assert_fact("category", name=entry.name, of=c)
                 if c.startswith(KEEPS) and entry.name in self.locate:
                     rb.assert_fact("keeps", place=entry.name, category=c.removeprefix(KEEPS),
                                    room=world.room_of.get(entry.name, "nil"))
