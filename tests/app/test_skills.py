@@ -161,6 +161,26 @@ def test_a_count_looks_past_what_hides_a_thing_from_the_stop(house: House) -> No
     assert "(survey eyes robot kitchen-table)" in [e.text for e in session.events if e.source == Source.ROBOT]
 
 
+def test_a_look_into_a_bookcase_lowers_the_camera_to_its_bottom_shelf(arena: House) -> None:
+    """The pencil put on the bookcase's floor: the board above hides it from the head at the
+    stop; the planner's look from there lowers the camera (a second longer) and sees it."""
+    session = arena.session()
+    case = arena.scene.furniture["bookcase"]
+    arena.sim.move_object("pencil", case.pose.transform((0.3, 0.0, case.kind.shelves[0] + 0.03)))
+    for _ in range(60):
+        arena.sim.idle(1 / 60)
+    body = session.robot.body
+    assert isinstance(body, SimBody)
+    stop, centre = arena.scene.places["bookcase"].xy, case.pose.p
+    arena.sim.set_robot(stop[0], stop[1], math.atan2(centre[1] - stop[1], centre[0] - stop[0]))
+    body.looked_at("bookcase")
+    assert "pencil" not in body.beliefs.at and "stapler" in body.beliefs.at  # from the head: not seen
+    events = _goal(arena, session, "(ATTEND (ACTOR robot) (OBJECT eyes) (FROM NIL) (TO bookcase))")
+    look = [e for e in events if e.source == Source.ROBOT]
+    assert [e.text for e in look] == ["(look eyes robot bookcase)"] and look[0].t - events[0].t > 1.9
+    assert session.world.at.get("pencil") == "bookcase"
+
+
 def test_an_arena_counts_a_class_on_a_placement_and_people_in_a_room(arena: House) -> None:
     words = arena.language.vocabulary
     truth = [n for n, o in arena.scene.objects.items()

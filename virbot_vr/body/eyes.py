@@ -91,6 +91,23 @@ def people_in_view(sim: Sim, view: View) -> tuple[str, ...]:
                  and _sees_points(sim, eye, yaw, pitch, view, name, [np.asarray(chest)]))
 
 
+def reaches(sim: Sim, eye: np.ndarray, point: np.ndarray) -> bool:
+    """A ray from the camera gets to ``point`` (on a surface) before meeting anything else,
+    the robot's own arm aside: the camera sees that spot."""
+    ray = point - eye
+    dist = float(np.linalg.norm(ray))
+    d = ray / dist
+    start = CLEARANCE
+    for _ in range(6):
+        hit = sim.raycast(tuple(eye + d * start), tuple(d), dist - start + 0.05)
+        if hit is None or start + hit.distance >= dist - 0.02:
+            return True
+        if hit.thing != "robot":
+            return False
+        start += hit.distance + 0.06
+    return False
+
+
 def _sees(sim: Sim, eye: np.ndarray, yaw: float, pitch: float, view: View, name: str) -> bool:
     """Some point of the thing (its middle, its top) is in the field of view and the first
     thing a ray to it meets is the thing itself."""

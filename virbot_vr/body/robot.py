@@ -24,7 +24,7 @@ from ..house.model import Box3
 from ..house.scene import Scene
 from ..house.sim import Sim
 from ..mind.planner import Execution, Knowledge, Measure, Outcome, Planner, Status
-from .eyes import View, in_view, people_in_view
+from .eyes import View, in_view, people_in_view, reaches
 
 LOOKS = ("look", "survey")
 """The body's ops that are an ATTEND of the eyes: a look, and a survey (from several standpoints)."""
@@ -38,8 +38,8 @@ REACH = 1.1
 """How far from the base the hand can take something, metres."""
 DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "open": 2.5, "close": 2.5, "look": 1.0,
             "survey": 4.0, "hold": 2.0, "let-go": 1.5}
-"""Seconds each manipulation takes (a survey: a look from the stop, a step to each side and
-back, a look with the head lowered)."""
+"""Seconds each manipulation takes (a survey: a look from the stop and a step to each side and
+back; a look or survey lowered into a cabinet's bottom shelf takes :data:`LOWERING` more)."""
 OPEN_SHARE = 0.95
 """The robot opens a door to this share of its widest angle."""
 DOOR_OPEN = math.radians(30.0)
@@ -73,8 +73,10 @@ SIDESTEP = 0.5
 its stop, metres along the furniture's front (less on a narrow one): past a ketchup bottle
 hiding a knife, or the arm of someone sitting on the sofa."""
 LOWERED = 0.25
-"""A survey of a cabinet also looks with the camera lowered to this height above the middle of
-its lowest compartment, metres: the shelf board above hides the bottom shelf from the head."""
+"""A look at a cabinet whose bottom shelf the head cannot see (the board above hides it) also
+looks with the camera lowered to this height above that compartment's middle, metres."""
+LOWERING = 1.0
+"""Seconds a lowered look adds (the torso down and up again)."""
 PAN_GLANCE = math.radians(20.0)
 """A look round a room (ATTEND to the room) turns a full circle, the camera glancing after
 each turn of this much: what and whom it sees on the way are its beliefs."""
@@ -212,6 +214,8 @@ class _Doing:
     """Their footsteps the robot has not yet reached, every :data:`CRUMB` metres."""
     limit: float = 0.0
     """Seconds a follow may take before the robot gives them up as lost."""
+    low: float | None = None
+    """A look's lowered camera height (:meth:`SimBody.low_look`), if it needs one."""
 
 
 class SimBody:
@@ -289,15 +293,19 @@ class SimBody:
         return Appearance(st.pose or ("sitting" if st.seated else "standing"), st.gesture,
                           clothing.colour if clothing else "", clothing.garment if clothing else "")
 
-    def looked_at(self, place: str, around: bool = False) -> None:
-        """An ATTEND at ``place`` ended: the head swept across it (:data:`SWEEP`), and, with
-        ``around`` (a survey), from each side and lowered too (:meth:`_vantages`); what was
-        believed there and not seen is not there (its place is unknown again)."""
+    def looked_at(self, place: str, around: bool = False, low: float | None = None) -> None:
+        """An ATTEND at ``place`` ended: the head swept across it (:data:`SWEEP`), with the
+        camera lowered to ``low`` too (:meth:`low_look`), and, with ``around`` (a survey),
+        from each side (:meth:`_vantages`); what was believed there and not seen is not there
+        (its place is unknown again)."""
         truth, opened = self._truth()
         hidden = frozenset(n for n, f in self.scene.furniture.items() if f.kind.door is not None) - opened
         xy, yaw = np.array(self.sim.robot_pose.p[:2]), self._yaw()
+        views = [(xy, yaw, self.view), *(self._vantages(place, xy) if around else [])]
+        if low is not None:
+            views.append((xy, yaw, replace(self.view, position=(*self.view.position[:2], low))))
         seen: dict[str, str] = {}
-        for at, facing, view in [(xy, yaw, self.view), *(self._vantages(place, xy) if around else [])]:
+        for at, facing, view in views:
             for turn in SWEEP:
                 self._set(at, facing + turn)
                 seen.update(in_view(self.sim, view, truth, hidden))
@@ -310,11 +318,32 @@ class SimBody:
             if s.place == place and name not in seen:
                 self.beliefs = self.beliefs.forget(name)
 
+    def low_look(self, place: str) -> float | None:
+        """The camera's height for a look into a cabinet's compartment whose floor it cannot
+        see from where the base stands, facing it (the board above hides the bottom shelf of
+        a bookcase from a head at 1.3 m): the lowest such compartment's middle plus
+        :data:`LOWERED`; None when it sees every one, the place is no cabinet with shelves, or
+        its door is shut (nothing inside is seen)."""
+        f = self.scene.furniture.get(place)
+        shut = f is not None and f.kind.door is not None and self.sim.door_angles()[place] < DOOR_OPEN
+        if f is None or len(f.kind.shelves) < 2 or shut:
+            return None
+        here = np.array(self.sim.robot_pose.p[:2])
+        towards = np.array(f.pose.p[:2]) - here
+        towards /= max(float(np.linalg.norm(towards)), 1e-9)
+        eye = np.array([*(here + towards * self.view.position[0]), self.view.position[2]])
+        w = f.kind.size[0]
+        tops = (*f.kind.shelves[1:], f.kind.size[2])
+        for floor, top in zip(f.kind.shelves, tops):
+            if top < eye[2] and not any(reaches(self.sim, eye, np.asarray(f.pose.transform((x, 0.0, floor + 0.02))))
+                                         for x in (-w / 4, 0.0, w / 4)):
+                return (floor + top) / 2 + LOWERED
+        return None
+
     def _vantages(self, place: str, here: np.ndarray) -> list[tuple[np.ndarray, float, View]]:
         """Where else a survey of a furniture item looks from, each (floor point, yaw, camera):
         :data:`SIDESTEP` to either side along its front, where the base can step clear of walls,
-        furniture and people; and, for a cabinet with shelves, the camera lowered
-        (:data:`LOWERED`) where the robot stands."""
+        furniture and people."""
         f = self.scene.furniture.get(place)
         if f is None:
             return []
@@ -331,10 +360,6 @@ class SimBody:
             free = not self.floor.static[self.floor.cell(tuple(at))] and self.floor.clear(tuple(here), tuple(at), 0.0)
             if free and not self._blocked(here, at, {place}):
                 out.append((at, math.atan2(centre[1] - at[1], centre[0] - at[0]), self.view))
-        if len(f.kind.shelves) > 1:
-            low = (f.kind.shelves[0] + f.kind.shelves[1]) / 2 + LOWERED
-            yaw = float(math.atan2(towards[1], towards[0]))
-            out.append((here, yaw, replace(self.view, position=(*self.view.position[:2], low))))
         return out
 
     def notice(self, thing: str) -> None:
@@ -382,6 +407,8 @@ class SimBody:
                 self.doing.note = f"around an obstacle ({len(detour) - 1} waypoints)"
         if op == "grasp" and obj in self.scene.objects:
             self._approach(self.doing)
+        if op in LOOKS:
+            self.doing.low = self.low_look(to)
         if op == "follow":
             return self._start_follow(self.doing)
         if op == "listen":  # the person says their quiz question when the robot asks for it
@@ -453,7 +480,7 @@ class SimBody:
             if target is not None and not self._turn_towards(target, dt):
                 d.elapsed = 0.0  # still turning: the look's own second starts once it faces the target
                 return None
-        if d.elapsed < DURATION.get(d.op, 1.0):
+        if d.elapsed < DURATION.get(d.op, 1.0) + (LOWERING if d.low is not None else 0.0):
             if d.op in ("open", "close"):  # the door swings over where it stands: it backs off
                 share = d.elapsed / DURATION[d.op]
                 swung = min(1.0, share / 0.55)
@@ -472,7 +499,7 @@ class SimBody:
                 return self._end(Status.NOT_THERE)
             return self._end(Status.OK)
         if d.op in LOOKS:
-            self.looked_at(d.to, around=d.op == "survey")
+            self.looked_at(d.to, around=d.op == "survey", low=d.low)
         if d.op == "open":
             sim.set_door(d.obj, self._open_angle(d.obj))
             self._step_back_from(d, 1.0)
