@@ -288,9 +288,9 @@ def _gpsr(args: argparse.Namespace) -> int:
     """A scored GPSR run (issue 14, docs/arenas.md): each command from its own episode."""
     import tempfile
 
-    from .trial.run import run
+    from .trial.run import Episode, run
 
-    def show(ep) -> None:
+    def show(ep: Episode) -> None:
         if not args.quiet:
             print("\n".join(ep.lines()), flush=True)
 

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from virbot_vr.body.robot import measures
 from virbot_vr.cli import main
 from virbot_vr.core.arena import read_arena
 from virbot_vr.core.cd import parse_all
@@ -18,7 +19,7 @@ from virbot_vr.core.errors import VirbotError
 from virbot_vr.house.layout import LAYOUT, read_layout
 from virbot_vr.house.loader import load_scene
 from virbot_vr.trial.commands import Item
-from virbot_vr.trial.run import _Recorder, _sizes, _truth, episode, read_commands
+from virbot_vr.trial.run import _Recorder, _truth, episode, read_commands
 from virbot_vr.trial.scoring import Miss, score
 from virbot_vr.trial.staging import stage
 
@@ -71,12 +72,12 @@ def test_a_count_is_right_only_when_it_states_the_truth(arena, tmp_path: Path) -
     house.say(COUNT.command, on_event=recorder)
     truth = _truth(house.scene, a, layout)
     n = len(truth.members("tools", "workbench"))
-    right = score(COUNT.cds, truth, recorder.moments, recorder.ending(), _sizes(house.scene))
+    right = score(COUNT.cds, truth, recorder.moments, recorder.ending(), measures(house.scene))
     assert right.outcome == "carried out"
     assert n <= 5  # the arena has five tools: seven is never true
     lied = [replace(m, said="I see seven tools on the workbench in the garage.") if m.to == "user" else m
             for m in recorder.moments]
-    wrong = score(COUNT.cds, truth, lied, recorder.ending(), _sizes(house.scene))
+    wrong = score(COUNT.cds, truth, lied, recorder.ending(), measures(house.scene))
     assert wrong.outcome == "partly" and wrong.first_miss is not None
     assert wrong.first_miss.miss == Miss.WRONG_ANSWER and f"there are {n}" in wrong.first_miss.detail
 
@@ -94,11 +95,11 @@ def test_a_robot_that_answers_without_going_fails(arena, tmp_path: Path) -> None
     start = recorder.moments[0].robot
     stayed = [replace(m, robot=start, room="dining-room") for m in recorder.moments]
     ending = recorder.ending()
-    s = score(GREET.cds, _truth(house.scene, a, layout), stayed, ending, _sizes(house.scene))
+    s = score(GREET.cds, _truth(house.scene, a, layout), stayed, ending, measures(house.scene))
     assert s.outcome == "carried out"  # words to the right person: the greet itself is only words
     walk = item("meet the person wearing a green coat in the patio",
                 "(ATTEND (ACTOR robot) (OBJECT eyes) (TO (PERSON (COLOUR green) (GARMENT coat) (AT patio))))")
-    s = score(walk.cds, _truth(house.scene, a, layout), stayed, ending, _sizes(house.scene))
+    s = score(walk.cds, _truth(house.scene, a, layout), stayed, ending, measures(house.scene))
     assert s.first_miss is not None and s.first_miss.miss == Miss.NOT_NEAR
 
 

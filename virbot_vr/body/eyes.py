@@ -96,16 +96,7 @@ def reaches(sim: Sim, eye: np.ndarray, point: np.ndarray) -> bool:
     the robot's own arm aside: the camera sees that spot."""
     ray = point - eye
     dist = float(np.linalg.norm(ray))
-    d = ray / dist
-    start = CLEARANCE
-    for _ in range(6):
-        hit = sim.raycast(tuple(eye + d * start), tuple(d), dist - start + 0.05)
-        if hit is None or start + hit.distance >= dist - 0.02:
-            return True
-        if hit.thing != "robot":
-            return False
-        start += hit.distance + 0.06
-    return False
+    return _clear(sim, eye, ray / dist, dist, None)
 
 
 def _sees(sim: Sim, eye: np.ndarray, yaw: float, pitch: float, view: View, name: str) -> bool:
@@ -135,7 +126,7 @@ def _sees_points(sim: Sim, eye: np.ndarray, yaw: float, pitch: float, view: View
     return False
 
 
-def _clear(sim: Sim, eye: np.ndarray, d: np.ndarray, dist: float, name: str) -> bool:
+def _clear(sim: Sim, eye: np.ndarray, d: np.ndarray, dist: float, name: str | None) -> bool:
     """The first thing along the ray from ``eye`` that is not the robot itself (its arm
     reaches out under the camera) is ``name``, or nothing short of it."""
     start = CLEARANCE

@@ -17,7 +17,7 @@ import numpy as np
 from ..core.beliefs import Beliefs, How
 from ..core.cd import CD, Quote
 from ..core.events import Event
-from ..core.geometry import Point, Pose, min_jerk, yaw_quat
+from ..core.geometry import Point, Pose, min_jerk, yaw_of, yaw_quat
 from ..core.vocabulary import Vocabulary
 from ..core.world import Appearance, WorldState
 from ..house.model import Box3
@@ -170,12 +170,7 @@ class FloorMap:
     def clear(self, a: Point, b: Point, start: float = 0.3) -> bool:
         """Whether the straight line from a to b keeps off walls and furniture, but for its
         first ``start`` metres (a base at a furniture's stop stands close to it already)."""
-        n = max(2, int(math.dist(a, b) / (self.CELL / 2)))
-        for k in range(1, n):
-            p = (a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n)
-            if start < math.dist(p, a) and self.static[self.cell(p)]:
-                return False
-        return True
+        return self._clear(a, b, self.static, start)
 
     def _shortcut(self, points: list[tuple[float, float]], occupied: np.ndarray) -> list[tuple[float, float]]:
         """Drop the waypoints a straight free line can skip."""
@@ -189,10 +184,12 @@ class FloorMap:
             i = j
         return out[1:]
 
-    def _clear(self, p: Sequence[float], q: Sequence[float], occupied: np.ndarray) -> bool:
+    def _clear(self, p: Point, q: Point, occupied: np.ndarray, start: float = 0.0) -> bool:
+        """No occupied cell on the line from p to q (points every half cell), but for its
+        first ``start`` metres."""
         n = max(2, int(math.dist(p, q) / (self.CELL / 2)))
-        return not any(occupied[self.cell((p[0] + (q[0] - p[0]) * k / n, p[1] + (q[1] - p[1]) * k / n))]
-                       for k in range(1, n))
+        steps = ((p[0] + (q[0] - p[0]) * k / n, p[1] + (q[1] - p[1]) * k / n) for k in range(1, n))
+        return not any(occupied[self.cell(c)] for c in steps if start < math.dist(c, p))
 
 
 @dataclass
@@ -378,9 +375,7 @@ class SimBody:
             self.people[person] = self._nearest_node(self.sim.person_pose(person).p[:2])
         self.leading = None
         if self.pushing is not None:  # what it pushed stays where it is now
-            name, self.pushing = self.pushing[0], None
-            xy = self.sim.furniture_pose(name).p[:2]
-            self.beliefs = self.beliefs.saw(name, self.scene.room_at(float(xy[0]), float(xy[1])), self.sim.t, How.DONE)
+            self._let_go()
         self.place = self._nearest_node(self.sim.robot_pose.p[:2])
 
     def _nearest_node(self, xy: Point) -> str:
@@ -509,10 +504,7 @@ class SimBody:
         if d.op == "hold":
             return self._end(self._hold(d.obj))
         if d.op == "let-go" and self.pushing is not None:
-            name = self.pushing[0]
-            self.pushing = None
-            xy = sim.furniture_pose(name).p[:2]
-            self.beliefs = self.beliefs.saw(name, self.scene.room_at(float(xy[0]), float(xy[1])), sim.t, How.DONE)
+            self._let_go()
             return self._end(Status.OK)
         if d.op in ("lead", "release"):  # the guided person walks behind from now on, or stops
             self.leading = d.obj if d.op == "lead" and d.obj in self.people else None
@@ -643,8 +635,7 @@ class SimBody:
         self._set(start + away * DOOR_BACK_OFF * min_jerk(out), self._yaw())
 
     def _yaw(self) -> float:
-        q = self.sim.robot_pose.q
-        return math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
+        return yaw_of(self.sim.robot_pose.q)
 
     def _set(self, xy: np.ndarray, yaw: float) -> None:
         """Put the base there, and the furniture it pushes in front of it."""
@@ -662,13 +653,19 @@ class SimBody:
         local = base.inverse() * pose
         if math.dist(base.p[:2], pose.p[:2]) > REACH + max(self.scene.furniture[name].kind.size[:2]):
             return Status.NOT_THERE
-        q = local.q
-        turned = math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
+        turned = yaw_of(local.q)
         w, dpt = self.scene.furniture[name].kind.size[:2]
         half = abs(w / 2 * math.sin(turned)) + abs(dpt / 2 * math.cos(turned))
         self.pushing = (name, Pose.of((BODY_RADIUS + PUSH_GAP + half, 0.0, 0.0), yaw_quat(turned)))
         self._set(np.array(base.p[:2]), self._yaw())
         return Status.OK
+
+    def _let_go(self) -> None:
+        """Leave the furniture it pushes where it stands: the model has it in that room."""
+        assert self.pushing is not None
+        name, self.pushing = self.pushing[0], None
+        xy = self.sim.furniture_pose(name).p[:2]
+        self.beliefs = self.beliefs.saw(name, self.scene.room_at(float(xy[0]), float(xy[1])), self.sim.t, How.DONE)
 
     def _turn_towards(self, target: np.ndarray, dt: float) -> bool:
         """One frame's turn towards ``target``; whether the robot faced it already."""
@@ -768,12 +765,17 @@ def place_nodes(scene: Scene) -> dict[str, str]:
     return nodes
 
 
+def measures(scene: Scene) -> dict[str, Measure]:
+    """Each object's size and weight as SAPIEN builds it: what "the biggest" compares."""
+    return {n: Measure(math.prod(o.kind.size), o.kind.mass, min(o.kind.size)) for n, o in scene.objects.items()}
+
+
 def planner_for(scene: Scene, vocabulary: Vocabulary) -> Planner:
     """The actions planner over this scene's place graph and furniture."""
     cabinets = [n for n, f in scene.furniture.items() if f.kind.door is not None]
-    measures = {n: Measure(math.prod(o.kind.size), o.kind.mass, min(o.kind.size)) for n, o in scene.objects.items()}
     knowledge = Knowledge(scene.clock, scene.robot.team, scene.quiz)
-    return Planner(vocabulary, scene.graph, place_nodes(scene), cabinets, measures=measures, knowledge=knowledge)
+    return Planner(vocabulary, scene.graph, place_nodes(scene), cabinets, measures=measures(scene),
+                   knowledge=knowledge)
 
 
 QUEUE_LIMIT = 8
@@ -843,10 +845,21 @@ class Robot:
         if self.current is not None:
             events += self.current.advance(t, dt)
             if self.current.done:
-                self.results.append(self.current)
-                del self.results[:-RESULTS_KEPT]
-                self.current = None
+                self._retire()
         return events
+
+    def _retire(self) -> None:
+        """The goal under way is over: kept among the last results."""
+        assert self.current is not None
+        self.results.append(self.current)
+        del self.results[:-RESULTS_KEPT]
+        self.current = None
+
+    def _drop(self, t: float, goals: list[CD], why: str) -> list[Event]:
+        """``goals`` given up unfinished: kept as dropped, one ``goal dropped`` event each."""
+        self.dropped += goals
+        return [Event(t, "planner", goal, f"goal dropped: {why}", {"goal": str(goal), "ok": False, "dropped": True})
+                for goal in goals]
 
     def stop(self, t: float) -> tuple[list[Event], CD | None]:
         """Told to stop: the goal under way ends ``stopped`` at once (the base stands where it
@@ -859,13 +872,8 @@ class Robot:
             events += self.current.cancel(t)
             self.body.halt()
             events.append(Event(t, "robot", None, f"(halt robot {self.body.place})", {"ok": True}))
-            self.results.append(self.current)
-            del self.results[:-RESULTS_KEPT]
-            self.current = None
-        events += [Event(t, "planner", goal, "goal dropped: told to stop", {"goal": str(goal), "ok": False,
-                                                                              "dropped": True})
-                   for _, goal in self.queue if goal.primitive != STOP]
-        self.dropped += [goal for _, goal in self.queue if goal.primitive != STOP]
+            self._retire()
+        events += self._drop(t, [goal for _, goal in self.queue if goal.primitive != STOP], "told to stop")
         self.queue = [(w, goal) for w, goal in self.queue if goal.primitive == STOP]
         return events, cancelled
 
@@ -879,6 +887,4 @@ class Robot:
             self.current = None
         if waiting:
             self.queue.clear()
-        self.dropped += goals
-        return [Event(t, "planner", goal, f"goal dropped: {why}", {"goal": str(goal), "ok": False, "dropped": True})
-                for goal in goals]
+        return self._drop(t, goals, why)

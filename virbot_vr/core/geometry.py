@@ -94,6 +94,11 @@ def yaw_quat(yaw: float) -> tuple[float, float, float, float]:
     return quat_about((0.0, 0.0, 1.0), yaw)
 
 
+def yaw_of(q: Sequence[float]) -> float:
+    """The turn about +z of the rotation ``q`` (w, x, y, z), radians: :func:`yaw_quat` undone."""
+    return math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
+
+
 def quat_look(forward: Point, up: Point = (0.0, 0.0, 1.0)) -> tuple[float, float, float, float]:
     """The turn whose +x points along ``forward`` and whose +z is as near ``up`` as it can be."""
     f = np.asarray(forward, dtype=float)

@@ -94,8 +94,8 @@ class Sim:
         static, so it can be moved and is put back on ``reset``."""
         sapien.set_log_level("off")
         self.scene = scene
-        self.movable = frozenset(movable) & {n for n, f in scene.furniture.items() if f.kind.door is None}
         self.moving: dict[str, sapien.Entity] = {}
+        """The movable furniture as built (door-less items of ``movable``), by name."""
         reason = render_unavailable() if visual is not False else "rendering was turned off"
         if visual and reason:
             raise VirbotError(f"cannot render: {reason}")
@@ -114,7 +114,7 @@ class Sim:
         self.handle_links: dict[str, sapien.Entity] = {}
         self.avatar: dict[str, sapien.Entity] = {}
         self.cameras: dict[tuple[str, int, int], sapien.render.RenderCameraComponent] = {}
-        self._build()
+        self._build(frozenset(movable))
         self.reset()
 
     # ------------------------------------------------------------------------ building
@@ -148,7 +148,7 @@ class Sim:
             if self.visual:
                 b.add_box_visual(pose=pose, half_size=half, material=self._colour(part.colour))
 
-    def _build(self) -> None:
+    def _build(self, movable: frozenset[str]) -> None:
         s, sc = self.scene, self.sc
         w, d = s.size
         b = sc.create_actor_builder()
@@ -162,7 +162,7 @@ class Sim:
                 self._add(b, Part("box", ((x0 + x1) / 2, (y0 + y1) / 2, s.wall_height / 2), size, s.wall_colour))
             b.build_static(name=f"wall-{i + 1}")
         for f in s.furniture.values():
-            self._furniture(f)
+            self._furniture(f, f.name in movable)
         for o in s.objects.values():
             b = sc.create_actor_builder()
             self._add(b, o.kind.parts[0])
@@ -194,14 +194,14 @@ class Sim:
             for position, colour in li.lamps:
                 sc.add_point_light(list(position), list(colour))
 
-    def _furniture(self, f: Placed) -> None:
+    def _furniture(self, f: Placed, movable: bool = False) -> None:
         kind = f.kind
         if kind.door is None:
             b = self.sc.create_actor_builder()
             for part in kind.parts:
                 self._add(b, part)
             b.set_initial_pose(_sp(f.pose))
-            if f.name in self.movable:
+            if movable:  # a door-less item only: a cabinet is an articulation fixed to the floor
                 self.moving[f.name] = b.build_kinematic(name=f.name)
             else:
                 b.build_static(name=f.name)
@@ -448,7 +448,7 @@ class Sim:
                 arm.set_pose(_sp(to * limb.shoulder))
 
     def move_furniture(self, name: str, pose: Pose) -> None:
-        """Put a movable furniture item (of ``movable``) at ``pose``, on the floor: the robot pushing it."""
+        """Put a movable furniture item (one of :attr:`moving`) at ``pose``, on the floor: the robot pushing it."""
         self.moving[name].set_pose(_sp(pose))
 
     def furniture_pose(self, name: str) -> Pose:

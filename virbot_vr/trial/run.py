@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..app.house import House
+from ..body.robot import measures
 from ..core.arena import Arena, read_arena, vocabulary_text
 from ..core.cd import parse_all
 from ..core.errors import VirbotError
@@ -185,12 +186,6 @@ def _unset(staging: Staging, scene: Scene) -> tuple[str, ...]:
     return tuple(out)
 
 
-def _sizes(scene: Scene) -> dict[str, tuple[float, float, float]]:
-    """Object -> (volume, mass, thickness): what "biggest", "heaviest", "thinnest" compare."""
-    return {name: (p.kind.size[0] * p.kind.size[1] * p.kind.size[2], p.kind.mass, min(p.kind.size))
-            for name, p in scene.objects.items()}
-
-
 class _Recorder:
     """Reads the simulation at every event of the episode."""
 
@@ -240,7 +235,7 @@ def episode(index: int, item: Item, arena: Arena, layout: Layout, seed: int, wor
         detail = f"{type(e).__name__}: {e} ({Path(where.filename).name}:{where.lineno})"
         crashed = Score(tuple(Check(cd, False, Miss.CRASHED, detail) for cd in item.cds))
         return Episode(index, seed, item, staging, crashed, house.sim.t, time.perf_counter() - t0, ())
-    s = score(item.cds, _truth(house.scene, arena, layout), recorder.moments, recorder.ending(), _sizes(house.scene))
+    s = score(item.cds, _truth(house.scene, arena, layout), recorder.moments, recorder.ending(), measures(house.scene))
     with open(folder / "events.jsonl", "w", encoding="utf-8") as f:
         write_jsonl(result.events, f)
     return Episode(index, seed, item, staging, s, result.end, time.perf_counter() - t0, result.events,

@@ -20,6 +20,7 @@ from datetime import datetime, timedelta
 
 from ..core.arena import Arena
 from ..core.cd import CD
+from ..mind.planner import Measure
 from .staging import person_slots
 
 NEAR_PERSON = 1.6
@@ -198,7 +199,7 @@ ANSWER_WORDS: Mapping[str, tuple[str, ...]] = {
 
 class _Scorer:
     def __init__(self, truth: Truth, moments: Sequence[Moment], ending: Ending,
-                 sizes: Mapping[str, tuple[float, float, float]]) -> None:
+                 sizes: Mapping[str, Measure]) -> None:
         self.truth, self.moments, self.ending, self.sizes = truth, moments, ending, sizes
         self.cursor = 0
         self.heard = 0
@@ -433,9 +434,9 @@ class _Scorer:
         if not things:
             return []
         sizes = self.sizes
-        key = {"biggest": lambda o: sizes[o][0], "largest": lambda o: sizes[o][0],
-               "smallest": lambda o: -sizes[o][0], "heaviest": lambda o: sizes[o][1],
-               "lightest": lambda o: -sizes[o][1], "thinnest": lambda o: -sizes[o][2]}[question]
+        key = {"biggest": lambda o: sizes[o].volume, "largest": lambda o: sizes[o].volume,
+               "smallest": lambda o: -sizes[o].volume, "heaviest": lambda o: sizes[o].mass,
+               "lightest": lambda o: -sizes[o].mass, "thinnest": lambda o: -sizes[o].thickness}[question]
         top = max(key(o) for o in things)
         return [o for o in things if math.isclose(key(o), top)]
 
@@ -480,7 +481,7 @@ class _Scorer:
 
 
 def score(cds: Sequence[CD], truth: Truth, moments: Sequence[Moment], ending: Ending,
-          sizes: Mapping[str, tuple[float, float, float]]) -> Score:
+          sizes: Mapping[str, Measure]) -> Score:
     """Each gold CD checked in order against the episode (``sizes``: object -> volume, mass,
     thickness, from the scene's object kinds: what a comparison is judged by)."""
     scorer = _Scorer(truth, moments, ending, sizes)
