@@ -1,25 +1,29 @@
-"""Pointing accuracy: the user simulator points at random targets from random spots with
-angular noise of 0, 3, 7 and 12 degrees (the RMS angle between the pointing ray and the true
-direction); perception replays each gesture in SAPIEN and we count the ATTEND CDs that name
-the right target.
+"""Pointing with a human model: simulated people point at things as people do
+(``virbot_vr.house.pointer``: the sighting eye, a bias of their own of about 3 degrees, each
+gesture's jitter, the finger along the arm, 1.1 cm of fingertip tracking noise and 45 ms of
+lag, the head turned part of the way); perception reads each gesture in SAPIEN and fusion
+fills the slot of a command that needs the target's role ("bring me that" for an object,
+"go there" for a furniture item, "give it to them" for a person). Each gesture ends one of:
 
-People look at what they point at, and so does the simulated user: the face is off target
-by the same noise as the finger, drawn independently, and perception takes both cues
-(``gaze_weight`` in the scene's [perception]). Furniture is pointed at where it stands
-apart from the things on and around it (a free stretch of the table, the chair's back), as
-``Scene.aim_from`` works out from the user's eyes; perception expects the same.
+- **right**: the slot filled with the target;
+- **asked**: the robot asked, naming the target among the two it could not tell apart (or
+  asked to point again);
+- **wrong**: the slot filled with something else: the error that matters.
 
-Targets are the furniture items and the objects, each seen from a spot in its room 1 to
-3.5 m away, no more than 55 degrees down, with a clear line of sight (a noise-free ray from
-the eyes hits it). Many are ambiguous by nature (a book lying in the middle of the
-nightstand, the cup in front of the food on the counter, pan and dish side by side): the
-"ideal" column is what an observer that knows every aim point and the noise exactly gets
-with the same two cues (the nearest visible aim point to the noisy ray, 50 draws a trial),
-the most any reading of the gesture can reach on these targets. A second set draws only
-targets whose aim point is at least --separation degrees from every other thing's as the
-user sees them, like the spaced targets of published pointing studies.
+The figures are by jitter (the RMS angle of each gesture off the sighting line) and by the
+target's separation: the angle, from the eyes, between what the person aims at and the
+nearest other thing of the same role in sight (objects: their middles, people: their chests,
+furniture: the middle of what is seen of it). The generator aims with the human model; the
+reader never sees it (an import contract keeps perception from importing it).
 
-    .venv/bin/python benchmarks/pointing.py [--trials 200] [--seed 1]
+Two splits, written before perception was tuned on this model: **dev** is the kitchen house
+(seed 1), tuned on; **test** is the Tlalpan2026 arena (seed 7919), another house, another
+draw of people and spots, never read item by item: it prints figures only.
+
+Goals (issue 17): wrong commits <= 2% at every jitter; targets more than 6 degrees from any
+other thing right or asked in >= 98% at 7 degrees; pairs under 3 degrees apart ask in >= 90%.
+
+    .venv/bin/python benchmarks/pointing.py [--trials 120] [--split dev|test|both]
 """
 
 from __future__ import annotations
@@ -27,92 +31,45 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import tempfile
+from collections import Counter
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
 
 from virbot_vr.app.house import House  # noqa: E402
-from virbot_vr.app.replay import replay  # noqa: E402
-from virbot_vr.core.geometry import unit  # noqa: E402
-from virbot_vr.house.perception import in_sight, pointing_ray  # noqa: E402
-from virbot_vr.house.scene import Scene  # noqa: E402
-from virbot_vr.house.usersim import UserSim, off_target  # noqa: E402
+from virbot_vr.core.cd import parse  # noqa: E402
+from virbot_vr.core.geometry import facing_samples  # noqa: E402
+from virbot_vr.core.vocabulary import Role  # noqa: E402
+from virbot_vr.house.arena_scene import import_arena_scene  # noqa: E402
+from virbot_vr.house.pointer import PointingHabit, seen_middle  # noqa: E402
+from virbot_vr.house.usersim import UserSim  # noqa: E402
+from virbot_vr.mind.fusion import Timed  # noqa: E402
 
-NOISE_DEGREES = (0.0, 3.0, 7.0, 12.0)
-GOALS = {3.0: 0.98, 7.0: 0.90}
+JITTER_DEGREES = (1.0, 3.0, 5.0, 7.0)
+BUCKETS = ((0.0, 3.0, "< 3°"), (3.0, 6.0, "3-6°"), (6.0, 10.0, "6-10°"), (10.0, 181.0, "> 10°"))
 RATE_HZ = 45.0
+PEOPLE = 8
+"""Simulated people per split, each with a bias and head turn of their own."""
+ARENA = ROOT / "benchmarks" / "data" / "gpsr" / "arenas" / "Tlalpan2026"
+SPLITS = {"dev": ("kitchen", 1), "test": ("Tlalpan2026", 7919)}
+WRONG_MAX, ISOLATED_MIN, CLOSE_ASK_MIN = 0.02, 0.98, 0.90
 
 
 @dataclass(frozen=True)
 class Trial:
     target: str
+    role: Role
     xy: tuple[float, float]
     start: str
-    """The room's place node (the user stands near it)."""
-    kind: str
-    """furniture or object."""
-    distance: float
-    """Metres from the eyes to where a noise-free ray meets the target."""
+    person: int
     separation: float
-    """Degrees from the target's aim point to the nearest other thing's, seen from the eyes."""
-
-
-@dataclass(frozen=True)
-class View:
-    """Every thing one could point at, as the user at a spot sees it."""
-
-    eye: np.ndarray
-    names: list[str]
-    aims: np.ndarray
-    """Where one points to show each thing from the eye (``UserSim.aim``)."""
-
-
-def view(scene: Scene, start: str, xy: tuple[float, float]) -> View:
-    probe = UserSim(scene, "mother", start, xy=xy)
-    names = sorted(scene.furniture) + sorted(scene.objects) + [p for p in scene.people
-                                                              if p != "mother" and p in scene.start]
-    return View(probe.head(), names, np.array([probe.aim(n) for n in names]))
-
-
-def trials(house: House, n: int, rng: np.random.Generator, min_separation: float = 0.0) -> list[Trial]:
-    scene, sim = house.scene, house.sim
-    sim.reset()
-    names = sorted(scene.furniture) + sorted(scene.objects)
-    eye = scene.people["mother"].eye_height
-    out: list[Trial] = []
-    while len(out) < n:
-        target = names[int(rng.integers(len(names)))]
-        thing = scene.furniture.get(target) or scene.objects[target]
-        if thing.support and scene.objects[target].inside:
-            continue  # behind a closed door
-        room = next(r for r in scene.rooms if r.name == thing.room)
-        start = next(p.name for p in scene.places.values() if p.room == room.name and not p.stop and not p.door)
-        for _ in range(60):
-            x0, y0, x1, y1 = room.rect
-            xy = (float(rng.uniform(x0 + 0.4, x1 - 0.4)), float(rng.uniform(y0 + 0.4, y1 - 0.4)))
-            head = np.array((*xy, eye))
-            if any(b.contains((*xy, 1.0), 0.25) for b in scene.boxes.values()):
-                continue
-            aim = UserSim(scene, "mother", start, xy=xy).aim(target)
-            dist = float(np.linalg.norm(aim - head))
-            down = math.degrees(math.asin((head[2] - aim[2]) / dist)) if dist else 90.0
-            if not 1.0 <= dist <= 3.5 or down > 55.0:
-                continue
-            hit = sim.raycast(head, aim - head)
-            if hit is not None and hit.thing == target and hit.distance >= 1.0:
-                v = view(scene, start, xy)
-                i = v.names.index(target)
-                sep = min(_angle(aim - head, o - head) for j, o in enumerate(v.aims) if j != i)
-                if sep < min_separation:
-                    break
-                kind = "furniture" if target in scene.furniture else "object"
-                out.append(Trial(target, xy, start, kind, hit.distance, sep))
-                break
-    return out
+    """Degrees from the target's aim to the nearest other thing of its role in sight."""
 
 
 def _angle(a: np.ndarray, b: np.ndarray) -> float:
@@ -120,75 +77,169 @@ def _angle(a: np.ndarray, b: np.ndarray) -> float:
     return math.degrees(math.acos(max(-1.0, min(1.0, c))))
 
 
-def ideal(trial_list: Sequence[Trial], house: House, noise: float, seed: int, draws: int = 50) -> float:
-    """The share an observer knowing every aim point and the noise would get right with the
-    finger and the face (fused as perception fuses them): nearest visible aim point wins."""
-    scene, sim = house.scene, house.sim
-    rng = np.random.default_rng(seed)
-    sigma = math.radians(noise) / math.sqrt(2.0)
-    right = 0
-    for tr in trial_list:
-        v = view(scene, tr.start, tr.xy)
-        seen = np.array([in_sight(sim, v.eye, n, a, n in scene.furniture) for n, a in zip(v.names, v.aims)])
-        seen[v.names.index(tr.target)] = True
-        rays = np.array([unit(a - v.eye) for a in v.aims[seen]])
-        names = [n for n, s in zip(v.names, seen) if s]
-        true = unit(v.aims[v.names.index(tr.target)] - v.eye)
-        for _ in range(draws):
-            ray = pointing_ray(off_target(true, sigma, rng), off_target(true, sigma, rng), scene.perception)
-            right += names[int(np.argmax(rays @ ray))] == tr.target
-    return right / (draws * len(trial_list))
+class Bench:
+    """One house, its user and the things one can point at in it."""
 
+    def __init__(self, house: House) -> None:
+        self.house, self.scene, self.sim = house, house.scene, house.sim
+        self.vocab = house.language.vocabulary
+        self.user = "mother" if "mother" in self.scene.people else "user"
+        self.world = self.scene.initial_world()
+        others = [p for p in self.scene.people if p != self.user and p in self.scene.start]
+        self.names = sorted(self.scene.furniture) + sorted(self.scene.objects) + others
 
-def run(trial_list: Sequence[Trial], house: House, noise: float, seed: int) -> dict[str, tuple[int, int]]:
-    """(right, total) per target kind and overall."""
-    scene, sim = house.scene, house.sim
-    score: dict[str, list[int]] = {"all": [0, 0], "furniture": [0, 0], "object": [0, 0]}
-    for i, tr in enumerate(trial_list):
-        aim = UserSim(scene, "mother", tr.start, xy=tr.xy).aim(tr.target)
-        yaw = math.atan2(aim[1] - tr.xy[1], aim[0] - tr.xy[0])
-        u = UserSim(scene, "mother", tr.start, rate_hz=RATE_HZ, seed=seed * 100_003 + i, pointing_noise=noise,
-                    gaze_noise=noise, xy=tr.xy, yaw=yaw)
+    def aim(self, name: str, eye: np.ndarray) -> np.ndarray:
+        """Where the human model aims at ``name`` from ``eye``."""
+        if name in self.scene.furniture:
+            return seen_middle(self.scene, name, eye)
+        if name in self.scene.objects:
+            return np.array(self.scene.objects[name].pose.p)
+        return np.array(self.scene.figure_pose(name).transform(self.scene.chest(name)))
+
+    def seen(self, eye: np.ndarray, name: str, point: np.ndarray) -> bool:
+        hit = self.sim.raycast(eye, point - eye, float(np.linalg.norm(point - eye)) + 0.3)
+        return hit is not None and (hit.thing == name or float(np.linalg.norm(np.subtract(hit.point, point))) < 0.1)
+
+    def separation(self, eye: np.ndarray, aim: np.ndarray, other: str) -> float:
+        """Degrees from ``aim`` to the nearest point of ``other`` in sight (objects and people
+        by their middles; a furniture item by its faces); 180 when it is out of sight."""
+        if other in self.scene.furniture:
+            points = np.vstack([facing_samples(b, eye, n=5, inset=0.02) for b in self.scene.part_boxes[other]])
+        else:
+            points = self.aim(other, eye)[None, :]
+        for a, i in sorted((_angle(aim - eye, p - eye), i) for i, p in enumerate(points)):
+            if a > 45.0:
+                break
+            if self.seen(eye, other, points[i]):
+                return a
+        return 180.0
+
+    def trials(self, n: int, rng: np.random.Generator) -> list[Trial]:
+        self.sim.reset()
+        scene, out = self.scene, list[Trial]()
+        eye_h = scene.people[self.user].eye_height
+        while len(out) < n:
+            target = self.names[int(rng.integers(len(self.names)))]
+            obj = scene.objects.get(target)
+            if obj is not None and obj.inside:
+                continue  # behind a door
+            room = scene.room_at(*self.aim(target, np.zeros(3))[:2]) if target in scene.start \
+                else (obj.room if obj else scene.furniture[target].room)
+            rect = next((r.rect for r in scene.rooms if r.name == room), None)
+            starts = [p.name for p in scene.places.values() if p.room == room and not p.stop and not p.door]
+            if rect is None or not starts:
+                continue
+            role = self.vocab[target].role
+            for _ in range(60):
+                x0, y0, x1, y1 = rect
+                xy = (float(rng.uniform(x0 + 0.4, x1 - 0.4)), float(rng.uniform(y0 + 0.4, y1 - 0.4)))
+                eye = np.array((*xy, eye_h))
+                if any(b.contains((*xy, 1.0), 0.25) for b in scene.boxes.values()):
+                    continue
+                aim = self.aim(target, eye)
+                dist = float(np.linalg.norm(aim - eye))
+                if not 1.0 <= dist <= 3.5 or math.degrees(math.asin((eye[2] - aim[2]) / dist)) > 55.0:
+                    continue
+                if not self.seen(eye, target, aim):
+                    continue
+                seps = [self.separation(eye, aim, o) for o in self.names if o != target and self.vocab[o].role == role]
+                out.append(Trial(target, role, xy, starts[0], int(rng.integers(PEOPLE)), min(seps, default=180.0)))
+                break
+        return out
+
+    def command(self, role: Role) -> str:
+        if role == Role.OBJECT:
+            return f"(ATRANS (ACTOR robot) (OBJECT NIL) (FROM NIL) (TO {self.user}))"
+        if role == Role.PERSON:
+            thing = sorted(self.scene.objects)[0]
+            return f"(ATRANS (ACTOR robot) (OBJECT {thing}) (FROM NIL) (TO NIL))"
+        return "(PTRANS (ACTOR robot) (OBJECT robot) (FROM NIL) (TO NIL))"
+
+    def outcome(self, tr: Trial, habit: PointingHabit, seed: int) -> str:
+        """right, asked or wrong."""
+        aim = self.aim(tr.target, np.array((*tr.xy, self.scene.people[self.user].eye_height)))
+        yaw = math.atan2(aim[1] - tr.xy[1], aim[0] - tr.xy[0]) + float(np.random.default_rng(seed).normal(0, 0.3))
+        u = UserSim(self.scene, self.user, tr.start, rate_hz=RATE_HZ, seed=seed, xy=tr.xy, yaw=yaw, habit=habit)
         u.wait(0.2)
         u.point(tr.target, seconds=1.2)
-        attends = [e.cd.get("TO") for e in replay(house, u.trajectory(), sim=sim).events
-                   if e.cd is not None and e.cd.primitive == "ATTEND"]
-        right = int(bool(attends) and attends[0] == tr.target)
-        for key in ("all", tr.kind):
-            score[key][0] += right
-            score[key][1] += 1
-    return {k: (v[0], v[1]) for k, v in score.items()}
+        events = self.house.perceive(u.trajectory()).events
+        gestures = [Timed(e.t, e.cd, tuple((str(n), float(w)) for n, w in e.data.get("candidates", ())))
+                    for e in events if e.cd is not None and e.cd.primitive == "ATTEND"]
+        end = u.t
+        fused = self.house.fusion.fuse(parse(self.command(tr.role)), end - 1.0, end, self.user, gestures, self.world)
+        if fused.asked:
+            return "asked"
+        slot = "object" if tr.role == Role.OBJECT else "to"
+        got = {s: v for s, v, how in fused.filled if how == "pointing"}.get(slot)
+        return "right" if got == tr.target else "wrong"
+
+
+def habits(seed: int) -> list[PointingHabit]:
+    rng = np.random.default_rng(seed)
+    return [PointingHabit.human(rng) for _ in range(PEOPLE)]
+
+
+def run(bench: Bench, trials: Sequence[Trial], jitter: float, seed: int) -> list[tuple[Trial, str]]:
+    people = [replace(h, jitter=math.radians(jitter)) for h in habits(seed)]
+    return [(tr, bench.outcome(tr, people[tr.person], seed * 100_003 + i)) for i, tr in enumerate(trials)]
+
+
+def _cell(results: Sequence[tuple[Trial, str]], lo: float, hi: float) -> str:
+    c = Counter(o for t, o in results if lo <= t.separation < hi)
+    total = sum(c.values())
+    return f"{c['right']:>5}/{c['asked']:>3}/{c['wrong']:>3} of {total:<3}" if total else f"{'-':>17}"
+
+
+def _share(results: Sequence[tuple[Trial, str]], lo: float, hi: float, *outcomes: str) -> float:
+    """The share of the gestures at separations from lo to hi that ended in one of ``outcomes``
+    (1.0 when there is none: no goal to miss)."""
+    among = [o for t, o in results if lo <= t.separation < hi]
+    return sum(o in outcomes for o in among) / len(among) if among else 1.0
+
+
+def _house(split: str, work: Path) -> House:
+    name, seed = SPLITS[split]
+    if name == "kitchen":
+        return House()
+    out = work / name
+    import_arena_scene(ARENA, out, ARENA / "maps" / "layout.toml", seed)
+    return House(str(out))
+
+
+def table(split: str, n: int) -> bool:
+    """Print one split's table; whether it meets the goals."""
+    with tempfile.TemporaryDirectory() as work:
+        house = _house(split, Path(work))
+        bench = Bench(house)
+        seed = SPLITS[split][1]
+        trials = bench.trials(n, np.random.default_rng(seed))
+        roles = Counter(t.role.value for t in trials)
+        print(f"pointing, {split} split ({SPLITS[split][0]}, seed {seed}): {len(trials)} gestures by {PEOPLE} "
+              f"people ({', '.join(f'{k} {v}' for k, v in sorted(roles.items()))}); right / asked / wrong")
+        print(f"{'jitter':>7} " + " ".join(f"{label:>17}" for _, _, label in BUCKETS) + f" {'all':>17}")
+        ok = True
+        for jitter in JITTER_DEGREES:
+            results = run(bench, trials, jitter, seed)
+            print(f"{jitter:>6.0f}° " + " ".join(_cell(results, lo, hi) for lo, hi, _ in (*BUCKETS, (0.0, 181.0, ""))))
+            wrong = _share(results, 0.0, 181.0, "wrong")
+            isolated = _share(results, 6.0, 181.0, "right", "asked")
+            close = _share(results, 0.0, 3.0, "asked")
+            ok &= wrong <= WRONG_MAX and (jitter != 7.0 or isolated >= ISOLATED_MIN) and close >= CLOSE_ASK_MIN
+            print(f"{'':>8}wrong {wrong:.1%} (goal <= {WRONG_MAX:.0%}); > 6° right or asked {isolated:.1%}"
+                  f"{f' (goal >= {ISOLATED_MIN:.0%})' if jitter == 7.0 else ''}, right alone "
+                  f"{_share(results, 6.0, 181.0, 'right'):.1%}; < 3° asked {close:.1%} (goal >= {CLOSE_ASK_MIN:.0%})")
+        print(f"goals: {'met' if ok else 'MISSED'}")
+        return ok
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--trials", type=int, default=200)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--separation", type=float, default=20.0,
-                    help="degrees between a target and its neighbours in the separated set")
+    ap.add_argument("--trials", type=int, default=120)
+    ap.add_argument("--split", choices=("dev", "test", "both"), default="both")
     args = ap.parse_args(argv)
-    house = House()
-    rng = np.random.default_rng(args.seed)
-    sets = {"random": trials(house, args.trials, rng),
-            f"separated >= {args.separation:.0f}°": trials(house, args.trials, rng, args.separation)}
-    ok = True
-    for label, trial_list in sets.items():
-        mean = sum(t.distance for t in trial_list) / len(trial_list)
-        print(f"pointing accuracy, {label} targets: {len(trial_list)} trials, eye-target distance 1.0-3.5 m "
-              f"(mean {mean:.2f} m), nearest other thing {min(t.separation for t in trial_list):.1f}° or more; "
-              f"finger and face each off by the noise")
-        print(f"{'noise':>7} {'all':>7} {'furniture':>10} {'objects':>8} {'ideal':>7}  goal")
-        for noise in NOISE_DEGREES:
-            s = run(trial_list, house, noise, args.seed)
-            share = {k: r / n if n else float("nan") for k, (r, n) in s.items()}
-            best = ideal(trial_list, house, noise, args.seed)
-            goal = GOALS.get(noise)
-            met = "" if goal is None else (f">= {goal:.0%} " + ("met" if share["all"] >= goal else "missed"))
-            if label != "random":
-                ok &= goal is None or share["all"] >= goal
-            print(f"{noise:>5.0f}°  {share['all']:>6.1%} {share['furniture']:>10.1%} {share['object']:>8.1%} "
-                  f"{best:>7.1%}  {met}")
-    return 0 if ok else 1
+    splits = ("dev", "test") if args.split == "both" else (args.split,)
+    ok = [table(s, args.trials) for s in splits]
+    return 0 if all(ok) else 1
 
 
 if __name__ == "__main__":

@@ -16,9 +16,15 @@
 (deftemplate command
   (slot id) (slot time) (slot end) (slot speaker)
   (slot primitive) (slot actor) (slot object) (slot from) (slot to) (slot leader (default NIL)))
-;; A gesture: an ATTEND percept of the speaker, its target and the target's role (object,
-;; place or person: what a command does with it, the vocabulary's Role).
-(deftemplate gesture (slot id) (slot time) (slot actor) (slot target) (slot role))
+;; A gesture: an ATTEND percept of the speaker, one thing it may mean and that thing's role
+;; (object, place or person: what a command does with it, the vocabulary's Role), with its
+;; likelihood given the ray (perception's, 1 for what the ray meets; one fact per thing).
+(deftemplate gesture (slot id) (slot time) (slot actor) (slot target) (slot role) (slot weight (default 1.0)))
+;; Pointing is rough: a thing is taken when it is this many times likelier than every other
+;; thing of the role the slot needs that a gesture in the window may mean; two closer than
+;; that make the robot ask.
+(deftemplate pointing-odds (slot commit))
+(deffacts pointing-settings (pointing-odds (commit 3.0)))
 ;; Something said before, most recent last: what "it" can mean without a gesture.
 (deftemplate mentioned (slot name) (slot role) (slot time))
 ;; The world state: where each thing or agent is.
@@ -26,16 +32,19 @@
 ;; The answers.
 (deftemplate filled (slot slot) (slot value) (slot how))
 (deftemplate ask (slot slot) (slot why) (multislot options))
-;; What the robot says when it must ask; ~1 and ~2 stand for the competing options.
+;; What the robot says when it must ask; ~1 and ~2 stand for the competing options, as the
+;; robot names them ("the cup", "John").
 (deftemplate question (slot slot) (slot why) (slot text))
 (deffacts questions
-  (question (slot object) (why two-targets) (text "Which one do you mean, the ~1 or the ~2?"))
+  (question (slot object) (why two-targets) (text "Which one do you mean, ~1 or ~2?"))
   (question (slot object) (why nothing-fits) (text "What do you mean? Please point at it."))
-  (question (slot to) (why two-targets) (text "Where do you mean, the ~1 or the ~2?"))
+  (question (slot to) (why two-targets) (text "Where do you mean, ~1 or ~2?"))
+  (question (slot to) (why two-people) (text "Who do you mean, ~1 or ~2?"))
   (question (slot to) (why nothing-fits) (text "Where do you mean? Please point at the place.")))
 
 (defrule gesture-in-window
-  "A gesture of the speaker within the window of the command."
+  "A gesture of the speaker within the window of the command: found before any slot is filled."
+  (declare (salience 10))
   (command (id ?c) (time ?t) (end ?e) (speaker ?who))
   (fusion-window (before ?b) (after ?a))
   (gesture (id ?g) (time ?gt&:(and (>= ?gt (- ?t ?b)) (<= ?gt (+ ?e ?a)))) (actor ?who))
@@ -45,16 +54,21 @@
 ;; ------------------------------------------------------------------- OBJECT from pointing
 (defrule object-from-pointing
   (command (object NIL))
-  (near ?g) (gesture (id ?g) (target ?x) (role object))
-  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (role object))))
+  (pointing-odds (commit ?k))
+  (near ?g) (gesture (id ?g) (target ?x) (role object) (weight ?w))
+  (not (and (near ?h) (gesture (id ?h) (target ~?x) (role object) (weight ?v&:(> (* ?k ?v) ?w)))))
   (not (filled (slot object)))
   =>
   (assert (filled (slot object) (value ?x) (how pointing))))
 
 (defrule object-two-candidates
+  "The likeliest thing and the next: too close to tell apart."
   (command (object NIL))
-  (near ?g) (gesture (id ?g) (target ?x) (role object))
-  (near ?h&~?g) (gesture (id ?h) (target ?y&~?x) (role object))
+  (pointing-odds (commit ?k))
+  (near ?g) (gesture (id ?g) (target ?x) (role object) (weight ?w))
+  (not (and (near ?i) (gesture (id ?i) (target ~?x) (role object) (weight ?u&:(> ?u ?w)))))
+  (near ?h) (gesture (id ?h) (target ?y&~?x) (role object) (weight ?v&:(and (<= ?v ?w) (>= (* ?k ?v) ?w))))
+  (not (and (near ?j) (gesture (id ?j) (target ~?x&~?y) (role object) (weight ?u&:(> ?u ?v)))))
   (not (ask (slot object)))
   =>
   (assert (ask (slot object) (why two-targets) (options ?x ?y))))
@@ -74,27 +88,43 @@
 ;; ----------------------------------------------------------------------- TO from pointing
 (defrule place-from-pointing
   (command (primitive PTRANS) (to NIL))
-  (near ?g) (gesture (id ?g) (target ?x) (role place))
-  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (role place))))
+  (pointing-odds (commit ?k))
+  (near ?g) (gesture (id ?g) (target ?x) (role place) (weight ?w))
+  (not (and (near ?h) (gesture (id ?h) (target ~?x) (role place) (weight ?v&:(> (* ?k ?v) ?w)))))
   (not (filled (slot to)))
   =>
   (assert (filled (slot to) (value ?x) (how pointing))))
 
 (defrule place-two-candidates
   (command (primitive PTRANS) (to NIL))
-  (near ?g) (gesture (id ?g) (target ?x) (role place))
-  (near ?h&~?g) (gesture (id ?h) (target ?y&~?x) (role place))
+  (pointing-odds (commit ?k))
+  (near ?g) (gesture (id ?g) (target ?x) (role place) (weight ?w))
+  (not (and (near ?i) (gesture (id ?i) (target ~?x) (role place) (weight ?u&:(> ?u ?w)))))
+  (near ?h) (gesture (id ?h) (target ?y&~?x) (role place) (weight ?v&:(and (<= ?v ?w) (>= (* ?k ?v) ?w))))
+  (not (and (near ?j) (gesture (id ?j) (target ~?x&~?y) (role place) (weight ?u&:(> ?u ?v)))))
   (not (ask (slot to)))
   =>
   (assert (ask (slot to) (why two-targets) (options ?x ?y))))
 
 (defrule person-from-pointing
   (command (primitive ATRANS|SPEAK) (to NIL))
-  (near ?g) (gesture (id ?g) (target ?x) (role person))
-  (not (and (near ?h) (gesture (id ?h) (target ?y&~?x) (role person))))
+  (pointing-odds (commit ?k))
+  (near ?g) (gesture (id ?g) (target ?x) (role person) (weight ?w))
+  (not (and (near ?h) (gesture (id ?h) (target ~?x) (role person) (weight ?v&:(> (* ?k ?v) ?w)))))
   (not (filled (slot to)))
   =>
   (assert (filled (slot to) (value ?x) (how pointing))))
+
+(defrule person-two-candidates
+  (command (primitive ATRANS|SPEAK) (to NIL))
+  (pointing-odds (commit ?k))
+  (near ?g) (gesture (id ?g) (target ?x) (role person) (weight ?w))
+  (not (and (near ?i) (gesture (id ?i) (target ~?x) (role person) (weight ?u&:(> ?u ?w)))))
+  (near ?h) (gesture (id ?h) (target ?y&~?x) (role person) (weight ?v&:(and (<= ?v ?w) (>= (* ?k ?v) ?w))))
+  (not (and (near ?j) (gesture (id ?j) (target ~?x&~?y) (role person) (weight ?u&:(> ?u ?v)))))
+  (not (ask (slot to)))
+  =>
+  (assert (ask (slot to) (why two-people) (options ?x ?y))))
 
 ;; ------------------------------------------------------------------ FROM from the world
 (defrule robot-from-where-it-stands

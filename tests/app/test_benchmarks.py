@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import re
 import sys
 from pathlib import Path
 
@@ -19,13 +20,16 @@ def _load(name: str):
     return module
 
 
-def test_pointing_benchmark_prints_each_noise_level(capsys: pytest.CaptureFixture) -> None:
-    code = _load("pointing").main(["--trials", "4"])
+def test_pointing_benchmark_scores_every_gesture_at_every_jitter(capsys: pytest.CaptureFixture) -> None:
+    bench = _load("pointing")
+    code = bench.main(["--trials", "4", "--split", "dev"])
     out = capsys.readouterr().out
-    assert code in (0, 1)
-    for noise in ("0°", "3°", "7°", "12°"):
-        assert out.count(f" {noise} ") == 2  # random and separated targets
-    assert "pointing accuracy, random targets: 4 trials" in out
+    rows = [line for line in out.splitlines() if line.strip().split(" ")[0].endswith("°")]
+    assert [r.split()[0] for r in rows] == [f"{j:.0f}°" for j in bench.JITTER_DEGREES]
+    for row in rows:  # right / asked / wrong of every gesture, in the last column
+        right, asked, wrong, total = (int(v) for v in re.findall(r"(\d+)/\s*(\d+)/\s*(\d+) of (\d+)", row)[-1])
+        assert right + asked + wrong == total == 4
+    assert code == (0 if "goals: met" in out else 1)
 
 
 def test_replay_speed_benchmark(capsys: pytest.CaptureFixture) -> None:

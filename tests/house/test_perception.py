@@ -11,8 +11,9 @@ from virbot_vr.app.replay import replay
 from virbot_vr.cli import main
 from virbot_vr.house.loader import load_scene
 from virbot_vr.house.perception import speech_event
+from virbot_vr.house.pointer import SIGHTING_EYE, PointingHabit
 from virbot_vr.house.sim import Sim, render_unavailable
-from virbot_vr.house.trajectory import SpeechRecord
+from virbot_vr.house.trajectory import SpeechRecord, save_trajectory
 from virbot_vr.house.usersim import UserSim
 
 
@@ -99,38 +100,47 @@ def test_render_with_the_real_renderer(house: House, tmp_path) -> None:
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def _angle_to(eye: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    u, v = a - eye, b - eye
-    return float(np.degrees(np.arccos(np.clip(u @ v / np.linalg.norm(u) / np.linalg.norm(v), -1, 1))))
+ARM_POINTER = PointingHabit(sighting_eye=SIGHTING_EYE, finger_from_shoulder=True, reach=0.65)
+"""A person pointing without error, the finger along the arm as people's is."""
 
 
-def test_furniture_is_pointed_at_where_it_stands_apart(house: House) -> None:
-    """A table is shown by a free stretch of its top, not the plate in its middle; a chair
-    beyond a table by its back, which the table does not hide."""
+def _said(events) -> list[str]:
+    """What the robot said or asked."""
+    return [str(e.cd.get("OBJECT")).strip('"') for e in events
+            if e.cd is not None and e.cd.primitive == "SPEAK" and e.cd.get("ACTOR") == "robot"]
+
+
+def _session(house: House, u: UserSim, tmp_path) -> list:
+    path = tmp_path / "t.jsonl"
+    save_trajectory(u.trajectory(), path)
+    return list(house.replay(path).events)
+
+
+def test_the_ray_is_the_line_from_the_eyes_to_the_fingertip(house: House, tmp_path) -> None:
+    """People sight along the fingertip; their finger points along the arm, some 20 degrees
+    off. Perception reads the eye-fingertip line: the mail on the coffee table, seen from
+    across the living room, is what "bring me that" asks for."""
     scene = load_scene()
-    u = UserSim(scene, "mother", "kitchen-table")
-    eye, things = u.head(), [np.array(o.pose.p) for n, o in scene.objects.items() if o.room == "kitchen"]
-    aim, middle = u.aim("kitchen-table"), scene.aim_point("kitchen-table")
-    assert min(_angle_to(eye, aim, t) for t in things) > min(_angle_to(eye, middle, t) for t in things) + 3.0
-    assert abs(aim[2] - middle[2]) < 0.03  # on the top, where one puts things
-    across = UserSim(scene, "mother", "dining-room", xy=(5.5, 5.0))
-    eye, seat, chair = across.head(), scene.aim_point("chair"), across.aim("chair")
-    assert house.sim.raycast(eye, seat - eye).thing == "dining-table"
-    assert house.sim.raycast(eye, chair - eye).thing == "chair"
+    u = UserSim(scene, "mother", "living-room", rate_hz=60, habit=ARM_POINTER)
+    u.wait(0.3)
+    finger, sight = u.hands["right"], u.aim("mail") - u.head()
+    u.point("mail", nbest=[["robot bring me that", 0.9]])
+    pointing = u.hands["right"]
+    assert pointing is not finger
+    events = _session(house, u, tmp_path)
+    attends = [e for e in events if e.cd is not None and e.cd.primitive == "ATTEND"]
+    assert attends and dict(attends[0].data["candidates"]).get("mail", 0.0) >= 0.5
+    assert "Here is the mail." in _said(events)
+    assert np.degrees(np.arccos(np.clip(np.dot(pointing.axis(0), sight / np.linalg.norm(sight)), -1, 1))) > 15.0
 
 
-def test_the_face_steadies_a_rough_gesture(house: House) -> None:
-    """With the finger 10 degrees off, the face turned to the target names it more often
-    than the finger alone (the face turned away, outside the gaze cone)."""
+def test_pointing_between_two_close_things_asks(house: House, tmp_path) -> None:
+    """The onions and the food on the counter, under 2 degrees apart from where the mother
+    stands: she points at the onions and the robot asks which she means."""
     scene = load_scene()
+    u = UserSim(scene, "mother", "kitchen", rate_hz=60, xy=(0.52, 5.61), habit=ARM_POINTER)
+    u.wait(0.3)
+    u.point("onions", nbest=[["robot bring me that", 0.9]])
+    said = _said(_session(house, u, tmp_path))
+    assert any(s.startswith("Which one do you mean") and "the onions" in s for s in said), said
 
-    def right(gaze_noise: float) -> int:
-        n = 0
-        for seed in range(20):
-            u = UserSim(scene, "mother", "kitchen-table", rate_hz=60, seed=seed, pointing_noise=10.0,
-                        gaze_noise=gaze_noise)
-            u.point("glass")
-            n += _cds(replay(house, u.trajectory()).events)[:1] == ["(ATTEND (ACTOR mother) (OBJECT hand) (TO glass))"]
-        return n
-    with_face, finger_alone = right(0.0), right(90.0)
-    assert with_face >= finger_alone + 3

@@ -74,6 +74,21 @@ def test_two_targets_make_the_robot_ask(fusion: Fusion, language: Language) -> N
     assert not fuse(fusion, language, "bring me that", [point(10.2, "cup"), point(11.0, "cup")]).asked
 
 
+def test_one_gesture_between_two_close_things_asks(fusion: Fusion, language: Language) -> None:
+    """A gesture's candidates are weighed by the role the slot needs: the table under the cup
+    is no rival for "bring me that"; a glass nearly as likely as the cup is."""
+    def gesture(*meant: tuple[str, float]) -> Timed:
+        return Timed(10.5, parse(f"(ATTEND (ACTOR mother) (OBJECT hand) (TO {meant[0][0]}))"), meant)
+    close = fuse(fusion, language, "bring me that", [gesture(("counter", 1.0), ("cup", 0.9), ("glass", 0.8))])
+    assert close.asked and str(close.cd.get("OBJECT")) == "\"Which one do you mean, the cup or the glass?\""
+    clear = fuse(fusion, language, "bring me that", [gesture(("counter", 1.0), ("cup", 0.9), ("glass", 0.2))])
+    assert not clear.asked and clear.cd.get("OBJECT") == "cup"
+    there = fuse(fusion, language, "put the mail there", [gesture(("cup", 1.0), ("counter", 1.0), ("sink", 0.5))])
+    assert there.asked and "the counter or the sink" in str(there.cd.get("OBJECT"))
+    assert fuse(fusion, language, "put the mail there",
+                [gesture(("cup", 1.0), ("counter", 1.0), ("sink", 0.2))]).cd.get("TO") == "counter"
+
+
 def test_pronoun_refers_to_what_was_said_last(fusion: Fusion, language: Language) -> None:
     said = [Timed(2.0, parse("(GRASP (ACTOR robot) (OBJECT glass))")),
             Timed(5.0, parse("(ATRANS (ACTOR robot) (OBJECT cup) (TO mother))"))]

@@ -191,7 +191,8 @@ class Session:
         if e.source == Source.SPEECH and (e.data.get("nbest") or e.data.get("audio")):
             self.emit(self.interface.speech(e.t, e.data.get("speaker", self.user), [h for h, _ in e.data["nbest"]]))
         elif e.source == Source.PERCEPTION and e.cd is not None:
-            self.emit(self.interface.percept(e.t, e.cd))
+            meant = tuple((str(n), float(w)) for n, w in e.data.get("candidates", ()))
+            self.emit(self.interface.percept(e.t, e.cd, meant))
 
     # -- time
     def relax_face(self, t: float) -> None:

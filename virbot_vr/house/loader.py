@@ -605,7 +605,7 @@ class _Loader:
         extra = sorted(set(spec) - set(names))
         if extra:
             raise self.fail("perception", extra[0], f"perception: unknown setting {extra[0]!r}")
-        angles = {"point_max_down", "point_finger", "point_cone", "gaze_cone", "door_moved", "pour_tilt"}
+        angles = {"point_max_down", "point_finger", "point_cone", "point_sigma", "gaze_cone", "door_moved", "pour_tilt"}
         values = {}
         for n in names:
             f = lambda m, n=n: self.fail("perception", n, f"perception {n}: {m}")  # noqa: E731

@@ -282,6 +282,10 @@ class PerceptionParams:
     point_reach: float
     point_cone: float
     """Radians."""
+    point_sigma: float
+    """Radians."""
+    point_room_prior: float
+    finger_weight: float
     gaze_cone: float
     """Radians."""
     gaze_weight: float

@@ -3,14 +3,14 @@
 Each frame perception reads the SAPIEN state after the step and reports, once each:
 
 - PTRANS of the user between rooms and to a furniture stop, from the head position;
-- ATTEND when a hand points (arm out, finger on the eye-hand line, held still) and the ray
-  rests on the same thing for a dwell. The ray is the eye-hand line and the finger, with the
-  face's direction when it looks where the hand points (people look at what they point at:
-  two rough cues are better than one). SAPIEN's raycast on the live geometry finds what the
-  ray meets; since pointing is rough (several degrees), the thing meant is the visible one
-  whose aim point lies nearest the ray within a cone (an object's middle; for furniture the
-  free part of it a person would point at from there, ``Scene.aim_from``), else what the ray
-  hit (a point on a surface names its furniture, on the floor or a wall its room);
+- ATTEND when a hand points (arm out, finger roughly along the eye-hand line, held still)
+  and the likeliest thing it shows stays the same for a dwell. The ray is the line from the
+  eyes to the fingertip (people sight along it), steadied over the hold, with the face's
+  direction when it looks where the hand points. SAPIEN's raycast on the live geometry finds
+  what the ray meets; pointing is rough (several degrees), so every thing in sight within a
+  cone is a candidate, weighed by its angle from the ray (``_candidates``). The ATTEND names
+  the likeliest and carries them all: fusion picks by the role the command's slot needs and
+  asks when two are close;
 - GRASP when a hand closes on an object, PTRANS from the hands to where it comes to rest;
 - MOVE of a hand to a handle, PROPEL when a held door turns;
 - PTRANS of what a tipped container holds into the container under its top (milk to glass).
@@ -38,6 +38,13 @@ from .trajectory import HANDS, SpeechRecord
 
 POINTING_OBJECT = "hand"
 """The OBJECT of a pointing ATTEND, as the lexicon's pointing verbs write it."""
+
+
+HIT_ON = 0.05
+"""Metres: a ray's hit this near a furniture item's box meets something on it, or it (a
+person hit anywhere above it sits or lies on it)."""
+BEYOND = 0.5
+"""Metres: a thing farther than this past where the ray meets the house is not pointed at."""
 
 
 def speech_event(record: SpeechRecord) -> Event:
@@ -78,12 +85,14 @@ class _Hand:
     poured: str = ""
 
 
-def pointing_ray(eye_finger: np.ndarray, face: np.ndarray, p: PerceptionParams) -> np.ndarray:
-    """The direction a gesture points: the eye-hand line and the finger (``eye_finger``),
-    with the face's direction mixed in when it looks where the hand points."""
-    if float(np.dot(face, eye_finger)) < math.cos(p.gaze_cone):
-        return eye_finger
-    return unit((1.0 - p.gaze_weight) * eye_finger + p.gaze_weight * face)
+def pointing_ray(eye_hand: np.ndarray, finger: np.ndarray, face: np.ndarray, p: PerceptionParams) -> np.ndarray:
+    """The direction a gesture points: the line from the eyes to the fingertip (people sight
+    along it), the finger's own direction a share of it (``finger_weight``), and the face's
+    mixed in when it looks where the hand points (``gaze_weight``)."""
+    ray = unit((1.0 - p.finger_weight) * eye_hand + p.finger_weight * finger)
+    if float(np.dot(face, ray)) < math.cos(p.gaze_cone):
+        return ray
+    return unit((1.0 - p.gaze_weight) * ray + p.gaze_weight * face)
 
 
 def in_sight(sim: Sim, eye: np.ndarray, name: str, point: np.ndarray, furniture: bool) -> bool:
@@ -113,7 +122,10 @@ class Perceiver:
         boxes = [scene.boxes[n] for n in self.furniture_names]
         self.furniture_centres = np.array([(np.array(b.lo) + b.hi) / 2 for b in boxes])
         self.furniture_radii = np.array([np.linalg.norm(np.subtract(b.hi, b.lo)) / 2 for b in boxes])
+        self.part_lo = [np.array([b.lo for b in scene.part_boxes[n]], dtype=float) for n in self.furniture_names]
+        self.part_hi = [np.array([b.hi for b in scene.part_boxes[n]], dtype=float) for n in self.furniture_names]
         self.cabinets = [(n, f.pose.p[:2]) for n, f in scene.furniture.items() if f.kind.door]
+        self.rooms = frozenset(r.name for r in scene.rooms)
         self.containers = [n for n in scene.objects if vocabulary.in_category(n, "container")]
         self.room = ""
         self.place = ""
@@ -122,9 +134,6 @@ class Perceiver:
         self.stop_dwell = _Dwell()
         self.hands = {h: _Hand() for h in HANDS}
         self.settling: list[tuple[str, float]] = []
-        self._aims_for: tuple[bytes, bytes] = (b"", b"")
-        self._aims: dict[int, np.ndarray] = {}
-        """Furniture aim points worked out from where the user stood (``_furniture_aims``)."""
         self.started = False
 
     def _cd(self, t: float, cd: CD, **data: object) -> Event:
@@ -234,8 +243,8 @@ class Perceiver:
             out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=held, from_=held, to=into)))
 
     def _point(self, h: str, st: _Hand, s: SimState, out: list[Event]) -> None:
-        target, hit = self._aim(h, st, s)
-        if not target:
+        candidates, hit = self._aim(h, st, s)
+        if not candidates:
             if st.idle_since is None:
                 st.idle_since = s.t
             if s.t - st.idle_since > self.p.point_dwell:
@@ -243,65 +252,99 @@ class Perceiver:
             st.aim.update("", s.t)
             return
         st.idle_since = None
+        target = candidates[0][0]
         if st.aim.update(target, s.t) >= self.p.point_dwell and target != st.attended:
             st.attended = target
             assert hit is not None
             out.append(self._cd(s.t, CD.of("ATTEND", actor=self.user, object=POINTING_OBJECT, to=target),
-                                hit=[round(v, 2) for v in hit.point], hand=h))
+                                hit=[round(v, 2) for v in hit.point], hand=h,
+                                candidates=[[n, w] for n, w in candidates]))
 
-    def _aim(self, h: str, st: _Hand, s: SimState) -> tuple[str, Hit | None]:
-        """What the hand points at now, or ""."""
+    def _aim(self, h: str, st: _Hand, s: SimState) -> tuple[tuple[tuple[str, float], ...], Hit | None]:
+        """What the hand may be pointing at now, likeliest first (none when it is not
+        pointing), and where the ray meets the house."""
         hand, head = s.hands[h], s.head
         # The cheap tests first (on tuples): most frames point at nothing.
         if len(st.trail) <= self.window:
-            return "", None
+            return (), None
         reach = math.dist(hand.p, head.p)
         if reach < self.p.point_min_arm or (hand.p[2] - head.p[2]) / reach < -math.sin(self.p.point_max_down):
-            return "", None
+            return (), None
         if math.dist(st.trail[-1], st.trail[0]) / self.p.point_window > self.p.point_steady:
-            return "", None
-        eye_hand = np.subtract(hand.p, head.p) / reach
+            return (), None
+        tip = np.mean(st.trail, axis=0)  # the hand held still: its mean steadies the tracker's noise
+        eye = np.asarray(head.position)
+        eye_hand = unit(tip - eye)
         finger = hand.axis(0)
         if float(np.dot(finger, eye_hand)) < math.cos(self.p.point_finger):
-            return "", None
-        ray = pointing_ray(unit(eye_hand + finger), head.axis(0), self.p)
-        hit = self.sim.raycast(hand.p, ray)
+            return (), None
+        ray = pointing_ray(eye_hand, finger, head.axis(0), self.p)
+        hit = self.sim.raycast(tip, ray)
         if hit is None or hit.distance < self.p.point_reach:
-            return "", None
-        return self._meant(head.position, ray, hit, s), hit
+            return (), None
+        return self._candidates(eye, ray, hit, s), hit
 
-    def _meant(self, eye: np.ndarray, ray: np.ndarray, hit: Hit, s: SimState) -> str:
-        """The thing in the user's sight whose aim point is nearest the ray (within the
-        cone), else the thing the ray hit."""
+    def _candidates(self, eye: np.ndarray, ray: np.ndarray, hit: Hit, s: SimState) -> tuple[tuple[str, float], ...]:
+        """Each thing the user may mean, with its likelihood given the ray: a Gaussian in
+        the angle from the ray to the thing (``point_sigma``; an object's or person's
+        middle, the nearest point of a furniture item, nothing for what the ray meets), for
+        the things in sight within the cone. Fusion weighs them by the role the command's
+        slot needs, and asks when two are close."""
         held = set(s.held.values())
         objects = [n for n in self.scene.objects if n not in held]
         people = self.sim.people_present()
-        names = self.furniture_names + objects + list(people)
-        things = np.array([self.sim.object_pose(n).position for n in objects] + list(people.values()))
-        points = np.vstack([self._furniture_aims(eye, ray, things), things])
-        cos = np.cos(angles_from(eye, points, ray))
-        inside = np.flatnonzero(cos >= math.cos(self.p.point_cone))
-        for i in inside[np.argsort(-cos[inside])][:6]:
-            if in_sight(self.sim, eye, names[i], points[i], names[i] in self.scene.furniture):
-                return names[i]
-        return self._name(hit, ray)
+        hit_name = self._name(hit, ray)
+        names = objects + list(people)
+        points = np.array([self.sim.object_pose(n).position for n in objects] + list(people.values()),
+                          dtype=float).reshape(-1, 3)
+        near = self._furniture_near(eye, ray)
+        names += [self.furniture_names[i] for i in near]
+        points = np.vstack([points, [self._nearest_part(i, eye, ray) for i in near]])
+        angles = angles_from(eye, points, ray) if len(points) else np.empty(0)
+        cone = self.p.point_cone
+        found: dict[str, float] = {hit_name: 0.0} if hit_name else {}
+        where = np.asarray(hit.point)
+        # What the ray meets on a furniture item (a cup on the table, a man on the sofa) is on it.
+        for i in near:
+            inside = (self.part_lo[i] - HIT_ON <= where) & (where <= self.part_hi[i] + HIT_ON)
+            if hit_name in people:
+                inside[:, 2] = True  # sitting or lying on it
+            if np.any(np.all(inside, axis=1)):
+                found.setdefault(self.furniture_names[i], 0.0)
+        # A thing well beyond the surface the ray meets is not what it shows.
+        beyond = float(np.linalg.norm(where - eye)) + BEYOND
+        for i in np.argsort(angles).tolist():
+            if angles[i] > cone or len(found) >= 6:
+                break
+            name = names[i]
+            if name not in found and float(np.linalg.norm(points[i] - eye)) <= beyond and \
+                    in_sight(self.sim, eye, name, points[i], name in self.scene.furniture):
+                found[name] = float(angles[i])
+        sigma = self.p.point_sigma
+        weights = {n: math.exp(-0.5 * (a / sigma) ** 2) * (self.p.point_room_prior if n in self.rooms else 1.0)
+                   for n, a in found.items()}
+        # Among equals, what the ray meets, then the smaller thing (the cup, then the table under it).
+        rank = {n: 0 if n == hit_name else 3 if n in self.rooms else 2 if n in self.scene.furniture else 1
+                for n in weights}
+        ranked = sorted(weights.items(), key=lambda nw: (-nw[1], rank[nw[0]], nw[0]))
+        return tuple((n, round(w, 3)) for n, w in ranked if w >= 0.02)
 
-    def _furniture_aims(self, eye: np.ndarray, ray: np.ndarray, things: np.ndarray) -> np.ndarray:
-        """Where the user would point to show each furniture item from ``eye`` (as the user
-        simulator does: ``Scene.aim_from``); worked out only for items near the ray, the
-        others keep their fixed aim point."""
+    def _furniture_near(self, eye: np.ndarray, ray: np.ndarray) -> list[int]:
+        """The furniture items whose bounding sphere comes within the cone of the ray."""
         dist = np.linalg.norm(self.furniture_centres - eye, axis=1)
-        size = np.arcsin(np.clip(self.furniture_radii / dist, 0.0, 1.0))
-        near = angles_from(eye, self.furniture_centres, ray) - size < math.radians(self.p.point_cone)
-        aims = self.scene.furniture_aims.copy()
-        where = (np.round(eye, 2).tobytes(), np.round(things, 2).tobytes())
-        if where != self._aims_for:
-            self._aims_for, self._aims = where, {}
-        for i in np.flatnonzero(near).tolist():
-            if i not in self._aims:
-                self._aims[i] = self.scene.aim_from(self.furniture_names[i], eye, things)
-            aims[i] = self._aims[i]
-        return aims
+        size = np.arcsin(np.clip(self.furniture_radii / np.maximum(dist, 1e-6), 0.0, 1.0))
+        return np.flatnonzero(angles_from(eye, self.furniture_centres, ray) - size
+                              < self.p.point_cone).tolist()
+
+    def _nearest_part(self, i: int, eye: np.ndarray, ray: np.ndarray) -> np.ndarray:
+        """The point of furniture item ``i`` nearest the ray, as seen from the eye (two
+        rounds of: the ray's point abreast of the box, clamped into the box)."""
+        lo, hi = self.part_lo[i], self.part_hi[i]
+        q = (lo + hi) / 2
+        for _ in range(2):
+            p = eye + np.maximum((q - eye) @ ray, 0.0)[:, None] * ray
+            q = np.clip(p, lo, hi)
+        return q[int(np.argmax(unit(q - eye) @ ray))]
 
     def _name(self, hit: Hit, direction: np.ndarray) -> str:
         """The thing a ray hit: an object, a furniture item (any part of it), the robot, or

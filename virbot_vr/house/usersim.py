@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections import deque
 from collections.abc import Callable, Container, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +29,7 @@ from ..core.files import display, finite_number, line_of, load_toml, scene_dir
 from ..core.geometry import Point, Pose, min_jerk, quat_about, quat_look, quat_mul, slerp
 from .loader import load_scene
 from .model import top_under
+from .pointer import PointingHabit, off_by, point_at, seen_middle
 from .posture import rest_hand, rest_head_q
 from .scene import Scene
 from .trajectory import HANDS, Header, PoseRecord, Record, SpeechRecord, Trajectory
@@ -187,27 +189,16 @@ def _known_target(scene: Scene, name: object) -> bool:
             or (name in scene.people and name in scene.start))
 
 
-def off_target(d: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:
-    """``d`` turned by random angles about two axes across it (sigma radians each): how a
-    gesture or a glance misses."""
-    if not sigma:
-        return d
-    a = np.cross(d, (0, 0, 1.0))
-    a /= np.linalg.norm(a)
-    b = np.cross(d / np.linalg.norm(d), a)
-    for axis in (a, b):
-        d = Pose.of((0, 0, 0), quat_about(axis, rng.normal(0.0, sigma))).rotate(d)
-    return d
-
-
 class UserSim:
     """Acts a user out frame by frame; each action appends records."""
 
     def __init__(self, scene: Scene, user: str, start: str, rate_hz: float = 90.0, seed: int = 0,
                  jitter: float = 0.0, pointing_noise: float = 0.0, seated: bool = False,
-                 yaw: float | None = None, xy: Sequence[float] | None = None, gaze_noise: float = 0.0) -> None:
+                 yaw: float | None = None, xy: Sequence[float] | None = None, gaze_noise: float = 0.0,
+                 habit: PointingHabit | None = None) -> None:
         """``start`` is the place node walks begin from; ``xy`` puts the user elsewhere
-        near it (metres), as benchmarks do."""
+        near it (metres), as benchmarks do. ``habit`` is how the user points (by default
+        an ideal pointer missing by ``pointing_noise`` degrees RMS)."""
         self.scene = scene
         self.user = user
         self.person = scene.people[user]
@@ -215,8 +206,9 @@ class UserSim:
         self.rate_hz = rate_hz
         self.rng = np.random.default_rng(seed)
         self.jitter = jitter
-        self.pointing_noise = math.radians(pointing_noise) / math.sqrt(2.0)
-        self.gaze_noise = math.radians(gaze_noise) / math.sqrt(2.0)
+        self.habit = habit or PointingHabit(jitter=math.radians(pointing_noise))
+        self.gaze_noise = math.radians(gaze_noise)
+        self._lag: deque[dict[str, Pose]] = deque(maxlen=round(self.habit.latency * rate_hz) + 1)
         self.records: list[Record] = []
         self.frame = 0
         self.place = start
@@ -268,14 +260,22 @@ class UserSim:
             if h in self.held:
                 name, offset = self.held[h]
                 self.objects[name] = self.hands[h] * offset
+        self._lag.append(dict(self.hands))
+        tracked = self._lag[0]  # the hand tracker lags (``PointingHabit.latency``)
         self.records.append(PoseRecord(self.t, self._noisy(Pose.of(self.head(), self.head_q)),
-                                       {h: self._noisy(self.hands[h]) for h in HANDS}, dict(self.grips)))
+                                       {h: self._tracked(tracked[h]) for h in HANDS}, dict(self.grips)))
         self.frame += 1
 
     def _noisy(self, p: Pose) -> Pose:
         if not self.jitter:
             return p
         return Pose.of(np.array(p.p) + self.rng.normal(0.0, self.jitter, 3), p.q)
+
+    def _tracked(self, p: Pose) -> Pose:
+        p = self._noisy(p)
+        if not self.habit.tip_noise:
+            return p
+        return Pose.of(np.array(p.p) + self.rng.normal(0.0, self.habit.tip_noise / math.sqrt(3.0), 3), p.q)
 
     def _during(self, seconds: float, update: Callable[[float], Mapping[str, Pose] | None]) -> None:
         """Run ``update(s)`` for s from just above 0 to 1 over ``seconds``, a frame each."""
@@ -318,13 +318,10 @@ class UserSim:
 
     def aim(self, name: str) -> np.ndarray:
         """The point one points at to show a thing from where one stands: an object's or
-        person's middle, a furniture item's free part in sight (``Scene.aim_from``)."""
+        person's middle, the middle of what one sees of a furniture item (``seen_middle``)."""
         if name not in self.scene.furniture:
             return self.target(name)
-        held = {obj for obj, _ in self.held.values()}
-        others: list[Point] = [p.p for n, p in self.objects.items() if n not in held]
-        others += [self.target(p) for p in self.scene.people if p != self.user and p in self.scene.start]
-        return self.scene.aim_from(name, self.head(), np.array(others, dtype=float))
+        return seen_middle(self.scene, name, self.head())
 
     # ------------------------------------------------------------------ actions
 
@@ -417,16 +414,15 @@ class UserSim:
 
     def point(self, at: str, offset: Sequence[float] = (0, 0, 0), hand: str = "right", seconds: float = 1.5,
               nbest: Sequence[Sequence[Any]] | None = None) -> None:
-        """Point with the arm out, the finger on the eye-target line (off by the noise)."""
+        """Point with the arm out, as the user's :class:`PointingHabit` says."""
         goal = self.aim(at) + np.asarray(offset, dtype=float)
-        to_goal = goal - self.head()
-        d = off_target(to_goal / np.linalg.norm(to_goal), self.pointing_noise, self.rng)
-        look = off_target(to_goal, self.gaze_noise, self.rng)
-        self.gaze = self.head() + look
-        self.turn_to(self.xy + d[:2], 0.4)
-        self.gaze = self.head() + look
-        pose = Pose.of(self.head() + 0.58 * d, quat_look(d))
-        self._move_hand(hand, pose, 0.6)
+        self.gaze = goal
+        self.turn_to(goal, 0.4)
+        head = self.head()
+        rest = Pose.of(head, self._forward_q()).axis(0)
+        g = point_at(self.habit, head, self.yaw, 1.0 if hand == "left" else -1.0, goal, rest, self.rng)
+        self.gaze = head + off_by(g.face, self.gaze_noise, self.rng) * float(np.linalg.norm(goal - head))
+        self._move_hand(hand, g.hand, 0.6)
         if nbest:
             self._hold(hand, 0.2)
             self.records.append(SpeechRecord(self.t, tuple((str(s), float(p)) for s, p in nbest)))

@@ -35,6 +35,16 @@ class Timed:
 
     t: float
     cd: CD
+    meant: tuple[tuple[str, float], ...] = ()
+    """A gesture's things it may mean, with their likelihoods (perception's candidates)."""
+
+    @property
+    def candidates(self) -> tuple[tuple[str, float], ...]:
+        """What a gesture may mean: perception's candidates, else its TO alone, surely."""
+        if self.meant:
+            return self.meant
+        to = self.cd.get("TO")
+        return ((to, 1.0),) if isinstance(to, str) else ()
 
 
 TEMPLATES = ("command", "gesture", "mentioned", "at", "filled", "ask", "question", "fusion-window")
@@ -68,17 +78,19 @@ class Fusion:
         rb.assert_fact("command", id="c", time=t, end=end, speaker=speaker, primitive=command.primitive,
                        leader=leader, **{"from" if k == "from" else k: v for k, v in slots.items()})
         for i, g in enumerate(gestures):
-            target = g.cd.get("TO")
-            if g.cd.primitive == "ATTEND" and isinstance(target, str) and target in self.vocabulary:
-                rb.assert_fact("gesture", id=f"g{i}", time=g.t, actor=_atom(g.cd.get("ACTOR")),
-                               target=target, role=self.role(target))
+            if g.cd.primitive != "ATTEND":
+                continue
+            for k, (target, weight) in enumerate(g.candidates):
+                if target in self.vocabulary:
+                    rb.assert_fact("gesture", id=f"g{i}.{k}", time=g.t, actor=_atom(g.cd.get("ACTOR")),
+                                   target=target, role=self.role(target), weight=weight)
         for m in mentioned:
             obj = m.cd.get("OBJECT")
             if isinstance(obj, str) and obj in self.vocabulary:
                 rb.assert_fact("mentioned", name=obj, role=self.role(obj), time=m.t)
         # Only where the things in play are: the robot, the command's object, what was
         # pointed at or mentioned (the whole house would cost more than the rules).
-        relevant = {"robot", slots["object"], *(g.cd.get("TO") for g in gestures),
+        relevant = {"robot", slots["object"], *(n for g in gestures for n, _ in g.candidates),
                     *(m.cd.get("OBJECT") for m in mentioned)}
         for thing in sorted(x for x in relevant if isinstance(x, str) and x in world.at):
             rb.assert_fact("at", thing=thing, place=world.at[thing])
@@ -89,7 +101,7 @@ class Fusion:
             a = asks[0]
             text = self.questions.get((a["slot"], a["why"]), "What do you mean?")
             for i, option in enumerate(a["options"], 1):
-                text = text.replace(f"~{i}", str(option))
+                text = text.replace(f"~{i}", self.vocabulary[str(option)].spoken)
             return Fused(CD.of("SPEAK", actor="robot", object=Quote(text), to=speaker), filled, True)
         cd = command
         for slot, value, _ in filled:

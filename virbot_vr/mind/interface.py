@@ -62,13 +62,14 @@ class Interface:
         return cls(language, fusion, tracker, world, float(window["after"]))
 
     # -- inputs
-    def percept(self, t: float, cd: CD) -> list[Event]:
-        """A CD the simulation showed: pointing is kept for fusion, every act feeds the
-        scripts, and completed acts move things in the world state."""
+    def percept(self, t: float, cd: CD, meant: Sequence[tuple[str, float]] = ()) -> list[Event]:
+        """A CD the simulation showed: pointing is kept for fusion (with ``meant``, the
+        things it may mean and their likelihoods), every act feeds the scripts, and
+        completed acts move things in the world state."""
         self.now = max(self.now, t)  # the percept itself is in the stream at t already
         events = self.tick(t)
         if cd.primitive == "ATTEND":
-            self.gestures.append(Timed(t, cd))
+            self.gestures.append(Timed(t, cd, tuple(meant)))
         self.world = self.world.apply(cd)
         events += self.tracker.observe(cd, t)
         return events + self.tracker.goals(t)

@@ -434,6 +434,8 @@ class ScriptTracker:
         planner. Call it once everything of a moment (an utterance, a frame) is observed."""
         events = []
         for (actor, name), goal in sorted(self.due.items(), key=lambda kv: kv[0]):
+            if any(goal.get(slot) == NIL for slot in ("OBJECT", "TO")):
+                continue  # a step nobody has filled yet ("bring me that" before its gesture): not a goal
             script = next((i.script for i in [self.active.get(actor), *self.finished]
                            if i is not None and any(s.name == name for s in i.script.steps)), None)
             label = f"{script.name}/{name}" if script else name
