@@ -51,27 +51,46 @@
   =>
   (assert (near ?g)))
 
-;; ------------------------------------------------------------------- OBJECT from pointing
-(defrule object-from-pointing
-  (command (object NIL))
-  (pointing-odds (commit ?k))
-  (near ?g) (gesture (id ?g) (target ?x) (role object) (weight ?w))
-  (not (and (near ?h) (gesture (id ?h) (target ~?x) (role object) (weight ?v&:(> (* ?k ?v) ?w)))))
-  (not (filled (slot object)))
-  =>
-  (assert (filled (slot object) (value ?x) (how pointing))))
+;; ------------------------------------------------------------------ slots from pointing
+;; Which role a NIL slot takes from pointing, and why the robot asks when two compete.
+(deftemplate wants (slot slot) (slot role) (slot why))
 
-(defrule object-two-candidates
-  "The likeliest thing and the next: too close to tell apart."
+(defrule object-wants-pointing
   (command (object NIL))
-  (pointing-odds (commit ?k))
-  (near ?g) (gesture (id ?g) (target ?x) (role object) (weight ?w))
-  (not (and (near ?i) (gesture (id ?i) (target ~?x) (role object) (weight ?u&:(> ?u ?w)))))
-  (near ?h) (gesture (id ?h) (target ?y&~?x) (role object) (weight ?v&:(and (<= ?v ?w) (>= (* ?k ?v) ?w))))
-  (not (and (near ?j) (gesture (id ?j) (target ~?x&~?y) (role object) (weight ?u&:(> ?u ?v)))))
-  (not (ask (slot object)))
   =>
-  (assert (ask (slot object) (why two-targets) (options ?x ?y))))
+  (assert (wants (slot object) (role object) (why two-targets))))
+
+(defrule place-wants-pointing
+  (command (primitive PTRANS) (to NIL))
+  =>
+  (assert (wants (slot to) (role place) (why two-targets))))
+
+(defrule person-wants-pointing
+  (command (primitive ATRANS|SPEAK) (to NIL))
+  =>
+  (assert (wants (slot to) (role person) (why two-people))))
+
+(defrule slot-from-pointing
+  "A thing of the role the slot needs, far likelier than every other such thing shown."
+  (wants (slot ?s) (role ?r))
+  (pointing-odds (commit ?k))
+  (near ?g) (gesture (id ?g) (target ?x) (role ?r) (weight ?w))
+  (not (and (near ?h) (gesture (id ?h) (target ~?x) (role ?r) (weight ?v&:(> (* ?k ?v) ?w)))))
+  (not (filled (slot ?s)))
+  =>
+  (assert (filled (slot ?s) (value ?x) (how pointing))))
+
+(defrule slot-two-candidates
+  "The likeliest thing and the next: too close to tell apart."
+  (wants (slot ?s) (role ?r) (why ?why))
+  (pointing-odds (commit ?k))
+  (near ?g) (gesture (id ?g) (target ?x) (role ?r) (weight ?w))
+  (not (and (near ?i) (gesture (id ?i) (target ~?x) (role ?r) (weight ?u&:(> ?u ?w)))))
+  (near ?h) (gesture (id ?h) (target ?y&~?x) (role ?r) (weight ?v&:(and (<= ?v ?w) (>= (* ?k ?v) ?w))))
+  (not (and (near ?j) (gesture (id ?j) (target ~?x&~?y) (role ?r) (weight ?u&:(> ?u ?v)))))
+  (not (ask (slot ?s)))
+  =>
+  (assert (ask (slot ?s) (why ?why) (options ?x ?y))))
 
 (defrule object-from-mention
   "No gesture names an object: 'it' is what was said last."
@@ -84,47 +103,6 @@
   (not (ask (slot object)))
   =>
   (assert (filled (slot object) (value ?x) (how mentioned))))
-
-;; ----------------------------------------------------------------------- TO from pointing
-(defrule place-from-pointing
-  (command (primitive PTRANS) (to NIL))
-  (pointing-odds (commit ?k))
-  (near ?g) (gesture (id ?g) (target ?x) (role place) (weight ?w))
-  (not (and (near ?h) (gesture (id ?h) (target ~?x) (role place) (weight ?v&:(> (* ?k ?v) ?w)))))
-  (not (filled (slot to)))
-  =>
-  (assert (filled (slot to) (value ?x) (how pointing))))
-
-(defrule place-two-candidates
-  (command (primitive PTRANS) (to NIL))
-  (pointing-odds (commit ?k))
-  (near ?g) (gesture (id ?g) (target ?x) (role place) (weight ?w))
-  (not (and (near ?i) (gesture (id ?i) (target ~?x) (role place) (weight ?u&:(> ?u ?w)))))
-  (near ?h) (gesture (id ?h) (target ?y&~?x) (role place) (weight ?v&:(and (<= ?v ?w) (>= (* ?k ?v) ?w))))
-  (not (and (near ?j) (gesture (id ?j) (target ~?x&~?y) (role place) (weight ?u&:(> ?u ?v)))))
-  (not (ask (slot to)))
-  =>
-  (assert (ask (slot to) (why two-targets) (options ?x ?y))))
-
-(defrule person-from-pointing
-  (command (primitive ATRANS|SPEAK) (to NIL))
-  (pointing-odds (commit ?k))
-  (near ?g) (gesture (id ?g) (target ?x) (role person) (weight ?w))
-  (not (and (near ?h) (gesture (id ?h) (target ~?x) (role person) (weight ?v&:(> (* ?k ?v) ?w)))))
-  (not (filled (slot to)))
-  =>
-  (assert (filled (slot to) (value ?x) (how pointing))))
-
-(defrule person-two-candidates
-  (command (primitive ATRANS|SPEAK) (to NIL))
-  (pointing-odds (commit ?k))
-  (near ?g) (gesture (id ?g) (target ?x) (role person) (weight ?w))
-  (not (and (near ?i) (gesture (id ?i) (target ~?x) (role person) (weight ?u&:(> ?u ?w)))))
-  (near ?h) (gesture (id ?h) (target ?y&~?x) (role person) (weight ?v&:(and (<= ?v ?w) (>= (* ?k ?v) ?w))))
-  (not (and (near ?j) (gesture (id ?j) (target ~?x&~?y) (role person) (weight ?u&:(> ?u ?v)))))
-  (not (ask (slot to)))
-  =>
-  (assert (ask (slot to) (why two-people) (options ?x ?y))))
 
 ;; ------------------------------------------------------------------ FROM from the world
 (defrule robot-from-where-it-stands

@@ -42,6 +42,14 @@ class Aiming:
         return MappingProxyType({n: tuple(world_box(f.pose, (p,)) for p in f.kind.parts)
                                  for n, f in self.furniture.items()})
 
+    @cached_property
+    def part_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every furniture part's box as rows (lo, hi) and the name of the item it belongs
+        to: what may hide a point from the eyes."""
+        rows = [(b.lo, b.hi, n) for n, boxes in self.part_boxes.items() for b in boxes]
+        return (np.array([r[0] for r in rows], dtype=float).reshape(-1, 3),
+                np.array([r[1] for r in rows], dtype=float).reshape(-1, 3), np.array([r[2] for r in rows]))
+
     def support_at(self, point: Point) -> str:
         """What a thing whose centre is at ``point`` rests in or on: a cabinet holding it, the
         furniture whose surface is just under it, else the room (the floor)."""

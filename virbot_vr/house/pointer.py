@@ -130,10 +130,10 @@ def seen_middle(scene: Scene, name: str, eye: np.ndarray) -> np.ndarray:
     if f.kind.aim == "top":
         level = top_under(f, (float(c[0]), float(c[1]))) or box.hi[2]
         samples = samples[samples[:, 2] >= level - 0.02]
-    lo = np.array([b.lo for n, bs in scene.part_boxes.items() if n != name for b in bs], dtype=float)
-    hi = np.array([b.hi for n, bs in scene.part_boxes.items() if n != name for b in bs], dtype=float)
-    if len(samples) and len(lo):
-        samples = samples[~segments_blocked(eye, samples, lo, hi)]
+    lo, hi, owner = scene.part_rows
+    others = owner != name
+    if len(samples) and others.any():
+        samples = samples[~segments_blocked(eye, samples, lo[others], hi[others])]
     if not len(samples):
         return c
     middle = samples.mean(axis=0)

@@ -418,8 +418,10 @@ class ScriptTracker:
         self.due.pop((actor, step.name), None)
         if "robot" not in step.flags and index + 1 < len(script.steps):
             following = script.steps[index + 1]
-            if "robot" in following.flags:
-                self.due[(actor, following.name)] = _instantiate(following.cds[0], bindings)
+            goal = _instantiate(following.cds[0], bindings)
+            # A step nobody has filled yet ("bring me that" before its gesture) is no goal.
+            if "robot" in following.flags and all(goal.get(slot) != NIL for slot in ("OBJECT", "TO")):
+                self.due[(actor, following.name)] = goal
         if inst.ended:
             events.append(Event(t, "script", None, f"{script.name} ended",
                                 {"script": script.name, "actor": actor}))
@@ -434,8 +436,6 @@ class ScriptTracker:
         planner. Call it once everything of a moment (an utterance, a frame) is observed."""
         events = []
         for (actor, name), goal in sorted(self.due.items(), key=lambda kv: kv[0]):
-            if any(goal.get(slot) == NIL for slot in ("OBJECT", "TO")):
-                continue  # a step nobody has filled yet ("bring me that" before its gesture): not a goal
             script = next((i.script for i in [self.active.get(actor), *self.finished]
                            if i is not None and any(s.name == name for s in i.script.steps)), None)
             label = f"{script.name}/{name}" if script else name
