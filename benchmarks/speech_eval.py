@@ -97,7 +97,7 @@ import numpy as np
 from virbot_vr.core.cd import CD, parse_all
 from virbot_vr.core.files import display, project_root
 from virbot_vr.house.loader import load_scene
-from virbot_vr.language.understanding import Language, Reading, Refusal, load_language, normalise
+from virbot_vr.language.understanding import Language, Reading, Refusal, Unlikely, load_language, normalise
 from virbot_vr.mind.scripts import context_for, load_scripts
 from virbot_vr.speech.audio import COLOURS, with_noise
 from virbot_vr.speech.recogniser import Recogniser, Recognition, adapted_parameters
@@ -271,7 +271,7 @@ class _Worker:
 
     language: Language
     recogniser: Recogniser
-    accept: dict[str, Callable[[Reading], str | Refusal]]
+    accept: dict[str, Callable[[Reading], str | Refusal | Unlikely]]
     """Script -> its context (:func:`context_for`, with the house's world)."""
     seed: int
     snrs: tuple[float | None, ...]
@@ -290,7 +290,7 @@ def _setup(seed: int, snrs: Sequence[float | None], voices: Sequence[Voice], nbe
     world = load_scene("kitchen").initial_world()
     recogniser = Recogniser(language, nbest=nbest, adapted=adapted)
     scripts = load_scripts(language)
-    accept: dict[str, Callable[[Reading], str | Refusal]] = {}
+    accept: dict[str, Callable[[Reading], str | Refusal | Unlikely]] = {}
     for name, script in scripts.items():
         def keep(entry, likely=script.likely):
             if entry.kind == "object":

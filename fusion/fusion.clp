@@ -12,10 +12,16 @@
 ;; The command being fused: its slots, NIL where the words left them open. `time` and `end`
 ;; are when the utterance began and ended.
 ;; `leader`: who the robot follows (the CD's INSTRUMENT (PTRANS (ACTOR x))), else NIL; a slot
-;; holding a person described, not named, is `described`.
+;; holding a person described, not named, is `described`. `this`: TRUE when the words said
+;; "this" (the thing at hand), not "that" or "it".
 (deftemplate command
   (slot id) (slot time) (slot end) (slot speaker)
-  (slot primitive) (slot actor) (slot object) (slot from) (slot to) (slot leader (default NIL)))
+  (slot primitive) (slot actor) (slot object) (slot from) (slot to) (slot leader (default NIL))
+  (slot this (default FALSE)))
+;; What the speaker holds (the world state): what "this" means in their hand.
+(deftemplate held (slot thing) (slot by))
+;; The speaker's answer to the robot's question about this command ("the cup"), with its role.
+(deftemplate answer (slot name) (slot role))
 ;; A gesture: an ATTEND percept of the speaker, one thing it may mean and that thing's role
 ;; (object, place or person: what a command does with it, the vocabulary's Role), with its
 ;; likelihood given the ray (perception's, 1 for what the ray meets; one fact per thing).
@@ -70,6 +76,26 @@
   =>
   (assert (wants (slot to) (role person) (why two-people))))
 
+(defrule slot-from-answer
+  "What the speaker named when the robot asked: said, so surer than any gesture."
+  (declare (salience 5))
+  (wants (slot ?s) (role ?r))
+  (answer (name ?x) (role ?r))
+  (not (filled (slot ?s)))
+  =>
+  (assert (filled (slot ?s) (value ?x) (how answer))))
+
+(defrule object-in-hand
+  "'Take this to the kitchen' said holding the mail: this is the mail. Not a thing brought
+  to the one who holds it."
+  (declare (salience 5))
+  (command (object NIL) (this TRUE) (speaker ?who) (to ?to&~?who) (primitive PTRANS|ATRANS|GRASP|PROPEL|ATTEND))
+  (held (thing ?x) (by ?who))
+  (not (held (thing ~?x) (by ?who)))
+  (not (filled (slot object)))
+  =>
+  (assert (filled (slot object) (value ?x) (how held))))
+
 (defrule slot-from-pointing
   "A thing of the role the slot needs, far likelier than every other such thing shown."
   (wants (slot ?s) (role ?r))
@@ -88,6 +114,7 @@
   (not (and (near ?i) (gesture (id ?i) (target ~?x) (role ?r) (weight ?u&:(> ?u ?w)))))
   (near ?h) (gesture (id ?h) (target ?y&~?x) (role ?r) (weight ?v&:(and (<= ?v ?w) (>= (* ?k ?v) ?w))))
   (not (and (near ?j) (gesture (id ?j) (target ~?x&~?y) (role ?r) (weight ?u&:(> ?u ?v)))))
+  (not (filled (slot ?s)))
   (not (ask (slot ?s)))
   =>
   (assert (ask (slot ?s) (why ?why) (options ?x ?y))))

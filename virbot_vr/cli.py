@@ -7,7 +7,7 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -419,6 +419,50 @@ def _say(args: argparse.Namespace) -> int:
     return 0 if session.ok else 1
 
 
+def _session(args: argparse.Namespace) -> int:
+    """A multi-turn session: turns from a file, standard input, or a prompt, state kept."""
+    from .app.dialogue import run_dialogue
+    from .app.house import House
+    from .house.pointer import PointingHabit
+
+    house = House(args.scene)
+    speaker = _speaker_in(house, args.speaker)
+    habit = None
+    if args.pointing == "human":
+        import numpy as np
+
+        habit = PointingHabit.human(np.random.default_rng(args.seed))
+    prompt = args.file in (None, "-") and sys.stdin.isatty()
+    where = "<stdin>" if args.file in (None, "-") else args.file
+    errors: list[VirbotError] = []
+
+    def on_error(e: VirbotError) -> bool:  # at a prompt one types the line again; a file stops (exit 2)
+        print(f"virbot: {e}", file=sys.stderr, flush=True)
+        errors.append(e)
+        return True
+
+    def lines() -> Iterator[str]:
+        if prompt:
+            print("# one turn a line: words, point THING, point-at X Y Z, hold THING, put FURNITURE, walk PLACE, "
+                  "wait [S], stop; Ctrl-D ends", file=sys.stderr)
+            while True:
+                try:
+                    yield input("> ")
+                except EOFError:
+                    return
+        elif args.file in (None, "-"):
+            yield from sys.stdin
+        else:
+            with open(args.file, encoding="utf-8") as f:
+                yield from f
+
+    result = run_dialogue(house, lines(), speaker, where, lambda e: print(e.line(), flush=True), habit,
+                          args.seed, on_error if prompt else None)
+    if result.dropped:
+        print(f"virbot: {_dropped(len(result.dropped))}", file=sys.stderr)
+    return 1 if errors or result.dropped else 0
+
+
 def _speaker_in(house: House, name: str | None) -> str:
     """Who speaks in ``house``: a person of its vocabulary or "user"; by default the user
     when the scene places one (an arena's operator), else the kitchen's mother."""
@@ -518,6 +562,17 @@ def _add_session_commands(sub: Any) -> None:
     p.add_argument("--scene", default="kitchen", metavar="NAME|PATH",
                    help="the house to act in: a name under scenes/ or a folder (an arena from import-arena)")
     p.set_defaults(func=_say)
+
+    p = sub.add_parser("session", help="a multi-turn session: words, gestures and waits, one a line, state kept")
+    p.add_argument("file", nargs="?", metavar="FILE|-", help="the turns, one a line (default: standard input, "
+                                                             "a prompt when it is a terminal); docs/formats.md")
+    p.add_argument("--speaker", help="who speaks and acts (a person of the scene with an avatar; in the "
+                                     "kitchen, the mother)")
+    p.add_argument("--pointing", choices=("ideal", "human"), default="ideal",
+                   help="how the user points: on target, or as a person does (own bias, jitter; --seed)")
+    p.add_argument("--seed", type=int, default=0, help="draws the user's noise (the same seed, the same events)")
+    p.add_argument("--scene", default="kitchen", metavar="NAME|PATH", help="the house to act in")
+    p.set_defaults(func=_session)
 
     p = sub.add_parser("ask", help="replay a trajectory silently, then answer questions about it")
     p.add_argument("--trajectory", required=True, metavar="T", help="a .jsonl file or a bundled name")

@@ -119,6 +119,36 @@ def test_a_context_can_reject_a_hypothesis(language: Language) -> None:
     assert choice.verdicts[0] == "rejected: not food"
 
 
+def test_an_unlikely_reading_is_passed_over_but_kept_when_nothing_fits_better(language: Language) -> None:
+    from virbot_vr.language.refusals import Unlikely
+
+    only_food = lambda r: "" if r.cds[0].get("OBJECT") == "milk" else Unlikely("not food")  # noqa: E731
+    choice = language.choose(["robot bring the mail", "robot bring the milk"], "mother", only_food)
+    assert choice.chosen.hypothesis == "robot bring the milk" and choice.verdicts[0] == "passed over: not food"
+    alone = language.choose(["robot bring the mail", "robot bring the"], "mother", only_food)
+    assert alone.chosen.hypothesis == "robot bring the mail"
+
+
+@pytest.mark.parametrize("said, cds", [
+    ("stop", ["(STOP (ACTOR robot))"]),
+    ("robot, stop it please", ["(STOP (ACTOR robot))"]),
+    ("never mind", ["(STOP (ACTOR robot))"]),
+    ("stop following me", ["(STOP (ACTOR robot))"]),  # the verb after it is what is called off
+    ("stop. go to the bedroom",
+     ["(STOP (ACTOR robot))", "(PTRANS (ACTOR robot) (OBJECT robot) (FROM NIL) (TO bedroom))"]),
+])
+def test_stop_alone_and_stop_doing(language: Language, said: str, cds: list[str]) -> None:
+    assert [str(cd) for cd in language.read(said, "mother").cds] == cds
+
+
+@pytest.mark.parametrize("said, name", [("the cup", "cup"), ("no, the glass please", "glass"), ("that one", None),
+                                         ("there", None), ("the kitchen", "kitchen")])
+def test_an_answer_of_one_name_or_a_deictic_word(language: Language, said: str, name: str | None) -> None:
+    fragment = language.fragment(said)
+    assert fragment is not None and fragment.name == name
+    assert language.fragment("bring me the cup") is None and language.fragment("the cup and the glass") is None
+
+
 def test_normalise_drops_punctuation_and_repeats() -> None:
     assert normalise("Robot, go go to the THE kitchen!!") == ["robot", "go", "to", "the", "kitchen"]
 

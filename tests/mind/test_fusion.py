@@ -191,3 +191,32 @@ def test_virbot_eval_fusion_prints_its_figures(capsys: pytest.CaptureFixture[str
     assert main(["eval", "fusion", "--seconds", "0.2", "--passes", "2"]) == 0
     out = capsys.readouterr().out
     assert "CDs fused/s" in out and "(FROM shelf) (TO coffee-table)" in out
+
+
+def test_an_answer_to_the_robots_question_fills_the_slot_of_its_role(fusion: Fusion, language: Language) -> None:
+    """"Which one, the cup or the glass?" "The glass.": said, so it beats the gestures; a name
+    of another role (a place for "bring me that") fills nothing, and the robot asks again."""
+    both = [point(10.5, "cup"), point(10.6, "glass")]
+    command = language.read("bring me that", "mother").cds[0]
+    answered = fusion.fuse(command, 10.0, 11.5, "mother", both, WORLD, answer="glass")
+    assert answered.cd.get("OBJECT") == "glass" and ("object", "glass", "answer") in answered.filled
+    assert fusion.fuse(command, 10.0, 11.5, "mother", both, WORLD, answer="kitchen").asked
+    put = language.read("put the mail there", "mother").cds[0]
+    assert fusion.fuse(put, 10.0, 11.5, "mother", [], WORLD, answer="sofa").cd.get("TO") == "sofa"
+
+
+def test_this_is_the_thing_in_the_speakers_hand(fusion: Fusion, language: Language) -> None:
+    holding = WorldState({**WORLD.at, "mail": "mother"}, WORLD.room_of, WORLD.agents)
+    command = language.read("take this to the kitchen", "mother").cds[0]
+    fused = fusion.fuse(command, 10.0, 11.5, "mother", [point(10.5, "cup")], holding, this=True)
+    assert fused.cd.get("OBJECT") == "mail" and ("object", "mail", "held") in fused.filled
+    # "that" is what the finger shows; and nobody brings a person what they hold already
+    assert fusion.fuse(command, 10.0, 11.5, "mother", [point(10.5, "cup")], holding).cd.get("OBJECT") == "cup"
+    bring = language.read("bring me this", "mother").cds[0]
+    assert fusion.fuse(bring, 10.0, 11.5, "mother", [point(10.5, "cup")], holding, this=True).cd.get("OBJECT") == "cup"
+
+
+def test_a_stop_takes_no_object_from_what_was_said(fusion: Fusion, language: Language) -> None:
+    said = [Timed(5.0, parse("(ATRANS (ACTOR robot) (OBJECT cup) (TO mother))"))]
+    fused = fusion.fuse(language.read("stop", "mother").cds[0], 10.0, 10.5, "mother", [], WORLD, said)
+    assert str(fused.cd) == "(STOP (ACTOR robot))" and not fused.filled

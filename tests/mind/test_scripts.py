@@ -106,13 +106,15 @@ def test_context_picks_milk_over_mail_and_mail_while_reading(language: Language)
     nbest = ["robot bring the mail", "robot bring the milk", "robot bring the ink"]
     breakfast = language.choose(nbest, "mother", context_for("making-breakfast", language))
     assert breakfast.chosen.hypothesis == "robot bring the milk"
-    assert breakfast.verdicts[0].startswith("rejected: mail is not food or kitchen-tool")
+    assert breakfast.verdicts[0].startswith("passed over: mail is not food or kitchen-tool")
     reading = language.choose(nbest, "father", context_for("reading-the-newspaper", language))
     assert reading.chosen.hypothesis == "robot bring the mail"
     assert language.choose(nbest, "mother").chosen.hypothesis == "robot bring the mail"
+    # context reranks, never vetoes: with nothing of breakfast heard, the mail said clearly is kept
     none = language.choose(["robot bring the mail", "robot bring the ink"], "mother",
                            context_for("making-breakfast", language))
-    assert none.chosen is None and "repeat" in str(none.cds[0])
+    assert none.chosen is not None and none.chosen.hypothesis == "robot bring the mail"
+    assert none.verdicts[0].startswith("kept: no hypothesis fits the context better (passed over: mail is not")
 
 
 def test_cli_understand_with_context(capsys: pytest.CaptureFixture[str]) -> None:

@@ -79,7 +79,6 @@ def _run(house: House, h: Header, where: str, records: Iterator[Record], sim: Si
          size: tuple[int, int], until: float | None, on_frame: Callable[[float], None] | None,
          keep_events: bool) -> ReplayResult:
     events: list[Event] = []
-    shots: list[Path] = []
 
     def emit(e: Event) -> None:
         if keep_events:
@@ -87,37 +86,59 @@ def _run(house: House, h: Header, where: str, records: Iterator[Record], sim: Si
         if on_event:
             on_event(e)
 
-    if sim is None:
-        sim = house.sim
-    if snapshots is not None and not sim.visual:
-        raise VirbotError(f"cannot take snapshots: {sim.why_not_visual}")
-    if sim.scene.name != h.scene:
-        raise VirbotError(f"the trajectory is for scene {h.scene!r}, the simulation holds {sim.scene.name!r}",
-                          where, 1)
-    if h.user not in sim.scene.people:
-        raise VirbotError(f"the scene has no avatar settings for {h.user!r}", where, 1)
-    sim.reset(h.rate_hz, h.user)
-    perceiver = Perceiver(sim.scene, house.language.vocabulary, sim, h.user, h.rate_hz)
-    frames, t, next_shot = 0, 0.0, 0.0
+    player = Player(house, h, where, sim, emit, on_frame, snapshots, every, camera, size)
     for rec in records:
         if until is not None and rec.t > until + 1e-9:
             break
-        t = rec.t
+        player.play(rec)
+    return ReplayResult(tuple(events), player.frames, player.t, tuple(player.shots))
+
+
+class Player:
+    """A user's records played into the simulation one at a time: the avatar driven, what it
+    did perceived and heard, events out as they happen. A recorded trajectory is played
+    through it in one go; a live session (:mod:`~virbot_vr.app.dialogue`) feeds it the records
+    the user simulator acts out turn by turn."""
+
+    def __init__(self, house: House, header: Header, where: str, sim: Sim | None, emit: Callable[[Event], None],
+                 on_frame: Callable[[float], None] | None = None, snapshots: Path | None = None,
+                 every: float = 1.0, camera: str = "kitchen", size: tuple[int, int] = (640, 480)) -> None:
+        """Resets the simulation for ``header``'s user and rate (``where`` names the source in errors)."""
+        self.sim = sim if sim is not None else house.sim
+        if snapshots is not None and not self.sim.visual:
+            raise VirbotError(f"cannot take snapshots: {self.sim.why_not_visual}")
+        if self.sim.scene.name != header.scene:
+            raise VirbotError(f"the trajectory is for scene {header.scene!r}, the simulation holds "
+                              f"{self.sim.scene.name!r}", where, 1)
+        if header.user not in self.sim.scene.people:
+            raise VirbotError(f"the scene has no avatar settings for {header.user!r}", where, 1)
+        self.sim.reset(header.rate_hz, header.user)
+        self.perceiver = Perceiver(self.sim.scene, house.language.vocabulary, self.sim, header.user, header.rate_hz)
+        self.emit = emit
+        self.on_frame = on_frame
+        self.snapshots, self.every, self.camera, self.size = snapshots, every, camera, size
+        self.shots: list[Path] = []
+        self.frames = 0
+        self.t = 0.0
+        self._next_shot = 0.0
+
+    def play(self, rec: Record) -> None:
+        """One record: words heard, or a frame of the avatar simulated and perceived."""
+        self.t = rec.t
         if isinstance(rec, SpeechRecord):
-            emit(speech_event(rec))
-            continue
-        state = sim.step(rec.t, rec.head, rec.hands, rec.grips)
-        frames += 1
-        for e in perceiver.step(state):
-            emit(e)
-        if snapshots is not None and rec.t + 1e-9 >= next_shot:
-            path = snapshots / f"{camera}-{rec.t:07.2f}.png"
-            save_png(sim.render(camera, *size), path)
-            shots.append(path)
-            next_shot += every
-        if on_frame:
-            on_frame(rec.t)
-    return ReplayResult(tuple(events), frames, t, tuple(shots))
+            self.emit(speech_event(rec))
+            return
+        state = self.sim.step(rec.t, rec.head, rec.hands, rec.grips)
+        self.frames += 1
+        for e in self.perceiver.step(state):
+            self.emit(e)
+        if self.snapshots is not None and rec.t + 1e-9 >= self._next_shot:
+            path = self.snapshots / f"{self.camera}-{rec.t:07.2f}.png"
+            save_png(self.sim.render(self.camera, *self.size), path)
+            self.shots.append(path)
+            self._next_shot += self.every
+        if self.on_frame:
+            self.on_frame(rec.t)
 
 
 def snapshot(house: House, out: Path, trajectory: str | Path | None = None, at: float | None = None,

@@ -142,6 +142,17 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
                  float(data.get("pointing_noise", 0.0)), float(data.get("gaze_noise", 0.0)), tuple(steps))
 
 
+def story_step(spec: Any, line: int | None, scene: Scene, where: str) -> Step:
+    """One step (a [[step]] table's keys), its action and arguments checked against the
+    scene; a mistake is a VirbotError naming ``where`` and ``line``."""
+    return _step(spec, line, scene, lambda msg, at: VirbotError(msg, where, at))
+
+
+def act(u: UserSim, do: str, args: Mapping[str, Any]) -> None:
+    """Act one checked step out (:func:`story_step`)."""
+    _ACTIONS[do](u, args)
+
+
 def _step(spec: Any, line: int | None, scene: Scene, fail: Callable[[str, int | None], VirbotError]) -> Step:
     """One [[step]] table, its action and arguments checked against the scene."""
     if not isinstance(spec, dict) or not _one_of(spec.get("do"), _ARGS):
@@ -160,8 +171,9 @@ def _step(spec: Any, line: int | None, scene: Scene, fail: Callable[[str, int | 
         if key in args and not _one_of(args[key], known):
             raise fail(f"{do}: unknown {key} {args[key]!r}", line)
     if "at" in args and do in ("look", "point") and not (isinstance(args["at"], str)
-                                                         and _known_target(scene, args["at"])):
-        raise fail(f"{do}: unknown target {args['at']!r}", line)
+                                                         and _known_target(scene, args["at"])) \
+            and not (do == "point" and _numbers(args["at"], 3)):
+        raise fail(f"{do}: unknown target {args['at']!r} (a name, or for point a list of 3 numbers)", line)
     key, size = {"put": ("at", 2), "point": ("offset", 3)}.get(do, ("", 0))
     if key in args and not _numbers(args[key], size):
         raise fail(f"{do}: {key} must be a list of {size} numbers", line)
@@ -412,10 +424,11 @@ class UserSim:
         self.seated = seated
         self._during(1.0, update)
 
-    def point(self, at: str, offset: Sequence[float] = (0, 0, 0), hand: str = "right", seconds: float = 1.5,
-              nbest: Sequence[Sequence[Any]] | None = None) -> None:
-        """Point with the arm out, as the user's :class:`PointingHabit` says."""
-        goal = self.aim(at) + np.asarray(offset, dtype=float)
+    def point(self, at: str | Sequence[float], offset: Sequence[float] = (0, 0, 0), hand: str = "right",
+              seconds: float = 1.5, nbest: Sequence[Sequence[Any]] | None = None) -> None:
+        """Point with the arm out, as the user's :class:`PointingHabit` says, at a thing or
+        at a point of the house."""
+        goal = (self.aim(at) if isinstance(at, str) else np.asarray(at, dtype=float)) + np.asarray(offset, dtype=float)
         self.gaze = goal
         self.turn_to(goal, 0.4)
         head = self.head()

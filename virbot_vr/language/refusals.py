@@ -19,6 +19,15 @@ class Refusal:
     say: str = ""
 
 
+@dataclass(frozen=True)
+class Unlikely:
+    """A hypothesis that makes sense but fits the context badly ("mail" while making
+    breakfast): passed over for one that fits, kept when none does. Context reranks; it never
+    vetoes what was clearly said."""
+
+    why: str
+
+
 _WORDS_AND_STOPS = re.compile(r"[\w'’-]+|[.!?;]")
 
 

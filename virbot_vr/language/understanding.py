@@ -26,7 +26,7 @@ from .clause import ClauseReader
 from .descriptions import COPULAS, describe
 from .discourse import revise, undo_slips, without_remarks
 from .lexicon import DEICTICS, PREPOSITIONS, Lexicon, Verb, load_lexicon
-from .refusals import Refusal, unknown_proper_name
+from .refusals import Refusal, Unlikely, unknown_proper_name
 from .tokens import Token
 
 
@@ -57,6 +57,21 @@ class Choice:
     readings: tuple[Reading, ...]
     verdicts: tuple[str, ...]
     cds: tuple[CD, ...]
+
+
+@dataclass(frozen=True)
+class Fragment:
+    """Words that are no sentence but answer one: a thing named ("the cup"), or shown
+    ("that one", "there": a gesture says which)."""
+
+    name: str | None
+    """The thing named; None for a deictic word alone."""
+
+
+PROXIMAL = frozenset({"this", "these", "this one", "this thing", "these ones"})
+"""The deictic words that mean the thing at hand (held), not the one shown over there."""
+_FRAGMENT_FILLERS = frozenset({"ignore", "hesitation", "correction", "goal", "transparent", "sentence"})
+"""What an answer of one name may hold besides the name ("no, the cup please", "on the table")."""
 
 
 # ----------------------------------------------------------------------------- the reader
@@ -611,6 +626,8 @@ class Language(ClauseReader):
                 if kind == "verb" and first is not None and len(part) == 2 and part[0] is first \
                         and first.value == "go" and part[1].kind == "goal" and part[1].value == "to":
                     part.pop()  # "go to find Marcia": go and find her
+                if first is not None and first.value == "stop" and kind != "ignore":
+                    continue  # "stop following me": what follows names what is called off
                 if kind == "verb" and first is not None and first is part[-1] and (
                         first.value == "go" or (first.value == "look" and (t.value in ("describe", "tell")
                                                                            or self.lexicon.verbs[t.value].asks))):
@@ -657,12 +674,33 @@ class Language(ClauseReader):
             return [(starts, part)]
         return [(starts, part[j:]), (False, part[:j])]
 
+    # -- what is no command
+    def fragment(self, hypothesis: str) -> Fragment | None:
+        """The hypothesis as an answer to "which one?": one thing named, or a deictic word
+        alone; None when it is anything else."""
+        toks = [t for t in self.tokens(normalise(hypothesis)) if t.kind not in _FRAGMENT_FILLERS]
+        if len(toks) != 1:
+            return None
+        t = toks[0]
+        if t.kind == "entity":
+            return Fragment(t.value)
+        return Fragment(None) if t.kind in ("thing_deictic", "place_deictic") else None
+
+    def proximal(self, hypothesis: str) -> bool:
+        """Whether the words point at the thing at hand: "take this to the kitchen"."""
+        return any(t.kind == "thing_deictic" and t.value in PROXIMAL for t in self.tokens(normalise(hypothesis)))
+
     # -- N-best
     def choose(self, hypotheses: Iterable[str], speaker: str = "user",
-               accept: Callable[[Reading], str | Refusal] | None = None) -> Choice:
+               accept: Callable[[Reading], str | Refusal | Unlikely] | None = None) -> Choice:
         """The first hypothesis that makes sense (and that ``accept`` finds no fault with:
-        it returns "" or the reason it rejects, e.g. a script's context)."""
-        readings, verdicts, chosen = [], [], None
+        it returns "" or the reason it rejects, e.g. the world's). One that ``accept`` finds
+        only :class:`Unlikely` (a script's context) is passed over for a later one that fits,
+        and kept when none does."""
+        readings: list[Reading] = []
+        verdicts: list[str] = []
+        chosen: Reading | None = None
+        fallback: int | None = None  # the first reading only unlikely
         for h in hypotheses:
             r = self.read(h, speaker)
             readings.append(r)
@@ -670,6 +708,10 @@ class Language(ClauseReader):
                 verdicts.append("not needed: an earlier hypothesis was kept")
                 continue
             reason = r.problem or (accept(r) if accept else "")
+            if isinstance(reason, Unlikely):
+                fallback = len(verdicts) if fallback is None else fallback
+                verdicts.append(f"passed over: {reason.why}")
+                continue
             if isinstance(reason, Refusal):
                 r = Reading(r.hypothesis, r.cds, r.problem, r.ignored, reason.say)
                 readings[-1] = r
@@ -679,6 +721,9 @@ class Language(ClauseReader):
             else:
                 verdicts.append("kept: " + ("it makes sense" if accept is None else "it fits the context"))
                 chosen = r
+        if chosen is None and fallback is not None:
+            chosen = readings[fallback]
+            verdicts[fallback] = f"kept: no hypothesis fits the context better ({verdicts[fallback]})"
         cds = chosen.cds if chosen else (self.repeat_request(speaker, readings),)
         return Choice(chosen, tuple(readings), tuple(verdicts), cds)
 

@@ -25,8 +25,10 @@ class Fused:
     cd: CD
     """The completed command, or the robot's SPEAK asking what was meant."""
     filled: tuple[tuple[str, str, str], ...]
-    """(slot, value, how): how is pointing, mentioned or world."""
+    """(slot, value, how): how is pointing, mentioned, answer, held or world."""
     asked: bool
+    slot: str = ""
+    """The slot asked about (``object``, ``to``), when the robot asks."""
 
 
 @dataclass(frozen=True)
@@ -47,7 +49,7 @@ class Timed:
         return ((to, 1.0),) if isinstance(to, str) else ()
 
 
-TEMPLATES = ("command", "gesture", "mentioned", "at", "filled", "ask", "question", "fusion-window")
+TEMPLATES = ("command", "gesture", "mentioned", "at", "held", "answer", "filled", "ask", "question", "fusion-window")
 """The deftemplates the code asserts and reads: the fusion rule files must define them."""
 
 
@@ -66,9 +68,11 @@ class Fusion:
         return self.vocabulary[name].role.value
 
     def fuse(self, command: CD, t: float, end: float, speaker: str, gestures: Sequence[Timed],
-             world: WorldState, mentioned: Sequence[Timed] = ()) -> Fused:
-        """Complete ``command`` (said from ``t`` to ``end``) from the ATTEND gestures and
-        what was mentioned before, and FROM from the world state."""
+             world: WorldState, mentioned: Sequence[Timed] = (), answer: str | None = None,
+             this: bool = False) -> Fused:
+        """Complete ``command`` (said from ``t`` to ``end``) from the ATTEND gestures, what
+        was mentioned before, what the speaker named in ``answer`` to the robot's question
+        about it, what they hold when the words said ``this``; FROM from the world state."""
         rb = self.rules
         rb.reset()  # back to the rule file's facts (window, questions) alone
         slots = {s.lower(): _atom(command.get(s)) for s in _SLOTS}
@@ -76,7 +80,11 @@ class Fusion:
         leader = _atom(instrument.get("ACTOR")) if isinstance(instrument, CD) and instrument.primitive == "PTRANS" \
             else NIL
         rb.assert_fact("command", id="c", time=t, end=end, speaker=speaker, primitive=command.primitive,
-                       leader=leader, **{"from" if k == "from" else k: v for k, v in slots.items()})
+                       leader=leader, this="TRUE" if this else "FALSE", **slots)
+        for thing in sorted(x for x, where in world.at.items() if where == speaker and x in self.vocabulary):
+            rb.assert_fact("held", thing=thing, by=speaker)
+        if answer is not None and answer in self.vocabulary:
+            rb.assert_fact("answer", name=answer, role=self.role(answer))
         for i, g in enumerate(gestures):
             if g.cd.primitive != "ATTEND":
                 continue
@@ -95,14 +103,16 @@ class Fusion:
         for thing in sorted(x for x in relevant if isinstance(x, str) and x in world.at):
             rb.assert_fact("at", thing=thing, place=world.at[thing])
         facts = rb.run_and_read(("filled", "ask"))
-        filled = tuple(sorted((f["slot"], f["value"], f["how"]) for f in facts["filled"]))
+        # only the slots the CD has: a STOP has no OBJECT for "it" to fill
+        filled = tuple(sorted((f["slot"], f["value"], f["how"]) for f in facts["filled"]
+                              if str(f["slot"]).upper() in command.slot_names()))
         asks = sorted(facts["ask"], key=lambda a: a["slot"] != "object")
         if asks:
             a = asks[0]
             text = self.questions.get((a["slot"], a["why"]), "What do you mean?")
             for i, option in enumerate(a["options"], 1):
                 text = text.replace(f"~{i}", self.vocabulary[str(option)].spoken)
-            return Fused(CD.of("SPEAK", actor="robot", object=Quote(text), to=speaker), filled, True)
+            return Fused(CD.of("SPEAK", actor="robot", object=Quote(text), to=speaker), filled, True, str(a["slot"]))
         cd = command
         for slot, value, _ in filled:
             cd = cd.with_slot(slot.upper(), value)

@@ -33,6 +33,23 @@ class _Pending:
     end: float
     speaker: str
     cds: tuple[CD, ...]
+    this: bool = False
+    """The words said "this": the thing at hand."""
+    answer: str | None = None
+    """What the speaker named in answer to the robot's question about these commands."""
+    since: float = float("-inf")
+    """Gestures before this moment do not count (those the robot already found unclear)."""
+
+
+@dataclass(frozen=True)
+class _Asked:
+    """A command the robot asked about ("Which one do you mean, the cup or the glass?"): the
+    speaker's next words or gesture may complete it."""
+
+    t: float
+    speaker: str
+    cd: CD
+    this: bool
 
 
 @dataclass
@@ -47,6 +64,8 @@ class Interface:
     mentioned: list[Timed] = field(default_factory=list)
     """The last :data:`MENTIONS` fused commands, oldest first."""
     pending: list[_Pending] = field(default_factory=list)
+    asked: _Asked | None = None
+    """The command the robot last asked about, until answered, replaced or called off."""
     now: float = 0.0
     """The latest moment the interface was given: nothing it says is dated before it (the
     stream's clock never goes back)."""
@@ -70,6 +89,8 @@ class Interface:
         events = self.tick(t)
         if cd.primitive == "ATTEND":
             self.gestures.append(Timed(t, cd, tuple(meant)))
+            if self.asked is not None and cd.get("ACTOR") == self.asked.speaker and t > self.asked.t:
+                events += self._answered(t, t, None, "pointed again")  # shown, this time clearly
         self.world = self.world.apply(cd)
         events += self.tracker.observe(cd, t)
         return events + self.tracker.goals(t)
@@ -81,6 +102,10 @@ class Interface:
         self.now = max(self.now, t)
         events = self.tick(t)
         end = t if end is None else end
+        if self.asked is not None and self.asked.speaker == speaker:
+            answer = next(((h, f) for h in nbest if (f := self.language.fragment(h)) is not None), None)
+            if answer is not None:
+                return events + self._answered(t, end, answer[1].name, f"chose {answer[0]!r}: the answer")
         context = self.tracker.accept(script or self.tracker.context(speaker), self.world, speaker)
         choice = self.language.choose(nbest, speaker, context)
         verdicts = [{"hypothesis": r.hypothesis, "verdict": v} for r, v in zip(choice.readings, choice.verdicts)]
@@ -108,8 +133,21 @@ class Interface:
             events.append(Event(t, "language", cd))
             events += self.tracker.observe(CD.of("SPEAK", actor=speaker, object=cd, to="robot"), t)
         if commands:
-            self.pending.append(_Pending(t, end, speaker, commands))
+            if self.asked is not None and self.asked.speaker == speaker:
+                self.asked = None  # a new command (or "stop"): the question is dropped
+            if any(cd.primitive == "STOP" for cd in commands):
+                self.pending = [p for p in self.pending if p.speaker != speaker]
+            self.pending.append(_Pending(t, end, speaker, commands, self.language.proximal(said)))
         return events + self.tick(t)
+
+    def _answered(self, t: float, end: float, name: str | None, how: str) -> list[Event]:
+        """The speaker answered the robot's question: a name, or a deictic word or gesture
+        that new pointing settles. The command asked about is fused again, from now."""
+        asked = self.asked
+        assert asked is not None
+        self.asked = None
+        self.pending.append(_Pending(t, end, asked.speaker, (asked.cd,), asked.this, name, asked.t))
+        return [Event(t, "language", asked.cd, how, {"speaker": asked.speaker})] + self.tick(t)
 
     def answer(self, t: float, question: CD, speaker: str = "user") -> Event:
         a = self.tracker.answer(question, self.world)
@@ -140,11 +178,15 @@ class Interface:
     def _fuse(self, p: _Pending, t: float) -> list[Event]:
         events = []
         at = max(self.now, min(t, p.end + self.window_after) if _needs_gesture(p.cds) else t)
+        gestures = [g for g in self.gestures if g.t >= p.since]
         for cd in p.cds:
-            fused = self.fusion.fuse(cd, p.t, p.end, p.speaker, self.gestures, self.world, self.mentioned)
+            fused = self.fusion.fuse(cd, p.t, p.end, p.speaker, gestures, self.world, self.mentioned, p.answer,
+                                     p.this)
             how = ", ".join(f"{slot.upper()} from {how}" for slot, _, how in fused.filled)
             if fused.asked:
-                events.append(Event(at, "fusion", fused.cd, "asks: the gestures do not settle it"))
+                events.append(Event(at, "fusion", fused.cd, "asks: the gestures do not settle it",
+                                    {"asks": fused.slot}))
+                self.asked = _Asked(at, p.speaker, cd, p.this)
                 continue
             events.append(Event(at, "fusion", fused.cd, f"({how})" if how else "",
                                 {"goal": True, "speaker": p.speaker}))

@@ -23,7 +23,7 @@ from ..core.events import Event
 from ..core.files import data_path, display, read_text
 from ..core.vocabulary import PLACE_KINDS, Kind
 from ..core.world import WorldState
-from ..language.understanding import Language, Reading, Refusal, normalise
+from ..language.understanding import Language, Reading, Refusal, Unlikely, normalise
 from .answers import Answer, answer
 
 FLAGS = frozenset({"trigger", "optional", "repeat", "robot", "ends"})
@@ -482,17 +482,17 @@ class _Context:
     them is something else misheard: people say "me", not their own name ("give the mom the
     coffee", said by the mother)."""
 
-    def __call__(self, reading: Reading) -> str | Refusal:
-        return self._out_of_script(reading) or self._not_there(reading) or self._self_named(reading)
+    def __call__(self, reading: Reading) -> str | Refusal | Unlikely:
+        return self._not_there(reading) or self._self_named(reading) or self._out_of_script(reading)
 
-    def _out_of_script(self, reading: Reading) -> str:
+    def _out_of_script(self, reading: Reading) -> Unlikely | str:
         if self.script is None or not self.script.likely:
             return ""
         for cd in reading.cds:
             thing = self._unlikely(cd, self.script.likely)
             if thing:
                 likely = " or ".join(sorted(self.script.likely))
-                return f"{thing} is not {likely}: unlikely while {self.script.title}"
+                return Unlikely(f"{thing} is not {likely}: unlikely while {self.script.title}")
         return ""
 
     def _not_there(self, reading: Reading) -> str | Refusal:

@@ -1,0 +1,106 @@
+"""Multi-turn sessions (``virbot session``): turns acted out by the user simulator in the
+SAPIEN house, read by perception and the interface, the state kept between turns."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from virbot_vr.app.dialogue import parse_turn, run_dialogue
+from virbot_vr.app.house import House
+from virbot_vr.cli import main
+from virbot_vr.core.errors import VirbotError
+from virbot_vr.core.files import data_path
+
+MORNING = data_path("scenes", "kitchen", "sessions", "morning.txt")
+
+
+def said(session, source: str) -> list[str]:
+    return [e.text for e in session.events if e.source == source]
+
+
+@pytest.mark.parametrize("line, do, args", [
+    ("point cup", "point", {"at": "cup"}),
+    ("point cup left", "point", {"at": "cup", "hand": "left"}),
+    ("point-at 1.2 0.4 0.8", "point", {"at": [1.2, 0.4, 0.8]}),
+    ("hold milk", "grab", {"object": "milk"}),
+    ("walk kitchen", "walk", {"to": "kitchen"}),
+    ("wait 5", "wait", {"for": 5.0}),
+    ("wait", "wait", {}),
+])
+def test_action_lines(house: House, line: str, do: str, args: dict) -> None:
+    turn = parse_turn(line, 3, house.scene, "s.txt")
+    assert turn is not None and (turn.do, dict(turn.args)) == (do, args)
+
+
+@pytest.mark.parametrize("line", ["look for the cup", "walk faster", "wait here", "point at the cup",
+                                  "say point cup", "stop"])
+def test_words_that_start_like_an_action_are_said(house: House, line: str) -> None:
+    turn = parse_turn(line, 1, house.scene, "s.txt")
+    assert turn is not None and turn.do == "say"
+    assert turn.text == (line[4:] if line.startswith("say ") else line)
+
+
+@pytest.mark.parametrize("line, message", [
+    ("point-at 1 2", "s.txt:7: point-at: give a point as three numbers, X Y Z in metres"),
+    ("wait 0", "s.txt:7: wait: seconds must be a number above 0 and up to 240"),
+    ("hold cup both", None),  # not a hand: words
+])
+def test_bad_action_lines_name_the_file_and_line(house: House, line: str, message: str | None) -> None:
+    if message is None:
+        turn = parse_turn(line, 7, house.scene, "s.txt")
+        assert turn is not None and turn.do == "say"
+        return
+    with pytest.raises(VirbotError) as e:
+        parse_turn(line, 7, house.scene, "s.txt")
+    assert str(e.value) == message
+
+
+def test_a_question_about_a_pointing_is_answered_by_name(house: House) -> None:
+    """The robot asks which was meant; "the cup" completes the command it asked about."""
+    session = run_dialogue(house, ["bring me that", "point cup", "the cup", "wait"], "mother")
+    fused = said(session, "fusion")
+    assert fused[-1] == "(OBJECT from answer)", fused
+    assert "Here is the cup." in said(session, "say")
+    assert session.world.holder("cup") == "mother"
+    assert session.ok
+
+
+def test_stop_calls_off_the_goal_under_way(house: House) -> None:
+    session = run_dialogue(house, ["walk dining-table", "bring me the bread", "wait 4", "stop"], "mother")
+    assert "goal given up: stopped" in said(session, "planner")
+    assert "I stopped." in said(session, "say")
+    assert session.world.holder("bread") != "mother"
+
+
+def test_this_is_what_the_speaker_holds(house: House) -> None:
+    """Said with the cup in hand, "this" is the cup, though the finger points elsewhere."""
+    session = run_dialogue(house, ["walk counter", "hold cup", "point sink", "take this to the kitchen table"],
+                           "mother")
+    fused = [e for e in session.events if e.source == "fusion"]
+    assert fused and fused[0].cd is not None and fused[0].cd.get("OBJECT") == "cup", [e.line() for e in fused]
+    assert "OBJECT from held" in fused[0].text
+
+
+def test_a_session_file_replays_byte_identically(house: House) -> None:
+    lines = MORNING.read_text().splitlines()
+    turns = [t for n, text in enumerate(lines, 1) if (t := parse_turn(text, n, house.scene, "m")) is not None]
+    assert len(turns) >= 20
+    first = run_dialogue(house, lines, "mother").lines()
+    assert first == run_dialogue(house, lines, "mother").lines()
+    assert "I stopped." in "\n".join(first) and "Here is the spoon." in "\n".join(first)
+
+
+def test_cli_session_from_a_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    turns = tmp_path / "turns.txt"
+    turns.write_text("# the robot goes and comes back\ngo to the kitchen\nwait\n")
+    assert main(["session", str(turns)]) == 0
+    out = capsys.readouterr().out
+    assert "language (PTRANS (ACTOR robot) (OBJECT robot) (FROM NIL) (TO kitchen))" in out
+    bad = tmp_path / "bad.txt"
+    bad.write_text("go to the kitchen\nopen fridge\n")
+    assert main(["session", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"virbot: {bad}:2: open: the fridge's handle is 1.73 m from the user's eyes, out of reach "
+                   "(at most 1.3 m: walk nearer first)"]

@@ -1,0 +1,205 @@
+"""A multi-turn session typed or read line by line (``virbot session``): what the user says,
+shows and does, one turn a line, in one house whose state runs on between the turns.
+
+The user is acted out by the user simulator (:mod:`~virbot_vr.house.usersim`), so a typed
+``point cup`` is an arm raised in the SAPIEN house and read by perception like a recorded
+one, with no shortcut to what was meant; words go in as a speech record. A turn's records
+are played at once (:class:`~virbot_vr.app.replay.Player`), the robot acting frame by frame
+meanwhile, and the turn lasts until the fusion window of what was said has closed: the robot
+may still be at work when the next turn begins (``stop`` can call it off; ``wait`` lets it
+finish). Input ended, the session waits for the robot's last goal, as a replay does.
+
+A line is one of:
+
+- ``point TARGET [left|right]``: point at a thing, furniture, place or person;
+- ``point-at X Y Z``: point at a point of the house (metres);
+- ``hold OBJECT [left|right]`` (or ``grab``), ``put FURNITURE``: take a thing, set it down;
+- ``walk PLACE``, ``look TARGET``, ``open DOOR``, ``close DOOR``, ``sit``, ``stand``;
+- ``wait [SECONDS]``: time passes (without seconds: until the robot is idle);
+- ``say WORDS``, or any other line: words said to the robot (a command, an answer, a question);
+- a blank line or ``# a comment``: nothing.
+
+An action word followed by what is not its arguments is words ("look for the cup" is said).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+from ..core.errors import VirbotError
+from ..core.events import Event
+from ..house.pointer import PointingHabit
+from ..house.scene import Scene
+from ..house.trajectory import MAX_UTTERANCE, Header
+from ..house.usersim import UserSim, act, story_step
+from .house import House
+from .replay import Player
+from .session import AFTER_S, RATE_HZ, Session, SessionResult
+
+_ACTION_WORDS = {"grab": "grab", "hold": "grab"}
+"""Line words that name a story action by another name."""
+_ONE_NAME = {"walk": "to", "look": "at", "point": "at", "grab": "object", "put": "on", "open": "door",
+             "close": "door"}
+"""Actions that take one name, and the story argument it fills."""
+_SETTLE_S = 0.5
+"""How long the user stands still after the last line, so the last gesture is seen out."""
+
+
+@dataclass(frozen=True)
+class Turn:
+    """One line of a session: ``do`` is ``say``, ``wait`` or a user simulator action."""
+
+    line: int
+    do: str
+    args: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    text: str = ""
+
+
+def parse_turn(text: str, line: int, scene: Scene, where: str) -> Turn | None:
+    """The turn a line says (None for a blank line or a comment); a bad action is a
+    VirbotError naming ``where`` and the line."""
+    text = text.strip()
+    if not text or text.startswith("#"):
+        return None
+    word, _, rest = text.partition(" ")
+    word, rest = word.lower(), rest.strip()
+    if len(text) > MAX_UTTERANCE:
+        raise VirbotError(f"a line of {len(text)} characters: at most {MAX_UTTERANCE}", where, line)
+    if word == "say":
+        if not rest:
+            raise VirbotError("say: nothing to say", where, line)
+        return Turn(line, "say", text=rest)
+    parts = rest.split()
+    if word == "wait" and len(parts) <= 1:
+        if not parts:
+            return Turn(line, "wait")
+        try:
+            seconds = float(parts[0])
+        except ValueError:
+            return Turn(line, "say", text=text)  # "wait here": words
+        if not 0 < seconds <= AFTER_S:
+            raise VirbotError(f"wait: seconds must be a number above 0 and up to {AFTER_S:g}", where, line)
+        return Turn(line, "wait", MappingProxyType({"for": seconds}))
+    if word == "point-at":
+        try:
+            xyz = [float(p) for p in parts]
+        except ValueError:
+            xyz = []
+        if len(xyz) != 3:
+            raise VirbotError("point-at: give a point as three numbers, X Y Z in metres", where, line)
+        return _checked(line, {"do": "point", "at": xyz}, scene, where)
+    do = _ACTION_WORDS.get(word, word)
+    if do in ("sit", "stand") and not parts:
+        return _checked(line, {"do": do}, scene, where)
+    if do in _ONE_NAME and 1 <= len(parts) <= 2 and (len(parts) == 1 or parts[1] in ("left", "right")):
+        spec: dict[str, Any] = {"do": do, _ONE_NAME[do]: parts[0]}
+        if len(parts) == 2:
+            spec["hand"] = parts[1]
+        try:
+            return _checked(line, spec, scene, where)
+        except VirbotError:
+            if not _names(scene, parts[0]):
+                return Turn(line, "say", text=text)  # "walk faster": words, not a place
+            raise
+    return Turn(line, "say", text=text)
+
+
+def _checked(line: int, spec: dict[str, Any], scene: Scene, where: str) -> Turn:
+    step = story_step(spec, line, scene, where)
+    return Turn(line, step.do, step.args)
+
+
+def _names(scene: Scene, word: str) -> bool:
+    return any(word in names for names in (scene.objects, scene.furniture, scene.places, scene.people))
+
+
+class Dialogue:
+    """A session of turns in ``house``: the user simulator acts each out, the house perceives
+    it, the interface and the robot answer. ``habit`` is how the user points (an ideal
+    pointer by default); ``seed`` draws its noise."""
+
+    def __init__(self, house: House, user: str, on_event: Callable[[Event], None] | None = None,
+                 habit: PointingHabit | None = None, seed: int = 0) -> None:
+        scene = house.scene
+        if user not in scene.people or user not in scene.start:
+            people = ", ".join(p for p in scene.people if p in scene.start) or "nobody"
+            raise VirbotError(f"{user!r} has no avatar in the {scene.name} scene to act the turns (people: {people})")
+        self.user = UserSim(scene, user, scene.start[user].at, RATE_HZ, seed, habit=habit)
+        self.player = Player(house, Header(scene.name, user, RATE_HZ, MappingProxyType({})), "<session>", None,
+                             self._heard, self._frame)
+        self.session = Session(house, user, on_event)
+        self._played = 0
+
+    def _heard(self, e: Event) -> None:
+        self.session.heard(e)
+
+    def _frame(self, t: float) -> None:
+        self.session.frame(t)
+
+    def turn(self, turn: Turn, where: str = "<session>") -> None:
+        """Act one turn out, then stand by until what was said has been fused."""
+        u = self.user
+        self._see_the_house()
+        try:
+            if turn.do == "say":
+                u.say([(turn.text, 1.0)])
+            elif turn.do == "wait" and "for" in turn.args:
+                u.wait(float(turn.args["for"]))
+            elif turn.do == "wait":
+                self._play()
+                waited = 0.0
+                while self.session.robot.busy and waited < AFTER_S:
+                    u.wait(_SETTLE_S)
+                    waited += _SETTLE_S
+                    self._play()
+            else:
+                act(u, turn.do, turn.args)
+        except VirbotError as e:
+            raise VirbotError(f"{turn.do}: {e.message}", where, turn.line) from None
+        self._play()
+        while (due := self.session.interface.waiting()) is not None and self.session.last_t < due:
+            u.wait(1.0 / RATE_HZ)
+            self._play()
+
+    def finish(self) -> SessionResult:
+        """Input has ended: the user stands still a moment, the robot finishes; the result."""
+        self.user.wait(_SETTLE_S)
+        self._play()
+        self.session.finish()
+        return self.session.result()
+
+    def _play(self) -> None:
+        records = self.user.records
+        for rec in records[self._played:]:
+            self.player.play(rec)
+        self._played = len(records)
+
+    def _see_the_house(self) -> None:
+        """The user sees where things are now (the robot may have moved them): what they
+        point at and reach for is where it lies, not where the scene first put it."""
+        sim, u = self.player.sim, self.user
+        held = {name for name, _ in u.held.values()}
+        for name in sim.scene.objects:
+            if name not in held:
+                u.objects[name] = sim.object_pose(name)
+        u.doors.update(sim.door_angles())
+
+
+def run_dialogue(house: House, lines: Iterable[str], user: str, where: str = "<session>",
+                 on_event: Callable[[Event], None] | None = None, habit: PointingHabit | None = None,
+                 seed: int = 0, on_error: Callable[[VirbotError], bool] | None = None) -> SessionResult:
+    """Every turn of ``lines``, then the end; a bad line goes to ``on_error`` (True: go on,
+    as a prompt does) or, without it, is raised."""
+    dialogue = Dialogue(house, user, on_event, habit, seed)
+    for n, text in enumerate(lines, 1):
+        try:
+            turn = parse_turn(text, n, house.scene, where)
+            if turn is not None:
+                dialogue.turn(turn, where)
+        except VirbotError as e:
+            if on_error is None or not on_error(e):
+                raise
+    return dialogue.finish()
