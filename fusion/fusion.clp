@@ -89,7 +89,7 @@
   "'Take this to the kitchen' said holding the mail: this is the mail. Not a thing brought
   to the one who holds it."
   (declare (salience 5))
-  (command (object NIL) (this TRUE) (speaker ?who) (to ?to&~?who) (primitive PTRANS|ATRANS|GRASP|PROPEL|ATTEND))
+  (command (object NIL) (this TRUE) (speaker ?who) (to ?to&~?who) (primitive PTRANS|ATRANS|GRASP|PROPEL|ATTEND|ISA))
   (held (thing ?x) (by ?who))
   (not (held (thing ~?x) (by ?who)))
   (not (filled (slot object)))
@@ -160,7 +160,7 @@
 ;; ----------------------------------------------------------------------- nothing fits
 (defrule object-unknown
   (declare (salience -30))
-  (command (object NIL) (primitive ATRANS|PTRANS|GRASP|PROPEL|ATTEND))
+  (command (object NIL) (primitive ATRANS|PTRANS|GRASP|PROPEL|ATTEND|ISA))
   (not (filled (slot object)))
   (not (ask (slot object)))
   =>

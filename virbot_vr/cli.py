@@ -424,9 +424,15 @@ def _session(args: argparse.Namespace) -> int:
     from .app.dialogue import run_dialogue
     from .app.house import House
     from .house.pointer import PointingHabit
+    from .house.trajectory import open_trajectory
 
-    house = House(args.scene)
-    speaker = _speaker_in(house, args.speaker)
+    if args.after:
+        house = House.for_trajectory(args.after)
+        with open_trajectory(args.after) as reader:
+            speaker = args.speaker or reader.header.user
+    else:
+        house = House(args.scene)
+        speaker = _speaker_in(house, args.speaker)
     habit = None
     if args.pointing == "human":
         import numpy as np
@@ -457,7 +463,7 @@ def _session(args: argparse.Namespace) -> int:
                 yield from f
 
     result = run_dialogue(house, lines(), speaker, where, lambda e: print(e.line(), flush=True), habit,
-                          args.seed, on_error if prompt else None)
+                          args.seed, on_error if prompt else None, args.after)
     if result.dropped:
         print(f"virbot: {_dropped(len(result.dropped))}", file=sys.stderr)
     return 1 if errors or result.dropped else 0
@@ -572,6 +578,8 @@ def _add_session_commands(sub: Any) -> None:
                    help="how the user points: on target, or as a person does (own bias, jitter; --seed)")
     p.add_argument("--seed", type=int, default=0, help="draws the user's noise (the same seed, the same events)")
     p.add_argument("--scene", default="kitchen", metavar="NAME|PATH", help="the house to act in")
+    p.add_argument("--after", metavar="T", help="first replay this recorded user (a .jsonl file or a bundled "
+                                               "name); the turns go on where they stood, as them")
     p.set_defaults(func=_session)
 
     p = sub.add_parser("ask", help="replay a trajectory silently, then answer questions about it")

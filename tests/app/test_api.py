@@ -91,7 +91,7 @@ def test_understand_reads_words_in_a_scripts_context_without_the_physics() -> No
 def test_a_question_in_the_initial_state_is_answered_and_nothing_moves(house: vr.House) -> None:
     (reply,) = house.ask("where is the newspaper", speaker="mother")
     # answered from the robot's beliefs: from the bedroom it has not seen the living room's shelf
-    assert reply.answered and reply.lines()[0] == "I do not know where the newspaper is  [unknown]"
+    assert reply.answered and reply.lines()[0].startswith("I have not seen the newspaper yet; it is usually on")
     (nonsense,) = house.ask("blah blah")
     assert not nonsense.answered and nonsense.lines()[0].startswith("(not a question I understand) (SPEAK")
 

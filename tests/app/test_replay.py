@@ -24,7 +24,8 @@ EXPECTED = {
         'speech "robot bring the mail" 0.61 | "robot bring the milk" 0.58 | "robot bring the ink" 0.40',
         "perception (PTRANS (ACTOR mother) (OBJECT mother) (FROM kitchen) (TO fridge))",
         "perception (MOVE (ACTOR mother) (OBJECT mother-hands) (TO fridge-handle))",
-        "perception (PROPEL (ACTOR mother) (OBJECT fridge) (FROM mother-hands))",
+        "perception (PROPEL (ACTOR mother) (OBJECT fridge) (FROM mother-hands)"
+        " (RESULT (STATE (OBJECT fridge) (VALUE open))))",
         "perception (GRASP (ACTOR mother) (OBJECT milk) (FROM fridge) (TO mother-hands))",
         "perception (PTRANS (ACTOR mother) (OBJECT mother) (FROM fridge) (TO kitchen-table))",
         "perception (PTRANS (ACTOR mother) (OBJECT milk) (FROM milk) (TO glass))",

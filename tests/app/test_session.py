@@ -47,15 +47,20 @@ def test_ask_answers_from_world_and_script(capsys: pytest.CaptureFixture[str]) -
     assert main(["ask", "--trajectory", "breakfast-mother", "Where is the newspaper?", "Who has the milk?",
                  "What is the mother doing?", "Did the mother use a glass for the milk?"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0] == "I do not know where the newspaper is  [unknown]"  # the robot never saw the living room
-    assert out[1].startswith("Nobody has the milk; it is at the kitchen-table")
+    # the robot never saw the living room: it says where newspapers are kept
+    assert out[0] == ("I have not seen the newspaper yet; it is usually on the coffee table, on the nightstand or "
+                      "on the shelf  [unknown]")
+    assert out[1].startswith("Nobody has the milk; it is on the kitchen table")
     assert "(DOING (ACTOR mother) (SCRIPT having-breakfast)" in out[2]
-    assert out[3].startswith("Yes (I saw it)") and out[3].endswith("[observed]")
+    assert out[3].startswith("Yes, I saw you pouring the milk into the glass") and out[3].endswith("[observed]")
 
 
-def test_a_question_about_it_with_nothing_said_before_asks_which(capsys: pytest.CaptureFixture[str]) -> None:
+def test_where_is_it_is_what_was_said_last(capsys: pytest.CaptureFixture[str]) -> None:
+    """"It" is the newspaper the user had put there; who has "it" is no slot fusion fills: asked."""
     main(["ask", "--trajectory", "put-that-there", "Where is it?", "Who has it?"])
-    assert capsys.readouterr().out.splitlines() == ["Which one do you mean? Please name it  [unknown]"] * 2
+    assert capsys.readouterr().out.splitlines() == [
+        "The newspaper is on the coffee table in the living room  (LOC (OBJECT newspaper) (AT coffee-table))  [world]",
+        "Which one do you mean? Please name it  [unknown]"]
 
 
 def test_same_trajectory_same_stream_byte_for_byte(house: House, breakfast) -> None:
@@ -91,7 +96,7 @@ def test_questions_in_speech_records_are_answered_in_the_stream(house: House) ->
     session = house.replay("questions-father")
     answers = [(str(e.cd) if e.cd else "", e.text, e.data["basis"]) for e in session.events if e.source == "answer"]
     assert answers == [
-        ("", "I do not know where the keys are", "unknown"),  # the robot has not seen the shelf
+        ("", "I have not seen the keys yet; they are usually on the nightstand or on the shelf", "unknown"),
         ("", "Nobody has the milk", "world"),
         ("", "I do not know what the mother is doing", "unknown")]
     chosen = [e.text for e in session.events if e.source == "language" and e.text.startswith("chose")]

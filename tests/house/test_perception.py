@@ -62,7 +62,8 @@ def test_cupboard_opens_and_closes(house: House) -> None:
     u.put("counter", at=(1.9, 7.5))
     cds = _cds(replay(house, u.trajectory()).events)
     assert cds[:3] == ["(MOVE (ACTOR mother) (OBJECT mother-hands) (TO cupboard-handle))",
-                       "(PROPEL (ACTOR mother) (OBJECT cupboard) (FROM mother-hands))",
+                       "(PROPEL (ACTOR mother) (OBJECT cupboard) (FROM mother-hands)"
+                       " (RESULT (STATE (OBJECT cupboard) (VALUE open))))",
                        "(GRASP (ACTOR mother) (OBJECT coffee) (FROM cupboard) (TO mother-hands))"]
     assert cds[-1] == "(PTRANS (ACTOR mother) (OBJECT coffee) (FROM mother-hands) (TO counter))"
     assert house.sim.arts["cupboard"].qpos[0] > 1.2

@@ -147,14 +147,18 @@ def test_nobody_to_give_to_is_said(robot: Robot) -> None:
     assert not robot.results[-1].ok and robot.body.world().holder("keys") == "robot"
 
 
+UNSEEN = "I have not seen the newspaper yet; it is usually on the coffee table, on the nightstand or on the shelf"
+"""What the robot says of the newspaper before it has seen it: where newspapers are kept."""
+
+
 def test_where_is_answered_from_the_world_model(robot: Robot) -> None:
     """From the robot's beliefs: unknown until it has seen the shelf."""
     events = run(robot, "(LOC (OBJECT newspaper) (AT ?))")
-    assert [e.text for e in events if e.source == "say"] == ["I do not know where the newspaper is."]
+    assert [e.text for e in events if e.source == "say"] == [UNSEEN + "."]
     robot.body.sim.set_robot(*robot.body.scene.places["shelf"].xy, np.pi / 2)  # at the shelf, facing it
     robot.body.world()
     events = run(robot, "(LOC (OBJECT newspaper) (AT ?))")
-    assert [e.text for e in events if e.source == "say"] == ["The newspaper is at the shelf, in the living-room."]
+    assert [e.text for e in events if e.source == "say"] == ["The newspaper is on the shelf in the living room."]
 
 
 def test_follow_the_father(robot: Robot) -> None:
@@ -227,7 +231,7 @@ def test_say_exits_0_for_a_question_answered_and_1_for_words_not_understood(caps
     from virbot_vr.cli import main
 
     assert main(["say", "where is the newspaper"]) == 0
-    assert "answer I do not know where the newspaper is" in capsys.readouterr().out  # not seen yet
+    assert "answer " + UNSEEN in capsys.readouterr().out  # not seen yet
     assert main(["say", "blah blah"]) == 1
 
 

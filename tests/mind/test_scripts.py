@@ -74,7 +74,7 @@ def test_making_breakfast_as_the_paper_tells_it(tracker: ScriptTracker, language
     # the glass was never seen, yet the script says it was used, and says it is inferred
     q = language.read("Did the mother use a glass for the milk?").cds[0]
     a = tracker.answer(q)
-    assert a.text.startswith("Yes (inferred") and a.basis == "inferred"
+    assert a.text.startswith("Yes, I think so") and a.basis == "inferred"
     assert tracker.answer(language.read("did the mother take the milk").cds[0]).basis == "observed"
     assert tracker.answer(language.read("did the father take the milk").cds[0]).text.startswith("I have no")
     doing = tracker.answer(language.read("What is the mother doing?").cds[0])
@@ -132,7 +132,7 @@ def test_world_answers_where_and_who(tracker: ScriptTracker, language: Language)
                        room_of={"coffee-table": "living-room", "fridge": "kitchen", "kitchen": "kitchen"},
                        agents=frozenset({"mother", "robot"}))
     where = tracker.answer(language.read("where is the newspaper").cds[0], world)
-    assert str(where.cd) == "(LOC (OBJECT newspaper) (AT coffee-table))" and "living-room" in where.text
+    assert str(where.cd) == "(LOC (OBJECT newspaper) (AT coffee-table))" and "living room" in where.text
     who = tracker.answer(language.read("who has the milk").cds[0], world)
     assert str(who.cd) == "(POSSESS (OBJECT mother) (VALUE milk))"
     assert tracker.answer(language.read("who is in the kitchen").cds[0], world).text == "In the kitchen: the mother"

@@ -24,19 +24,22 @@ An action word followed by what is not its arguments is words ("look for the cup
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
 from ..core.errors import VirbotError
 from ..core.events import Event
+from ..core.geometry import yaw_of
 from ..house.pointer import PointingHabit
 from ..house.scene import Scene
-from ..house.trajectory import MAX_UTTERANCE, Header
+from ..house.trajectory import MAX_UTTERANCE, Header, PoseRecord, open_trajectory
 from ..house.usersim import UserSim, act, story_step
 from .house import House
-from .replay import Player
+from .replay import Player, decoded
 from .session import AFTER_S, RATE_HZ, Session, SessionResult
 
 _ACTION_WORDS = {"grab": "grab", "hold": "grab"}
@@ -119,19 +122,39 @@ def _names(scene: Scene, word: str) -> bool:
 class Dialogue:
     """A session of turns in ``house``: the user simulator acts each out, the house perceives
     it, the interface and the robot answer. ``habit`` is how the user points (an ideal
-    pointer by default); ``seed`` draws its noise."""
+    pointer by default); ``seed`` draws its noise. ``after``: a recorded user's trajectory
+    played first (the robot acting on it, as in a replay); the turns go on from where that
+    user stood, acted by them, and ``user`` may be someone else in the house, who then
+    only speaks (the avatar is the recorded user's)."""
 
     def __init__(self, house: House, user: str, on_event: Callable[[Event], None] | None = None,
-                 habit: PointingHabit | None = None, seed: int = 0) -> None:
+                 habit: PointingHabit | None = None, seed: int = 0, after: str | Path | None = None) -> None:
         scene = house.scene
-        if user not in scene.people or user not in scene.start:
-            people = ", ".join(p for p in scene.people if p in scene.start) or "nobody"
-            raise VirbotError(f"{user!r} has no avatar in the {scene.name} scene to act the turns (people: {people})")
-        self.user = UserSim(scene, user, scene.start[user].at, RATE_HZ, seed, habit=habit)
-        self.player = Player(house, Header(scene.name, user, RATE_HZ, MappingProxyType({})), "<session>", None,
-                             self._heard, self._frame)
-        self.session = Session(house, user, on_event)
+        self.speaker = user
         self._played = 0
+        if after is None:
+            if user not in scene.people or user not in scene.start:
+                people = ", ".join(p for p in scene.people if p in scene.start) or "nobody"
+                raise VirbotError(f"{user!r} has no avatar in the {scene.name} scene to act the turns "
+                                  f"(people: {people})")
+            header = Header(scene.name, user, RATE_HZ, MappingProxyType({}))
+            self.player = Player(house, header, "<session>", None, self._heard, self._frame)
+            self.session = Session(house, user, on_event)
+            self.user = UserSim(scene, user, scene.start[user].at, RATE_HZ, seed, habit=habit)
+            return
+        with open_trajectory(after) as reader:
+            header = reader.header
+            if user != header.user and house.language.vocabulary.kind(user) != "person":
+                raise VirbotError(f"{user!r} is nobody of the {scene.name} scene")
+            self.player = Player(house, header, reader.where, None, self._heard, self._frame)
+            self.session = Session(house, header.user, on_event)
+            last: PoseRecord | None = None
+            for rec in decoded(house, iter(reader), reader.path.parent, reader.where):
+                self.player.play(rec)
+                last = rec if isinstance(rec, PoseRecord) else last
+        t = self.session.settle()  # the robot finishes what the recorded user asked
+        self.user = _standing_where(scene, header.user, last, header.rate_hz, seed, habit)
+        self.user.frame = int(round(t * header.rate_hz)) + 1
 
     def _heard(self, e: Event) -> None:
         self.session.heard(e)
@@ -144,8 +167,13 @@ class Dialogue:
         u = self.user
         self._see_the_house()
         try:
-            if turn.do == "say":
+            if turn.do == "say" and self.speaker == u.user:
                 u.say([(turn.text, 1.0)])
+            elif turn.do == "say":  # someone beside the recorded user speaks: heard, not acted
+                self._play()
+                self._heard(Event(u.t, "speech", None, f'"{turn.text}" 1.00',
+                                  {"nbest": [[turn.text, 1.0]], "speaker": self.speaker}))
+                u.wait(0.3 + 0.35 * len(turn.text.split()))
             elif turn.do == "wait" and "for" in turn.args:
                 u.wait(float(turn.args["for"]))
             elif turn.do == "wait":
@@ -188,12 +216,26 @@ class Dialogue:
         u.doors.update(sim.door_angles())
 
 
+def _standing_where(scene: Scene, user: str, last: PoseRecord | None, rate_hz: float, seed: int,
+                    habit: PointingHabit | None) -> UserSim:
+    """The user simulator taking over from a recorded user's last frame: where they stood,
+    facing as they faced, seated if their eyes were low."""
+    if last is None:
+        return UserSim(scene, user, scene.start[user].at, rate_hz, seed, habit=habit)
+    xy = (float(last.head.p[0]), float(last.head.p[1]))
+    near = min(scene.places, key=lambda n: math.dist(scene.places[n].xy, xy))
+    drop = scene.avatar.seated_drop
+    seated = float(last.head.p[2]) < scene.people[user].eye_height - drop / 2
+    return UserSim(scene, user, near, rate_hz, seed, seated=seated, yaw=yaw_of(last.head.q), xy=xy, habit=habit)
+
+
 def run_dialogue(house: House, lines: Iterable[str], user: str, where: str = "<session>",
                  on_event: Callable[[Event], None] | None = None, habit: PointingHabit | None = None,
-                 seed: int = 0, on_error: Callable[[VirbotError], bool] | None = None) -> SessionResult:
-    """Every turn of ``lines``, then the end; a bad line goes to ``on_error`` (True: go on,
-    as a prompt does) or, without it, is raised."""
-    dialogue = Dialogue(house, user, on_event, habit, seed)
+                 seed: int = 0, on_error: Callable[[VirbotError], bool] | None = None,
+                 after: str | Path | None = None) -> SessionResult:
+    """Every turn of ``lines`` (after the recorded user ``after``, if given), then the end; a
+    bad line goes to ``on_error`` (True: go on, as a prompt does) or, without it, is raised."""
+    dialogue = Dialogue(house, user, on_event, habit, seed, after)
     for n, text in enumerate(lines, 1):
         try:
             turn = parse_turn(text, n, house.scene, where)

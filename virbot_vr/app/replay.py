@@ -51,14 +51,14 @@ def replay(house: House, trajectory: str | Path | Trajectory, *, on_event: Calla
         if not base.is_absolute() and not base.is_dir():
             base = project_root() / base  # sources are written relative to the project
         where = trajectory.source or "<trajectory>"
-        return _run(house, trajectory.header, where, _heard(house, iter(trajectory.records), base, where),
+        return _run(house, trajectory.header, where, decoded(house, iter(trajectory.records), base, where),
                     sim, on_event, snapshots, every, camera, size, until, on_frame, keep_events)
     with open_trajectory(trajectory) as reader:
-        return _run(house, reader.header, reader.where, _heard(house, iter(reader), reader.path.parent, reader.where),
+        return _run(house, reader.header, reader.where, decoded(house, iter(reader), reader.path.parent, reader.where),
                     sim, on_event, snapshots, every, camera, size, until, on_frame, keep_events)
 
 
-def _heard(house: House, records: Iterator[Record], base: Path, where: str) -> Iterator[Record]:
+def decoded(house: House, records: Iterator[Record], base: Path, where: str) -> Iterator[Record]:
     """Speech records that carry only audio (``"audio": "file.wav"``, relative to the
     trajectory's folder) get the house recogniser's N-best list before anything reads them."""
     for line, rec in enumerate(records, 2):  # the header is line 1; blank lines come only at the end

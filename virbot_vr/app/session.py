@@ -127,6 +127,7 @@ class Session:
         house.planner.reset()
         self.robot = Robot(house.planner, self.body)
         self.interface = Interface.create(house.language, self.body.world(), house.fusion, house.scripts)
+        self.interface.memory.watched = frozenset({user})  # the VR system tracks the user
         self.events: list[Event] = []
         self.keep_events = keep_events
         self.on_event = on_event
@@ -152,7 +153,9 @@ class Session:
     def ask(self, question: str, speaker: str | None = None) -> Reply:
         """A question about the world as the session knows it now, answered at once; the
         events go to the stream (a command among the words waits for the next step)."""
-        events = self.interface.speech(max(self.last_t, self.heard_t), speaker or self.user, [question])
+        t = max(self.last_t, self.heard_t)
+        events = self.interface.speech(t, speaker or self.user, [question])
+        events += self.interface.finish(t)  # "where is it?": what was said before says which, now
         self.emit(events)
         return Reply(question, tuple(events))
 
@@ -164,6 +167,7 @@ class Session:
     # -- the stream
     def emit(self, events: Sequence[Event]) -> None:
         for e in events:
+            self.interface.memory.note(e)
             if self.keep_events:
                 self.events.append(e)
             if self.on_event:
@@ -302,10 +306,12 @@ def say_session(house: House, hypotheses: str | Sequence[str], speaker: str = "u
 def ask_after(house: House, trajectory: str | Path, questions: Sequence[str],
               speaker: str | None = None) -> tuple[Reply, ...]:
     """Replay ``trajectory`` silently, then put each question to the interface as it ended
-    (asked by ``speaker``, by default the trajectory's user); no robot acts on them."""
+    (asked by ``speaker``, by default the trajectory's user), answered at once; no robot
+    acts on them."""
     with open_trajectory(trajectory) as reader:
         speaker = speaker or reader.header.user
     session = run_session(house, trajectory, keep_events=False)
     assert session.replay is not None
     t = session.replay.duration
-    return tuple(Reply(q, tuple(session.interface.speech(t, speaker, [q]))) for q in questions)
+    interface = session.interface
+    return tuple(Reply(q, tuple(interface.speech(t, speaker, [q]) + interface.finish(t))) for q in questions)

@@ -230,6 +230,7 @@ class SimBody:
         self.doing: _Doing | None = None
         self.floor = floor if floor is not None else FloorMap(sim.scene)
         self.view = View.of(sim.scene)
+        self._cabinets = frozenset(n for n, f in sim.scene.furniture.items() if f.kind.door is not None)
         self.beliefs = Beliefs()
         """What the robot believes; :meth:`world` brings it up to date."""
         self.leading: str | None = None
@@ -238,6 +239,12 @@ class SimBody:
         """The movable furniture item the robot holds and pushes, and its pose in the base's frame."""
 
     # -- what the simulation shows
+    def truth(self) -> dict[str, str]:
+        """Where everything really is: each object's furniture or holder, the robot's and
+        each person's place node. What a scorer reads; the robot reads its beliefs."""
+        at, _ = self._truth()
+        return {**at, "robot": self.place, **self.people}
+
     def _truth(self) -> tuple[dict[str, str], frozenset[str]]:
         """Where everything really is in the simulation, and which doors are open."""
         sim, scene = self.sim, self.scene
@@ -260,13 +267,14 @@ class SimBody:
         itself; what the VR system saw the user do), brought up to date with what the camera
         sees now. It starts knowing only what it sees from where it stands."""
         self.beliefs = self._glance(self.beliefs)
-        return self.beliefs.world(self.scene.room_of, {"robot": self.place, **self.people}, self.scene.objects)
+        return self.beliefs.world(self.scene.room_of, {"robot": self.place, **self.people}, self.scene.objects,
+                                  self._cabinets)
 
     def _glance(self, b: Beliefs) -> Beliefs:
         """``b`` with what the robot sees now and what it did since."""
         sim, t = self.sim, self.sim.t
         truth, opened = self._truth()
-        cabinets = {n for n, f in self.scene.furniture.items() if f.kind.door is not None}
+        cabinets = self._cabinets
         for name, place in truth.items():
             if place == "robot" or (name in sim.given and place == sim.given[name]):
                 b = b.saw(name, place, t, How.DONE)

@@ -19,7 +19,7 @@ from .world import Appearance, WorldState
 
 
 class How(StrEnum):
-    """How a belief came about."""
+    """How the robot knows something: a belief, or an act it remembers."""
 
     SEEN = "seen"
     """In the line of sight of the robot's camera."""
@@ -27,6 +27,8 @@ class How(StrEnum):
     """The robot's own act: held, put down or handed over."""
     PERCEIVED = "perceived"
     """The VR system saw the user take, move or use it."""
+    TOLD = "told"
+    """Someone said it to the robot (a command, a question, a statement)."""
 
 
 @dataclass(frozen=True)
@@ -73,13 +75,17 @@ class Beliefs:
         s = self.at.get(thing)
         return s.place if s else None
 
-    def world(self, room_of: Mapping[str, str], agents: Mapping[str, str], things: Iterable[str]) -> WorldState:
+    def world(self, room_of: Mapping[str, str], agents: Mapping[str, str], things: Iterable[str],
+              doors: frozenset[str] = frozenset()) -> WorldState:
         """As a :class:`WorldState` for the planner and the interface: the believed places,
         ``agents`` (name -> where they stand) as given, and each of ``things`` (what the
-        house holds) believed nowhere listed as unseen, so a command may still name it."""
+        house holds) believed nowhere listed as unseen, so a command may still name it;
+        ``doors``, the furniture that has one."""
         at = {k: v.place for k, v in self.at.items()}
         at.update(agents)
         opened = frozenset(k for k, v in self.doors.items() if v.place == "open")
+        shut = frozenset(k for k, v in self.doors.items() if v.place == "closed")
         return WorldState(at=MappingProxyType(at), room_of=room_of, agents=frozenset(agents), open=opened,
+                          shut=shut, doors=doors,
                           unseen=frozenset(t for t in things if t not in at),
                           looks=MappingProxyType({p: a for p, (a, _) in sorted(self.people.items())}))

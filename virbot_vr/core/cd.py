@@ -43,6 +43,8 @@ PRIMITIVES: dict[str, tuple[str, ...]] = {
     "DOING": ("ACTOR", "SCRIPT", "STEP"),
     # A thing's physical state: a cabinet's door open or closed (the RESULT of a PROPEL).
     "STATE": ("OBJECT", "VALUE"),
+    # What a thing is: "what is that?" asks (ISA (OBJECT NIL) (VALUE ?)), the gesture says which.
+    "ISA": ("OBJECT", "VALUE"),
     # Not an act but a word about the robot's own goals: "stop" cancels the one under way.
     "STOP": ("ACTOR",),
     # Descriptions, fillers only (docs/gpsr.md): a person picked out by what they look like
@@ -51,7 +53,7 @@ PRIMITIVES: dict[str, tuple[str, ...]] = {
     "PERSON": ("NAME", "GESTURE", "POSE", "COLOUR", "GARMENT", "AT"),
     "ANSWER": ("QUESTION", "OF"),
 }
-STATES = frozenset({"POSSESS", "LOC", "DOING", "STATE"})
+STATES = frozenset({"POSSESS", "LOC", "DOING", "STATE", "ISA"})
 DESCRIPTIONS = frozenset({"PERSON", "ANSWER"})
 _EXTRAS = frozenset({"INSTRUMENT", "MODE", "RESULT"})
 

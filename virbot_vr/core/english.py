@@ -12,6 +12,8 @@ from collections.abc import Callable, Collection, Sequence
 from enum import StrEnum
 from typing import TYPE_CHECKING
 
+from .cd import CD
+
 if TYPE_CHECKING:
     from .world import WorldState
 
@@ -58,15 +60,97 @@ def be(name: str) -> str:
     return "are" if is_plural(name) else "is"
 
 
-def where_is(thing: str, world: WorldState) -> str:
+def _plain(name: str) -> str:
+    return f"the {name.replace('-', ' ')}"
+
+
+def at_place(place: str, world: WorldState, spoken: Callable[[str], str] = _plain) -> str:
+    """Where a thing is, with the preposition its place takes: "in the fridge" (a cabinet),
+    "in the kitchen" (a room), "on the counter" (any other furniture)."""
+    inside = place in world.doors or is_room(place, world)
+    return f"{'in' if inside else 'on'} {spoken(place)}"
+
+
+def is_room(place: str, world: WorldState) -> bool:
+    """Whether a place is a room (rooms are in themselves; what furniture stands in is a room)."""
+    return world.room_of.get(place) == place or place in set(world.room_of.values())
+
+
+def whose(holder: str, listener: str | None, spoken: Callable[[str], str] = _plain) -> str:
+    """A holder as the robot names them to ``listener``: "you", "I", "the mother"."""
+    return "you" if holder == listener else "I" if holder == "robot" else spoken(holder)
+
+
+def where_is(thing: str, world: WorldState, spoken: Callable[[str], str] = _plain,
+             listener: str | None = None, kept: Sequence[str] = ()) -> str:
     """The answer to "where is X" from a world model, without a full stop: a question's
-    answer and the planner's rules (which add one, as to all they say) both say this."""
+    answer and the planner's rules (which add one, as to all they say) both say this.
+    ``spoken`` names things as the robot says them; ``listener`` is "you"; ``kept``, where
+    the thing is kept (said of one the robot has not seen yet)."""
     place = world.where(thing)
+    if place is None and thing in world.unseen and kept:
+        where = _or([at_place(k, world, spoken) for k in kept[:3]])
+        return f"I have not seen {spoken(thing)} yet; {'they are' if is_plural(thing) else 'it is'} usually {where}"
     if place is None:
-        return f"I do not know where the {thing} {be(thing)}"
+        return f"I do not know where {spoken(thing)} {be(thing)}"
     room, held = world.room(thing), world.holder(thing)
-    text = f"The {held} has the {thing}" if held else f"The {thing} {be(thing)} at the {place}"
-    return text + (f", in the {room}" if room and room != place else "")
+    if held:
+        who = whose(held, listener, spoken)
+        return f"{who[0].upper()}{who[1:]} {'has' if who not in ('you', 'I') else 'have'} {spoken(thing)}"
+    text = f"{spoken(thing)[0].upper()}{spoken(thing)[1:]} {be(thing)} {at_place(place, world, spoken)}"
+    return text + (f" {at_place(room, world, spoken)}" if room and room != place else "")
+
+
+def ago(seconds: float) -> str:
+    """How long ago, said: "just now", "12 seconds ago", "3 minutes ago"."""
+    if seconds < 2.0:
+        return "just now"
+    if seconds < 90.0:
+        return f"{round(seconds)} seconds ago"
+    return f"{round(seconds / 60.0)} minutes ago"
+
+
+def act_said(cd: CD, world: WorldState, spoken: Callable[[str], str] = _plain, listener: str | None = None,
+             gerund: bool = True) -> str | None:
+    """An act as words, without its actor: "going to the dining table", "taking the milk",
+    "pouring the milk into the glass", "bringing the cup to you" (gerund), or "went to the
+    dining table" (past); None for an act the robot has no words for."""
+    prim, obj, to = cd.primitive, cd.get("OBJECT"), cd.get("TO")
+    actor = cd.get("ACTOR")
+
+    def name(x: object) -> str:
+        return whose(str(x), listener, spoken) if str(x) in world.agents else spoken(str(x))
+
+    def verb(ing: str, past: str) -> str:
+        return ing if gerund else past
+
+    def known(x: object) -> bool:  # a name said, not a hand
+        return isinstance(x, str) and x not in ("NIL", "?") and not x.endswith(("-hands", "-hand"))
+
+    if prim == "PTRANS" and obj == actor and known(to):
+        return f"{verb('going', 'went')} to {name(to)}"
+    if prim == "PTRANS" and known(obj) and known(to):
+        if str(to) in world.agents:
+            return f"{verb('taking', 'took')} {name(obj)} to {name(to)}"
+        if str(to) not in world.room_of:  # into a container object: poured
+            return f"{verb('pouring', 'poured')} {name(obj)} into {name(to)}"
+        return f"{verb('putting', 'put')} {name(obj)} {at_place(str(to), world, spoken)}"
+    if prim == "ATRANS" and known(obj) and known(to):
+        return f"{verb('bringing', 'brought')} {name(obj)} to {name(to)}"
+    if prim == "GRASP" and known(obj):
+        return f"{verb('taking', 'took')} {name(obj)}"
+    if prim == "PROPEL" and known(obj):
+        result = cd.get("RESULT")
+        closed = isinstance(result, CD) and result.get("VALUE") == "closed"
+        return f"{verb('closing', 'closed') if closed else verb('opening', 'opened')} {name(obj)}"
+    if prim == "ATTEND" and known(to):
+        by_hand = cd.get("OBJECT") == "hand"
+        return f"{verb('pointing', 'pointed') if by_hand else verb('looking', 'looked')} at {name(to)}"
+    if prim == "MOVE" and known(to):
+        return f"{verb('reaching', 'reached')} for {name(to)}"
+    if prim == "STOP":
+        return verb("stopping", "stopped")
+    return None
 
 
 def places_said(places: Sequence[str], world: WorldState, cabinets: Collection[str],
@@ -93,9 +177,13 @@ def places_said(places: Sequence[str], world: WorldState, cabinets: Collection[s
     return _and(said)
 
 
-def _and(words: Sequence[str]) -> str:
+def _and(words: Sequence[str], conjunction: str = "and") -> str:
     """a, b and c."""
-    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + f" {conjunction} " + words[-1]
+
+
+def _or(words: Sequence[str]) -> str:
+    return _and(words, "or")
 
 
 def sentence(text: str) -> str:

@@ -130,6 +130,16 @@ class Vocabulary:
     def of_kind(self, kind: str) -> tuple[Entry, ...]:
         return tuple(e for e in self.entries.values() if e.kind == kind)
 
+    def kept_in(self, name: str) -> tuple[str, ...]:
+        """Where a thing is kept: the furniture whose ``stores-C`` categories name one of the
+        thing's, those naming more of them first (the fridge keeps drinks and ingredients)."""
+        entry = self.entries.get(name)
+        if entry is None:
+            return ()
+        wanted = {f"stores-{c}" for c in entry.categories}
+        score = {n: len(wanted & e.categories) for n, e in self.entries.items() if e.kind == Kind.FURNITURE}
+        return tuple(n for n in sorted(score, key=lambda n: -score[n]) if score[n])
+
     def in_category(self, name: str, category: str) -> bool:
         entry = self.entries.get(name)
         return entry is not None and (category in entry.categories or entry.kind == category)

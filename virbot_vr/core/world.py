@@ -56,6 +56,10 @@ class WorldState:
     """People and the robot: what they are 'at' is where they stand; things 'at' them are held."""
     open: frozenset[str] = frozenset()
     """Furniture whose door is open."""
+    shut: frozenset[str] = frozenset()
+    """Furniture whose door is believed shut (neither here nor in ``open``: not known)."""
+    doors: frozenset[str] = frozenset()
+    """Furniture that has a door at all (a cabinet: things are in it, not on it)."""
     unseen: frozenset[str] = frozenset()
     """Things of the house the model has nowhere: the robot has not seen them yet (it knows
     the household owns them, not where they are; it searches for them)."""
@@ -105,8 +109,8 @@ class WorldState:
         if cd.primitive == "PROPEL" and obj in self.room_of:
             result = cd.get("RESULT")
             if isinstance(result, CD) and result.get("VALUE") == "closed":
-                return replace(self, open=self.open - {obj})
-            return replace(self, open=self.open | {obj})
+                return replace(self, open=self.open - {obj}, shut=self.shut | {obj})
+            return replace(self, open=self.open | {obj}, shut=self.shut - {obj})
         return self
 
     def facts(self) -> list[CD]:

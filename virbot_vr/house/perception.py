@@ -219,8 +219,9 @@ class Perceiver:
         if door and not st.propelled and abs(s.doors[door] - st.door_start) >= self.p.door_moved:
             st.propelled = True
             opening = s.doors[door] > st.door_start
-            out.append(self._cd(s.t, CD.of("PROPEL", actor=self.user, object=door, from_=self.hands_atom),
-                                door="opens" if opening else "closes"))
+            state = CD.of("STATE", object=door, value="open" if opening else "closed")
+            out.append(self._cd(s.t, CD.of("PROPEL", actor=self.user, object=door, from_=self.hands_atom,
+                                           result=state), door="opens" if opening else "closes"))
 
     def _pour(self, held: str, st: _Hand, s: SimState, out: list[Event]) -> None:
         pose = self.sim.object_pose(held)

@@ -196,8 +196,9 @@ class Scene(Aiming):
         places, every door shut (what the robot knows before it has looked)."""
         at = {name: p.support for name, p in self.objects.items() if p.support}
         at.update({agent: s.at for agent, s in self.start.items()})
+        doors = frozenset(n for n, f in self.furniture.items() if f.kind.door is not None)
         return WorldState(at=MappingProxyType(at), room_of=self.room_of,
-                          agents=frozenset(self.start))
+                          agents=frozenset(self.start), shut=doors, doors=doors)
 
     def entity_owner(self, entity: str) -> str:
         """The thing an entity of the simulation belongs to: ``fridge/door`` is the fridge."""

@@ -68,6 +68,35 @@ class Fragment:
     """The thing named; None for a deictic word alone."""
 
 
+_CALLS = frozenset({"robot", "hey", "please", "so", "and", "tell", "me", "say", "can", "you", "could"})
+"""Words before a question that only address the robot ("robot, tell me: is the fridge open?")."""
+_ASKING = frozenset({"is", "are", "what", "what's", "whats", "where", "where's", "does", "do", "did"})
+_HAVE = frozenset({"have", "has", "hold", "holds", "got"})
+_WH = frozenset({"where", "what", "who", "which", "whether", "if"})
+_INTRO = frozenset({"robot", "hey", "please", "so", "and", "tell", "me", "us", "say", "can", "could", "would", "you",
+                    "do", "know", "let", "i", "wonder", "want", "to", "like", "need", "you'd", "mind", "telling"})
+_COPULAS = frozenset({"is", "are", "am"})
+
+
+def _asked_outright(words: list[str]) -> list[str]:
+    """An embedded question asked outright: "could you tell me where the letters are" is
+    "where are the letters", "do you know what the mother is doing" is "what is the mother
+    doing"; a question already outright stays (fillers that only address the robot dropped)."""
+    i = next((k for k, w in enumerate(words) if w in _WH), None)
+    if i is None or not all(w in _INTRO for w in words[:i]):
+        while words and words[0] in _CALLS:
+            words = words[1:]
+        return words
+    rest = words[i:]
+    if rest[0] in ("whether", "if"):
+        rest = rest[1:]  # "tell me whether the fridge is open": "the fridge is open"
+        j = next((k for k, w in enumerate(rest) if w in _COPULAS), None)
+        return [rest[j], *rest[:j], *rest[j + 1:]] if j else rest
+    j = next((k for k, w in enumerate(rest) if w in _COPULAS), None)
+    if j is not None and j > 1:  # "where the letters are": the copula goes after the wh-word
+        return [rest[0], rest[j], *rest[1:j], *rest[j + 1:]]
+    return rest
+_DOOR_STATES = {"open": "open", "opened": "open", "closed": "closed", "shut": "closed"}
 PROXIMAL = frozenset({"this", "these", "this one", "this thing", "these ones"})
 """The deictic words that mean the thing at hand (held), not the one shown over there."""
 _FRAGMENT_FILLERS = frozenset({"ignore", "hesitation", "correction", "goal", "transparent", "sentence"})
@@ -324,6 +353,12 @@ class Language(ClauseReader):
     def read(self, hypothesis: str, speaker: str = "user") -> Reading:
         """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
         ws = normalise(hypothesis)
+        asked = self._state_question(ws, speaker)
+        if asked is not None:
+            return Reading(hypothesis, (asked,))
+        outright = _asked_outright(ws)
+        if outright[:1] in (["where"], ["who"]) or outright[-1:] == ["doing"]:
+            ws = outright  # "could you tell me where the letters are": "where are the letters"
         toks = self._meant(ws)
         kinds = {t.kind for t in toks}
         if "unknown" in kinds and (respelt := self._respelt(ws, toks)) is not None:
@@ -674,6 +709,57 @@ class Language(ClauseReader):
             return [(starts, part)]
         return [(starts, part[j:]), (False, part[:j])]
 
+    # -- questions about how things are
+    def _state_question(self, ws: list[str], speaker: str) -> CD | None:
+        """Questions of a shape no verb frame reads: "is the fridge open?" (a door's state),
+        "what is on the table?" (what a place holds), "what is that?" (a thing shown), "where
+        are you?" (the robot)."""
+        words = _asked_outright([w for w in ws if w != SENTENCE])
+        if len(words) < 2 or words[0] not in _ASKING:
+            return None
+        if words[0] in ("does", "do", "did") and len(words) >= 3:  # "does the father have the keys?"
+            toks = [t for t in self.tokens(words[1:]) if t.kind not in ("ignore", "sentence")]
+            if len(toks) == 3 and toks[1].kind in ("verb", "yes_no") and _HAVE.intersection(words) \
+                    and toks[2].kind == "entity":
+                owner = self._asker(toks[0], speaker)
+                if owner is not None:
+                    return CD.of("POSSESS", object=owner, value=toks[2].value, mode="?")
+            return None
+        if words[0] in ("what", "what's", "whats") and words[-1] in ("holding", "carrying", "having") \
+                or words[-2:] == ["up", "to"]:
+            toks = [t for t in self.tokens(words[1:-2 if words[-1] == "to" else -1]) if t.kind not in ("ignore",)]
+            who = self._asker(toks[0], speaker) if len(toks) == 1 else None
+            if who is not None:
+                return CD.of("DOING" if words[-1] == "to" else "POSSESS", **(
+                    {"actor": who, "script": "?", "step": "?"} if words[-1] == "to" else {"object": who, "value": "?"}))
+            return None
+        toks = [t for t in self.tokens(words[1:]) if t.kind not in ("ignore", "sentence")]
+        kinds = [t.kind for t in toks]
+        if words[0] in ("is", "are") and words[-1] in _DOOR_STATES and kinds[:1] == ["entity"] and len(toks) == 2:
+            return CD.of("STATE", object=toks[0].value, value=_DOOR_STATES[words[-1]], mode="?")
+        if words[0] in ("is", "are") and len(kinds) == 3 and kinds[0] == kinds[2] == "entity" \
+                and kinds[1] in ("goal", "transparent") and self.vocabulary.kind(toks[2].value) in PLACE_KINDS:
+            return CD.of("LOC", object=toks[0].value, at=toks[2].value, mode="?")  # "is the milk in the fridge?"
+        if words[0] in ("what", "what's", "whats") and len(toks) == 2 and toks[0].kind in ("goal", "transparent") \
+                and toks[0].value in ("on", "in", "inside", "at") and toks[1].kind == "entity" \
+                and self.vocabulary.kind(toks[1].value) in PLACE_KINDS:
+            return CD.of("LOC", object="?", at=toks[1].value)
+        if words[0] in ("what", "what's", "whats") and kinds == ["thing_deictic"]:
+            return CD.of("ISA", object=NIL, value="?")
+        if words[0] in ("where", "where's") and (kinds == ["robot"] or words[1:] in (["is", "the", "robot"],)):
+            return CD.of("LOC", object="robot", at="?")
+        return None
+
+    def _asker(self, t: Token, speaker: str) -> str | None:
+        """A person or the robot a question is about ("you", "I", "the father"); None for anything else."""
+        if t.kind == "robot":
+            return "robot"
+        if t.kind == "speaker":
+            return speaker
+        if t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.PERSON:
+            return t.value
+        return None
+
     # -- what is no command
     def fragment(self, hypothesis: str) -> Fragment | None:
         """The hypothesis as an answer to "which one?": one thing named, or a deictic word
@@ -685,6 +771,10 @@ class Language(ClauseReader):
         if t.kind == "entity":
             return Fragment(t.value)
         return Fragment(None) if t.kind in ("thing_deictic", "place_deictic") else None
+
+    def names(self, text: str) -> set[str]:
+        """The things, places and people words name ("for the bread" -> {bread})."""
+        return {t.value for t in self.tokens(normalise(text)) if t.kind == "entity"}
 
     def proximal(self, hypothesis: str) -> bool:
         """Whether the words point at the thing at hand: "take this to the kitchen"."""

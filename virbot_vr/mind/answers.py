@@ -1,15 +1,21 @@
-"""Answers to questions, from the scripts (what people do, what must have happened) and the
-world state (where things are, who holds them): what the robot says, the CD it rests on, and
-on what (observed, inferred, world, script or unknown)."""
+"""Answers to questions: from the episodic memory (what the robot saw and did, and when),
+the scripts (what people are doing, what must have happened) and the world state (where
+things are, who holds them, which doors are open). What the robot says, the CD it rests on,
+and on what (observed, did, inferred, world, script or unknown). Script wording never
+reaches a reply: a script is named by its title.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from ..core.cd import CD, NIL, match
-from ..core.english import where_is
+from ..core.beliefs import How
+from ..core.cd import CD, NIL, Quote, match
+from ..core.english import act_said, ago, at_place, be, is_room, where_is, whose
 from ..core.world import WorldState
+from .memory import Episode, Memory, question_pattern
 
 if TYPE_CHECKING:
     from .scripts import ScriptTracker
@@ -20,62 +26,235 @@ class Answer:
     cd: CD | None
     text: str
     basis: str
-    """observed, inferred, world, script or unknown: what the answer rests on."""
+    """observed, did, told, inferred, world, script or unknown: what the answer rests on."""
 
 
-def answer(question: CD, tracker: ScriptTracker, world: WorldState | None) -> Answer:
-    """Answer a question CD from the scripts (what people do, what must have happened) and
-    the world state (where things are, who holds them)."""
-    q = question
+@dataclass(frozen=True)
+class Asked:
+    """Who asks, and what the robot knows to answer them."""
+
+    tracker: ScriptTracker
+    world: WorldState | None = None
+    memory: Memory | None = None
+    listener: str | None = None
+    """Who asked: they are "you"."""
+    now: float = 0.0
+
+    def spoken(self, name: str) -> str:
+        vocabulary = self.tracker.language.vocabulary
+        return vocabulary[name].spoken if vocabulary.kind(name) is not None else f"the {name.replace('-', ' ')}"
+
+    def kept(self, name: str) -> tuple[str, ...]:
+        return self.tracker.language.vocabulary.kept_in(name)
+
+    def who(self, name: str) -> str:
+        """A person or the robot as a sentence's subject: "You", "I", "The mother"."""
+        w = whose(name, self.listener, self.spoken)
+        return w[0].upper() + w[1:]
+
+
+def answer(question: CD, tracker: ScriptTracker, world: WorldState | None, memory: Memory | None = None,
+           listener: str | None = None, now: float = 0.0) -> Answer:
+    """Answer a question CD, asked by ``listener`` at ``now``."""
+    return _answer(question, Asked(tracker, world, memory, listener, now))
+
+
+def _answer(q: CD, a: Asked) -> Answer:
     if q.get("MODE") != "?" and any(v == NIL for _, v in q.slots):  # "where is it?" with nothing said before
         return Answer(None, "Which one do you mean? Please name it", "unknown")
+    world = a.world
     if q.primitive == "DOING":
-        who = q.get("ACTOR")
-        inst = tracker.active.get(who) if isinstance(who, str) else None
-        if inst is None:
-            return Answer(None, f"I do not know what the {who} is doing", "unknown")
-        step = inst.last or NIL
-        text = f"The {who} is {inst.script.title}: " + (
-            inst.script.step(step).text if inst.last else "it has just begun")
-        if inst.ended:
-            text = f"The {who} has finished {inst.script.title}"
-        return Answer(CD.of("DOING", actor=who, script=inst.script.name, step=step), text, "script")
+        return _doing(q, a)
+    if q.primitive == "ISA":
+        shown = str(q.get("OBJECT"))
+        return Answer(CD.of("ISA", object=shown, value=shown), f"It is {a.spoken(shown)}", "observed")
     if world is not None and q.primitive == "LOC" and q.get("AT") == "?":
         thing = q.get("OBJECT")
-        place = world.where(thing) if isinstance(thing, str) else None
-        if not isinstance(thing, str) or place is None:
-            return Answer(None, where_is(str(thing), world), "unknown")
-        return Answer(CD.of("LOC", object=thing, at=place), where_is(thing, world), "world")
+        if isinstance(thing, str) and thing in world.agents and world.where(thing):
+            place = str(world.where(thing))
+            verb = "am" if thing == "robot" else "are" if thing == a.listener else "is"
+            return Answer(CD.of("LOC", object=thing, at=place), f"{a.who(thing)} {verb} {_stands(place, world, a)}",
+                          "world")
+        if isinstance(thing, str) and thing in world.room_of and world.room_of[thing] != thing:  # furniture
+            room = world.room_of[thing]
+            return Answer(CD.of("LOC", object=thing, at=room),
+                          f"{a.spoken(thing)[0].upper()}{a.spoken(thing)[1:]} {be(thing)} in {a.spoken(room)}", "world")
+        found = world.where(thing) if isinstance(thing, str) else None
+        said = where_is(str(thing), world, a.spoken, a.listener, a.kept(str(thing)))
+        return Answer(CD.of("LOC", object=thing, at=found) if found else None, said, "world" if found else "unknown")
     if world is not None and q.primitive == "LOC" and q.get("OBJECT") == "?":
-        at = q.get("AT")
-        people = world.who_at(at) if isinstance(at, str) else ()
-        text = f"In the {at}: " + (", ".join(f"the {w}" for w in people) if people else "nobody")
-        # A CD holds one filler per slot: with several people there, it names the first (the text all).
-        return Answer(CD.of("LOC", object=people[0], at=at) if people else None, text, "world")
+        return _what_at(str(q.get("AT")), world, a)
+    if world is not None and q.primitive == "POSSESS" and q.get("VALUE") == "?":  # "what are you holding?"
+        holding = str(q.get("OBJECT"))
+        things = world.held_by(holding)
+        verb = "am" if holding == "robot" else "are" if holding == a.listener else "is"
+        return Answer(CD.of("POSSESS", object=holding, value=things[0]) if things else None,
+                      f"{a.who(holding)} {verb} " + (f"holding {_and([a.spoken(x) for x in things])}" if things
+                                                    else "holding nothing"), "world")
+    if world is not None and q.primitive == "POSSESS" and q.get("MODE") == "?":  # "does the father have the keys?"
+        who, thing = str(q.get("OBJECT")), str(q.get("VALUE"))
+        holder = world.holder(thing)
+        said = where_is(thing, world, a.spoken, a.listener, a.kept(thing))
+        return Answer(CD.of("POSSESS", object=holder, value=thing) if holder else None,
+                      f"{'Yes' if holder == who else 'No'}: {said[0].lower() if not said.startswith('I ') else 'I'}"
+                      f"{said[1:]}", "world")
     if world is not None and q.primitive == "POSSESS" and q.get("OBJECT") == "?":
-        thing = q.get("VALUE")
-        held = world.holder(thing) if isinstance(thing, str) else None
+        value = q.get("VALUE")
+        thing = value if isinstance(value, str) else str(value)
+        held = world.holder(thing)
         if held:
-            return Answer(CD.of("POSSESS", object=held, value=thing), f"The {held} has the {thing}", "world")
-        place = world.where(thing) if isinstance(thing, str) else None
-        text = f"Nobody has the {thing}" + (f"; it is at the {place}" if place else "")
+            verb = "have" if held in ("robot", a.listener) else "has"
+            return Answer(CD.of("POSSESS", object=held, value=thing), f"{a.who(held)} {verb} {a.spoken(thing)}",
+                          "world")
+        lies = world.where(thing)
+        text = f"Nobody has {a.spoken(thing)}" + (f"; it is {_at(lies, world, a.spoken)}" if lies else "")
         return Answer(None, text, "world")
+    if world is not None and q.primitive == "LOC" and q.get("MODE") == "?":
+        return _is_at(str(q.get("OBJECT")), str(q.get("AT")), world, a)
+    if world is not None and q.primitive == "STATE" and q.get("MODE") == "?":
+        return _door(q, world, a)
     if q.get("MODE") == "?":
-        return _yes_no(q, tracker)
+        return _yes_no(q, a)
     return Answer(None, "I cannot answer that", "unknown")
 
 
-def _yes_no(q: CD, tracker: ScriptTracker) -> Answer:
-    """Did it happen? Look through the steps of every actor's script, observed or inferred."""
-    pattern = CD(q.primitive, tuple((n, v) for n, v in q.slots if n != "MODE"))
+def _at(place: str, world: WorldState, spoken: Callable[[str], str]) -> str:
+    """"on the counter in the kitchen": the place and, when it is furniture, its room."""
+    room = world.room(place)
+    return at_place(place, world, spoken) + (f" {at_place(room, world, spoken)}" if room and room != place else "")
+
+
+def _stands(node: str, world: WorldState, a: Asked) -> str:
+    """Where a person or the robot stands: "in the kitchen", "at the sofa in the living room"."""
+    if is_room(node, world):
+        return f"in {a.spoken(node)}"
+    room = world.room(node)
+    return f"at {a.spoken(node)}" + (f" in {a.spoken(room)}" if room and room != node else "")
+
+
+def _doing(q: CD, a: Asked) -> Answer:
+    who = str(q.get("ACTOR"))
+    world = a.world or WorldState()
+    if who == "robot" and a.memory is not None:
+        goal = a.memory.goal
+        doing = act_said(goal, world, a.spoken, a.listener) if goal is not None else None
+        if goal is None:
+            return Answer(CD.of("DOING", actor="robot", script=NIL, step=NIL),
+                          "I am not doing anything right now", "did")
+        return Answer(CD.of("DOING", actor="robot", script=NIL, step=NIL),
+                      f"I am {doing}" if doing else "I am working on what I was asked", "did")
+    inst = a.tracker.active.get(who)
+    last = a.memory.last_act(who) if a.memory is not None else None
+    seen = act_said(last.cd, world, a.spoken, a.listener) if last is not None else None
+    subject = "you" if who == a.listener else a.spoken(who)
+    saw = f"I saw {subject} {seen} {ago(a.now - last.t)}" if last is not None and seen else ""
+    if inst is None:
+        if saw:
+            return Answer(last.cd if last else None, saw, "observed")
+        return Answer(None, f"I do not know what {a.spoken(who)} is doing", "unknown")
+    text = (f"{a.who(who)} has finished {inst.script.title}" if inst.ended
+            else f"{a.who(who)} {'are' if who == a.listener else 'is'} {inst.script.title}")
+    return Answer(CD.of("DOING", actor=who, script=inst.script.name, step=inst.last or NIL),
+                  text + (f"; {saw}" if saw else ""), "script")
+
+
+def _what_at(place: str, world: WorldState, a: Asked) -> Answer:
+    """What is on or in a piece of furniture; who is in a room or at a place."""
+    things = sorted(x for x, p in world.at.items() if p == place and x not in world.agents)
+    people = [p for p in world.who_at(place) if p != "robot"]
+    if is_room(place, world):  # a room: its people
+        names = [a.spoken(p) for p in people]
+        text = f"In {a.spoken(place)}: " + (_and(names) if names else "nobody")
+        return Answer(CD.of("LOC", object=people[0], at=place) if people else None, text, "world")
+    names = [a.spoken(x) for x in things] + [a.spoken(p) for p in people]
+    where = at_place(place, world, a.spoken)
+    if not names:
+        shut = place in world.doors and place not in world.open
+        return Answer(None, f"I know of nothing {where}" + ("; its door is shut" if shut else ""), "world")
+    first = things[0] if things else people[0]
+    return Answer(CD.of("LOC", object=first, at=place), f"{where[0].upper()}{where[1:]}: {_and(names)}", "world")
+
+
+def _is_at(thing: str, place: str, world: WorldState, a: Asked) -> Answer:
+    """"Is the milk in the fridge?": yes when it is there or in that room."""
+    where = world.where(thing)
+    if where is None:
+        return Answer(None, where_is(thing, world, a.spoken, a.listener, a.kept(thing)), "unknown")
+    there = where == place or world.room(thing) == place
+    said = where_is(thing, world, a.spoken, a.listener) if thing not in world.agents else \
+        f"{a.who(thing)} {'am' if thing == 'robot' else 'is'} {_stands(where, world, a)}"
+    return Answer(CD.of("LOC", object=thing, at=where), f"{'Yes' if there else 'No'}: {said[0].lower()}{said[1:]}"
+                  if not said.startswith("I ") else f"{'Yes' if there else 'No'}: {said}", "world")
+
+
+def _and(words: list[str]) -> str:
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
+
+
+def _door(q: CD, world: WorldState, a: Asked) -> Answer:
+    thing = str(q.get("OBJECT"))
+    asked_open = q.get("VALUE") != "closed"
+    if thing not in world.doors:
+        return Answer(None, f"{a.spoken(thing)[0].upper()}{a.spoken(thing)[1:]} has no door", "world")
+    if thing not in world.open and thing not in world.shut:
+        return Answer(None, f"I do not know: I have not seen {a.spoken(thing)} lately", "unknown")
+    is_open = thing in world.open
+    state = "open" if is_open else "closed"
+    yes = "Yes" if is_open == asked_open else "No"
+    return Answer(CD.of("STATE", object=thing, value=state), f"{yes}, {a.spoken(thing)} {be(thing)} {state}", "world")
+
+
+
+
+def _said(pattern: CD, a: Asked) -> Episode | None:
+    """"Did the father ask for the newspaper?": the latest thing the actor told the robot that
+    names everything the question's words name."""
+    assert a.memory is not None
+    language = a.tracker.language
+    asked = pattern.get("OBJECT")
+    named = language.names(asked.text) if isinstance(asked, Quote) else set()
+    for ep in reversed(a.memory.episodes):
+        if ep.how == How.TOLD and ep.cd.get("ACTOR") == pattern.get("ACTOR"):
+            said = ep.cd.get("OBJECT")
+            if isinstance(said, Quote) and named <= language.names(said.text):
+                return ep
+    return None
+
+
+def _yes_no(q: CD, a: Asked) -> Answer:
+    """Did it happen? What the robot saw or did first, then what a script says must have."""
+    pattern = question_pattern(q)
     actor = pattern.get("ACTOR")
+    world = a.world or WorldState()
+    if a.memory is not None:
+        found = _said(pattern, a) if pattern.primitive == "SPEAK" else a.memory.find(pattern)
+        if found is not None:
+            cd, how, t = found.cd, found.how, found.t
+            when = ago(a.now - t)
+            if how == How.TOLD:
+                return Answer(cd, f"Yes, {'you' if actor == a.listener else a.spoken(str(actor))} told me {when}",
+                              "told")
+            if how == How.DONE:
+                done = act_said(cd, world, a.spoken, a.listener, gerund=False)
+                return Answer(cd, f"Yes, I {done} {when}" if done else f"Yes, I did, {when}", "did")
+            seen = act_said(cd, world, a.spoken, a.listener)
+            subject = "you" if actor == a.listener else a.spoken(str(actor))
+            return Answer(cd, f"Yes, I saw {subject} {seen} {when}" if seen else f"Yes, I saw it {when}",
+                          "observed")
+    tracker = a.tracker
     for inst in [*(i for _, i in sorted(tracker.active.items())), *reversed(tracker.finished)]:
         if isinstance(actor, str) and actor not in (NIL, inst.actor):
             continue
         for step in inst.script.steps:
             state = inst.state(step.name)
             if state.cd is not None and state.status != "pending" and match(pattern, state.cd) is not None:
-                how = ("I saw it" if state.status == "observed"
-                       else f"inferred: {inst.script.title} says so ({step.text})")
-                return Answer(state.cd, f"Yes ({how})", state.status)
+                if state.status == "observed":
+                    return Answer(state.cd, "Yes, I saw it", "observed")
+                return Answer(state.cd, f"Yes, I think so: it is part of {inst.script.title}, though I did not see it",
+                              "inferred")
+    if a.memory is not None and isinstance(actor, str) and a.memory.sees(actor):
+        if actor == "robot":
+            return Answer(None, "No, I did not", "did")
+        subject = "you" if actor == a.listener else a.spoken(actor)
+        return Answer(None, f"No, I did not see {subject} do that", "observed")
     return Answer(None, "I have no reason to think so", "unknown")

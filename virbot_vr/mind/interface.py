@@ -16,10 +16,12 @@ from ..core.cd import CD, NIL, Quote
 from ..core.events import Event
 from ..core.world import WorldState
 from ..language.understanding import Language
+from .answers import answer
 from .fusion import Fusion, Timed
+from .memory import Memory
 from .scripts import Script, ScriptTracker, load_scripts
 
-QUESTIONS = frozenset({"LOC", "POSSESS", "DOING"})
+QUESTIONS = frozenset({"LOC", "POSSESS", "DOING", "ISA"})
 _KEEP_GESTURES_S = 10.0
 MENTIONS = 8
 """How many fused commands fusion reads "it" from, most recent last. The rules take the
@@ -39,6 +41,8 @@ class _Pending:
     """What the speaker named in answer to the robot's question about these commands."""
     since: float = float("-inf")
     """Gestures before this moment do not count (those the robot already found unclear)."""
+    question: bool = False
+    """A question about a thing shown ("what is that?"): answered once fused, not carried out."""
 
 
 @dataclass(frozen=True)
@@ -50,6 +54,7 @@ class _Asked:
     speaker: str
     cd: CD
     this: bool
+    question: bool
 
 
 @dataclass
@@ -66,6 +71,8 @@ class Interface:
     pending: list[_Pending] = field(default_factory=list)
     asked: _Asked | None = None
     """The command the robot last asked about, until answered, replaced or called off."""
+    memory: Memory = field(default_factory=Memory)
+    """Every act the stream showed: what questions about the past are answered from."""
     now: float = 0.0
     """The latest moment the interface was given: nothing it says is dated before it (the
     stream's clock never goes back)."""
@@ -114,21 +121,27 @@ class Interface:
             for h in nbest:
                 said_events = self.tracker.observe(CD.of("SPEAK", actor=speaker, object=Quote(h), to="robot"), t)
                 if said_events:
+                    self.memory.heard(t, speaker, h)
                     return events + [Event(t, "language", None, f"chose {h!r}: a step of a script",
                                            {"verdicts": verdicts, "speaker": speaker})] + said_events \
                         + self.tracker.goals(t)
             return events + [Event(t, "language", choice.cds[0], "none of the hypotheses makes sense",
                                    {"verdicts": verdicts})]
         said = choice.chosen.hypothesis
+        self.memory.heard(t, speaker, said)
         events.append(Event(t, "language", None, f"chose {said!r}"
                             + (f" in the context of {context.script.name}" if context.script else ""),
                             {"verdicts": verdicts, "speaker": speaker}))
         events += self.tracker.observe(CD.of("SPEAK", actor=speaker, object=Quote(said), to="robot"), t)
         questions = [cd for cd in choice.chosen.cds if cd.primitive in QUESTIONS or cd.get("MODE") == "?"]
         commands = tuple(cd for cd in choice.chosen.cds if cd not in questions)
+        this = self.language.proximal(said)
         for q in questions:
             events.append(Event(t, "language", q))
-            events.append(self.answer(t, q, speaker))
+            if "OBJECT" in q.slot_names() and q.get("OBJECT") == NIL:  # "what is that?", "where is it?"
+                self.pending.append(_Pending(t, end, speaker, (q,), this, question=True))
+            else:
+                events.append(self.answer(t, q, speaker))
         for cd in commands:
             events.append(Event(t, "language", cd))
             events += self.tracker.observe(CD.of("SPEAK", actor=speaker, object=cd, to="robot"), t)
@@ -137,7 +150,7 @@ class Interface:
                 self.asked = None  # a new command (or "stop"): the question is dropped
             if any(cd.primitive == "STOP" for cd in commands):
                 self.pending = [p for p in self.pending if p.speaker != speaker]
-            self.pending.append(_Pending(t, end, speaker, commands, self.language.proximal(said)))
+            self.pending.append(_Pending(t, end, speaker, commands, this))
         return events + self.tick(t)
 
     def _answered(self, t: float, end: float, name: str | None, how: str) -> list[Event]:
@@ -146,11 +159,12 @@ class Interface:
         asked = self.asked
         assert asked is not None
         self.asked = None
-        self.pending.append(_Pending(t, end, asked.speaker, (asked.cd,), asked.this, name, asked.t))
+        self.pending.append(_Pending(t, end, asked.speaker, (asked.cd,), asked.this, name, asked.t,
+                                     question=asked.question))
         return [Event(t, "language", asked.cd, how, {"speaker": asked.speaker})] + self.tick(t)
 
     def answer(self, t: float, question: CD, speaker: str = "user") -> Event:
-        a = self.tracker.answer(question, self.world)
+        a = answer(question, self.tracker, self.world, self.memory, speaker, t)
         return Event(t, "answer", a.cd, a.text, {"basis": a.basis, "question": str(question), "to": speaker})
 
     # -- time
@@ -186,7 +200,11 @@ class Interface:
             if fused.asked:
                 events.append(Event(at, "fusion", fused.cd, "asks: the gestures do not settle it",
                                     {"asks": fused.slot}))
-                self.asked = _Asked(at, p.speaker, cd, p.this)
+                self.asked = _Asked(at, p.speaker, cd, p.this, p.question)
+                continue
+            if p.question:
+                events.append(Event(at, "fusion", fused.cd, f"({how})" if how else ""))
+                events.append(self.answer(at, fused.cd, p.speaker))
                 continue
             events.append(Event(at, "fusion", fused.cd, f"({how})" if how else "",
                                 {"goal": True, "speaker": p.speaker}))

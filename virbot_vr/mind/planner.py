@@ -312,7 +312,7 @@ class Planner:
 
     def _where(self, name: str) -> str:
         """Where the model has ``name``, as a sentence for people (without its full stop)."""
-        return where_is(str(name), self.model)
+        return where_is(str(name), self.model, self._spoken, kept=self.vocabulary.kept_in(str(name)))
 
     def _length(self, a: str, b: str) -> float:
         """Metres along the best path from node ``a`` to node ``b`` (a large number when none)."""

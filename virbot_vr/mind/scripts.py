@@ -457,6 +457,7 @@ class ScriptTracker:
 
     # -- questions
     def answer(self, question: CD, world: WorldState | None = None) -> Answer:
+        """A question answered from the scripts and ``world`` alone (no memory of the stream)."""
         return answer(question, self, world)
 
 
