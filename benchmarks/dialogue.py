@@ -96,7 +96,9 @@ def load(split: str) -> list[Item]:
 
 
 def _words(text: str) -> str:
-    return " " + re.sub(r"[^a-z0-9']+", " ", text.lower().replace("-", " ")) + " "
+    """Lower-case words between spaces, quotes around a word dropped ("'banana'" is banana)."""
+    words = (w.strip("'") for w in re.sub(r"[^a-z0-9']+", " ", text.lower().replace("-", " ")).split())
+    return " " + " ".join(w for w in words if w) + " "
 
 
 def _has(said: str, phrase: str) -> bool:

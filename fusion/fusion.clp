@@ -46,7 +46,8 @@
   (question (slot object) (why nothing-fits) (text "What do you mean? Please point at it."))
   (question (slot to) (why two-targets) (text "Where do you mean, ~1 or ~2?"))
   (question (slot to) (why two-people) (text "Who do you mean, ~1 or ~2?"))
-  (question (slot to) (why nothing-fits) (text "Where do you mean? Please point at the place.")))
+  (question (slot to) (why nothing-fits) (text "Where do you mean? Please point at the place."))
+  (question (slot to) (why nobody-fits) (text "Who do you mean? Please point at them.")))
 
 (defrule gesture-in-window
   "A gesture of the speaker within the window of the command: found before any slot is filled."
@@ -165,6 +166,15 @@
   (not (ask (slot object)))
   =>
   (assert (ask (slot object) (why nothing-fits))))
+
+(defrule person-unknown
+  "TO NIL of a hand-over or a message: to whom?"
+  (declare (salience -30))
+  (command (to NIL) (primitive ATRANS|SPEAK))
+  (not (filled (slot to)))
+  (not (ask (slot to)))
+  =>
+  (assert (ask (slot to) (why nobody-fits))))
 
 (defrule place-unknown
   "TO NIL: where? Not when the robot follows someone: they know where they are going"

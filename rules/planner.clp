@@ -357,7 +357,41 @@
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why already-there))))
 
-(defrule someone-else-has-it "another person holds it: the robot does not take things from people"
+(defrule take-from-person "another person holds it: the robot goes to them and asks for it"
+  (declare (salience 6))
+  ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o) (to ?who) (phase start))
+  (at (thing ?o) (place ?holder&~?who&~robot))
+  (is (name ?holder) (role person))
+  (at (thing ?holder) (place ?p))
+  (test (neq (place-node ?holder) nil))
+  =>
+  (modify ?g (phase receiving))
+  (assert (going (goal ?id) (to (place-node ?holder)))))
+
+(defrule receive "beside them: (ATRANS (ACTOR holder) (OBJECT o) (FROM holder) (TO robot))"
+  ?g <- (goal (id ?id) (object ?o) (phase receiving))
+  ?a <- (arrived ?id ?p)
+  (at (thing ?o) (place ?holder))
+  (is (name ?holder) (role person))
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (speak (str-cat "Please give me " (spoken ?o) "."))
+  (subtask ATRANS ?holder ?o ?holder robot)
+  (act receive ?o ?holder robot)
+  (modify ?g (phase grasping)))
+
+(defrule not-given "the person's hand held nothing the robot could take"
+  ?g <- (goal (id ?id) (object ?o) (phase grasping))
+  ?out <- (outcome (seq ?s) (ok FALSE))
+  ?a <- (action (seq ?s) (op receive) (from ?holder))
+  =>
+  (retract ?out ?a)
+  (speak (str-cat "I could not take " (spoken ?o) " from " (spoken ?holder) "."))
+  (modify ?g (phase failed))
+  (assert (done (goal ?id) (ok FALSE) (why not-given))))
+
+(defrule someone-else-has-it "another person holds it, and the robot does not know where they are"
   (declare (salience 5))
   ?g <- (goal (id ?id) (primitive ATRANS|PTRANS|GRASP) (object ?o) (to ?who) (phase start))
   (at (thing ?o) (place ?holder&~?who&~robot))

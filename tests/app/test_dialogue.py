@@ -74,13 +74,18 @@ def test_stop_calls_off_the_goal_under_way(house: House) -> None:
     assert session.world.holder("bread") != "mother"
 
 
-def test_this_is_what_the_speaker_holds(house: House) -> None:
-    """Said with the cup in hand, "this" is the cup, though the finger points elsewhere."""
-    session = run_dialogue(house, ["walk counter", "hold cup", "point sink", "take this to the kitchen table"],
-                           "mother")
+def test_this_is_what_the_speaker_holds_and_the_robot_takes_it(house: House) -> None:
+    """Said with the cup in hand, "this" is the cup, though the finger points elsewhere; the
+    robot comes, asks for it, takes it from her hand and carries it (perception sees her hand it over)."""
+    session = run_dialogue(house, ["walk counter", "hold cup", "point sink", "take this to the kitchen table",
+                                   "wait"], "mother")
     fused = [e for e in session.events if e.source == "fusion"]
     assert fused and fused[0].cd is not None and fused[0].cd.get("OBJECT") == "cup", [e.line() for e in fused]
     assert "OBJECT from held" in fused[0].text
+    assert "Please give me the cup." in said(session, "say")
+    assert "(ATRANS (ACTOR mother) (OBJECT cup) (FROM mother) (TO robot))" in [
+        str(e.cd) for e in session.events if e.source == "perception"]
+    assert house.scene.support_at(house.sim.object_pose("cup").p) == "kitchen-table" and session.ok
 
 
 def test_a_session_file_replays_byte_identically(house: House) -> None:

@@ -83,7 +83,7 @@ def test_and_then_gives_cds_in_order_with_it_resolved(language: Language) -> Non
 
 
 def test_nonsense_is_rejected_with_a_reason(language: Language) -> None:
-    for sentence, reason in [("robot bring the", "'bring' needs"), ("bring the kitchen", "'bring' needs"),
+    for sentence, reason in [("robot bring the", "'bring' needs"), ("bring the kitchen", "not a thing to carry"),
                              ("the weather is nice", "no verb"), ("", "no verb")]:
         reading = language.read(sentence)
         assert not reading.ok and reason in reading.problem, (sentence, reading)
@@ -254,3 +254,14 @@ def test_check_finds_what_only_the_files_together_show(tmp_path: Path, monkeypat
     monkeypatch.setenv("VIRBOT_HOME", str(tmp_path / "nowhere"))
     assert main(["check"]) == 2
     assert "no data files here" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("said, reply", [
+    ("bring me the fridge", "Sorry, I cannot bring the fridge: it does not move."),
+    ("put the sofa in the kitchen", "Sorry, I cannot put the sofa: it does not move."),
+    ("bring me the kitchen", "Sorry, I cannot bring the kitchen: it is a room."),
+])
+def test_carrying_what_does_not_move_is_refused_with_the_reason(language: Language, said: str, reply: str) -> None:
+    reading = language.read(said, "mother")
+    assert not reading.cds and reading.say == reply
+    assert language.read("move the chair to the kitchen", "mother").cds  # the chair moves

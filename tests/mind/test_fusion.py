@@ -220,3 +220,9 @@ def test_a_stop_takes_no_object_from_what_was_said(fusion: Fusion, language: Lan
     said = [Timed(5.0, parse("(ATRANS (ACTOR robot) (OBJECT cup) (TO mother))"))]
     fused = fusion.fuse(language.read("stop", "mother").cds[0], 10.0, 10.5, "mother", [], WORLD, said)
     assert str(fused.cd) == "(STOP (ACTOR robot))" and not fused.filled
+
+
+def test_a_hand_over_to_nobody_shown_asks_who(fusion: Fusion, language: Language) -> None:
+    fused = fuse(fusion, language, "give him the newspaper")
+    assert fused.asked and str(fused.cd.get("OBJECT")) == '"Who do you mean? Please point at them."'
+    assert fuse(fusion, language, "give him the newspaper", [point(10.5, "father")]).cd.get("TO") == "father"

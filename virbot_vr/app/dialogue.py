@@ -209,6 +209,10 @@ class Dialogue:
         """The user sees where things are now (the robot may have moved them): what they
         point at and reach for is where it lies, not where the scene first put it."""
         sim, u = self.player.sim, self.user
+        for hand, (name, _) in list(u.held.items()):
+            if sim.grips[hand].obj != name:  # the robot took it: the hand opens
+                del u.held[hand]
+                u.grips[hand] = 0.0
         held = {name for name, _ in u.held.values()}
         for name in sim.scene.objects:
             if name not in held:

@@ -36,7 +36,7 @@ TURN = math.radians(120.0)
 """Turning speed, radians per second."""
 REACH = 1.1
 """How far from the base the hand can take something, metres."""
-DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "open": 2.5, "close": 2.5, "look": 1.0,
+DURATION = {"grasp": 2.0, "place": 2.0, "hand-over": 2.0, "receive": 2.0, "open": 2.5, "close": 2.5, "look": 1.0,
             "survey": 4.0, "hold": 2.0, "let-go": 1.5}
 """Seconds each manipulation takes (a survey: a look from the stop and a step to each side and
 back; a look or survey lowered into a cabinet's bottom shelf takes :data:`LOWERING` more)."""
@@ -527,6 +527,10 @@ class SimBody:
             if not sim.robot_holds:
                 return self._end(Status.EMPTY_HAND)
             sim.robot_release(self._surface_point(d.to))
+            return self._end(Status.OK)
+        if d.op == "receive":
+            if sim.robot_holds or not sim.robot_take_from(d.obj, d.from_):
+                return self._end(Status.NOBODY)
             return self._end(Status.OK)
         if d.op == "hand-over":
             if d.to not in self.people or not sim.robot_holds:

@@ -362,7 +362,9 @@ class Perceiver:
     def _settle(self, s: SimState, out: list[Event]) -> None:
         still = []
         for name, since in self.settling:
-            if self.sim.object_resting(name) or s.t - since >= self.p.settle_timeout:
+            if self.sim.robot_holds == name:  # handed over: the robot took it from the hand
+                out.append(self._cd(s.t, CD.of("ATRANS", actor=self.user, object=name, from_=self.user, to="robot")))
+            elif self.sim.object_resting(name) or s.t - since >= self.p.settle_timeout:
                 where = self.scene.support_at(self.sim.object_pose(name).p)
                 out.append(self._cd(s.t, CD.of("PTRANS", actor=self.user, object=name, from_=self.hands_atom,
                                                to=where)))

@@ -412,6 +412,20 @@ class Sim:
         self.robot_holds = obj
         return True
 
+    def robot_take_from(self, obj: str, person: str) -> bool:
+        """Take ``obj`` from ``person``'s hands: what the robot handed them, or what the user
+        holds (their hand lets go of it and stays closed on nothing until it opens)."""
+        if self.given.get(obj) == person:
+            del self.given[obj]
+        else:
+            grip = next((g for g in self.grips.values() if g.obj == obj), None)
+            if grip is None or person != self.user:
+                return False
+            grip.obj = ""
+        self.bodies[obj].kinematic = True
+        self.robot_holds = obj
+        return True
+
     def robot_release(self, point: Sequence[float]) -> None:
         """Put what the hand holds down with its centre at ``point``; physics settles it."""
         body = self.bodies[self.robot_holds]

@@ -141,6 +141,9 @@ class ClauseReader:
         frame = self._frame(verb, roles, values, present)
         if frame is None:
             said = " ".join(ws[clause[verb_at].start:clause[verb_at].end])
+            fixed = self._cannot_carry(verb, present, clause[verb_at + 1:], said)
+            if fixed is not None:
+                return [], fixed, None
             return [], Refusal(f"{verb.name!r} needs {self._wanted(verb)}: {self._said(present)}",
                                f"Sorry, you said '{said}' but not {missing(verb, present)}."), None
         uses = frame.uses
@@ -189,6 +192,21 @@ class ClauseReader:
             return verb
         roles.message = None
         return self.lexicon.verbs[act]
+
+    def _cannot_carry(self, verb: Verb, present: set[str], after: list[Token], said: str) -> Refusal | None:
+        """"Bring me the fridge": a verb that carries things, said of what no hand carries
+        first (furniture that does not move, a room): the real reason."""
+        if "object" in present or not any("object" in f.needs for f in verb.frames):
+            return None
+        first = next((t.value for t in after if t.kind == "entity"
+                      and self.vocabulary.kind(t.value) not in (Kind.PERSON, None)), None)
+        why = {Kind.FURNITURE: "it does not move", Kind.ROOM: "it is a room"}
+        kind = self.vocabulary.kind(first) if first is not None else None
+        if first is None or kind not in why or (after and after[0].kind in PREPOSITIONS):
+            return None
+        target = first
+        return Refusal(f"{target} is not a thing to carry ({kind})",
+                       f"Sorry, I cannot {said} {self.vocabulary[target].spoken}: {why[kind]}.")
 
     def _frame(self, verb: Verb, roles: _Roles, values: dict[str, Filler | None], present: set[str]) -> Frame | None:
         """The first frame of ``verb`` the clause's roles fill (None: none does); ``values``

@@ -99,6 +99,8 @@ class Status(StrEnum):
     NO_PATH = "no-path"
     UNKNOWN_OBJECT = "unknown-object"
     SOMEONE_ELSE_HAS_IT = "someone-else-has-it"
+    NOT_GIVEN = "not-given"
+    """Its holder's hand held nothing the robot could take."""
     NOT_FOUND = "not-found"
     FOUND = "found"
     """A search (ATTEND to a thing) saw it."""
