@@ -42,7 +42,9 @@ def after_breakfast(house: House):
         "did the mother open the fridge?", "did the mother close the fridge?", "is the fridge open?",
         "did the mother go to the bedroom?", "did you bring the bread to the mother?", "did you bring the milk?",
         "did the mother ask you for the bread?", "what is on the dining table?", "what is the mother holding?",
-        "does the mother have the bread?", "where is the fridge?"], "father", after="breakfast-mother")
+        "does the mother have the bread?", "where is the fridge?", "what did the mother take out of the fridge?",
+        "where did you put the food?", "did I ask for the newspaper?", "is there anything on the dining table?"],
+        "father", after="breakfast-mother")
 
 
 def test_questions_about_the_past_are_answered_from_what_was_seen_and_done(after_breakfast) -> None:
@@ -58,6 +60,15 @@ def test_questions_about_the_past_are_answered_from_what_was_seen_and_done(after
     assert said[8] == "The mother is holding the bread"
     assert said[9] == "Yes: the mother has the bread"
     assert said[10] == "The fridge is in the kitchen"
+    assert said[11].startswith("The milk: I saw the mother taking the milk ")
+    assert said[12].startswith("On the dining table in the dining room: I put the food on the dining table ")
+    assert said[13] == "No, I did not hear you say that"
+    assert said[14] == "On the dining table: the food"
+
+
+def test_where_the_robot_has_not_been_it_says_so(house: House) -> None:
+    session = run_dialogue(house, ["what is on the counter?", "is the fridge open?"], "mother")
+    assert answers(session) == ["I do not know: I have not been in the kitchen yet"] * 2
 
 
 def test_what_the_robot_is_doing_and_what_a_thing_shown_is(house: House) -> None:

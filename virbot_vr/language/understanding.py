@@ -356,6 +356,9 @@ class Language(ClauseReader):
         asked = self._state_question(ws, speaker)
         if asked is not None:
             return Reading(hypothesis, (asked,))
+        past = self._asked_of_the_past(ws, speaker)
+        if past is not None:
+            return Reading(hypothesis, (past,))
         outright = _asked_outright(ws)
         if outright[:1] in (["where"], ["who"]) or outright[-1:] == ["doing"]:
             ws = outright  # "could you tell me where the letters are": "where are the letters"
@@ -740,6 +743,10 @@ class Language(ClauseReader):
         if words[0] in ("is", "are") and len(kinds) == 3 and kinds[0] == kinds[2] == "entity" \
                 and kinds[1] in ("goal", "transparent") and self.vocabulary.kind(toks[2].value) in PLACE_KINDS:
             return CD.of("LOC", object=toks[0].value, at=toks[2].value, mode="?")  # "is the milk in the fridge?"
+        if words[:2] in (["is", "there"], ["are", "there"]) and len(toks) == 4 and toks[1].kind == "thing_deictic" \
+                and toks[2].kind in ("goal", "transparent") and toks[3].kind == "entity" \
+                and self.vocabulary.kind(toks[3].value) in PLACE_KINDS:
+            return CD.of("LOC", object="?", at=toks[3].value)  # "is there anything on the table?"
         if words[0] in ("what", "what's", "whats") and len(toks) == 2 and toks[0].kind in ("goal", "transparent") \
                 and toks[0].value in ("on", "in", "inside", "at") and toks[1].kind == "entity" \
                 and self.vocabulary.kind(toks[1].value) in PLACE_KINDS:
@@ -749,6 +756,26 @@ class Language(ClauseReader):
         if words[0] in ("where", "where's") and (kinds == ["robot"] or words[1:] in (["is", "the", "robot"],)):
             return CD.of("LOC", object="robot", at="?")
         return None
+
+    def _asked_of_the_past(self, ws: list[str], speaker: str) -> CD | None:
+        """"What did the mother take out of the fridge?", "where did you put the newspaper?":
+        the act asked about, read as "did the mother take it out of the fridge?", with the
+        thing (what) or the place (where) asked: ``?`` in its slot."""
+        words = _asked_outright([w for w in ws if w != SENTENCE])
+        if len(words) < 4 or words[0] not in ("what", "where") or words[1] not in ("did", "has", "have"):
+            return None
+        toks = self.tokens(words[2:])
+        verb = next((t for t in toks if t.kind == "verb"), None)
+        if verb is None:
+            return None
+        rest = words[2:]
+        said = rest[:verb.end] + ["it"] + rest[verb.end:] if words[0] == "what" else rest + ["there"]
+        reading = self.read(" ".join(["did", *said]), speaker)
+        if len(reading.cds) != 1:
+            return None
+        cd = reading.cds[0]
+        slot = next((s for s in (("OBJECT", "TO") if words[0] == "what" else ("TO",)) if cd.get(s) == NIL), None)
+        return cd.with_slot(slot, "?") if slot is not None else None
 
     def _asker(self, t: Token, speaker: str) -> str | None:
         """A person or the robot a question is about ("you", "I", "the father"); None for anything else."""

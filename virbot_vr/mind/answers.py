@@ -113,6 +113,9 @@ def _answer(q: CD, a: Asked) -> Answer:
         return _is_at(str(q.get("OBJECT")), str(q.get("AT")), world, a)
     if world is not None and q.primitive == "STATE" and q.get("MODE") == "?":
         return _door(q, world, a)
+    asked = next((s for s in ("OBJECT", "TO") if q.get(s) == "?"), None)
+    if q.get("MODE") == "?" and asked is not None:
+        return _what_was(q, asked, a)
     if q.get("MODE") == "?":
         return _yes_no(q, a)
     return Answer(None, "I cannot answer that", "unknown")
@@ -169,10 +172,22 @@ def _what_at(place: str, world: WorldState, a: Asked) -> Answer:
     names = [a.spoken(x) for x in things] + [a.spoken(p) for p in people]
     where = at_place(place, world, a.spoken)
     if not names:
+        room = world.room(place)
+        if room is not None and room not in _rooms_been(world, a):
+            return Answer(None, f"I do not know: I have not been in {a.spoken(room)} yet", "unknown")
         shut = place in world.doors and place not in world.open
         return Answer(None, f"I know of nothing {where}" + ("; its door is shut" if shut else ""), "world")
     first = things[0] if things else people[0]
     return Answer(CD.of("LOC", object=first, at=place), f"{where[0].upper()}{where[1:]}: {_and(names)}", "world")
+
+
+def _rooms_been(world: WorldState, a: Asked) -> set[str]:
+    """The rooms the robot is in or has gone through (its own moves in the memory)."""
+    nodes = {world.at.get("robot", "")}
+    if a.memory is not None:
+        nodes |= {str(ep.cd.get("TO")) for ep in a.memory.episodes
+                  if ep.how == How.DONE and ep.cd.primitive == "PTRANS" and ep.cd.get("OBJECT") == "robot"}
+    return {r for n in nodes if n and (r := world.room(n)) is not None}
 
 
 def _is_at(thing: str, place: str, world: WorldState, a: Asked) -> Answer:
@@ -197,6 +212,9 @@ def _door(q: CD, world: WorldState, a: Asked) -> Answer:
     if thing not in world.doors:
         return Answer(None, f"{a.spoken(thing)[0].upper()}{a.spoken(thing)[1:]} has no door", "world")
     if thing not in world.open and thing not in world.shut:
+        room = world.room(thing)
+        if room is not None and room not in _rooms_been(world, a):
+            return Answer(None, f"I do not know: I have not been in {a.spoken(room)} yet", "unknown")
         return Answer(None, f"I do not know: I have not seen {a.spoken(thing)} lately", "unknown")
     is_open = thing in world.open
     state = "open" if is_open else "closed"
@@ -216,9 +234,23 @@ def _said(pattern: CD, a: Asked) -> Episode | None:
     for ep in reversed(a.memory.episodes):
         if ep.how == How.TOLD and ep.cd.get("ACTOR") == pattern.get("ACTOR"):
             said = ep.cd.get("OBJECT")
-            if isinstance(said, Quote) and named <= language.names(said.text):
+            if isinstance(said, Quote) and ep.t < a.now and named <= language.names(said.text):
                 return ep
     return None
+
+
+def _what_was(q: CD, slot: str, a: Asked) -> Answer:
+    """"What did the mother take out of the fridge?": the thing (or place) of the latest act
+    the question describes, and how the robot knows it."""
+    world = a.world or WorldState()
+    told = _yes_no(q, a)
+    if told.cd is None or not told.text.startswith("Yes"):
+        return Answer(None, "I did not see that" if told.basis in ("observed", "did") else told.text, told.basis)
+    value = told.cd.get(slot)
+    if not isinstance(value, str) or value == NIL:
+        return Answer(None, "I do not know", "unknown")
+    name = _at(value, world, a.spoken) if slot == "TO" and value in world.room_of else a.spoken(value)
+    return Answer(told.cd, f"{name[0].upper()}{name[1:]}: {told.text[5:]}", told.basis)
 
 
 def _yes_no(q: CD, a: Asked) -> Answer:
@@ -252,6 +284,9 @@ def _yes_no(q: CD, a: Asked) -> Answer:
                     return Answer(state.cd, "Yes, I saw it", "observed")
                 return Answer(state.cd, f"Yes, I think so: it is part of {inst.script.title}, though I did not see it",
                               "inferred")
+    if a.memory is not None and pattern.primitive == "SPEAK":  # the robot hears all that is said to it
+        return Answer(None, f"No, I did not hear {'you' if actor == a.listener else a.spoken(str(actor))} say that",
+                      "told")
     if a.memory is not None and isinstance(actor, str) and a.memory.sees(actor):
         if actor == "robot":
             return Answer(None, "No, I did not", "did")

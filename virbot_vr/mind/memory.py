@@ -76,5 +76,6 @@ class Memory:
 
 
 def question_pattern(question: CD) -> CD:
-    """A yes/no question's act as a pattern: MODE dropped, what was left open matching anything."""
-    return CD(question.primitive, tuple((n, v) for n, v in question.slots if n != "MODE" and v != NIL))
+    """A question's act as a pattern: MODE dropped, what was left open or is asked (``?``)
+    matching anything."""
+    return CD(question.primitive, tuple((n, v) for n, v in question.slots if n != "MODE" and v not in (NIL, "?")))
