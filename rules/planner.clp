@@ -30,6 +30,8 @@
 (deftemplate forget "the robot looked where it believed the thing and did not see it: its place
   is unknown again" (slot thing))
 (deftemplate category "an object's vocabulary category" (slot name) (slot of))
+(deftemplate measure "an object's size and weight: bounding-box volume (m3), mass (kg), its
+  smallest extent (m)" (slot thing) (slot volume) (slot mass) (slot thickness))
 (deftemplate keeps "things of a category are kept at a furniture item (its vocabulary category
   stores-C: an arena's object class kept there, the kitchen's own), in a room"
   (slot place) (slot category) (slot room))
@@ -174,9 +176,11 @@
   (if (neq ?room nil) then (search-room ?id ?room ?looked)))
 
 (deffunction a-class (?x)
-  "Whether ?x names a class of things (an arena's beverages, the kitchen's food) or any object:
-  a command about one of them means one thing of it."
-  (or (eq ?x object) (any-factp ((?c category)) (eq ?c:of ?x))))
+  "Whether ?x names a class of things (an arena's beverages, the kitchen's fruit) or any object:
+  a command about one of them means one thing of it. A name that is also a thing in the house
+  (one with a measure: the kitchen's food, the dish on the counter) means that thing."
+  (and (not (any-factp ((?m measure)) (eq ?m:thing ?x)))
+       (or (eq ?x object) (any-factp ((?c category)) (eq ?c:of ?x)))))
 
 (deffunction nearest-candidate (?id ?here)
   "The place to look at next: the lowest rank, then the shortest way from here."
@@ -1202,8 +1206,6 @@
 ;; lightest...) compares the things the robot sees at the place, by the sizes and weights
 ;; of the scene (the measure facts: what SAPIEN builds each object with). A tie is said to
 ;; be one, and the goal fails: the robot cannot tell.
-(deftemplate measure "an object's size and weight: bounding-box volume (m3), mass (kg), its
-  smallest extent (m)" (slot thing) (slot volume) (slot mass) (slot thickness))
 
 (deffunction person-where (?node)
   "Where a person stands, as said: 'at the piano', 'in the kitchen'."

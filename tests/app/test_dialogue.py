@@ -109,3 +109,10 @@ def test_cli_session_from_a_file(tmp_path: Path, capsys: pytest.CaptureFixture[s
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"virbot: {bad}:2: open: the fridge's handle is 1.73 m from the user's eyes, out of reach "
                    "(at most 1.3 m: walk nearer first)"]
+
+
+def test_pointing_at_a_bare_wall_is_pointing_at_the_room(house: House) -> None:
+    """No furniture near the ray (a hallway wall): the room, where perception used to fail."""
+    session = run_dialogue(house, ["walk hallway", "point-at 0.0 1.0 1.5"], "mother")
+    attends = [str(e.cd) for e in session.events if e.source == "perception" and e.cd and e.cd.primitive == "ATTEND"]
+    assert attends == ["(ATTEND (ACTOR mother) (OBJECT hand) (TO hallway))"]

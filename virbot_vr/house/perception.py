@@ -300,7 +300,8 @@ class Perceiver:
                           dtype=float).reshape(-1, 3)
         near = self._furniture_near(eye, ray)
         names += [self.furniture_names[i] for i in near]
-        points = np.vstack([points, [self._nearest_part(i, eye, ray) for i in near]])
+        if len(near):  # no furniture near the ray (pointing at open floor, or up): objects and people alone
+            points = np.vstack([points, [self._nearest_part(i, eye, ray) for i in near]])
         angles = angles_from(eye, points, ray) if len(points) else np.empty(0)
         cone = self.p.point_cone
         found: dict[str, float] = {hit_name: 0.0} if hit_name else {}

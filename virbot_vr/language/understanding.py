@@ -72,6 +72,7 @@ _CALLS = frozenset({"robot", "hey", "please", "so", "and", "tell", "me", "say", 
 """Words before a question that only address the robot ("robot, tell me: is the fridge open?")."""
 _ASKING = frozenset({"is", "are", "what", "what's", "whats", "where", "where's", "does", "do", "did"})
 _HAVE = frozenset({"have", "has", "hold", "holds", "got"})
+_AFTERWORDS = frozenset({"now", "please", "still", "already", "right", "yet"})
 _WH = frozenset({"where", "what", "who", "which", "whether", "if"})
 _INTRO = frozenset({"robot", "hey", "please", "so", "and", "tell", "me", "us", "say", "can", "could", "would", "you",
                     "do", "know", "let", "i", "wonder", "want", "to", "like", "need", "you'd", "mind", "telling"})
@@ -718,6 +719,8 @@ class Language(ClauseReader):
         "what is on the table?" (what a place holds), "what is that?" (a thing shown), "where
         are you?" (the robot)."""
         words = _asked_outright([w for w in ws if w != SENTENCE])
+        while len(words) > 2 and words[-1] in _AFTERWORDS:
+            words = words[:-1]  # "is the cupboard open now?"
         if len(words) < 2 or words[0] not in _ASKING:
             return None
         if words[0] in ("does", "do", "did") and len(words) >= 3:  # "does the father have the keys?"
