@@ -21,7 +21,7 @@ EXAMPLE = [
     "heard: 8.74 language (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO NIL))",
     "fused: 10.74 fusion (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO coffee-table)) "
     "(TO from pointing)",  # the robot has not seen the shelf: it searches for the newspaper
-    "replay: 62 events, 52.12 s, ok",
+    "replay: 60 events, 52.12 s, ok",
     "world: newspaper at coffee-table in the living-room",
 ]
 

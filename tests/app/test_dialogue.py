@@ -116,3 +116,12 @@ def test_pointing_at_a_bare_wall_is_pointing_at_the_room(house: House) -> None:
     session = run_dialogue(house, ["walk hallway", "point-at 0.0 1.0 1.5"], "mother")
     attends = [str(e.cd) for e in session.events if e.source == "perception" and e.cd and e.cd.primitive == "ATTEND"]
     assert attends == ["(ATTEND (ACTOR mother) (OBJECT hand) (TO hallway))"]
+
+
+def test_a_script_infers_no_walk_the_tracked_user_did_not_make(house: House) -> None:
+    """Asking for the newspaper in the kitchen is reading the newspaper, but the mother was
+    seen in the kitchen all along: nobody infers that she sat on the sofa."""
+    session = run_dialogue(house, ["bring me the newspaper"], "mother")
+    script = said(session, "script")
+    assert script[0] == "reading-the-newspaper activated for mother (?actor = mother, ?reading = newspaper)"
+    assert not any("inferred" in s for s in script), script

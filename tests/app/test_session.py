@@ -22,7 +22,8 @@ def test_breakfast_picks_milk_activates_the_script_and_hands_over(breakfast) -> 
     assert "7.29 language chose 'robot bring the milk' in the context of making-breakfast" in language
     assert "27.70 language chose 'the food is ready': a step of a script" in language
     script = [e.text for e in breakfast.events if e.source == "script"]
-    assert script[0] == "making-breakfast activated for mother (?actor = mother, ?actor-place = dining-room)"
+    assert script[:2] == ["making-breakfast/enter seen: evidence 0.5 of 1",  # walking in is half a sign
+                          "making-breakfast activated for mother (?actor = mother, ?actor-place = dining-room)"]
     assert "making-breakfast/pour observed (?container-obj = milk)" in script
     assert script[-4:] == ["making-breakfast/food-ready observed", "making-breakfast ended",
                            "having-breakfast activated for mother (?actor = mother)",

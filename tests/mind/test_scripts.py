@@ -48,12 +48,15 @@ def test_the_four_scripts_load_with_their_steps(language: Language) -> None:
 
 
 def test_making_breakfast_as_the_paper_tells_it(tracker: ScriptTracker, language: Language) -> None:
+    # Walking into the kitchen is half a sign: people go through kitchens for many reasons.
     ev = tracker.observe(parse("(PTRANS (ACTOR mother) (OBJECT mother) (FROM hallway) (TO kitchen))"), 1.0)
-    assert texts(ev) == ["making-breakfast activated for mother (?actor = mother, ?actor-place = hallway)",
-                         "making-breakfast/enter observed"]
-    # "Robot come to the kitchen": the step is observed; the command itself covers the robot step
+    assert texts(ev) == ["making-breakfast/enter seen: evidence 0.5 of 1"]
+    # "Robot come to the kitchen" is the second: the script is active, both steps observed; the
+    # command itself covers the robot step
     ev = say(tracker, language, 2.0, "mother", "Robot, please come to the kitchen")
-    assert texts(ev) == ["making-breakfast/call-robot observed", "making-breakfast/robot-comes observed"]
+    assert texts(ev) == ["making-breakfast activated for mother (?actor = mother, ?actor-place = hallway)",
+                         "making-breakfast/enter observed", "making-breakfast/call-robot observed",
+                         "making-breakfast/robot-comes observed"]
     for t, cd in [(3.0, "(PTRANS (ACTOR mother) (OBJECT mother) (FROM kitchen) (TO fridge))"),
                   (4.0, "(MOVE (ACTOR mother) (OBJECT mother-hands) (TO fridge-handle))"),
                   (5.0, "(PROPEL (ACTOR mother) (OBJECT fridge) (FROM mother-hands))"),
@@ -95,7 +98,7 @@ def test_spoken_activation_and_robot_goal_when_nobody_commanded_it(tracker: Scri
 
 
 def test_actors_have_their_own_scripts(tracker: ScriptTracker, language: Language) -> None:
-    tracker.observe(parse("(PTRANS (ACTOR mother) (OBJECT mother) (TO kitchen))"), 1.0)
+    tracker.observe(parse("(GRASP (ACTOR mother) (OBJECT milk) (FROM fridge) (TO mother-hands))"), 1.0)
     tracker.observe(parse("(PTRANS (ACTOR father) (OBJECT father) (TO sofa))"), 1.5)
     assert tracker.active["mother"].script.name == "making-breakfast"
     assert tracker.active["father"].script.name == "reading-the-newspaper"
@@ -172,3 +175,16 @@ def test_context_knows_the_world_and_who_speaks(language: Language) -> None:
                                    "rejected: the john is not in the house")
     assert choice.chosen is not None and choice.chosen.hypothesis == "give me the bread"
     assert language.choose(["what is the mother doing"], "mother", context).chosen is not None
+
+
+def test_no_script_activates_from_passing_through_a_room_or_an_unfilled_request(
+        tracker: ScriptTracker, language: Language) -> None:
+    """Walking through the dining room and the living room is no breakfast and no reading;
+    "bring me that" before its gesture names nothing a script is about."""
+    for t, room in [(1.0, "dining-room"), (2.0, "living-room"), (3.0, "kitchen")]:
+        tracker.observe(parse(f"(PTRANS (ACTOR mother) (OBJECT mother) (TO {room}))"), t)
+    assert "mother" not in tracker.active
+    say(tracker, language, 4.0, "mother", "bring me that")
+    assert "mother" not in tracker.active
+    say(tracker, language, 5.0, "mother", "bring me the newspaper")  # a clear sign
+    assert tracker.active["mother"].script.name == "reading-the-newspaper"

@@ -128,6 +128,7 @@ class Session:
         self.robot = Robot(house.planner, self.body)
         self.interface = Interface.create(house.language, self.body.world(), house.fusion, house.scripts)
         self.interface.memory.watched = frozenset({user})  # the VR system tracks the user
+        self.interface.tracker.watched = frozenset({user})
         self.events: list[Event] = []
         self.keep_events = keep_events
         self.on_event = on_event

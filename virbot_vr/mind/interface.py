@@ -99,7 +99,7 @@ class Interface:
             if self.asked is not None and cd.get("ACTOR") == self.asked.speaker and t > self.asked.t:
                 events += self._answered(t, t, None, "pointed again")  # shown, this time clearly
         self.world = self.world.apply(cd)
-        events += self.tracker.observe(cd, t)
+        events += self._observe(cd, t)
         return events + self.tracker.goals(t)
 
     def speech(self, t: float, speaker: str, nbest: Sequence[str], end: float | None = None,
@@ -119,7 +119,7 @@ class Interface:
         if choice.chosen is None:
             # Not a command, but perhaps what a script expects someone to say ("the food is ready").
             for h in nbest:
-                said_events = self.tracker.observe(CD.of("SPEAK", actor=speaker, object=Quote(h), to="robot"), t)
+                said_events = self._observe(CD.of("SPEAK", actor=speaker, object=Quote(h), to="robot"), t)
                 if said_events:
                     self.memory.heard(t, speaker, h)
                     return events + [Event(t, "language", None, f"chose {h!r}: a step of a script",
@@ -132,7 +132,7 @@ class Interface:
         events.append(Event(t, "language", None, f"chose {said!r}"
                             + (f" in the context of {context.script.name}" if context.script else ""),
                             {"verdicts": verdicts, "speaker": speaker}))
-        events += self.tracker.observe(CD.of("SPEAK", actor=speaker, object=Quote(said), to="robot"), t)
+        events += self._observe(CD.of("SPEAK", actor=speaker, object=Quote(said), to="robot"), t)
         questions = [cd for cd in choice.chosen.cds if cd.primitive in QUESTIONS or cd.get("MODE") == "?"]
         commands = tuple(cd for cd in choice.chosen.cds if cd not in questions)
         this = self.language.proximal(said)
@@ -144,7 +144,7 @@ class Interface:
                 events.append(self.answer(t, q, speaker))
         for cd in commands:
             events.append(Event(t, "language", cd))
-            events += self.tracker.observe(CD.of("SPEAK", actor=speaker, object=cd, to="robot"), t)
+            events += self._observe(CD.of("SPEAK", actor=speaker, object=cd, to="robot"), t)
         if commands:
             if self.asked is not None and self.asked.speaker == speaker:
                 self.asked = None  # a new command (or "stop"): the question is dropped
@@ -152,6 +152,12 @@ class Interface:
                 self.pending = [p for p in self.pending if p.speaker != speaker]
             self.pending.append(_Pending(t, end, speaker, commands, this))
         return events + self.tick(t)
+
+    def _observe(self, cd: CD, t: float) -> list[Event]:
+        """A CD to the scripts, which know the world as the interface does (an inferred step
+        must not contradict it)."""
+        self.tracker.world = self.world
+        return self.tracker.observe(cd, t)
 
     def _answered(self, t: float, end: float, name: str | None, how: str) -> list[Event]:
         """The speaker answered the robot's question: a name, or a deictic word or gesture
@@ -210,7 +216,7 @@ class Interface:
                                 {"goal": True, "speaker": p.speaker}))
             self.mentioned.append(Timed(p.t, fused.cd))
             del self.mentioned[:-MENTIONS]
-            events += self.tracker.observe(fused.cd, at)
+            events += self._observe(fused.cd, at)
         return events + self.tracker.goals(at)
 
 

@@ -27,6 +27,19 @@ from ..language.understanding import Language, Reading, Refusal, Unlikely, norma
 from .answers import Answer, answer
 
 FLAGS = frozenset({"trigger", "optional", "repeat", "robot", "ends"})
+ACTIVATE = 1.0
+"""The evidence a script needs before it is active for an actor, the one with the most
+evidence winning. Each act adds to every script it fits: 1 for a trigger step, FITTING for
+another step of a script already in view, shared among the scripts the act fits, and only
+PASSING of that for someone going into a room (passing through the dining room is no
+breakfast); a step whose typed variables the act leaves open ("bring me that", before the
+gesture) adds nothing. So one clear act (asking for the newspaper, taking food from the
+table) activates a script, walking into a room alone does not: it takes a second sign
+("robot, come to the kitchen"). A sign of other things (other bindings) starts the count again."""
+PASSING = 0.5
+"""The weight of only going somewhere, as a share of a trigger step's."""
+FITTING = 0.5
+"""The weight of a script's other step (not a trigger) seen while the script is in view."""
 HEADER_KEYS = ("script", "title", "actor", "where", "likely", "types", "next")
 _STEP = re.compile(r"^\*\s*(?P<name>[a-z][a-z0-9-]*)\s*(\[(?P<flags>[^\]]*)\])?\s*:\s*(?P<text>.*)$")
 _HEADER = re.compile(r"^(?P<key>[a-z]+)\s*:\s*(?P<value>.*)$")
@@ -284,6 +297,13 @@ class Instance:
         return self.steps.get(step, StepState())
 
 
+@dataclass(frozen=True)
+class _Evidence:
+    weight: float = 0.0
+    bindings: Mapping[str, Filler] = field(default_factory=dict)
+    steps: tuple[tuple[Step, CD, float], ...] = ()
+
+
 @dataclass
 class ScriptTracker:
     """Follows every actor's script through a stream of CDs."""
@@ -295,6 +315,12 @@ class ScriptTracker:
     """Scripts that ended, oldest first: questions about them are still answered."""
     due: dict[tuple[str, str], CD] = field(default_factory=dict)
     """(actor, robot step) -> its goal, waiting for :meth:`goals` unless a command covers it."""
+    evidence: dict[tuple[str, str], _Evidence] = field(default_factory=dict)
+    """(actor, script) -> the trigger steps seen of a script not active yet, and their weight."""
+    watched: frozenset[str] = frozenset()
+    """People perception tracks (the VR user): where they went was seen, never inferred."""
+    world: WorldState | None = None
+    """The world as the interface knows it, when it observes: no inference contradicts it."""
 
     def __post_init__(self) -> None:
         # Trigger steps by primitive: an observation only tries the steps it could match.
@@ -342,17 +368,66 @@ class ScriptTracker:
             events = self._advance(actor, cd, canon, t)
             if events:
                 return events
-        fits = []
+        fits: list[tuple[float, int, int, Script, Step, dict[str, Filler]]] = []
         for n, i, script, step in self._triggers.get(cd.primitive, ()):
             if inst is not None and script.name == inst.script.name and not inst.ended:
                 continue
             b = self._fits(script, step, canon, {})
-            if b is not None:
-                fits.append((len(b), n, i, script, step, b))
+            if b is not None and self._says_enough(script, step, b) and all(f[3] is not script for f in fits):
+                fits.append((1.0, n, i, script, step, b))
+        for n, script in enumerate(self.scripts.values()):  # a later step of a script already in view
+            seen = self.evidence.get((actor, script.name))
+            if seen is None or any(f[3] is script for f in fits):
+                continue
+            for i, step in enumerate(script.steps):
+                b = None if "robot" in step.flags else self._fits(script, step, canon, seen.bindings)
+                if b is not None:
+                    fits.append((FITTING, n, i, script, step, b))
+                    break
         if not fits:
             return []
-        _, _, _, script, step, b = min(fits, key=lambda f: f[:3])
-        return self._activate(script, actor, b, t, cd, step)
+        share = (PASSING if self._passing(cd) else 1.0) / len(fits)
+        events, ranked = [], []
+        for base, n, _, script, step, b in fits:
+            seen = self.evidence.get((actor, script.name), _Evidence())
+            if any(seen.bindings.get(k, v) != v for k, v in b.items()):
+                seen = _Evidence()  # another thing, another round: the earlier signs were of something else
+            seen = _Evidence(seen.weight + base * share, {**seen.bindings, **b}, (*seen.steps, (step, cd, t)))
+            self.evidence[(actor, script.name)] = seen
+            ranked.append((-seen.weight, n, script, seen))
+            events.append(Event(t, "script", cd, f"{script.name}/{step.name} seen: evidence {seen.weight:g} of "
+                                f"{ACTIVATE:g}", {"script": script.name, "step": step.name, "status": "evidence",
+                                                  "weight": seen.weight}))
+        _, _, script, seen = min(ranked, key=lambda r: r[:2])
+        if seen.weight + 1e-9 < ACTIVATE:
+            return events
+        self.evidence = {k: v for k, v in self.evidence.items() if k[0] != actor}
+        events = self._activate(script, actor, dict(seen.bindings), t, None, None)
+        for earlier, what, _ in seen.steps:
+            events += self._mark(actor, earlier, what, self.active[actor].bindings, t)
+        return events
+
+    def _unseen_walk(self, actor: str, inferred: CD) -> bool:
+        """A walk a script would infer of a tracked person, who is not where it ends: their
+        walks are seen, so one nobody saw did not happen (she never sat on the sofa)."""
+        to = inferred.get("TO")
+        if actor not in self.watched or inferred.primitive != "PTRANS" or inferred.get("OBJECT") != actor:
+            return False
+        here = self.world.at.get(actor) if self.world is not None else None
+        return not (isinstance(to, str) and here is not None and self.world is not None
+                    and (here == to or self.world.room(here) == to))
+
+    def _says_enough(self, script: Script, step: Step, bindings: Bindings) -> bool:
+        """Whether an act fitting a trigger step says what the step is about: every typed
+        variable of the step bound ("bring me that" names no reading matter yet)."""
+        wanted = {v for pattern in step.cds for v in variables(pattern) if v in script.types}
+        return any(v in bindings and bindings[v] != NIL for v in wanted) or not wanted
+
+    def _passing(self, cd: CD) -> bool:
+        """Someone only going into a room."""
+        to = cd.get("TO")
+        return cd.primitive == "PTRANS" and cd.get("ACTOR") == cd.get("OBJECT") and isinstance(to, str) \
+            and self.language.vocabulary.kind(to) == Kind.ROOM
 
     def _activate(self, script: Script, actor: str, bindings: dict, t: float, cd: CD | None,
                   step: Step | None) -> list[Event]:
@@ -408,6 +483,8 @@ class ScriptTracker:
             if "optional" in s.flags or "robot" in s.flags or steps.get(s.name, StepState()).status != "pending":
                 continue
             inferred = _instantiate(s.cds[0], bindings)
+            if self._unseen_walk(actor, inferred):
+                continue
             steps[s.name] = StepState("inferred", t, inferred)
             events.append(Event(t, "script", inferred, f"{script.name}/{s.name} inferred",
                                 {"script": script.name, "step": s.name, "status": "inferred"}))
