@@ -41,3 +41,21 @@ def test_replay_speed_benchmark(capsys: pytest.CaptureFixture) -> None:
     out = capsys.readouterr().out
     assert code in (0, 1)
     assert "breakfast-mother" in out and "x real time" in out and "goal >= 100x" in out
+
+
+def test_dialogue_benchmark_loads_both_splits_and_scores_an_item(capsys: pytest.CaptureFixture) -> None:
+    bench = _load("dialogue")
+    for split in bench.SPLITS:
+        items = bench.load(split)
+        assert len({i.id for i in items}) == len(items)
+        assert sum(i.kind == "question" for i in items) >= 150 and sum(i.kind == "command" for i in items) >= 150
+    code = bench.main(["--split", "dev", "--only", "d-c-001"])
+    out = capsys.readouterr().out
+    assert "dev: 1 items" in out and re.search(r"commands\s+[01]/1 ", out)
+    assert code == 1  # one item never meets a goal over questions it does not have
+
+
+def test_dialogue_items_are_checked_as_the_robot_says_things() -> None:
+    bench = _load("dialogue")
+    said = bench._words("Sorry, I do not know what 'banana' is. | The cup is on the kitchen-table")
+    assert bench._has(said, "banana") and bench._has(said, "kitchen table") and not bench._has(said, "kitchen chair")
