@@ -265,3 +265,8 @@ def test_carrying_what_does_not_move_is_refused_with_the_reason(language: Langua
     reading = language.read(said, "mother")
     assert not reading.cds and reading.say == reply
     assert language.read("move the chair to the kitchen", "mother").cds  # the chair moves
+
+
+def test_tell_her_leaves_whom_to_fusion(language: Language) -> None:
+    assert [str(cd) for cd in language.read("tell her that breakfast is ready", "mother").cds] == [
+        '(SPEAK (ACTOR robot) (OBJECT "breakfast is ready") (TO NIL))']

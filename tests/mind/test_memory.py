@@ -79,3 +79,9 @@ def test_what_the_robot_is_doing_and_what_a_thing_shown_is(house: House) -> None
     assert said[1] == "I am bringing the bread to you"
     assert said[2] == "It is the cup" and said[3] == "You are holding the cup"
 
+
+
+def test_of_someone_only_heard_the_robot_says_what_they_last_said(house: House) -> None:
+    session = run_dialogue(house, ["what is the father doing?"], "mother", after="questions-father")
+    assert answers(session)[-1].startswith('I do not know; the father last spoke to me ')
+    assert answers(session)[-1].endswith(': "what is the mother doing"')

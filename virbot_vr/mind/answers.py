@@ -154,6 +154,12 @@ def _doing(q: CD, a: Asked) -> Answer:
     if inst is None:
         if saw:
             return Answer(last.cd if last else None, saw, "observed")
+        told = next((ep for ep in reversed(a.memory.episodes) if ep.how == How.TOLD and ep.cd.get("ACTOR") == who
+                     and ep.t < a.now), None) if a.memory is not None else None
+        words = told.cd.get("OBJECT") if told is not None else None
+        if told is not None and isinstance(words, Quote):
+            return Answer(told.cd, f"I do not know; {subject} last spoke to me {ago(a.now - told.t)}: "
+                                   f"\"{words.text}\"", "told")
         return Answer(None, f"I do not know what {a.spoken(who)} is doing", "unknown")
     text = (f"{a.who(who)} has finished {inst.script.title}" if inst.ended
             else f"{a.who(who)} {'are' if who == a.listener else 'is'} {inst.script.title}")
