@@ -12,7 +12,8 @@
 ;; The command being fused: its slots, NIL where the words left them open. `time` and `end`
 ;; are when the utterance began and ended.
 ;; `leader`: who the robot follows (the CD's INSTRUMENT (PTRANS (ACTOR x))), else NIL; a slot
-;; holding a person described, not named, is `described`. `this`: TRUE when the words said
+;; holding a person described, not named, is `described`; one holding words or an act (a
+;; message, the answer to a question to be found out) is `said`. `this`: TRUE when the words said
 ;; "this" (the thing at hand), not "that" or "it".
 (deftemplate command
   (slot id) (slot time) (slot end) (slot speaker)

@@ -226,3 +226,13 @@ def test_a_hand_over_to_nobody_shown_asks_who(fusion: Fusion, language: Language
     fused = fuse(fusion, language, "give him the newspaper")
     assert fused.asked and str(fused.cd.get("OBJECT")) == '"Who do you mean? Please point at them."'
     assert fuse(fusion, language, "give him the newspaper", [point(10.5, "father")]).cd.get("TO") == "father"
+
+
+@pytest.mark.parametrize("said", ["tell the father that breakfast is ready", "how many plates are on the kitchen table"])
+def test_words_or_a_question_in_a_slot_are_no_gap_for_it_to_fill(fusion: Fusion, language: Language,
+                                                                   said: str) -> None:
+    """A message's quote, a count's ANSWER: said, so nothing mentioned before replaces them."""
+    mentioned = [Timed(5.0, parse("(ATRANS (ACTOR robot) (OBJECT cup) (TO mother))"))]
+    for command in language.read(said, "mother").cds:
+        fused = fusion.fuse(command, 10.0, 11.5, "mother", [], WORLD, mentioned)
+        assert fused.cd.get("OBJECT") == command.get("OBJECT") or command.get("OBJECT") == "NIL", fused

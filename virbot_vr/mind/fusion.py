@@ -124,7 +124,14 @@ DESCRIBED = "described"
 no gesture or world fact fills it; the planner finds who fits."""
 
 
+SAID = "said"
+"""A slot holding words or an act rather than a name (a message's quote, a question's
+ANSWER): said, so not NIL, and nothing fusion fills."""
+
+
 def _atom(v: object) -> str:
     if isinstance(v, CD) and v.primitive == "PERSON":
         return DESCRIBED
+    if isinstance(v, (CD, Quote)):
+        return SAID
     return v if isinstance(v, str) else NIL
