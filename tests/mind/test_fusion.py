@@ -228,7 +228,8 @@ def test_a_hand_over_to_nobody_shown_asks_who(fusion: Fusion, language: Language
     assert fuse(fusion, language, "give him the newspaper", [point(10.5, "father")]).cd.get("TO") == "father"
 
 
-@pytest.mark.parametrize("said", ["tell the father that breakfast is ready", "how many plates are on the kitchen table"])
+@pytest.mark.parametrize("said", ["tell the father that breakfast is ready",
+                                  "how many plates are on the kitchen table"])
 def test_words_or_a_question_in_a_slot_are_no_gap_for_it_to_fill(fusion: Fusion, language: Language,
                                                                    said: str) -> None:
     """A message's quote, a count's ANSWER: said, so nothing mentioned before replaces them."""
