@@ -59,3 +59,14 @@ def test_dialogue_items_are_checked_as_the_robot_says_things() -> None:
     bench = _load("dialogue")
     said = bench._words("Sorry, I do not know what 'banana' is. | The cup is on the kitchen-table")
     assert bench._has(said, "banana") and bench._has(said, "kitchen table") and not bench._has(said, "kitchen chair")
+
+
+def test_script_recognition_benchmark_scores_both_readers(capsys: pytest.CaptureFixture) -> None:
+    code = _load("script_recognition").main(["--episodes", "3"])
+    out = capsys.readouterr().out
+    rows = [line for line in out.splitlines() if line.strip().endswith("%") and line.strip()[0].isdigit()]
+    assert [r.split()[0] for r in rows] == ["10%", "30%", "50%", "70%", "100%"]
+    for row in rows:  # right + none + wrong = 100% for each reader
+        shares = [float(v) for v in re.findall(r"([\d.]+)%", row)[1:]]
+        assert abs(sum(shares[:3]) - 100) < 0.5 and abs(sum(shares[3:]) - 100) < 0.5
+    assert code == (0 if "goals: met" in out else 1)
