@@ -13,12 +13,12 @@
 ;; are when the utterance began and ended.
 ;; `leader`: who the robot follows (the CD's INSTRUMENT (PTRANS (ACTOR x))), else NIL; a slot
 ;; holding a person described, not named, is `described`; one holding words or an act (a
-;; message, the answer to a question to be found out) is `said`. `this`: TRUE when the words said
-;; "this" (the thing at hand), not "that" or "it".
+;; message, the answer to a question to be found out) is `said`. `deixis`: how the words
+;; pointed: this (the thing at hand), that (a thing shown), it (a thing said before), or NIL.
 (deftemplate command
   (slot id) (slot time) (slot end) (slot speaker)
   (slot primitive) (slot actor) (slot object) (slot from) (slot to) (slot leader (default NIL))
-  (slot this (default FALSE)))
+  (slot deixis (default NIL)))
 ;; What the speaker holds (the world state): what "this" means in their hand.
 (deftemplate held (slot thing) (slot by))
 ;; The speaker's answer to the robot's question about this command ("the cup"), with its role.
@@ -91,7 +91,7 @@
   "'Take this to the kitchen' said holding the mail: this is the mail. Not a thing brought
   to the one who holds it."
   (declare (salience 5))
-  (command (object NIL) (this TRUE) (speaker ?who) (to ?to&~?who) (primitive PTRANS|ATRANS|GRASP|PROPEL|ATTEND|ISA))
+  (command (object NIL) (deixis this) (speaker ?who) (to ?to&~?who) (primitive PTRANS|ATRANS|GRASP|PROPEL|ATTEND|ISA))
   (held (thing ?x) (by ?who))
   (not (held (thing ~?x) (by ?who)))
   (not (filled (slot object)))
@@ -122,9 +122,9 @@
   (assert (ask (slot ?s) (why ?why) (options ?x ?y))))
 
 (defrule object-from-mention
-  "No gesture names an object: 'it' is what was said last."
+  "No gesture names an object: 'it' is what was said last ('that' is what was shown: asked)."
   (declare (salience -10))
-  (command (object NIL) (time ?t))
+  (command (object NIL) (time ?t) (deixis ~that))
   (not (and (near ?g) (gesture (id ?g) (role object))))
   (mentioned (name ?x) (role object) (time ?m&:(< ?m ?t)))
   (not (mentioned (role object) (time ?n&:(and (> ?n ?m) (< ?n ?t)))))

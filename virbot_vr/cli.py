@@ -460,8 +460,11 @@ def _session(args: argparse.Namespace) -> int:
         elif args.file in (None, "-"):
             yield from sys.stdin
         else:
-            with open(args.file, encoding="utf-8") as f:
-                yield from f
+            with open(args.file, encoding="utf-8-sig") as f:
+                try:
+                    yield from f
+                except UnicodeDecodeError:
+                    raise VirbotError("not a text file (UTF-8): a session file is lines of text", args.file) from None
 
     result = run_dialogue(house, lines(), speaker, where, lambda e: print(e.line(), flush=True), habit,
                           args.seed, on_error if prompt else None, args.after)
@@ -577,7 +580,7 @@ def _add_session_commands(sub: Any) -> None:
                                      "kitchen, the mother)")
     p.add_argument("--pointing", choices=("ideal", "human"), default="ideal",
                    help="how the user points: on target, or as a person does (own bias, jitter; --seed)")
-    p.add_argument("--seed", type=int, default=0, help="draws the user's noise (the same seed, the same events)")
+    p.add_argument("--seed", type=_seed, default=0, help="draws the user's noise (the same seed, the same events)")
     p.add_argument("--scene", default="kitchen", metavar="NAME|PATH", help="the house to act in")
     p.add_argument("--after", metavar="T", help="first replay this recorded user (a .jsonl file or a bundled "
                                                "name); the turns go on where they stood, as them")

@@ -125,3 +125,27 @@ def test_a_script_infers_no_walk_the_tracked_user_did_not_make(house: House) -> 
     script = said(session, "script")
     assert script[0] == "reading-the-newspaper activated for mother (?actor = mother, ?reading = newspaper)"
     assert not any("inferred" in s for s in script), script
+
+
+def test_bad_session_input_is_one_line(house: House, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    binary = tmp_path / "b.txt"
+    binary.write_bytes(b"\xe8\x00\xff bring me the cup\n")
+    assert main(["session", str(binary)]) == 2
+    assert capsys.readouterr().err.strip() == (f"virbot: {binary}: not a text file (UTF-8): a session file is "
+                                               "lines of text")
+    with pytest.raises(SystemExit):
+        main(["session", "--seed", "-1", str(binary)])
+    assert "a whole number from 0" in capsys.readouterr().err
+    with pytest.raises(VirbotError) as e:
+        run_dialogue(house, ["put counter"], "mother", "s.txt")
+    assert str(e.value) == "s.txt:1: put: the right hand holds nothing"
+
+
+def test_what_the_robot_did_not_do_it_did_not_do_and_a_stop_is_no_failure(house: House) -> None:
+    """Asked for the cup she holds, the robot does nothing: it did not bring it. Told to stop,
+    the goals it drops are no work left undone."""
+    session = run_dialogue(house, ["walk counter", "hold cup", "bring me the cup", "wait",
+                                   "did you bring me the cup?", "bring me the bread", "bring me the glass",
+                                   "stop"], "mother")
+    assert "No, I did not" in [e.text for e in session.events if e.source == "answer"]
+    assert not session.dropped

@@ -208,12 +208,13 @@ def test_an_answer_to_the_robots_question_fills_the_slot_of_its_role(fusion: Fus
 def test_this_is_the_thing_in_the_speakers_hand(fusion: Fusion, language: Language) -> None:
     holding = WorldState({**WORLD.at, "mail": "mother"}, WORLD.room_of, WORLD.agents)
     command = language.read("take this to the kitchen", "mother").cds[0]
-    fused = fusion.fuse(command, 10.0, 11.5, "mother", [point(10.5, "cup")], holding, this=True)
+    fused = fusion.fuse(command, 10.0, 11.5, "mother", [point(10.5, "cup")], holding, deixis="this")
     assert fused.cd.get("OBJECT") == "mail" and ("object", "mail", "held") in fused.filled
     # "that" is what the finger shows; and nobody brings a person what they hold already
     assert fusion.fuse(command, 10.0, 11.5, "mother", [point(10.5, "cup")], holding).cd.get("OBJECT") == "cup"
     bring = language.read("bring me this", "mother").cds[0]
-    assert fusion.fuse(bring, 10.0, 11.5, "mother", [point(10.5, "cup")], holding, this=True).cd.get("OBJECT") == "cup"
+    brought = fusion.fuse(bring, 10.0, 11.5, "mother", [point(10.5, "cup")], holding, deixis="this")
+    assert brought.cd.get("OBJECT") == "cup"
 
 
 def test_a_stop_takes_no_object_from_what_was_said(fusion: Fusion, language: Language) -> None:
@@ -237,3 +238,11 @@ def test_words_or_a_question_in_a_slot_are_no_gap_for_it_to_fill(fusion: Fusion,
     for command in language.read(said, "mother").cds:
         fused = fusion.fuse(command, 10.0, 11.5, "mother", [], WORLD, mentioned)
         assert fused.cd.get("OBJECT") == command.get("OBJECT") or command.get("OBJECT") == "NIL", fused
+
+
+def test_that_is_what_was_shown_it_what_was_said(fusion: Fusion, language: Language) -> None:
+    """With nothing pointed at, "bring me it" takes the cup said before; "bring me that" asks."""
+    said = [Timed(5.0, parse("(ATRANS (ACTOR robot) (OBJECT cup) (TO mother))"))]
+    command = language.read("bring me that", "mother").cds[0]
+    assert fusion.fuse(command, 10.0, 11.5, "mother", [], WORLD, said, deixis="it").cd.get("OBJECT") == "cup"
+    assert fusion.fuse(command, 10.0, 11.5, "mother", [], WORLD, said, deixis="that").asked

@@ -91,7 +91,7 @@ def parse_turn(text: str, line: int, scene: Scene, where: str) -> Turn | None:
             xyz = [float(p) for p in parts]
         except ValueError:
             xyz = []
-        if len(xyz) != 3:
+        if len(xyz) != 3 or not all(math.isfinite(v) for v in xyz):
             raise VirbotError("point-at: give a point as three numbers, X Y Z in metres", where, line)
         return _checked(line, {"do": "point", "at": xyz}, scene, where)
     do = _ACTION_WORDS.get(word, word)
@@ -186,7 +186,8 @@ class Dialogue:
             else:
                 act(u, turn.do, turn.args)
         except VirbotError as e:
-            raise VirbotError(f"{turn.do}: {e.message}", where, turn.line) from None
+            said = e.message if e.message.startswith(f"{turn.do}:") else f"{turn.do}: {e.message}"
+            raise VirbotError(said, where, turn.line) from None
         self._play()
         while (due := self.session.interface.waiting()) is not None and self.session.last_t < due:
             u.wait(1.0 / RATE_HZ)

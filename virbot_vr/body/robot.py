@@ -867,9 +867,11 @@ class Robot:
         del self.results[:-RESULTS_KEPT]
         self.current = None
 
-    def _drop(self, t: float, goals: list[CD], why: str) -> list[Event]:
-        """``goals`` given up unfinished: kept as dropped, one ``goal dropped`` event each."""
-        self.dropped += goals
+    def _drop(self, t: float, goals: list[CD], why: str, wanted: bool = False) -> list[Event]:
+        """``goals`` given up unfinished, one ``goal dropped`` event each; kept as dropped
+        unless the user ``wanted`` them off (told to stop: nothing was left undone)."""
+        if not wanted:
+            self.dropped += goals
         return [Event(t, "planner", goal, f"goal dropped: {why}", {"goal": str(goal), "ok": False, "dropped": True})
                 for goal in goals]
 
@@ -885,7 +887,7 @@ class Robot:
             self.body.halt()
             events.append(Event(t, "robot", None, f"(halt robot {self.body.place})", {"ok": True}))
             self._retire()
-        events += self._drop(t, [goal for _, goal in self.queue if goal.primitive != STOP], "told to stop")
+        events += self._drop(t, [goal for _, goal in self.queue if goal.primitive != STOP], "told to stop", wanted=True)
         self.queue = [(w, goal) for w, goal in self.queue if goal.primitive == STOP]
         return events, cancelled
 

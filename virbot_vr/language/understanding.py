@@ -99,6 +99,9 @@ def _asked_outright(words: list[str]) -> list[str]:
     return rest
 _DOOR_STATES = {"open": "open", "opened": "open", "closed": "closed", "shut": "closed"}
 PROXIMAL = frozenset({"this", "these", "this one", "this thing", "these ones"})
+DISTAL = frozenset({"that", "those", "that one", "that thing", "those ones"})
+"""The deictic words that mean the thing shown over there: a gesture says which, never what
+was said before (that is "it")."""
 """The deictic words that mean the thing at hand (held), not the one shown over there."""
 _FRAGMENT_FILLERS = frozenset({"ignore", "hesitation", "correction", "goal", "transparent", "sentence"})
 """What an answer of one name may hold besides the name ("no, the cup please", "on the table")."""
@@ -806,9 +809,15 @@ class Language(ClauseReader):
         """The things, places and people words name ("for the bread" -> {bread})."""
         return {t.value for t in self.tokens(normalise(text)) if t.kind == "entity"}
 
-    def proximal(self, hypothesis: str) -> bool:
-        """Whether the words point at the thing at hand: "take this to the kitchen"."""
-        return any(t.kind == "thing_deictic" and t.value in PROXIMAL for t in self.tokens(normalise(hypothesis)))
+    def deixis(self, hypothesis: str) -> str:
+        """How the words point at a thing: "this" (at hand: "take this to the kitchen"),
+        "that" (shown), "it" (said before), or "" (no such word)."""
+        words = [t.value for t in self.tokens(normalise(hypothesis)) if t.kind == "thing_deictic"]
+        if any(w in PROXIMAL for w in words):
+            return "this"
+        if any(w in DISTAL for w in words):
+            return "that"
+        return "it" if words else ""
 
     # -- N-best
     def choose(self, hypotheses: Iterable[str], speaker: str = "user",

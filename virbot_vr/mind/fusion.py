@@ -69,10 +69,11 @@ class Fusion:
 
     def fuse(self, command: CD, t: float, end: float, speaker: str, gestures: Sequence[Timed],
              world: WorldState, mentioned: Sequence[Timed] = (), answer: str | None = None,
-             this: bool = False) -> Fused:
+             deixis: str = "") -> Fused:
         """Complete ``command`` (said from ``t`` to ``end``) from the ATTEND gestures, what
         was mentioned before, what the speaker named in ``answer`` to the robot's question
-        about it, what they hold when the words said ``this``; FROM from the world state."""
+        about it, what they hold when the words said ``this`` (``deixis``: this, that, it or
+        ""; "that" is what a gesture shows, never what was said); FROM from the world state."""
         rb = self.rules
         rb.reset()  # back to the rule file's facts (window, questions) alone
         slots = {s.lower(): _atom(command.get(s)) for s in _SLOTS}
@@ -80,7 +81,7 @@ class Fusion:
         leader = _atom(instrument.get("ACTOR")) if isinstance(instrument, CD) and instrument.primitive == "PTRANS" \
             else NIL
         rb.assert_fact("command", id="c", time=t, end=end, speaker=speaker, primitive=command.primitive,
-                       leader=leader, this="TRUE" if this else "FALSE", **slots)
+                       leader=leader, deixis=deixis or NIL, **slots)
         for thing in sorted(x for x, where in world.at.items() if where == speaker and x in self.vocabulary):
             rb.assert_fact("held", thing=thing, by=speaker)
         if answer is not None and answer in self.vocabulary:

@@ -35,8 +35,8 @@ class _Pending:
     end: float
     speaker: str
     cds: tuple[CD, ...]
-    this: bool = False
-    """The words said "this": the thing at hand."""
+    deixis: str = ""
+    """How the words pointed: "this" (at hand), "that" (shown), "it" (said before), or ""."""
     answer: str | None = None
     """What the speaker named in answer to the robot's question about these commands."""
     since: float = float("-inf")
@@ -53,7 +53,7 @@ class _Asked:
     t: float
     speaker: str
     cd: CD
-    this: bool
+    deixis: str
     question: bool
 
 
@@ -135,11 +135,11 @@ class Interface:
         events += self._observe(CD.of("SPEAK", actor=speaker, object=Quote(said), to="robot"), t)
         questions = [cd for cd in choice.chosen.cds if cd.primitive in QUESTIONS or cd.get("MODE") == "?"]
         commands = tuple(cd for cd in choice.chosen.cds if cd not in questions)
-        this = self.language.proximal(said)
+        deixis = self.language.deixis(said)
         for q in questions:
             events.append(Event(t, "language", q))
             if "OBJECT" in q.slot_names() and q.get("OBJECT") == NIL:  # "what is that?", "where is it?"
-                self.pending.append(_Pending(t, end, speaker, (q,), this, question=True))
+                self.pending.append(_Pending(t, end, speaker, (q,), deixis, question=True))
             else:
                 events.append(self.answer(t, q, speaker))
         for cd in commands:
@@ -150,7 +150,7 @@ class Interface:
                 self.asked = None  # a new command (or "stop"): the question is dropped
             if any(cd.primitive == "STOP" for cd in commands):
                 self.pending = [p for p in self.pending if p.speaker != speaker]
-            self.pending.append(_Pending(t, end, speaker, commands, this))
+            self.pending.append(_Pending(t, end, speaker, commands, deixis))
         return events + self.tick(t)
 
     def _observe(self, cd: CD, t: float) -> list[Event]:
@@ -165,7 +165,7 @@ class Interface:
         asked = self.asked
         assert asked is not None
         self.asked = None
-        self.pending.append(_Pending(t, end, asked.speaker, (asked.cd,), asked.this, name, asked.t,
+        self.pending.append(_Pending(t, end, asked.speaker, (asked.cd,), asked.deixis, name, asked.t,
                                      question=asked.question))
         return [Event(t, "language", asked.cd, how, {"speaker": asked.speaker})] + self.tick(t)
 
@@ -201,12 +201,12 @@ class Interface:
         gestures = [g for g in self.gestures if g.t >= p.since]
         for cd in p.cds:
             fused = self.fusion.fuse(cd, p.t, p.end, p.speaker, gestures, self.world, self.mentioned, p.answer,
-                                     p.this)
+                                     p.deixis)
             how = ", ".join(f"{slot.upper()} from {how}" for slot, _, how in fused.filled)
             if fused.asked:
                 events.append(Event(at, "fusion", fused.cd, "asks: the gestures do not settle it",
                                     {"asks": fused.slot}))
-                self.asked = _Asked(at, p.speaker, cd, p.this, p.question)
+                self.asked = _Asked(at, p.speaker, cd, p.deixis, p.question)
                 continue
             if p.question:
                 events.append(Event(at, "fusion", fused.cd, f"({how})" if how else ""))

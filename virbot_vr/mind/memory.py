@@ -35,6 +35,8 @@ class Memory:
     """The goal under way, None when the robot is idle."""
     _step: CD | None = None
     """The planner's step the body is carrying out."""
+    _acted: bool = False
+    """Whether the body did anything for the goal under way (one already done needs nothing)."""
 
     def note(self, e: Event) -> None:
         """One event of the stream: kept if it says something happened."""
@@ -42,16 +44,17 @@ class Memory:
             self.episodes.append(Episode(e.t, e.cd, How.PERCEIVED))
         elif e.source == Source.PLANNER:
             if e.cd is not None and e.text == "goal":
-                self.goal = e.cd
+                self.goal, self._acted = e.cd, False
             elif e.cd is not None and not e.text:
                 self._step = e.cd
             elif e.text.startswith("goal "):  # done, given up, dropped
-                if e.data.get("ok") and self.goal is not None:
+                if e.data.get("ok") and self.goal is not None and self._acted:
                     self.episodes.append(Episode(e.t, self.goal, How.DONE))
                 self.goal = None
         elif e.source == Source.ROBOT and self._step is not None:
             if e.data.get("ok"):
                 self.episodes.append(Episode(e.t, self._step, How.DONE))
+                self._acted = True
             self._step = None
 
     def heard(self, t: float, speaker: str, said: str) -> None:
