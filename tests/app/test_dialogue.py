@@ -149,3 +149,10 @@ def test_what_the_robot_did_not_do_it_did_not_do_and_a_stop_is_no_failure(house:
                                    "stop"], "mother")
     assert "No, I did not" in [e.text for e in session.events if e.source == "answer"]
     assert not session.dropped
+
+
+def test_a_gesture_long_after_the_question_is_no_answer(house: House) -> None:
+    """The robot asked what was meant; ten seconds on, a pointing is about something else."""
+    session = run_dialogue(house, ["bring me that", "wait 10", "point cup"], "mother")
+    assert not any(e.source == "language" and e.text == "pointed again" for e in session.events)
+    assert not any(e.data.get("goal") for e in session.events if e.source == "fusion")

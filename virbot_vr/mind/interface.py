@@ -23,6 +23,11 @@ from .scripts import Script, ScriptTracker, load_scripts
 
 QUESTIONS = frozenset({"LOC", "POSSESS", "DOING", "ISA"})
 _KEEP_GESTURES_S = 10.0
+ANSWER_GESTURE_S = 8.0
+"""How long after the robot's question a new gesture alone is taken as the answer: later, the
+person has moved on (a pointing half a minute on is about something else)."""
+ANSWER_WORDS_S = 60.0
+"""How long after it a name alone ("the cup") is taken as the answer."""
 MENTIONS = 8
 """How many fused commands fusion reads "it" from, most recent last. The rules take the
 latest thing said before the command, so a few are plenty (commands fuse out of order only
@@ -96,7 +101,8 @@ class Interface:
         events = self.tick(t)
         if cd.primitive == "ATTEND":
             self.gestures.append(Timed(t, cd, tuple(meant)))
-            if self.asked is not None and cd.get("ACTOR") == self.asked.speaker and t > self.asked.t:
+            if self.asked is not None and cd.get("ACTOR") == self.asked.speaker \
+                    and self.asked.t < t <= self.asked.t + ANSWER_GESTURE_S:
                 events += self._answered(t, t, None, "pointed again")  # shown, this time clearly
         self.world = self.world.apply(cd)
         events += self._observe(cd, t)
@@ -109,7 +115,7 @@ class Interface:
         self.now = max(self.now, t)
         events = self.tick(t)
         end = t if end is None else end
-        if self.asked is not None and self.asked.speaker == speaker:
+        if self.asked is not None and self.asked.speaker == speaker and t <= self.asked.t + ANSWER_WORDS_S:
             answer = next(((h, f) for h in nbest if (f := self.language.fragment(h)) is not None), None)
             if answer is not None:
                 return events + self._answered(t, end, answer[1].name, f"chose {answer[0]!r}: the answer")
