@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -34,10 +34,11 @@ from typing import Any
 from ..core.errors import VirbotError
 from ..core.events import Event
 from ..core.geometry import yaw_of
+from ..house.perception import speech_event
 from ..house.pointer import PointingHabit
 from ..house.scene import Scene
-from ..house.trajectory import MAX_UTTERANCE, Header, PoseRecord, open_trajectory
-from ..house.usersim import UserSim, act, story_step
+from ..house.trajectory import MAX_UTTERANCE, Header, PoseRecord, SpeechRecord, open_trajectory
+from ..house.usersim import UserSim, act, speaking_s, story_step
 from .house import House
 from .replay import Player, decoded
 from .session import AFTER_S, RATE_HZ, Session, SessionResult
@@ -171,9 +172,9 @@ class Dialogue:
                 u.say([(turn.text, 1.0)])
             elif turn.do == "say":  # someone beside the recorded user speaks: heard, not acted
                 self._play()
-                self._heard(Event(u.t, "speech", None, f'"{turn.text}" 1.00',
-                                  {"nbest": [[turn.text, 1.0]], "speaker": self.speaker}))
-                u.wait(0.3 + 0.35 * len(turn.text.split()))
+                heard = speech_event(SpeechRecord(u.t, ((turn.text, 1.0),)))
+                self._heard(replace(heard, data={**heard.data, "speaker": self.speaker}))
+                u.wait(speaking_s(turn.text))
             elif turn.do == "wait" and "for" in turn.args:
                 u.wait(float(turn.args["for"]))
             elif turn.do == "wait":

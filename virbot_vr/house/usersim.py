@@ -346,8 +346,7 @@ class UserSim:
 
     def say(self, nbest: Sequence[Sequence[Any]], seconds: float | None = None) -> None:
         self.records.append(SpeechRecord(self.t, tuple((str(s), float(p)) for s, p in nbest)))
-        words = len(str(nbest[0][0]).split()) if nbest else 1
-        self.wait(seconds if seconds is not None else 0.3 + 0.35 * words)
+        self.wait(seconds if seconds is not None else speaking_s(str(nbest[0][0]) if nbest else "word"))
 
     def turn_to(self, point: Sequence[float], seconds: float = 0.6) -> None:
         goal = math.atan2(point[1] - self.xy[1], point[0] - self.xy[0])
@@ -558,6 +557,11 @@ class UserSim:
     def trajectory(self, **extra: Any) -> Trajectory:
         header = Header(self.scene.name, self.user, self.rate_hz, MappingProxyType(dict(extra)))
         return Trajectory(header, tuple(self.records))
+
+
+def speaking_s(words: str) -> float:
+    """How long saying ``words`` takes, seconds: a breath and about three words a second."""
+    return 0.3 + 0.35 * len(words.split())
 
 
 def simulate(story: Story, scene: Scene | None = None) -> Trajectory:

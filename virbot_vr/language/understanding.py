@@ -357,10 +357,11 @@ class Language(ClauseReader):
     def read(self, hypothesis: str, speaker: str = "user") -> Reading:
         """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
         ws = normalise(hypothesis)
-        asked = self._state_question(ws, speaker)
+        plain = _asked_outright([w for w in ws if w != SENTENCE])  # the words of a question asked outright
+        asked = self._state_question(plain, speaker)
         if asked is not None:
             return Reading(hypothesis, (asked,))
-        past = self._asked_of_the_past(ws, speaker)
+        past = self._asked_of_the_past(plain, speaker)
         if past is not None:
             return Reading(hypothesis, (past,))
         outright = _asked_outright(ws)
@@ -717,11 +718,10 @@ class Language(ClauseReader):
         return [(starts, part[j:]), (False, part[:j])]
 
     # -- questions about how things are
-    def _state_question(self, ws: list[str], speaker: str) -> CD | None:
+    def _state_question(self, words: list[str], speaker: str) -> CD | None:
         """Questions of a shape no verb frame reads: "is the fridge open?" (a door's state),
         "what is on the table?" (what a place holds), "what is that?" (a thing shown), "where
-        are you?" (the robot)."""
-        words = _asked_outright([w for w in ws if w != SENTENCE])
+        are you?" (the robot). ``words``: the question asked outright, no sentence marks."""
         while len(words) > 2 and words[-1] in _AFTERWORDS:
             words = words[:-1]  # "is the cupboard open now?"
         if len(words) < 2 or words[0] not in _ASKING:
@@ -763,11 +763,10 @@ class Language(ClauseReader):
             return CD.of("LOC", object="robot", at="?")
         return None
 
-    def _asked_of_the_past(self, ws: list[str], speaker: str) -> CD | None:
+    def _asked_of_the_past(self, words: list[str], speaker: str) -> CD | None:
         """"What did the mother take out of the fridge?", "where did you put the newspaper?":
         the act asked about, read as "did the mother take it out of the fridge?", with the
         thing (what) or the place (where) asked: ``?`` in its slot."""
-        words = _asked_outright([w for w in ws if w != SENTENCE])
         if len(words) < 4 or words[0] not in ("what", "where") or words[1] not in ("did", "has", "have"):
             return None
         toks = self.tokens(words[2:])

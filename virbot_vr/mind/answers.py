@@ -47,6 +47,10 @@ class Asked:
     def kept(self, name: str) -> tuple[str, ...]:
         return self.tracker.language.vocabulary.kept_in(name)
 
+    def named(self, name: str) -> str:
+        """Someone in the middle of a sentence: "you" to the one asking, else their name."""
+        return "you" if name == self.listener else self.spoken(name)
+
     def who(self, name: str) -> str:
         """A person or the robot as a sentence's subject: "You", "I", "The mother"."""
         w = whose(name, self.listener, self.spoken)
@@ -149,7 +153,7 @@ def _doing(q: CD, a: Asked) -> Answer:
     inst = a.tracker.active.get(who)
     last = a.memory.last_act(who) if a.memory is not None else None
     seen = act_said(last.cd, world, a.spoken, a.listener) if last is not None else None
-    subject = "you" if who == a.listener else a.spoken(who)
+    subject = a.named(who)
     saw = f"I saw {subject} {seen} {ago(a.now - last.t)}" if last is not None and seen else ""
     if inst is None:
         if saw:
@@ -249,19 +253,28 @@ def _what_was(q: CD, slot: str, a: Asked) -> Answer:
     """"What did the mother take out of the fridge?": the thing (or place) of the latest act
     the question describes, and how the robot knows it."""
     world = a.world or WorldState()
-    told = _yes_no(q, a)
-    if told.cd is None or not told.text.startswith("Yes"):
-        return Answer(None, "I did not see that" if told.basis in ("observed", "did") else told.text, told.basis)
-    value = told.cd.get(slot)
+    known = _recalled(question_pattern(q), a)
+    if known is None:
+        no = _not_known(question_pattern(q), a)
+        return Answer(None, "I did not see that" if no.basis in ("observed", "did") else no.text, no.basis)
+    value = known.cd.get(slot) if known.cd is not None else None
     if not isinstance(value, str) or value == NIL:
         return Answer(None, "I do not know", "unknown")
     name = _at(value, world, a.spoken) if slot == "TO" and value in world.room_of else a.spoken(value)
-    return Answer(told.cd, f"{name[0].upper()}{name[1:]}: {told.text[5:]}", told.basis)
+    return Answer(known.cd, f"{name[0].upper()}{name[1:]}: {known.text}", known.basis)
 
 
 def _yes_no(q: CD, a: Asked) -> Answer:
     """Did it happen? What the robot saw or did first, then what a script says must have."""
     pattern = question_pattern(q)
+    known = _recalled(pattern, a)
+    return Answer(known.cd, f"Yes, {known.text}", known.basis) if known is not None else _not_known(pattern, a)
+
+
+def _recalled(pattern: CD, a: Asked) -> Answer | None:
+    """The act a question describes as the robot knows it, and how, said after a "Yes, "
+    ("I saw the mother opening the fridge 53 seconds ago"): what it saw, did or was told,
+    then what a script says must have happened; None when nothing says it happened."""
     actor = pattern.get("ACTOR")
     world = a.world or WorldState()
     if a.memory is not None:
@@ -270,14 +283,12 @@ def _yes_no(q: CD, a: Asked) -> Answer:
             cd, how, t = found.cd, found.how, found.t
             when = ago(a.now - t)
             if how == How.TOLD:
-                return Answer(cd, f"Yes, {'you' if actor == a.listener else a.spoken(str(actor))} told me {when}",
-                              "told")
+                return Answer(cd, f"{a.named(str(actor))} told me {when}", "told")
             if how == How.DONE:
                 done = act_said(cd, world, a.spoken, a.listener, gerund=False)
-                return Answer(cd, f"Yes, I {done} {when}" if done else f"Yes, I did, {when}", "did")
+                return Answer(cd, f"I {done} {when}" if done else f"I did, {when}", "did")
             seen = act_said(cd, world, a.spoken, a.listener)
-            subject = "you" if actor == a.listener else a.spoken(str(actor))
-            return Answer(cd, f"Yes, I saw {subject} {seen} {when}" if seen else f"Yes, I saw it {when}",
+            return Answer(cd, f"I saw {a.named(str(actor))} {seen} {when}" if seen else f"I saw it {when}",
                           "observed")
     tracker = a.tracker
     for inst in [*(i for _, i in sorted(tracker.active.items())), *reversed(tracker.finished)]:
@@ -287,15 +298,20 @@ def _yes_no(q: CD, a: Asked) -> Answer:
             state = inst.state(step.name)
             if state.cd is not None and state.status != "pending" and match(pattern, state.cd) is not None:
                 if state.status == "observed":
-                    return Answer(state.cd, "Yes, I saw it", "observed")
-                return Answer(state.cd, f"Yes, I think so: it is part of {inst.script.title}, though I did not see it",
+                    return Answer(state.cd, "I saw it", "observed")
+                return Answer(state.cd, f"I think so: it is part of {inst.script.title}, though I did not see it",
                               "inferred")
+    return None
+
+
+def _not_known(pattern: CD, a: Asked) -> Answer:
+    """Nothing says the act happened: no when the robot would know (its own acts, what was
+    said to it, what a tracked person did), else no reason to think so."""
+    actor = pattern.get("ACTOR")
     if a.memory is not None and pattern.primitive == "SPEAK":  # the robot hears all that is said to it
-        return Answer(None, f"No, I did not hear {'you' if actor == a.listener else a.spoken(str(actor))} say that",
-                      "told")
+        return Answer(None, f"No, I did not hear {a.named(str(actor))} say that", "told")
     if a.memory is not None and isinstance(actor, str) and a.memory.sees(actor):
         if actor == "robot":
             return Answer(None, "No, I did not", "did")
-        subject = "you" if actor == a.listener else a.spoken(actor)
-        return Answer(None, f"No, I did not see {subject} do that", "observed")
+        return Answer(None, f"No, I did not see {a.named(actor)} do that", "observed")
     return Answer(None, "I have no reason to think so", "unknown")
