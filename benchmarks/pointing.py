@@ -88,17 +88,22 @@ class Bench:
         others = [p for p in self.scene.people if p != self.user and p in self.scene.start]
         self.names = sorted(self.scene.furniture) + sorted(self.scene.objects) + others
 
-    def aim(self, name: str, eye: np.ndarray) -> np.ndarray:
-        """Where the human model aims at ``name`` from ``eye``."""
+    def aim(self, name: str | np.ndarray, eye: np.ndarray) -> np.ndarray:
+        """Where the human model aims at ``name`` (or a point of the house) from ``eye``."""
+        if not isinstance(name, str):
+            return np.asarray(name, dtype=float)
         if name in self.scene.furniture:
             return seen_middle(self.scene, name, eye)
         if name in self.scene.objects:
             return np.array(self.scene.objects[name].pose.p)
         return np.array(self.scene.figure_pose(name).transform(self.scene.chest(name)))
 
-    def seen(self, eye: np.ndarray, name: str, point: np.ndarray) -> bool:
+    def seen(self, eye: np.ndarray, name: str | np.ndarray, point: np.ndarray) -> bool:
         hit = self.sim.raycast(eye, point - eye, float(np.linalg.norm(point - eye)) + 0.3)
-        return hit is not None and (hit.thing == name or float(np.linalg.norm(np.subtract(hit.point, point))) < 0.1)
+        if hit is None:
+            return False
+        met = isinstance(name, str) and hit.thing == name
+        return met or float(np.linalg.norm(np.subtract(hit.point, point))) < 0.1
 
     def separation(self, eye: np.ndarray, aim: np.ndarray, other: str) -> float:
         """Degrees from ``aim`` to the nearest point of ``other`` in sight (objects and people
@@ -114,37 +119,53 @@ class Bench:
                 return a
         return 180.0
 
-    def trials(self, n: int, rng: np.random.Generator) -> list[Trial]:
-        self.sim.reset()
-        scene, out = self.scene, list[Trial]()
+    def spot(self, target: str | np.ndarray, rng: np.random.Generator,
+             room: str | None = None) -> tuple[tuple[float, float], str] | None:
+        """Where a person may stand to point at ``target`` (a name, or a point of the house
+        in ``room``): a free spot of the target's room 1 to 3.5 m from it, in sight, not
+        steeply below; and a place node of that room to start from. None when none is found."""
+        scene = self.scene
         eye_h = scene.people[self.user].eye_height
-        while len(out) < n:
-            target = self.names[int(rng.integers(len(self.names)))]
-            obj = scene.objects.get(target)
-            if obj is not None and obj.inside:
-                continue  # behind a door
+        obj = scene.objects.get(target) if isinstance(target, str) else None
+        if obj is not None and obj.inside:
+            return None  # behind a door
+        if room is None:
+            assert isinstance(target, str), "a point's room must be given"
             room = scene.room_at(*self.aim(target, np.zeros(3))[:2]) if target in scene.start \
                 else (obj.room if obj else scene.furniture[target].room)
-            rect = next((r.rect for r in scene.rooms if r.name == room), None)
-            starts = [p.name for p in scene.places.values() if p.room == room and not p.stop and not p.door]
-            if rect is None or not starts:
+        rect = next((r.rect for r in scene.rooms if r.name == room), None)
+        starts = [p.name for p in scene.places.values() if p.room == room and not p.stop and not p.door]
+        if rect is None or not starts:
+            return None
+        for _ in range(60):
+            x0, y0, x1, y1 = rect
+            xy = (float(rng.uniform(x0 + 0.4, x1 - 0.4)), float(rng.uniform(y0 + 0.4, y1 - 0.4)))
+            eye = np.array((*xy, eye_h))
+            if any(b.contains((*xy, 1.0), 0.25) for b in scene.boxes.values()):
                 continue
+            aim = self.aim(target, eye)
+            dist = float(np.linalg.norm(aim - eye))
+            if not 1.0 <= dist <= 3.5 or math.degrees(math.asin((eye[2] - aim[2]) / dist)) > 55.0:
+                continue
+            if self.seen(eye, target, aim):
+                return xy, starts[0]
+        return None
+
+    def trials(self, n: int, rng: np.random.Generator) -> list[Trial]:
+        self.sim.reset()
+        out = list[Trial]()
+        eye_h = self.scene.people[self.user].eye_height
+        while len(out) < n:
+            target = self.names[int(rng.integers(len(self.names)))]
+            found = self.spot(target, rng)
+            if found is None:
+                continue
+            xy, start = found
+            eye = np.array((*xy, eye_h))
+            aim = self.aim(target, eye)
             role = self.vocab[target].role
-            for _ in range(60):
-                x0, y0, x1, y1 = rect
-                xy = (float(rng.uniform(x0 + 0.4, x1 - 0.4)), float(rng.uniform(y0 + 0.4, y1 - 0.4)))
-                eye = np.array((*xy, eye_h))
-                if any(b.contains((*xy, 1.0), 0.25) for b in scene.boxes.values()):
-                    continue
-                aim = self.aim(target, eye)
-                dist = float(np.linalg.norm(aim - eye))
-                if not 1.0 <= dist <= 3.5 or math.degrees(math.asin((eye[2] - aim[2]) / dist)) > 55.0:
-                    continue
-                if not self.seen(eye, target, aim):
-                    continue
-                seps = [self.separation(eye, aim, o) for o in self.names if o != target and self.vocab[o].role == role]
-                out.append(Trial(target, role, xy, starts[0], int(rng.integers(PEOPLE)), min(seps, default=180.0)))
-                break
+            seps = [self.separation(eye, aim, o) for o in self.names if o != target and self.vocab[o].role == role]
+            out.append(Trial(target, role, xy, start, int(rng.integers(PEOPLE)), min(seps, default=180.0)))
         return out
 
     def command(self, role: Role) -> str:
@@ -197,8 +218,8 @@ def _share(results: Sequence[tuple[Trial, str]], lo: float, hi: float, *outcomes
     return sum(o in outcomes for o in among) / len(among) if among else 1.0
 
 
-def _house(split: str, work: Path) -> House:
-    name, seed = SPLITS[split]
+def house_of(name: str, seed: int, work: Path) -> House:
+    """The kitchen house, or the arena imported into ``work`` with ``seed`` (its people and spots)."""
     if name == "kitchen":
         return House()
     out = work / name
@@ -209,7 +230,7 @@ def _house(split: str, work: Path) -> House:
 def table(split: str, n: int) -> bool:
     """Print one split's table; whether it meets the goals."""
     with tempfile.TemporaryDirectory() as work:
-        house = _house(split, Path(work))
+        house = house_of(*SPLITS[split], Path(work))
         bench = Bench(house)
         seed = SPLITS[split][1]
         trials = bench.trials(n, np.random.default_rng(seed))

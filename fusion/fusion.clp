@@ -10,7 +10,8 @@
 (deffacts fusion-settings (fusion-window (before 3.0) (after 2.0)))
 
 ;; The command being fused: its slots, NIL where the words left them open. `time` and `end`
-;; are when the utterance began and ended.
+;; are when the utterance began and ended (the speech record's, or its end estimated from the
+;; words: docs/formats.md).
 ;; `leader`: who the robot follows (the CD's INSTRUMENT (PTRANS (ACTOR x))), else NIL; a slot
 ;; holding a person described, not named, is `described`; one holding words or an act (a
 ;; message, the answer to a question to be found out) is `said`. `deixis`: how the words
@@ -25,7 +26,8 @@
 (deftemplate answer (slot name) (slot role))
 ;; A gesture: an ATTEND percept of the speaker, one thing it may mean and that thing's role
 ;; (object, place or person: what a command does with it, the vocabulary's Role), with its
-;; likelihood given the ray (perception's, 1 for what the ray meets; one fact per thing).
+;; likelihood given the ray (perception's, 1 for what the ray meets; one fact per thing and
+;; role: a movable furniture item, a chair, is an object and a place).
 (deftemplate gesture (slot id) (slot time) (slot actor) (slot target) (slot role) (slot weight (default 1.0)))
 ;; Pointing is rough: a thing is taken when it is this many times likelier than every other
 ;; thing of the role the slot needs that a gesture in the window may mean; two closer than
@@ -34,8 +36,9 @@
 (deffacts pointing-settings (pointing-odds (commit 3.0)))
 ;; Something said before, most recent last: what "it" can mean without a gesture.
 (deftemplate mentioned (slot name) (slot role) (slot time))
-;; The world state: where each thing or agent is.
+;; The world state: where each thing or agent is; which room each furniture item stands in.
 (deftemplate at (slot thing) (slot place))
+(deftemplate within (slot thing) (slot room))
 ;; The answers.
 (deftemplate filled (slot slot) (slot value) (slot how))
 (deftemplate ask (slot slot) (slot why) (multislot options))
@@ -64,7 +67,7 @@
 (deftemplate wants (slot slot) (slot role) (slot why))
 
 (defrule object-wants-pointing
-  (command (object NIL))
+  (command (object NIL) (primitive ~ISA))
   =>
   (assert (wants (slot object) (role object) (why two-targets))))
 
@@ -78,6 +81,18 @@
   =>
   (assert (wants (slot to) (role person) (why two-people))))
 
+(defrule the-room-around-it
+  "A room shown beside a furniture item in it, about as likely, is no other place: 'go there'
+  at the kitchen floor by the counter means the counter's end of the kitchen, not a choice
+  between them."
+  (declare (salience 8))
+  (pointing-odds (commit ?k))
+  (near ?h) (gesture (id ?h) (target ?room) (role place) (weight ?w))
+  (near ?g) (gesture (id ?g) (target ?f&~?room) (role place) (weight ?v&:(>= (* ?k ?v) ?w)))
+  (within (thing ?f) (room ?room))
+  =>
+  (assert (around ?h)))
+
 (defrule slot-from-answer
   "What the speaker named when the robot asked: said, so surer than any gesture."
   (declare (salience 5))
@@ -86,6 +101,31 @@
   (not (filled (slot ?s)))
   =>
   (assert (filled (slot ?s) (value ?x) (how answer))))
+
+(defrule anything-from-pointing
+  "'What is that?' asks about whatever the gesture shows: a thing, a furniture item, a
+  person; the likeliest, far likelier than every other thing shown (a cup on the table
+  and the table compete: the robot asks which)."
+  (command (primitive ISA) (object NIL))
+  (pointing-odds (commit ?k))
+  (near ?g) (gesture (id ?g) (target ?x) (weight ?w))
+  (not (and (near ?h) (gesture (id ?h) (target ~?x) (weight ?v&:(> (* ?k ?v) ?w)))))
+  (not (filled (slot object)))
+  =>
+  (assert (filled (slot object) (value ?x) (how pointing))))
+
+(defrule anything-two-candidates
+  "'What is that?' with two things shown too close to tell apart, whatever their roles."
+  (command (primitive ISA) (object NIL))
+  (pointing-odds (commit ?k))
+  (near ?g) (gesture (id ?g) (target ?x) (weight ?w))
+  (not (and (near ?i) (gesture (id ?i) (target ~?x) (weight ?u&:(> ?u ?w)))))
+  (near ?h) (gesture (id ?h) (target ?y&~?x) (weight ?v&:(and (<= ?v ?w) (>= (* ?k ?v) ?w))))
+  (not (and (near ?j) (gesture (id ?j) (target ~?x&~?y) (weight ?u&:(> ?u ?v)))))
+  (not (filled (slot object)))
+  (not (ask (slot object)))
+  =>
+  (assert (ask (slot object) (why two-targets) (options ?x ?y))))
 
 (defrule object-in-hand
   "'Take this to the kitchen' said holding the mail: this is the mail. Not a thing brought
@@ -102,8 +142,8 @@
   "A thing of the role the slot needs, far likelier than every other such thing shown."
   (wants (slot ?s) (role ?r))
   (pointing-odds (commit ?k))
-  (near ?g) (gesture (id ?g) (target ?x) (role ?r) (weight ?w))
-  (not (and (near ?h) (gesture (id ?h) (target ~?x) (role ?r) (weight ?v&:(> (* ?k ?v) ?w)))))
+  (near ?g) (not (around ?g)) (gesture (id ?g) (target ?x) (role ?r) (weight ?w))
+  (not (and (near ?h) (not (around ?h)) (gesture (id ?h) (target ~?x) (role ?r) (weight ?v&:(> (* ?k ?v) ?w)))))
   (not (filled (slot ?s)))
   =>
   (assert (filled (slot ?s) (value ?x) (how pointing))))
@@ -112,10 +152,11 @@
   "The likeliest thing and the next: too close to tell apart."
   (wants (slot ?s) (role ?r) (why ?why))
   (pointing-odds (commit ?k))
-  (near ?g) (gesture (id ?g) (target ?x) (role ?r) (weight ?w))
-  (not (and (near ?i) (gesture (id ?i) (target ~?x) (role ?r) (weight ?u&:(> ?u ?w)))))
-  (near ?h) (gesture (id ?h) (target ?y&~?x) (role ?r) (weight ?v&:(and (<= ?v ?w) (>= (* ?k ?v) ?w))))
-  (not (and (near ?j) (gesture (id ?j) (target ~?x&~?y) (role ?r) (weight ?u&:(> ?u ?v)))))
+  (near ?g) (not (around ?g)) (gesture (id ?g) (target ?x) (role ?r) (weight ?w))
+  (not (and (near ?i) (not (around ?i)) (gesture (id ?i) (target ~?x) (role ?r) (weight ?u&:(> ?u ?w)))))
+  (near ?h) (not (around ?h)) (gesture (id ?h) (target ?y&~?x) (role ?r)
+                                       (weight ?v&:(and (<= ?v ?w) (>= (* ?k ?v) ?w))))
+  (not (and (near ?j) (not (around ?j)) (gesture (id ?j) (target ~?x&~?y) (role ?r) (weight ?u&:(> ?u ?v)))))
   (not (filled (slot ?s)))
   (not (ask (slot ?s)))
   =>

@@ -19,9 +19,9 @@ ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = [
     "understood: (ATRANS (ACTOR robot) (OBJECT milk) (FROM NIL) (TO mother))",
     "heard: 8.74 language (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO NIL))",
-    "fused: 10.74 fusion (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO coffee-table)) "
+    "fused: 12.79 fusion (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO coffee-table)) "
     "(TO from pointing)",  # the robot has not seen the shelf: it searches for the newspaper
-    "replay: 60 events, 52.12 s, ok",
+    "replay: 60 events, 54.17 s, ok",
     "world: newspaper at coffee-table in the living-room",
 ]
 

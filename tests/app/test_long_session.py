@@ -84,7 +84,7 @@ def test_a_short_replay_keeps_one_clock(house: House, tmp_path: Path) -> None:
     assert nondecreasing(session.events)
     fused = next(e for e in session.events if e.source == "fusion")
     planned = next(e for e in session.events if e.source == "planner")
-    assert fused.line() == ("10.74 fusion (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO coffee-table)) "
+    assert fused.line() == ("12.79 fusion (PTRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO coffee-table)) "
                             "(TO from pointing)")  # FROM: the robot has not seen the shelf
     assert planned.t > fused.t > session.replay.duration
     assert not session.dropped and session.robot.results[-1].ok

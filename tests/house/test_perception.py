@@ -3,6 +3,8 @@ its handle gives MOVE then PROPEL, and the renderer draws the house."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -10,7 +12,7 @@ from virbot_vr.app.house import House
 from virbot_vr.app.replay import replay
 from virbot_vr.cli import main
 from virbot_vr.house.loader import load_scene
-from virbot_vr.house.perception import speech_event
+from virbot_vr.house.perception import WORDS_PER_S, speech_event
 from virbot_vr.house.pointer import SIGHTING_EYE, PointingHabit
 from virbot_vr.house.sim import Sim, render_unavailable
 from virbot_vr.house.trajectory import SpeechRecord, save_trajectory
@@ -73,6 +75,25 @@ def test_speech_lines_carry_the_nbest_list() -> None:
     e = speech_event(SpeechRecord(3.2, (("robot bring the mail", 0.61), ("robot bring the milk", 0.58))))
     assert e.line() == '3.20 speech "robot bring the mail" 0.61 | "robot bring the milk" 0.58'
     assert e.data["nbest"] == [["robot bring the mail", 0.61], ["robot bring the milk", 0.58]]
+    assert e.data["end"] == pytest.approx(3.2 + 4 / WORDS_PER_S)  # no end recorded: from the words
+    assert speech_event(SpeechRecord(3.2, (("robot come", 1.0),), end=5.0)).data["end"] == 5.0
+
+
+@pytest.mark.parametrize("recorded_end, fused", [(True, True), (False, False)])
+def test_a_gesture_just_after_slow_words_counts_by_when_they_ended(house: House, tmp_path, recorded_end: bool,
+                                                                   fused: bool) -> None:
+    """Five words said over 6 s, the pointing just after them: within the fusion window after
+    the words' recorded end; by an estimate from the words alone the window has closed and
+    the robot asks first (the pointing then answers it)."""
+    u = UserSim(load_scene(), "mother", "sofa", rate_hz=60)
+    u.say([("put the newspaper over there", 1.0)], seconds=6.0)
+    u.point("coffee-table", seconds=1.0)
+    records = [r if recorded_end or not isinstance(r, SpeechRecord) else dataclasses.replace(r, end=None)
+               for r in u.trajectory().records]
+    save_trajectory(dataclasses.replace(u.trajectory(), records=tuple(records)), tmp_path / "slow.jsonl")
+    fusion = [str(e.cd) for e in house.replay(tmp_path / "slow.jsonl").events if e.source == "fusion"]
+    assert fusion[0].startswith("(PTRANS") is fused, fusion
+    assert fusion[-1] == "(PTRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO coffee-table))"
 
 
 def test_raycast_hits_live_geometry(house: House) -> None:

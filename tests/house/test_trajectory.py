@@ -69,6 +69,14 @@ def test_good_records_parse(tmp_path: Path) -> None:
     assert tr.duration == pytest.approx(0.011)
 
 
+def test_a_speech_record_may_say_when_the_words_ended(tmp_path: Path) -> None:
+    said = {"t": 0.005, "end": 1.6, "speech": {"nbest": [["put that there", 0.9]]}}
+    path = _write(tmp_path, [HEADER, _pose(0.0), said, _pose(0.011)])
+    record = load_trajectory(path).records[1]
+    assert isinstance(record, SpeechRecord) and record.end == 1.6
+    assert json.loads(dumps(record)) == said
+
+
 @pytest.mark.parametrize("bad, line, message", [
     ("{not json", 3, "not JSON"),
     (_pose(0.0), 3, "time must increase"),
@@ -89,6 +97,10 @@ def test_good_records_parse(tmp_path: Path) -> None:
     ({"t": 0.02, "speech": {"nbest": [["robot bring the milk " * 100, 0.5]]}}, 3, "at most 1000"),
     ({"t": 0.02, "speech": {"nbest": 5}}, 3, "[text, score]"),
     ({"t": 0.02, "speech": {"nbest": [["robot", 10 ** 400]]}}, 3, "[text, score]"),
+    ({"t": 0.02, "end": 0.01, "speech": {"nbest": [["robot come", 1]]}}, 3, "end must be a finite number"),
+    ({"t": 0.02, "end": "soon", "speech": {"nbest": [["robot come", 1]]}}, 3, "end must be a finite number"),
+    ({"t": 0.02, "end": 600, "speech": {"nbest": [["robot come", 1]]}}, 3, "60 s after it"),
+    ({"t": 0.02, "at": 1, "speech": {"nbest": [["robot come", 1]]}}, 3, "only t, end and speech"),
 ])
 def test_bad_records_are_named_by_file_and_line(tmp_path: Path, bad: object, line: int, message: str) -> None:
     path = _write(tmp_path, [HEADER, _pose(0.0), bad, _pose(1.0)])

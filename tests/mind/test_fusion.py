@@ -89,6 +89,40 @@ def test_one_gesture_between_two_close_things_asks(fusion: Fusion, language: Lan
                 [gesture(("cup", 1.0), ("counter", 1.0), ("sink", 0.2))]).cd.get("TO") == "counter"
 
 
+def _shown(*meant: tuple[str, float]) -> Timed:
+    return Timed(10.5, parse(f"(ATTEND (ACTOR mother) (OBJECT hand) (TO {meant[0][0]}))"), meant)
+
+
+def test_what_is_that_asks_about_whatever_is_shown(fusion: Fusion, language: Language) -> None:
+    """A furniture item, a thing or a person: any of them may be what "that" is; the cup on
+    the counter and the counter, both as likely, make the robot ask."""
+    assert fuse(fusion, language, "what is that", [_shown(("fridge", 1.0), ("cup", 0.1))]).cd.get("OBJECT") == "fridge"
+    assert fuse(fusion, language, "what is that", [_shown(("cup", 1.0), ("counter", 0.2))]).cd.get("OBJECT") == "cup"
+    both = fuse(fusion, language, "what is that", [_shown(("counter", 1.0), ("cup", 0.8))])
+    assert both.asked and "the counter or the cup" in str(both.cd.get("OBJECT"))
+
+
+def test_a_chair_is_moved_and_also_gone_to(fusion: Fusion, language: Language) -> None:
+    go = fuse(fusion, language, "go there", [_shown(("chair", 1.0), ("dining-table", 0.1))])
+    assert go.cd.get("TO") == "chair"
+    assert fuse(fusion, language, "bring me that", [_shown(("chair", 1.0), ("dining-table", 0.1))]).cd.get(
+        "OBJECT") == "chair"
+
+
+def test_the_room_around_a_furniture_item_is_no_other_place(fusion: Fusion, language: Language) -> None:
+    """'go there' at the kitchen floor by the counter: the counter, not "the counter or the
+    kitchen?"; a room far likelier than anything in it is the room."""
+    world = WorldState(at=WORLD.at, room_of={**WORLD.room_of, "stove": "kitchen"}, agents=WORLD.agents)
+    command = language.read("go there", "mother").cds[0]
+    near = fusion.fuse(command, 10.0, 11.0, "mother", [_shown(("kitchen", 0.3), ("counter", 0.5))], world)
+    assert not near.asked and near.cd.get("TO") == "counter"
+    floor = fusion.fuse(command, 10.0, 11.0, "mother", [_shown(("kitchen", 0.3), ("counter", 0.05))], world)
+    assert floor.cd.get("TO") == "kitchen"
+    two = fusion.fuse(command, 10.0, 11.0, "mother", [_shown(("kitchen", 0.3), ("counter", 0.5), ("stove", 0.45))],
+                      world)
+    assert two.asked and "the counter or the stove" in str(two.cd.get("OBJECT"))
+
+
 def test_pronoun_refers_to_what_was_said_last(fusion: Fusion, language: Language) -> None:
     said = [Timed(2.0, parse("(GRASP (ACTOR robot) (OBJECT glass))")),
             Timed(5.0, parse("(ATRANS (ACTOR robot) (OBJECT cup) (TO mother))"))]

@@ -15,7 +15,7 @@ from virbot_vr.core.files import data_path
 from virbot_vr.core.world import WorldState
 from virbot_vr.house.loader import load_scene
 from virbot_vr.language.understanding import Language
-from virbot_vr.mind.scripts import ScriptTracker, context_for, load_script, load_scripts
+from virbot_vr.mind.scripts import STALE_S, ScriptTracker, context_for, load_script, load_scripts
 
 
 @pytest.fixture()
@@ -103,6 +103,21 @@ def test_actors_have_their_own_scripts(tracker: ScriptTracker, language: Languag
     assert tracker.active["mother"].script.name == "making-breakfast"
     assert tracker.active["father"].script.name == "reading-the-newspaper"
     assert tracker.context("father").name == "reading-the-newspaper"
+
+
+def test_a_script_is_set_aside_when_stale_or_another_begins(tracker: ScriptTracker, language: Language) -> None:
+    """Breakfast begun and left: after STALE_S without a step it is no context and no goal;
+    the father reading, then asking for his breakfast: reading is over, breakfast began."""
+    say(tracker, language, 1.0, "mother", "I will make breakfast")
+    assert tracker.expire(1.0 + STALE_S - 1) == [] and tracker.context("mother").name == "making-breakfast"
+    gone = tracker.expire(2.0 + STALE_S)
+    assert texts(gone) == ["making-breakfast set aside for mother: none of its steps seen for 15 minutes"]
+    assert "mother" not in tracker.active and tracker.context("mother") is None
+    tracker.observe(parse("(PTRANS (ACTOR father) (OBJECT father) (TO sofa))"), 2000.0)
+    assert tracker.active["father"].script.name == "reading-the-newspaper"
+    ev = say(tracker, language, 2010.0, "father", "I will make breakfast")
+    assert texts(ev)[:2] == ["reading-the-newspaper set aside for father: making-breakfast began",
+                             "making-breakfast activated for father (?actor = father)"]
 
 
 def test_context_picks_milk_over_mail_and_mail_while_reading(language: Language) -> None:

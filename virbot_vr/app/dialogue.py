@@ -172,7 +172,7 @@ class Dialogue:
                 u.say([(turn.text, 1.0)])
             elif turn.do == "say":  # someone beside the recorded user speaks: heard, not acted
                 self._play()
-                heard = speech_event(SpeechRecord(u.t, ((turn.text, 1.0),)))
+                heard = speech_event(SpeechRecord(u.t, ((turn.text, 1.0),), end=u.t + speaking_s(turn.text)))
                 self._heard(replace(heard, data={**heard.data, "speaker": self.speaker}))
                 u.wait(speaking_s(turn.text))
             elif turn.do == "wait" and "for" in turn.args:

@@ -194,7 +194,9 @@ class Session:
         self.emit([e])
         # audio the recogniser heard nothing in comes as an empty list: the robot asks again
         if e.source == Source.SPEECH and (e.data.get("nbest") or e.data.get("audio")):
-            self.emit(self.interface.speech(e.t, e.data.get("speaker", self.user), [h for h, _ in e.data["nbest"]]))
+            end = e.data.get("end")
+            self.emit(self.interface.speech(e.t, e.data.get("speaker", self.user), [h for h, _ in e.data["nbest"]],
+                                            float(end) if isinstance(end, (int, float)) else None))
         elif e.source == Source.PERCEPTION and e.cd is not None:
             meant = tuple((str(n), float(w)) for n, w in e.data.get("candidates", ()))
             self.emit(self.interface.percept(e.t, e.cd, meant))

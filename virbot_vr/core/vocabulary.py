@@ -98,6 +98,12 @@ class Entry:
         """What a command does with it: its kind's role, or OBJECT for movable furniture."""
         return Role.OBJECT if MOVABLE in self.categories else ROLE_OF_KIND[self.kind]
 
+    @property
+    def roles(self) -> tuple[Role, ...]:
+        """Every role a gesture at it may fill: a movable furniture item is moved, and also
+        gone to and put things on ("go there" at the chair)."""
+        return (self.role, Role.PLACE) if self.role != ROLE_OF_KIND[self.kind] else (self.role,)
+
 
 @dataclass(frozen=True)
 class Vocabulary:

@@ -47,13 +47,28 @@ BEYOND = 0.5
 """Metres: a thing farther than this past where the ray meets the house is not pointed at."""
 
 
+WORDS_PER_S = 2.5
+"""The speaking rate (150 words a minute, conversational English) that dates the end of words
+whose record gives only their start."""
+
+
 def speech_event(record: SpeechRecord) -> Event:
-    """A speech record as an event: ``3.20 speech "robot bring the mail" 0.61 | ...``."""
+    """A speech record as an event: ``3.20 speech "robot bring the mail" 0.61 | ...``, its
+    data saying when the words ended (the record's end, else estimated from the words)."""
     text = " | ".join(f'"{s}" {p:.2f}' for s, p in record.nbest) or f"audio {record.audio}"
-    data: dict[str, object] = {"nbest": [[s, p] for s, p in record.nbest]}
+    data: dict[str, object] = {"nbest": [[s, p] for s, p in record.nbest], "end": words_end(record)}
     if record.audio:
         data["audio"] = record.audio
     return Event(record.t, "speech", None, text, data)
+
+
+def words_end(record: SpeechRecord) -> float:
+    """When the words of ``record`` ended: as recorded, else at :data:`WORDS_PER_S` from the
+    start (the longest hypothesis: the words heard took at least that long)."""
+    if record.end is not None:
+        return record.end
+    words = max((len(s.split()) for s, _ in record.nbest), default=1)
+    return round(record.t + words / WORDS_PER_S, 4)
 
 
 @dataclass

@@ -3,8 +3,9 @@
 Line 1 is the header ``{"format": "virbot-trajectory", "version": 1, "scene": "kitchen",
 "user": "mother", "rate_hz": 90}``; every later line is a pose record ``{"t": 0.011,
 "head": [x, y, z, qw, qx, qy, qz], "left": [...], "right": [...], "grip": {"left": 0.0,
-"right": 0.9}}`` or a speech record ``{"t": 3.2, "speech": {"nbest": [["robot bring the
-mail", 0.61], ...]}}``. Frame: world, z up, metres; hand +x along the index finger; grip 0
+"right": 0.9}}`` or a speech record ``{"t": 3.2, "end": 4.6, "speech": {"nbest": [["robot
+bring the mail", 0.61], ...]}}`` (``t`` when the words began, ``end``, optional, when they
+ended). Frame: world, z up, metres; hand +x along the index finger; grip 0
 open .. 1 closed. Readers check every record and name a bad one as file:line, lazily, so a
 replay keeps what it perceived before the bad line.
 """
@@ -53,6 +54,8 @@ RATE_LEAST = 5
 MAX_UTTERANCE = 1000
 """The most characters one hypothesis may have: a command or a few, not a pasted text (each
 clause becomes a command the robot carries out)."""
+MAX_UTTERANCE_S = 60.0
+"""The longest one speech record may last: a few commands said together, not a speech."""
 _POSE_KEYS = {"t", "head", "left", "right", "grip"}
 
 
@@ -93,14 +96,19 @@ class SpeechRecord:
     """What the recogniser heard: its N-best list, best first."""
 
     t: float
+    """When the words began."""
     nbest: tuple[tuple[str, float], ...]
     audio: str = ""
+    end: float | None = None
+    """When they ended, where the recorder knew (a recogniser's end point, a simulated
+    speaker's last word); a gesture just after the words is fused with them."""
 
     def to_json(self) -> dict[str, Any]:
         speech: dict[str, Any] = {"nbest": [[s, round(p, 4)] for s, p in self.nbest]}
         if self.audio:
             speech["audio"] = self.audio
-        return {"t": round(self.t, 4), "speech": speech}
+        ends = {} if self.end is None else {"end": round(self.end, 4)}
+        return {"t": round(self.t, 4), **ends, "speech": speech}
 
 
 Record = PoseRecord | SpeechRecord
@@ -356,8 +364,12 @@ class _Checker:
         return Pose((x, y, z), (qw, qx, qy, qz))
 
     def speech(self, obj: dict[str, Any], t: float, line: int) -> SpeechRecord:
-        if set(obj) != {"t", "speech"}:
-            raise self.fail("a speech record has only t and speech", line)
+        if set(obj) - {"end"} != {"t", "speech"}:
+            raise self.fail("a speech record has only t, end and speech", line)
+        end = obj.get("end")
+        if end is not None and (not finite_number(end) or not t <= end <= t + MAX_UTTERANCE_S):
+            raise self.fail(f"end must be a finite number of seconds from t to {MAX_UTTERANCE_S:g} s after it",
+                            line)
         sp = obj["speech"]
         if not isinstance(sp, dict) or set(sp) - {"nbest", "audio"} or not sp:
             raise self.fail('speech must be {"nbest": [[text, score], ...]} (or "audio": file)', line)
@@ -382,7 +394,7 @@ class _Checker:
         if not nbest and not audio:
             raise self.fail("speech needs an N-best list or an audio file", line)
         self.last_t = t
-        return SpeechRecord(t, tuple(nbest), audio)
+        return SpeechRecord(t, tuple(nbest), audio, None if end is None else float(end))
 
 
 # ------------------------------------------------------------------------------- writing

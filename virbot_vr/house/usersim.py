@@ -345,8 +345,15 @@ class UserSim:
         self.wait(seconds)
 
     def say(self, nbest: Sequence[Sequence[Any]], seconds: float | None = None) -> None:
-        self.records.append(SpeechRecord(self.t, tuple((str(s), float(p)) for s, p in nbest)))
-        self.wait(seconds if seconds is not None else speaking_s(str(nbest[0][0]) if nbest else "word"))
+        seconds = seconds if seconds is not None else speaking_s(str(nbest[0][0]) if nbest else "word")
+        self._record_speech(nbest, seconds)
+        self.wait(seconds)
+
+    def _record_speech(self, nbest: Sequence[Sequence[Any]], seconds: float) -> None:
+        """Words said from now for ``seconds``: the record carries both ends, as a
+        recogniser's end pointing gives them."""
+        self.records.append(SpeechRecord(self.t, tuple((str(s), float(p)) for s, p in nbest),
+                                         end=round(self.t + seconds, 4)))
 
     def turn_to(self, point: Sequence[float], seconds: float = 0.6) -> None:
         goal = math.atan2(point[1] - self.xy[1], point[0] - self.xy[0])
@@ -437,8 +444,8 @@ class UserSim:
         self._move_hand(hand, g.hand, 0.6)
         if nbest:
             self._hold(hand, 0.2)
-            self.records.append(SpeechRecord(self.t, tuple((str(s), float(p)) for s, p in nbest)))
             seconds = max(seconds - 0.2, 0.35 * len(str(nbest[0][0]).split()))
+            self._record_speech(nbest, speaking_s(str(nbest[0][0])))
         self._hold(hand, seconds)
         self._move_hand(hand, self._rest(hand), 0.5)
         self.gaze = None

@@ -49,7 +49,8 @@ class Timed:
         return ((to, 1.0),) if isinstance(to, str) else ()
 
 
-TEMPLATES = ("command", "gesture", "mentioned", "at", "held", "answer", "filled", "ask", "question", "fusion-window")
+TEMPLATES = ("command", "gesture", "mentioned", "at", "within", "held", "answer", "filled", "ask", "question",
+             "fusion-window")
 """The deftemplates the code asserts and reads: the fusion rule files must define them."""
 
 
@@ -90,9 +91,9 @@ class Fusion:
             if g.cd.primitive != "ATTEND":
                 continue
             for k, (target, weight) in enumerate(g.candidates):
-                if target in self.vocabulary:
-                    rb.assert_fact("gesture", id=f"g{i}.{k}", time=g.t, actor=_atom(g.cd.get("ACTOR")),
-                                   target=target, role=self.role(target), weight=weight)
+                for role in self.vocabulary[target].roles if target in self.vocabulary else ():
+                    rb.assert_fact("gesture", id=f"g{i}.{k}.{role.value}", time=g.t, actor=_atom(g.cd.get("ACTOR")),
+                                   target=target, role=role.value, weight=weight)
         for m in mentioned:
             obj = m.cd.get("OBJECT")
             if isinstance(obj, str) and obj in self.vocabulary:
@@ -103,6 +104,8 @@ class Fusion:
                     *(m.cd.get("OBJECT") for m in mentioned)}
         for thing in sorted(x for x in relevant if isinstance(x, str) and x in world.at):
             rb.assert_fact("at", thing=thing, place=world.at[thing])
+        for thing in sorted(x for x in relevant if isinstance(x, str) and x in world.room_of):
+            rb.assert_fact("within", thing=thing, room=world.room_of[thing])
         facts = rb.run_and_read(("filled", "ask"))
         # only the slots the CD has: a STOP has no OBJECT for "it" to fill
         filled = tuple(sorted((f["slot"], f["value"], f["how"]) for f in facts["filled"]

@@ -190,6 +190,7 @@ class Interface:
         self.gestures = [g for g in self.gestures if g.t >= t - _KEEP_GESTURES_S]
         if t != float("inf"):
             self.now = max(self.now, t)
+            events += self.tracker.expire(t)
         return events
 
     def waiting(self) -> float | None:

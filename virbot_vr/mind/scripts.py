@@ -40,6 +40,9 @@ PASSING = 0.5
 """The weight of only going somewhere, as a share of a trigger step's."""
 FITTING = 0.5
 """The weight of a script's other step (not a trigger) seen while the script is in view."""
+STALE_S = 900.0
+"""A script none of whose steps anyone has seen for this long (fifteen minutes) is no longer
+what its actor is doing: it is set aside, and gives no context and no goals."""
 HEADER_KEYS = ("script", "title", "actor", "where", "likely", "types", "next")
 _STEP = re.compile(r"^\*\s*(?P<name>[a-z][a-z0-9-]*)\s*(\[(?P<flags>[^\]]*)\])?\s*:\s*(?P<text>.*)$")
 _HEADER = re.compile(r"^(?P<key>[a-z]+)\s*:\s*(?P<value>.*)$")
@@ -296,6 +299,12 @@ class Instance:
     def state(self, step: str) -> StepState:
         return self.steps.get(step, StepState())
 
+    @property
+    def last_seen(self) -> float:
+        """When a step of it last happened (its start, before any did)."""
+        return max((s.t for s in self.steps.values() if s.t is not None and s.status == "observed"),
+                   default=self.started)
+
 
 @dataclass(frozen=True)
 class _Evidence:
@@ -354,6 +363,21 @@ class ScriptTracker:
         return actor if isinstance(actor, str) else NIL
 
     # -- the stream
+    def expire(self, t: float) -> list[Event]:
+        """Set aside the scripts gone stale by ``t`` (:data:`STALE_S` without a step seen)."""
+        events = []
+        for actor, inst in sorted(self.active.items()):
+            if not inst.ended and t - inst.last_seen > STALE_S:
+                events += self._set_aside(actor, t, f"none of its steps seen for {STALE_S / 60:g} minutes")
+        return events
+
+    def _set_aside(self, actor: str, t: float, why: str) -> list[Event]:
+        inst = self.active.pop(actor)
+        for key in [k for k in self.due if k[0] == actor and any(s.name == k[1] for s in inst.script.steps)]:
+            del self.due[key]
+        return [Event(t, "script", None, f"{inst.script.name} set aside for {actor}: {why}",
+                      {"script": inst.script.name, "actor": actor, "status": "set aside"})]
+
     def observe(self, cd: CD, t: float) -> list[Event]:
         """Feed one observed or spoken CD; returns the script events it causes."""
         actor = self._actor_of(cd)
@@ -432,11 +456,14 @@ class ScriptTracker:
     def _activate(self, script: Script, actor: str, bindings: dict, t: float, cd: CD | None,
                   step: Step | None) -> list[Event]:
         bindings = {**bindings, script.actor: actor}
+        old = self.active.get(actor)
+        # What the actor does now fits another script better: the one they were in is over.
+        events = self._set_aside(actor, t, f"{script.name} began") if old is not None and not old.ended else []
         inst = Instance(script, actor, MappingProxyType(bindings), MappingProxyType({}), t)
         self.active[actor] = inst
         shown = ", ".join(f"{k} = {v}" for k, v in sorted(bindings.items()))
-        events = [Event(t, "script", None, f"{script.name} activated for {actor} ({shown})",
-                        {"script": script.name, "actor": actor, "bindings": _json(bindings)})]
+        events.append(Event(t, "script", None, f"{script.name} activated for {actor} ({shown})",
+                            {"script": script.name, "actor": actor, "bindings": _json(bindings)}))
         if step is not None and cd is not None:
             events += self._mark(actor, step, cd, bindings, t)
         return events

@@ -443,5 +443,9 @@ def with_decoded_audio(record: object, base: Path | None, recogniser: Recogniser
 
     if not isinstance(record, SpeechRecord) or not record.audio or record.nbest:
         return record
-    heard = recogniser.decode_file(audio_path(record.audio, base if base is not None else Path.cwd()))
-    return SpeechRecord(record.t, heard.nbest, record.audio)
+    samples = read_wav(audio_path(record.audio, base if base is not None else Path.cwd()))
+    heard = recogniser.decode(samples)
+    spans = utterances(samples)
+    end = record.end if record.end is not None else \
+        record.t + (spans[-1][1] if spans else len(samples)) / RATE_HZ  # the last word's end
+    return SpeechRecord(record.t, heard.nbest, record.audio, round(end, 4))
