@@ -54,7 +54,6 @@ from virbot_vr.core.errors import VirbotError  # noqa: E402
 from virbot_vr.core.events import Source  # noqa: E402
 from virbot_vr.core.vocabulary import Role  # noqa: E402
 from virbot_vr.house.pointer import PointingHabit  # noqa: E402
-from virbot_vr.house.trajectory import save_trajectory  # noqa: E402
 from virbot_vr.house.usersim import UserSim  # noqa: E402
 from virbot_vr.speech.voices import reply_text  # noqa: E402
 
@@ -98,7 +97,6 @@ class Deixis(Bench):
         super().__init__(house)
         self.rng = np.random.default_rng(seed)
         self.people = [PointingHabit.human(self.rng) for _ in range(PEOPLE)]
-        self.dir = Path(tempfile.mkdtemp(prefix="deixis-"))
         supports = {self.world.at[o] for o in self.scene.objects if not self.scene.objects[o].inside}
         self.surfaces = sorted(f for f in supports if f in self.scene.furniture
                                and any(p.stop == f for p in self.scene.places.values()))
@@ -116,10 +114,8 @@ class Deixis(Bench):
         return any(self.separation(eye, aim, o) < CLOSE_DEG for o in self.names
                    if o != target and set(self.vocab[o].roles) & roles)
 
-    def _replay(self, u: UserSim, n: int) -> tuple[list, dict[str, str]]:
-        path = self.dir / f"e{n}.jsonl"
-        save_trajectory(u.trajectory(), path)
-        session = self.house.replay(path)
+    def _replay(self, u: UserSim) -> tuple[list, dict[str, str]]:
+        session = self.house.replay(u.trajectory())
         return list(session.events), session.robot.body.truth()
 
     def _point_and_say(self, u: UserSim, aim: str | np.ndarray, words: str, timing: str) -> None:
@@ -152,7 +148,7 @@ class Deixis(Bench):
         u.wait(0.5)
         u.say([(words, 1.0)])
         u.wait(1.0)
-        events, truth = self._replay(u, n)
+        events, truth = self._replay(u)
         said = _said(events)
         outcome = "right" if truth.get(thing) == dest else "asked" if _asked(events) else "wrong"
         return Episode("take this", thing, words, False, outcome, said, str(truth.get(thing)))
@@ -170,7 +166,7 @@ class Deixis(Bench):
         u = self._facing(start, xy, target, n)
         self._point_and_say(u, target, words, timing)
         u.wait(1.0)
-        events, _ = self._replay(u, n)
+        events, _ = self._replay(u)
         said = _said(events)
         named = _names(said, self._spoken(target))
         outcome = "asked" if _asked(events) else "right" if named else "wrong"
@@ -203,7 +199,7 @@ class Deixis(Bench):
         u = self._facing(start, xy, target, n)
         self._point_and_say(u, target, words, timing)
         u.wait(1.0)
-        events, truth = self._replay(u, n)
+        events, truth = self._replay(u)
         at = truth.get("robot", "")
         place = scene.places.get(at)
         if meant in scene.furniture:

@@ -39,8 +39,9 @@
 ;; ------------------------------------------------------------------------------ the goal
 (deftemplate goal "a goal CD's slots; question and of are those of an (ANSWER (QUESTION q) (OF x))
   the robot is to find out and say; leader, the person whose walk the robot follows (the CD's
-  (INSTRUMENT (PTRANS (ACTOR x)))); a person described, not named, is a description's id"
-  (slot id) (slot primitive) (slot actor) (slot object) (slot from) (slot to)
+  (INSTRUMENT (PTRANS (ACTOR x)))); a person described, not named, is a description's id;
+  by, who asked for it"
+  (slot id) (slot primitive) (slot actor) (slot object) (slot from) (slot to) (slot by (default user))
   (slot question (default nil)) (slot of (default nil)) (slot result (default nil)) (slot leader (default nil))
   (slot phase (default start)) (slot tries (default 0)))
 
@@ -354,10 +355,11 @@
 
 (defrule already-has-it "the recipient holds the thing already: nothing to do"
   (declare (salience 10))
-  ?g <- (goal (id ?id) (primitive ATRANS) (object ?o) (to ?who) (phase start))
+  ?g <- (goal (id ?id) (primitive ATRANS) (object ?o) (to ?who) (by ?by) (phase start))
   (at (thing ?o) (place ?who))
   =>
-  (speak (sentence (str-cat (spoken ?who) " has " (spoken ?o) " already")))
+  (speak-to (sentence (str-cat (if (eq ?who ?by) then "you have" else (str-cat (spoken ?who) " has"))
+                               " " (spoken ?o) " already")) ?by)
   (modify ?g (phase finished))
   (assert (done (goal ?id) (ok TRUE) (why already-there))))
 

@@ -61,7 +61,7 @@ def test_a_question_about_a_pointing_is_answered_by_name(house: House) -> None:
     """The robot asks which was meant; "the cup" completes the command it asked about."""
     session = run_dialogue(house, ["bring me that", "point cup", "the cup", "wait"], "mother")
     fused = said(session, "fusion")
-    assert fused[-1] == "(OBJECT from answer)", fused
+    assert fused[-1] == "(FROM from world, OBJECT from answer)", fused  # the VR system saw where the cup is
     assert "Here is the cup." in said(session, "say")
     assert session.world.holder("cup") == "mother"
     assert session.ok
@@ -72,6 +72,26 @@ def test_stop_calls_off_the_goal_under_way(house: House) -> None:
     assert "goal given up: stopped" in said(session, "planner")
     assert "I stopped." in said(session, "say")
     assert session.world.holder("bread") != "mother"
+
+
+def test_the_robot_follows_the_tracked_user_who_walks_on_meanwhile(house: House) -> None:
+    """'Follow me', then she walks to the living room before the robot has come to her: it
+    goes on along her footsteps and stops behind her when she stands still."""
+    session = run_dialogue(house, ["follow me", "walk living-room", "wait"], "mother")
+    assert "I will follow you." in said(session, "say") and "We are in the living room." in said(session, "say")
+    assert "goal done: followed" in said(session, "planner") and session.ok
+    robot = house.sim.robot_pose.p[:2]
+    assert house.scene.room_at(float(robot[0]), float(robot[1])) == "living-room"
+    user = house.sim.user_xy()
+    assert 0.5 < ((robot[0] - user[0]) ** 2 + (robot[1] - user[1]) ** 2) ** 0.5 < 2.0  # just behind her
+
+
+def test_kind_words_are_answered_in_kind_not_refused(house: House) -> None:
+    session = run_dialogue(house, ["hello robot", "thank you very much", "thanks, bring me the bread"], "mother")
+    answers = said(session, "answer")
+    assert answers[:2] == ["Hello.", "You are welcome."]
+    assert not any("repeat" in e.text for e in session.events if e.source == "language")
+    assert any("(OBJECT bread)" in str(e.cd) for e in session.events if e.source == "fusion")  # a command still
 
 
 def test_this_is_what_the_speaker_holds_and_the_robot_takes_it(house: House) -> None:

@@ -76,7 +76,7 @@ def test_breakfast_ends_with_the_robot_having_served(breakfast) -> None:
     assert sim.scene.support_at(sim.object_pose("food").p) == "dining-table"
     assert sim.scene.support_at(sim.object_pose("milk").p) == "kitchen-table"  # where she left it
     said = [e.text for e in breakfast.events if e.source == "say"]
-    assert said == ["The mother has the milk already.", "Here is the bread."]
+    assert said == ["You have the milk already.", "Here is the bread."]
     done = [e.text for e in breakfast.events if e.source == "planner" and e.text.startswith("goal ")]
     assert done == ["goal done: arrived", "goal done: already-there", "goal done: delivered", "goal done: placed"]
     world = [str(e.cd) for e in breakfast.events if e.source == "world"]

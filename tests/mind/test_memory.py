@@ -66,6 +66,23 @@ def test_questions_about_the_past_are_answered_from_what_was_seen_and_done(after
     assert said[14] == "On the dining table: the food"
 
 
+def test_questions_about_how_things_were(house: House) -> None:
+    """"Was ...?" asks about the past: an act the robot knows of that left things so (or
+    undid it), else how things are now; never a command ("was the fridge open?" is no
+    "open the fridge")."""
+    session = run_dialogue(house, ["was the fridge open?", "was the fridge closed?", "was the milk in the fridge?",
+                                   "was the cupboard open?", "was the food on the dining table?"],
+                           "father", after="breakfast-mother")
+    said = answers(session)
+    assert said[0].startswith("Yes, I saw the mother opening the fridge ")
+    assert said[1].startswith("Yes, until I saw the mother opening the fridge ")
+    assert said[2].startswith("Yes, I saw the mother taking the milk ")
+    assert said[3] == "No, I did not see the cupboard open; the cupboard is closed"
+    assert said[4].startswith("Yes, I put the food on the dining table ")
+    assert not any(e.source == "planner" and e.text == "goal" and e.cd is not None and e.cd.primitive == "PROPEL"
+                   for e in session.events)
+
+
 def test_where_the_robot_has_not_been_it_says_so(house: House) -> None:
     session = run_dialogue(house, ["what is on the counter?", "is the fridge open?"], "mother")
     assert answers(session) == ["I do not know: I have not been in the kitchen yet"] * 2

@@ -155,11 +155,12 @@ class House:
         live = live_session(self, speaker or "user")
         return tuple(live.ask(q) for q in questions)
 
-    def replay(self, trajectory: str | Path, *, on_event: Callable[[Event], None] | None = None,
+    def replay(self, trajectory: str | Path | Trajectory, *, on_event: Callable[[Event], None] | None = None,
                on_frame: Callable[[float], None] | None = None, keep_events: bool = True,
                snapshots: Path | None = None, every: float = 1.0, camera: str = "kitchen",
                size: tuple[int, int] = (640, 480)) -> SessionResult:
-        """A recorded user (a .jsonl file or a bundled name) replayed in the house: perceived,
+        """A recorded user (a .jsonl file, a bundled name or one in memory: a user simulator's
+        for an imported arena, say) replayed in the house: perceived,
         understood, planned and carried out by the robot as it goes; pictures into
         ``snapshots`` every ``every`` seconds (a ``visual`` House)."""
         return run_session(self, trajectory, on_event, on_frame, keep_events, snapshots=snapshots,

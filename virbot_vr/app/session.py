@@ -22,7 +22,7 @@ from ..core.cd import CD
 from ..core.events import Event, Source
 from ..core.world import WorldState
 from ..house.sim import Sim
-from ..house.trajectory import open_trajectory
+from ..house.trajectory import Trajectory, open_trajectory
 from ..mind.interface import Interface
 from .replay import ReplayResult, replay
 
@@ -181,9 +181,13 @@ class Session:
             if e.source == Source.PERCEPTION and e.cd is not None:
                 if _moves(e.cd, self.user):
                     self.body.people[self.user] = str(e.cd.get("TO"))
-                thing = e.cd.get("OBJECT")
-                if isinstance(thing, str) and thing in self.sim.scene.objects:
-                    self.body.notice(thing)
+                # What the user handled, and what their pointing showed: the VR system sees
+                # the things along the ray as it reads it, so the robot need not search for them.
+                shown = [e.cd.get("TO"), *(n for n, _ in e.data.get("candidates", ()))] \
+                    if e.cd.primitive == "ATTEND" else [e.cd.get("OBJECT")]
+                for thing in shown:
+                    if isinstance(thing, str) and thing in self.sim.scene.objects:
+                        self.body.notice(thing)
             if e.source in (Source.ROBOT, Source.PERCEPTION):
                 # One world model: what the robot knows, and what the VR system saw the user do.
                 self.interface.world = self.body.world()
@@ -273,12 +277,16 @@ def _nbest(text_or_nbest: str | Sequence[str]) -> list[str]:
     return [text_or_nbest] if isinstance(text_or_nbest, str) else list(text_or_nbest)
 
 
-def run_session(house: House, trajectory: str | Path, on_event: Callable[[Event], None] | None = None,
+def run_session(house: House, trajectory: str | Path | Trajectory, on_event: Callable[[Event], None] | None = None,
                 on_frame: Callable[[float], None] | None = None, keep_events: bool = True,
                 sim: Sim | None = None, **replay_options: object) -> SessionResult:
-    """Replay ``trajectory`` in ``house``: understand it, plan, and let the robot act, as it goes."""
-    with open_trajectory(trajectory) as reader:
-        user = reader.header.user
+    """Replay ``trajectory`` (a file, a bundled name or one in memory) in ``house``: understand
+    it, plan, and let the robot act, as it goes."""
+    if isinstance(trajectory, Trajectory):
+        user = trajectory.header.user
+    else:
+        with open_trajectory(trajectory) as reader:
+            user = reader.header.user
     holder: list[Session] = []
 
     def live() -> Session:

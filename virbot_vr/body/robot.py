@@ -63,6 +63,13 @@ LEAD_WAIT = 1.4
 someone leading does when they look back."""
 CRUMB = 0.05
 """How far apart the footsteps the robot follows are, metres."""
+USER_STILL_S = 2.0
+"""The VR user the robot follows has stopped once they have stood this long within
+:data:`USER_STEP` of one spot (they walk as their trajectory says, not as the robot asks)."""
+USER_STEP = 0.25
+"""Metres: a tracked head that moves less than this is someone standing (sway, a look round)."""
+FOLLOW_USER_S = 600.0
+"""The longest the robot follows the VR user, seconds: they may walk the whole house."""
 BODY_RADIUS = 0.35
 """Half the robot base's width plus a margin, metres."""
 SWEEP = (math.radians(-25.0), 0.0, math.radians(25.0))
@@ -211,6 +218,10 @@ class _Doing:
     """Their footsteps the robot has not yet reached, every :data:`CRUMB` metres."""
     limit: float = 0.0
     """Seconds a follow may take before the robot gives them up as lost."""
+    anchor: tuple[float, float] = (0.0, 0.0)
+    """Where the followed VR user last stood still."""
+    still: float = 0.0
+    """Seconds they have stood within :data:`USER_STEP` of ``anchor``."""
     low: float | None = None
     """A look's lowered camera height (:meth:`SimBody.low_look`), if it needs one."""
 
@@ -378,7 +389,7 @@ class SimBody:
         """Stop now: the base stands where it is, at the place node nearest it in its room; a
         person it guided or followed stops too, known at the node nearest them."""
         d, self.doing = self.doing, None
-        for person in {self.leading, d.obj if d is not None and d.op == "follow" else None} - {None}:
+        for person in {self.leading, d.obj if d is not None and d.op == "follow" else None} - {None, self.sim.user}:
             assert person is not None
             self.people[person] = self._nearest_node(self.sim.person_pose(person).p[:2])
         self.leading = None
@@ -430,8 +441,10 @@ class SimBody:
     def _start_follow(self, d: _Doing) -> Outcome | None:
         """The person to follow sets off: their way along the place graph (round walls
         through doors, round furniture) from where their figure stands to their destination."""
-        if d.obj not in self.people or d.obj == self.sim.user or self.people[d.obj] not in self.scene.places:
-            return self._end(Status.NOBODY)  # the user is the VR avatar, walked by their trajectory
+        if d.obj == self.sim.user:
+            return self._start_following_user(d)
+        if d.obj not in self.people or self.people[d.obj] not in self.scene.places:
+            return self._end(Status.NOBODY)
         d.to = d.to if d.to in self.scene.places else self.destination(d.obj)
         nodes = nx.dijkstra_path(self.scene.graph, self.people[d.obj], d.to, weight="length")
         here = tuple(self.sim.person_pose(d.obj).p[:2])
@@ -439,6 +452,36 @@ class SimBody:
         d.trail = [(float(here[0]), float(here[1]))]
         metres = sum(math.dist(a, b) for a, b in zip([here, *d.walk], d.walk))
         d.limit = 30.0 + 3.0 * metres / min(self.scene.people[d.obj].speed, FOLLOW_SPEED)
+        return None
+
+    def _start_following_user(self, d: _Doing) -> Outcome | None:
+        """The VR user walks as their trajectory says, not as the robot asks: the base sets
+        off along the place graph to where they stand now (they may have walked on while it
+        came to them), then along their footsteps as they make them."""
+        here, user = tuple(self.sim.robot_pose.p[:2]), self.sim.user_xy()
+        nodes = nx.dijkstra_path(self.scene.graph, self._nearest_node(here), self._nearest_node(user),
+                                 weight="length")
+        d.trail = self.floor.walk([here, *(self.scene.places[n].xy for n in nodes), user])
+        d.anchor, d.limit, d.to = user, FOLLOW_USER_S, ""
+        return None
+
+    def _follow_user(self, d: _Doing, dt: float) -> Outcome | None:
+        """One frame of following the VR user: their footsteps as the tracker gives them, the
+        base behind them along those; done once they have stood still a while, the robot
+        just behind."""
+        person = np.array(self.sim.user_xy())
+        if math.dist(d.trail[-1], person) >= CRUMB:
+            d.trail.append((float(person[0]), float(person[1])))
+        if math.dist(d.anchor, person) > USER_STEP:
+            d.anchor, d.still = (float(person[0]), float(person[1])), 0.0
+        else:
+            d.still += dt
+        behind = self._drive_behind(d, person, dt)
+        if d.still >= USER_STILL_S and behind <= FOLLOW_BEHIND + 0.3:
+            self.place = self._nearest_node(self.sim.robot_pose.p[:2])
+            return self._end(Status.OK)
+        if d.elapsed > d.limit:
+            return self._end(Status.LOST)
         return None
 
     def _approach(self, d: _Doing) -> None:
@@ -463,7 +506,7 @@ class SimBody:
         if d.op == "move":
             return self._drive(d, dt)
         if d.op == "follow":
-            return self._follow(d, dt)
+            return self._follow_user(d, dt) if d.obj == self.sim.user else self._follow(d, dt)
         if d.waypoints:  # going round to the thing first; the grasp's own time starts there
             self._drive(d, dt)
             d.elapsed = 0.0
@@ -584,10 +627,8 @@ class SimBody:
         return None
 
     def _follow(self, d: _Doing, dt: float) -> Outcome | None:
-        """One frame of following: the person walks on at their speed (waiting while the robot
-        is more than :data:`LEAD_WAIT` behind), and the base drives along their footsteps,
-        cutting a corner only where the straight line keeps off walls and furniture, until it
-        is :data:`FOLLOW_BEHIND` behind them; it turns to keep them in view."""
+        """One frame of following a simulated person: they walk on at their speed (waiting
+        while the robot is more than :data:`LEAD_WAIT` behind), the base behind them."""
         person = np.array(self.sim.person_pose(d.obj).p[:2])
         here = np.array(self.sim.robot_pose.p[:2])
         behind = self._behind(d, here, person)
@@ -605,6 +646,19 @@ class SimBody:
                 step -= min(left, step)
             if math.dist(d.trail[-1], person) >= CRUMB:
                 d.trail.append((float(person[0]), float(person[1])))
+        behind = self._drive_behind(d, person, dt)
+        if not d.walk and behind <= FOLLOW_BEHIND + 0.05:
+            self.people[d.obj] = self.place = d.to  # they stopped there, the robot just behind
+            return self._end(Status.OK)
+        if d.elapsed > d.limit:
+            return self._end(Status.LOST)
+        return None
+
+    def _drive_behind(self, d: _Doing, person: np.ndarray, dt: float) -> float:
+        """The base drives along the footsteps, cutting a corner only where the straight line
+        keeps off walls and furniture, until it is :data:`FOLLOW_BEHIND` behind the person,
+        and turns to keep them in view; how far behind them it is then."""
+        here = np.array(self.sim.robot_pose.p[:2])
         # the farthest footstep the base can drive straight to
         carrot = next((i for i in range(len(d.trail) - 1, 0, -1) if self.floor.clear(here, d.trail[i])), 0)
         del d.trail[:carrot]
@@ -616,12 +670,7 @@ class SimBody:
         heading = math.atan2(person[1] - here[1], person[0] - here[0])
         turn = (heading - self._yaw() + math.pi) % (2 * math.pi) - math.pi
         self._set(here, self._yaw() + math.copysign(min(abs(turn), TURN * dt), turn))
-        if not d.walk and self._behind(d, here, person) <= FOLLOW_BEHIND + 0.05:
-            self.people[d.obj] = self.place = d.to  # they stopped there, the robot just behind
-            return self._end(Status.OK)
-        if d.elapsed > d.limit:
-            return self._end(Status.LOST)
-        return None
+        return self._behind(d, here, person)
 
     @staticmethod
     def _behind(d: _Doing, here: np.ndarray, person: np.ndarray) -> float:
@@ -810,7 +859,8 @@ class Robot:
     def __init__(self, planner: Planner, body: SimBody) -> None:
         self.planner = planner
         self.body = body
-        self.queue: list[tuple[float, CD]] = []
+        self.queue: list[tuple[float, CD, str]] = []
+        """Goals waiting: when each was asked for, the goal, and who asked."""
         self.current: Execution | None = None
         self.started = 0.0
         """When the goal under way began, seconds."""
@@ -833,27 +883,27 @@ class Robot:
         A STOP goes first, once :meth:`stop` has cancelled what was under way."""
         if goal.primitive == STOP:
             events, cancelled = self.stop(t)
-            self.queue.insert(0, (t, goal))
+            self.queue.insert(0, (t, goal, speaker))
             self._stopped = cancelled
             return events
-        if any(waiting == goal for _, waiting in self.queue):
+        if any(waiting == goal for _, waiting, _ in self.queue):
             return [Event(t, "planner", goal, "goal merged: the same goal is waiting already",
                           {"goal": str(goal), "merged": True})]
         if len(self.queue) >= QUEUE_LIMIT:
             return [Event(t, "say", CD.of("SPEAK", actor="robot", object=Quote(REFUSAL), to=speaker), REFUSAL,
                           {"refused": str(goal), "to": speaker})]
-        self.queue.append((t, goal))
+        self.queue.append((t, goal, speaker))
         return []
 
     def advance(self, t: float, dt: float) -> list[Event]:
         events: list[Event] = []
         if self.current is None and self.queue:
-            said_at, goal = self.queue.pop(0)
+            said_at, goal, speaker = self.queue.pop(0)
             self.started = t
             after = self._previous[1] if self._previous and self._previous[0] == said_at else None
             self._previous = (said_at, goal)
             stopped, self._stopped = (self._stopped, None) if goal.primitive == STOP else (None, self._stopped)
-            self.current = self.planner.start(goal, self.body, t, after, stopped)
+            self.current = self.planner.start(goal, self.body, t, after, stopped, speaker)
         if self.current is not None:
             events += self.current.advance(t, dt)
             if self.current.done:
@@ -887,15 +937,16 @@ class Robot:
             self.body.halt()
             events.append(Event(t, "robot", None, f"(halt robot {self.body.place})", {"ok": True}))
             self._retire()
-        events += self._drop(t, [goal for _, goal in self.queue if goal.primitive != STOP], "told to stop", wanted=True)
-        self.queue = [(w, goal) for w, goal in self.queue if goal.primitive == STOP]
+        events += self._drop(t, [goal for _, goal, _ in self.queue if goal.primitive != STOP], "told to stop",
+                             wanted=True)
+        self.queue = [q for q in self.queue if q[1].primitive == STOP]
         return events, cancelled
 
     def drop(self, t: float, why: str, waiting: bool = False) -> list[Event]:
         """Give up the goal under way (and with ``waiting`` every queued one too), one
         ``goal dropped`` event each; what the hand holds stays in it."""
         goals = ([self.current.goal] if self.current is not None else []) + \
-            ([goal for _, goal in self.queue] if waiting else [])
+            ([goal for _, goal, _ in self.queue] if waiting else [])
         if self.current is not None:
             self.body.doing = None
             self.current = None

@@ -275,6 +275,8 @@ class Sim:
         self.sc.set_timestep(1.0 / rate_hz)
         self.t = 0.0
         self.user = user
+        self.user_head: Pose | None = None
+        """The VR user's tracked head, as the last frame gave it."""
         for name, body in self.bodies.items():
             if body.kinematic:
                 body.kinematic = False
@@ -323,6 +325,7 @@ class Sim:
         """Drive the avatar to the head and hand poses of time ``t``, let the hands act (a grip
         at or above the avatar's ``grip_closed`` closes it), and advance the physics."""
         self.t = t
+        self.user_head = head
         closed_at = self.scene.avatar.grip_closed
         if self.visual:
             self.avatar["head"].set_pose(_sp(head))
@@ -488,6 +491,11 @@ class Sim:
         """Each person standing or sitting in the house (not the user): their chest, metres."""
         return {name: _pose(figure.pose).transform(self.scene.chest(name)) for name, figure in self.figures.items()
                 if name != self.user}
+
+    def user_xy(self) -> tuple[float, float]:
+        """Where the VR user stands: their tracked head over the floor."""
+        p = self.user_head.p if self.user_head is not None else (-100.0, -100.0)
+        return float(p[0]), float(p[1])
 
     def person_pose(self, person: str) -> Pose:
         """A person's figure frame as the simulation holds it (on the floor where they stand)."""

@@ -92,6 +92,8 @@ class Lexicon:
     nobody here knows, so the hypothesis makes no sense (misheard "the farther")."""
     describe: Describe = field(default_factory=lambda: Describe())
     """How people are described and what questions ask ([describe])."""
+    social: dict[tuple[str, ...], str] = field(default_factory=dict, hash=False)
+    """What people say to be kind ("thank you"), as words, and the robot's reply ([social])."""
 
 
 @dataclass(frozen=True)
@@ -113,7 +115,7 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
     data, lines = load_toml(path)
     source = _Source(display(path), lines)
 
-    known = set(data) - {"words", "verbs", "replies", "describe"}
+    known = set(data) - {"words", "verbs", "replies", "describe", "social"}
     if known:
         raise source.fail(f"unknown section [{sorted(known)[0]}]", f"[{sorted(known)[0]}")
     word_lists = _word_lists(data, source)
@@ -129,7 +131,20 @@ def load_lexicon(vocabulary: Vocabulary, path: Path | None = None) -> Lexicon:
     phrases = source.phrases
     return Lexicon(phrases, _trie(phrases), verbs, repeat,
                    frozenset(words(w) for w in word_lists.get("anaphoric", [])),
-                   frozenset(words(w) for w in word_lists.get("determiners", [])), describe)
+                   frozenset(words(w) for w in word_lists.get("determiners", [])), describe,
+                   _social(data.get("social", {}), source))
+
+
+def _social(table: object, source: _Source) -> dict[tuple[str, ...], str]:
+    if not isinstance(table, dict):
+        raise source.fail("[social] must be a table of phrase = \"reply\"", "[social")
+    out: dict[tuple[str, ...], str] = {}
+    for phrase, reply in table.items():
+        if not isinstance(reply, str) or not reply.strip():
+            raise source.fail(f"[social] {phrase!r}: the reply must be words in quotes", phrase)
+        for p in source.alternatives(phrase):
+            out[tuple(words(p).split())] = reply
+    return out
 
 
 _CHOICE = re.compile(r"\{([^{}]*)\}")

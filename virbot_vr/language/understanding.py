@@ -70,7 +70,9 @@ class Fragment:
 
 _CALLS = frozenset({"robot", "hey", "please", "so", "and", "tell", "me", "say", "can", "you", "could"})
 """Words before a question that only address the robot ("robot, tell me: is the fridge open?")."""
-_ASKING = frozenset({"is", "are", "what", "what's", "whats", "where", "where's", "does", "do", "did"})
+_ASKING = frozenset({"is", "are", "was", "were", "what", "what's", "whats", "where", "where's", "does", "do", "did"})
+_COPULA = {"is": "", "are": "", "was": "past", "were": "past"}
+"""The copulas a question about a state opens with, and the time they ask about."""
 _HAVE = frozenset({"have", "has", "hold", "holds", "got"})
 _AFTERWORDS = frozenset({"now", "please", "still", "already", "right", "yet"})
 _WH = frozenset({"where", "what", "who", "which", "whether", "if"})
@@ -744,11 +746,13 @@ class Language(ClauseReader):
             return None
         toks = [t for t in self.tokens(words[1:]) if t.kind not in ("ignore", "sentence")]
         kinds = [t.kind for t in toks]
-        if words[0] in ("is", "are") and words[-1] in _DOOR_STATES and kinds[:1] == ["entity"] and len(toks) == 2:
-            return CD.of("STATE", object=toks[0].value, value=_DOOR_STATES[words[-1]], mode="?")
-        if words[0] in ("is", "are") and len(kinds) == 3 and kinds[0] == kinds[2] == "entity" \
+        when = {"time": "past"} if _COPULA.get(words[0]) else {}  # "was the fridge open?"
+        if words[0] in _COPULA and words[-1] in _DOOR_STATES and kinds[:1] == ["entity"] and len(toks) == 2:
+            return CD.of("STATE", object=toks[0].value, value=_DOOR_STATES[words[-1]], mode="?", **when)
+        if words[0] in _COPULA and len(kinds) == 3 and kinds[0] == kinds[2] == "entity" \
                 and kinds[1] in ("goal", "transparent") and self.vocabulary.kind(toks[2].value) in PLACE_KINDS:
-            return CD.of("LOC", object=toks[0].value, at=toks[2].value, mode="?")  # "is the milk in the fridge?"
+            # "is the milk in the fridge?"
+            return CD.of("LOC", object=toks[0].value, at=toks[2].value, mode="?", **when)
         if words[:2] in (["is", "there"], ["are", "there"]) and len(toks) == 4 and toks[1].kind == "thing_deictic" \
                 and toks[2].kind in ("goal", "transparent") and toks[3].kind == "entity" \
                 and self.vocabulary.kind(toks[3].value) in PLACE_KINDS:
@@ -793,6 +797,13 @@ class Language(ClauseReader):
         return None
 
     # -- what is no command
+    def social(self, hypothesis: str) -> str | None:
+        """The robot's reply to words said to be kind ("thank you": "You are welcome."), when
+        that is all the hypothesis says; None otherwise."""
+        ws = [w for w in normalise(hypothesis) if w not in (SENTENCE, "please")
+              and self.vocabulary.kind(w) != Kind.ROBOT]
+        return self.lexicon.social.get(tuple(ws))
+
     def fragment(self, hypothesis: str) -> Fragment | None:
         """The hypothesis as an answer to "which one?": one thing named, or a deictic word
         alone; None when it is anything else."""

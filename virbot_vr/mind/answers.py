@@ -113,6 +113,8 @@ def _answer(q: CD, a: Asked) -> Answer:
         lies = world.where(thing)
         text = f"Nobody has {a.spoken(thing)}" + (f"; it is {_at(lies, world, a.spoken)}" if lies else "")
         return Answer(None, text, "world")
+    if world is not None and q.get("TIME") == "past" and q.primitive in ("LOC", "STATE"):
+        return _was(q, world, a)
     if world is not None and q.primitive == "LOC" and q.get("MODE") == "?":
         return _is_at(str(q.get("OBJECT")), str(q.get("AT")), world, a)
     if world is not None and q.primitive == "STATE" and q.get("MODE") == "?":
@@ -212,6 +214,43 @@ def _is_at(thing: str, place: str, world: WorldState, a: Asked) -> Answer:
                   if not said.startswith("I ") else f"{'Yes' if there else 'No'}: {said}", "world")
 
 
+def _was(q: CD, world: WorldState, a: Asked) -> Answer:
+    """"Was the fridge open?", "was the milk in the fridge?": yes when an act the robot knows
+    of left it so (someone opened the fridge, took the milk out of it or put it there), or it
+    is so now; otherwise no when the robot would have seen it, else it does not know."""
+    thing, now_q = str(q.get("OBJECT")), CD.of(q.primitive, **{s.lower(): v for s, v in q.slots if s != "TIME"})
+    if q.primitive == "STATE":
+        value = str(q.get("VALUE"))
+        acts = [CD.of("PROPEL", object=thing, result=CD.of("STATE", object=thing, value=value))]
+        other = "closed" if value == "open" else "open"
+        undone = _recalled(CD.of("PROPEL", object=thing, result=CD.of("STATE", object=thing, value=other)), a)
+        if undone is not None and undone.basis != "inferred" and _recalled(acts[0], a) is None:
+            return Answer(undone.cd, f"Yes, until {undone.text}", undone.basis)  # opened: it was shut before
+    else:
+        place = str(q.get("AT"))
+        acts = [CD.of(p, object=thing, **{end: place}) for p in ("PTRANS", "GRASP", "ATRANS")
+                for end in ("from_", "to")]
+        acts += [CD.of("PTRANS", actor=thing, object=thing, to=place)]  # a person who went there
+    known = [k for cd in acts if (k := _recalled(cd, a)) is not None and k.basis != "inferred"]
+    if known:
+        latest = max(known, key=lambda k: _when(k, a))
+        return Answer(latest.cd, f"Yes, {latest.text}", latest.basis)
+    now = _answer(now_q, a)
+    if now.text.startswith("Yes"):
+        return Answer(now.cd, f"Yes, and it still is: {now.text[5:].lstrip(':, ')}", now.basis)
+    if a.memory is not None and q.primitive == "STATE" and thing in world.doors and a.memory.episodes:
+        return Answer(None, f"No, I did not see {a.spoken(thing)} {str(q.get('VALUE'))}; {now.text[4:]}"
+                      if now.text.startswith("No, ") else now.text, now.basis)
+    return Answer(None, f"I do not know; {now.text[0].lower()}{now.text[1:]}" if now.text.startswith("No")
+                  else now.text, "unknown" if now.text.startswith("No") else now.basis)
+
+
+def _when(k: Answer, a: Asked) -> float:
+    """When the act of a recalled answer happened (the memory's latest match)."""
+    found = a.memory.find(k.cd) if a.memory is not None and k.cd is not None else None
+    return found.t if found is not None else float("-inf")
+
+
 def _and(words: list[str]) -> str:
     return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
 
@@ -282,6 +321,7 @@ def _recalled(pattern: CD, a: Asked) -> Answer | None:
         if found is not None:
             cd, how, t = found.cd, found.how, found.t
             when = ago(a.now - t)
+            actor = actor if isinstance(actor, str) and actor != NIL else cd.get("ACTOR")  # "was the milk taken?"
             if how == How.TOLD:
                 return Answer(cd, f"{a.named(str(actor))} told me {when}", "told")
             if how == How.DONE:

@@ -98,9 +98,9 @@ class Fusion:
             obj = m.cd.get("OBJECT")
             if isinstance(obj, str) and obj in self.vocabulary:
                 rb.assert_fact("mentioned", name=obj, role=self.role(obj), time=m.t)
-        # Only where the things in play are: the robot, the command's object, what was
-        # pointed at or mentioned (the whole house would cost more than the rules).
-        relevant = {"robot", slots["object"], *(n for g in gestures for n, _ in g.candidates),
+        # Only where the things in play are: the robot, the command's object, the answer, what
+        # was pointed at or mentioned (the whole house would cost more than the rules).
+        relevant = {"robot", slots["object"], answer, *(n for g in gestures for n, _ in g.candidates),
                     *(m.cd.get("OBJECT") for m in mentioned)}
         for thing in sorted(x for x in relevant if isinstance(x, str) and x in world.at):
             rb.assert_fact("at", thing=thing, place=world.at[thing])

@@ -119,6 +119,11 @@ class Interface:
             answer = next(((h, f) for h in nbest if (f := self.language.fragment(h)) is not None), None)
             if answer is not None:
                 return events + self._answered(t, end, answer[1].name, f"chose {answer[0]!r}: the answer")
+        kind = self.language.social(nbest[0]) if nbest else None
+        if kind is not None:  # "thank you": answered in kind, nothing to do
+            self.memory.heard(t, speaker, nbest[0])
+            return events + [Event(t, "answer", CD.of("SPEAK", actor="robot", object=Quote(kind), to=speaker), kind,
+                                   {"basis": "social", "question": nbest[0], "to": speaker})]
         context = self.tracker.accept(script or self.tracker.context(speaker), self.world, speaker)
         choice = self.language.choose(nbest, speaker, context)
         verdicts = [{"hypothesis": r.hypothesis, "verdict": v} for r, v in zip(choice.readings, choice.verdicts)]

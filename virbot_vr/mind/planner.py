@@ -387,13 +387,14 @@ class Planner:
                                    room=world.room_of.get(entry.name, "nil"))
 
     def start(self, goal: CD, body: Body, t: float = 0.0, after: CD | None = None,
-              stopped: CD | None = None) -> Execution:
+              stopped: CD | None = None, by: str = "user") -> Execution:
         """Begin carrying out one goal CD (one at a time: the rules hold one plan). ``after``:
         the goal of the same command just before it; when that sent the robot somewhere, the
         rules are told (a ``sent-to`` fact): a look or a count there is of that place.
-        ``stopped``: for a STOP, the goal it cancelled (a ``stopped`` fact), if any."""
+        ``stopped``: for a STOP, the goal it cancelled (a ``stopped`` fact), if any. ``by``:
+        who asked for it (the rules speak to them: "you have the milk already")."""
         self._count += 1
-        return Execution(self, goal, body, f"g{self._count}", t, after, stopped)
+        return Execution(self, goal, body, f"g{self._count}", t, after, stopped, by)
 
     def _observe(self, before: WorldState, after: WorldState) -> None:
         for thing, place in sorted(after.at.items()):
@@ -442,7 +443,7 @@ class Execution:
     """One goal being carried out: the rules decide, the body acts, frame by frame."""
 
     def __init__(self, planner: Planner, goal: CD, body: Body, gid: str, t: float, after: CD | None = None,
-                 stopped: CD | None = None) -> None:
+                 stopped: CD | None = None, by: str = "user") -> None:
         self.planner, self.goal, self.body, self.gid = planner, goal, body, gid
         self.done = False
         self.ok = False
@@ -469,7 +470,7 @@ class Execution:
         if isinstance(answer, CD) and answer.primitive == "ANSWER":
             values["question"] = _atom(answer.get("QUESTION"))
             values["of"] = self._filler(answer.get("OF"), described)
-        rb.assert_fact("goal", id=gid, primitive=goal.primitive, **values)
+        rb.assert_fact("goal", id=gid, primitive=goal.primitive, by=by, **values)
         if after is not None and after.primitive == "PTRANS" and after.get("OBJECT") == "robot":
             if isinstance(to := after.get("TO"), str) and to != NIL:
                 rb.assert_fact("sent-to", place=to)
