@@ -1202,6 +1202,68 @@
                                              (places-said (if (eq ?at nil) then ?p else ?at)) "."))))
   (modify ?g (phase start)))
 
+;; ------------------------------------------------------------------- finding out
+;; A question the robot cannot answer from what it has seen ("what is in the fridge?" before
+;; it has been in the kitchen, "is the cupboard open?"): it goes and looks, as a count does,
+;; and tells the one who asked. (ANSWER (QUESTION contents) (OF place)): what lies there, a
+;; shut cabinet opened to see inside; (ANSWER (QUESTION door) (OF cabinet)): whether its door
+;; is open, seen and left as it is.
+(deffunction things-said ($?things) "'the bread, the cup and the onions'"
+  (bind ?n (length$ ?things))
+  (bind ?out "")
+  (loop-for-count (?i 1 ?n)
+    (bind ?out (str-cat ?out (if (= ?i 1) then "" else (if (= ?i ?n) then " and " else ", "))
+                        (spoken (nth$ ?i ?things)))))
+  ?out)
+
+(defrule contents-go "what is on or in a place: go there and look"
+  ?g <- (goal (id ?id) (primitive SPEAK) (question contents) (of ?p) (phase start))
+  (not (message (goal ?id)))
+  =>
+  (assert (counting (goal ?id) (where ?p)))
+  (modify ?g (phase counting))
+  (assert (going (goal ?id) (to (place-node ?p)))))
+
+(defrule contents-said "the things believed there after the look, or nothing"
+  ?g <- (goal (id ?id) (phase counting) (question contents) (of ?p))
+  ?c <- (counting (goal ?id) (where ?p) (state looking))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (bind ?things (create$))
+  (do-for-all-facts ((?a at)) (and (eq ?a:place ?p) (eq (kind-of ?a:thing) object))
+    (bind ?things (create$ ?things ?a:thing)))
+  (retract ?c)
+  (assert (message (goal ?id) (text (if (= (length$ ?things) 0) then (str-cat "I see nothing " (places-said ?p) ".")
+                                        else (str-cat "I see " (things-said ?things) " " (places-said ?p) ".")))))
+  (modify ?g (phase start)))
+
+(defrule door-go "whether a cabinet's door is open: go and see"
+  ?g <- (goal (id ?id) (primitive SPEAK) (question door) (of ?p) (phase start))
+  (not (message (goal ?id)))
+  =>
+  (modify ?g (phase seeing))
+  (assert (going (goal ?id) (to (place-node ?p)))))
+
+(defrule door-look "there: look at it (ATTEND)"
+  ?g <- (goal (id ?id) (phase seeing) (question door) (of ?p))
+  ?a <- (arrived ?id ?)
+  (not (action (status pending)))
+  =>
+  (retract ?a)
+  (subtask ATTEND robot eyes NIL ?p)
+  (act look eyes robot ?p)
+  (modify ?g (phase seen)))
+
+(defrule door-said "the door as the robot saw it"
+  ?g <- (goal (id ?id) (phase seen) (question door) (of ?p))
+  (door (of ?p) (state ?s))
+  (not (action (status pending)))
+  (not (outcome))
+  =>
+  (assert (message (goal ?id) (text (sentence (str-cat (spoken ?p) " " (be ?p) " " ?s)))))
+  (modify ?g (phase start)))
+
 ;; ------------------------------------------------------------------------- describing
 ;; A person's name, pose or gesture is said as the camera saw them (the robot goes to them
 ;; and looks first when it has not seen them); an object's property (the biggest, the
@@ -1283,7 +1345,7 @@
   (assert (going (goal ?id) (to (place-node ?where)))))
 
 (defrule compared "the thing seen there with the most of it; a tie, or nothing there, said so"
-  ?g <- (goal (id ?id) (phase counting) (question ?q&~count) (of ?x))
+  ?g <- (goal (id ?id) (phase counting) (question ?q&biggest|largest|smallest|heaviest|lightest|thinnest) (of ?x))
   ?c <- (counting (goal ?id) (where ?p) (state looking))
   (not (action (status pending)))
   (not (outcome))

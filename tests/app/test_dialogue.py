@@ -86,6 +86,13 @@ def test_the_robot_follows_the_tracked_user_who_walks_on_meanwhile(house: House)
     assert 0.5 < ((robot[0] - user[0]) ** 2 + (robot[1] - user[1]) ** 2) ** 0.5 < 2.0  # just behind her
 
 
+def test_the_user_steps_up_to_a_thing_just_out_of_reach(house: House) -> None:
+    """The mail lies on the far side of the coffee table from its stop: she steps closer to
+    pick it up, and hands it to the robot for the father."""
+    session = run_dialogue(house, ["walk coffee-table", "hold mail", "take this to the father", "wait"], "mother")
+    assert house.sim.given.get("mail") == "father" and session.ok
+
+
 def test_kind_words_are_answered_in_kind_not_refused(house: House) -> None:
     session = run_dialogue(house, ["hello robot", "thank you very much", "thanks, bring me the bread"], "mother")
     answers = said(session, "answer")
@@ -124,11 +131,10 @@ def test_cli_session_from_a_file(tmp_path: Path, capsys: pytest.CaptureFixture[s
     out = capsys.readouterr().out
     assert "language (PTRANS (ACTOR robot) (OBJECT robot) (FROM NIL) (TO kitchen))" in out
     bad = tmp_path / "bad.txt"
-    bad.write_text("go to the kitchen\nopen fridge\n")
+    bad.write_text("go to the kitchen\nhold book\n")
     assert main(["session", str(bad)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == [f"virbot: {bad}:2: open: the fridge's handle is 1.73 m from the user's eyes, out of reach "
-                   "(at most 1.3 m: walk nearer first)"]
+    assert err == [f"virbot: {bad}:2: grab: the book is in the bedroom, the user in the kitchen (walk there first)"]
 
 
 def test_pointing_at_a_bare_wall_is_pointing_at_the_room(house: House) -> None:

@@ -71,7 +71,8 @@ def test_questions_about_how_things_were(house: House) -> None:
     undid it), else how things are now; never a command ("was the fridge open?" is no
     "open the fridge")."""
     session = run_dialogue(house, ["was the fridge open?", "was the fridge closed?", "was the milk in the fridge?",
-                                   "was the cupboard open?", "was the food on the dining table?"],
+                                   "was the cupboard open?", "was the food on the dining table?",
+                                   "where was the milk before?", "where was the bread before you brought it?"],
                            "father", after="breakfast-mother")
     said = answers(session)
     assert said[0].startswith("Yes, I saw the mother opening the fridge ")
@@ -79,13 +80,22 @@ def test_questions_about_how_things_were(house: House) -> None:
     assert said[2].startswith("Yes, I saw the mother taking the milk ")
     assert said[3] == "No, I did not see the cupboard open; the cupboard is closed"
     assert said[4].startswith("Yes, I put the food on the dining table ")
+    assert said[5].startswith("The milk was in the fridge in the kitchen; I saw the mother taking the milk ")
+    assert said[6].startswith("The bread was on the counter in the kitchen; I brought the bread to the mother ")
     assert not any(e.source == "planner" and e.text == "goal" and e.cd is not None and e.cd.primitive == "PROPEL"
                    for e in session.events)
 
 
-def test_where_the_robot_has_not_been_it_says_so(house: House) -> None:
-    session = run_dialogue(house, ["what is on the counter?", "is the fridge open?"], "mother")
-    assert answers(session) == ["I do not know: I have not been in the kitchen yet"] * 2
+def test_where_the_robot_has_not_been_it_goes_and_looks(house: House) -> None:
+    """It says it has not been there, goes to see (opening the fridge to look inside, not the
+    cupboard it is asked about), and tells her what it saw."""
+    session = run_dialogue(house, ["what is in the fridge?", "is the cupboard open?", "wait"], "mother")
+    assert answers(session) == ["I have not been in the kitchen yet; I will go and look",
+                                "I have not been in the kitchen yet; I will go and see"]
+    said = [e.text for e in session.events if e.source == "say"]
+    assert said == ["I see the milk, the juice and the eggs in the fridge in the kitchen.", "The cupboard is closed."]
+    assert all(e.cd is not None and e.cd.get("TO") == "mother" for e in session.events if e.source == "say")
+    assert session.ok and house.sim.door_angles()["cupboard"] < 0.1 and house.sim.door_angles()["fridge"] < 0.1
 
 
 def test_what_the_robot_is_doing_and_what_a_thing_shown_is(house: House) -> None:

@@ -42,6 +42,10 @@ REACH_M = 1.3
 """How far from the eyes a hand reaches (metres): an arm of about 0.75 m from a shoulder 0.25 m
 below and beside the eyes, and a lean forward; the bundled stories reach 1.14 m at most (the
 milk at the back of the fridge). Farther is a step the user could not do from where they stand."""
+STEP_M = 0.6
+"""The farthest a person steps towards a thing just out of reach before reaching for it."""
+BODY_M = 0.2
+"""Metres: how near furniture a person's body may come (their half-width)."""
 DOOR_OPEN_FOR_REACH = math.radians(30.0)
 """A door open less than this still shuts a hand out of the cabinet behind it."""
 _ARGS: dict[str, tuple[set[str], set[str]]] = {
@@ -458,9 +462,36 @@ class UserSim:
             raise VirbotError(f"the {what} is in the {there or 'world outside the house'}, the user in the "
                               f"{here or 'world outside the house'} (walk there first)")
         far = float(np.linalg.norm(np.asarray(point, dtype=float) - self.head()))
+        if far > REACH_M and self._step_towards(point):
+            far = float(np.linalg.norm(np.asarray(point, dtype=float) - self.head()))
         if far > REACH_M:
             raise VirbotError(f"the {what} is {far:.2f} m from the user's eyes, out of reach (at most {REACH_M:g} m: "
                               f"walk nearer first)")
+
+    def _step_towards(self, point: Point) -> bool:
+        """A thing a little out of reach: the person steps up to it first (at most
+        :data:`STEP_M`), when the floor on the way is free; whether they did."""
+        p = np.asarray(point, dtype=float)
+        rise = float(self.head()[2] - p[2])
+        within = REACH_M - 0.1
+        if abs(rise) >= within:
+            return False
+        away = p[:2] - self.xy
+        dist = float(np.linalg.norm(away))
+        step = dist - math.sqrt(within ** 2 - rise ** 2)
+        if step <= 0.0 or step > STEP_M:
+            return False
+        start, goal = self.xy.copy(), self.xy + away / dist * step
+        on_the_way = (start + (goal - start) * k for k in np.linspace(0.0, 1.0, 9))
+        boxes = self.scene.boxes.values()
+        if any(b.contains((float(q[0]), float(q[1]), 1.0), BODY_M) for q in on_the_way for b in boxes):
+            return False
+        self.turn_to((float(p[0]), float(p[1])), 0.3)
+
+        def update(s: float) -> None:
+            self.xy = start + (goal - start) * min_jerk(s)
+        self._during(0.3 + step / self.person.speed, update)
+        return True
 
     def grab(self, obj: str, hand: str = "right") -> None:
         if hand in self.held:

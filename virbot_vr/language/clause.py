@@ -76,10 +76,12 @@ class ClauseReader:
         entry = self.vocabulary.entries.get(actor) if isinstance(actor, str) else None
         return entry.hands if entry and entry.hands else f"{actor}-hands"
 
-    def _clause_cds(self, clause: list[Token], ws: list[str], speaker: str,
-                    last_object: str | None, listener: Filler) -> tuple[list[CD], Refusal | None, CD | None]:
+    def _clause_cds(self, clause: list[Token], ws: list[str], speaker: str, last_object: str | None,
+                    listener: Filler, asking: bool = False) -> tuple[list[CD], Refusal | None, CD | None]:
         """The clause's CDs, or why there are none; and the question it asked but did not
-        speak the answer to ("find the smallest fruit", for a "tell me what it is" after)."""
+        speak the answer to ("find the smallest fruit", for a "tell me what it is" after).
+        ``asking``: the clause asks whether it happened ("did you move the newspaper?"): a
+        role it leaves unsaid is anything, no gap to refuse over."""
         verb_at = None
         for i, t in enumerate(clause):
             if t.kind == "verb":
@@ -139,6 +141,8 @@ class ClauseReader:
         if roles.goal_place is not None:
             present.add("goal")
         frame = self._frame(verb, roles, values, present)
+        if frame is None and asking:  # the frame it comes nearest, the rest NIL
+            frame = min(verb.frames, key=lambda f: len(f.needs - present))
         if frame is None:
             said = " ".join(ws[clause[verb_at].start:clause[verb_at].end])
             fixed = self._cannot_carry(verb, present, clause[verb_at + 1:], said)

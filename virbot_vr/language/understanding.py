@@ -75,6 +75,8 @@ _COPULA = {"is": "", "are": "", "was": "past", "were": "past"}
 """The copulas a question about a state opens with, and the time they ask about."""
 _HAVE = frozenset({"have", "has", "hold", "holds", "got"})
 _AFTERWORDS = frozenset({"now", "please", "still", "already", "right", "yet"})
+_BEFORE = frozenset({"before", "earlier", "first", "then", "at first"})
+"""What "where was the newspaper before?" may end with."""
 _WH = frozenset({"where", "what", "who", "which", "whether", "if"})
 _INTRO = frozenset({"robot", "hey", "please", "so", "and", "tell", "me", "us", "say", "can", "could", "would", "you",
                     "do", "know", "let", "i", "wonder", "want", "to", "like", "need", "you'd", "mind", "telling"})
@@ -410,7 +412,7 @@ class Language(ClauseReader):
             if cds and self._reports(clause, cds, speaker, unanswered):
                 unanswered = None
                 continue
-            got, problem, unanswered = self._clause_cds(clause, ws, speaker, last_object, listener)
+            got, problem, unanswered = self._clause_cds(clause, ws, speaker, last_object, listener, asks)
             if problem and len(clause) == 1 and len(clauses) > 1:
                 alone = alone or problem  # a verb called out alone, beside a command ("Hands, hands! Get me the mayo.")
                 continue
@@ -763,6 +765,10 @@ class Language(ClauseReader):
             return CD.of("LOC", object="?", at=toks[1].value)
         if words[0] in ("what", "what's", "whats") and kinds == ["thing_deictic"]:
             return CD.of("ISA", object=NIL, value="?")
+        if words[0] == "where" and words[1] in ("was", "were") and toks and toks[0].kind == "entity" \
+                and (all(t.value in _BEFORE for t in toks[1:]) or toks[1].value.startswith("before")) \
+                and self.vocabulary.kind(toks[0].value) == Kind.OBJECT:  # "... before you brought it?": asked
+            return CD.of("LOC", object=toks[0].value, at="?", time="past")  # "where was the newspaper before?"
         if words[0] in ("where", "where's") and (kinds == ["robot"] or words[1:] in (["is", "the", "robot"],)):
             return CD.of("LOC", object="robot", at="?")
         return None

@@ -27,6 +27,8 @@ class Answer:
     text: str
     basis: str
     """observed, did, told, inferred, world, script or unknown: what the answer rests on."""
+    goal: CD | None = None
+    """What the robot will do to find out, when it does not know yet (go and look)."""
 
 
 @dataclass(frozen=True)
@@ -72,6 +74,8 @@ def _answer(q: CD, a: Asked) -> Answer:
     if q.primitive == "ISA":
         shown = str(q.get("OBJECT"))
         return Answer(CD.of("ISA", object=shown, value=shown), f"It is {a.spoken(shown)}", "observed")
+    if world is not None and q.primitive == "LOC" and q.get("AT") == "?" and q.get("TIME") == "past":
+        return _where_was(str(q.get("OBJECT")), world, a)
     if world is not None and q.primitive == "LOC" and q.get("AT") == "?":
         thing = q.get("OBJECT")
         if isinstance(thing, str) and thing in world.agents and world.where(thing):
@@ -186,11 +190,17 @@ def _what_at(place: str, world: WorldState, a: Asked) -> Answer:
     if not names:
         room = world.room(place)
         if room is not None and room not in _rooms_been(world, a):
-            return Answer(None, f"I do not know: I have not been in {a.spoken(room)} yet", "unknown")
+            return Answer(None, f"I have not been in {a.spoken(room)} yet; I will go and look", "unknown",
+                          _find_out("contents", place, a))
         shut = place in world.doors and place not in world.open
         return Answer(None, f"I know of nothing {where}" + ("; its door is shut" if shut else ""), "world")
     first = things[0] if things else people[0]
     return Answer(CD.of("LOC", object=first, at=place), f"{where[0].upper()}{where[1:]}: {_and(names)}", "world")
+
+
+def _find_out(question: str, of: str, a: Asked) -> CD:
+    """The goal of going to see and telling the one who asked."""
+    return CD.of("SPEAK", actor="robot", object=CD.of("ANSWER", question=question, of=of), to=a.listener or "user")
 
 
 def _rooms_been(world: WorldState, a: Asked) -> set[str]:
@@ -245,6 +255,24 @@ def _was(q: CD, world: WorldState, a: Asked) -> Answer:
                   else now.text, "unknown" if now.text.startswith("No") else now.basis)
 
 
+def _where_was(thing: str, world: WorldState, a: Asked) -> Answer:
+    """"Where was the newspaper before?": where the latest move of it the robot knows of took
+    it from (a place, not a hand), and how it knows; else where it is now."""
+    moves = [ep for ep in reversed(a.memory.episodes) if ep.cd.primitive in ("PTRANS", "GRASP", "ATRANS")
+             and ep.cd.get("OBJECT") == thing and isinstance(ep.cd.get("FROM"), str)
+             and (ep.cd.get("FROM") in world.room_of or ep.cd.get("FROM") in world.doors)] if a.memory else []
+    if not moves:
+        now = _answer(CD.of("LOC", object=thing, at="?"), a)
+        return Answer(now.cd, f"As far as I know it has not moved: {now.text[0].lower()}{now.text[1:]}"
+                      if now.cd is not None else now.text, now.basis)
+    place = str(moves[0].cd.get("FROM"))
+    how = _recalled(moves[0].cd, a)
+    said = f"{a.spoken(thing)[0].upper()}{a.spoken(thing)[1:]} {'were' if be(thing) == 'are' else 'was'} " \
+           f"{_at(place, world, a.spoken)}"
+    return Answer(CD.of("LOC", object=thing, at=place), f"{said}; {how.text}" if how else said,
+                  how.basis if how else "observed")
+
+
 def _when(k: Answer, a: Asked) -> float:
     """When the act of a recalled answer happened (the memory's latest match)."""
     found = a.memory.find(k.cd) if a.memory is not None and k.cd is not None else None
@@ -263,8 +291,10 @@ def _door(q: CD, world: WorldState, a: Asked) -> Answer:
     if thing not in world.open and thing not in world.shut:
         room = world.room(thing)
         if room is not None and room not in _rooms_been(world, a):
-            return Answer(None, f"I do not know: I have not been in {a.spoken(room)} yet", "unknown")
-        return Answer(None, f"I do not know: I have not seen {a.spoken(thing)} lately", "unknown")
+            return Answer(None, f"I have not been in {a.spoken(room)} yet; I will go and see", "unknown",
+                          _find_out("door", thing, a))
+        return Answer(None, f"I have not seen {a.spoken(thing)} lately; I will go and see", "unknown",
+                      _find_out("door", thing, a))
     is_open = thing in world.open
     state = "open" if is_open else "closed"
     yes = "Yes" if is_open == asked_open else "No"

@@ -152,7 +152,7 @@ class Interface:
             if "OBJECT" in q.slot_names() and q.get("OBJECT") == NIL:  # "what is that?", "where is it?"
                 self.pending.append(_Pending(t, end, speaker, (q,), deixis, question=True))
             else:
-                events.append(self.answer(t, q, speaker))
+                events += self.answer(t, q, speaker)
         for cd in commands:
             events.append(Event(t, "language", cd))
             events += self._observe(CD.of("SPEAK", actor=speaker, object=cd, to="robot"), t)
@@ -180,9 +180,13 @@ class Interface:
                                      question=asked.question))
         return [Event(t, "language", asked.cd, how, {"speaker": asked.speaker})] + self.tick(t)
 
-    def answer(self, t: float, question: CD, speaker: str = "user") -> Event:
+    def answer(self, t: float, question: CD, speaker: str = "user") -> list[Event]:
+        """The answer; and when the robot must go and see first, the goal of doing so."""
         a = answer(question, self.tracker, self.world, self.memory, speaker, t)
-        return Event(t, "answer", a.cd, a.text, {"basis": a.basis, "question": str(question), "to": speaker})
+        said = Event(t, "answer", a.cd, a.text, {"basis": a.basis, "question": str(question), "to": speaker})
+        if a.goal is None:
+            return [said]
+        return [said, Event(t, "fusion", a.goal, "to find out", {"goal": True, "speaker": speaker})]
 
     # -- time
     def tick(self, t: float) -> list[Event]:
@@ -222,7 +226,7 @@ class Interface:
                 continue
             if p.question:
                 events.append(Event(at, "fusion", fused.cd, f"({how})" if how else ""))
-                events.append(self.answer(at, fused.cd, p.speaker))
+                events += self.answer(at, fused.cd, p.speaker)
                 continue
             events.append(Event(at, "fusion", fused.cd, f"({how})" if how else "",
                                 {"goal": True, "speaker": p.speaker}))
