@@ -28,3 +28,13 @@ def test_singular_undoes_a_regular_plural_and_keeps_a_singular() -> None:
     assert singular("drinks") == "drink" and singular("snacks") == "snack"
     assert singular("glass") == "glass" and singular("cutlery") == "cutlery"
     assert all(singular(plural(w)) == w for w in ("drink", "plate", "cup"))
+
+
+def test_in_a_cabinet_or_a_room_on_other_furniture() -> None:
+    from virbot_vr.core.english import at_place
+    from virbot_vr.core.world import WorldState
+
+    world = WorldState(room_of={"fridge": "kitchen", "counter": "kitchen", "kitchen": "kitchen"},
+                       doors=frozenset({"fridge"}))
+    assert [at_place(p, world) for p in ("fridge", "counter", "kitchen")] == \
+        ["in the fridge", "on the counter", "in the kitchen"]

@@ -281,3 +281,20 @@ def test_the_time_and_the_day_come_from_the_robot_s_clock(house: House) -> None:
     assert said == ["Tomorrow is Thursday, July 16."]
     said = [e.text for e in house.say(["tell me the name of your team"], "mother").events if e.source == "say"]
     assert said == ["My team's name is ViRbot VR."]
+
+
+def test_the_movements_planner_takes_the_shortest_way_in_metres_not_in_hops() -> None:
+    """A square room's far corner: straight along one long wall (one edge, 9 m) or by the two
+    short legs through the middle (2 edges, 3 m): Dijkstra on length takes the middle; a
+    blocked leg sends it the long way; an unknown place has no way."""
+    from virbot_vr.mind.planner import MovementsPlanner
+
+    g = nx.Graph()
+    g.add_edge("door", "corner", length=9.0)
+    g.add_edge("door", "middle", length=1.5)
+    g.add_edge("middle", "corner", length=1.5)
+    movements = MovementsPlanner(g)
+    assert movements.best_global_path("door", "corner") == ("door", "middle", "corner")
+    movements.blocked.add(frozenset(("middle", "corner")))
+    assert movements.best_global_path("door", "corner") == ("door", "corner")
+    assert movements.best_global_path("door", "attic") is None

@@ -203,3 +203,28 @@ def test_no_script_activates_from_passing_through_a_room_or_an_unfilled_request(
     assert "mother" not in tracker.active
     say(tracker, language, 5.0, "mother", "bring me the newspaper")  # a clear sign
     assert tracker.active["mother"].script.name == "reading-the-newspaper"
+
+
+def test_a_step_implies_the_required_steps_before_it_and_the_end_all(tracker: ScriptTracker) -> None:
+    """Seen taking the milk (a required step), she must have gone to the storage and opened
+    it, though nobody saw; not the optional call for the robot. The end implies every step."""
+    tracker.observe(parse("(PTRANS (ACTOR mother) (OBJECT mother) (FROM dining-room) (TO kitchen))"), 1.0)
+    ev = tracker.observe(parse("(GRASP (ACTOR mother) (OBJECT milk) (FROM fridge) (TO mother-hands))"), 2.0)
+    inferred = {e.data["step"] for e in ev if e.data.get("status") == "inferred"}
+    assert {"go-to-storage", "open-door"} <= inferred and "call-robot" not in inferred
+    inst = tracker.active["mother"]
+    assert inst.state("open-door").status == "inferred" and inst.state("pour").status == "pending"
+    tracker.observe(parse("(PTRANS (ACTOR mother) (OBJECT food) (FROM kitchen) (TO dining-table))"), 3.0)
+    done = next(i for i in tracker.finished if i.script.name == "making-breakfast")
+    assert done.state("pour").status == "inferred"
+
+
+def test_an_optional_end_still_implies_the_whole_script(tracker: ScriptTracker) -> None:
+    """Putting the newspaper down ends reading it, an optional step: the reading nobody saw
+    is inferred all the same (an end implies every required step), not the tv."""
+    tracker.observe(parse("(PTRANS (ACTOR father) (OBJECT father) (TO sofa))"), 1.0)
+    tracker.observe(parse("(SPEAK (ACTOR father) (OBJECT (ATRANS (ACTOR robot) (OBJECT newspaper) (TO father))) "
+                          "(TO robot))"), 2.0)
+    ev = tracker.observe(parse("(PTRANS (ACTOR father) (OBJECT newspaper) (TO coffee-table))"), 3.0)
+    assert "reading-the-newspaper/read inferred" in texts(ev) and "reading-the-newspaper ended" in texts(ev)
+    assert not any("/tv " in t for t in texts(ev))

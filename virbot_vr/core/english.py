@@ -150,6 +150,12 @@ def act_said(cd: CD, world: WorldState, spoken: Callable[[str], str] = _plain, l
         return f"{verb('reaching', 'reached')} for {name(to)}"
     if prim == "STOP":
         return verb("stopping", "stopped")
+    if prim == "SPEAK" and isinstance(obj, CD) and obj.primitive == "ANSWER" and known(obj.get("OF")) \
+            and obj.get("QUESTION") in ("contents", "door"):  # gone to look, to tell what is there
+        of = str(obj.get("OF"))
+        asked = f"what is {at_place(of, world, spoken)}" if obj.get("QUESTION") == "contents" \
+            else f"whether {name(of)} {be(of)} open"
+        return f"{verb('finding out', 'found out')} {asked}"
     return None
 
 

@@ -141,8 +141,9 @@ class ClauseReader:
         if roles.goal_place is not None:
             present.add("goal")
         frame = self._frame(verb, roles, values, present)
-        if frame is None and asking:  # the frame it comes nearest, the rest NIL
-            frame = min(verb.frames, key=lambda f: len(f.needs - present))
+        if frame is None and asking:  # the act's frame it comes nearest, the rest NIL (not a question's)
+            acts = [f for f in verb.frames if not any(v == "?" for cd in f.cds for _, v in cd.slots)]
+            frame = min(acts, key=lambda f: len(f.needs - present)) if acts else None
         if frame is None:
             said = " ".join(ws[clause[verb_at].start:clause[verb_at].end])
             fixed = self._cannot_carry(verb, present, clause[verb_at + 1:], said)

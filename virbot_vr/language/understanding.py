@@ -75,12 +75,23 @@ _COPULA = {"is": "", "are": "", "was": "past", "were": "past"}
 """The copulas a question about a state opens with, and the time they ask about."""
 _HAVE = frozenset({"have", "has", "hold", "holds", "got"})
 _AFTERWORDS = frozenset({"now", "please", "still", "already", "right", "yet"})
+_ANYONE = frozenset({"anyone", "anybody", "someone", "somebody"})
 _BEFORE = frozenset({"before", "earlier", "first", "then", "at first"})
 """What "where was the newspaper before?" may end with."""
 _WH = frozenset({"where", "what", "who", "which", "whether", "if"})
 _INTRO = frozenset({"robot", "hey", "please", "so", "and", "tell", "me", "us", "say", "can", "could", "would", "you",
                     "do", "know", "let", "i", "wonder", "want", "to", "like", "need", "you'd", "mind", "telling"})
 _COPULAS = frozenset({"is", "are", "am"})
+
+
+def _anyones(cd: CD) -> CD:
+    """An act read as the robot's made anyone's: its actor and the actor's hands left open."""
+    if cd.get("ACTOR") != "robot":
+        return cd
+    for slot, value in cd.slots:
+        if value == "robot" or value == "robot-hand":
+            cd = cd.with_slot(slot, NIL)
+    return cd
 
 
 def _asked_outright(words: list[str]) -> list[str]:
@@ -361,6 +372,10 @@ class Language(ClauseReader):
     def read(self, hypothesis: str, speaker: str = "user") -> Reading:
         """The CDs of one hypothesis, in order; ``problem`` says why it makes no sense."""
         ws = normalise(hypothesis)
+        if len(ws) > 2 and ws[0] in ("did", "has", "have") and ws[1] in _ANYONE:
+            # "did anyone open the fridge?": the act asked about, whoever did it
+            act = self.read(" ".join([ws[0], *ws[2:]]), speaker)
+            return Reading(hypothesis, tuple(_anyones(cd) for cd in act.cds), act.problem, act.ignored, act.say)
         plain = _asked_outright([w for w in ws if w != SENTENCE])  # the words of a question asked outright
         asked = self._state_question(plain, speaker)
         if asked is not None:
@@ -408,6 +423,9 @@ class Language(ClauseReader):
         alone: Refusal | None = None  # the refusal of a verb said alone, if nothing else is done
         for clause in clauses:
             if clause in negated or (ways is not None and clause in ways.said):  # "I cannot find Susan": said
+                # what it names is what "them" means next ("I can't find my keys, bring them to me")
+                last_object = next((t.value for t in reversed(clause) if t.kind == "entity"
+                                    and self.vocabulary.kind(t.value) == Kind.OBJECT), last_object)
                 continue
             if cds and self._reports(clause, cds, speaker, unanswered):
                 unanswered = None

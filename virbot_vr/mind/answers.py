@@ -179,6 +179,8 @@ def _doing(q: CD, a: Asked) -> Answer:
 
 def _what_at(place: str, world: WorldState, a: Asked) -> Answer:
     """What is on or in a piece of furniture; who is in a room or at a place."""
+    if place not in world.room_of:
+        return Answer(None, "Where do you mean? Please name the place", "unknown")
     things = sorted(x for x, p in world.at.items() if p == place and x not in world.agents)
     people = [p for p in world.who_at(place) if p != "robot"]
     if is_room(place, world):  # a room: its people
