@@ -211,7 +211,7 @@ class Deixis(Bench):
         return Episode("go there", meant, f"{words} ({timing})", close, outcome, _said(events), at)
 
     def _facing(self, start: str, xy: tuple[float, float], target: str | np.ndarray, n: int) -> UserSim:
-        aim = self.aim(target, np.array((*xy, 1.6)))
+        aim = self.aim(target, np.array((*xy, self.scene.people[self.user].eye_height)))
         yaw = math.atan2(aim[1] - xy[1], aim[0] - xy[0]) + float(self.rng.normal(0, 0.3))
         u = self._user(start, self.people[int(self.rng.integers(PEOPLE))], n, xy=xy, yaw=yaw)
         u.wait(0.2)

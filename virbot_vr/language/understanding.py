@@ -71,8 +71,8 @@ class Fragment:
 _CALLS = frozenset({"robot", "hey", "please", "so", "and", "tell", "me", "say", "can", "you", "could"})
 """Words before a question that only address the robot ("robot, tell me: is the fridge open?")."""
 _ASKING = frozenset({"is", "are", "was", "were", "what", "what's", "whats", "where", "where's", "does", "do", "did"})
-_COPULA = {"is": "", "are": "", "was": "past", "were": "past"}
-"""The copulas a question about a state opens with, and the time they ask about."""
+_STATE_ASKS = frozenset({"is", "are", "was", "were"})
+"""What a question about a state opens with ("was", "were": how things were)."""
 _HAVE = frozenset({"have", "has", "hold", "holds", "got"})
 _AFTERWORDS = frozenset({"now", "please", "still", "already", "right", "yet"})
 _ANYONE = frozenset({"anyone", "anybody", "someone", "somebody"})
@@ -766,10 +766,10 @@ class Language(ClauseReader):
             return None
         toks = [t for t in self.tokens(words[1:]) if t.kind not in ("ignore", "sentence")]
         kinds = [t.kind for t in toks]
-        when = {"time": "past"} if _COPULA.get(words[0]) else {}  # "was the fridge open?"
-        if words[0] in _COPULA and words[-1] in _DOOR_STATES and kinds[:1] == ["entity"] and len(toks) == 2:
+        when = {"time": "past"} if words[0] in ("was", "were") else {}  # "was the fridge open?"
+        if words[0] in _STATE_ASKS and words[-1] in _DOOR_STATES and kinds[:1] == ["entity"] and len(toks) == 2:
             return CD.of("STATE", object=toks[0].value, value=_DOOR_STATES[words[-1]], mode="?", **when)
-        if words[0] in _COPULA and len(kinds) == 3 and kinds[0] == kinds[2] == "entity" \
+        if words[0] in _STATE_ASKS and len(kinds) == 3 and kinds[0] == kinds[2] == "entity" \
                 and kinds[1] in ("goal", "transparent") and self.vocabulary.kind(toks[2].value) in PLACE_KINDS:
             # "is the milk in the fridge?"
             return CD.of("LOC", object=toks[0].value, at=toks[2].value, mode="?", **when)

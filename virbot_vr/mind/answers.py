@@ -104,8 +104,7 @@ def _answer(q: CD, a: Asked) -> Answer:
         holder = world.holder(thing)
         said = where_is(thing, world, a.spoken, a.listener, a.kept(thing))
         return Answer(CD.of("POSSESS", object=holder, value=thing) if holder else None,
-                      f"{'Yes' if holder == who else 'No'}: {said[0].lower() if not said.startswith('I ') else 'I'}"
-                      f"{said[1:]}", "world")
+                      f"{'Yes' if holder == who else 'No'}: {_within(said)}", "world")
     if world is not None and q.primitive == "POSSESS" and q.get("OBJECT") == "?":
         value = q.get("VALUE")
         thing = value if isinstance(value, str) else str(value)
@@ -222,15 +221,19 @@ def _is_at(thing: str, place: str, world: WorldState, a: Asked) -> Answer:
     there = where == place or world.room(thing) == place
     said = where_is(thing, world, a.spoken, a.listener) if thing not in world.agents else \
         f"{a.who(thing)} {'am' if thing == 'robot' else 'is'} {_stands(where, world, a)}"
-    return Answer(CD.of("LOC", object=thing, at=where), f"{'Yes' if there else 'No'}: {said[0].lower()}{said[1:]}"
-                  if not said.startswith("I ") else f"{'Yes' if there else 'No'}: {said}", "world")
+    return Answer(CD.of("LOC", object=thing, at=where), f"{'Yes' if there else 'No'}: {_within(said)}", "world")
+
+
+def _within(sentence: str) -> str:
+    """A sentence said after a colon or semicolon: its first letter small, but "I"."""
+    return sentence if sentence.startswith("I ") else sentence[:1].lower() + sentence[1:]
 
 
 def _was(q: CD, world: WorldState, a: Asked) -> Answer:
     """"Was the fridge open?", "was the milk in the fridge?": yes when an act the robot knows
     of left it so (someone opened the fridge, took the milk out of it or put it there), or it
     is so now; otherwise no when the robot would have seen it, else it does not know."""
-    thing, now_q = str(q.get("OBJECT")), CD.of(q.primitive, **{s.lower(): v for s, v in q.slots if s != "TIME"})
+    thing = str(q.get("OBJECT"))
     if q.primitive == "STATE":
         value = str(q.get("VALUE"))
         acts = [CD.of("PROPEL", object=thing, result=CD.of("STATE", object=thing, value=value))]
@@ -247,14 +250,26 @@ def _was(q: CD, world: WorldState, a: Asked) -> Answer:
     if known:
         latest = max(known, key=lambda k: _when(k, a))
         return Answer(latest.cd, f"Yes, {latest.text}", latest.basis)
-    now = _answer(now_q, a)
-    if now.text.startswith("Yes"):
-        return Answer(now.cd, f"Yes, and it still is: {now.text[5:].lstrip(':, ')}", now.basis)
-    if a.memory is not None and q.primitive == "STATE" and thing in world.doors and a.memory.episodes:
-        return Answer(None, f"No, I did not see {a.spoken(thing)} {str(q.get('VALUE'))}; {now.text[4:]}"
-                      if now.text.startswith("No, ") else now.text, now.basis)
-    return Answer(None, f"I do not know; {now.text[0].lower()}{now.text[1:]}" if now.text.startswith("No")
-                  else now.text, "unknown" if now.text.startswith("No") else now.basis)
+    # No act known: how things are now.
+    if q.primitive == "STATE":
+        value = str(q.get("VALUE"))
+        if thing not in world.open and thing not in world.shut:  # no door, or not seen: as the present asks
+            return _door(CD.of("STATE", object=thing, value=value, mode="?"), world, a)
+        state = "open" if thing in world.open else "closed"
+        now, cd = f"{a.spoken(thing)} {be(thing)} {state}", CD.of("STATE", object=thing, value=state)
+        if state == value:
+            return Answer(cd, f"Yes, and it still is: {now}", "world")
+        if a.memory is not None and a.memory.episodes:  # the robot was watching: it would have seen it
+            return Answer(cd, f"No, I did not see {a.spoken(thing)} {value}; {now}", "world")
+        return Answer(cd, f"I do not know; {now}", "unknown")
+    where = world.where(thing)
+    said = where_is(thing, world, a.spoken, a.listener, a.kept(thing))
+    if where is None:
+        return Answer(None, said, "unknown")
+    cd = CD.of("LOC", object=thing, at=where)
+    if where == place or world.room(thing) == place:
+        return Answer(cd, f"Yes, and it still is: {_within(said)}", "world")
+    return Answer(cd, f"I do not know; {_within(said)}", "unknown")
 
 
 def _where_was(thing: str, world: WorldState, a: Asked) -> Answer:
@@ -265,7 +280,7 @@ def _where_was(thing: str, world: WorldState, a: Asked) -> Answer:
              and (ep.cd.get("FROM") in world.room_of or ep.cd.get("FROM") in world.doors)] if a.memory else []
     if not moves:
         now = _answer(CD.of("LOC", object=thing, at="?"), a)
-        return Answer(now.cd, f"As far as I know it has not moved: {now.text[0].lower()}{now.text[1:]}"
+        return Answer(now.cd, f"As far as I know it has not moved: {_within(now.text)}"
                       if now.cd is not None else now.text, now.basis)
     place = str(moves[0].cd.get("FROM"))
     how = _recalled(moves[0].cd, a)
