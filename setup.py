@@ -1,5 +1,5 @@
-"""The wheel carries the project's data: scenes/, fusion/, rules/ and scripts_cd/ stay at the
-repository's top level (where researchers edit them) and are copied into the built package as
+"""The wheel carries the project's data: scenes/, fusion/, rules/, scripts_cd/ and schemas/
+stay at the repository's top level (where researchers edit them) and are copied into the built package as
 ``virbot_vr/data/<folder>``; :mod:`virbot_vr.core.files` looks there first. An editable install
 copies nothing: the package then finds the folders beside it, in the checkout. Everything else
 about the build is in pyproject.toml."""
@@ -12,7 +12,7 @@ from pathlib import Path
 from setuptools import setup
 from setuptools.command.build_py import build_py
 
-DATA_FOLDERS = ("scenes", "fusion", "rules", "scripts_cd")
+DATA_FOLDERS = ("scenes", "fusion", "rules", "scripts_cd", "schemas")
 """The top-level folders the package reads (its data root), shipped under virbot_vr/data/."""
 
 _SKIP = shutil.ignore_patterns(".*", "__pycache__", "*.pyc", "*~")  # editor and cache litter

@@ -1,13 +1,22 @@
 """The ``virbot`` command. Argument parsing lives here, the work elsewhere, so tests call
-``main([...])`` in-process. User mistakes (VirbotError) print one line and exit 2."""
+``main([...])`` in-process. User mistakes (VirbotError) print one line and exit 2.
+
+Conventions every command keeps: what it was asked for goes to standard output (CDs, events,
+answers, tables; with ``--json`` one JSON object a line, schemas/); notes about the run go to
+standard error through logging (``-q`` leaves only errors, ``-v`` adds timings); a command
+that makes an event stream also writes it to ``--events FILE``, and its times never decrease.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
 import sys
+import time
 from collections.abc import Callable, Iterator, Sequence
+from contextlib import ExitStack
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -16,8 +25,34 @@ from .core.vocabulary import USER
 
 if TYPE_CHECKING:
     from .app.house import House
+    from .app.session import SessionResult
+    from .core.events import Event
 
 Command = Callable[[argparse.Namespace], int]
+log = logging.getLogger("virbot")
+
+
+class _Stream:
+    """Where a command's events go as they come: printed (its lines, or JSON Lines with
+    ``--json``; nothing with ``--quiet``) and into ``--events FILE``. ``print`` may be a
+    progress bar's, which keeps the bar below the lines."""
+
+    def __init__(self, args: argparse.Namespace, stack: ExitStack, print_line: Callable[[str], None] = print) -> None:
+        from .core.events import EventsFile
+
+        self.file = stack.enter_context(EventsFile(args.events)) if getattr(args, "events", None) else None
+        self.json = bool(getattr(args, "json", False))
+        self.quiet = bool(args.quiet)
+        self.print_line = print_line
+
+    def __call__(self, e: Event, show: bool = True) -> None:
+        """``e`` into the file, and printed when ``show`` (a caller printing it its own way)."""
+        from .core.events import json_line
+
+        if self.file:
+            self.file.write(e)
+        if show and not self.quiet:
+            self.print_line(json_line(e).rstrip("\n") if self.json else e.line())
 
 
 def _understand(args: argparse.Namespace) -> int:
@@ -27,46 +62,120 @@ def _understand(args: argparse.Namespace) -> int:
     if args.explain:
         for reading, verdict in zip(choice.readings, choice.verdicts):
             ignored = f" (ignored: {' '.join(reading.ignored)})" if reading.ignored else ""
-            print(f"# {reading.hypothesis!r}: {verdict}{ignored}")
+            _note(args)(f"# {reading.hypothesis!r}: {verdict}{ignored}")
     for cd in choice.cds:
         print(json.dumps(cd.to_json()) if args.json else cd)
     return 0 if choice.chosen else 1
 
 
+DEMO_QUESTIONS = ("Where is the newspaper?", "Who has the bread?", "Where is the food?",
+                  "What is the mother doing?", "Did the mother use a glass for the milk?")
+"""What the mother asks the robot once breakfast is served."""
+
+
+class _Watchers:
+    """What records a session besides its stream: ``--mcap``'s file and ``--plot``'s
+    recorder. Each sees every event, and every frame through a wrapper round the house's
+    simulation (stacked when both are asked for)."""
+
+    def __init__(self, args: argparse.Namespace, house: House, stack: ExitStack, user: str,
+                 trajectory: Path | None = None) -> None:
+        self.args = args
+        self.mcap = self.plot = None
+        if args.mcap:
+            from .house.trajectory import open_trajectory
+            from .viewer.mcap_log import McapLog, header_metadata
+
+            if trajectory:
+                with open_trajectory(trajectory) as reader:
+                    metadata = header_metadata(reader.header)
+            else:
+                metadata = {"scene": house.scene.name, "user": user,
+                            "time": "simulation seconds since the session's start, on the Unix epoch"}
+            every = args.every if getattr(args, "snapshots", None) else None
+            self.mcap = stack.enter_context(McapLog(args.mcap, house.scene, snapshots_every=every,
+                                                    camera=getattr(args, "camera", "kitchen"),
+                                                    size=getattr(args, "size", (640, 480)), metadata=metadata))
+        if args.plot:
+            from .viewer.plots import PlotRecorder
+
+            self.plot = PlotRecorder()
+        self.sim: Any = None
+        if self.mcap or self.plot:
+            self.sim = house.sim
+            for watcher in (self.mcap, self.plot):
+                if watcher:
+                    self.sim = watcher.watch(self.sim)
+
+    def on_event(self, e: Event) -> None:
+        for watcher in (self.mcap, self.plot):
+            if watcher:
+                watcher.on_event(e)
+
+    def finish(self, stem: str, title: str) -> None:
+        """Close the MCAP file and draw the plots; say where they went."""
+        if self.mcap:
+            done = self.mcap.close()
+            log.info(f"# {done.path}: " + ", ".join(f"{n} {topic}" for topic, n in done.messages.items()))
+        if self.plot:
+            line, top = self.plot.write(self.args.plot, stem, title)
+            log.info(f"# plots: {line} {top}")
+
+
+def _note(args: argparse.Namespace) -> Callable[[str], None]:
+    """How a command prints a comment line (``# ...``) beside its results: on standard output
+    among them, but to standard error under ``--json``, which keeps standard output JSON."""
+    return log.warning if args.json else print
+
+
 def _demo(args: argparse.Namespace) -> int:
     """The main job: the bundled breakfast replayed in the SAPIEN house, understood, planned
-    and carried out by the robot; the event stream and snapshots go to --out."""
+    and carried out by the robot, then the mother's questions answered; the event stream
+    (questions and answers too) and snapshots go to --out."""
     from .app.house import House
+    from .app.session import answer
     from .house.sim import render_unavailable
 
     args.out.mkdir(parents=True, exist_ok=True)
     why = render_unavailable()
     if why:
-        print(f"# no snapshots: {why}", file=sys.stderr)
-    replay = argparse.Namespace(trajectory="breakfast-mother", events=args.out / "events.jsonl",
-                                snapshots=None if why else args.out / "snapshots", every=args.every,
-                                camera="kitchen", size=(640, 480), quiet=False, audio=None)
+        log.info(f"# no snapshots: {why}")
+    args.events = args.out / "events.jsonl"
+    replay = argparse.Namespace(trajectory="breakfast-mother", snapshots=None if why else args.out / "snapshots",
+                                every=args.every, camera="kitchen", size=(640, 480), quiet=args.quiet, audio=None,
+                                mcap=args.mcap, plot=args.out if args.plot else None)
     house = House(visual=not why)
-    status, shots = _run_replay(replay, house)
-    if not why:  # the robot works on after the user's trajectory ends: show how it left things
-        from .core.images import save_png
+    with ExitStack() as stack:
+        stream = _Stream(args, stack)
+        session, shots = _run_replay(replay, house, stream, stack)
+        if not why:  # the robot works on after the user's trajectory ends: show how it left things
+            from .core.images import save_png
 
-        for camera in ("house", "robot"):
-            save_png(house.sim.render(camera, 640, 480), replay.snapshots / f"{camera}-final.png")
-        print(f"# {shots + 2} snapshots in {replay.snapshots}", file=sys.stderr)
-    print(f"# events in {replay.events}", file=sys.stderr)
-    questions = ["Where is the newspaper?", "Who has the bread?", "Where is the food?",
-                 "What is the mother doing?", "Did the mother use a glass for the milk?"]
-    return status or _ask(argparse.Namespace(trajectory="breakfast-mother", speaker=None, questions=questions), house)
+            for camera in ("house", "robot"):
+                save_png(house.sim.render(camera, 640, 480), replay.snapshots / f"{camera}-final.png")
+            log.info(f"# {shots + 2} snapshots in {replay.snapshots}")
+        replies = [answer(session.interface, session.end, "mother", q) for q in DEMO_QUESTIONS]
+        for reply in replies:  # as `virbot ask` shows them; each event goes into the events file
+            for e in reply.events:
+                stream(e, show=args.json)
+            if not (args.json or args.quiet):
+                print("\n".join(reply.lines()))
+    log.info(f"# events in {args.events}")
+    if session.dropped:
+        log.error(f"virbot: {_dropped(len(session.dropped))}")
+    return 1 if session.dropped or not all(r.answered for r in replies) else 0
 
 
 def _check(args: argparse.Namespace) -> int:
-    from .app.check import check_all
+    """The named files, each by its kind; without any, every data file the project ships."""
+    from .app.check import check_all, check_files
 
-    problems, checked = check_all()
+    problems, checked = check_files(args.files, args.scene) if args.files else check_all()
     for p in problems:
         print(p, file=sys.stderr)
-    print(f"checked {checked} data files: {len(problems) or 'no'} problem{'s' * (len(problems) != 1)}")
+    what = "file" if args.files else "data file"
+    print(f"checked {checked} {what}{'s' * (checked != 1)}: {len(problems) or 'no'} "
+          f"problem{'s' * (len(problems) != 1)}")
     return 2 if problems else 0  # mistakes in the user's files, as everywhere
 
 
@@ -170,56 +279,67 @@ def _rate(text: str) -> float:
 
 def _replay(args: argparse.Namespace) -> int:
     """Replay a trajectory in the SAPIEN house; print (and save) the events as they come."""
-    status, shots = _run_replay(args)
-    if args.snapshots and not args.quiet:
-        print(f"# {shots} snapshots in {args.snapshots}", file=sys.stderr)
-    return status
+    with ExitStack() as stack:
+        bar = _progress(args, stack)
+        session, shots = _run_replay(args, None, _Stream(args, stack, bar.write if bar else print), stack, bar)
+    if args.snapshots:
+        log.info(f"# {shots} snapshots in {args.snapshots}")
+    if session.dropped:
+        log.error(f"virbot: {_dropped(len(session.dropped))}")
+    return 1 if session.dropped else 0
 
 
-def _run_replay(args: argparse.Namespace, house: House | None = None) -> tuple[int, int]:
-    """The replay of `replay` and `demo` (in ``house``, else one built for the trajectory):
-    its exit status (1 when goals were dropped) and how many snapshots it took."""
-    from contextlib import ExitStack
+def _progress(args: argparse.Namespace, stack: ExitStack) -> Any:
+    """A progress bar over the trajectory's frames when a person watches (a terminal, not -q)."""
+    if not sys.stdout.isatty() or args.quiet:
+        return None
+    from tqdm import tqdm
 
-    from .app.house import House
-    from .core.events import EventsFile
     from .house.trajectory import resolve
 
+    with open(resolve(args.trajectory), "rb") as f:
+        total = sum(1 for _ in f) - 1
+    return stack.enter_context(tqdm(total=total, unit="frame", leave=False))
+
+
+def _run_replay(args: argparse.Namespace, house: House | None, stream: _Stream, stack: ExitStack,
+                bar: Any = None) -> tuple[SessionResult, int]:
+    """The replay of `replay` and `demo` (in ``house``, else one built for the trajectory),
+    its events into ``stream`` (and --mcap, --plot): how the session ended, and how many
+    snapshots it took."""
+    from .app.house import House
+    from .house.trajectory import open_trajectory, resolve
+
     path = resolve(args.trajectory)
+    started = time.perf_counter()
     house = house or House.for_trajectory(path, visual=args.snapshots is not None)
-    with ExitStack() as stack:
-        out = stack.enter_context(EventsFile(args.events)) if args.events else None
-        bar = None
-        if sys.stdout.isatty() and not args.quiet:
-            from tqdm import tqdm
+    log.debug(f"# house built in {time.perf_counter() - started:.2f} s")
+    with open_trajectory(path) as reader:
+        user = reader.header.user
+    watchers = _Watchers(args, house, stack, user, path)
+    replies = None
+    if args.audio:
+        from .speech.voices import ReplyRecorder
 
-            with open(path, "rb") as f:
-                total = sum(1 for _ in f) - 1
-            bar = stack.enter_context(tqdm(total=total, unit="frame", leave=False))
+        replies = ReplyRecorder(args.audio)
 
-        replies = None
-        if args.audio:
-            from .speech.voices import ReplyRecorder
+    def on_event(e: Event) -> None:
+        stream(e)
+        watchers.on_event(e)
+        if replies:
+            replies(e)
 
-            replies = ReplyRecorder(args.audio)
-
-        def on_event(e) -> None:
-            if out:
-                out.write(e)
-            if not args.quiet:
-                (bar.write if bar else print)(e.line())
-            if replies:
-                replies(e)
-
-        session = house.replay(path, on_event=on_event, snapshots=args.snapshots, every=args.every,
-                               camera=args.camera, size=args.size, keep_events=False,
-                               on_frame=(lambda t: bar.update()) if bar else None)
-    if replies and not args.quiet:
-        print(f"# {len(replies.written)} robot replies spoken into {args.audio}", file=sys.stderr)
-    if session.dropped:
-        print(f"virbot: {_dropped(len(session.dropped))}", file=sys.stderr)
+    started = time.perf_counter()
+    session = house.replay(path, on_event=on_event, snapshots=args.snapshots, every=args.every,
+                           camera=args.camera, size=args.size, keep_events=False,
+                           on_frame=(lambda t: bar.update()) if bar else None, sim=watchers.sim)
     assert session.replay is not None
-    return (1 if session.dropped else 0), len(session.replay.snapshots)
+    log.debug(f"# replayed {session.replay.duration:.1f} s of trajectory ({session.end:.1f} s with the robot's "
+              f"work after it) in {time.perf_counter() - started:.2f} s")
+    watchers.finish(path.stem, f"{path.stem}: {user} in the {house.scene.name}")
+    if replies:
+        log.info(f"# {len(replies.written)} robot replies spoken into {args.audio}")
+    return session, len(session.replay.snapshots)
 
 
 def _dropped(n: int) -> str:
@@ -246,7 +366,9 @@ def _simulate(args: argparse.Namespace) -> int:
     from .house.trajectory import save_trajectory
     from .house.usersim import load_story, simulate
 
-    save_trajectory(simulate(load_story(args.story)), args.out)
+    trajectory = simulate(load_story(args.story))
+    save_trajectory(trajectory, args.out)
+    print(f"{args.out}: {trajectory.summary()}")
     return 0
 
 
@@ -254,7 +376,22 @@ def _import_csv(args: argparse.Namespace) -> int:
     """A VR logger's CSV pose stream as a trajectory file."""
     from .house.trajectory import import_csv, save_trajectory
 
-    save_trajectory(import_csv(args.csv, args.user, args.scene, args.rate), args.out)
+    trajectory = import_csv(args.csv, args.user, args.scene, args.rate)
+    save_trajectory(trajectory, args.out)
+    print(f"{args.out}: {trajectory.summary()}")
+    return 0
+
+
+def _import_bag(args: argparse.Namespace) -> int:
+    """A VR user's ROS 2 bag (tf or PoseStamped poses, String speech) as a trajectory file."""
+    from .house.rosbag import import_bag
+    from .house.trajectory import save_trajectory
+
+    trajectory = import_bag(args.bag, args.user, args.head, args.left, args.right, scene=args.scene,
+                            speech=args.speech, grip_left=args.grip_left, grip_right=args.grip_right,
+                            rate_hz=args.rate, world=args.world)
+    save_trajectory(trajectory, args.out)
+    print(f"{args.out}: {trajectory.summary()}")
     return 0
 
 
@@ -324,10 +461,17 @@ def _ask(args: argparse.Namespace, house: House | None = None) -> int:
     path = resolve(args.trajectory)
     house = house or House.for_trajectory(path)
     replies = house.ask(args.questions, args.speaker, trajectory=path)
-    for reply in replies:
-        for line in reply.lines():
-            print(line)
-    return 0 if any(r.answered for r in replies) else 1
+    with ExitStack() as stack:
+        stream = _Stream(args, stack)
+        for reply in replies:
+            for e in reply.events:
+                stream(e, show=args.json)
+            if not args.json:
+                print("\n".join(reply.lines()))
+    unanswered = sum(not r.answered for r in replies)
+    if unanswered:
+        log.error(f"virbot: {unanswered} of {len(replies)} question{'s' * (len(replies) != 1)} not answered")
+    return 1 if unanswered else 0
 
 
 def _listen(args: argparse.Namespace) -> int:
@@ -342,15 +486,15 @@ def _listen(args: argparse.Namespace) -> int:
     for part in parts:  # a long recording: one result per utterance the voice detector finds
         heard = part.recognition
         if len(parts) > 1:
-            print(f"# utterance at {part.start_s:.2f}-{part.end_s:.2f} s")
-        print(f"# heard {heard.audio_s:.2f} s of audio in {heard.decode_s * 1000:.0f} ms "
+            _note(args)(f"# utterance at {part.start_s:.2f}-{part.end_s:.2f} s")
+        _note(args)(f"# heard {heard.audio_s:.2f} s of audio in {heard.decode_s * 1000:.0f} ms "
               f"({heard.audio_s / heard.decode_s if heard.decode_s else 0:.0f}x faster than real time)"
               + ("; open vocabulary" if args.open_vocabulary else "")
               + ("; bundled acoustic model, not adapted" if args.no_adaptation else ""))
         for i, (h, p) in enumerate(heard.nbest, 1):
-            print(f"# {i}. {h!r} {p:.2f}")
+            _note(args)(f"# {i}. {h!r} {p:.2f}")
         if not heard.nbest:
-            print("# nothing the grammar accepts")
+            _note(args)("# nothing the grammar accepts")
         choice = house.understand(heard.hypotheses, args.speaker, args.context)
         for cd in choice.cds:
             print(json.dumps(cd.to_json()) if args.json else cd)
@@ -391,7 +535,12 @@ def _eval(args: argparse.Namespace) -> int:
         module = importlib.util.module_from_spec(spec)
         sys.modules[spec.name] = module  # dataclasses in a benchmark look their module up
         spec.loader.exec_module(module)
-        code = module.main(list(args.options) if len(names) == 1 else [])
+        program = sys.argv[0]
+        sys.argv[0] = f"virbot eval {name}"  # argparse names a program after argv[0]: its usage and errors say so
+        try:
+            code = module.main(list(args.options) if len(names) == 1 else [])
+        finally:
+            sys.argv[0] = program
         status = max(status, int(code or 0))
     return status
 
@@ -406,17 +555,20 @@ def _say(args: argparse.Namespace) -> int:
 
         replies = ReplyRecorder(args.audio)
 
-    def on_event(e) -> None:
-        print(e.line())
-        if replies:
-            replies(e)
-
     house = House(args.scene)
-    session = house.say(args.hypotheses, _speaker_in(house, args.speaker), args.context, on_event=on_event)
+    with ExitStack() as stack:
+        stream = _Stream(args, stack)
+
+        def on_event(e: Event) -> None:
+            stream(e)
+            if replies:
+                replies(e)
+
+        session = house.say(args.hypotheses, _speaker_in(house, args.speaker), args.context, on_event=on_event)
     if replies:
-        print(f"# {len(replies.written)} robot replies spoken into {args.audio}", file=sys.stderr)
+        log.info(f"# {len(replies.written)} robot replies spoken into {args.audio}")
     if session.dropped:
-        print(f"virbot: {_dropped(len(session.dropped))}", file=sys.stderr)
+        log.error(f"virbot: {_dropped(len(session.dropped))}")
     return 0 if session.ok else 1
 
 
@@ -466,10 +618,20 @@ def _session(args: argparse.Namespace) -> int:
                 except UnicodeDecodeError:
                     raise VirbotError("not a text file (UTF-8): a session file is lines of text", args.file) from None
 
-    result = run_dialogue(house, lines(), speaker, where, lambda e: print(e.line(), flush=True), habit,
-                          args.seed, on_error if prompt else None, args.after)
+    with ExitStack() as stack:
+        stream = _Stream(args, stack, lambda line: print(line, flush=True))
+        watchers = _Watchers(args, house, stack, speaker)
+
+        def on_event(e: Event) -> None:
+            stream(e)
+            watchers.on_event(e)
+
+        result = run_dialogue(house, lines(), speaker, where, on_event, habit, args.seed,
+                              on_error if prompt else None, args.after, sim=watchers.sim)
+        stem = Path(args.file).stem if args.file not in (None, "-") else "session"
+        watchers.finish(stem, f"{stem}: {speaker} in the {house.scene.name}")
     if result.dropped:
-        print(f"virbot: {_dropped(len(result.dropped))}", file=sys.stderr)
+        log.error(f"virbot: {_dropped(len(result.dropped))}")
     return 1 if errors or result.dropped else 0
 
 
@@ -500,19 +662,57 @@ def _view(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Commands:
+    """The subcommands, each made with the options every command takes (-q, -v)."""
+
+    def __init__(self, parser: argparse.ArgumentParser) -> None:
+        self.sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+        self.common = argparse.ArgumentParser(add_help=False)
+        talk = self.common.add_mutually_exclusive_group()
+        talk.add_argument("-q", "--quiet", action="store_true",
+                          help="only errors on standard error; no event lines (an --events file still gets them)")
+        talk.add_argument("-v", "--verbose", action="store_true", help="also timings and what was loaded, on "
+                                                                       "standard error")
+
+    def add_parser(self, name: str, **options: Any) -> argparse.ArgumentParser:
+        parser: argparse.ArgumentParser = self.sub.add_parser(name, parents=[self.common], **options)
+        return parser
+
+
+def _stream_options(p: argparse.ArgumentParser, events: bool = True) -> None:
+    """--json and --events FILE, for a command that makes an event stream."""
+    p.add_argument("--json", action="store_true",
+                   help="the events as JSON Lines, one object a line (schemas/event.schema.json)")
+    if events:
+        p.add_argument("--events", type=Path, metavar="FILE", help="also write the events as JSON Lines")
+
+
+def _recording_options(p: argparse.ArgumentParser, plot_here: bool = False) -> None:
+    """--mcap FILE and --plot, for a command that runs a session in the house."""
+    p.add_argument("--mcap", type=Path, metavar="FILE.mcap",
+                   help="also write the session for Foxglove: poses (/tf), the house (/scene), events (/events), "
+                        "replies (/replies), pictures with --snapshots (docs/formats.md)")
+    if plot_here:
+        p.add_argument("--plot", action="store_true", help="also draw the timeline and the paths into OUT")
+    else:
+        p.add_argument("--plot", type=Path, metavar="DIR",
+                       help="also draw the session: DIR/NAME-timeline.png and DIR/NAME-paths.png")
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     parser = argparse.ArgumentParser(
         prog="virbot", description="virbot-vr: speech and gestures to Conceptual Dependency, scripts, "
                                    "planning and a robot acting in a SAPIEN house (after Savage et al.)")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-
-    _add_session_commands(sub)
-    _add_tool_commands(sub)
-
+    parser.add_argument("--version", action="version", version=f"virbot-vr {__version__}")
+    commands = _Commands(parser)
+    _add_session_commands(commands)
+    _add_tool_commands(commands)
     return parser
 
 
-def _add_session_commands(sub: Any) -> None:
+def _add_session_commands(sub: _Commands) -> None:
     """What the robot understands and does: understand, demo, check, replay, snapshot, say, ask."""
     p = sub.add_parser("understand", help="spoken or typed command(s) to CDs")
     p.add_argument("hypotheses", nargs="+", type=_utterance, metavar="HYPOTHESIS",
@@ -530,19 +730,27 @@ def _add_session_commands(sub: Any) -> None:
     p = sub.add_parser("demo", help="the main job: the bundled breakfast, end to end")
     p.add_argument("--out", type=Path, default=Path("out/breakfast"), help="where events and snapshots go")
     p.add_argument("--every", type=_seconds(True), default=10.0, metavar="SECONDS", help="seconds between snapshots")
+    _stream_options(p, events=False)  # the events file is OUT/events.jsonl
+    _recording_options(p, plot_here=True)
     p.set_defaults(func=_demo)
 
-    p = sub.add_parser("check", help="validate every data file (errors as file:line)")
+    p = sub.add_parser("check", help="validate data files (errors as file:line): the named ones, else all bundled")
+    p.add_argument("files", nargs="*", type=Path, metavar="FILE",
+                   help="a trajectory or events file (.jsonl), a VR pose CSV, a story, scene, vocabulary or "
+                        "lexicon (.toml), a script (.cd), a rule file (.clp), a session file (other), or a "
+                        "scene folder; each judged by its kind")
+    p.add_argument("--scene", default="kitchen", metavar="NAME|PATH",
+                   help="the scene whose words a file is read with when it does not name one (default: kitchen)")
     p.set_defaults(func=_check)
 
     p = sub.add_parser("replay", help="replay a user trajectory in the SAPIEN house and perceive")
     p.add_argument("trajectory", metavar="TRAJECTORY", help="a .jsonl file or a bundled name (breakfast-mother)")
-    p.add_argument("--events", type=Path, metavar="FILE", help="also write the events as JSON Lines")
+    _stream_options(p)
+    _recording_options(p)
     p.add_argument("--snapshots", type=Path, metavar="DIR", help="save pictures here while replaying")
     p.add_argument("--every", type=_seconds(True), default=1.0, metavar="SECONDS", help="seconds between snapshots")
     p.add_argument("--camera", default="kitchen", help="camera for --snapshots")
     p.add_argument("--size", type=_size, default=(640, 480), help="snapshot size, WIDTHxHEIGHT")
-    p.add_argument("--quiet", action="store_true", help="print nothing (use with --events)")
     p.add_argument("--audio", type=Path, metavar="DIR",
                    help="speak the robot's replies into WAV files here (espeak-ng)")
     p.add_argument("--audio-dir", type=_folder, action="append", metavar="DIR", help=AUDIO_DIR_HELP)
@@ -571,6 +779,7 @@ def _add_session_commands(sub: Any) -> None:
                    help="speak the robot's replies into WAV files here (espeak-ng)")
     p.add_argument("--scene", default="kitchen", metavar="NAME|PATH",
                    help="the house to act in: a name under scenes/ or a folder (an arena from import-arena)")
+    _stream_options(p)
     p.set_defaults(func=_say)
 
     p = sub.add_parser("session", help="a multi-turn session: words, gestures and waits, one a line, state kept")
@@ -584,6 +793,8 @@ def _add_session_commands(sub: Any) -> None:
     p.add_argument("--scene", default="kitchen", metavar="NAME|PATH", help="the house to act in")
     p.add_argument("--after", metavar="T", help="first replay this recorded user (a .jsonl file or a bundled "
                                                "name); the turns go on where they stood, as them")
+    _stream_options(p)
+    _recording_options(p)
     p.set_defaults(func=_session)
 
     p = sub.add_parser("ask", help="replay a trajectory silently, then answer questions about it")
@@ -591,10 +802,11 @@ def _add_session_commands(sub: Any) -> None:
     p.add_argument("--speaker", type=_person, help="who asks (default: the trajectory's user)")
     p.add_argument("questions", nargs="+", type=_utterance, metavar="QUESTION")
     p.add_argument("--audio-dir", type=_folder, action="append", metavar="DIR", help=AUDIO_DIR_HELP)
+    _stream_options(p)
     p.set_defaults(func=_ask)
 
 
-def _add_tool_commands(sub: Any) -> None:
+def _add_tool_commands(sub: _Commands) -> None:
     """Speech, benchmarks, test input and the viewer: listen, eval, simulate, view, import-csv."""
     p = sub.add_parser("listen", help="decode a WAV file (pocketsphinx) into an N-best list and CDs")
     p.add_argument("audio", type=Path, metavar="AUDIO.wav", help="16 kHz mono is best; others go through sox")
@@ -636,6 +848,21 @@ def _add_tool_commands(sub: Any) -> None:
     p.add_argument("--out", type=Path, required=True, metavar="FILE.jsonl")
     p.set_defaults(func=_import_csv)
 
+    p = sub.add_parser("import-bag", help="a ROS 2 bag (tf or PoseStamped poses, String speech) as a trajectory")
+    p.add_argument("bag", type=Path, metavar="BAG", help="the bag's folder, or one .db3 or .mcap file")
+    p.add_argument("--user", required=True, help="who wore the headset (a person of the scene)")
+    for part in ("head", "left", "right"):
+        p.add_argument(f"--{part}", required=True, metavar="FRAME",
+                       help=f"the {part}'s tf frame in /tf, or its geometry_msgs/PoseStamped topic (/name)")
+    p.add_argument("--speech", metavar="TOPIC", help="a std_msgs/String topic of recognised words")
+    p.add_argument("--grip-left", metavar="TOPIC", help="a std_msgs/Float32 topic, 0 open .. 1 closed (default: open)")
+    p.add_argument("--grip-right", metavar="TOPIC", help="a std_msgs/Float32 topic, 0 open .. 1 closed (default: open)")
+    p.add_argument("--world", default="world", metavar="FRAME", help="the frame poses are given in (default: world)")
+    p.add_argument("--scene", default="kitchen")
+    p.add_argument("--rate", type=_rate, metavar="HZ", help="frames per second (default: from the head's stamps)")
+    p.add_argument("--out", type=Path, required=True, metavar="FILE.jsonl")
+    p.set_defaults(func=_import_bag)
+
     p = sub.add_parser("import-arena", help="a RoboCup@Home arena's published word lists as a scene's vocabulary")
     p.add_argument("folder", type=Path, metavar="FOLDER",
                    help="a competition repository's folder (maps/, names/, objects/ as published)")
@@ -658,14 +885,24 @@ def _add_tool_commands(sub: Any) -> None:
                    help="a labelled command file (docs/gpsr.md) instead of the generator")
     p.add_argument("--out", type=Path, metavar="DIR", help="keep each episode's scene and events in DIR/NNN")
     p.add_argument("--plot", type=_png, metavar="FILE.png", help="a bar plot per command kind")
-    p.add_argument("-q", "--quiet", action="store_true", help="only the tables, not each episode")
     p.set_defaults(func=_gpsr)
+
+
+def _logging(args: argparse.Namespace) -> None:
+    """Notes to standard error as bare lines, as many as -q or -v ask for."""
+    level = logging.ERROR if args.quiet else logging.DEBUG if args.verbose else logging.INFO
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    log.handlers[:] = [handler]  # main() may run many times in one process (the tests)
+    log.setLevel(level)
+    log.propagate = False
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)  # --speaker reads the vocabulary, which may be broken
+        _logging(args)
         if getattr(args, "audio_dir", None):
             from .house.trajectory import audio_folders
 
@@ -675,6 +912,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except VirbotError as e:
         print(f"virbot: {e}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `virbot replay T | head`: the reader has all it wanted
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # so the exit's flush cannot fail again
+        return 141  # as a shell reports a process that SIGPIPE ended
     except OSError as e:  # a file the user named cannot be read or written (a folder, no such folder, ...)
         print(f"virbot: {e.filename}: {e.strerror}" if e.filename and e.strerror else f"virbot: {e}", file=sys.stderr)
         return 2

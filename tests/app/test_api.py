@@ -69,7 +69,7 @@ def test_a_session_takes_steps_on_one_clock_and_answers_from_what_it_did(house: 
     went = session.say("robot bring me the milk")
     assert went[-1].source == vr.Source.PLANNER and went[-1].text.startswith("goal done")
     reply = session.ask("who has the milk")
-    assert reply.answered and "(POSSESS (OBJECT mother) (VALUE milk))" in reply.lines()[0]
+    assert reply.answered and "(POSSESS (OBJECT mother) (VALUE milk))" in reply.lines()[1]
     session.say("robot go to the kitchen")
     session.finish()
     result = session.result()
@@ -91,9 +91,9 @@ def test_understand_reads_words_in_a_scripts_context_without_the_physics() -> No
 def test_a_question_in_the_initial_state_is_answered_and_nothing_moves(house: vr.House) -> None:
     (reply,) = house.ask("where is the newspaper", speaker="mother")
     # answered from the robot's beliefs: from the bedroom it has not seen the living room's shelf
-    assert reply.answered and reply.lines()[0].startswith("I have not seen the newspaper yet; it is usually on")
+    assert reply.answered and reply.lines()[1].startswith("I have not seen the newspaper yet; it is usually on")
     (nonsense,) = house.ask("blah blah")
-    assert not nonsense.answered and nonsense.lines()[0].startswith("(not a question I understand) (SPEAK")
+    assert not nonsense.answered and nonsense.lines()[1].endswith("[not answered]") and "(SPEAK" in nonsense.lines()[1]
 
 
 def test_event_sources_are_typed_and_written_as_their_words() -> None:

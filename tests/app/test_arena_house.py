@@ -66,7 +66,7 @@ def test_a_put_leaves_the_thing_on_the_furniture(arena: House) -> None:
 def test_a_place_of_another_arena_is_refused_with_one_reason(arena: House, command: str, word: str) -> None:
     result = arena.say(command)  # Eindhoven2024's kitchen and dishwasher
     assert not result.ok and not result.robot.results
-    (refusal,) = [e for e in result.events if e.source != Source.WORLD]
+    (refusal,) = [e for e in result.events if e.source not in (Source.SPEECH, Source.WORLD)]
     assert refusal.cd is not None and refusal.cd.primitive == "SPEAK"
     assert str(refusal.cd.get("OBJECT")) == f"\"Sorry, I do not know what '{word}' is.\""
 
@@ -78,7 +78,7 @@ def test_the_cli_acts_in_the_arena(folder: Path, capsys: pytest.CaptureFixture[s
     assert "5.57 world (LOC (OBJECT robot) (AT front-door))" in out
     assert main(["say", "--scene", str(folder), "go to the kitchen"]) == 1
     out = capsys.readouterr().out.splitlines()
-    assert out[0] == ("0.00 language (SPEAK (ACTOR robot) (OBJECT \"Sorry, I do not know what 'kitchen' is.\") "
+    assert out[1] == ("0.00 language (SPEAK (ACTOR robot) (OBJECT \"Sorry, I do not know what 'kitchen' is.\") "
                       "(TO user)) none of the hypotheses makes sense")
     assert main(["say", "--scene", str(folder), "--speaker", "mother", "go to the patio"]) == 2
     assert "unknown person 'mother' (people: ximena" in capsys.readouterr().err

@@ -47,7 +47,10 @@ def test_put_that_there_fills_to_from_pointing(house: House) -> None:
 def test_ask_answers_from_world_and_script(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["ask", "--trajectory", "breakfast-mother", "Where is the newspaper?", "Who has the milk?",
                  "What is the mother doing?", "Did the mother use a glass for the milk?"]) == 0
-    out = capsys.readouterr().out.splitlines()
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[::2] == ["> Where is the newspaper?", "> Who has the milk?", "> What is the mother doing?",
+                          "> Did the mother use a glass for the milk?"]
+    out = lines[1::2]
     # the robot never saw the living room: it says where newspapers are kept
     assert out[0] == ("I have not seen the newspaper yet; it is usually on the coffee table, on the nightstand or "
                       "on the shelf  [unknown]")
@@ -60,7 +63,9 @@ def test_where_is_it_is_what_was_said_last(capsys: pytest.CaptureFixture[str]) -
     """"It" is the newspaper the user had put there; who has "it" is no slot fusion fills: asked."""
     main(["ask", "--trajectory", "put-that-there", "Where is it?", "Who has it?"])
     assert capsys.readouterr().out.splitlines() == [
+        "> Where is it?",
         "The newspaper is on the coffee table in the living room  (LOC (OBJECT newspaper) (AT coffee-table))  [world]",
+        "> Who has it?",
         "Which one do you mean? Please name it  [unknown]"]
 
 

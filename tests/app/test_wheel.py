@@ -28,7 +28,7 @@ import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-DATA_FOLDERS = ("scenes", "fusion", "rules", "scripts_cd")
+DATA_FOLDERS = ("scenes", "fusion", "rules", "scripts_cd", "schemas")
 
 
 def _copy_sources(target: Path) -> None:

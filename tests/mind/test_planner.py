@@ -169,7 +169,7 @@ def test_follow_the_father(robot: Robot) -> None:
 def test_say_prints_the_whole_loop(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["say", "--speaker", "mother", "Robot, give the newspaper to the Father"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[1] == "0.00 language (ATRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO father))"
+    assert out[2] == "0.00 language (ATRANS (ACTOR robot) (OBJECT newspaper) (FROM NIL) (TO father))"
     assert any(line.endswith("say (SPEAK (ACTOR robot) (OBJECT \"Here is the newspaper.\")) Here is the newspaper.")
                for line in out)
     assert out[-1].endswith("world (LOC (OBJECT robot) (AT sofa))")  # sorted; the kitchen's things unseen

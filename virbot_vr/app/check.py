@@ -40,6 +40,12 @@ class _Shared:
             raise language
         return language
 
+    def scene_of(self, name_or_path: str) -> Scene:
+        """A scene by its name under scenes/ or its folder, as --scene gives it."""
+        from ..house.loader import scene_file
+
+        return self.scene(scene_file(name_or_path))
+
     def scene(self, path: Path) -> Scene:
         scene = self._scenes.get(path)
         if scene is None:
@@ -166,3 +172,106 @@ def check_all() -> tuple[list[str], int]:
         except VirbotError as e:
             problems.append(str(e))
     return list(dict.fromkeys(problems)), checked  # a broken lexicon breaks every file read with it: once
+
+
+# -- a user's own files, named on the command line
+
+def _events(path: Path, shared: _Shared) -> object:
+    """An events file: each line one event of the event schema, times never decreasing."""
+    import json
+
+    from ..core.files import display, read_text
+    from ..core.schemas import schema
+
+    event = schema("event")
+    where = display(path)
+    last = 0.0
+    for n, text in enumerate(read_text(path).splitlines(), 1):
+        try:
+            obj = json.loads(text)
+        except json.JSONDecodeError as e:
+            raise VirbotError(f"not JSON: {e.msg}", where, n) from None
+        problem = event.problem(obj)
+        if problem:
+            raise VirbotError(f"not an event (schemas/event.schema.json): {problem}", where, n)
+        if obj["t"] < last:
+            raise VirbotError(f"time runs backwards: t = {obj['t']} after t = {last}", where, n)
+        last = obj["t"]
+    return None
+
+
+def _jsonl(path: Path, shared: _Shared) -> object:
+    """A trajectory (its header says so) or else an events file."""
+    from ..core.files import read_text
+
+    first = next(iter(read_text(path).splitlines()), "")
+    return (_trajectory if '"virbot-trajectory"' in first else _events)(path, shared)
+
+
+def _csv(path: Path, shared: _Shared, scene: str) -> object:
+    """A VR logger's pose CSV, read as `virbot import-csv` reads it (for the scene's first
+    person: who wore the headset changes nothing about the file)."""
+    from ..house.trajectory import import_csv
+
+    return import_csv(path, next(iter(shared.scene_of(scene).people)), scene)
+
+
+def _toml(path: Path, shared: _Shared) -> object:
+    """A scene, vocabulary or lexicon by its name; any other TOML file is a story."""
+    if path.name == "scene.toml":
+        return _scene(path, shared)
+    if path.name == "vocabulary.toml":
+        return _vocabulary(path, shared)
+    if path.name == "lexicon.toml":
+        return _language(path, shared)
+    from ..house.usersim import load_story
+
+    return load_story(path)
+
+
+def _clp(path: Path, shared: _Shared) -> object:
+    """A rule file: fusion's when it lives in a fusion/ folder, else the planner's."""
+    return (_rules if path.parent.name == "fusion" else _planner_rules)(path, shared)
+
+
+def _session_file(path: Path, shared: _Shared, scene: str) -> object:
+    """A session file (`virbot session FILE`): every line a turn of the scene."""
+    from ..core.files import display, read_text
+    from .dialogue import parse_turn
+
+    house = shared.scene_of(scene)
+    for n, text in enumerate(read_text(path).splitlines(), 1):
+        parse_turn(text, n, house, display(path))
+    return None
+
+
+def check_files(paths: list[Path], scene: str = "kitchen") -> tuple[list[str], int]:
+    """(one line per problem, number of files checked) for files a user names, each judged
+    by its kind: by suffix, a scene folder, and a .jsonl file by its first line."""
+    from ..core.files import display
+
+    problems: list[str] = []
+    shared = _Shared()
+    for path in paths:
+        try:
+            if path.is_dir():
+                if not (path / "scene.toml").is_file():
+                    raise VirbotError("a folder is checked as a scene: it has no scene.toml", display(path))
+                _scene(path / "scene.toml", shared)
+            elif not path.is_file():
+                raise VirbotError("no such file", display(path))
+            elif path.suffix == ".jsonl":
+                _jsonl(path, shared)
+            elif path.suffix == ".csv":
+                _csv(path, shared, scene)
+            elif path.suffix == ".toml":
+                _toml(path, shared)
+            elif path.suffix == ".cd":
+                _script(path, shared)
+            elif path.suffix == ".clp":
+                _clp(path, shared)
+            else:
+                _session_file(path, shared, scene)
+        except VirbotError as e:
+            problems.append(str(e))
+    return problems, len(paths)

@@ -37,6 +37,7 @@ from ..core.geometry import yaw_of
 from ..house.perception import speech_event
 from ..house.pointer import PointingHabit
 from ..house.scene import Scene
+from ..house.sim import Sim
 from ..house.trajectory import MAX_UTTERANCE, Header, PoseRecord, SpeechRecord, open_trajectory
 from ..house.usersim import UserSim, act, speaking_s, story_step
 from .house import House
@@ -126,10 +127,12 @@ class Dialogue:
     pointer by default); ``seed`` draws its noise. ``after``: a recorded user's trajectory
     played first (the robot acting on it, as in a replay); the turns go on from where that
     user stood, acted by them, and ``user`` may be someone else in the house, who then
-    only speaks (the avatar is the recorded user's)."""
+    only speaks (the avatar is the recorded user's). ``sim``: the house's simulation seen
+    through a wrapper that watches it (the plots' sampler), if any."""
 
     def __init__(self, house: House, user: str, on_event: Callable[[Event], None] | None = None,
-                 habit: PointingHabit | None = None, seed: int = 0, after: str | Path | None = None) -> None:
+                 habit: PointingHabit | None = None, seed: int = 0, after: str | Path | None = None,
+                 sim: Sim | None = None) -> None:
         scene = house.scene
         self.speaker = user
         self._played = 0
@@ -139,16 +142,16 @@ class Dialogue:
                 raise VirbotError(f"{user!r} has no avatar in the {scene.name} scene to act the turns "
                                   f"(people: {people})")
             header = Header(scene.name, user, RATE_HZ, MappingProxyType({}))
-            self.player = Player(house, header, "<session>", None, self._heard, self._frame)
-            self.session = Session(house, user, on_event)
+            self.player = Player(house, header, "<session>", sim, self._heard, self._frame)
+            self.session = Session(house, user, on_event, sim=sim)
             self.user = UserSim(scene, user, scene.start[user].at, RATE_HZ, seed, habit=habit)
             return
         with open_trajectory(after) as reader:
             header = reader.header
             if user != header.user and house.language.vocabulary.kind(user) != "person":
                 raise VirbotError(f"{user!r} is nobody of the {scene.name} scene")
-            self.player = Player(house, header, reader.where, None, self._heard, self._frame)
-            self.session = Session(house, header.user, on_event)
+            self.player = Player(house, header, reader.where, sim, self._heard, self._frame)
+            self.session = Session(house, header.user, on_event, sim=sim)
             last: PoseRecord | None = None
             for rec in decoded(house, iter(reader), reader.path.parent, reader.where):
                 self.player.play(rec)
@@ -238,10 +241,10 @@ def _standing_where(scene: Scene, user: str, last: PoseRecord | None, rate_hz: f
 def run_dialogue(house: House, lines: Iterable[str], user: str, where: str = "<session>",
                  on_event: Callable[[Event], None] | None = None, habit: PointingHabit | None = None,
                  seed: int = 0, on_error: Callable[[VirbotError], bool] | None = None,
-                 after: str | Path | None = None) -> SessionResult:
+                 after: str | Path | None = None, sim: Sim | None = None) -> SessionResult:
     """Every turn of ``lines`` (after the recorded user ``after``, if given), then the end; a
     bad line goes to ``on_error`` (True: go on, as a prompt does) or, without it, is raised."""
-    dialogue = Dialogue(house, user, on_event, habit, seed, after)
+    dialogue = Dialogue(house, user, on_event, habit, seed, after, sim)
     for n, text in enumerate(lines, 1):
         try:
             turn = parse_turn(text, n, house.scene, where)

@@ -158,12 +158,13 @@ class House:
     def replay(self, trajectory: str | Path | Trajectory, *, on_event: Callable[[Event], None] | None = None,
                on_frame: Callable[[float], None] | None = None, keep_events: bool = True,
                snapshots: Path | None = None, every: float = 1.0, camera: str = "kitchen",
-               size: tuple[int, int] = (640, 480)) -> SessionResult:
+               size: tuple[int, int] = (640, 480), sim: Sim | None = None) -> SessionResult:
         """A recorded user (a .jsonl file, a bundled name or one in memory: a user simulator's
         for an imported arena, say) replayed in the house: perceived,
         understood, planned and carried out by the robot as it goes; pictures into
-        ``snapshots`` every ``every`` seconds (a ``visual`` House)."""
-        return run_session(self, trajectory, on_event, on_frame, keep_events, snapshots=snapshots,
+        ``snapshots`` every ``every`` seconds (a ``visual`` House). ``sim``: the house's
+        simulation seen through a wrapper that watches it (the plots' sampler), if any."""
+        return run_session(self, trajectory, on_event, on_frame, keep_events, sim=sim, snapshots=snapshots,
                            every=every, camera=camera, size=size)
 
     def perceive(self, trajectory: str | Path | Trajectory, *, until: float | None = None,

@@ -18,11 +18,12 @@ from typing import TYPE_CHECKING
 
 from ..body.face import Face
 from ..body.robot import Robot, SimBody
-from ..core.cd import CD
+from ..core.cd import CD, Quote
 from ..core.events import Event, Source
 from ..core.world import WorldState
+from ..house.perception import speech_event
 from ..house.sim import Sim
-from ..house.trajectory import Trajectory, open_trajectory
+from ..house.trajectory import SpeechRecord, Trajectory, open_trajectory
 from ..mind.interface import Interface
 from .replay import ReplayResult, replay
 
@@ -97,14 +98,17 @@ class Reply:
         return next((e.text for e in self.events if e.source == Source.ANSWER), "")
 
     def lines(self) -> list[str]:
-        """The answers as ``virbot ask`` prints them: words, the CD, and the basis in brackets;
-        words that are no question come back as the robot's request to repeat."""
-        out = []
+        """The question and what the robot said, as ``virbot ask`` prints them: ``> question``,
+        then each answer's words, its CD and its basis in brackets; words that are no question
+        the robot can answer get its reply to them (a request to repeat, naming the word it
+        did not know), marked ``[not answered]``."""
+        out = [f"> {self.question}"]
         for e in self.events:
             if e.source == Source.ANSWER:
                 out.append(f"{e.text}" + (f"  {e.cd}" if e.cd else "") + f"  [{e.data['basis']}]")
             elif e.source == Source.LANGUAGE and e.cd is not None and e.cd.primitive == "SPEAK":
-                out.append(f"(not a question I understand) {e.cd}")
+                words = e.cd.get("OBJECT")
+                out.append(f"{words.text if isinstance(words, Quote) else words}  {e.cd}  [not answered]")
         return out
 
 
@@ -147,18 +151,18 @@ class Session:
         start = len(self.events)
         speaker = speaker or self.user
         script = self.house.script(context) if context and context != "none" else None
-        self.emit(self.interface.speech(self.last_t, speaker, _nbest(text_or_nbest), script=script))
+        nbest = _nbest(text_or_nbest)
+        self.emit([heard_words(self.last_t, speaker, nbest)])
+        self.emit(self.interface.speech(self.last_t, speaker, nbest, script=script))
         self.settle()
         return tuple(self.events[start:])
 
     def ask(self, question: str, speaker: str | None = None) -> Reply:
         """A question about the world as the session knows it now, answered at once; the
         events go to the stream (a command among the words waits for the next step)."""
-        t = max(self.last_t, self.heard_t)
-        events = self.interface.speech(t, speaker or self.user, [question])
-        events += self.interface.finish(t)  # "where is it?": what was said before says which, now
-        self.emit(events)
-        return Reply(question, tuple(events))
+        reply = answer(self.interface, max(self.last_t, self.heard_t), speaker or self.user, question)
+        self.emit(reply.events)
+        return reply
 
     @property
     def world(self) -> WorldState:
@@ -322,7 +326,18 @@ def ask_after(house: House, trajectory: str | Path, questions: Sequence[str],
     with open_trajectory(trajectory) as reader:
         speaker = speaker or reader.header.user
     session = run_session(house, trajectory, keep_events=False)
-    assert session.replay is not None
-    t = session.replay.duration
-    interface = session.interface
-    return tuple(Reply(q, tuple(interface.speech(t, speaker, [q]) + interface.finish(t))) for q in questions)
+    return tuple(answer(session.interface, session.end, speaker, q) for q in questions)
+
+
+def answer(interface: Interface, t: float, speaker: str, question: str) -> Reply:
+    """``question`` put to ``interface`` at ``t`` and answered at once: the words heard, the
+    reading, the answer (what was said before says which thing "it" is, now)."""
+    events = [heard_words(t, speaker, [question]), *interface.speech(t, speaker, [question])]
+    return Reply(question, tuple(events + interface.finish(t)))
+
+
+def heard_words(t: float, speaker: str, nbest: Sequence[str]) -> Event:
+    """Typed or given words as the speech event a recogniser's would be (each hypothesis
+    heard for sure, as text is), so every stream says what was said and by whom."""
+    heard = speech_event(SpeechRecord(t, tuple((h, 1.0) for h in nbest)))
+    return Event(heard.t, heard.source, None, heard.text, {**heard.data, "speaker": speaker})

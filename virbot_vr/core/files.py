@@ -46,6 +46,12 @@ def project_root() -> Path:
     return _BUNDLED if (_BUNDLED / "scenes").is_dir() else _CHECKOUT
 
 
+def shipped_path(*parts: str) -> Path:
+    """A file the package itself ships, whatever the data root (the formats' JSON Schemas,
+    which a researcher's own VIRBOT_HOME copy of scenes and rules need not hold)."""
+    return (_BUNDLED if (_BUNDLED / parts[0]).exists() else _CHECKOUT).joinpath(*parts)
+
+
 def data_path(*parts: str) -> Path:
     """A path inside the project's data folders, e.g. ``data_path("scenes", "kitchen")``."""
     return project_root().joinpath(*parts)

@@ -128,6 +128,14 @@ class Trajectory:
     def poses(self) -> tuple[PoseRecord, ...]:
         return tuple(r for r in self.records if isinstance(r, PoseRecord))
 
+    def summary(self) -> str:
+        """One line on what it holds, for a command that wrote it."""
+        poses = len(self.poses)
+        speech = len(self.records) - poses
+        h = self.header
+        return (f"{poses} pose record{'s' * (poses != 1)} at {h.rate_hz:g} Hz and {speech} speech "
+                f"record{'s' * (speech != 1)} over {self.duration:.2f} s; {h.user} in the {h.scene}")
+
 
 # ------------------------------------------------------------------------------- reading
 

@@ -51,6 +51,7 @@ from .stage import (
     translation,
     visualizer,
 )
+from .watch import Watched
 
 if TYPE_CHECKING:
     from ..house.sim import Sim
@@ -252,22 +253,6 @@ def _quote(e: Event) -> str:
     return f'"{str(said).strip(chr(34))}"'
 
 
-class _Watched:
-    """The session's simulation, with each idle step (the robot working after the user's
-    trajectory ended) reported to the recorder too."""
-
-    def __init__(self, sim: Any, after: Callable[[float], None]) -> None:
-        self._sim = sim
-        self._after = after
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._sim, name)
-
-    def idle(self, dt: float) -> None:
-        self._sim.idle(dt)
-        self._after(self._sim.t)
-
-
 def play(stage: Stage, trajectory: str | Path, on_event: Callable[[Event], None] | None = None) -> Recorder:
     """Draw the house on ``stage`` and replay a session on it, frame by frame."""
     from ..app.house import House
@@ -290,8 +275,8 @@ def play(stage: Stage, trajectory: str | Path, on_event: Callable[[Event], None]
         if on_event:
             on_event(e)
 
-    # the proxy stands in for the Sim it wraps (every attribute but idle is the Sim's own)
-    watched = cast("Sim", _Watched(rec.sim, rec.on_frame))
+    # the proxy stands in for the Sim it wraps (every attribute is the Sim's own)
+    watched = cast("Sim", Watched(rec.sim, on_idle=rec.on_frame))
     session = run_session(house, trajectory, on_event=heard, on_frame=rec.on_frame, sim=watched)
     rec.on_frame(session.end, last=True)  # the robot's last act (it put something down, say)
     return rec
