@@ -79,8 +79,11 @@ class _Watchers:
     simulation (stacked when both are asked for)."""
 
     def __init__(self, args: argparse.Namespace, house: House, stack: ExitStack, user: str,
-                 trajectory: Path | None = None) -> None:
+                 trajectory: Path | None, title: str) -> None:
+        """``trajectory``: the recorded user the session replays, if any (its header goes into
+        the MCAP file); ``title``: the plots' (a file name before the colon)."""
         self.args = args
+        self.title = title
         self.mcap = self.plot = None
         if args.mcap:
             from .house.trajectory import open_trajectory
@@ -112,13 +115,13 @@ class _Watchers:
             if watcher:
                 watcher.on_event(e)
 
-    def finish(self, stem: str, title: str) -> None:
+    def finish(self) -> None:
         """Close the MCAP file and draw the plots; say where they went."""
         if self.mcap:
             done = self.mcap.close()
             log.info(f"# {done.path}: " + ", ".join(f"{n} {topic}" for topic, n in done.messages.items()))
         if self.plot:
-            line, top = self.plot.write(self.args.plot, stem, title)
+            line, top = self.plot.write(self.args.plot, self.title.partition(":")[0], self.title)
             log.info(f"# plots: {line} {top}")
 
 
@@ -147,7 +150,7 @@ def _demo(args: argparse.Namespace) -> int:
     house = House(visual=not why)
     with ExitStack() as stack:
         stream = _Stream(args, stack)
-        session, shots = _run_replay(replay, house, stream, stack)
+        session, shots, watchers = _run_replay(replay, house, stream, stack)
         if not why:  # the robot works on after the user's trajectory ends: show how it left things
             from .core.images import save_png
 
@@ -158,8 +161,10 @@ def _demo(args: argparse.Namespace) -> int:
         for reply in replies:  # as `virbot ask` shows them; each event goes into the events file
             for e in reply.events:
                 stream(e, show=args.json)
+                watchers.on_event(e)
             if not (args.json or args.quiet):
                 print("\n".join(reply.lines()))
+        watchers.finish()
     log.info(f"# events in {args.events}")
     if session.dropped:
         log.error(f"virbot: {_dropped(len(session.dropped))}")
@@ -281,7 +286,9 @@ def _replay(args: argparse.Namespace) -> int:
     """Replay a trajectory in the SAPIEN house; print (and save) the events as they come."""
     with ExitStack() as stack:
         bar = _progress(args, stack)
-        session, shots = _run_replay(args, None, _Stream(args, stack, bar.write if bar else print), stack, bar)
+        stream = _Stream(args, stack, bar.write if bar else print)
+        session, shots, watchers = _run_replay(args, None, stream, stack, bar)
+        watchers.finish()
     if args.snapshots:
         log.info(f"# {shots} snapshots in {args.snapshots}")
     if session.dropped:
@@ -303,10 +310,10 @@ def _progress(args: argparse.Namespace, stack: ExitStack) -> Any:
 
 
 def _run_replay(args: argparse.Namespace, house: House | None, stream: _Stream, stack: ExitStack,
-                bar: Any = None) -> tuple[SessionResult, int]:
+                bar: Any = None) -> tuple[SessionResult, int, _Watchers]:
     """The replay of `replay` and `demo` (in ``house``, else one built for the trajectory),
-    its events into ``stream`` (and --mcap, --plot): how the session ended, and how many
-    snapshots it took."""
+    its events into ``stream`` and the watchers (--mcap, --plot, finished by the caller, who
+    may have more to show them): how the session ended, and how many snapshots it took."""
     from .app.house import House
     from .house.trajectory import open_trajectory, resolve
 
@@ -316,7 +323,7 @@ def _run_replay(args: argparse.Namespace, house: House | None, stream: _Stream, 
     log.debug(f"# house built in {time.perf_counter() - started:.2f} s")
     with open_trajectory(path) as reader:
         user = reader.header.user
-    watchers = _Watchers(args, house, stack, user, path)
+    watchers = _Watchers(args, house, stack, user, path, f"{path.stem}: {user} in the {house.scene.name}")
     replies = None
     if args.audio:
         from .speech.voices import ReplyRecorder
@@ -336,10 +343,9 @@ def _run_replay(args: argparse.Namespace, house: House | None, stream: _Stream, 
     assert session.replay is not None
     log.debug(f"# replayed {session.replay.duration:.1f} s of trajectory ({session.end:.1f} s with the robot's "
               f"work after it) in {time.perf_counter() - started:.2f} s")
-    watchers.finish(path.stem, f"{path.stem}: {user} in the {house.scene.name}")
     if replies:
         log.info(f"# {len(replies.written)} robot replies spoken into {args.audio}")
-    return session, len(session.replay.snapshots)
+    return session, len(session.replay.snapshots), watchers
 
 
 def _dropped(n: int) -> str:
@@ -577,7 +583,7 @@ def _session(args: argparse.Namespace) -> int:
     from .app.dialogue import run_dialogue
     from .app.house import House
     from .house.pointer import PointingHabit
-    from .house.trajectory import open_trajectory
+    from .house.trajectory import open_trajectory, resolve
 
     if args.after:
         house = House.for_trajectory(args.after)
@@ -620,7 +626,9 @@ def _session(args: argparse.Namespace) -> int:
 
     with ExitStack() as stack:
         stream = _Stream(args, stack, lambda line: print(line, flush=True))
-        watchers = _Watchers(args, house, stack, speaker)
+        stem = Path(args.file).stem if args.file not in (None, "-") else "session"
+        after = resolve(args.after) if args.after else None
+        watchers = _Watchers(args, house, stack, speaker, after, f"{stem}: {speaker} in the {house.scene.name}")
 
         def on_event(e: Event) -> None:
             stream(e)
@@ -628,8 +636,7 @@ def _session(args: argparse.Namespace) -> int:
 
         result = run_dialogue(house, lines(), speaker, where, on_event, habit, args.seed,
                               on_error if prompt else None, args.after, sim=watchers.sim)
-        stem = Path(args.file).stem if args.file not in (None, "-") else "session"
-        watchers.finish(stem, f"{stem}: {speaker} in the {house.scene.name}")
+        watchers.finish()
     if result.dropped:
         log.error(f"virbot: {_dropped(len(result.dropped))}")
     return 1 if errors or result.dropped else 0

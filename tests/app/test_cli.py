@@ -183,3 +183,29 @@ def test_trajectory_schema_takes_every_bundled_trajectory() -> None:
     assert trajectory.problem({"t": 0.5, "speech": {"nbest": [["hello", "high"]]}}) is not None
     assert trajectory.problem({"format": "virbot-trajectory", "version": 2, "scene": "kitchen", "user": "mother",
                                "rate_hz": 90}) is not None
+
+
+def test_check_a_scene_folder_of_ones_own(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """A scene outside scenes/ (a copy of the kitchen) is read with its own words; an object
+    placed with a bare number is a file:line mistake, not a traceback."""
+    import shutil
+
+    from virbot_vr.core.files import data_path
+
+    mine = tmp_path / "my-kitchen"
+    shutil.copytree(data_path("scenes", "kitchen"), mine, ignore=shutil.ignore_patterns("speech", "trajectories"))
+    assert main(["check", str(mine)]) == 0
+    scene = mine / "scene.toml"
+    text = scene.read_text()
+    assert 'shelf = 2, at = [0.24, 7.45] }' in text  # the milk, on the fridge's shelf
+    scene.write_text(text.replace('shelf = 2, at = [0.24, 7.45] }', 'shelf = 2, at = 5 }'))
+    capsys.readouterr()
+    assert main(["check", str(mine)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"{scene}:") and "at must be [x, y]" in err and len(err.splitlines()) == 1
+
+
+def test_a_csv_is_not_replayed(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    (tmp_path / "poses.csv").write_text("t\n")
+    assert main(["replay", str(tmp_path / "poses.csv")]) == 2
+    assert "`virbot import-csv` makes one of it" in capsys.readouterr().err

@@ -257,7 +257,14 @@ def test_ctrl_c_in_say_is_one_line() -> None:
 
 def test_demo_says_as_many_snapshots_as_it_writes(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """It said 3 and wrote 5: the two pictures of how the robot left the house were not counted."""
-    assert main(["demo", "--out", str(tmp_path), "--every", "20"]) == 0
+    assert main(["demo", "--out", str(tmp_path), "--every", "20", "--json"]) == 0
     written = sorted(p.name for p in (tmp_path / "snapshots").iterdir())
     assert written == ["house-final.png", "kitchen-0000.00.png", "kitchen-0020.00.png", "robot-final.png"]
-    assert f"# 4 snapshots in {tmp_path / 'snapshots'}" in capsys.readouterr().err.splitlines()
+    out, err = capsys.readouterr()
+    assert f"# 4 snapshots in {tmp_path / 'snapshots'}" in err.splitlines()
+    # its events file holds the questions and answers too, in time order, each an event of the
+    # schema, and --json printed the same lines
+    events = tmp_path / "events.jsonl"
+    assert out == events.read_text()
+    assert main(["check", str(events)]) == 0
+    assert sum('"source":"answer"' in line for line in events.read_text().splitlines()) == 5

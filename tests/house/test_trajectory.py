@@ -80,7 +80,7 @@ def test_a_speech_record_may_say_when_the_words_ended(tmp_path: Path) -> None:
 @pytest.mark.parametrize("bad, line, message", [
     ("{not json", 3, "not JSON"),
     (_pose(0.0), 3, "time must increase"),
-    (_pose(-1.0), 3, "time runs backwards"),
+    (_pose(-1.0), 3, "seconds from the start, 0 or more"),
     (_pose(0.02, head=[1, 5, 1.6, 0.9, 0, 0, 0]), 3, "not a unit quaternion"),
     (_pose(0.02, head=[1, 5, 1.6, 1, 0, 0]), 3, "must be [x, y, z, qw, qx, qy, qz]"),
     ('{"t": 0.02, "head": [1, NaN, 1.6, 1, 0, 0, 0], "left": [1, 5.2, 0.8, 1, 0, 0, 0], '
@@ -109,6 +109,12 @@ def test_bad_records_are_named_by_file_and_line(tmp_path: Path, bad: object, lin
     assert err.value.line == line
     assert err.value.source and err.value.source.endswith("t.jsonl")
     assert message in err.value.message
+
+
+def test_time_that_runs_backwards_is_named(tmp_path: Path) -> None:
+    path = _write(tmp_path, [HEADER, _pose(0.5), {"t": 0.2, "speech": {"nbest": [["robot come", 1]]}}])
+    with pytest.raises(VirbotError, match=r"t.jsonl:3: time runs backwards: t = 0.2 after t = 0.5"):
+        load_trajectory(path)
 
 
 @pytest.mark.parametrize("header, message", [

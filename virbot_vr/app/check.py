@@ -109,7 +109,9 @@ def _scene(path: Path, shared: _Shared) -> object:
     from ..mind.scripts import load_scripts
 
     scene = shared.scene(path)
-    return load_scripts(shared.language(path.parent.name), names=scene.scripts, named_by=scene.source)
+    bundled = path.parent.parent == data_path("scenes")
+    language = shared.language(path.parent.name if bundled else str(path.parent.resolve()))  # a folder of its own
+    return load_scripts(language, names=scene.scripts, named_by=scene.source)
 
 
 def _story(path: Path, shared: _Shared) -> object:

@@ -669,6 +669,8 @@ def _atom(value: Any, what: str, f: Any) -> str:
 def _resting_point(at: Any, spec: dict[str, Any], holder: Placed, support: str, inside: bool,
                    f: Any) -> tuple[float, float, float]:
     """Where an object's base is: ``at`` in full, or its x, y on the holder's shelf or top."""
+    if not isinstance(at, list) or len(at) not in (2, 3):
+        raise f("at must be [x, y] on its holder or [x, y, z] in the room")
     if len(at) == 3:
         x, y, z = _vec(at, 3, "at", f)
         return x, y, z

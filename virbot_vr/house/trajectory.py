@@ -166,7 +166,9 @@ def audio_path(name: str, folder: Path) -> Path:
 def resolve(name_or_path: str | Path, scene: str = "kitchen") -> Path:
     """A trajectory file: a path, or the name of a bundled one (``breakfast-mother``)."""
     path = Path(name_or_path)
-    if path.exists() or path.suffix in (".jsonl", ".csv") or "/" in str(name_or_path):
+    if path.suffix == ".csv":
+        raise VirbotError("a CSV pose stream is no trajectory file: `virbot import-csv` makes one of it", str(path))
+    if path.exists() or path.suffix == ".jsonl" or "/" in str(name_or_path):
         return path
     bundled = data_path("scenes", scene, "trajectories", f"{name_or_path}.jsonl")
     if bundled.exists():
@@ -317,8 +319,8 @@ class _Checker:
     def record(self, text: str, line: int) -> Record:
         obj = _json(text, self.where, line)
         t = obj.get("t")
-        if t is None or not finite_number(t):
-            raise self.fail("t must be a finite number of seconds", line)
+        if t is None or not finite_number(t) or t < 0:
+            raise self.fail("t must be a finite number of seconds from the start, 0 or more", line)
         if t < self.last_t:
             raise self.fail(f"time runs backwards: t = {t} after t = {self.last_t}", line)
         if "speech" in obj:
