@@ -18,7 +18,7 @@ count), or when the robot asks to repeat on a `repeat` line. `--cli` runs every 
 give the same figures; `--commands` prints those command lines (for a held-out set);
 `--misses` lists the utterances each way gets wrong.
 
-    .venv/bin/python benchmarks/context.py [--data FILE] [--misses] [--cli] [--commands]
+    .venv/bin/python benchmarks/context.py [--data FILE] [--misses] [--cli] [--commands] [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ from virbot_vr.core.cd import CD, parse, parse_all
 from virbot_vr.core.errors import VirbotError
 from virbot_vr.language.understanding import Language, load_language
 from virbot_vr.mind.scripts import context_for
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
 
 DATA = Path(__file__).resolve().parent / "data" / "context_nbest.txt"
 NO_SCRIPT = "none"
@@ -161,12 +162,27 @@ def print_table(groups: dict[str, dict[str, int]], ways: Sequence[str] = WAYS) -
               + " ".join(f"{_share(row[f'{w} asked'], n):>18s}" for w in ways[1:] or ways))
 
 
+def _bar(label: str, right: int, n: int) -> Bar:
+    return Bar(label, 100 * right / n, "%", text=" ".join(_share(right, n).split()))
+
+
+def plot(groups: dict[str, dict[str, int]], ways: Sequence[str], out: Path, data: str) -> Path:
+    """The table's figures as bars: a block for each context, each way's share right and asked."""
+    asked = ways[1:] or ways
+    blocks = [FigureGroup(f"{name} ({row['n']} utterances)",
+                          [_bar(f"{w} right", row[f"{w} right"], row["n"]) for w in ways]
+                          + [_bar(f"asked ({w})", row[f"{w} asked"], row["n"]) for w in asked])
+              for name, row in groups.items()]
+    return figures("context for speech: N-best lists read right", blocks, out, columns=2, subtitle=f"from {data}")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--data", type=Path, default=DATA, help="the N-best file (default: %(default)s)")
     ap.add_argument("--misses", action="store_true", help="list the utterances each way gets wrong")
     ap.add_argument("--cli", action="store_true", help="score the context way through `virbot understand`")
     ap.add_argument("--commands", action="store_true", help="print the `virbot understand` line of each utterance")
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the table's figures into this PNG")
     args = ap.parse_args(argv)
     cases = load_cases(args.data)
     if args.commands:
@@ -183,7 +199,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"context benchmark: {len(cases)} N-best lists from {args.data.name} "
           f"({repeats} where the words said are not in the list, so asking to repeat is right)"
           + ("; through `virbot understand`" if args.cli else ""))
-    print_table(tally(outcomes, ways), ways)
+    groups = tally(outcomes, ways)
+    print_table(groups, ways)
+    if args.plot:
+        print(f"plot: {plot(groups, ways, args.plot, args.data.name)}")
     if args.misses:
         for w in ways:
             wrong = [o for o in outcomes if not o.right(w)]

@@ -27,7 +27,7 @@ Two splits, drawn before anything was tuned on this benchmark: **dev** is the ki
 (seed 3), tuned on; **test** is the Tlalpan2026 arena (seed 7927), another house and other
 people, never read episode by episode: it prints figures only.
 
-    .venv/bin/python benchmarks/deixis.py [--episodes 30] [--split dev|test|both] [--show N]
+    .venv/bin/python benchmarks/deixis.py [--episodes 30] [--split dev|test|both] [--show N] [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -56,6 +56,7 @@ from virbot_vr.core.vocabulary import Role  # noqa: E402
 from virbot_vr.house.pointer import PointingHabit  # noqa: E402
 from virbot_vr.house.usersim import UserSim  # noqa: E402
 from virbot_vr.speech.voices import reply_text  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
 
 SPLITS = {"dev": ("kitchen", 3), "test": ("Tlalpan2026", 7927)}
 TASKS = ("take this", "what is that", "go there")
@@ -256,7 +257,9 @@ def episodes(house: House, seed: int, n: int) -> list[Episode]:
     return out
 
 
-def table(split: str, n: int, show: int) -> bool:
+def table(split: str, n: int, show: int, groups: list[FigureGroup] | None = None) -> bool:
+    """Print one split's table (and add its figures to ``groups``); whether it meets the goals."""
+    bars: list[Bar] = []
     with tempfile.TemporaryDirectory() as work:
         house = house_of(*SPLITS[split], Path(work))
         found = episodes(house, SPLITS[split][1], n)
@@ -269,10 +272,15 @@ def table(split: str, n: int, show: int) -> bool:
         fine = sum(e.outcome == "right" or (e.close and e.outcome == "asked") for e in mine)
         share = fine / len(mine) if mine else 0.0
         ok &= share >= RIGHT_MIN
+        bars.append(Bar(f"{task} ({c['right']}/{c['asked']}/{c['wrong']} of {len(mine)})", 100 * share, "%",
+                        100 * RIGHT_MIN, text=f"{share:.1%}"))
         print(f"  {task:<13} {c['right']:>3} / {c['asked']:>3} / {c['wrong']:>3} of {len(mine):<3} "
               f"right {share:6.1%} (goal >= {RIGHT_MIN:.0%}; {sum(e.close for e in mine)} close)")
     wrong = sum(e.outcome == "wrong" for e in found) / max(1, len(found))
     ok &= wrong <= WRONG_MAX
+    bars.append(Bar("wrong, all tasks", 100 * wrong, "%", 100 * WRONG_MAX, at_most=True, text=f"{wrong:.1%}"))
+    if groups is not None:
+        groups.append(FigureGroup(f"{split}: {SPLITS[split][0]}, seed {SPLITS[split][1]}", bars))
     print(f"  wrong {wrong:.1%} (goal <= {WRONG_MAX:.0%}); goals: {'met' if ok else 'MISSED'}")
     if split == "dev":
         for e in [e for e in found if e.outcome != "right" and not (e.close and e.outcome == "asked")][:show]:
@@ -285,9 +293,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=30, help="episodes per task and split")
     ap.add_argument("--split", choices=("dev", "test", "both"), default="both")
     ap.add_argument("--show", type=int, default=0, help="print up to N dev episodes that were not right")
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the tables' figures into this PNG")
     args = ap.parse_args(argv)
     splits = ("dev", "test") if args.split == "both" else (args.split,)
-    ok = [table(s, args.episodes, args.show) for s in splits]
+    groups: list[FigureGroup] = []
+    ok = [table(s, args.episodes, args.show, groups) for s in splits]
+    if args.plot:
+        drawn = figures("deixis: right per task (close targets: right or asked)", groups, args.plot, columns=2,
+                        subtitle=f"{args.episodes} episodes per task and split by {PEOPLE} people; "
+                                 "right / asked / wrong in brackets")
+        print(f"plot: {drawn}")
     return 0 if all(ok) else 1
 
 

@@ -14,6 +14,11 @@ Goals (issue 13, on the test split): >= 95% of commands carried out and of quest
 answered; yes/no questions >= 95%; no reply with NIL or a variable.
 
     .venv/bin/python benchmarks/dialogue.py [--split dev|test|both] [--show N] [--only ID]
+        [--first N] [--workers N] [--ray auto|local|ADDRESS]
+
+Items are independent (each session starts from the house's reset state), so --workers N
+plays them in N shards, each with its own House (virbot_vr.trial.batch), and prints the
+same tables.
 """
 
 from __future__ import annotations
@@ -36,6 +41,7 @@ from virbot_vr.app.house import House  # noqa: E402
 from virbot_vr.core.errors import VirbotError  # noqa: E402
 from virbot_vr.core.events import Event, Source  # noqa: E402
 from virbot_vr.speech.voices import reply_text  # noqa: E402
+from virbot_vr.trial.batch import run_items  # noqa: E402
 
 DATA = ROOT / "benchmarks" / "data" / "dialogue"
 SPLITS = ("dev", "test")
@@ -176,6 +182,19 @@ def run(house: House, item: Item) -> Outcome:
     return Outcome(item, not failed, tuple(failed), " | ".join(replies), leaks, unreasoned)
 
 
+_HOUSE: dict[str, House] = {}
+"""The worker's house, under "house" (:func:`_setup` builds it, once per shard)."""
+
+
+def _setup(scene: str = "kitchen") -> None:
+    if "house" not in _HOUSE:  # here, one House serves every split and worker count
+        _HOUSE["house"] = House(scene)
+
+
+def _run(item: Item) -> Outcome:
+    return run(_HOUSE["house"], item)
+
+
 def table(split: str, outcomes: Sequence[Outcome], seconds: float) -> list[str]:
     rows = [("commands", [o for o in outcomes if o.item.kind == "command"]),
             ("questions", [o for o in outcomes if o.item.kind == "question"]),
@@ -207,8 +226,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--split", choices=(*SPLITS, "both"), default="both")
     parser.add_argument("--show", type=int, default=0, metavar="N", help="print N failures of the dev split")
     parser.add_argument("--only", metavar="ID", help="one dev item, with every event")
+    parser.add_argument("--first", type=int, metavar="N", help="only the first N items of each split")
+    parser.add_argument("--workers", type=int, default=1, metavar="N",
+                        help="shards played side by side, each with its own house (0: one per CPU)")
+    parser.add_argument("--ray", metavar="ADDRESS", help="play the shards as Ray tasks (auto, local or ADDRESS)")
     args = parser.parse_args(argv)
-    house = House("kitchen")
     status = 0
     for split in (SPLITS if args.split == "both" else (args.split,)):
         try:
@@ -221,8 +243,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             if split != "dev":
                 continue
             items = [i for i in items if i.id == args.only]
+        items = items[:args.first] if args.first is not None else items
         t0 = time.perf_counter()
-        outcomes = [run(house, item) for item in items]
+        outcomes = run_items(_run, items, workers=args.workers, ray=args.ray, initializer=_setup)
         print("\n".join(table(split, outcomes, time.perf_counter() - t0)))
         if split == "dev":
             kinds = Counter(f.split(":")[0].split(" '")[0] for o in outcomes for f in o.failed)

@@ -16,7 +16,7 @@ then `goals`; for each percept one `observe`. An utterance's time is all of that
 reading included); percepts are timed apart. The 4 shipped scripts are timed the same way
 for comparison.
 
-    .venv/bin/python benchmarks/fusion_cost.py [--seconds S] [--scripts N] [--passes P]
+    .venv/bin/python benchmarks/fusion_cost.py [--seconds S] [--scripts N] [--passes P] [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ from virbot_vr.language.understanding import Language, load_language
 from virbot_vr.mind.fusion import Fusion, Timed
 from virbot_vr.mind.interface import QUESTIONS
 from virbot_vr.mind.scripts import ScriptTracker, load_scripts
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
 
 TARGET_MS = 1.0
 
@@ -224,6 +225,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seconds", type=float, default=2.0, help="how long to keep fusing")
     ap.add_argument("--scripts", type=int, default=100, help="how many scripts to generate and load")
     ap.add_argument("--passes", type=int, default=100, help="how many times to replay the morning")
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the table's figures into this PNG")
     args = ap.parse_args(argv)
     language = load_language()
 
@@ -273,6 +275,23 @@ def main(argv: list[str] | None = None) -> int:
     verdict = "met" if p95 < TARGET_MS else ("MISSED at p95" if med < TARGET_MS else "MISSED")
     print(f"target: under {TARGET_MS:g} ms per utterance with {len(many)} scripts: {verdict} "
           f"(median {med:.3f} ms, p95 {p95:.3f} ms)")
+    if args.plot:
+        groups = []
+        for label, r in results.items():
+            goal = TARGET_MS if label == f"{len(many)} scripts" else None
+            steps = [("utterance", r.said_ms, goal), ("its context choice", r.choice_ms, None),
+                     ("percept", r.seen_ms, None)]
+            groups.append(FigureGroup(f"{label}: ms per step ({r.events} script events)", [
+                bar for what, ms, target in steps for bar in (
+                    Bar(f"{what} median", statistics.median(ms), " ms", target, True,
+                        text=f"{statistics.median(ms):.3f} ms"),
+                    Bar(f"{what} p95", _p95(ms), " ms", target, True, text=f"{_p95(ms):.3f} ms"))]))
+        groups.append(FigureGroup("fusion: CDs fused per second",
+                                  [Bar("Fusion.fuse", rate, " /s", text=f"{rate:,.0f} /s")]))
+        drawn = figures("fusion and script matching cost", groups, args.plot, columns=2,
+                        subtitle=f"a morning of {said_n} utterances and {len(MORNING) - said_n} percepts, "
+                                 f"{args.passes} passes; {len(many)} scripts loaded in {load_ms:.0f} ms")
+        print(f"plot: {drawn}")
     return 0
 
 

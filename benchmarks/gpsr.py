@@ -6,7 +6,7 @@ the language module gives exactly the reference's primitive sequence. The other 
 have no labels, so for them only the share that gives *any* CD sequence is printed, and it
 says so: that share is an upper bound on understanding, not a score.
 
-    .venv/bin/python benchmarks/gpsr.py [--gpsr FOLDER] [--show-all]
+    .venv/bin/python benchmarks/gpsr.py [--gpsr FOLDER] [--show-all] [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from virbot_vr.core.files import scene_dir
 from virbot_vr.core.vocabulary import load_gpsr_vocabulary, load_vocabulary
 from virbot_vr.language.lexicon import load_lexicon
 from virbot_vr.language.understanding import Language, Reading
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
 
 DATA = Path(__file__).resolve().parent / "data"
 GPSR = DATA / "gpsr"
@@ -88,6 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--gpsr", type=Path, default=GPSR, help="folder of the GPSR XML and command files")
     ap.add_argument("--show-all", action="store_true", help="print every Category I command and its CDs")
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the figures into this PNG")
     args = ap.parse_args(argv)
     language = gpsr_language(args.gpsr)
 
@@ -110,6 +112,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{mark} {o.command}\n      want {' '.join(o.want)}; got "
                   + (" ".join(str(cd) for cd in o.reading.cds) if o.reading.ok else f"({o.reading.problem})"))
 
+    scored = [Bar("Category I (2018)", 100 * right / len(outcomes), "%",
+                  text=f"{right}/{len(outcomes)} {100 * right / len(outcomes):.0f}%")]
+    unlabelled: list[Bar] = []
     print("\nunlabelled sets: share of commands giving ANY CD sequence (not a correctness score):")
     for name in UNLABELLED:
         path = args.gpsr / name
@@ -122,6 +127,12 @@ def main(argv: list[str] | None = None) -> int:
         top = ", ".join(f"{p} ({n})" for p, n in problems.most_common(2))
         print(f"  {name:28s} {some:3d}/{len(said)} ({100 * some / len(said):.0f}%)"
               + (f"   most common refusals: {top}" if top else ""))
+        unlabelled.append(Bar(name.removeprefix("commands_").removesuffix(".txt"), 100 * some / len(said), "%",
+                              text=f"{some}/{len(said)} {100 * some / len(said):.0f}%"))
+    if args.plot:
+        groups = [FigureGroup("right: the reference primitive sequence", scored),
+                  FigureGroup("unlabelled: ANY CD sequence (an upper bound, not a score)", unlabelled)]
+        print(f"plot: {figures('RoboCup@Home GPSR commands read', groups, args.plot)}")
     return 0
 
 

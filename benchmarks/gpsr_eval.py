@@ -16,7 +16,7 @@ wrong, and the confusion lines what was given for what. Goals (exit 1 when misse
 generated commands on every arena, >= 95% of the hand-written paraphrases (dev and test), no
 crash in 10,000 generated commands per arena, >= 5,000 commands read per second.
 
-    .venv/bin/python benchmarks/gpsr_eval.py [--count N] [--show N] [--arenas DIR]
+    .venv/bin/python benchmarks/gpsr_eval.py [--count N] [--show N] [--arenas DIR] [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ from virbot_vr.core.arena import import_arena, read_arena  # noqa: E402
 from virbot_vr.core.cd import CD, NIL, Filler, parse_all  # noqa: E402
 from virbot_vr.core.errors import VirbotError  # noqa: E402
 from virbot_vr.language.understanding import Language, load_language  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 SHARED = HERE.parent.parent / "shared" / "benchmarks" / "gpsr" / "arenas"
@@ -195,14 +196,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--show-test", type=int, default=0, help="the same for the test split (not for tuning)")
     ap.add_argument("--arenas", type=Path, help="a folder of arena folders (default: ../shared and the project's own)")
     ap.add_argument("--sweep", type=int, default=SWEEP, help="generated commands per arena for the crash count")
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the tables' figures into this PNG")
     args = ap.parse_args(argv)
     missed: list[str] = []
+    groups: list[FigureGroup] = []
     tests, devs = by_arena(TEST), by_arena(DEV)
     with tempfile.TemporaryDirectory() as tmp:
         for name, folder in arenas(args.arenas).items():
             import_arena(folder, Path(tmp) / name)
             language = load_language(Path(tmp) / name)
             arena = read_arena(folder)
+            shares: list[Bar] = []
+            rates: list[Bar] = []
             for split, seed in (("dev", 1), ("fresh seed", 2)):
                 items = [Labelled(i.command, i.cds, i.kind, name, f"seed {seed} #{k}")
                          for k, i in enumerate(generate(arena, seed, args.count))]
@@ -213,6 +218,9 @@ def main(argv: list[str] | None = None) -> int:
                                args.show if split == "dev" else 0)
                 if share < GOAL_GENERATED:
                     missed.append(f"{name} {split} {100 * share:.1f}% < {100 * GOAL_GENERATED:.0f}%")
+                shares.append(Bar(f"generated, seed {seed} ({split.split()[0]})", 100 * share, "%",
+                                  100 * GOAL_GENERATED, text=f"{100 * share:.1f}%"))
+                rates.append(Bar(f"seed {seed} ({split.split()[0]}), scored", rate, " /s", text=f"{rate:,.0f} /s"))
             commands = [i.command for i in generate(arena, 3, args.sweep)]
             crashes, rate = sweep(language, commands) if commands else ([], 0.0)
             words = sum(len(c.split()) for c in commands) / max(len(commands), 1)
@@ -224,6 +232,8 @@ def main(argv: list[str] | None = None) -> int:
                 missed.append(f"{name}: {len(crashes)} crashes")
             if rate < GOAL_RATE:
                 missed.append(f"{name} {rate:,.0f} commands/s < {GOAL_RATE:,.0f}")
+            rates.append(Bar(f"sweep ({len(crashes)} crashes)", rate, " /s", GOAL_RATE,
+                             ok=rate >= GOAL_RATE and not crashes, text=f"{rate:,.0f} /s"))
             if name in devs:
                 hands = {hand: score(language, items) for hand, items in devs[name].items()}
                 share = report(f"{name} dev paraphrases (hand-written)", [s for v in hands.values() for s in v],
@@ -232,11 +242,22 @@ def main(argv: list[str] | None = None) -> int:
                                                 for hand, v in hands.items()))
                 if share < GOAL_TEST:
                     missed.append(f"{name} dev paraphrases {100 * share:.1f}% < {100 * GOAL_TEST:.0f}%")
+                shares.append(Bar("dev paraphrases", 100 * share, "%", 100 * GOAL_TEST,
+                                  text=f"{100 * share:.1f}%"))
             for hand, items in tests.get(name, {}).items():
                 share = report(f"{name} test {hand} (hand-written, frozen)", score(language, items), args.show_test)
                 if share < GOAL_TEST:
                     missed.append(f"{name} test {hand} {100 * share:.1f}% < {100 * GOAL_TEST:.0f}%")
+                shares.append(Bar(f"test {hand}", 100 * share, "%", 100 * GOAL_TEST,
+                                  text=f"{100 * share:.1f}%"))
+            groups += [FigureGroup(f"{name}: commands right (test: hand-written, frozen)", shares),
+                       FigureGroup(f"{name}: commands read per second", rates)]
     print("\ngoals: " + ("all met" if not missed else "MISSED: " + "; ".join(missed)))
+    if args.plot:
+        drawn = figures("GPSR commands scored slot by slot, per arena", groups, args.plot, columns=2,
+                        subtitle=f"{args.count:,} generated commands per arena and seed; "
+                                 f"{args.sweep:,} in the crash sweep")
+        print(f"plot: {drawn}")
     return 1 if missed else 0
 
 

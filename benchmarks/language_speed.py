@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from virbot_vr.language.understanding import load_language
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
 
 PHRASINGS = Path(__file__).resolve().parent.parent / "tests" / "data" / "phrasings.txt"
 
@@ -23,6 +24,7 @@ def sentences() -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seconds", type=float, default=2.0, help="how long to keep reading")
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the figures into this PNG")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     language = load_language()
@@ -38,6 +40,13 @@ def main(argv: list[str] | None = None) -> int:
     print(f"language: lexicon load {load_s * 1000:.1f} ms; {rate:,.0f} sentences/s "
           f"({1e6 / rate:.1f} us each, {words:.1f} words on average, {len(said)} phrasings); "
           f"target 5,000/s: {'met' if rate >= 5000 else 'MISSED'} ({rate / 5000:.1f}x)")
+    if args.plot:
+        groups = [FigureGroup("sentences understood per second (one core)",
+                              (Bar("Language.read", rate, " /s", 5000, text=f"{rate:,.0f} /s"),)),
+                  FigureGroup("the lexicon's load", (Bar("load_language", load_s * 1000, " ms"),))]
+        drawn = figures("language speed", groups, args.plot, columns=2,
+                        subtitle=f"{len(said)} phrasings, {words:.1f} words on average")
+        print(f"plot: {drawn}")
     return 0
 
 

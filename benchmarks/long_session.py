@@ -15,7 +15,7 @@ robot's frames. Exit 1 when, from the first point to the last, memory grows by m
 ``--max-growth-mb`` or the median command costs more than ``--max-slowdown`` times as much
 (plus 0.5 ms for timer noise): the goals of a flat session.
 
-    .venv/bin/python benchmarks/long_session.py [--commands 10000] [--gap 1.0] [--frames 4]
+    .venv/bin/python benchmarks/long_session.py [--commands 10000] [--gap 1.0] [--frames 4] [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ from virbot_vr.app.house import House
 from virbot_vr.core.cd import CD
 from virbot_vr.core.events import Event
 from virbot_vr.house.perception import POINTING_OBJECT
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
 
 SPEAKER = "mother"
 CYCLE: tuple[tuple[tuple[str, ...], str | None], ...] = (
@@ -79,6 +80,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--frames", type=int, default=4, help="robot frames between two commands (0: no robot)")
     ap.add_argument("--max-growth-mb", type=float, default=30.0, help="memory growth allowed, first point to last")
     ap.add_argument("--max-slowdown", type=float, default=1.5, help="cost per command allowed, last over first")
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the table's figures into this PNG")
     args = ap.parse_args(argv)
     n = args.commands
     points = sorted({min(WINDOW, n), max(n // 2, 1), n})
@@ -138,13 +140,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     first, last = rows[0], rows[-1]
     growth = last[1] - first[1]
     slower = last[3] / first[3] if first[3] else 1.0
+    most_ms = args.max_slowdown * first[3] + 0.5  # the most the last point's median command may cost
     failed = []
     if growth > args.max_growth_mb:
         own_growth = last[2] - first[2]
         failed.append(f"memory grew {growth:.1f} MB from {first[0]:,} to {last[0]:,} commands "
                       f"(goal: at most {args.max_growth_mb:g}): {own_growth:+.1f} MB in this process, "
                       f"{growth - own_growth:+.1f} MB in its children (the rule engine)")
-    if last[3] > args.max_slowdown * first[3] + 0.5:
+    if last[3] > most_ms:
         failed.append(f"a command costs {slower:.2f}x as much at {last[0]:,} as at {first[0]:,} "
                       f"(goal: at most {args.max_slowdown:g}x + 0.5 ms)")
     if counts["goal"] != counts["goal done"] + counts["goal given up"] + counts["goal dropped"]:
@@ -154,6 +157,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not failed:
         print(f"flat: memory {growth:+.1f} MB (goal {args.max_growth_mb:g}), cost per command x{slower:.2f} "
               f"(goal {args.max_slowdown:g}x) from {first[0]:,} to {last[0]:,} commands")
+    if args.plot:
+        memory: list[Bar] = []
+        cost: list[Bar] = []
+        for done, mb, own_mb, ms, ms_all, _, _ in rows:
+            at_end = done == last[0]  # the goals are the last point's, against the first's
+            memory += [Bar(f"{done:,} commands: RSS", mb, " MB", first[1] + args.max_growth_mb if at_end else None,
+                           True, text=f"{mb:.1f} MB"),
+                       Bar(f"{done:,} commands: this process", own_mb, " MB", text=f"{own_mb:.1f} MB")]
+            cost += [Bar(f"{done:,} commands: its own work", ms, " ms", most_ms if at_end else None, True,
+                         text=f"{ms:.2f} ms"),
+                     Bar(f"{done:,} commands: with robot", ms_all, " ms", text=f"{ms_all:.2f} ms")]
+        groups = [FigureGroup(f"memory, process and children (goal: at most +{args.max_growth_mb:g} MB)", memory),
+                  FigureGroup(f"median ms per command, last {WINDOW} (goal: at most {args.max_slowdown:g}x + 0.5 ms)",
+                              cost)]
+        drawn = figures("a long session: memory and cost per command flat", groups, args.plot, columns=2,
+                        subtitle=f"{n:,} commands, one every {args.gap:g} s simulated, {args.frames} robot frames "
+                                 "between two")
+        print(f"plot: {drawn}")
     return 1 if failed else 0
 
 

@@ -24,6 +24,7 @@ from virbot_vr.core.world import WorldState
 from virbot_vr.house.loader import load_scene
 from virbot_vr.language.understanding import load_language
 from virbot_vr.mind.planner import Outcome, Planner, Status
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path, short_cd
 
 PAPER = ["(PTRANS (ACTOR robot) (OBJECT robot) (FROM bedroom) (TO kitchen))",
          "(ATRANS (ACTOR robot) (OBJECT newspaper) (TO father) (FROM shelf))"]
@@ -102,7 +103,9 @@ def synthetic(places: int, objects: int, seed: int = 7) -> tuple[Planner, Instan
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=50, help="timed runs per goal")
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the table's figures into this PNG")
     args = ap.parse_args(argv)
+    bars: list[Bar] = []
     planner, body = kitchen()
     print("planning: goal CD to complete plan (CLIPS rules + Dijkstra; motion left out)")
     for text in PAPER:
@@ -110,8 +113,13 @@ def main(argv: list[str] | None = None) -> int:
         times = [time_goal(planner, body, goal)[0] * 1000 for _ in range(args.repeat)]
         ok = time_goal(planner, body, goal)[1]
         med = statistics.median(times)
+        p95 = sorted(times)[int(0.95 * len(times)) - 1]
+        kitchen_places = len(planner.movements.graph)
+        bars += [Bar(f"kitchen ({kitchen_places} places) {short_cd(goal)}: median", med, " ms", 20.0, at_most=True,
+                     ok=ok and med < 20, text=f"{med:.2f} ms" + ("" if ok else " FAILED")),
+                 Bar(f"kitchen ({kitchen_places} places) {short_cd(goal)}: p95", p95, " ms", text=f"{p95:.2f} ms")]
         print(f"  kitchen ({len(planner.movements.graph)} places)  {text[:60]:62} median {med:6.2f} ms  "
-              f"p95 {sorted(times)[int(0.95 * len(times)) - 1]:6.2f} ms  {'ok' if ok else 'FAILED'}  "
+              f"p95 {p95:6.2f} ms  {'ok' if ok else 'FAILED'}  "
               f"target 20 ms: {'met' if med < 20 else 'MISSED'}")
     for places in (1_000, 10_000):
         planner, body, goals = synthetic(places, 1_000)
@@ -120,8 +128,16 @@ def main(argv: list[str] | None = None) -> int:
             t0 = time.perf_counter()
             planner.movements.best_global_path(*_ends(planner, goal, body))
             dijkstra = (time.perf_counter() - t0) * 1000
+            med = statistics.median(times)
+            grid = f"grid ({len(planner.movements.graph):,} places) {short_cd(goal)}"
+            bars += [Bar(f"{grid}: median", med, " ms", text=f"{med:.2f} ms"),
+                     Bar(f"{grid}: one Dijkstra", dijkstra, " ms", text=f"{dijkstra:.2f} ms")]
             print(f"  grid ({len(planner.movements.graph):>6} places, 1,000 objects)  {str(goal)[:48]:50} "
-                  f"median {statistics.median(times):8.2f} ms  (one Dijkstra {dijkstra:6.2f} ms)")
+                  f"median {med:8.2f} ms  (one Dijkstra {dijkstra:6.2f} ms)")
+    if args.plot:
+        group = FigureGroup("goal CD to complete plan (CLIPS rules + Dijkstra; motion left out)", bars, log=True)
+        drawn = figures("planning latency", [group], args.plot, subtitle=f"{args.repeat} timed runs per kitchen goal")
+        print(f"plot: {drawn}")
     return 0
 
 

@@ -23,7 +23,7 @@ draw of people and spots, never read item by item: it prints figures only.
 Goals (issue 17): wrong commits <= 2% at every jitter; targets more than 6 degrees from any
 other thing right or asked in >= 98% at 7 degrees; pairs under 3 degrees apart ask in >= 90%.
 
-    .venv/bin/python benchmarks/pointing.py [--trials 120] [--split dev|test|both]
+    .venv/bin/python benchmarks/pointing.py [--trials 120] [--split dev|test|both] [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -50,6 +50,7 @@ from virbot_vr.house.arena_scene import import_arena_scene  # noqa: E402
 from virbot_vr.house.pointer import PointingHabit, seen_middle  # noqa: E402
 from virbot_vr.house.usersim import UserSim  # noqa: E402
 from virbot_vr.mind.fusion import Timed  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
 
 JITTER_DEGREES = (1.0, 3.0, 5.0, 7.0)
 BUCKETS = ((0.0, 3.0, "< 3°"), (3.0, 6.0, "3-6°"), (6.0, 10.0, "6-10°"), (10.0, 181.0, "> 10°"))
@@ -227,8 +228,9 @@ def house_of(name: str, seed: int, work: Path) -> House:
     return House(str(out))
 
 
-def table(split: str, n: int) -> bool:
-    """Print one split's table; whether it meets the goals."""
+def table(split: str, n: int, groups: list[FigureGroup] | None = None) -> bool:
+    """Print one split's table (and add its figures to ``groups``); whether it meets the goals."""
+    bars: list[Bar] = []
     with tempfile.TemporaryDirectory() as work:
         house = house_of(*SPLITS[split], Path(work))
         bench = Bench(house)
@@ -245,11 +247,20 @@ def table(split: str, n: int) -> bool:
             wrong = _share(results, 0.0, 181.0, "wrong")
             isolated = _share(results, 6.0, 181.0, "right", "asked")
             close = _share(results, 0.0, 3.0, "asked")
+            alone = _share(results, 6.0, 181.0, "right")
             ok &= wrong <= WRONG_MAX and (jitter != 7.0 or isolated >= ISOLATED_MIN) and close >= CLOSE_ASK_MIN
+            bars += [Bar(f"{jitter:.0f} deg: wrong", 100 * wrong, "%", 100 * WRONG_MAX, True, f"{wrong:.1%}"),
+                     Bar(f"{jitter:.0f} deg: > 6 deg right or asked", 100 * isolated, "%",
+                         100 * ISOLATED_MIN if jitter == 7.0 else None, text=f"{isolated:.1%}"),
+                     Bar(f"{jitter:.0f} deg: > 6 deg right alone", 100 * alone, "%", text=f"{alone:.1%}"),
+                     Bar(f"{jitter:.0f} deg: < 3 deg asked", 100 * close, "%", 100 * CLOSE_ASK_MIN,
+                         text=f"{close:.1%}")]
             print(f"{'':>8}wrong {wrong:.1%} (goal <= {WRONG_MAX:.0%}); > 6° right or asked {isolated:.1%}"
                   f"{f' (goal >= {ISOLATED_MIN:.0%})' if jitter == 7.0 else ''}, right alone "
-                  f"{_share(results, 6.0, 181.0, 'right'):.1%}; < 3° asked {close:.1%} (goal >= {CLOSE_ASK_MIN:.0%})")
+                  f"{alone:.1%}; < 3° asked {close:.1%} (goal >= {CLOSE_ASK_MIN:.0%})")
         print(f"goals: {'met' if ok else 'MISSED'}")
+        if groups is not None:
+            groups.append(FigureGroup(f"{split}: {SPLITS[split][0]}, seed {seed}, {len(trials)} gestures", bars))
         return ok
 
 
@@ -257,9 +268,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--trials", type=int, default=120)
     ap.add_argument("--split", choices=("dev", "test", "both"), default="both")
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the tables' figures into this PNG")
     args = ap.parse_args(argv)
     splits = ("dev", "test") if args.split == "both" else (args.split,)
-    ok = [table(s, args.trials) for s in splits]
+    groups: list[FigureGroup] = []
+    ok = [table(s, args.trials, groups) for s in splits]
+    if args.plot:
+        drawn = figures("pointing with a human model, by jitter", groups, args.plot, columns=2,
+                        subtitle=f"{PEOPLE} people per split; the goals of issue 17")
+        print(f"plot: {drawn}")
     return 0 if all(ok) else 1
 
 

@@ -3,7 +3,7 @@ named camera at 640x480 with the default shader, saved as PNGs, and the steady t
 frame (goal: < 100 ms). The house is shown 9 s into put-that-there (the mother pointing at
 the coffee table).
 
-    .venv/bin/python benchmarks/render_speed.py [--out DIR] [--frames 20] [--shader trivial]
+    .venv/bin/python benchmarks/render_speed.py [--out DIR] [--frames 20] [--shader trivial] [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from virbot_vr.app.house import House  # noqa: E402
 from virbot_vr.core.images import save_png  # noqa: E402
 from virbot_vr.house.sim import render_unavailable  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
 
 GOAL_MS = 100.0
 
@@ -33,6 +34,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--shader", default="default", help="default (lit, shadows) or trivial (unlit)")
     ap.add_argument("--trajectory", default="put-that-there")
     ap.add_argument("--at", type=float, default=9.0)
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the table's figures into this PNG")
     args = ap.parse_args(argv)
     reason = render_unavailable()
     if reason:
@@ -45,6 +47,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"render speed, {args.shader} shader, {w}x{h}, {args.trajectory} at {args.at:.1f} s")
     print(f"{'camera':<9} {'first frame':>12} {'steady ms/frame':>16}  file")
     worst = 0.0
+    firsts: list[Bar] = []
+    steadies: list[Bar] = []
     for cam in sim.scene.cameras:
         t0 = time.perf_counter()
         img = sim.render(cam, w, h)
@@ -57,8 +61,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         path = args.out / f"{cam}-{w}x{h}.png"
         save_png(img, path)
         print(f"{cam:<9} {first * 1000:>10.0f} ms {steady:>13.1f} ms  {path}")
+        firsts.append(Bar(cam, first * 1000, " ms", text=f"{first * 1000:.0f} ms"))
+        steadies.append(Bar(cam, steady, " ms", GOAL_MS, True, ok=steady < GOAL_MS, text=f"{steady:.1f} ms"))
     print(f"steady rendering: worst {worst:.1f} ms/frame (goal < {GOAL_MS:.0f} ms: "
           f"{'met' if worst < GOAL_MS else 'missed'})")
+    if args.plot:
+        groups = [FigureGroup("steady ms per frame", steadies),
+                  FigureGroup("first frame (the scene set up), ms", firsts, log=True)]
+        drawn = figures(f"render speed, {args.shader} shader, {w}x{h}", groups, args.plot, columns=2,
+                        subtitle=f"{args.trajectory} at {args.at:.1f} s; {args.frames} frames timed per camera")
+        print(f"plot: {drawn}")
     return 0 if worst < GOAL_MS else 1
 
 

@@ -27,6 +27,7 @@ from pathlib import Path
 from virbot_vr.core.cd import parse
 from virbot_vr.core.files import data_path
 from virbot_vr.mind.rulebase import RuleBase
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path, short_cd
 
 HOSTILE = Path(__file__).parent / "data" / "hostile-rules"
 GOAL_SECONDS = 5.0
@@ -89,14 +90,19 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=30, help="timed plans per goal")
     ap.add_argument("--round-trips", type=int, default=2000, help="requests timed for the round trip")
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the figures into this PNG")
     args = ap.parse_args(argv)
     missed = 0
+    shares: list[Bar] = []
+    hostile: list[Bar] = []
     rt = round_trip_us(args.round_trips)
     print(f"rule engine: one request to the engine process {rt:.0f} us (mean of {args.round_trips})")
     for text, ms, requests in plan_costs(args.repeat):
         share = requests * rt / 1000 / ms
         ok = share <= GOAL_SHARE
         missed += not ok
+        shares.append(Bar(f"{short_cd(parse(text))} ({ms:.2f} ms, {requests:.1f} requests)", 100 * share, "%",
+                          100 * GOAL_SHARE, at_most=True, text=f"{share:.0%}"))
         print(f"  kitchen plan {text[:58]:60} {ms:6.2f} ms, {requests:4.1f} requests = {share:4.0%} of it "
               f"(goal <= {GOAL_SHARE:.0%}: {'met' if ok else 'MISSED'})")
     print(f"hostile rule files in `virbot replay` (goal: exit 2 within {GOAL_SECONDS:g} s, one line, events kept)")
@@ -105,8 +111,17 @@ def main(argv: list[str] | None = None) -> int:
             seconds, code, last, kept, valid = hostile_run(rule_file, Path(tmp))
             ok = seconds < GOAL_SECONDS and code == 2 and rule_file.name in last and valid
             missed += not ok
+            hostile.append(Bar(f"{rule_file.name} (exit {code}, {kept} events)", seconds, " s", GOAL_SECONDS,
+                               at_most=True, ok=ok, text=f"{seconds:.2f} s" + ("" if ok else " MISSED")))
             print(f"  {rule_file.name:26} {seconds:5.2f} s  exit {code}  {kept:3} events kept  "
                   f"{'met' if ok else 'MISSED'}  | {last[:110]}")
+    if args.plot:
+        groups = [FigureGroup("the boundary's share of a kitchen plan", shares),
+                  FigureGroup("hostile rule files in `virbot replay`: seconds to exit 2, one line, events kept",
+                              hostile)]
+        drawn = figures("the rule engine behind its sandbox and watchdog", groups, args.plot,
+                        subtitle=f"one request to the engine process: {rt:.0f} us (mean of {args.round_trips})")
+        print(f"plot: {drawn}")
     return 1 if missed else 0
 
 

@@ -17,7 +17,7 @@ how early each reader commits and how often wrongly, not of the scripts' fit to 
 
 Goals (the evidence reader): wrong <= 5% at every share observed; right >= 90% from 70% on.
 
-    .venv/bin/python benchmarks/script_recognition.py [--episodes 40] [--seed 1]
+    .venv/bin/python benchmarks/script_recognition.py [--episodes 40] [--seed 1] [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ from virbot_vr.core.cd import CD, NIL, match, substitute, variables  # noqa: E40
 from virbot_vr.core.vocabulary import Kind  # noqa: E402
 from virbot_vr.language.understanding import load_language  # noqa: E402
 from virbot_vr.mind.scripts import Script, ScriptTracker, load_scripts  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
 
 LEVELS = (0.1, 0.3, 0.5, 0.7, 1.0)
 MAX_WRONG = 0.05
@@ -96,6 +97,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--episodes", type=int, default=40, help="episodes per script (default 40)")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the table's figures into this PNG")
     args = ap.parse_args(argv)
     language = load_language("kitchen")
     scripts = load_scripts(language)
@@ -106,6 +108,7 @@ def main(argv: Sequence[str] | None = None) -> int:
           "right / none / wrong")
     print(f"{'observed':>9}  {'evidence':>22}  {'baseline (required steps)':>26}")
     missed = []
+    bars: dict[str, list[Bar]] = {"evidence": [], "baseline": []}
     for level in LEVELS:
         tally = {"evidence": [0, 0, 0], "baseline": [0, 0, 0]}
         for i, (truth, acts) in enumerate(episodes):
@@ -118,12 +121,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         for name in ("evidence", "baseline"):
             r, n, w = tally[name]
             row.append(" ".join(f"{100 * x / len(episodes):5.1f}%" for x in (r, n, w)))
+            goals = {"right": (MIN_RIGHT_FROM_70 if level >= 0.7 else None, False), "none": (None, False),
+                     "wrong": (MAX_WRONG, True)} if name == "evidence" else {}
+            for said, x in zip(("right", "none", "wrong"), (r, n, w)):
+                goal, at_most = goals.get(said, (None, False))
+                bars[name].append(Bar(f"{level:.0%} observed: {said}", 100 * x / len(episodes), "%",
+                                      None if goal is None else 100 * goal, at_most, f"{100 * x / len(episodes):.1f}%"))
         print(row[0] + "  " + "   ".join(row[1:]))
         r, _, w = tally["evidence"]
         if w > MAX_WRONG * len(episodes) or (level >= 0.7 and r < MIN_RIGHT_FROM_70 * len(episodes)):
             missed.append(f"{level:.0%}")
     print(f"goals: {'MISSED at ' + ', '.join(missed) if missed else 'met'} (wrong <= {MAX_WRONG:.0%} at every "
           f"share, right >= {MIN_RIGHT_FROM_70:.0%} from 70% observed)")
+    if args.plot:
+        groups = [FigureGroup("evidence (the tracker as the robot runs it)", bars["evidence"]),
+                  FigureGroup("baseline (the most required steps seen)", bars["baseline"])]
+        drawn = figures("script recognition from partial observation", groups, args.plot, columns=2,
+                        subtitle=f"{len(episodes)} episodes ({args.episodes} per script, seed {args.seed})")
+        print(f"plot: {drawn}")
     return 1 if missed else 0
 
 

@@ -27,8 +27,9 @@ share of commands carried out correctly, i.e. whose final CDs equal the intended
 but better than doing the wrong thing); "nbest" the share whose N-best list holds the
 intended CDs at all, the most any context could choose. A plot of (a)-(d) against SNR goes
 to docs/speech-eval.png for --full, out/speech-eval.png otherwise. Each utterance is decoded
-on its own (pocketsphinx's noise estimate and cepstral mean reset), so the figures do not
-depend on the order or the --jobs.
+on its own (pocketsphinx's noise estimate and cepstral mean reset) and its noise is seeded
+by its command, voice and level, so the figures do not depend on the order or the
+--workers (each process, or Ray task, decodes a shard of them: virbot_vr.trial.batch).
 
 (d) is one step further, the paper's other use of scripts ("it rejects words that do not fit
 into the currently active script"): the same audio decoded again with the script's context
@@ -38,13 +39,13 @@ so (d) never meets a command it cannot hear; a user asking for the mail while ma
 breakfast would be heard as something else.
 
 Speed: the real-time factor of decoding (noise filter and N-best list included) is measured
-twice: over the whole run, with --jobs processes side by side, and with this process decoding
+twice: over the whole run, with --workers processes side by side, and with this process decoding
 alone on one core (an even sample of 24 of the run's utterances, the median of three passes),
 which is what the goal (20x faster than real time on one core) asks.
 
 The default run (14 commands, 3 voices, 6 noise levels: 252 utterances, two decodings each)
 takes about 40 seconds on 2 cores; ``--full`` (56 commands, 6 voices, 13 levels: 4,368
-utterances) about 9 minutes. The plot in docs/ is the --full run's.
+utterances) about 9 minutes. The plot in docs/ is the --full run's (``--plot docs/speech-eval.png``).
 
 Measured, --full, seed 7, white noise, 336 utterances a level (a 95% interval of about +-5
 points); commands carried out correctly by (a)/(b)/(c)/(d), then the N-best ceiling:
@@ -71,7 +72,8 @@ The decoder settings, the noise filter and the enrollment were tuned on seed 101
 seed 7.
 
     .venv/bin/python benchmarks/speech_eval.py [--full] [--seed N] [--commands N] [--nbest N]
-        [--snr 20 10 5 ...] [--noise white|pink|brown] [--no-adaptation] [--jobs N]
+        [--snr 20 10 5 ...] [--noise white|pink|brown] [--no-adaptation] [--workers N]
+        [--ray auto|local|ADDRESS]
         [--plot FILE.png] [--misses] [--by-voice]
     virbot eval speech [the same options]
 """
@@ -95,18 +97,19 @@ from typing import TypeVar
 import numpy as np
 
 from virbot_vr.core.cd import CD, parse_all
-from virbot_vr.core.files import display, project_root
+from virbot_vr.core.files import display
 from virbot_vr.house.loader import load_scene
 from virbot_vr.language.understanding import Language, Reading, Refusal, Unlikely, load_language, normalise
 from virbot_vr.mind.scripts import context_for, load_scripts
 from virbot_vr.speech.audio import COLOURS, with_noise
 from virbot_vr.speech.recogniser import Recogniser, Recognition, adapted_parameters
 from virbot_vr.speech.voices import Voice, synthesize
+from virbot_vr.trial.batch import run_items
 
 DATA = Path(__file__).resolve().parent / "data" / "speech_commands.toml"
-PLOT = project_root() / "docs" / "speech-eval.png"
-"""The --full run's plot, kept in the repository; other runs' go to out/."""
-PLOT_OTHER = project_root() / "out" / "speech-eval.png"
+PLOT = Path("out") / "speech-eval.png"
+"""Where the plot goes unless --plot says: under the current folder, never into the package
+(the one in docs/ is a --full run's, written with --plot docs/speech-eval.png)."""
 CLEAN = None
 SMALL_SNRS: tuple[float | None, ...] = (CLEAN, 15, 10, 5, 0, -3)
 FULL_SNRS: tuple[float | None, ...] = (CLEAN, 20, 15, 12, 10, 8, 7, 6, 5, 4, 3, 0, -3)
@@ -328,32 +331,24 @@ def _utterances(item: tuple[int, Command]) -> list[Outcome]:
 
 
 def run(corpus: Sequence[Command], voices: Sequence[Voice], snrs: Sequence[float | None], seed: int,
-        jobs: int = 1, nbest: int = 5, colour: str = "white", adapted: bool = True) -> list[Outcome]:
+        workers: int = 1, nbest: int = 5, colour: str = "white", adapted: bool = True,
+        ray: str | None = None) -> list[Outcome]:
+    """Every command in every voice at every level, in ``workers`` shards (:func:`run_items`:
+    here for 1, else local processes or Ray tasks); the outcomes in the same order however
+    many, since each utterance's noise is seeded by its command, voice and level."""
     items = [(vi, c) for vi in range(len(voices)) for c in corpus]
     t0 = time.perf_counter()
-    outcomes: list[Outcome] = []
 
-    def progress() -> None:
+    def progress(done: int, total: int) -> None:
         if sys.stderr.isatty():
-            print(f"\r{len(outcomes)}/{len(items) * len(snrs)} utterances decoded "
+            print(f"\r{done * len(snrs)}/{total * len(snrs)} utterances decoded "
                   f"({time.perf_counter() - t0:.0f} s)", end="", file=sys.stderr, flush=True)
 
-    if jobs <= 1:
-        _setup(seed, snrs, voices, nbest, colour, adapted)
-        for item in items:
-            outcomes += _utterances(item)
-            progress()
-    else:
-        import multiprocessing
-
-        setup_args = (seed, snrs, voices, nbest, colour, adapted)
-        with multiprocessing.get_context("fork").Pool(jobs, _setup, setup_args) as pool:
-            for got in pool.imap(_utterances, items):
-                outcomes += got
-                progress()
+    got = run_items(_utterances, items, workers=workers, ray=ray, initializer=_setup,
+                    initargs=(seed, tuple(snrs), tuple(voices), nbest, colour, adapted), progress=progress)
     if sys.stderr.isatty():
         print(file=sys.stderr)
-    return outcomes
+    return [o for outcomes in got for o in outcomes]
 
 
 def one_core_speed(corpus: Sequence[Command], voices: Sequence[Voice], snrs: Sequence[float | None], seed: int,
@@ -376,6 +371,11 @@ def one_core_speed(corpus: Sequence[Command], voices: Sequence[Voice], snrs: Seq
         best.append(sum(h.decode_s for h in heard) / seconds)
         whole.append(sum(h.decode_s + h.nbest_s for h in heard) / seconds)
     return statistics.median(best), statistics.median(whole)
+
+
+def _workers(n: int, ray: str | None) -> str:
+    what = "Ray tasks" if ray else "processes"
+    return f"one of {what} per CPU" if n == 0 else f"{n} {what if n > 1 or ray else 'process'}"
 
 
 def snr_label(snr: float | None) -> str:
@@ -510,9 +510,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--noise", choices=COLOURS, default="white", help="the colour of sox's noise (default white)")
     ap.add_argument("--no-adaptation", action="store_true",
                     help="the bundled acoustic model as it is, without the scene's enrollment")
-    ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="worker processes")
-    ap.add_argument("--plot", type=Path, help=f"where the PNG goes (default: {display(PLOT)} for --full, "
-                                             f"else {display(PLOT_OTHER)})")
+    ap.add_argument("--workers", "--jobs", dest="workers", type=int, metavar="N",
+                    help="shards decoded side by side (default: 2 processes here, or as many as the Ray "
+                         "cluster has CPUs; 0: one per CPU); the tables are the same for any N")
+    ap.add_argument("--ray", metavar="ADDRESS", help="decode the shards as Ray tasks: auto (the cluster `ray start` "
+                                                     "made), local (a fresh one here) or ADDRESS")
+    ap.add_argument("--plot", type=Path, default=PLOT, help=f"where the PNG goes (default: {PLOT})")
     ap.add_argument("--no-plot", action="store_true")
     ap.add_argument("--misses", action="store_true", help="list what (c) gets wrong")
     ap.add_argument("--by-voice", action="store_true", help="one table row per voice too")
@@ -529,13 +532,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     t0 = time.perf_counter()
     adapted = not args.no_adaptation
-    outcomes = run(corpus, voices, snrs, args.seed, args.jobs, args.nbest, args.noise, adapted)
+    workers = args.workers if args.workers is not None else (0 if args.ray else min(2, os.cpu_count() or 1))
+    outcomes = run(corpus, voices, snrs, args.seed, workers, args.nbest, args.noise, adapted, args.ray)
     wall = time.perf_counter() - t0
     kinds = sorted({c.kind for c in corpus})
     print(f"speech benchmark: {len(corpus)} commands (seed {args.seed}; {', '.join(kinds)}) x "
           f"{len(voices)} espeak-ng voices ({', '.join(v.label() for v in voices)}) x {len(snrs)} levels of "
           f"{args.noise} noise = {len(outcomes)} utterances, decoded by pocketsphinx in {wall:.0f} s "
-          f"({args.jobs} processes)")
+          f"({_workers(workers, args.ray)})")
     enrolled = adapted_parameters() if adapted else None
     print("acoustic model: pocketsphinx's en-us, " + (
         f"adapted to espeak-ng speech by {display(enrolled)}/ (enrolled with other voices and sentences: "
@@ -578,10 +582,10 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"({1 / best:.0f}x faster than real time); with the {args.nbest}-best list (slots heard again) RTF "
           f"{with_nbest:.3f} ({1 / with_nbest:.1f}x); goal >= 20x: best hypothesis "
           f"{'met' if 1 / best >= 20 else 'MISSED'}, with N-best {'met' if 1 / with_nbest >= 20 else 'MISSED'}. "
-          f"In the run ({args.jobs} process{'es side by side' if args.jobs > 1 else ''}): RTF {shared:.3f} "
+          f"In the run ({_workers(workers, args.ray)}{' side by side' if workers != 1 else ''}): RTF {shared:.3f} "
           f"({1 / shared:.1f}x), worst utterance {worst:.2f}")
     if not args.no_plot:
-        path = plot(rows, args.plot or (PLOT if args.full else PLOT_OTHER),
+        path = plot(rows, args.plot,
                     f"{len(corpus)} commands x {len(voices)} voices, seed {args.seed}, {args.noise} noise, "
                     f"{'adapted' if enrolled else 'bundled'} model: commands carried out correctly")
         print(f"plot: {path}")

@@ -6,7 +6,7 @@ fresh Debian Chromium (SwiftShader WebGL, driven by Playwright; never Playwright
 browser) and times two things: in the page, navigation start to the first frame drawn after
 every command was handled (``window.virbotDrawn``); outside, ``page.goto`` to that moment.
 
-    .venv/bin/python benchmarks/viewer.py [--trajectory breakfast-mother] [--loads 3] [--shots docs]
+    .venv/bin/python benchmarks/viewer.py [--trajectory breakfast-mother] [--loads 3] [--shots docs] [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from virbot_vr.house.loader import load_scene  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
 from virbot_vr.viewer.recorder import record_page  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"
@@ -121,6 +122,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--loads", type=int, default=3, help="fresh-browser loads timed")
     ap.add_argument("--shots", type=Path, metavar="DIR", help="also save the screenshots of SHOTS here")
     ap.add_argument("--size", default="1024x768", help="browser window, WIDTHxHEIGHT")
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the figures into this PNG")
     args = ap.parse_args(argv)
     if not Path(CHROMIUM).exists():
         print(f"viewer: {CHROMIUM} is not installed")
@@ -173,6 +175,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"load time: median {statistics.median(outside):.2f} s, worst {worst:.2f} s goto to drawn "
           f"(in the page: median {statistics.median(inside):.2f} s) (goal < {GOAL_S:.0f} s: "
           f"{'met' if worst < GOAL_S and mb < GOAL_MB else 'missed'})")
+    if args.plot:
+        loads = [Bar(f"load {i + 1}: goto to drawn", s, " s", GOAL_S, True, ok=s < GOAL_S, text=f"{s:.2f} s")
+                 for i, s in enumerate(outside)]
+        loads += [Bar(f"load {i + 1}: in the page", s, " s", text=f"{s:.2f} s") for i, s in enumerate(inside)]
+        groups = [FigureGroup("fresh-browser loads, seconds", loads),
+                  FigureGroup("the static page", [Bar("size", mb, " MB", GOAL_MB, True, ok=mb < GOAL_MB,
+                                                      text=f"{mb:.2f} MB")])]
+        drawn = figures(f"the viewer's static page, {args.trajectory}", groups, args.plot, columns=2,
+                        subtitle=f"headless Chromium (SwiftShader WebGL), {w}x{h}; recorded in {built:.1f} s")
+        print(f"plot: {drawn}")
     return 0 if worst < GOAL_S and mb < GOAL_MB else 1
 
 

@@ -514,7 +514,7 @@ EVALS = {"speech": "speech_eval.py", "context": "context.py", "pointing": "point
          "fusion": "fusion_cost.py", "render": "render_speed.py", "planning": "planning.py",
          "viewer": "viewer.py", "long-session": "long_session.py", "rule-engine": "rule_engine.py",
          "arenas": "arena_scenes.py", "gpsr-tasks": "gpsr_tasks.py", "dialogue": "dialogue.py",
-         "scripts": "script_recognition.py", "deixis": "deixis.py"}
+         "scripts": "script_recognition.py", "deixis": "deixis.py", "batch-speed": "batch_speed.py"}
 """`virbot eval NAME` -> the benchmark script under benchmarks/ that gives its figures."""
 
 

@@ -70,3 +70,44 @@ def test_script_recognition_benchmark_scores_both_readers(capsys: pytest.Capture
         shares = [float(v) for v in re.findall(r"([\d.]+)%", row)[1:]]
         assert abs(sum(shares[:3]) - 100) < 0.5 and abs(sum(shares[3:]) - 100) < 0.5
     assert code == (0 if "goals: met" in out else 1)
+
+
+PLOTTED = [  # the cheap ones at their smallest (under 2 s each here); the rest take --plot the same way
+    ("language_speed", ["--seconds", "0.1"]),
+    ("context", []),
+    ("gpsr", []),
+    ("gpsr_eval", ["--count", "10", "--sweep", "10"]),
+    ("script_recognition", ["--episodes", "2"]),
+    ("fusion_cost", ["--seconds", "0.1", "--scripts", "4", "--passes", "2"]),
+    ("arena_scenes", []),
+    ("long_session", ["--commands", "12"]),
+    ("replay_speed", ["--repeat", "1"]),
+    ("deixis", ["--episodes", "1", "--split", "dev"]),
+    ("pointing", ["--trials", "2", "--split", "dev"]),
+    ("gpsr_tasks", ["-n", "1", "--arena", "Tlalpan2026", "--dev-only"]),
+]
+
+
+@pytest.mark.parametrize(("name", "argv"), PLOTTED, ids=[n for n, _ in PLOTTED])
+def test_a_benchmark_draws_its_table_with_plot(name: str, argv: list[str], tmp_path: Path,
+                                               capsys: pytest.CaptureFixture) -> None:
+    import cv2
+
+    out = tmp_path / "figures" / f"{name}.png"
+    code = _load(name).main([*argv, "--plot", str(out)])
+    printed = capsys.readouterr().out
+    assert code in (0, 1)
+    assert f"plot: {out}" in printed.splitlines()
+    img = cv2.imread(str(out))
+    assert img is not None and img.shape[1] == 1000 and img.shape[0] > 100
+
+
+def test_a_benchmark_writes_no_plot_unasked_and_takes_png_only(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                               capsys: pytest.CaptureFixture) -> None:
+    monkeypatch.chdir(tmp_path)
+    bench = _load("language_speed")
+    assert bench.main(["--seconds", "0.05"]) == 0
+    assert "plot:" not in capsys.readouterr().out and not list(tmp_path.iterdir())
+    with pytest.raises(SystemExit) as e:
+        bench.main(["--seconds", "0.05", "--plot", "figures.jpg"])
+    assert e.value.code == 2 and "name a .png file" in capsys.readouterr().err

@@ -11,11 +11,14 @@ the pointing rays (ATTEND percepts' ``hit``, from the hand at that instant).
 :class:`PlotRecorder` gathers both from a running session without changing it: it hears the
 event stream (``on_event``) and watches the Sim (:class:`~.watch.Watched`), so the robot's
 path is the one the simulation drove, sampled every frame, idle steps after the user's
-trajectory included. The same input gives the same PNG bytes.
+trajectory included. :func:`figures` draws a benchmark's table as bars (each figure's value,
+its goal, met or missed); ``--plot FILE.png`` of a benchmark writes it. The same input gives
+the same PNG bytes.
 """
 
 from __future__ import annotations
 
+import argparse
 import bisect
 import math
 import re
@@ -664,3 +667,292 @@ def plot_replay(house: House, trajectory: str | Path, out_dir: Path, stem: str |
 
     house.replay(trajectory, on_event=heard, keep_events=False, sim=rec.watch(house.sim))
     return rec.write(out_dir, stem or Path(str(trajectory)).stem)
+
+
+# ---------------------------------------------------------------------------- a benchmark's figures
+
+MET: RGB = (55, 150, 75)
+"""A bar whose goal is met."""
+MISSED: RGB = (210, 55, 45)
+"""A bar whose goal is missed."""
+PLAIN: RGB = (85, 120, 175)
+"""A bar with no goal."""
+GOAL: RGB = (25, 25, 30)
+"""The goal's tick across its bar's row."""
+
+
+@dataclass(frozen=True)
+class Bar:
+    """One figure of a benchmark's table: a labelled value in its unit, perhaps with a goal."""
+
+    label: str
+    value: float
+    """In ``unit``: a percentage from 0 to 100, milliseconds, commands a second..."""
+    unit: str = ""
+    """What the value counts, as printed after it: "%", " ms", "x", " /s"."""
+    goal: float | None = None
+    """The goal, in ``unit`` (None: the figure has none)."""
+    at_most: bool = False
+    """The goal is a ceiling (met when the value is at most the goal); else a floor."""
+    text: str = ""
+    """The value as the table prints it (default: the value, rounded, and its unit)."""
+    ok: bool | None = None
+    """Whether the table counts the goal met, where more than this value decides it (an exit
+    status, say); None: the value against the goal decides."""
+
+    @property
+    def met(self) -> bool | None:
+        """Whether the goal is met; None without one."""
+        if self.goal is None:
+            return None
+        if self.ok is not None:
+            return self.ok
+        return self.value <= self.goal if self.at_most else self.value >= self.goal
+
+    @property
+    def shown(self) -> str:
+        return self.text or f"{_number(self.value)}{self.unit}"
+
+
+@dataclass(frozen=True)
+class FigureGroup:
+    """A titled block of bars on one axis of its own: one table of a benchmark (a split, an
+    arena, a level)."""
+
+    title: str
+    bars: Sequence[Bar]
+    """Top to bottom (kept as a tuple, whatever sequence is given)."""
+    log: bool = False
+    """A log axis, for timings over orders of magnitude (values at or under 0 sit at its start)."""
+    limit: float | None = None
+    """Where the axis ends (default: 100 when every bar is a percentage, else just past the
+    largest value and goal); a longer bar stops there, its words still saying its value."""
+    unit: str = ""
+    """The axis's name (default: the bars' unit when they share one)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "bars", tuple(self.bars))
+
+
+def png_path(text: str) -> Path:
+    """An argparse type: where a plot goes (a .png file, what :func:`figures` writes)."""
+    if not text.lower().endswith(".png"):
+        raise argparse.ArgumentTypeError(f"the plot is a PNG: name a .png file, not {text!r}")
+    return Path(text)
+
+
+FIG_PAD, FIG_GAP, FIG_ROW, FIG_HEAD, FIG_AXIS = 20, 28, 24, 26, 38
+"""The figures' margins, the gap between two groups, a bar's row, a group's title and its axis
+(pixels)."""
+LABEL, VALUE, TICK, NOTE = 0.45, 0.45, 0.38, 0.38
+"""Font scales: bar labels, values, tick labels, goals and notes."""
+
+
+def figures(title: str, groups: Sequence[FigureGroup], out: Path, columns: int = 1, width: int = 1000,
+            subtitle: str = "") -> Path:
+    """Write a benchmark's figures as horizontal bars to ``out`` (its folder made): each group
+    a titled block on its own axis, ``columns`` groups side by side (dev and test, say), each
+    bar its label, its value written at its end, and its goal (if any) as a tick across its
+    row, the bar green where the goal is met and red where it is missed. The same figures give
+    the same PNG bytes."""
+    columns = max(1, min(columns, len(groups) or 1))
+    cell = (width - 2 * FIG_PAD - (columns - 1) * FIG_GAP) // columns
+    rows = [groups[i:i + columns] for i in range(0, len(groups), columns)]
+    heights = [max(_group_height(g) for g in row) for row in rows]
+    top = 44 + (20 if subtitle else 0)
+    goals = any(b.goal is not None for g in groups for b in g.bars)
+    legend = 34 if goals else 0
+    height = top + sum(heights) + FIG_GAP * max(0, len(rows) - 1) + legend + FIG_PAD
+    img = np.full((height, width, 3), BACKGROUND, np.uint8)
+    _text(img, _clip(title, width - 2 * FIG_PAD, 0.6), (FIG_PAD, 28), (20, 20, 20), 0.6)
+    if subtitle:
+        _text(img, _clip(subtitle, width - 2 * FIG_PAD, NOTE + 0.04), (FIG_PAD, 50), (90, 90, 100), NOTE + 0.04)
+    labels = [max(_label_width(g, cell) for g in groups[k::columns]) for k in range(columns)]  # one axis start a column
+    y = top
+    for row, h in zip(rows, heights):
+        for k, group in enumerate(row):
+            _group(img, group, FIG_PAD + k * (cell + FIG_GAP), y, cell, labels[k])
+        y += h + FIG_GAP
+    if goals:
+        _figures_legend(img, height - FIG_PAD - 12, {b.met for g in groups for b in g.bars})
+    save_png(img, out)
+    return out
+
+
+def _group_height(group: FigureGroup) -> int:
+    return FIG_HEAD + FIG_ROW * max(1, len(group.bars)) + FIG_AXIS
+
+
+@dataclass(frozen=True)
+class _Scale:
+    """A group's axis: values ``lo`` to ``hi`` over pixel columns ``x0`` to ``x1``."""
+
+    lo: float
+    hi: float
+    log: bool
+    x0: int
+    x1: int
+
+    def x(self, v: float) -> int:
+        if self.log:
+            v = max(v, self.lo)
+            f = (math.log10(v) - math.log10(self.lo)) / (math.log10(self.hi) - math.log10(self.lo))
+        else:
+            f = (v - self.lo) / (self.hi - self.lo)
+        return round(self.x0 + (self.x1 - self.x0) * min(max(f, 0.0), 1.0))
+
+    def ticks(self) -> list[tuple[float, bool]]:
+        """(value, labelled) of each grid line."""
+        if self.log:
+            a, b = round(math.log10(self.lo)), round(math.log10(self.hi))
+            every = 1 if b - a <= 7 else 2
+            out = [(10.0 ** e, (e - a) % every == 0) for e in range(a, b + 1)]
+            minor = [(m * 10.0 ** e, False) for e in range(a, b) for m in (2, 5)] if b - a <= 4 else []
+            return sorted(out + minor)
+        widest = max(_width(_number(v), TICK) for v in (self.lo, self.hi))
+        step = _step(self.hi - self.lo, max(1, min(6, (self.x1 - self.x0) // (widest + 14))))
+        first = math.ceil(self.lo / step - 1e-9)
+        return [(k * step, True) for k in range(first, math.floor(self.hi / step + 1e-9) + 1)]
+
+
+def _step(span: float, parts: int = 6) -> float:
+    """A round step that cuts ``span`` into at most ``parts`` parts."""
+    base = 10.0 ** math.floor(math.log10(span / parts)) if span > 0 else 1.0
+    return next(m * base for m in (1, 2, 2.5, 5, 10) if span / (m * base) <= parts)
+
+
+def _scale(group: FigureGroup, x0: int, x1: int) -> _Scale:
+    values = [b.value for b in group.bars if math.isfinite(b.value)] + \
+        [b.goal for b in group.bars if b.goal is not None and math.isfinite(b.goal)]
+    if group.log:
+        pos = [v for v in values if v > 0] or [1.0]
+        lo = 10.0 ** math.floor(math.log10(min(pos)) - 0.2)  # the smallest bar has some length
+        hi = group.limit or 10.0 ** math.ceil(math.log10(max(pos)) + 1e-9)
+        return _Scale(lo, max(hi, lo * 10), True, x0, x1)
+    lo = min([0.0, *values])
+    if group.limit is not None:
+        hi = group.limit
+    elif group.bars and all(b.unit.strip() == "%" for b in group.bars) and max(values, default=0) <= 100:
+        hi = 100.0
+    else:
+        top = max([0.0, *values])
+        hi = top * 1.04 if top > 0 else 1.0
+        step = _step(hi - lo)
+        hi = math.ceil(hi / step - 1e-9) * step
+    if lo < 0:
+        lo = math.floor(lo / _step(hi - lo)) * _step(hi - lo)
+    return _Scale(lo, hi if hi > lo else lo + 1.0, False, x0, x1)
+
+
+def _label_width(group: FigureGroup, width: int) -> int:
+    """The pixels a group's labels take in a cell ``width`` wide (a longer label is cut)."""
+    return min(max([_width(b.label, LABEL) for b in group.bars] + [40]) + 10, int(width * 0.38))
+
+
+def _group(img: np.ndarray, group: FigureGroup, left: int, top: int, width: int, label_w: int) -> None:
+    """One group in the cell from ``left`` ``width`` pixels wide, its labels ``label_w``: its
+    title, its labels, its bars and values, its axis."""
+    ink = (40, 40, 40)
+    _text(img, _clip(group.title, width, 0.5), (left, top + 17), (20, 20, 20), 0.5)
+    bars = group.bars
+    if not bars:
+        _text(img, "(no figures)", (left, top + FIG_HEAD + 16), (120, 120, 120), LABEL)
+        return
+    value_w = min(max([_width(_value_words(b), VALUE) for b in bars] + [40]) + 10, int(width * 0.3))
+    scale = _scale(group, left + label_w, left + width - value_w)
+    y0 = top + FIG_HEAD
+    y1 = y0 + FIG_ROW * len(bars)
+    for i in range(len(bars)):
+        if i % 2:
+            img[y0 + i * FIG_ROW:y0 + (i + 1) * FIG_ROW, left:left + width] = SHADE
+    for v, labelled in scale.ticks():
+        x = scale.x(v)
+        cv2.line(img, (x, y0), (x, y1), GRID if labelled else (236, 236, 240), 1)
+        cv2.line(img, (x, y1), (x, y1 + (5 if labelled else 3)), (90, 90, 90), 1)
+        if labelled:
+            words = _number(v)
+            w = _width(words, TICK)
+            _text(img, words, (min(max(x - w // 2, left), left + width - w), y1 + 18), ink, TICK)
+    cv2.line(img, (scale.x0, y1), (scale.x1, y1), (60, 60, 60), 1)
+    unit = group.unit or (bars[0].unit.strip() if len({b.unit.strip() for b in bars}) == 1 else "")
+    if scale.log:
+        unit = f"{unit}, log axis" if unit else "log axis"
+    if unit:
+        _text(img, unit, (scale.x1 - _width(unit, NOTE), y1 + 33), (100, 100, 110), NOTE)
+    base = scale.x(max(scale.lo, 0.0)) if not scale.log else scale.x0
+    for i, b in enumerate(bars):
+        y = y0 + i * FIG_ROW
+        _text(img, _clip(b.label, label_w - 10, LABEL), (left, y + 16), ink, LABEL)
+        met = b.met
+        colour = PLAIN if met is None else MET if met else MISSED
+        end = scale.x(b.value) if math.isfinite(b.value) else base
+        if end != base:
+            cv2.rectangle(img, (min(base, end), y + 5), (max(base, end) - (end > base), y + FIG_ROW - 6), colour, -1)
+        else:
+            cv2.line(img, (base, y + 5), (base, y + FIG_ROW - 6), colour, 2)
+        x = max(base, end) + 6
+        if b.goal is not None:  # the words after the bar, or after the goal's tick where they would cross it
+            g = scale.x(b.goal)
+            cv2.line(img, (g, y + 1), (g, y + FIG_ROW - 2), GOAL, 2)
+            if x - 8 <= g < x + _width(_value_words(b), VALUE) + 4:
+                x = max(x, g + 7)
+        dark = tuple(int(c * 0.6) for c in colour)
+        shown = _width(b.shown, VALUE)
+        if x + shown > left + width:  # no room after the bar: over its end, on the row's ground
+            x = left + width - shown
+            cv2.rectangle(img, (x - 3, y + 3), (left + width, y + FIG_ROW - 4), SHADE if i % 2 else BACKGROUND, -1)
+        _text(img, b.shown, (x, y + 16), dark if met is not None else ink, VALUE)
+        if b.goal is not None and x + shown + 6 + _width(_goal_words(b), NOTE) <= left + width:
+            _text(img, _goal_words(b), (x + shown + 6, y + 16), (110, 110, 120), NOTE)
+
+
+def _value_words(b: Bar) -> str:
+    """What the widest row of a bar's words holds: its value and its goal."""
+    return f"{b.shown}  {_goal_words(b)}" if b.goal is not None else b.shown
+
+
+def _goal_words(b: Bar) -> str:
+    assert b.goal is not None
+    unit = b.unit if len(b.unit.strip()) <= 2 else ""  # "%", " ms" stay; a longer unit is the value's already
+    return f"goal {'<=' if b.at_most else '>='} {_number(b.goal)}{unit}"
+
+
+def _number(v: float) -> str:
+    """A value as a label: whole numbers with thousands commas, else 3 significant digits."""
+    if not math.isfinite(v):
+        return str(v)
+    if v == int(v) and abs(v) < 1e9:
+        return f"{int(v):,}"
+    if abs(v) >= 100:
+        return f"{v:,.0f}"
+    return f"{v:.3g}" if abs(v) >= 0.01 else f"{v:.2g}"
+
+
+def _width(text: str, scale: float) -> int:
+    return cv2.getTextSize(_ascii(text), FONT, scale, 1)[0][0]
+
+
+def _clip(text: str, width: int, scale: float) -> str:
+    """The words, or as much of them as ``width`` pixels hold, ending in '..'."""
+    if _width(text, scale) <= width:
+        return text
+    for n in range(len(text) - 1, 0, -1):
+        cut = text[:n].rstrip() + ".."
+        if _width(cut, scale) <= width:
+            return cut
+    return ""
+
+
+def _figures_legend(img: np.ndarray, y: int, shown: set[bool | None]) -> None:
+    """The key to the bars' colours that are drawn (met, missed, no goal), and to the goal's tick."""
+    x = FIG_PAD
+    keys: list[tuple[str, RGB | None]] = [(words, colour) for words, colour, met in (
+        ("goal met", MET, True), ("goal missed", MISSED, False), ("no goal", PLAIN, None)) if met in shown]
+    keys.append(("the goal", None))
+    for words, colour in keys:
+        if colour is None:
+            cv2.line(img, (x + 6, y - 8), (x + 6, y + 8), GOAL, 2)
+        else:
+            cv2.rectangle(img, (x, y - 6), (x + 22, y + 6), colour, -1)
+        _text(img, words, (x + 30, y + 5), (40, 40, 40), LABEL)
+        x += 30 + _width(words, LABEL) + 28
