@@ -31,6 +31,7 @@ from pathlib import Path
 from types import ModuleType
 
 from virbot_vr.language.understanding import load_language
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
 
 GOAL = 1.8
 """Two workers against one, on 2 cores."""
@@ -83,6 +84,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2, help="the workers to set against one (default 2)")
     ap.add_argument("--ray", metavar="ADDRESS", help="run them as Ray tasks (local: a fresh cluster here; auto)")
     ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the two times and the speed-up")
     args = ap.parse_args(argv)
     speech = _speech_eval()
     language = load_language()
@@ -113,6 +115,11 @@ def main(argv: Sequence[str] | None = None) -> int:
           + ("not judged, fewer than 2 cores" if cores < 2 else "met" if speed_up >= GOAL else "MISSED") + "); "
           f"tables {'byte-identical' if same else 'DIFFER'}, outcomes "
           f"{'identical' if outcomes[0] == outcomes[1] else 'DIFFER'} (decoding times aside); {_load()}")
+    if args.plot:
+        times = FigureGroup("wall time", [Bar(f"{w} worker{'s' * (w > 1)}", t, " s", text=f"{t:.1f} s")
+                                          for w, t in zip((1, args.workers), walls)])
+        gain = FigureGroup("speed-up", [Bar(f"{args.workers} workers", speed_up, "x", GOAL, text=f"{speed_up:.2f}x")])
+        print(f"plot: {figures('batch speed: the speech benchmark in shards', [times, gain], args.plot, 2)}")
     print(tables[0], end="")
     if not same:
         print(f"with {args.workers} workers:\n{tables[1]}", end="")

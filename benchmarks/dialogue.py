@@ -14,7 +14,7 @@ Goals (issue 13, on the test split): >= 95% of commands carried out and of quest
 answered; yes/no questions >= 95%; no reply with NIL or a variable.
 
     .venv/bin/python benchmarks/dialogue.py [--split dev|test|both] [--show N] [--only ID]
-        [--first N] [--workers N] [--ray auto|local|ADDRESS]
+        [--first N] [--workers N] [--ray auto|local|ADDRESS] [--plot FILE.png]
 
 Items are independent (each session starts from the house's reset state), so --workers N
 plays them in N shards, each with its own House (virbot_vr.trial.batch), and prints the
@@ -42,6 +42,7 @@ from virbot_vr.core.errors import VirbotError  # noqa: E402
 from virbot_vr.core.events import Event, Source  # noqa: E402
 from virbot_vr.speech.voices import reply_text  # noqa: E402
 from virbot_vr.trial.batch import run_items  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
 
 DATA = ROOT / "benchmarks" / "data" / "dialogue"
 SPLITS = ("dev", "test")
@@ -195,16 +196,23 @@ def _run(item: Item) -> Outcome:
     return run(_HOUSE["house"], item)
 
 
+def _rows(outcomes: Sequence[Outcome]) -> list[tuple[str, list[Outcome], bool]]:
+    """The table's rows: (name, its items, whether the goal holds for it)."""
+    return [("commands", [o for o in outcomes if o.item.kind == "command"], True),
+            ("questions", [o for o in outcomes if o.item.kind == "question"], True),
+            ("  yes/no", [o for o in outcomes if o.item.yes_no], True),
+            ("  after a recorded user", [o for o in outcomes if o.item.kind == "question" and o.item.after], False),
+            ("all", list(outcomes), False)]
+
+
+def _share(group: Sequence[Outcome]) -> float:
+    return 100 * sum(o.right for o in group) / max(1, len(group))
+
+
 def table(split: str, outcomes: Sequence[Outcome], seconds: float) -> list[str]:
-    rows = [("commands", [o for o in outcomes if o.item.kind == "command"]),
-            ("questions", [o for o in outcomes if o.item.kind == "question"]),
-            ("  yes/no", [o for o in outcomes if o.item.yes_no]),
-            ("  after a recorded user", [o for o in outcomes if o.item.kind == "question" and o.item.after]),
-            ("all", list(outcomes))]
     lines = [f"{split}: {len(outcomes)} items in {seconds:.0f} s"]
-    for name, group in rows:
-        right = sum(o.right for o in group)
-        lines.append(f"  {name:<26} {right:>4}/{len(group):<4} {100 * right / max(1, len(group)):5.1f}%")
+    for name, group, _ in _rows(outcomes):
+        lines.append(f"  {name:<26} {sum(o.right for o in group):>4}/{len(group):<4} {_share(group):5.1f}%")
     lines.append(f"  replies with NIL or a variable: {sum(o.leaks for o in outcomes)}; "
                  f"bare requests to repeat: {sum(o.unreasoned for o in outcomes)}")
     return lines
@@ -230,8 +238,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=1, metavar="N",
                         help="shards played side by side, each with its own house (0: one per CPU)")
     parser.add_argument("--ray", metavar="ADDRESS", help="play the shards as Ray tasks (auto, local or ADDRESS)")
+    parser.add_argument("--plot", type=png_path, metavar="FILE.png", help="also draw the table, a block a split")
     args = parser.parse_args(argv)
     status = 0
+    groups: list[FigureGroup] = []
     for split in (SPLITS if args.split == "both" else (args.split,)):
         try:
             items = load(split)
@@ -254,6 +264,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"  - {o.item.id} {list(o.item.turns)}: {'; '.join(o.failed)}\n      said: {o.said}")
         if misses(split, outcomes):
             status = 1
+        groups.append(FigureGroup(f"{split} ({len(outcomes)} items)", [
+            Bar(name.strip(), _share(group), "%", 100 * GOAL if goal else None,
+                text=f"{sum(o.right for o in group)}/{len(group)} {_share(group):.1f}%")
+            for name, group, goal in _rows(outcomes)]))
+    if args.plot and groups:
+        print(f"plot: {figures('dialogue: commands carried out, questions answered', groups, args.plot, len(groups))}")
     if status:
         print(f"goal missed: >= {GOAL:.0%} of commands, of questions and of yes/no questions, no NIL in a reply")
     return status

@@ -353,18 +353,53 @@ def _dropped(n: int) -> str:
 
 
 def _snapshot(args: argparse.Namespace) -> int:
-    """One off-screen picture from a named camera, at the start or into a trajectory."""
+    """Off-screen pictures from named cameras, at the start or into a trajectory: every
+    camera at every time, from one scene build and one replay."""
     from .app.house import House
+    from .app.replay import Shot
     from .house.trajectory import resolve
 
-    if args.at is not None and args.trajectory is None:
+    if args.at and args.trajectory is None:
         raise VirbotError("--at needs --trajectory")
     if args.scene is not None and args.trajectory is not None:
         raise VirbotError("--scene or --trajectory, not both (a trajectory names its scene)")
+    times: list[float | None] = list(dict.fromkeys(args.at)) if args.at else [None]
+    asked = list(dict.fromkeys(args.camera or [None]))  # None: the scene's first fixed camera
+    one = len(asked) == 1 and len(times) == 1
+    if one and args.out.suffix.lower() != ".png":
+        raise VirbotError(f"one picture is a PNG: name a .png file, not {str(args.out)!r}")
+    if not one and args.out.suffix.lower() == ".png":
+        raise VirbotError(f"{len(asked) * len(times)} pictures go into a folder: --out DIR, "
+                          "not a .png file")
     trajectory = resolve(args.trajectory) if args.trajectory else None
-    house = House.for_trajectory(trajectory, visual=True) if trajectory else House(args.scene or "kitchen", visual=True)
-    house.snapshot(args.out, trajectory, args.at, args.camera, args.size)
+    started = time.perf_counter()
+    house = House.for_trajectory(trajectory, visual=True, shader=args.shader) if trajectory \
+        else House(args.scene or "kitchen", visual=True, shader=args.shader)
+    house.sim  # noqa: B018 -- built now, so the timings below say what the pictures cost
+    log.debug(f"# {_since_start()}: the house built in {time.perf_counter() - started:.2f} s "
+              "(scene files, SAPIEN scene, renderer)")
+    cameras = [c or house.first_camera for c in asked]
+
+    def name(camera: str, at: float | None) -> Path:
+        return args.out / (f"{camera}-{at:07.2f}.png" if at is not None else
+                           f"{camera}-end.png" if trajectory else f"{camera}.png")
+
+    shots = [Shot(c, t, args.out if one else name(c, t)) for t in times for c in cameras]
+    started = time.perf_counter()
+    written = house.snapshots(shots, trajectory, args.size)
+    log.debug(f"# {_since_start()}: {len(written)} picture{'s' * (len(written) != 1)} in "
+              f"{time.perf_counter() - started:.2f} s")
+    if not one:
+        log.info(f"# {len(written)} pictures in {args.out}")
     return 0
+
+
+_STARTED = time.perf_counter()
+"""When this module was imported: for one-shot commands, about when the process began."""
+
+
+def _since_start() -> str:
+    return f"{time.perf_counter() - _STARTED:.2f} s"
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -763,16 +798,22 @@ def _add_session_commands(sub: _Commands) -> None:
     p.add_argument("--audio-dir", type=_folder, action="append", metavar="DIR", help=AUDIO_DIR_HELP)
     p.set_defaults(func=_replay)
 
-    p = sub.add_parser("snapshot", help="render the house off-screen from a named camera")
+    p = sub.add_parser("snapshot", help="render the house off-screen from named cameras")
     p.add_argument("--trajectory", metavar="T", help="replay this trajectory first")
-    p.add_argument("--at", type=_seconds(False), metavar="SECONDS", help="how far into the trajectory")
+    p.add_argument("--at", type=_seconds(False), action="append", metavar="SECONDS",
+                   help="how far into the trajectory (again for more times; default: its end)")
     p.add_argument("--scene", metavar="NAME|PATH",
                    help="the house to picture: a name under scenes/ or a folder (an arena from import-arena; "
                         "default: kitchen)")
-    p.add_argument("--camera", help="a camera of the scene (the kitchen's: kitchen, house, robot, user; an arena's: "
-                                    "house, overview, robot, user); default: the scene's first fixed camera")
+    p.add_argument("--camera", action="append",
+                   help="a camera of the scene (the kitchen's: kitchen, house, robot, user; an arena's: house, "
+                        "overview, robot, user), again for more; default: the scene's first fixed camera")
     p.add_argument("--size", type=_size, default=(640, 480), help="WIDTHxHEIGHT")
-    p.add_argument("--out", type=_png, required=True, metavar="FILE.png")
+    p.add_argument("--out", type=Path, required=True, metavar="FILE.png|DIR",
+                   help="the picture; for several (cameras x times), a folder: CAMERA-SECONDS.png each")
+    p.add_argument("--shader", choices=("default", "trivial"), default="default",
+                   help="default: lit, with shadows (its first picture costs seconds on a CPU renderer); "
+                        "trivial: unlit, a first picture in a fraction of a second")
     p.add_argument("--audio-dir", type=_folder, action="append", metavar="DIR", help=AUDIO_DIR_HELP)
     p.set_defaults(func=_snapshot)
 

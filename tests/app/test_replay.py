@@ -167,13 +167,17 @@ def test_cli_refuses_bad_seconds(tmp_path: Path, capsys: pytest.CaptureFixture, 
 @pytest.mark.parametrize("argv, message", [
     (["view", "--port", "99999"], "expected a port from 1024 to 65535"),
     (["import-csv", "x.csv", "--user", "mother", "--rate", "-5", "--out", "x.jsonl"], "expected frames per second"),
-    (["snapshot", "--out", "x.jpg"], "name a .png file"),
     (["say", "robot bring the milk " * 100], "at most 1000"),
 ])
 def test_cli_refuses_bad_numbers(capsys: pytest.CaptureFixture, argv: list[str], message: str) -> None:
     with pytest.raises(SystemExit) as stop:
         main(argv)
     assert stop.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_one_snapshot_is_a_png(capsys: pytest.CaptureFixture) -> None:
+    assert main(["snapshot", "--out", "x.jpg"]) == 2  # refused before the house is built
+    assert capsys.readouterr().err == "virbot: one picture is a PNG: name a .png file, not 'x.jpg'\n"
 
 
 def test_an_output_that_cannot_be_written_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

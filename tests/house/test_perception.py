@@ -166,3 +166,25 @@ def test_pointing_between_two_close_things_asks(house: House, tmp_path) -> None:
     said = _said(_session(house, u, tmp_path))
     assert any(s.startswith("Which one do you mean") and "the onions" in s for s in said), said
 
+
+
+def test_snapshot_takes_many_cameras_and_times_in_one_call(tmp_path, capsys) -> None:
+    """One build, one replay: every camera at every time, named CAMERA-SECONDS.png; a time's
+    picture is the one a call asking for that time alone gives."""
+    if render_unavailable():
+        return  # test_render_with_the_real_renderer checks the one-line refusal
+    out = tmp_path / "shots"
+    assert main(["snapshot", "--trajectory", "put-that-there", "--camera", "kitchen", "--camera", "user",
+                 "--at", "2", "--at", "9", "--size", "64x48", "--shader", "trivial", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["kitchen-0002.00.png", "kitchen-0009.00.png",
+                                                     "user-0002.00.png", "user-0009.00.png"]
+    assert f"# 4 pictures in {out}" in capsys.readouterr().err
+    assert (out / "user-0002.00.png").read_bytes() != (out / "user-0009.00.png").read_bytes()  # she walked
+    alone = tmp_path / "alone.png"
+    assert main(["snapshot", "--trajectory", "put-that-there", "--camera", "user", "--at", "9", "--size", "64x48",
+                 "--shader", "trivial", "--out", str(alone)]) == 0
+    assert alone.read_bytes() == (out / "user-0009.00.png").read_bytes()
+    assert main(["snapshot", "--trajectory", "put-that-there", "--at", "99", "--out", str(tmp_path / "late.png")]) == 2
+    assert "after the trajectory's end (11.73 s)" in capsys.readouterr().err
+    assert main(["snapshot", "--camera", "kitchen", "--camera", "house", "--out", str(tmp_path / "x.png")]) == 2
+    assert "2 pictures go into a folder" in capsys.readouterr().err

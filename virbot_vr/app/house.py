@@ -33,7 +33,7 @@ from ..mind.fusion import Fusion
 from ..mind.planner import Planner
 from ..mind.scripts import Script, context_for, load_scripts
 from . import replay as _replay
-from .replay import ReplayResult
+from .replay import ReplayResult, Shot
 from .session import RATE_HZ, Reply, Session, SessionResult, ask_after, live_session, run_session, say_session
 
 if TYPE_CHECKING:
@@ -180,5 +180,18 @@ class House:
         if not self.visual:
             raise VirbotError("a snapshot needs a House built with visual=True")
         if camera is None:
-            camera = next((n for n, c in self.scene.cameras.items() if not c.mount), "robot")
+            camera = self.first_camera
         return _replay.snapshot(self, out, trajectory, at, camera, size)
+
+    def snapshots(self, shots: Sequence[Shot], trajectory: str | Path | None = None,
+                  size: tuple[int, int] = (640, 480)) -> list[Path]:
+        """Many pictures from one build and one replay (a :class:`Shot` each: a camera, a time
+        into ``trajectory``, a file); the files, in the order asked."""
+        if not self.visual:
+            raise VirbotError("a snapshot needs a House built with visual=True")
+        return _replay.snapshots(self, shots, trajectory, size)
+
+    @property
+    def first_camera(self) -> str:
+        """The scene's first fixed camera (the robot's when it has none)."""
+        return next((n for n, c in self.scene.cameras.items() if not c.mount), "robot")

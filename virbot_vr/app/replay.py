@@ -6,7 +6,9 @@ file still leaves everything perceived before it written.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+import logging
+import time
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -20,6 +22,9 @@ from ..house.perception import Perceiver, speech_event
 from ..house.posture import initial_pose
 from ..house.sim import Sim
 from ..house.trajectory import HANDS, Header, Record, SpeechRecord, Trajectory, open_trajectory
+
+log = logging.getLogger("virbot")
+"""Timings, for `-v`: where a picture's time goes (the first one pays for the shaders)."""
 
 if TYPE_CHECKING:
     from .house import House
@@ -145,22 +150,75 @@ def snapshot(house: House, out: Path, trajectory: str | Path | None = None, at: 
              camera: str = "kitchen", size: tuple[int, int] = (640, 480)) -> Path:
     """A picture of the house (built ``visual=True``) from a named camera: at the start, or
     ``at`` seconds into a trajectory (replayed up to then)."""
+    (shot,) = snapshots(house, [Shot(camera, at, out)], trajectory, size)
+    return shot
+
+
+@dataclass(frozen=True)
+class Shot:
+    """One picture asked for: from ``camera``, ``at`` seconds into the trajectory (None: at
+    its start, or the scene's), into ``out``."""
+
+    camera: str
+    at: float | None
+    out: Path
+
+
+def snapshots(house: House, shots: Sequence[Shot], trajectory: str | Path | None = None,
+              size: tuple[int, int] = (640, 480)) -> list[Path]:
+    """Pictures of the house (built ``visual=True``) from one build and, for a trajectory, one
+    replay: each time's pictures are taken when the replay reaches it (after its last frame
+    at or before that time), a shot with no time after the whole trajectory (without one, of
+    the scene as it starts); the paths, in the order asked."""
     sim = house.sim
-    if trajectory is not None:
-        done = replay(house, trajectory, until=at)
-        if at is not None and at > done.duration + 1e-6:
-            raise VirbotError(f"--at {at:g} s is after the trajectory's end ({done.duration:.2f} s)",
-                              display(Path(trajectory)))
-    else:
-        sim.reset()
-        user = next((n for n in sim.scene.start if n in sim.scene.people), next(iter(sim.scene.people), ""))
-        if user:
-            start = initial_pose(sim.scene, user)
-            sim.step(start.t, start.head, start.hands, start.grips)
-        else:  # nobody in the house (an arena before its episode): the avatar waits out of sight
-            away = Pose.of((0.0, 0.0, -10.0))
-            sim.step(0.0, away, {h: away for h in HANDS}, {h: 0.0 for h in HANDS})
-    save_png(sim.render(camera, *size), out)
-    return out
+    for shot in shots:  # an unknown camera is refused before anything is replayed
+        if shot.camera not in sim.scene.cameras:
+            raise VirbotError(f"unknown camera {shot.camera!r} (cameras: {', '.join(sim.scene.cameras)})")
+
+    def take(at: float | None) -> None:
+        for shot in shots:
+            if shot.at == at:
+                started = time.perf_counter()
+                picture = sim.render(shot.camera, *size)
+                rendered = time.perf_counter()
+                save_png(picture, shot.out)
+                log.debug(f"# {shot.out}: rendered in {1000 * (rendered - started):.0f} ms, "
+                          f"PNG in {1000 * (time.perf_counter() - rendered):.0f} ms")
+
+    if trajectory is None:
+        if any(shot.at is not None for shot in shots):
+            raise VirbotError("a time into a trajectory (--at) needs the trajectory")
+        _stand_at_the_start(sim)
+        take(None)
+        return [shot.out for shot in shots]
+    times = sorted({shot.at for shot in shots if shot.at is not None})
+    whole = any(shot.at is None for shot in shots)  # "at its end": after the whole trajectory
+    with open_trajectory(trajectory) as reader:
+        player = Player(house, reader.header, reader.where, None, lambda e: None)
+        for rec in decoded(house, iter(reader), reader.path.parent, reader.where):
+            while times and rec.t > times[0] + 1e-9:
+                take(times.pop(0))
+            if not (times or whole):
+                break
+            player.play(rec)
+    late = [t for t in times if t > player.t + 1e-6]
+    if late:
+        raise VirbotError(f"--at {late[0]:g} s is after the trajectory's end ({player.t:.2f} s)",
+                          display(Path(trajectory)))
+    for t in times:
+        take(t)
+    if whole:
+        take(None)
+    return [shot.out for shot in shots]
 
 
+def _stand_at_the_start(sim: Sim) -> None:
+    """The scene as it starts: the person who starts in it (an arena: nobody) where they stand."""
+    sim.reset()
+    user = next((n for n in sim.scene.start if n in sim.scene.people), next(iter(sim.scene.people), ""))
+    if user:
+        start = initial_pose(sim.scene, user)
+        sim.step(start.t, start.head, start.hands, start.grips)
+    else:  # nobody in the house (an arena before its episode): the avatar waits out of sight
+        away = Pose.of((0.0, 0.0, -10.0))
+        sim.step(0.0, away, {h: away for h in HANDS}, {h: 0.0 for h in HANDS})
