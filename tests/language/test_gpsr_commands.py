@@ -381,6 +381,13 @@ def test_a_remark_does_not_hide_a_thing_nobody_knows(language: Language) -> None
     assert language.read("bring me the hammer and the pizza").say == "Sorry, I do not know what 'pizza' is."
 
 
+def test_a_question_about_a_thing_nobody_knows_names_it(language: Language) -> None:
+    """No verb, but a question: the robot says which word it does not know, not "repeat that"."""
+    for question in ("what is blorp", "What is a blorp?", "where is the blorp"):
+        assert language.read(question).say == "Sorry, I do not know what 'blorp' is.", question
+    assert language.read("blah blah").say == ""  # no question: a request to repeat
+
+
 def test_a_word_near_two_known_words_is_no_slip(language: Language) -> None:
     # "gave" and "game" are a letter apart, but short words are words of their own
     assert not language.read("Let's play a game! Follow me to the garage!").ok

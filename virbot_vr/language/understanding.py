@@ -399,6 +399,10 @@ class Language(ClauseReader):
             if t.kind == "described" or (t.kind == "entity" and self.vocabulary.kind(t.value) == Kind.PERSON):
                 listener = self._person(t, speaker) or listener
         if "verb" not in kinds:
+            # "what is a blorp?", "where is the blorp?": the robot names the word it does not know
+            unnamed = (self._unknown_name(toks) or ignored[-1]) if ignored and ws[:1] in (["what"], ["where"]) else ""
+            if unnamed and unnamed not in ("what", "where"):
+                return _names_nothing(hypothesis, unnamed, ignored)
             return Reading(hypothesis, (), "no verb of the lexicon in it", ignored)
         rest = without_remarks(hypothesis, lambda text: self.tokens(normalise(text)), self.lexicon) if ignored else None
         if rest is not None:
