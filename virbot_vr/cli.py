@@ -469,27 +469,30 @@ def _gpsr(args: argparse.Namespace) -> int:
     from .trial.run import Episode, run
 
     def show(ep: Episode) -> None:
-        if not args.quiet:
+        if args.json:  # one JSON object an episode on standard output; the tables go to standard error
+            print(json.dumps(ep.to_json(), sort_keys=True, separators=(",", ":")), flush=True)
+        elif not args.quiet:
             print("\n".join(ep.lines()), flush=True)
 
     with tempfile.TemporaryDirectory(prefix="virbot-gpsr-") as tmp:
         work = args.out or Path(tmp)
         trial = run(args.scene, work, layout=args.layout, seed=args.seed, count=args.n, commands=args.commands,
                     on_episode=show)
-    print("\n".join(trial.table()))
+    say = log.info if args.json else print
+    say("\n".join(trial.table()))
     reasons = trial.reasons()
     if reasons:
-        print("first miss of each command not carried out, counted:")
-        print("\n".join(reasons))
-    print(trial.set_up_line())
-    print(trial.times())
+        say("first miss of each command not carried out, counted:")
+        say("\n".join(reasons))
+    say(trial.set_up_line())
+    say(trial.times())
     if args.plot:
         from .trial.plot import plot
 
         plot(trial, args.plot)
-        print(f"plot: {args.plot}")
+        say(f"plot: {args.plot}")
     if args.out:
-        print(f"episodes (scene.toml, events.jsonl): {args.out}/NNN")
+        say(f"episodes (scene.toml, events.jsonl): {args.out}/NNN")
     return 0
 
 
@@ -933,6 +936,9 @@ def _add_tool_commands(sub: _Commands) -> None:
                    help="a labelled command file (docs/gpsr.md) instead of the generator")
     p.add_argument("--out", type=Path, metavar="DIR", help="keep each episode's scene and events in DIR/NNN")
     p.add_argument("--plot", type=_png, metavar="FILE.png", help="a bar plot per command kind")
+    p.add_argument("--json", action="store_true",
+                   help="each episode as one JSON object a line (schemas/gpsr-episode.schema.json); the tables "
+                        "on standard error")
     p.set_defaults(func=_gpsr)
 
 

@@ -114,6 +114,25 @@ def test_the_command_line_run_prints_kinds_reasons_times_and_a_plot(tmp_path: Pa
     assert all((out / n / "events.jsonl").stat().st_size > 0 for n in ("000", "001", "002"))
 
 
+def test_the_command_line_run_as_json(tmp_path: Path, capsys) -> None:
+    """--json: one episode a line on standard output, each of the episode schema, the same
+    lines for the same seed; the tables go to standard error."""
+    import json
+
+    from virbot_vr.core.schemas import schema
+
+    runs = []
+    for _ in range(2):
+        assert main(["gpsr", "--scene", str(TLALPAN), "--seed", "1", "-n", "2", "--json"]) == 0
+        runs.append(capsys.readouterr())
+    out, err = runs[0]
+    episodes = [json.loads(line) for line in out.splitlines()]
+    assert [e["index"] for e in episodes] == [0, 1]
+    assert all(schema("gpsr-episode").problem(e) is None for e in episodes)
+    assert any(line.startswith("all ") for line in err.splitlines())
+    assert runs[1].out == out
+
+
 def test_the_same_seed_gives_the_same_events(arena, tmp_path: Path) -> None:
     a, layout = arena
     one = episode(0, COUNT, a, layout, 9, tmp_path / "a")

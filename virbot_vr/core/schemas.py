@@ -1,6 +1,7 @@
 """The JSON Schemas of the project's JSON formats (``schemas/*.schema.json``): an event, a CD
-as ``--json`` prints it, a trajectory line. They are the formats' documentation for programs
-in other languages; ``virbot check FILE`` and the tests validate files and streams with them.
+as ``--json`` prints it, a trajectory line, a scored GPSR episode. They are the formats'
+documentation for programs in other languages; ``virbot check FILE`` and the tests validate
+files and streams with them.
 The only module that imports jsonschema."""
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from jsonschema.exceptions import best_match
 from .errors import VirbotError
 from .files import shipped_path
 
-KINDS = ("event", "cd", "trajectory")
+KINDS = ("event", "cd", "trajectory", "gpsr-episode")
 """The schemas there are: ``schemas/<kind>.schema.json``."""
 
 

@@ -63,6 +63,15 @@ class Episode:
         """The command's kind: its first clause's (follow-ups are scored with it)."""
         return self.item.kind.split("+")[0]
 
+    def to_json(self) -> dict[str, object]:
+        """The episode as ``virbot gpsr --json`` prints it (schemas/gpsr-episode.schema.json):
+        what is the same for the same seed, so no wall-clock time."""
+        checks = [{"cd": str(c.cd), "ok": c.ok, **({"miss": c.miss.value} if c.miss else {}),
+                   **({"detail": c.detail} if c.detail else {})} for c in self.score.checks]
+        return {"index": self.index, "seed": self.seed, "kind": self.item.kind, "command": self.item.command,
+                "outcome": self.score.outcome, "checks": checks, "sim_s": round(self.sim_s, 2),
+                "unset": list(self.unset)}
+
     def lines(self) -> list[str]:
         out = [f"{self.index:3d} [{self.item.kind}] {self.item.command}",
                f"    {self.score.outcome} ({self.sim_s:.0f} s simulated, {self.wall_s:.1f} s)"]
