@@ -374,8 +374,9 @@ def one_core_speed(corpus: Sequence[Command], voices: Sequence[Voice], snrs: Seq
 
 
 def _workers(n: int, ray: str | None) -> str:
-    what = "Ray tasks" if ray else "processes"
-    return f"one of {what} per CPU" if n == 0 else f"{n} {what if n > 1 or ray else 'process'}"
+    if n == 0:
+        return f"one {'Ray task' if ray else 'process'} per CPU"
+    return f"{n} {'Ray task' if ray else 'process'}{'s' * (n > 1)}"
 
 
 def snr_label(snr: float | None) -> str:
