@@ -474,10 +474,25 @@ def _gpsr(args: argparse.Namespace) -> int:
         elif not args.quiet:
             print("\n".join(ep.lines()), flush=True)
 
+    def watch(house: House, folder: Path) -> tuple[Any, Callable[[Event], None], Callable[[], None]]:
+        """--mcap: each episode's session as OUT/NNN/episode.mcap."""
+        from .viewer.mcap_log import McapLog
+
+        mcap = McapLog(folder / "episode.mcap", house.scene,
+                       metadata={"scene": house.scene.name, "user": USER, "command": folder.name,
+                                 "time": "simulation seconds since the episode's start, on the Unix epoch"})
+
+        def finish() -> None:
+            mcap.close()
+
+        return mcap.watch(house.sim), mcap.on_event, finish
+
+    if args.mcap and not args.out:
+        raise VirbotError("--mcap writes each episode's file into its folder: give --out DIR too")
     with tempfile.TemporaryDirectory(prefix="virbot-gpsr-") as tmp:
         work = args.out or Path(tmp)
         trial = run(args.scene, work, layout=args.layout, seed=args.seed, count=args.n, commands=args.commands,
-                    on_episode=show)
+                    on_episode=show, watch=watch if args.mcap else None)
     say = log.info if args.json else print
     say("\n".join(trial.table()))
     reasons = trial.reasons()
@@ -492,7 +507,7 @@ def _gpsr(args: argparse.Namespace) -> int:
         plot(trial, args.plot)
         say(f"plot: {args.plot}")
     if args.out:
-        say(f"episodes (scene.toml, events.jsonl): {args.out}/NNN")
+        say(f"episodes (scene.toml, events.jsonl{', episode.mcap' if args.mcap else ''}): {args.out}/NNN")
     return 0
 
 
@@ -939,6 +954,8 @@ def _add_tool_commands(sub: _Commands) -> None:
     p.add_argument("--json", action="store_true",
                    help="each episode as one JSON object a line (schemas/gpsr-episode.schema.json); the tables "
                         "on standard error")
+    p.add_argument("--mcap", action="store_true", help="also write each episode for Foxglove, as OUT/NNN/episode.mcap "
+                                                       "(with --out)")
     p.set_defaults(func=_gpsr)
 
 

@@ -151,3 +151,20 @@ def test_a_command_file_without_gold_cds_names_its_line(arena, tmp_path: Path) -
         read_commands(bad, a)
     assert "cmds.txt:5" in str(e.value) and "no gold CDs" in str(e.value)
     assert main(["gpsr", "--scene", str(TLALPAN), "--commands", str(bad)]) == 2
+
+
+def test_the_command_line_run_writes_each_episode_for_foxglove(tmp_path: Path, capsys) -> None:
+    """--mcap: OUT/NNN/episode.mcap holds the episode's every event, as its events.jsonl does."""
+    import json
+
+    from mcap.reader import make_reader
+
+    out = tmp_path / "episodes"
+    assert main(["gpsr", "--scene", str(TLALPAN), "--seed", "1", "-n", "1", "--mcap"]) == 2
+    assert "give --out DIR too" in capsys.readouterr().err
+    assert main(["gpsr", "--scene", str(TLALPAN), "--seed", "1", "-n", "1", "--out", str(out), "--mcap"]) == 0
+    with open(out / "000" / "episode.mcap", "rb") as f:
+        topics = [channel.topic for _, channel, _ in make_reader(f).iter_messages()]
+    events = (out / "000" / "events.jsonl").read_text().splitlines()
+    assert topics.count("/events") == len(events) > 0 and "/tf" in topics and "/scene" in topics
+    assert json.loads(events[0])["source"] == "speech"

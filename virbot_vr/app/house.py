@@ -139,10 +139,11 @@ class House:
         return live_session(self, user, on_event, keep_events)
 
     def say(self, text_or_nbest: str | Sequence[str], speaker: str = "user", context: str | None = None,
-            on_event: Callable[[Event], None] | None = None) -> SessionResult:
+            on_event: Callable[[Event], None] | None = None, sim: Sim | None = None) -> SessionResult:
         """One utterance from the scene's initial state, understood, fused, planned and
-        carried out by the robot; the events (``world`` facts last) and how it ended."""
-        return say_session(self, text_or_nbest, speaker, context, on_event)
+        carried out by the robot; the events (``world`` facts last) and how it ended.
+        ``sim``: the house's simulation seen through a wrapper that watches it, if any."""
+        return say_session(self, text_or_nbest, speaker, context, on_event, sim)
 
     def ask(self, question: str | Sequence[str], speaker: str | None = None,
             trajectory: str | Path | None = None) -> tuple[Reply, ...]:

@@ -266,11 +266,12 @@ class Session:
 
 
 def live_session(house: House, user: str = "user", on_event: Callable[[Event], None] | None = None,
-                 keep_events: bool = True) -> Session:
+                 keep_events: bool = True, sim: Sim | None = None) -> Session:
     """A session from the scene's initial state, with ``user`` speaking (and, when the scene
-    has an avatar for them, standing where they start)."""
+    has an avatar for them, standing where they start); ``sim``: the house's simulation seen
+    through a wrapper that watches it, if any."""
     house.reset(user)
-    return Session(house, user, on_event, keep_events)
+    return Session(house, user, on_event, keep_events, sim)
 
 
 def _moves(cd: CD, who: str) -> bool:
@@ -310,9 +311,9 @@ def run_session(house: House, trajectory: str | Path | Trajectory, on_event: Cal
 
 
 def say_session(house: House, hypotheses: str | Sequence[str], speaker: str = "user", context: str | None = None,
-                on_event: Callable[[Event], None] | None = None) -> SessionResult:
+                on_event: Callable[[Event], None] | None = None, sim: Sim | None = None) -> SessionResult:
     """One utterance (a sentence or an N-best list) from the scene's initial state, carried out."""
-    live = live_session(house, speaker, on_event)
+    live = live_session(house, speaker, on_event, sim=sim)
     live.say(hypotheses, speaker, context)
     live.finish()
     return live.result()

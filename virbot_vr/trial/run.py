@@ -29,6 +29,7 @@ from ..core.files import display, read_text
 from ..house.arena_scene import Staging, scene_text
 from ..house.layout import LAYOUT, Layout, read_layout
 from ..house.scene import Scene
+from ..house.sim import Sim
 from .commands import Item, generate
 from .scoring import Check, Ending, Miss, Moment, Score, Truth, score
 from .staging import stage
@@ -223,7 +224,13 @@ class _Recorder:
                       (float(sim.robot_pose.p[0]), float(sim.robot_pose.p[1])))
 
 
-def episode(index: int, item: Item, arena: Arena, layout: Layout, seed: int, work: Path) -> Episode:
+Watcher = Callable[[House, Path], tuple[Sim, Callable[[Event], None], Callable[[], None]]]
+"""What else watches an episode (``virbot gpsr --mcap``): given its house and folder, the
+house's simulation seen through it, a listener for every event, and what finishes it."""
+
+
+def episode(index: int, item: Item, arena: Arena, layout: Layout, seed: int, work: Path,
+            watch: Watcher | None = None) -> Episode:
     """One command from a fresh episode: laid out with ``seed`` and its set-up, carried out,
     scored. The scene and its events are written to ``work``/NNN (``virbot say --scene
     work/NNN`` does it again)."""
@@ -235,8 +242,15 @@ def episode(index: int, item: Item, arena: Arena, layout: Layout, seed: int, wor
     (folder / "scene.toml").write_text(scene_text(layout, arena, seed, staging), encoding="utf-8")
     house = House(str(folder))
     recorder = _Recorder(house)
+    sim, heard, done = watch(house, folder) if watch is not None else (None, None, None)
+
+    def on_event(e: Event) -> None:
+        recorder(e)
+        if heard is not None:
+            heard(e)
+
     try:
-        result = house.say(item.command, on_event=recorder)
+        result = house.say(item.command, on_event=on_event, sim=sim)
     except VirbotError:
         raise
     except Exception as e:  # a bug in the robot fails this command, not the whole run  # noqa: BLE001
@@ -244,6 +258,9 @@ def episode(index: int, item: Item, arena: Arena, layout: Layout, seed: int, wor
         detail = f"{type(e).__name__}: {e} ({Path(where.filename).name}:{where.lineno})"
         crashed = Score(tuple(Check(cd, False, Miss.CRASHED, detail) for cd in item.cds))
         return Episode(index, seed, item, staging, crashed, house.sim.t, time.perf_counter() - t0, ())
+    finally:
+        if done is not None:
+            done()
     s = score(item.cds, _truth(house.scene, arena, layout), recorder.moments, recorder.ending(), measures(house.scene))
     with open(folder / "events.jsonl", "w", encoding="utf-8") as f:
         write_jsonl(result.events, f)
@@ -252,7 +269,8 @@ def episode(index: int, item: Item, arena: Arena, layout: Layout, seed: int, wor
 
 
 def run(folder: Path, work: Path, *, layout: Path | None = None, seed: int = 0, count: int = 20,
-        commands: Path | None = None, on_episode: Callable[[Episode], None] | None = None) -> Trial:
+        commands: Path | None = None, on_episode: Callable[[Episode], None] | None = None,
+        watch: Watcher | None = None) -> Trial:
     """``count`` commands (the generator's with ``seed``, or the first of a labelled file),
     each from its own episode (seed ``seed`` + its index)."""
     arena = read_arena(folder)
@@ -263,7 +281,7 @@ def run(folder: Path, work: Path, *, layout: Path | None = None, seed: int = 0, 
     items = read_commands(commands, arena)[:count] if commands else generate(arena, seed, count)
     episodes = []
     for i, item in enumerate(items):
-        ep = episode(i, item, arena, plan, seed + i, work)
+        ep = episode(i, item, arena, plan, seed + i, work, watch)
         if on_episode is not None:
             on_episode(ep)
         episodes.append(ep)
