@@ -51,6 +51,18 @@ def test_story_mistakes_name_the_step_line(tmp_path: Path, do: str, arg: str, me
     assert err.value.source.endswith("s.toml") and err.value.line == 9
 
 
+@pytest.mark.parametrize("header, message", [
+    ("rate = 60", "unknown key 'rate' (a story has gaze_noise, jitter,"),  # not rate_hz: was dropped unsaid
+    ('seated = "no"', "seated must be true or false"),  # was read as true
+])
+def test_story_header_mistakes_name_their_line(tmp_path: Path, header: str, message: str) -> None:
+    path = tmp_path / "s.toml"
+    path.write_text(f'user = "mother"\nstart = "kitchen"\n{header}\n\n[[step]]\ndo = "walk"\nto = "sofa"\n')
+    with pytest.raises(VirbotError) as err:
+        load_story(path)
+    assert message in err.value.message and err.value.line == 3
+
+
 def test_walk_follows_the_place_graph_through_the_doors() -> None:
     scene = load_scene()
     u = UserSim(scene, "mother", "bedroom", rate_hz=60)

@@ -102,6 +102,11 @@ def story_path(name_or_path: str | Path, scene: str = "kitchen") -> Path:
     return path if path.suffix == ".toml" else scene_dir(scene) / "stories" / f"{name_or_path}.toml"
 
 
+_STORY_KEYS = frozenset({"scene", "user", "start", "yaw", "seated", "rate_hz", "seed", "jitter", "pointing_noise",
+                         "gaze_noise", "step"})
+"""What a story's file may hold: its header's keys and its [[step]] tables."""
+
+
 def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
     """Read and check a storyboard; mistakes name the file and the step's line."""
     path = story_path(name_or_path)
@@ -111,6 +116,12 @@ def load_story(name_or_path: str | Path, scene: Scene | None = None) -> Story:
     def fail(msg: str, line: int | None = None) -> VirbotError:
         return VirbotError(msg, where, line)
 
+    unknown = sorted(set(data) - _STORY_KEYS)
+    if unknown:  # "rate = 60" for rate_hz would otherwise be dropped without a word
+        raise fail(f"unknown key {unknown[0]!r} (a story has {', '.join(sorted(_STORY_KEYS))})",
+                   line_of(lines, unknown[0]))
+    if not isinstance(data.get("seated", False), bool):
+        raise fail("seated must be true or false", line_of(lines, "seated"))
     if scene is None:
         try:  # a scene's name, never a path (scene_dir refuses one): a story is input from anyone
             scene = load_scene(scene_dir(str(data.get("scene", "kitchen"))) / "scene.toml")
