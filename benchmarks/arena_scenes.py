@@ -24,11 +24,12 @@ sys.path.insert(0, str(HERE.parent))
 
 from virbot_vr.body.robot import place_nodes  # noqa: E402
 from virbot_vr.core.errors import VirbotError  # noqa: E402
+from virbot_vr.core.files import png_path  # noqa: E402
 from virbot_vr.house.arena_scene import import_arena_scene  # noqa: E402
 from virbot_vr.house.loader import load_scene  # noqa: E402
 from virbot_vr.house.sim import Sim  # noqa: E402
 from virbot_vr.mind.planner import MovementsPlanner  # noqa: E402
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures  # noqa: E402
 
 SHARED = HERE.parent.parent / "shared" / "benchmarks" / "gpsr" / "arenas"
 OWN = HERE / "data" / "gpsr" / "arenas"

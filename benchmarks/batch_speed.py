@@ -30,8 +30,9 @@ from dataclasses import replace
 from pathlib import Path
 from types import ModuleType
 
+from virbot_vr.core.files import png_path
 from virbot_vr.language.understanding import load_language
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures
 
 GOAL = 1.8
 """Two workers against one, on 2 cores."""

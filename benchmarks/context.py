@@ -33,9 +33,10 @@ from pathlib import Path
 
 from virbot_vr.core.cd import CD, parse, parse_all
 from virbot_vr.core.errors import VirbotError
+from virbot_vr.core.files import png_path
 from virbot_vr.language.understanding import Language, load_language
 from virbot_vr.mind.scripts import context_for
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures
 
 DATA = Path(__file__).resolve().parent / "data" / "context_nbest.txt"
 NO_SCRIPT = "none"

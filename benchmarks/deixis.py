@@ -52,11 +52,12 @@ from pointing import Bench, house_of  # noqa: E402
 from virbot_vr.app.house import House  # noqa: E402
 from virbot_vr.core.errors import VirbotError  # noqa: E402
 from virbot_vr.core.events import Source  # noqa: E402
+from virbot_vr.core.files import png_path  # noqa: E402
 from virbot_vr.core.vocabulary import Role  # noqa: E402
 from virbot_vr.house.pointer import PointingHabit  # noqa: E402
 from virbot_vr.house.usersim import UserSim  # noqa: E402
 from virbot_vr.speech.voices import reply_text  # noqa: E402
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures  # noqa: E402
 
 SPLITS = {"dev": ("kitchen", 3), "test": ("Tlalpan2026", 7927)}
 TASKS = ("take this", "what is that", "go there")

@@ -40,9 +40,10 @@ from virbot_vr.app.dialogue import Dialogue, parse_turn  # noqa: E402
 from virbot_vr.app.house import House  # noqa: E402
 from virbot_vr.core.errors import VirbotError  # noqa: E402
 from virbot_vr.core.events import Event, Source  # noqa: E402
+from virbot_vr.core.files import png_path  # noqa: E402
 from virbot_vr.speech.voices import reply_text  # noqa: E402
 from virbot_vr.trial.batch import run_items  # noqa: E402
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures  # noqa: E402
 
 DATA = ROOT / "benchmarks" / "data" / "dialogue"
 SPLITS = ("dev", "test")

@@ -31,14 +31,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from virbot_vr.core.cd import CD, Quote, parse
-from virbot_vr.core.files import data_path
+from virbot_vr.core.files import data_path, png_path
 from virbot_vr.core.world import WorldState
 from virbot_vr.house.loader import load_scene
 from virbot_vr.language.understanding import Language, load_language
 from virbot_vr.mind.fusion import Fusion, Timed
 from virbot_vr.mind.interface import QUESTIONS
 from virbot_vr.mind.scripts import ScriptTracker, load_scripts
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures
 
 TARGET_MS = 1.0
 

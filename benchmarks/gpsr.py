@@ -16,11 +16,11 @@ from collections import Counter, defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 
-from virbot_vr.core.files import scene_dir
+from virbot_vr.core.files import png_path, scene_dir
 from virbot_vr.core.vocabulary import load_gpsr_vocabulary, load_vocabulary
 from virbot_vr.language.lexicon import load_lexicon
 from virbot_vr.language.understanding import Language, Reading
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures
 
 DATA = Path(__file__).resolve().parent / "data"
 GPSR = DATA / "gpsr"

@@ -37,8 +37,9 @@ from gpsr_generator import generate  # noqa: E402
 from virbot_vr.core.arena import import_arena, read_arena  # noqa: E402
 from virbot_vr.core.cd import CD, NIL, Filler, parse_all  # noqa: E402
 from virbot_vr.core.errors import VirbotError  # noqa: E402
+from virbot_vr.core.files import png_path  # noqa: E402
 from virbot_vr.language.understanding import Language, load_language  # noqa: E402
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 SHARED = HERE.parent.parent / "shared" / "benchmarks" / "gpsr" / "arenas"

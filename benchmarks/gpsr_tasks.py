@@ -25,8 +25,9 @@ sys.path.insert(0, str(HERE.parent))
 
 from arena_scenes import arenas  # noqa: E402
 
+from virbot_vr.core.files import png_path  # noqa: E402
 from virbot_vr.trial.run import Trial, run  # noqa: E402
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures  # noqa: E402
 
 DRAWS = {"dev": 1, "test": 7919}
 """Draw -> the seed of its commands (episode i is laid out with seed + i)."""

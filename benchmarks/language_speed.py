@@ -10,8 +10,9 @@ import argparse
 import time
 from pathlib import Path
 
+from virbot_vr.core.files import png_path
 from virbot_vr.language.understanding import load_language
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures
 
 PHRASINGS = Path(__file__).resolve().parent.parent / "tests" / "data" / "phrasings.txt"
 

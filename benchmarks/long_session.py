@@ -32,8 +32,9 @@ from pathlib import Path
 from virbot_vr.app.house import House
 from virbot_vr.core.cd import CD
 from virbot_vr.core.events import Event
+from virbot_vr.core.files import png_path
 from virbot_vr.house.perception import POINTING_OBJECT
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures
 
 SPEAKER = "mother"
 CYCLE: tuple[tuple[tuple[str, ...], str | None], ...] = (

@@ -19,12 +19,13 @@ import networkx as nx
 
 from virbot_vr.body.robot import place_nodes
 from virbot_vr.core.cd import CD, parse
+from virbot_vr.core.files import png_path
 from virbot_vr.core.vocabulary import Vocabulary, make_entry
 from virbot_vr.core.world import WorldState
 from virbot_vr.house.loader import load_scene
 from virbot_vr.language.understanding import load_language
 from virbot_vr.mind.planner import Outcome, Planner, Status
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path, short_cd
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, short_cd
 
 PAPER = ["(PTRANS (ACTOR robot) (OBJECT robot) (FROM bedroom) (TO kitchen))",
          "(ATRANS (ACTOR robot) (OBJECT newspaper) (TO father) (FROM shelf))"]

@@ -44,13 +44,14 @@ sys.path.insert(0, str(ROOT))
 
 from virbot_vr.app.house import House  # noqa: E402
 from virbot_vr.core.cd import parse  # noqa: E402
+from virbot_vr.core.files import png_path  # noqa: E402
 from virbot_vr.core.geometry import facing_samples  # noqa: E402
 from virbot_vr.core.vocabulary import Role  # noqa: E402
 from virbot_vr.house.arena_scene import import_arena_scene  # noqa: E402
 from virbot_vr.house.pointer import PointingHabit, seen_middle  # noqa: E402
 from virbot_vr.house.usersim import UserSim  # noqa: E402
 from virbot_vr.mind.fusion import Timed  # noqa: E402
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures  # noqa: E402
 
 JITTER_DEGREES = (1.0, 3.0, 5.0, 7.0)
 BUCKETS = ((0.0, 3.0, "< 3°"), (3.0, 6.0, "3-6°"), (6.0, 10.0, "6-10°"), (10.0, 181.0, "> 10°"))

@@ -18,9 +18,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from virbot_vr.app.house import House  # noqa: E402
+from virbot_vr.core.files import png_path  # noqa: E402
 from virbot_vr.core.images import save_png  # noqa: E402
 from virbot_vr.house.sim import render_unavailable  # noqa: E402
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures  # noqa: E402
 
 GOAL_MS = 100.0
 

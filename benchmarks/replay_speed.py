@@ -17,7 +17,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from virbot_vr.app.house import House  # noqa: E402
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
+from virbot_vr.core.files import png_path  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures  # noqa: E402
 
 TRAJECTORIES = ("breakfast-mother", "newspaper-father", "put-that-there")
 GOAL = 100.0

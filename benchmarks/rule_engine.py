@@ -25,9 +25,9 @@ import time
 from pathlib import Path
 
 from virbot_vr.core.cd import parse
-from virbot_vr.core.files import data_path
+from virbot_vr.core.files import data_path, png_path
 from virbot_vr.mind.rulebase import RuleBase
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path, short_cd
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures, short_cd
 
 HOSTILE = Path(__file__).parent / "data" / "hostile-rules"
 GOAL_SECONDS = 5.0

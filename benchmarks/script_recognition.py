@@ -32,10 +32,11 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from virbot_vr.core.cd import CD, NIL, match, substitute, variables  # noqa: E402
+from virbot_vr.core.files import png_path  # noqa: E402
 from virbot_vr.core.vocabulary import Kind  # noqa: E402
 from virbot_vr.language.understanding import load_language  # noqa: E402
 from virbot_vr.mind.scripts import Script, ScriptTracker, load_scripts  # noqa: E402
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures  # noqa: E402
 
 LEVELS = (0.1, 0.3, 0.5, 0.7, 1.0)
 MAX_WRONG = 0.05

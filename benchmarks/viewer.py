@@ -27,8 +27,9 @@ if TYPE_CHECKING:
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from virbot_vr.core.files import png_path  # noqa: E402
 from virbot_vr.house.loader import load_scene  # noqa: E402
-from virbot_vr.viewer.plots import Bar, FigureGroup, figures, png_path  # noqa: E402
+from virbot_vr.viewer.plots import Bar, FigureGroup, figures  # noqa: E402
 from virbot_vr.viewer.recorder import record_page  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"

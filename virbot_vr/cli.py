@@ -21,12 +21,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .core.errors import VirbotError
+from .core.files import png_path
 from .core.vocabulary import USER
 
 if TYPE_CHECKING:
     from .app.house import House
     from .app.session import SessionResult
     from .core.events import Event
+    from .house.trajectory import Header
 
 Command = Callable[[argparse.Namespace], int]
 log = logging.getLogger("virbot")
@@ -79,22 +81,17 @@ class _Watchers:
     simulation (stacked when both are asked for)."""
 
     def __init__(self, args: argparse.Namespace, house: House, stack: ExitStack, user: str,
-                 trajectory: Path | None, title: str) -> None:
-        """``trajectory``: the recorded user the session replays, if any (its header goes into
-        the MCAP file); ``title``: the plots' (a file name before the colon)."""
+                 header: Header | None, stem: str) -> None:
+        """``header``: that of the recorded user the session replays, if any (it goes into the
+        MCAP file); ``stem``: the plots' file names begin with it."""
         self.args = args
-        self.title = title
+        self.stem = stem
+        self.title = f"{stem}: {user} in the {house.scene.name}"
         self.mcap = self.plot = None
         if args.mcap:
-            from .house.trajectory import open_trajectory
-            from .viewer.mcap_log import McapLog, header_metadata
+            from .viewer.mcap_log import McapLog, header_metadata, session_metadata
 
-            if trajectory:
-                with open_trajectory(trajectory) as reader:
-                    metadata = header_metadata(reader.header)
-            else:
-                metadata = {"scene": house.scene.name, "user": user,
-                            "time": "simulation seconds since the session's start, on the Unix epoch"}
+            metadata = header_metadata(header) if header else session_metadata(house.scene.name, user)
             every = args.every if getattr(args, "snapshots", None) else None
             self.mcap = stack.enter_context(McapLog(args.mcap, house.scene, snapshots_every=every,
                                                     camera=getattr(args, "camera", "kitchen"),
@@ -121,7 +118,7 @@ class _Watchers:
             done = self.mcap.close()
             log.info(f"# {done.path}: " + ", ".join(f"{n} {topic}" for topic, n in done.messages.items()))
         if self.plot:
-            line, top = self.plot.write(self.args.plot, self.title.partition(":")[0], self.title)
+            line, top = self.plot.write(self.args.plot, self.stem, self.title)
             log.info(f"# plots: {line} {top}")
 
 
@@ -240,13 +237,6 @@ def _folder(text: str) -> Path:
 AUDIO_DIR_HELP = "speech records may also name audio files in this folder (else only in the trajectory's own)"
 
 
-def _png(text: str) -> Path:
-    """An argparse type: where a picture goes (PNG is what it writes)."""
-    if not text.lower().endswith(".png"):
-        raise argparse.ArgumentTypeError(f"the picture is a PNG: name a .png file, not {text!r}")
-    return Path(text)
-
-
 def _seed(text: str) -> int:
     """An argparse type: a random seed, a whole number from 0."""
     if not text.isdigit() or len(text) > 18:
@@ -322,8 +312,8 @@ def _run_replay(args: argparse.Namespace, house: House | None, stream: _Stream, 
     house = house or House.for_trajectory(path, visual=args.snapshots is not None)
     log.debug(f"# house built in {time.perf_counter() - started:.2f} s")
     with open_trajectory(path) as reader:
-        user = reader.header.user
-    watchers = _Watchers(args, house, stack, user, path, f"{path.stem}: {user} in the {house.scene.name}")
+        header = reader.header
+    watchers = _Watchers(args, house, stack, header.user, header, path.stem)
     replies = None
     if args.audio:
         from .speech.voices import ReplyRecorder
@@ -476,11 +466,10 @@ def _gpsr(args: argparse.Namespace) -> int:
 
     def watch(house: House, folder: Path) -> tuple[Any, Callable[[Event], None], Callable[[], None]]:
         """--mcap: each episode's session as OUT/NNN/episode.mcap."""
-        from .viewer.mcap_log import McapLog
+        from .viewer.mcap_log import McapLog, session_metadata
 
         mcap = McapLog(folder / "episode.mcap", house.scene,
-                       metadata={"scene": house.scene.name, "user": USER, "command": folder.name,
-                                 "time": "simulation seconds since the episode's start, on the Unix epoch"})
+                       metadata=session_metadata(house.scene.name, USER, "the episode's", {"command": folder.name}))
 
         def finish() -> None:
             mcap.close()
@@ -493,7 +482,7 @@ def _gpsr(args: argparse.Namespace) -> int:
         work = args.out or Path(tmp)
         trial = run(args.scene, work, layout=args.layout, seed=args.seed, count=args.n, commands=args.commands,
                     on_episode=show, watch=watch if args.mcap else None)
-    say = log.info if args.json else print
+    say = _note(args)  # under --json, to standard error
     say("\n".join(trial.table()))
     reasons = trial.reasons()
     if reasons:
@@ -511,14 +500,13 @@ def _gpsr(args: argparse.Namespace) -> int:
     return 0
 
 
-def _ask(args: argparse.Namespace, house: House | None = None) -> int:
-    """Replay a trajectory silently (in ``house``, else one built for it), then answer
-    questions about it."""
+def _ask(args: argparse.Namespace) -> int:
+    """Replay a trajectory silently, then answer questions about it."""
     from .app.house import House
     from .house.trajectory import resolve
 
     path = resolve(args.trajectory)
-    house = house or House.for_trajectory(path)
+    house = House.for_trajectory(path)
     replies = house.ask(args.questions, args.speaker, trajectory=path)
     with ExitStack() as stack:
         stream = _Stream(args, stack)
@@ -542,18 +530,19 @@ def _listen(args: argparse.Namespace) -> int:
         house.script(args.context)  # an unknown script is refused before the audio is decoded
     parts = house.recogniser(args.open_vocabulary, not args.no_adaptation).decode_utterances(args.audio)
     understood = 0
+    note = _note(args)
     for part in parts:  # a long recording: one result per utterance the voice detector finds
         heard = part.recognition
         if len(parts) > 1:
-            _note(args)(f"# utterance at {part.start_s:.2f}-{part.end_s:.2f} s")
-        _note(args)(f"# heard {heard.audio_s:.2f} s of audio in {heard.decode_s * 1000:.0f} ms "
-              f"({heard.audio_s / heard.decode_s if heard.decode_s else 0:.0f}x faster than real time)"
-              + ("; open vocabulary" if args.open_vocabulary else "")
-              + ("; bundled acoustic model, not adapted" if args.no_adaptation else ""))
+            note(f"# utterance at {part.start_s:.2f}-{part.end_s:.2f} s")
+        note(f"# heard {heard.audio_s:.2f} s of audio in {heard.decode_s * 1000:.0f} ms "
+             f"({heard.audio_s / heard.decode_s if heard.decode_s else 0:.0f}x faster than real time)"
+             + ("; open vocabulary" if args.open_vocabulary else "")
+             + ("; bundled acoustic model, not adapted" if args.no_adaptation else ""))
         for i, (h, p) in enumerate(heard.nbest, 1):
-            _note(args)(f"# {i}. {h!r} {p:.2f}")
+            note(f"# {i}. {h!r} {p:.2f}")
         if not heard.nbest:
-            _note(args)("# nothing the grammar accepts")
+            note("# nothing the grammar accepts")
         choice = house.understand(heard.hypotheses, args.speaker, args.context)
         for cd in choice.cds:
             print(json.dumps(cd.to_json()) if args.json else cd)
@@ -636,12 +625,14 @@ def _session(args: argparse.Namespace) -> int:
     from .app.dialogue import run_dialogue
     from .app.house import House
     from .house.pointer import PointingHabit
-    from .house.trajectory import open_trajectory, resolve
+    from .house.trajectory import open_trajectory
 
+    header = None
     if args.after:
         house = House.for_trajectory(args.after)
         with open_trajectory(args.after) as reader:
-            speaker = args.speaker or reader.header.user
+            header = reader.header
+        speaker = args.speaker or header.user
     else:
         house = House(args.scene)
         speaker = _speaker_in(house, args.speaker)
@@ -680,8 +671,7 @@ def _session(args: argparse.Namespace) -> int:
     with ExitStack() as stack:
         stream = _Stream(args, stack, lambda line: print(line, flush=True))
         stem = Path(args.file).stem if args.file not in (None, "-") else "session"
-        after = resolve(args.after) if args.after else None
-        watchers = _Watchers(args, house, stack, speaker, after, f"{stem}: {speaker} in the {house.scene.name}")
+        watchers = _Watchers(args, house, stack, speaker, header, stem)
 
         def on_event(e: Event) -> None:
             stream(e)
@@ -950,7 +940,7 @@ def _add_tool_commands(sub: _Commands) -> None:
     p.add_argument("--commands", type=Path, metavar="FILE",
                    help="a labelled command file (docs/gpsr.md) instead of the generator")
     p.add_argument("--out", type=Path, metavar="DIR", help="keep each episode's scene and events in DIR/NNN")
-    p.add_argument("--plot", type=_png, metavar="FILE.png", help="a bar plot per command kind")
+    p.add_argument("--plot", type=png_path, metavar="FILE.png", help="a bar plot per command kind")
     p.add_argument("--json", action="store_true",
                    help="each episode as one JSON object a line (schemas/gpsr-episode.schema.json); the tables "
                         "on standard error")

@@ -12,7 +12,8 @@ import cv2
 import numpy as np
 import pytest
 
-from virbot_vr.viewer.plots import MET, MISSED, PLAIN, Bar, FigureGroup, figures, png_path
+from virbot_vr.core.files import png_path
+from virbot_vr.viewer.plots import MET, MISSED, PLAIN, Bar, FigureGroup, figures
 
 
 def _groups() -> list[FigureGroup]:

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..core.errors import VirbotError
-from ..core.files import data_path
+from ..core.files import data_path, display
 
 if TYPE_CHECKING:
     from ..house.scene import Scene
@@ -182,7 +182,7 @@ def _events(path: Path, shared: _Shared) -> object:
     """An events file: each line one event of the event schema, times never decreasing."""
     import json
 
-    from ..core.files import display, read_text
+    from ..core.files import read_text
     from ..core.schemas import schema
 
     event = schema("event")
@@ -204,10 +204,9 @@ def _events(path: Path, shared: _Shared) -> object:
 
 def _jsonl(path: Path, shared: _Shared) -> object:
     """A trajectory (its header says so) or else an events file."""
-    from ..core.files import read_text
-
-    first = next(iter(read_text(path).splitlines()), "")
-    return (_trajectory if '"virbot-trajectory"' in first else _events)(path, shared)
+    with open(path, "rb") as f:
+        first = f.readline()  # the header alone: the reader then reads the file once
+    return (_trajectory if b'"virbot-trajectory"' in first else _events)(path, shared)
 
 
 def _csv(path: Path, shared: _Shared, scene: str) -> object:
@@ -215,7 +214,10 @@ def _csv(path: Path, shared: _Shared, scene: str) -> object:
     person: who wore the headset changes nothing about the file)."""
     from ..house.trajectory import import_csv
 
-    return import_csv(path, next(iter(shared.scene_of(scene).people)), scene)
+    people = shared.scene_of(scene).people
+    if not people:
+        raise VirbotError(f"the {scene} scene has nobody to wear a headset: --scene names one that has", display(path))
+    return import_csv(path, next(iter(people)), scene)
 
 
 def _toml(path: Path, shared: _Shared) -> object:
@@ -238,7 +240,7 @@ def _clp(path: Path, shared: _Shared) -> object:
 
 def _session_file(path: Path, shared: _Shared, scene: str) -> object:
     """A session file (`virbot session FILE`): every line a turn of the scene."""
-    from ..core.files import display, read_text
+    from ..core.files import read_text
     from .dialogue import parse_turn
 
     house = shared.scene_of(scene)
@@ -250,8 +252,6 @@ def _session_file(path: Path, shared: _Shared, scene: str) -> object:
 def check_files(paths: list[Path], scene: str = "kitchen") -> tuple[list[str], int]:
     """(one line per problem, number of files checked) for files a user names, each judged
     by its kind: by suffix, a scene folder, and a .jsonl file by its first line."""
-    from ..core.files import display
-
     problems: list[str] = []
     shared = _Shared()
     for path in paths:

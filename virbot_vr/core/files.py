@@ -52,6 +52,16 @@ def shipped_path(*parts: str) -> Path:
     return (_BUNDLED if (_BUNDLED / parts[0]).exists() else _CHECKOUT).joinpath(*parts)
 
 
+def png_path(text: str) -> Path:
+    """An argparse type: where a picture or plot goes (a .png file: PNG is what the project
+    writes). Here, apart from the image code, so that parsing a command line stays cheap."""
+    import argparse
+
+    if not text.lower().endswith(".png"):
+        raise argparse.ArgumentTypeError(f"the picture is a PNG: name a .png file, not {text!r}")
+    return Path(text)
+
+
 def data_path(*parts: str) -> Path:
     """A path inside the project's data folders, e.g. ``data_path("scenes", "kitchen")``."""
     return project_root().joinpath(*parts)

@@ -430,7 +430,13 @@ def write_mcap(trajectory: str | Path | Trajectory, out: Path, *, house: House |
 
 def header_metadata(h: Header) -> dict[str, str]:
     """The trajectory's header, as MCAP metadata (strings); the time base said once."""
-    out = {k: str(v) for k, v in h.extra.items()}
-    out.update(scene=h.scene, user=h.user, rate_hz=f"{h.rate_hz:g}",
-               time="simulation seconds since the trajectory's start, on the Unix epoch")
-    return out
+    return session_metadata(h.scene, h.user, "the trajectory's", {**h.extra, "rate_hz": f"{h.rate_hz:g}"})
+
+
+def session_metadata(scene: str, user: str, start: str = "the session's",
+                     more: Mapping[str, object] | None = None) -> dict[str, str]:
+    """What a file's ``virbot`` metadata says of its session (strings): the scene, who the
+    user is, what else is known (a header's other keys, whatever they are called), and the
+    time base."""
+    return {**{k: str(v) for k, v in (more or {}).items()}, "scene": scene, "user": user,
+            "time": f"simulation seconds since {start} start, on the Unix epoch"}

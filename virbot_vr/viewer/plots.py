@@ -18,7 +18,6 @@ the same PNG bytes.
 
 from __future__ import annotations
 
-import argparse
 import bisect
 import math
 import re
@@ -732,13 +731,6 @@ class FigureGroup:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "bars", tuple(self.bars))
-
-
-def png_path(text: str) -> Path:
-    """An argparse type: where a plot goes (a .png file, what :func:`figures` writes)."""
-    if not text.lower().endswith(".png"):
-        raise argparse.ArgumentTypeError(f"the plot is a PNG: name a .png file, not {text!r}")
-    return Path(text)
 
 
 FIG_PAD, FIG_GAP, FIG_ROW, FIG_HEAD, FIG_AXIS = 20, 28, 24, 26, 38
